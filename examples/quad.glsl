@@ -1,0 +1,52 @@
+// The lecture's "A Simple Example": a quad patch, section style, no #version (400 core is used).
+// glslkit render examples/quad.glsl --mesh quad --set TessLevelInner=3 --set TessLevelOuter=2 -o quad.png
+uniform mat4 projMatrix;
+uniform mat4 modelviewMatrix;
+
+-- Vertex
+in vec3 in_Position;
+out vec3 vPosition;
+void main()
+{
+    vPosition = in_Position;
+}
+
+-- TessControl
+layout(vertices = 4) out;
+in vec3 vPosition[];
+out vec3 tcPosition[];
+uniform float TessLevelInner;
+uniform float TessLevelOuter;
+
+#define ID gl_InvocationID
+
+void main() {
+    tcPosition[ID] = vPosition[ID];
+    if (ID == 0) {
+        gl_TessLevelInner[0] = TessLevelInner;
+        gl_TessLevelInner[1] = TessLevelInner;
+        gl_TessLevelOuter[0] = TessLevelOuter;
+        gl_TessLevelOuter[1] = TessLevelOuter;
+        gl_TessLevelOuter[2] = TessLevelOuter;
+        gl_TessLevelOuter[3] = TessLevelOuter;
+    }
+}
+
+-- TessEval
+layout(quads, fractional_odd_spacing, ccw) in;
+in vec3 tcPosition[];
+void main()
+{
+    float u = gl_TessCoord.x, v = gl_TessCoord.y;
+    vec3 a = mix(tcPosition[1], tcPosition[0], u);
+    vec3 b = mix(tcPosition[2], tcPosition[3], u);
+    vec3 tePosition = mix(a, b, v);
+    gl_Position = projMatrix * modelviewMatrix * vec4(tePosition, 1);
+}
+
+-- Fragment
+out vec4 out_Color;
+void main()
+{
+    out_Color = vec4(1.0);
+}

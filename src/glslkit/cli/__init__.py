@@ -1,0 +1,105 @@
+"""`glslkit VERB ...`: exit 0 ok, 1 bad shader or input, 2 usage, 3 no usable GL 4 driver."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from collections.abc import Sequence
+
+from ..errors import GlslkitError, ShaderError
+from . import _args, _verbs
+
+EXIT_OK, EXIT_INPUT, EXIT_USAGE, EXIT_DRIVER = 0, 1, 2, 3
+
+
+def _common_gl(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--device", type=_args.device, help="auto (default), llvmpipe, nvidia, or an EGL device index; env GLSLKIT_DEVICE")
+
+
+def _effect_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("effect", nargs="+", metavar="EFFECT", help="an effect file, or one file per stage (.vert .tesc .tese .geom .frag .comp)")
+    p.add_argument("-D", "--define", type=_args.define, action="append", default=[], metavar="NAME[=VALUE]", help="a preprocessor macro for every stage")
+    p.add_argument("-I", "--include-path", action="append", default=[], metavar="DIR", help="another folder to search for #include files")
+
+
+def _draw_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--mesh", default=None, metavar="NAME|PATH", help="icosahedron, quad, bezier-patch, teapot, cube, sphere, plane, fullscreen, or an .obj/.ply/.gltf file (default: quad for tessellation effects with layout(vertices=4), icosahedron for other tessellation effects, else fullscreen)")
+    p.add_argument("--mode", default=None, help="draw mode (default: patches for tessellation effects, else the mesh's primitive)")
+    p.add_argument("--patch-vertices", type=_args.positive, default=None, metavar="N", help="vertices per patch (default: the TCS's layout(vertices=N), else the mesh's)")
+    p.add_argument("--instances", type=_args.positive, default=1, metavar="N")
+    p.add_argument("--size", type=_args.size, default=(512, 512), metavar="WxH", help="image size (default 512x512)")
+    p.add_argument("--set", type=_args.assignment, action="append", default=[], metavar="NAME=VALUE", help="a uniform: a number, true/false, or a comma list (vectors; matrices column-major)")
+    p.add_argument("--wireframe", action="store_true", help="draw polygon edges only, to see the tessellation")
+    p.add_argument("--cull", action="store_true", help="cull back faces")
+    p.add_argument("--background", type=_args.color, default=(0.0, 0.0, 0.0, 1.0), metavar="R,G,B[,A]", help="clear color r,g,b[,a] (default 0,0,0,1)")
+
+
+def create_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="glslkit",
+        description="The OpenGL 4 programmable pipeline, headless: compile, render, capture and measure GLSL 4.x effects.",
+        epilog="Exit codes: 0 ok, 1 shader or input error, 2 usage error, 3 no usable OpenGL 4 driver.",
+    )
+    parser.add_argument("--version", action="version", version="glslkit 0.1.0")
+    sub = parser.add_subparsers(dest="verb", metavar="VERB", required=True)
+
+    p = sub.add_parser("info", help="renderer, GL/GLSL version, limits, EGL devices")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    _common_gl(p)
+    p.set_defaults(run=_verbs.info)
+
+    p = sub.add_parser("check", help="compile and link every stage; errors mapped to your files")
+    _effect_args(p)
+    _common_gl(p)
+    p.set_defaults(run=_verbs.check)
+
+    p = sub.add_parser("render", help="draw an effect to a PNG")
+    _effect_args(p)
+    _draw_args(p)
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="output image (.png, or .npy for raw values)")
+    p.add_argument("--stats", action="store_true", help="print primitives generated and GPU time")
+    _common_gl(p)
+    p.set_defaults(run=_verbs.render)
+
+    p = sub.add_parser("demo", help="the lecture's case studies, rendered")
+    p.add_argument("name", nargs="?", metavar="NAME", help="one demo (default: all); see --list")
+    p.add_argument("--list", action="store_true", help="list the demos")
+    p.add_argument("-o", "--output", default="out", metavar="DIR", help="folder for the pictures (default: out)")
+    p.add_argument("--size", type=_args.positive, default=None, metavar="N", help="panel size in pixels")
+    _common_gl(p)
+    p.set_defaults(run=_verbs.demo)
+    return parser
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:  # noqa: ANN001
+    print(f"warning: {message}", file=sys.stderr)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = create_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: --help is 0, bad usage is 2
+        return int(exc.code or 0)
+    previous = warnings.showwarning
+    warnings.showwarning = _show_warning
+    try:
+        return int(args.run(args) or 0)
+    except _verbs.UsageProblem as exc:
+        print(f"glslkit {args.verb}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except ShaderError as exc:
+        print(str(exc), file=sys.stderr)
+        return EXIT_INPUT
+    except GlslkitError as exc:
+        print(f"glslkit {args.verb}: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    finally:
+        warnings.showwarning = previous
+
+
+__all__ = ["EXIT_DRIVER", "EXIT_INPUT", "EXIT_OK", "EXIT_USAGE", "create_parser", "main"]

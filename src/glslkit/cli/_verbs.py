@@ -1,0 +1,164 @@
+"""What each verb does; argument parsing lives in __init__."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from .. import geometry
+from ..errors import GlslkitError, ShaderError
+from ..gpu import Context, Effect
+from ..images import save_image
+from ..source import STAGE_TITLES
+
+
+class UsageProblem(Exception):
+    """The invocation is wrong in a way argparse cannot see (a missing file): exit 2."""
+
+
+def _require_files(paths: list[str]) -> None:
+    for p in paths:
+        if not Path(p).exists():
+            raise UsageProblem(f"no such file: {p}")
+
+
+def _context(args: argparse.Namespace) -> Context:
+    return Context(device=getattr(args, "device", None))
+
+
+def _load(gpu: Context, args: argparse.Namespace) -> Effect:
+    fx = gpu.effect(args.effect if len(args.effect) > 1 else args.effect[0],
+                    defines=dict(args.define), include_path=args.include_path)  # fmt: skip
+    for note in fx.source.notes:
+        print(f"note: {note}", file=sys.stderr)
+    return fx
+
+
+def info(args: argparse.Namespace) -> int:
+    from ..gpu._context import describe_probe
+
+    with _context(args) as gpu:
+        caps = gpu.caps
+        data = caps.as_dict() | {"egl": describe_probe()}
+    if args.json:
+        print(json.dumps(data, indent=2))
+        return 0
+    print(f"renderer   {caps.renderer}")
+    print(f"vendor     {caps.vendor}")
+    print(f"OpenGL     {caps.version_string}")
+    print(f"GLSL       {caps.glsl_version}")
+    print(f"device     {data['device']}{'  (software rasterizer)' if caps.is_software else ''}")
+    print(f"timers     {'trustworthy' if caps.timer_trustworthy else 'not meaningful on this renderer (wall clock is used)'}")
+    for dev in data["egl"]["devices"]:
+        print(f"found      {dev}")
+    print("limits")
+    for k, v in caps.limits.items():
+        print(f"  {k.removeprefix('GL_'):<42} {v}")
+    return 0
+
+
+def check(args: argparse.Namespace) -> int:
+    _require_files(args.effect)
+    failed = 0
+    with _context(args) as gpu:
+        groups = [args.effect] if _is_per_stage(args.effect) else [[e] for e in args.effect]
+        for group in groups:
+            label = " + ".join(group)
+            try:
+                fx = gpu.effect(group if len(group) > 1 else group[0], defines=dict(args.define),
+                                include_path=args.include_path)  # fmt: skip
+            except ShaderError as exc:
+                failed += 1
+                print(str(exc), file=sys.stderr)
+                continue
+            except GlslkitError as exc:
+                failed += 1
+                print(f"glslkit check: error: {exc}", file=sys.stderr)
+                continue
+            for note in fx.source.notes:
+                print(f"note: {note}", file=sys.stderr)
+            stages = ", ".join(STAGE_TITLES[s].removesuffix(" shader") for s in fx.stages)
+            print(f"ok  {label}  ({stages}; {len(fx.uniforms)} uniforms, {len(fx.attributes)} inputs)")
+            fx.release()
+    return 1 if failed else 0
+
+
+def _is_per_stage(paths: list[str]) -> bool:
+    from ..source import EXTENSIONS
+
+    return len(paths) > 1 and all(any(s.lower() in EXTENSIONS for s in Path(p).suffixes) for p in paths)
+
+
+def default_mesh(fx: Effect) -> geometry.Mesh:
+    """A mesh that suits the effect when --mesh is not given."""
+    if fx.has_tessellation:
+        n = fx.tcs_vertices()
+        return {4: geometry.quad_patch, 16: geometry.bezier_patch}.get(n or 3, geometry.icosahedron)()
+    if any(n in fx.uniforms for n in ("projMatrix", "modelviewMatrix", "mvp")):
+        return geometry.uv_sphere()
+    return geometry.fullscreen()
+
+
+def render(args: argparse.Namespace) -> int:
+    from ..pipeline import RenderSpec
+    from ..pipeline import render as do_render
+
+    _require_files(args.effect)
+    out = Path(args.output)
+    if out.suffix.lower() not in (".png", ".npy"):
+        raise UsageProblem(f"-o {args.output}: use a .png or .npy file")
+    t0 = time.perf_counter()
+    with _context(args) as gpu:
+        fx = _load(gpu, args)
+        mesh = geometry.mesh(args.mesh) if args.mesh else default_mesh(fx)
+        if not args.mesh:
+            print(f"note: drawing the '{mesh.name}' mesh (choose another with --mesh)", file=sys.stderr)
+        spec = RenderSpec(
+            size=args.size,
+            uniforms=dict(args.set),
+            mode=args.mode,
+            patch_vertices=args.patch_vertices,
+            instances=args.instances,
+            background=args.background,
+            wireframe=args.wireframe,
+            cull=args.cull,
+        )
+        image, stats = do_render(gpu, fx, mesh, spec)
+        save_image(image, out)
+        renderer = gpu.caps.renderer
+        timer = f"{stats.gpu_ms:.3f} ms GPU" if gpu.caps.timer_trustworthy else "GPU timer n/a on llvmpipe"
+    wall = time.perf_counter() - t0
+    print(f"wrote {out} ({args.size[0]}x{args.size[1]}, {stats.primitives} primitives, {renderer})")
+    if args.stats:
+        print(f"  mode {stats.mode}, {stats.vertices} vertices x {stats.instances} instance(s)"
+              + (f", {stats.patch_vertices} per patch" if stats.patch_vertices else ""))  # fmt: skip
+        print(f"  {timer}; {wall * 1000:.0f} ms wall, context to file")
+    return 0
+
+
+def demo(args: argparse.Namespace) -> int:
+    from ..demos import DEMOS
+
+    if args.list:
+        width = max(len(n) for n in DEMOS)
+        for name, mod in DEMOS.items():
+            print(f"{name:<{width}}  {mod.TITLE}")
+        return 0
+    if args.name and args.name not in DEMOS:
+        raise UsageProblem(f"no demo {args.name!r}; the demos are: {', '.join(DEMOS)}")
+    names = [args.name] if args.name else list(DEMOS)
+    outdir = Path(args.output)
+    with _context(args) as gpu:
+        print(f"renderer: {gpu.caps.renderer}")
+        for name in names:
+            t0 = time.perf_counter()
+            kwargs = {"size": args.size} if args.size else {}
+            written = DEMOS[name].run(gpu, outdir, **kwargs)
+            dt = time.perf_counter() - t0
+            for path in written:
+                print(f"{name}: wrote {path}")
+            print(f"{name}: done in {dt:.1f} s")
+    return 0

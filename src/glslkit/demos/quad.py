@@ -1,0 +1,38 @@
+"""The lecture's quad patch at a grid of tessellation levels, for all three spacings."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .. import geometry
+from ..gpu import Context
+from ..images import contact_sheet, save_png
+from ..pipeline import RenderSpec, render
+from ._common import load, outdir
+
+TITLE = "quad patch: inner/outer levels x equal, fractional_odd, fractional_even spacing"
+CHECK = "compare"
+SPACINGS = ("equal_spacing", "fractional_odd_spacing", "fractional_even_spacing")
+LEVELS = (1.0, 2.0, 3.0, 3.5, 5.0)
+
+
+def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
+    out = outdir(out)
+    mesh = geometry.quad_patch()
+    cam = geometry.OrbitCamera.framing(*mesh.bounding_sphere(), azimuth=0.0, elevation=0.0, fill=0.95)
+    panel = max(64, size // 3)
+    panels = []
+    for spacing in SPACINGS:
+        with load(gpu, "quad.glsl", SPACING=spacing) as fx:
+            for level in LEVELS:
+                spec = RenderSpec(
+                    (panel, panel),
+                    {"TessLevelInner": level, "TessLevelOuter": level},
+                    camera=cam,
+                    wireframe=True,
+                )
+                img, stats = render(gpu, fx, mesh, spec)
+                name = spacing.removesuffix("_spacing").replace("fractional_", "frac_")
+                panels.append((img, f"{name} {level:g}: {stats.primitives} tris"))
+    sheet = contact_sheet(panels, len(LEVELS), title="quad patch. Rows: equal, fractional_odd, fractional_even spacing. Columns: inner = outer = level")
+    return [save_png(sheet, out / "quad_levels.png")]

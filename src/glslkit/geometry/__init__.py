@@ -1,0 +1,57 @@
+"""Built-in meshes, mesh files and the orbit camera. Pure numpy, no GL."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from ..errors import InputError
+from ._camera import OrbitCamera, look_at, perspective
+from ._files import FILE_SUFFIXES, load_mesh_file
+from ._mesh import ATTRIBUTES, Mesh, Primitive, make_mesh
+from ._shapes import bezier_patch, cube, fullscreen, icosahedron, plane, quad_patch, teapot, uv_sphere
+
+BUILTIN: dict[str, Callable[[], Mesh]] = {
+    "icosahedron": icosahedron,
+    "quad": quad_patch,
+    "bezier-patch": bezier_patch,
+    "teapot": teapot,
+    "cube": cube,
+    "sphere": uv_sphere,
+    "plane": plane,
+    "fullscreen": fullscreen,
+}
+
+
+def mesh(name_or_path: str | Path) -> Mesh:
+    """A built-in mesh by name, or a mesh file by path."""
+    key = str(name_or_path)
+    if key in BUILTIN:
+        return BUILTIN[key]()
+    if Path(key).suffix.lower() in FILE_SUFFIXES:
+        return load_mesh_file(key)
+    names = ", ".join(BUILTIN)
+    raise InputError(f"unknown mesh {key!r}: use one of {names}, or a path to {'/'.join(FILE_SUFFIXES)}")
+
+
+__all__ = [
+    "ATTRIBUTES",
+    "BUILTIN",
+    "FILE_SUFFIXES",
+    "Mesh",
+    "OrbitCamera",
+    "Primitive",
+    "bezier_patch",
+    "cube",
+    "fullscreen",
+    "icosahedron",
+    "load_mesh_file",
+    "look_at",
+    "make_mesh",
+    "mesh",
+    "perspective",
+    "plane",
+    "quad_patch",
+    "teapot",
+    "uv_sphere",
+]

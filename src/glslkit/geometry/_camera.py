@@ -1,0 +1,105 @@
+"""An orbit camera that frames a mesh, and the conventional matrices it gives. Pure numpy.
+
+Matrices are math-convention (M @ column vector); glslkit uploads them column-major,
+so GLSL's `projMatrix * modelviewMatrix * vec4(p, 1)` means what it says.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
+    f = 1.0 / math.tan(math.radians(fov_y_deg) / 2)
+    m = np.zeros((4, 4))
+    m[0, 0] = f / aspect
+    m[1, 1] = f
+    m[2, 2] = (far + near) / (near - far)
+    m[2, 3] = 2 * far * near / (near - far)
+    m[3, 2] = -1.0
+    return m
+
+
+def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
+    f = target - eye
+    f = f / np.linalg.norm(f)
+    s = np.cross(f, up)
+    if np.linalg.norm(s) < 1e-9:  # looking along `up`: pick another
+        s = np.cross(f, np.array([0.0, 0.0, 1.0]) if abs(up[2]) < 0.9 else np.array([1.0, 0.0, 0.0]))
+    s /= np.linalg.norm(s)
+    u = np.cross(s, f)
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
+    m[:3, 3] = -m[:3, :3] @ eye
+    return m
+
+
+@dataclass(frozen=True)
+class OrbitCamera:
+    """Looks at `target` from `distance`, at `azimuth`/`elevation` degrees around `up`."""
+
+    target: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    distance: float = 4.0
+    azimuth: float = 30.0
+    elevation: float = 20.0
+    fov_y: float = 45.0
+    up: tuple[float, float, float] = (0.0, 1.0, 0.0)
+
+    @classmethod
+    def framing(
+        cls,
+        center: np.ndarray,
+        radius: float,
+        *,
+        fill: float = 0.8,
+        azimuth: float = 30.0,
+        elevation: float = 20.0,
+        fov_y: float = 45.0,
+        up: tuple[float, float, float] = (0.0, 1.0, 0.0),
+    ) -> OrbitCamera:
+        """A camera whose view of a sphere of `radius` spans `fill` of the image height."""
+        half = math.radians(fov_y) / 2
+        # Silhouette of a sphere seen from d: tan(asin(r/d)) = fill * tan(half)
+        alpha = math.atan(fill * math.tan(half))
+        distance = radius / math.sin(alpha)
+        return cls(tuple(float(c) for c in center), distance, azimuth, elevation, fov_y, up)  # type: ignore[arg-type]
+
+    @property
+    def eye(self) -> np.ndarray:
+        az, el = math.radians(self.azimuth), math.radians(self.elevation)
+        up = np.array(self.up, dtype=np.float64)
+        # A basis around `up`: forward0 and side are perpendicular to it.
+        ref = np.array([0.0, 0.0, 1.0]) if abs(up[2]) < 0.9 else np.array([0.0, -1.0, 0.0])
+        fwd = ref - up * (ref @ up)
+        fwd /= np.linalg.norm(fwd)
+        side = np.cross(up, fwd)
+        d = math.cos(el) * (math.cos(az) * fwd + math.sin(az) * side) + math.sin(el) * up
+        return np.array(self.target) + self.distance * d
+
+    def view(self) -> np.ndarray:
+        return look_at(self.eye, np.array(self.target, dtype=np.float64), np.array(self.up, dtype=np.float64))
+
+    def projection(self, aspect: float) -> np.ndarray:
+        near = max(self.distance * 0.01, 1e-4)
+        far = self.distance * 10 + 10
+        return perspective(self.fov_y, aspect, near, far)
+
+    def silhouette_radius(self, radius: float) -> float:
+        """Projected radius, in NDC units of the image height, of a sphere at the target."""
+        if radius >= self.distance:
+            return math.inf
+        return math.tan(math.asin(radius / self.distance)) / math.tan(math.radians(self.fov_y) / 2)
+
+    def uniforms(self, aspect: float) -> dict[str, np.ndarray]:
+        """projMatrix, modelviewMatrix, normalMatrix, mvp (math convention, float64)."""
+        v = self.view()
+        p = self.projection(aspect)
+        return {
+            "projMatrix": p,
+            "modelviewMatrix": v,
+            "normalMatrix": np.linalg.inv(v[:3, :3]).T,
+            "mvp": p @ v,
+        }

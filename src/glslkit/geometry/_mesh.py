@@ -1,0 +1,79 @@
+"""A mesh is numpy arrays and how to draw them; nothing here touches GL."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+Primitive = Literal["points", "lines", "triangles", "patches"]
+ATTRIBUTES = ("position", "normal", "texcoord", "color")
+
+
+@dataclass(frozen=True, eq=False)
+class Mesh:
+    """Vertex attributes (float32 arrays, one row a vertex), optional indices, a primitive."""
+
+    name: str
+    attributes: dict[str, np.ndarray]
+    indices: np.ndarray | None = None
+    primitive: Primitive = "triangles"
+    patch_size: int = 3  # vertices per primitive when drawn as patches
+    notes: tuple[str, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        if "position" not in self.attributes:
+            raise ValueError(f"mesh {self.name!r} has no 'position' attribute")
+        n = len(self.attributes["position"])
+        for key, arr in self.attributes.items():
+            if arr.ndim != 2 or len(arr) != n:
+                raise ValueError(f"mesh {self.name!r}: attribute {key!r} has shape {arr.shape}, expected ({n}, k)")
+        if self.indices is not None and len(self.indices) and int(self.indices.max()) >= n:
+            raise ValueError(f"mesh {self.name!r}: index {int(self.indices.max())} >= {n} vertices")
+
+    @property
+    def positions(self) -> np.ndarray:
+        return self.attributes["position"]
+
+    @property
+    def vertex_count(self) -> int:
+        return len(self.positions)
+
+    @property
+    def element_count(self) -> int:
+        """Vertices a draw walks through: the index count, else the vertex count."""
+        return len(self.indices) if self.indices is not None else self.vertex_count
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        p = self.positions[:, :3].astype(np.float64)
+        return p.min(axis=0), p.max(axis=0)
+
+    def bounding_sphere(self) -> tuple[np.ndarray, float]:
+        lo, hi = self.bounds()
+        center = (lo + hi) / 2
+        radius = float(np.linalg.norm(self.positions[:, :3] - center, axis=1).max())
+        return center, max(radius, 1e-6)
+
+    def describe(self) -> str:
+        attrs = ", ".join(f"{k} ({v.shape[1]})" for k, v in self.attributes.items())
+        return f"{self.name}: {self.vertex_count} vertices, {self.primitive}; attributes: {attrs}"
+
+
+def make_mesh(
+    name: str,
+    positions: np.ndarray,
+    *,
+    normals: np.ndarray | None = None,
+    texcoords: np.ndarray | None = None,
+    colors: np.ndarray | None = None,
+    indices: np.ndarray | None = None,
+    primitive: Primitive = "triangles",
+    patch_size: int = 3,
+) -> Mesh:
+    attrs = {"position": np.ascontiguousarray(positions, dtype=np.float32)}
+    for key, arr in (("normal", normals), ("texcoord", texcoords), ("color", colors)):
+        if arr is not None:
+            attrs[key] = np.ascontiguousarray(arr, dtype=np.float32)
+    idx = None if indices is None else np.ascontiguousarray(indices, dtype=np.uint32).reshape(-1)
+    return Mesh(name, attrs, idx, primitive, patch_size)

@@ -1,0 +1,29 @@
+"""Everything that talks to OpenGL: context, programs, targets, queries."""
+
+from ._bind import MODES, attribute_key
+from ._context import Caps, Context
+from ._egl import EglDevice, probe
+from ._program import AttributeInfo, Effect, GlslkitWarning, UniformInfo
+from ._query import DrawStats
+from ._target import FORMATS, Target, TargetSpec, projected_radius_px
+from ._types import GlslType, glsl_type
+
+__all__ = [
+    "FORMATS",
+    "MODES",
+    "AttributeInfo",
+    "Caps",
+    "Context",
+    "DrawStats",
+    "Effect",
+    "EglDevice",
+    "GlslType",
+    "GlslkitWarning",
+    "Target",
+    "TargetSpec",
+    "UniformInfo",
+    "attribute_key",
+    "glsl_type",
+    "probe",
+    "projected_radius_px",
+]

@@ -1,0 +1,290 @@
+"""Effect: a linked program with its source map, introspection and checked uniforms."""
+
+from __future__ import annotations
+
+import difflib
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import moderngl
+import numpy as np
+
+from ..errors import GlslkitError, ShaderError, UniformError
+from ..source import STAGE_TITLES, Declarations, EffectSource, Stage, parse_log, scan
+from ._types import GlslType, glsl_type
+
+if TYPE_CHECKING:
+    from ._context import Context
+
+_MGL_STAGE_ARGS: dict[Stage, str] = {
+    "vertex": "vertex_shader",
+    "tess_control": "tess_control_shader",
+    "tess_eval": "tess_evaluation_shader",
+    "geometry": "geometry_shader",
+    "fragment": "fragment_shader",
+}
+
+
+class GlslkitWarning(UserWarning):
+    """Something the user probably did not mean, that still works."""
+
+
+@dataclass(frozen=True)
+class UniformInfo:
+    name: str
+    type: GlslType
+    array_length: int  # active elements (the driver may trim a declared array)
+    location: int
+
+
+@dataclass(frozen=True)
+class AttributeInfo:
+    name: str
+    type: GlslType
+    location: int
+
+
+class Effect:
+    """All stages of one effect, linked. Set uniforms with `fx["name"] = value`."""
+
+    def __init__(
+        self,
+        context: Context,
+        source: EffectSource,
+        *,
+        varyings: Sequence[str] = (),
+        fragment_outputs: Mapping[str, int] | None = None,
+    ):
+        self.context = context
+        self.source = source
+        self.declarations: dict[Stage, Declarations] = {s: scan(st) for s, st in source.stages.items()}
+        self.varyings = tuple(varyings)
+        self.program = self._link(fragment_outputs)
+        self.uniforms: dict[str, UniformInfo] = {}
+        self.attributes: dict[str, AttributeInfo] = {}
+        self.blocks: dict[str, Any] = {}
+        for name in self.program:
+            member = self.program[name]
+            if isinstance(member, moderngl.Uniform):
+                self.uniforms[name] = UniformInfo(
+                    name, glsl_type(member.gl_type), member.array_length, member.location
+                )
+            elif isinstance(member, moderngl.Attribute):
+                self.attributes[name] = AttributeInfo(name, glsl_type(member.gl_type), member.location)
+            elif isinstance(member, moderngl.UniformBlock | moderngl.StorageBlock):
+                self.blocks[name] = member
+        self.values: dict[str, Any] = {}
+        self._warned: set[str] = set()
+        self._key = context._track("Effect", source.name, self)
+
+    # -- compiling ------------------------------------------------------------
+    def _link(self, fragment_outputs: Mapping[str, int] | None) -> moderngl.Program | moderngl.ComputeShader:
+        mgl = self.context.mgl
+        stages = self.source.stages
+        try:
+            if "compute" in stages:
+                return mgl.compute_shader(stages["compute"].text)
+            kwargs: dict[str, Any] = {_MGL_STAGE_ARGS[s]: st.text for s, st in stages.items()}
+            if self.varyings:
+                kwargs["varyings"] = list(self.varyings)
+            if fragment_outputs:
+                kwargs["fragment_outputs"] = dict(fragment_outputs)
+            return mgl.program(**kwargs)
+        except moderngl.Error as exc:
+            raise self._diagnose(str(exc)) from None
+
+    def _diagnose(self, message: str) -> ShaderError:
+        """Compile every stage alone to collect every error, then fall back to the link log."""
+        diagnostics = []
+        failed = []
+        for stage, st in self.source.stages.items():
+            ok, log = self.context.gl.compile_log(stage, st.text)
+            if not ok:
+                failed.append(STAGE_TITLES[stage])
+                found = parse_log(log, st)
+                diagnostics += found or [parse_log("error: compilation failed", st)[0]]
+        if diagnostics:
+            n = sum(d.severity == "error" for d in diagnostics)
+            return ShaderError(
+                f"{self.source.name}: {n} error{'s' * (n != 1)} in the {', '.join(failed)}", diagnostics
+            )
+        log = message.split("GLSL Linker failed", 1)[-1].strip()
+        found = parse_log(log, None)
+        return ShaderError(f"{self.source.name}: linking failed", found)
+
+    # -- what the effect declares -------------------------------------------
+    @property
+    def stages(self) -> tuple[Stage, ...]:
+        return tuple(self.source.stages)
+
+    @property
+    def has_tessellation(self) -> bool:
+        return "tess_eval" in self.source.stages
+
+    @property
+    def is_compute(self) -> bool:
+        return self.source.is_compute
+
+    def declared_uniforms(self) -> dict[str, str]:
+        """Every uniform written in any stage: name -> GLSL type."""
+        out: dict[str, str] = {}
+        for d in self.declarations.values():
+            out.update({n: u.glsl_type for n, u in d.uniforms.items()})
+        return out
+
+    def has_initializer(self, name: str) -> bool:
+        return any(name in d.uniforms and d.uniforms[name].has_initializer for d in self.declarations.values())
+
+    def tcs_vertices(self) -> int | None:
+        d = self.declarations.get("tess_control")
+        v = d.layout_out("vertices") if d else None
+        return int(v) if v and v.isdigit() else None
+
+    def tess_primitive(self) -> str | None:
+        """'triangles' | 'quads' | 'isolines' from the TES's layout(...) in."""
+        d = self.declarations.get("tess_eval")
+        return d.in_has("triangles", "quads", "isolines") if d else None
+
+    def tess_point_mode(self) -> bool:
+        d = self.declarations.get("tess_eval")
+        return bool(d and d.in_has("point_mode"))
+
+    def geometry_input(self) -> str | None:
+        d = self.declarations.get("geometry")
+        if not d:
+            return None
+        return d.in_has("points", "lines_adjacency", "lines", "triangles_adjacency", "triangles")
+
+    # -- uniforms -------------------------------------------------------------
+    def __contains__(self, name: str) -> bool:
+        return name in self.uniforms
+
+    def __getitem__(self, name: str) -> Any:
+        if name in self.values:
+            return self.values[name]
+        if name in self.uniforms:
+            return self.program[name].value
+        raise UniformError(self._unknown(name))
+
+    def __setitem__(self, name: str, value: Any) -> None:
+        self.context.activate()
+        info = self.uniforms.get(name)
+        if info is None:
+            if name in self.declared_uniforms():
+                self._warn_inactive(name)
+                return
+            raise UniformError(self._unknown(name))
+        self._write(info, value)
+        self.values[name] = value
+
+    def set(self, values: Mapping[str, Any]) -> None:
+        for k, v in values.items():
+            self[k] = v
+
+    def _warn_inactive(self, name: str) -> None:
+        if name not in self._warned:
+            self._warned.add(name)
+            warnings.warn(
+                f"{self.source.name}: uniform '{name}' is declared in source but inactive "
+                "(the driver optimised it out); setting it has no effect",
+                GlslkitWarning,
+                stacklevel=3,
+            )
+
+    def _unknown(self, name: str) -> str:
+        names = sorted(set(self.uniforms) | set(self.declared_uniforms()))
+        close = difflib.get_close_matches(name, names, n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        known = ", ".join(names) or "none"
+        return f"{self.source.name}: no uniform '{name}'{hint} (uniforms: {known})"
+
+    def _write(self, info: UniformInfo, value: Any) -> None:
+        t = info.type
+        if t.base in ("sampler", "image"):
+            unit = getattr(value, "unit", value)
+            if not isinstance(unit, int | np.integer) or isinstance(unit, bool):
+                raise UniformError(
+                    f"uniform '{info.name}' is {t.name}; set it to a Texture or a texture unit (int), "
+                    f"not {value!r}"
+                )
+            self.program[info.name].value = int(unit)
+            return
+        self.program[info.name].write(coerce(info, value, self.declared_length(info.name)).tobytes())
+
+    def declared_length(self, name: str) -> int | None:
+        for d in self.declarations.values():
+            u = d.uniforms.get(name)
+            if u and u.array:
+                inner = u.array.strip("[] ")
+                return int(inner) if inner.isdigit() else None
+        return None
+
+    def unset_uniforms(self) -> list[UniformInfo]:
+        """Active uniforms with no value: not set, no initializer in source."""
+        return [
+            u
+            for n, u in self.uniforms.items()
+            if n not in self.values and not self.has_initializer(n)
+        ]
+
+    # -- lifetime -------------------------------------------------------------
+    def release(self) -> None:
+        if self.program is not None:
+            self.program.release()
+            self.program = None  # type: ignore[assignment]
+            self.context._untrack(self._key)
+
+    def __enter__(self) -> Effect:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
+_DTYPES = {"float": np.float32, "double": np.float64, "int": np.int32, "uint": np.uint32, "bool": np.int32}
+
+
+def coerce(info: UniformInfo, value: Any, declared_length: int | None = None) -> np.ndarray:
+    """A user value as the flat, column-major array the uniform takes, or a UniformError."""
+    t = info.type
+    label = f"uniform '{info.name}' is {t.name}" + (f"[{declared_length or info.array_length}]" if info.array_length > 1 or declared_length else "")
+    if isinstance(value, str | bytes) or value is None:
+        raise UniformError(f"{label}; cannot set it to {value!r} ({type(value).__name__})")
+    try:
+        arr = np.asarray(value)
+    except (ValueError, TypeError):
+        raise UniformError(f"{label}; cannot read {value!r} as numbers") from None
+    if arr.dtype == object or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == bool):
+        raise UniformError(f"{label}; cannot set it to {value!r}")
+    per = t.components
+    count = info.array_length
+    if t.is_matrix and arr.ndim >= 2 and arr.shape[-2:] == (t.rows, t.columns):
+        arr = np.swapaxes(arr, -1, -2)  # math convention (rows, columns) -> column-major
+    flat = arr.reshape(-1)
+    lengths = {per * count}
+    if declared_length:
+        lengths.add(per * declared_length)
+    if flat.size not in lengths:
+        want = " or ".join(str(n) for n in sorted(lengths))
+        shape = f"{t.rows}x{t.columns} matrix" if t.is_matrix else f"{per} component(s)"
+        raise UniformError(f"{label} ({shape}); got {flat.size} value(s) {_short(value)}, expected {want}")
+    flat = flat[: per * count]
+    if t.base in ("int", "uint", "bool"):
+        if np.issubdtype(flat.dtype, np.floating) and not np.all(np.mod(flat, 1) == 0):
+            raise UniformError(f"{label}; got non-integer {_short(value)}")
+        if t.base == "uint" and np.any(flat < 0):
+            raise UniformError(f"{label}; got a negative value {_short(value)}")
+    return flat.astype(_DTYPES.get(t.base, np.float32))
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) < 60 else text[:57] + "..."
+
+
+def ensure_no_error(context: Context, what: str) -> None:
+    err = context.gl_error()
+    if err:
+        raise GlslkitError(f"OpenGL reported {err} after {what}")

@@ -1,0 +1,95 @@
+"""The CLI in-process through main(argv): exit codes and files, as DESIGN.md's contract says."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from glslkit.cli import main
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def test_help_and_unknown_flag(capsys):
+    assert main(["--help"]) == 0
+    assert main(["render", "--bogus"]) == 2
+    assert main([]) == 2
+
+
+def test_info_json(gpu, capsys):
+    assert main(["info", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["renderer"] == gpu.caps.renderer
+    assert data["limits"]["GL_MAX_PATCH_VERTICES"] >= 32
+
+
+def test_check_ok_and_error(gpu, tmp_path, capsys):
+    assert main(["check", str(EXAMPLES / "icosphere.glsl"), str(EXAMPLES / "quad.glsl")]) == 0
+    bad = tmp_path / "bad.glsl"
+    bad.write_text("-- Vertex\nvoid main() {\n  gl_Position = vec4(undefined_thing);\n}\n")
+    capsys.readouterr()
+    assert main(["check", str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert f"{bad}:3:" in err and "undefined_thing" in err and "^" in err
+    assert "Traceback" not in err
+
+
+def test_missing_file_is_a_usage_error(capsys):
+    assert main(["check", "no/such/effect.glsl"]) == 2
+    assert "no such file" in capsys.readouterr().err
+
+
+def test_render_icosphere(gpu, tmp_path, capsys):
+    out = tmp_path / "sphere.png"
+    rc = main(["render", str(EXAMPLES / "icosphere.glsl"), "--mesh", "icosahedron", "--set", "innerTess=4",
+               "--set", "outerTess=4", "--size", "96x64", "-o", str(out)])  # fmt: skip
+    assert rc == 0
+    assert "480 primitives" in capsys.readouterr().out
+    img = np.asarray(Image.open(out))
+    assert img.shape == (64, 96, 4)
+    assert img[..., :3].max() > 0
+
+
+def test_render_quad_without_version(gpu, tmp_path, capsys):
+    out = tmp_path / "quad.png"
+    rc = main(["render", str(EXAMPLES / "quad.glsl"), "--mesh", "quad", "--set", "TessLevelInner=3",
+               "--set", "TessLevelOuter=2", "--size", "64x64", "-o", str(out)])  # fmt: skip
+    assert rc == 0
+    captured = capsys.readouterr()
+    assert "no #version" in captured.err
+    assert "18 primitives" in captured.out  # fractional_odd rounds level 2 up to 3: 3x3 quads
+
+
+def test_failed_render_keeps_the_earlier_file(gpu, tmp_path, capsys):
+    out = tmp_path / "keep.png"
+    args = ["render", str(EXAMPLES / "icosphere.glsl"), "--mesh", "icosahedron", "--size", "32x32", "-o", str(out)]
+    assert main([*args, "--set", "innerTess=2", "--set", "outerTess=2"]) == 0
+    before = out.read_bytes()
+    assert main([*args, "--set", "innerTess=oops"]) == 2  # not a number: usage
+    assert main(args) == 1  # outerTess/innerTess unset: input error
+    assert main([*args, "--set", "innerTess=2", "--set", "outerTess=2", "--set", "radius=1,2"]) == 1
+    assert out.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.png"]
+
+
+def test_bad_size_and_bad_mesh(gpu, tmp_path, capsys):
+    fx = str(EXAMPLES / "quad.glsl")
+    assert main(["render", fx, "--size", "12by3", "-o", str(tmp_path / "x.png")]) == 2
+    assert main(["render", fx, "--mesh", "dodecahedron", "-o", str(tmp_path / "x.png")]) == 1
+    assert "unknown mesh 'dodecahedron'" in capsys.readouterr().err
+
+
+def test_bad_device_exits_3(tmp_path, capsys):
+    assert main(["info", "--device", "57"]) == 3
+    err = capsys.readouterr().err
+    assert "EGL device index 57" in err and "apt-get install" in err
+
+
+def test_demo_list(capsys):
+    assert main(["demo", "--list"]) == 0
+    out = capsys.readouterr().out
+    assert "icosphere" in out and "quad" in out
+    assert main(["demo", "nosuchdemo"]) == 2

@@ -1,0 +1,225 @@
+"""Effect files without GL: styles, #version, #include, source maps, log rewriting."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from glslkit.errors import EffectError
+from glslkit.source import load_effect, parse_effect, parse_log
+
+SECTIONS = """\
+uniform float k;
+-- Vertex
+in vec3 in_Position;
+void main() { gl_Position = vec4(in_Position * k, 1); }
+-- Fragment
+out vec4 c;
+void main() { c = vec4(k); }
+"""
+
+
+def _write(tmp_path: Path, name: str, text: str | bytes) -> Path:
+    p = tmp_path / name
+    p.parent.mkdir(parents=True, exist_ok=True)
+    if isinstance(text, bytes):
+        p.write_bytes(text)
+    else:
+        p.write_text(text)
+    return p
+
+
+def test_sections_share_the_preamble_and_inject_version(tmp_path):
+    fx = load_effect(_write(tmp_path, "a.glsl", SECTIONS))
+    assert fx.style == "sections"
+    assert list(fx.stages) == ["vertex", "fragment"]
+    for stage in fx.stages.values():
+        assert stage.text.startswith("#version 400 core\n")
+        assert "uniform float k;" in stage.text
+    assert "in_Position" not in fx.stages["fragment"].text
+    assert any("no #version" in n and "1.10" in n for n in fx.notes)
+
+
+def test_section_names_are_case_insensitive_with_aliases():
+    fx = parse_effect("-- VERTEX\nvoid main(){}\n-- tesscontrol\nlayout(vertices=3) out; void main(){}\n-- TessEval\nlayout(triangles) in; void main(){}\n-- fragment\nvoid main(){}\n")
+    assert list(fx.stages) == ["vertex", "tess_control", "tess_eval", "fragment"]
+
+
+def test_version_is_kept_and_lines_map_back():
+    fx = parse_effect("#version 430 core\n-- Vertex\nvoid main() {}\n-- Fragment\nout vec4 c;\nvoid main() {}\n", "x.glsl")
+    frag = fx.stages["fragment"]
+    assert frag.text.startswith("#version 430 core\n")
+    assert fx.notes == ()
+    # line 6 of x.glsl is "void main() {}" in the fragment section
+    assert frag.origin(1, 6) == ("x.glsl", "void main() {}")
+
+
+def test_guard_style_defines_one_stage_each_and_keeps_shared_text():
+    src = "#version 400 core\nuniform float r;\n#ifdef _VERTEX_\nvoid main(){}\n#endif\n#ifdef _FRAGMENT_\nout vec4 c; void main(){ c = vec4(r); }\n#endif\n"
+    fx = parse_effect(src)
+    assert fx.style == "guards"
+    assert list(fx.stages) == ["vertex", "fragment"]
+    assert "#define _VERTEX_ 1" in fx.stages["vertex"].text
+    assert "#define _FRAGMENT_" not in fx.stages["vertex"].text
+    assert "uniform float r;" in fx.stages["fragment"].text
+
+
+def test_shader_macro_spelling_is_accepted():
+    fx = parse_effect("#if defined(VERTEX_SHADER)\nvoid main(){}\n#elif defined(FRAGMENT_SHADER)\nvoid main(){}\n#endif\n")
+    assert list(fx.stages) == ["vertex", "fragment"]
+
+
+def test_compatibility_profile_is_refused_with_a_reason():
+    with pytest.raises(EffectError, match="core") as info:
+        parse_effect("#version 400 compatibility\n-- Vertex\nvoid main(){}\n", "c.glsl")
+    assert info.value.line == 1
+    assert "c.glsl:1" in str(info.value)
+
+
+def test_one_file_per_stage(tmp_path):
+    v = _write(tmp_path, "s.vert", "#version 410 core\nvoid main(){}\n")
+    f = _write(tmp_path, "s.frag", "#version 410 core\nout vec4 c; void main(){ c = vec4(1); }\n")
+    fx = load_effect([v, f])
+    assert fx.style == "files"
+    assert list(fx.stages) == ["vertex", "fragment"]
+
+
+def test_include_is_expanded_under_its_own_source_number(tmp_path):
+    _write(tmp_path, "lib/util.glsl", "// util\nfloat twice(float x) { return 2.0 * x; }\n")
+    main = _write(tmp_path, "main.glsl", '#include "lib/util.glsl"\n-- Vertex\nvoid main() { gl_Position = vec4(twice(1.0)); }\n')
+    fx = load_effect(main)
+    vs = fx.stages["vertex"]
+    assert "float twice" in vs.text
+    assert vs.files[2].endswith("util.glsl")
+    assert vs.origin(2, 2)[1] == "float twice(float x) { return 2.0 * x; }"
+    # The line after the include maps back to main.glsl
+    lines = vs.text.splitlines()
+    after = lines.index("float twice(float x) { return 2.0 * x; }") + 1
+    assert lines[after] == "#line 100002 1"
+
+
+def test_include_search_path(tmp_path):
+    _write(tmp_path, "shared/common.glsl", "const float PI = 3.14159;\n")
+    main = _write(tmp_path, "fx/main.glsl", '#include "common.glsl"\n-- Vertex\nvoid main(){}\n')
+    with pytest.raises(EffectError, match="no such file"):
+        load_effect(main)
+    fx = load_effect(main, include_path=[tmp_path / "shared"])
+    assert "PI" in fx.stages["vertex"].text
+
+
+def test_include_cycle_prints_the_chain(tmp_path):
+    _write(tmp_path, "a.glsl", '#include "b.glsl"\n')
+    _write(tmp_path, "b.glsl", '#include "a.glsl"\n')
+    main = _write(tmp_path, "main.glsl", '#include "a.glsl"\n-- Vertex\nvoid main(){}\n')
+    with pytest.raises(EffectError, match="cycle") as info:
+        load_effect(main)
+    assert "a.glsl -> " in str(info.value) and "b.glsl -> " in str(info.value)
+
+
+def test_include_outside_the_roots_is_refused(tmp_path):
+    _write(tmp_path, "secret.glsl", "float s;\n")
+    main = _write(tmp_path, "fx/main.glsl", '#include "../secret.glsl"\n-- Vertex\nvoid main(){}\n')
+    with pytest.raises(EffectError, match="outside the allowed roots") as info:
+        load_effect(main)
+    assert info.value.line == 1
+
+
+def test_include_inside_a_comment_is_ignored():
+    fx = parse_effect('/* #include "nope.glsl" */\n// #include "nope.glsl"\n-- Vertex\nvoid main(){}\n')
+    assert "vertex" in fx.stages
+
+
+def test_pragma_once(tmp_path):
+    _write(tmp_path, "once.glsl", "#pragma once\nfloat one() { return 1.0; }\n")
+    main = _write(tmp_path, "m.glsl", '#include "once.glsl"\n#include "once.glsl"\n-- Vertex\nvoid main(){}\n')
+    assert load_effect(main).stages["vertex"].text.count("float one()") == 1
+
+
+def test_defines_from_the_command_line_come_after_version():
+    fx = parse_effect("#version 450 core\n-- Vertex\nvoid main(){}\n", defines={"N": "4", "FLAG": None})
+    head = fx.stages["vertex"].text.splitlines()[:3]
+    assert head == ["#version 450 core", "#define N 4", "#define FLAG"]
+
+
+@pytest.mark.parametrize(
+    ("text", "match", "line"),
+    [
+        ("", "no shader stage", None),
+        ("   \n\n", "no shader stage", None),
+        ("-- Vertex\nvoid main(){}\n-- Pixelz\nvoid main(){}\n", "unknown stage '-- Pixelz'", 3),
+        ("-- Vertex\nvoid main(){}\n#endif\n", "#endif without a matching", 3),
+        ("#ifdef _VERTEX_\nvoid main(){}\n", "never closed", 1),
+        ("-- Vertex\nvoid main(){}\n-- Vertex\nvoid main(){}\n", "second", 3),
+        ("-- Fragment\nvoid main(){}\n", "no vertex stage", None),
+        ("-- Vertex\nvoid main(){}\n-- Compute\nvoid main(){}\n", "compute shader cannot share", None),
+        ("#version 120\n-- Vertex\nvoid main(){}\n", "predates", 1),
+    ],
+)
+def test_malformed_effects_give_clear_errors(text, match, line):
+    with pytest.raises(EffectError, match=match) as info:
+        parse_effect(text, "bad.glsl")
+    assert info.value.line == line
+    assert str(info.value).startswith("bad.glsl")
+
+
+def test_non_utf8_bytes_name_the_line(tmp_path):
+    p = _write(tmp_path, "latin.glsl", b"-- Vertex\n// caf\xe9\nvoid main(){}\n")
+    with pytest.raises(EffectError, match="not UTF-8") as info:
+        load_effect(p)
+    assert info.value.line == 2
+
+
+def test_missing_file():
+    with pytest.raises(EffectError, match="file not found"):
+        load_effect("definitely/not/here.glsl")
+
+
+# -- log rewriting ------------------------------------------------------------
+
+INCLUDED = "\n".join(f"// line {i}" for i in range(1, 7)) + "\nfloat broken() { return undefined_thing; }\n"
+
+
+def _planted(tmp_path: Path):
+    _write(tmp_path, "inc.glsl", INCLUDED)
+    main = _write(tmp_path, "main.glsl", '#version 400 core\n#include "inc.glsl"\n-- Vertex\nvoid main(){}\n')
+    return load_effect(main).stages["vertex"]
+
+
+def test_mesa_log_maps_into_the_included_file(tmp_path):
+    vs = _planted(tmp_path)
+    # Mesa's format, with the source-string number the #line directive gave the include
+    log = "2:7(26): error: `undefined_thing' undeclared\n2:7(19): error: return value of type error\n"
+    diags = parse_log(log, vs)
+    assert [(d.path.endswith("inc.glsl"), d.line, d.column) for d in diags] == [(True, 7, 26), (True, 7, 19)]
+    # Mesa's semantic errors lose the source number; the line number alone still finds the file
+    lost = parse_log("0:200007(26): error: `undefined_thing' undeclared", vs)[0]
+    assert lost.path.endswith("inc.glsl") and lost.line == 7
+    text = diags[0].format()
+    assert "inc.glsl:7:26: error: `undefined_thing' undeclared" in text
+    assert "float broken() { return undefined_thing; }" in text
+    caret_line = text.splitlines()[-1]
+    assert caret_line.index("^") - caret_line.index("|") - 2 == 25
+
+
+def test_nvidia_log_maps_the_same_way(tmp_path):
+    vs = _planted(tmp_path)
+    log = '2(7) : error C1008: undefined variable "undefined_thing"\n1(3) : warning C7050: "x" might be used before being initialized\n'
+    diags = parse_log(log, vs)
+    assert diags[0].path.endswith("inc.glsl") and diags[0].line == 7 and diags[0].severity == "error"
+    assert "C1008" in diags[0].message
+    assert diags[1].path.endswith("main.glsl") and diags[1].line == 3 and diags[1].severity == "warning"
+
+
+def test_amd_intel_log_format(tmp_path):
+    vs = _planted(tmp_path)
+    diags = parse_log("ERROR: 2:7: 'undefined_thing' : undeclared identifier\nERROR: 1 compilation errors.\n", vs)
+    assert diags[0].path.endswith("inc.glsl") and diags[0].line == 7
+    assert len(diags) == 2
+
+
+def test_injected_lines_are_named_as_glslkits(tmp_path):
+    fx = parse_effect("-- Vertex\nvoid main(){}\n", defines={"BAD": "1 +"})
+    diags = parse_log("0:2(1): error: syntax error", fx.stages["vertex"])
+    assert diags[0].path == "<glslkit>"
+    assert diags[0].source_line == "#define BAD 1 +"
