@@ -93,3 +93,12 @@ def test_demo_list(capsys):
     out = capsys.readouterr().out
     assert "icosphere" in out and "quad" in out
     assert main(["demo", "nosuchdemo"]) == 2
+
+
+def test_bench_tess_json(gpu, capsys):
+    assert main(["bench", "tess", "--json", "--size", "32"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    rows = {r["level"]: r for r in data["rows"]}
+    assert rows[8]["triangles"] == 20 * (3 * 64 // 2)  # the spec's count, again
+    assert all(r["tess_tris_per_s"] > 0 and r["stored_tris_per_s"] > 0 for r in data["rows"])
+    assert data["renderer"] == gpu.caps.renderer

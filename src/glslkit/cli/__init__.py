@@ -69,6 +69,14 @@ def create_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=_args.positive, default=None, metavar="N", help="panel size in pixels")
     _common_gl(p)
     p.set_defaults(run=_verbs.demo)
+
+    p = sub.add_parser("bench", help="throughput figures, with the baseline measured in the same run")
+    p.add_argument("name", nargs="?", metavar="NAME", help="one benchmark (default: all); see --list")
+    p.add_argument("--list", action="store_true", help="list the benchmarks")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.add_argument("--size", type=_args.positive, default=None, metavar="N")
+    _common_gl(p)
+    p.set_defaults(run=_verbs.bench)
     return parser
 
 

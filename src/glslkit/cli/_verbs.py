@@ -162,3 +162,29 @@ def demo(args: argparse.Namespace) -> int:
                 print(f"{name}: wrote {path}")
             print(f"{name}: done in {dt:.1f} s")
     return 0
+
+
+def bench(args: argparse.Namespace) -> int:
+    from ..benchmarks import BENCHMARKS
+
+    if args.list:
+        for name, mod in BENCHMARKS.items():
+            print(f"{name:<8}  {mod.TITLE}")
+        return 0
+    if args.name and args.name not in BENCHMARKS:
+        raise UsageProblem(f"no benchmark {args.name!r}; the benchmarks are: {', '.join(BENCHMARKS)}")
+    names = [args.name] if args.name else list(BENCHMARKS)
+    results = []
+    with _context(args) as gpu:
+        for name in names:
+            mod = BENCHMARKS[name]
+            if not args.json:
+                print(f"== {name}: {mod.TITLE}", flush=True)
+            kwargs = {"size": args.size} if args.size else {}
+            result = mod.run(gpu, **kwargs)
+            results.append(result)
+            if not args.json:
+                print("\n".join(mod.table(result)), flush=True)
+    if args.json:
+        print(json.dumps(results if len(results) > 1 else results[0], indent=2))
+    return 0
