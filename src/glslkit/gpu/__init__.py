@@ -6,7 +6,7 @@ from ._egl import EglDevice, probe
 from ._program import AttributeInfo, Effect, GlslkitWarning, UniformInfo
 from ._query import DrawStats
 from ._target import FORMATS, Target, TargetSpec, projected_radius_px
-from ._types import GlslType, glsl_type
+from ..glsltypes import GlslType, glsl_type
 
 __all__ = [
     "FORMATS",

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import GlslkitError, ShaderError, UniformError
 from ..source import STAGE_TITLES, Declarations, EffectSource, Stage, parse_log, scan
-from ._types import GlslType, glsl_type
+from ..glsltypes import GlslType, glsl_type
 
 if TYPE_CHECKING:
     from ._context import Context
@@ -228,6 +228,14 @@ class Effect:
             for n, u in self.uniforms.items()
             if n not in self.values and not self.has_initializer(n)
         ]
+
+    # -- blocks ---------------------------------------------------------------
+    def driver_blocks(self) -> dict[str, Any]:
+        """Every active block with the driver's size and member offsets (any layout)."""
+        from ._introspect import driver_blocks
+
+        self.context.activate()
+        return driver_blocks(self.context.gl, self.program.glo)
 
     # -- lifetime -------------------------------------------------------------
     def release(self) -> None:

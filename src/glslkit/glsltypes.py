@@ -1,4 +1,4 @@
-"""GL type enums as GLSL names, with the shape a value must have."""
+"""GLSL types: GL enums as names, with the shape and scalar kind a value must have. No GL."""
 
 from __future__ import annotations
 
@@ -19,6 +19,10 @@ class GlslType:
     @property
     def is_matrix(self) -> bool:
         return self.columns > 1
+
+    @property
+    def scalar_size(self) -> int:
+        return 8 if self.base == "double" else 4
 
 
 def _table() -> dict[int, GlslType]:

@@ -1,0 +1,311 @@
+"""std140 and std430 offsets from the GL 4.5 spec (section 7.6.2.2), and packing into bytes.
+
+Vocabulary: N is the scalar size (4, or 8 for double). Base alignment of a scalar is N,
+of vec2 2N, of vec3 and vec4 4N. A matrix is an array of its column vectors (row vectors
+when row_major). In std140, arrays and structs round their alignment up to a vec4 (16);
+std430 does not.
+"""
+
+from __future__ import annotations
+
+import difflib
+import itertools
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import LayoutError
+from ..glsltypes import GLSL_TYPES, GlslType
+from ._parse import BlockDecl, Declarations, MemberDecl
+
+
+def _round(x: int, a: int) -> int:
+    return (x + a - 1) // a * a
+
+
+def _vec_align(n: int, scalar: int) -> int:
+    return scalar * (1 if n == 1 else 2 if n == 2 else 4)
+
+
+@dataclass(frozen=True)
+class Field:
+    """One member as laid out: offsets are from the block's start."""
+
+    name: str
+    type: GlslType | None  # None for a struct
+    struct: str | None
+    dims: tuple[int | None, ...]
+    offset: int
+    align: int
+    size: int  # bytes, all array elements included (one element for a runtime array)
+    strides: tuple[int, ...]  # per array dimension, outermost first
+    element_size: int  # one element, without trailing array padding
+    matrix_stride: int
+    row_major: bool
+    children: tuple[Field, ...] = ()  # a struct's members, offsets relative to one element
+    content: int = 0  # bytes from `offset` to the end of the last byte of data (no trailing padding)
+
+    @property
+    def array_stride(self) -> int:
+        return self.strides[-1] if self.strides else 0
+
+
+@dataclass(frozen=True)
+class Leaf:
+    """A basic-typed member as the driver names it: 'Block.lights[1].color'."""
+
+    name: str
+    type: str
+    offset: int
+    array_size: int  # 1 for a non-array, 0 for a runtime-sized array
+    array_stride: int
+    matrix_stride: int
+    row_major: bool
+    size: int
+    align: int
+
+
+class _Engine:
+    def __init__(self, decls: Declarations, std: str):
+        self.decls = decls
+        self.std = std
+
+    def element(self, m: MemberDecl, row_major: bool) -> tuple[int, int, int, tuple[Field, ...], GlslType | None, int]:
+        """(align, size, matrix_stride, children, type, content) of one element of `m`."""
+        t = GLSL_TYPES.get(m.type_name)
+        if t is None:
+            struct = self.decls.structs[m.type_name]
+            children, offset, align = [], 0, 0
+            for c in struct.members:
+                f = self.field(c, offset, row_major if c.row_major is None else c.row_major)
+                children.append(f)
+                offset = f.offset + f.size
+                align = max(align, f.align)
+            if self.std == "std140":
+                align = _round(align, 16)
+            content = max((c.offset + c.content for c in children), default=0)
+            return align, _round(offset, align), 0, tuple(children), None, content
+        if t.base in ("sampler", "image"):
+            raise LayoutError(f"'{m.name}': {t.name} cannot be a block member", line=m.line)
+        n = t.scalar_size
+        if t.is_matrix:
+            vec, count = (t.columns, t.rows) if row_major else (t.rows, t.columns)
+            va = _vec_align(vec, n)
+            if self.std == "std140":
+                va = _round(va, 16)
+            return va, va * count, va, (), t, va * (count - 1) + vec * n
+        return _vec_align(t.rows, n), t.rows * n, 0, (), t, t.rows * n
+
+    def field(self, m: MemberDecl, offset: int, row_major: bool) -> Field:
+        align, size, mstride, children, t, content = self.element(m, row_major)
+        esize = size
+        strides: list[int] = []
+        if m.dims:
+            if self.std == "std140":
+                align = _round(align, 16)
+            stride = _round(size, align)
+            for d in reversed(m.dims):
+                strides.insert(0, stride)
+                stride *= d if d is not None else 1
+            size = stride
+            content += sum(((d or 1) - 1) * st for d, st in zip(m.dims, strides, strict=True))
+        off = _round(offset, align)
+        return Field(m.name, t, m.type_name if t is None else None, m.dims, off, align, size,
+                     tuple(strides), esize, mstride, bool(row_major and t is not None and t.is_matrix), children,
+                     content)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class BlockLayout:
+    """A block's members laid out by std140 or std430, with pack/unpack."""
+
+    decl: BlockDecl
+    std: str
+    fields: tuple[Field, ...]
+    size: int
+
+    @property
+    def name(self) -> str:
+        return self.decl.name
+
+    def leaves(self, *, every_element: bool = False) -> list[Leaf]:
+        """Basic-typed members named as glGetProgramResourceName names them.
+
+        For a buffer block the spec lists only the first element of a top-level array of
+        aggregates; `every_element` lists them all (Mesa 22 does so for arrays of arrays).
+        """
+        prefix = f"{self.decl.name}." if self.decl.instance else ""
+        out: list[Leaf] = []
+        for f in self.fields:
+            _leaves(f, prefix, 0, out, top_level_buffer=self.decl.kind == "buffer" and not every_element)
+        return out
+
+    # -- packing -----------------------------------------------------------------
+    def pack(self, values: Mapping[str, Any] | np.ndarray, *, partial: bool = False) -> bytes:
+        """Values by member name (nested dicts/lists for structs and arrays) -> the block's bytes."""
+        if isinstance(values, np.ndarray | np.void) and values.dtype.names:
+            values = _from_structured(values)
+        buf = bytearray(self.size)
+        _pack_fields(self.fields, values, buf, 0, self.name, partial)
+        return bytes(buf)
+
+    def unpack(self, data: bytes) -> dict[str, Any]:
+        if len(data) < self.size:
+            raise LayoutError(f"block '{self.name}' needs {self.size} bytes, got {len(data)}")
+        return {f.name: _unpack_field(f, data, 0) for f in self.fields}
+
+
+def _leaves(f: Field, prefix: str, base: int, out: list[Leaf], top_level_buffer: bool) -> None:
+    name = prefix + f.name
+    dims = f.dims
+    if f.type is not None:
+        outer = dims[:-1]
+        ranges = [range(1 if (top_level_buffer and i == 0) else (d or 1)) for i, d in enumerate(outer)]
+        for idx in itertools.product(*ranges):
+            off = base + f.offset + sum(i * s for i, s in zip(idx, f.strides, strict=False))
+            suffix = "".join(f"[{i}]" for i in idx) + ("[0]" if dims else "")
+            count = 1 if not dims else (dims[-1] or 0)
+            out.append(Leaf(name + suffix, f.type.name, off, count, f.array_stride, f.matrix_stride,
+                            f.row_major, f.element_size, f.align))  # fmt: skip
+        return
+    ranges = [range(1 if (top_level_buffer and i == 0) else (d or 1)) for i, d in enumerate(dims)]
+    for idx in itertools.product(*ranges):
+        off = base + f.offset + sum(i * s for i, s in zip(idx, f.strides, strict=True))
+        suffix = "".join(f"[{i}]" for i in idx)
+        for c in f.children:
+            _leaves(c, f"{name}{suffix}.", off, out, top_level_buffer=False)
+
+
+def layout_block(decls: Declarations, block: BlockDecl, std: str | None = None) -> BlockLayout:
+    std = std or block.layout
+    if std not in ("std140", "std430"):
+        raise LayoutError(
+            f"block '{block.name}' is layout({std}): its offsets are the driver's choice; "
+            "use --verify (or Effect.block_layout) to read them, or declare it std140",
+            line=block.line,
+        )
+    engine = _Engine(decls, std)
+    fields, offset = [], 0
+    for i, m in enumerate(block.members):
+        if None in m.dims and (block.kind != "buffer" or i != len(block.members) - 1 or m.dims[0] is not None):
+            raise LayoutError(f"'{m.name}[]': only the last member of a buffer block may be runtime-sized", line=m.line)
+        f = engine.field(m, offset, block.row_major if m.row_major is None else m.row_major)
+        fields.append(f)
+        offset = f.offset + f.size
+    # The spec leaves the block's data size to the implementation (the minimum buffer size);
+    # Mesa reports the end of the last byte of data, trailing struct padding excluded,
+    # rounded up to a vec4, in both layouts.
+    end = max((f.offset + f.content for f in fields), default=0)
+    return BlockLayout(block, std, tuple(fields), _round(end, 16))
+
+
+# -- packing helpers ----------------------------------------------------------------
+
+_NP = {"float": np.float32, "double": np.float64, "int": np.int32, "uint": np.uint32, "bool": np.uint32}
+
+
+def _pack_fields(fields: tuple[Field, ...], values: Any, buf: bytearray, base: int, where: str, partial: bool) -> None:
+    if not isinstance(values, Mapping):
+        raise LayoutError(f"'{where}' is a block or struct: give a dict of its members, not {type(values).__name__}")
+    names = {f.name for f in fields}
+    for key in values:
+        if key not in names:
+            close = difflib.get_close_matches(key, names, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise LayoutError(f"'{where}' has no member '{key}'{hint} (members: {', '.join(sorted(names))})")
+    for f in fields:
+        path = f"{where}.{f.name}"
+        if f.name not in values:
+            if partial:
+                continue
+            raise LayoutError(f"member '{path}' is missing (pass partial=True to leave it zero)")
+        _pack_value(f, values[f.name], buf, base + f.offset, path, partial)
+
+
+def _pack_value(f: Field, value: Any, buf: bytearray, offset: int, path: str, partial: bool) -> None:
+    if f.dims:
+        _pack_array(f, 0, value, buf, offset, path, partial)
+    else:
+        _pack_element(f, value, buf, offset, path, partial)
+
+
+def _pack_array(f: Field, dim: int, value: Any, buf: bytearray, offset: int, path: str, partial: bool) -> None:
+    n = f.dims[dim]
+    items = list(value) if not isinstance(value, np.ndarray) else list(value)
+    if n is not None and len(items) != n:
+        raise LayoutError(f"'{path}' is an array of {n}; got {len(items)} element(s)")
+    if n is None and offset + len(items) * f.strides[dim] > len(buf):
+        buf.extend(bytes(offset + len(items) * f.strides[dim] - len(buf)))
+    for i, item in enumerate(items):
+        at = offset + i * f.strides[dim]
+        if dim + 1 < len(f.dims):
+            _pack_array(f, dim + 1, item, buf, at, f"{path}[{i}]", partial)
+        else:
+            _pack_element(f, item, buf, at, f"{path}[{i}]", partial)
+
+
+def _pack_element(f: Field, value: Any, buf: bytearray, offset: int, path: str, partial: bool) -> None:
+    if f.type is None:
+        if isinstance(value, np.void) and value.dtype.names:
+            value = _from_structured(value)
+        _pack_fields(f.children, value, buf, offset, path, partial)
+        return
+    t = f.type
+    try:
+        arr = np.asarray(value, dtype=np.float64 if t.base in ("float", "double") else np.int64)
+    except (TypeError, ValueError):
+        raise LayoutError(f"'{path}' is {t.name}; cannot read {value!r} as numbers") from None
+    dtype = _NP[t.base]
+    if t.is_matrix:
+        if arr.shape != (t.rows, t.columns):
+            if arr.size != t.components:
+                raise LayoutError(f"'{path}' is {t.name} ({t.rows}x{t.columns}); got shape {arr.shape}")
+            arr = arr.reshape(t.columns, t.rows).T  # a flat list is column-major, as in GLSL
+        vectors = arr if f.row_major else arr.T  # rows, or columns
+        for i, vec in enumerate(vectors):
+            data = vec.astype(dtype).tobytes()
+            buf[offset + i * f.matrix_stride : offset + i * f.matrix_stride + len(data)] = data
+        return
+    if arr.size != t.rows:
+        raise LayoutError(f"'{path}' is {t.name} ({t.rows} component(s)); got {arr.size} value(s)")
+    if t.base == "bool":
+        arr = (arr != 0).astype(np.int64)
+    data = arr.reshape(-1).astype(dtype).tobytes()
+    buf[offset : offset + len(data)] = data
+
+
+def _unpack_field(f: Field, data: bytes, base: int) -> Any:
+    offset = base + f.offset
+    if not f.dims:
+        return _unpack_element(f, data, offset)
+    shape = [d or 1 for d in f.dims]
+
+    def rec(dim: int, at: int) -> Any:
+        if dim == len(shape):
+            return _unpack_element(f, data, at)
+        return [rec(dim + 1, at + i * f.strides[dim]) for i in range(shape[dim])]
+
+    out = rec(0, offset)
+    return np.array(out) if f.type is not None else out
+
+
+def _unpack_element(f: Field, data: bytes, offset: int) -> Any:
+    if f.type is None:
+        return {c.name: _unpack_field(c, data, offset) for c in f.children}
+    t = f.type
+    dtype = _NP[t.base]
+    if t.is_matrix:
+        count, vec = (t.rows, t.columns) if f.row_major else (t.columns, t.rows)
+        vecs = [np.frombuffer(data, dtype, vec, offset + i * f.matrix_stride) for i in range(count)]
+        m = np.array(vecs)
+        return m if f.row_major else m.T
+    v = np.frombuffer(data, dtype, t.rows, offset).copy()
+    if t.base == "bool":
+        v = v != 0
+    return v[0] if t.rows == 1 else v
+
+
+def _from_structured(value: np.ndarray | np.void) -> dict[str, Any]:
+    return {name: value[name] for name in value.dtype.names}  # type: ignore[union-attr]

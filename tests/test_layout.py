@@ -1,0 +1,155 @@
+"""The std140/std430 engine against the GL spec's classic traps and against the driver."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from glslkit.errors import LayoutError
+from glslkit.layout import block_layouts
+
+from ._blockgen import block_source
+
+
+def _leaf(src: str, name: str):
+    (block,) = block_layouts(src)
+    return {leaf.name: leaf for leaf in block.leaves()}[name], block
+
+
+def test_float_after_vec3_sits_at_12():
+    leaf, _ = _leaf("layout(std140) uniform U { vec3 a; float b; };", "b")
+    assert leaf.offset == 12
+
+
+def test_float_array_has_a_16_byte_stride_in_std140_and_4_in_std430():
+    leaf, block = _leaf("layout(std140) uniform U { float f[4]; float after; };", "f[0]")
+    assert (leaf.array_stride, block.size) == (16, 80)
+    leaf, block = _leaf("layout(std430) buffer U { float f[4]; float after; };", "f[0]")
+    after, _ = _leaf("layout(std430) buffer U { float f[4]; float after; };", "after")
+    assert (leaf.array_stride, after.offset) == (4, 16)
+    assert block.size == 32  # the data size the drivers report: the end rounded up to 16
+
+
+def test_mat3_is_three_vec4_columns():
+    leaf, block = _leaf("layout(std140) uniform U { mat3 m; float after; };", "m")
+    assert (leaf.matrix_stride, block.size) == (16, 64)
+    after, _ = _leaf("layout(std140) uniform U { mat3 m; float after; };", "after")
+    assert after.offset == 48
+
+
+def test_struct_after_vec3_is_aligned_to_16():
+    src = "struct S { float x; }; layout(std140) uniform U { vec3 v; S s; float after; };"
+    s, _ = _leaf(src, "s.x")
+    after, _ = _leaf(src, "after")
+    assert (s.offset, after.offset) == (16, 32)  # std140 rounds the struct up to a vec4
+
+
+def test_array_of_structs():
+    src = "struct L { vec3 pos; float r; vec4 color; }; layout(std140) uniform U { L lights[3]; int n; };"
+    (block,) = block_layouts(src)
+    leaves = {leaf.name: leaf.offset for leaf in block.leaves()}
+    assert [leaves[f"lights[{i}].color"] for i in range(3)] == [16, 48, 80]
+    assert leaves["n"] == 96 and block.size == 112
+
+
+def test_bool_is_four_bytes():
+    leaf, block = _leaf("layout(std140) uniform U { bool a; bool b; bvec3 c; };", "c")
+    assert (leaf.offset, block.size) == (16, 32)
+
+
+def test_packing_round_trips_every_type_family():
+    src = (
+        "struct L { vec3 pos; float r; };\n"
+        "layout(std140) uniform U { float f; ivec2 iv; uvec3 uv; bool b; dvec2 dv; mat3 m;"
+        " layout(row_major) mat2x3 rm; float arr[3]; L lights[2]; };"
+    )
+    (block,) = block_layouts(src)
+    values = {
+        "f": 1.5, "iv": (-1, 2), "uv": (1, 2, 3), "b": True, "dv": (0.25, -8.0),
+        "m": np.arange(9.0).reshape(3, 3), "rm": np.arange(6.0).reshape(3, 2), "arr": [1, 2, 3],
+        "lights": [{"pos": (1, 2, 3), "r": 4}, {"pos": (5, 6, 7), "r": 8}],
+    }  # fmt: skip
+    data = block.pack(values)
+    assert len(data) == block.size
+    back = block.unpack(data)
+    assert back["f"] == 1.5 and back["b"] is np.True_
+    np.testing.assert_array_equal(back["m"], values["m"])
+    np.testing.assert_array_equal(back["rm"], values["rm"])
+    np.testing.assert_array_equal(back["lights"][1]["pos"], [5, 6, 7])
+
+
+def test_packing_errors_name_the_member():
+    (block,) = block_layouts("layout(std140) uniform U { vec3 color; float k; };")
+    with pytest.raises(LayoutError, match="did you mean 'color'"):
+        block.pack({"colr": (1, 2, 3), "k": 1})
+    with pytest.raises(LayoutError, match="'U.k' is missing"):
+        block.pack({"color": (1, 2, 3)})
+    with pytest.raises(LayoutError, match="'U.color' is vec3 \\(3 component"):
+        block.pack({"color": (1, 2), "k": 1})
+
+
+def test_structured_numpy_array_packs():
+    (block,) = block_layouts("layout(std430) buffer P { vec4 a; float b; };")
+    rec = np.zeros((), dtype=[("a", "f4", 4), ("b", "f4")])
+    rec["a"] = (1, 2, 3, 4)
+    rec["b"] = 5
+    back = block.unpack(block.pack(rec))
+    np.testing.assert_array_equal(back["a"], [1, 2, 3, 4])
+
+
+def test_shared_layout_needs_the_driver():
+    with pytest.raises(LayoutError, match="driver"):
+        block_layouts("uniform U { float a; };")
+
+
+def _check_against_driver(gpu, blocks: list[tuple[str, str]]) -> int:
+    decls = "".join(b[0] for b in blocks)
+    uses = " ".join(b[1] for b in blocks)
+    src = f"#version 430 core\n{decls}void main() {{ float k = 0.0; {uses} gl_Position = vec4(k); }}\n"
+    with gpu.effect(source=src.replace("#version 430 core\n", "#version 430 core\n-- Vertex\n", 1)) as fx:
+        driver = fx.driver_blocks()
+    ours = {b.name: b for b in block_layouts(src)}
+    assert set(driver) == set(ours), src
+    for name, db in driver.items():
+        ob = ours[name]
+        assert db.size == ob.size, f"{name}: size driver {db.size} vs {ob.size}\n{src}"
+        leaves = {leaf.name: leaf for leaf in ob.leaves(every_element=db.kind == "buffer")}
+        if db.kind == "uniform":  # std140 blocks keep every member active
+            assert set(db.members) == set(leaves), f"{name}: names differ\n{src}"
+        else:  # Mesa may still drop a buffer variable it proves unneeded
+            assert set(db.members) <= set(leaves), f"{name}: names differ\n{src}"
+            assert db.members, src
+        for mname, dm in db.members.items():
+            lf = leaves[mname]
+            got = (lf.offset, lf.array_stride, lf.matrix_stride, lf.row_major, lf.array_size, lf.type)
+            want = (dm.offset, dm.array_stride, dm.matrix_stride, dm.row_major, dm.array_size, dm.type)
+            assert got == want, f"{mname}: ours {got} driver {want}\n{src}"
+    return len(blocks)
+
+
+COUNTS = {"std140": 0, "std430": 0}
+
+
+@settings(max_examples=100, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])  # fmt: skip
+@given(data=st.data())
+def test_std140_uniform_blocks_match_the_driver(gpu, data):
+    blocks = [data.draw(block_source(i, "uniform", "std140")) for i in range(5)]
+    COUNTS["std140"] += _check_against_driver(gpu, blocks)
+
+
+@settings(max_examples=100, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])  # fmt: skip
+@given(data=st.data())
+def test_std430_buffer_blocks_match_the_driver(gpu, data):
+    blocks = [data.draw(block_source(i, "buffer", "std430")) for i in range(5)]
+    COUNTS["std430"] += _check_against_driver(gpu, blocks)  # 5 blocks and their 5 twins
+
+
+def test_property_tests_covered_500_blocks_each():
+    # runs after the two property tests in file order
+    if COUNTS["std140"] == 0:
+        pytest.skip("property tests not run in this session")
+    assert COUNTS["std140"] >= 500 and COUNTS["std430"] >= 500, COUNTS
