@@ -102,3 +102,19 @@ def test_bench_tess_json(gpu, capsys):
     assert rows[8]["triangles"] == 20 * (3 * 64 // 2)  # the spec's count, again
     assert all(r["tess_tris_per_s"] > 0 and r["stored_tris_per_s"] > 0 for r in data["rows"])
     assert data["renderer"] == gpu.caps.renderer
+
+
+def test_layout_verb_table_verify_and_json(gpu, capsys):
+    fx = str(EXAMPLES / "blocks.glsl")
+    assert main(["layout", fx, "--verify"]) == 0
+    out = capsys.readouterr().out
+    assert "124     4     4                       float exposure" in out
+    assert "no differences" in out
+    assert main(["layout", fx, "--block", "Particles", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data[0]["members"][0]["array_stride"] == 4
+    assert main(["layout", fx, "--block", "Nope"]) == 2
+    assert main(["layout", fx, "--std430", "--block", "Scene", "--json"]) == 0
+    scene = json.loads(capsys.readouterr().out)[0]
+    weights = next(m for m in scene["members"] if m["name"] == "weights[0]")
+    assert weights["array_stride"] == 4

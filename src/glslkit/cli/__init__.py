@@ -62,6 +62,17 @@ def create_parser() -> argparse.ArgumentParser:
     _common_gl(p)
     p.set_defaults(run=_verbs.render)
 
+    p = sub.add_parser("layout", help="offset, size, alignment and strides of every block member (std140/std430)")
+    p.add_argument("file", metavar="FILE", help="a GLSL or effect file with uniform/buffer blocks")
+    p.add_argument("--block", metavar="NAME", help="only this block")
+    std = p.add_mutually_exclusive_group()
+    std.add_argument("--std140", dest="std", action="store_const", const="std140", help="lay every block out as std140")
+    std.add_argument("--std430", dest="std", action="store_const", const="std430", help="lay every block out as std430")
+    p.add_argument("--verify", action="store_true", help="compile the blocks on the driver and diff its offsets")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    _common_gl(p)
+    p.set_defaults(run=_verbs.layout)
+
     p = sub.add_parser("demo", help="the lecture's case studies, rendered")
     p.add_argument("name", nargs="?", metavar="NAME", help="one demo (default: all); see --list")
     p.add_argument("--list", action="store_true", help="list the demos")

@@ -188,3 +188,103 @@ def bench(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(results if len(results) > 1 else results[0], indent=2))
     return 0
+
+
+def layout(args: argparse.Namespace) -> int:
+    from ..layout import block_layouts
+    from ..source._text import read_text
+
+    _require_files([args.file])
+    text = read_text(Path(args.file), args.file)
+    blocks = block_layouts(text, args.file, std=args.std)
+    if args.block:
+        chosen = [b for b in blocks if b.name == args.block]
+        if not chosen:
+            names = ", ".join(b.name for b in blocks) or "none"
+            raise UsageProblem(f"no block {args.block!r} in {args.file} (blocks: {names})")
+        blocks = chosen
+    if not blocks:
+        print(f"{args.file}: no uniform or buffer blocks")
+        return 0
+    mismatches = _verify_layout(args, text, blocks) if args.verify else None
+    if args.json:
+        out = [
+            {"block": b.name, "kind": b.decl.kind, "layout": b.std, "size": b.size,
+             "members": [vars(leaf) for leaf in b.leaves()]}
+            for b in blocks
+        ]  # fmt: skip
+        print(json.dumps(out if mismatches is None else {"blocks": out, "mismatches": mismatches}, indent=2))
+    else:
+        for b in blocks:
+            print("\n".join(_layout_table(b)))
+        if mismatches is not None:
+            for line in mismatches:
+                print(f"MISMATCH {line}")
+            print(f"verified against {args.renderer}: {'no differences' if not mismatches else f'{len(mismatches)} difference(s)'}")
+    return 1 if mismatches else 0
+
+
+def _layout_table(b) -> list[str]:  # noqa: ANN001 - BlockLayout
+    lines = [f"{b.decl.kind} block {b.name} ({b.std}), {b.size} bytes"]
+    lines.append(f"  {'offset':>6} {'size':>5} {'align':>5} {'array':>5} {'stride':>6} {'mstride':>7}  member")
+    end = 0
+    for leaf in sorted(b.leaves(), key=lambda lf: lf.offset):
+        if leaf.offset > end:
+            lines.append(f"  {end:>6} {leaf.offset - end:>5} {'':>5} {'':>5} {'':>6} {'':>7}  (padding)")
+        count = leaf.array_size if leaf.array_size != 1 else ""
+        lines.append(
+            f"  {leaf.offset:>6} {leaf.size:>5} {leaf.align:>5} {count!s:>5} {leaf.array_stride or '':>6} "
+            f"{leaf.matrix_stride or '':>7}  {leaf.type} {leaf.name}{' (row_major)' if leaf.row_major else ''}"
+        )
+        n = max(leaf.array_size, 1)
+        end = max(end, leaf.offset + (n - 1) * leaf.array_stride + leaf.size)
+    if b.size > end:
+        lines.append(f"  {end:>6} {b.size - end:>5} {'':>5} {'':>5} {'':>6} {'':>7}  (padding to the block size)")
+    return lines
+
+
+def _verify_layout(args: argparse.Namespace, text: str, blocks: list) -> list[str]:
+    """Compile the declarations into a vertex shader that reads one member of each block."""
+    import re
+
+    from ..errors import InputError
+
+    version = re.search(r"^\s*#\s*version\s+(\d+)", text, re.M)
+    decls = "\n".join(ln for ln in text.splitlines() if not re.match(r"\s*#\s*version|\s*--", ln))
+    decls = re.sub(r"\bvoid\s+main\s*\(", "void _glslkit_user_main(", decls)
+    uses = []
+    for b in blocks:
+        leaf = b.leaves()[0]
+        name = leaf.name
+        if b.decl.instance:
+            name = b.decl.instance + name[len(b.name):]
+        uses.append(f"if ({name} != {leaf.type}(0)) k += 1.0;")
+    src = f"#version {max(430, int(version.group(1)) if version else 430)} core\n-- Vertex\n{decls}\n"
+    src += f"void main() {{ float k = 0.0; {' '.join(uses)} gl_Position = vec4(k); }}\n"
+    with _context(args) as gpu:
+        args.renderer = gpu.caps.renderer
+        try:
+            fx = gpu.effect(source=src)
+        except ShaderError as exc:
+            raise InputError(f"the blocks do not compile on the driver:\n{exc}", path=args.file) from None
+        driver = fx.driver_blocks()
+        fx.release()
+    out = []
+    for b in blocks:
+        db = driver.get(b.name)
+        if db is None:
+            out.append(f"{b.name}: the driver reports no such active block")
+            continue
+        if db.size != b.size:
+            out.append(f"{b.name}: size {b.size}, driver {db.size}")
+        ours = {leaf.name: leaf for leaf in b.leaves(every_element=True)}
+        for name, dm in db.members.items():
+            lf = ours.get(name)
+            if lf is None:
+                out.append(f"{name}: reported by the driver, not by glslkit")
+                continue
+            for what, a, c in (("offset", lf.offset, dm.offset), ("array stride", lf.array_stride, dm.array_stride),
+                               ("matrix stride", lf.matrix_stride, dm.matrix_stride)):  # fmt: skip
+                if a != c:
+                    out.append(f"{name}: {what} {a}, driver {c}")
+    return out
