@@ -40,7 +40,7 @@ def run(gpu: Context, size: int = 512, repeats: int = 5) -> dict[str, Any]:
             uniforms = {"innerTess": level, "outerTess": level}
             box: dict[str, Any] = {}
 
-            def tessellated() -> int:
+            def tessellated(box: dict = box, uniforms: dict = uniforms) -> int:
                 target.clear()
                 box["stats"] = target.draw(fx, ico, uniforms=uniforms)
                 return box["stats"].gpu_ns
@@ -51,7 +51,7 @@ def run(gpu: Context, size: int = 512, repeats: int = 5) -> dict[str, Any]:
             stacks = max(2, round(math.sqrt(tris / 4)))
             sphere = geometry.uv_sphere(stacks=stacks, slices=2 * stacks)
 
-            def stored() -> int:
+            def stored(box: dict = box, sphere: geometry.Mesh = sphere) -> int:
                 target.clear()
                 box["base"] = target.draw(plain, sphere)
                 return box["base"].gpu_ns

@@ -9,7 +9,16 @@ from ..errors import InputError
 from ._camera import OrbitCamera, look_at, perspective
 from ._files import FILE_SUFFIXES, load_mesh_file
 from ._mesh import ATTRIBUTES, Mesh, Primitive, make_mesh
-from ._shapes import bezier_patch, cube, fullscreen, icosahedron, plane, quad_patch, teapot, uv_sphere
+from ._shapes import (
+    bezier_patch,
+    cube,
+    fullscreen,
+    icosahedron,
+    plane,
+    quad_patch,
+    teapot,
+    uv_sphere,
+)
 
 BUILTIN: dict[str, Callable[[], Mesh]] = {
     "icosahedron": icosahedron,

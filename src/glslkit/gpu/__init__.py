@@ -1,12 +1,12 @@
 """Everything that talks to OpenGL: context, programs, targets, queries."""
 
+from ..glsltypes import GlslType, glsl_type
 from ._bind import MODES, attribute_key
 from ._context import Caps, Context
 from ._egl import EglDevice, probe
 from ._program import AttributeInfo, Effect, GlslkitWarning, UniformInfo
 from ._query import DrawStats
 from ._target import FORMATS, Target, TargetSpec, projected_radius_px
-from ..glsltypes import GlslType, glsl_type
 
 __all__ = [
     "FORMATS",

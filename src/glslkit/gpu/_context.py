@@ -157,6 +157,7 @@ class Context:
             self.notes.append("fell back after: " + "; ".join(tried))
         self.gl = GL()
         self._objects: dict[int, tuple[str, str, Any]] = {}
+        self._bindings: dict[tuple[str, str], int] = {}  # (kind, block name) -> binding point
         self._counter = 0
         self._caps: Caps | None = None
         # A standalone EGL context has no default framebuffer; keep one bound so that
@@ -246,6 +247,23 @@ class Context:
 
         self.activate()
         return Target(self, TargetSpec.make(size, color, depth, samples))
+
+    def block_buffer(self, layout: Any, values: Mapping[str, Any] | None = None) -> Any:
+        """A buffer for one block (a layout.BlockLayout), optionally packed with `values`."""
+        from ._buffer import BlockBuffer
+
+        self.activate()
+        return BlockBuffer(self, layout, values)
+
+    def binding_for(self, kind: str, name: str, explicit: int | None) -> int:
+        """The binding point of a block: its layout(binding=N), else one per name, the same in every program."""
+        key = (kind, name)
+        if explicit is not None and explicit > 0:
+            self._bindings[key] = explicit
+        if key not in self._bindings:
+            used = {b for (k, _), b in self._bindings.items() if k == kind}
+            self._bindings[key] = next(i for i in range(1, 1 << 16) if i not in used)
+        return self._bindings[key]
 
     # -- lifetime -------------------------------------------------------------
     def release(self) -> None:

@@ -12,8 +12,8 @@ import moderngl
 import numpy as np
 
 from ..errors import GlslkitError, ShaderError, UniformError
-from ..source import STAGE_TITLES, Declarations, EffectSource, Stage, parse_log, scan
 from ..glsltypes import GlslType, glsl_type
+from ..source import STAGE_TITLES, Declarations, EffectSource, Stage, parse_log, scan
 
 if TYPE_CHECKING:
     from ._context import Context
@@ -76,6 +76,7 @@ class Effect:
             elif isinstance(member, moderngl.UniformBlock | moderngl.StorageBlock):
                 self.blocks[name] = member
         self.values: dict[str, Any] = {}
+        self.bound_blocks: dict[str, Any] = {}
         self._warned: set[str] = set()
         self._key = context._track("Effect", source.name, self)
 
@@ -230,6 +231,32 @@ class Effect:
         ]
 
     # -- blocks ---------------------------------------------------------------
+    def bind_block(self, name: str, buffer: Any) -> None:
+        """Attach a BlockBuffer to the block `name` at its shared binding point."""
+        self.context.activate()
+        if name not in self.blocks:
+            close = difflib.get_close_matches(name, list(self.blocks), n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise UniformError(f"{self.source.name}: no active block '{name}'{hint} (blocks: {', '.join(self.blocks) or 'none'})")
+        info = self.driver_blocks()[name]
+        if buffer.size < info.size:
+            raise UniformError(f"block '{name}' needs {info.size} bytes; the buffer has {buffer.size}")
+        binding = self.context.binding_for(info.kind, name, info.binding)
+        self.blocks[name].binding = binding
+        self.bound_blocks[name] = (buffer, binding)
+
+    def use_blocks(self) -> None:
+        """Before a draw: every active block has a buffer, and each buffer is at its binding."""
+        missing = [n for n in self.blocks if n not in self.bound_blocks]
+        if missing:
+            raise UniformError(
+                f"{self.source.name}: block{'s' * (len(missing) > 1)} {', '.join(missing)} "
+                "ha{} no buffer bound; create one with gpu.block_buffer(layout, values) and "
+                "fx.bind_block(name, buffer)".format("ve" if len(missing) > 1 else "s")
+            )
+        for buffer, binding in self.bound_blocks.values():
+            buffer.bind(binding)
+
     def driver_blocks(self) -> dict[str, Any]:
         """Every active block with the driver's size and member offsets (any layout)."""
         from ._introspect import driver_blocks

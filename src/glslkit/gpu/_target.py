@@ -117,6 +117,7 @@ class Target:
         filled = self._fill_conventions(effect, mesh, camera)
         try:
             self._check_unset(effect)
+            effect.use_blocks()
             return self._submit(effect, mesh, mode, pv, instances, cull, depth_test, wireframe)
         finally:
             for name in filled:

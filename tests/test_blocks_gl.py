@@ -1,0 +1,71 @@
+"""A block packed by glslkit, bound at a shared binding, read back by shaders."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import glslkit as gk
+from glslkit.layout import block_layouts
+
+BLOCK = """
+struct Light { vec3 pos; float r; };
+layout(std140) uniform Params {
+    float f; ivec2 iv; uvec3 uv; bool b; vec3 v3; float after; mat3 m;
+    layout(row_major) mat2x3 rm; float arr[3]; Light lights[2];
+};
+"""
+# Each output texel is one value read from the block.
+READS = [
+    "f", "float(iv.y)", "float(uv.z)", "b ? 1.0 : 0.0", "v3.z", "after", "m[1][2]", "rm[1][0]",
+    "arr[2]", "lights[1].pos.y", "lights[1].r", "m[2][0]",
+]  # fmt: skip
+
+
+def _effect_source() -> str:
+    n = len(READS)
+    body = " ".join(f"if (i == {k}) x = {e};" for k, e in enumerate(READS))
+    return (
+        f"#version 430 core\n{BLOCK}\n-- Vertex\nvoid main() {{ gl_Position = vec4(float(2 * gl_VertexID - {n - 1}) / {n}.0, 0, 0, 1); }}\n"
+        f"-- Fragment\nout vec4 c;\nvoid main() {{ int i = int(gl_FragCoord.x); float x = -1.0; {body} c = vec4(x); }}\n"
+    )
+
+
+VALUES = {
+    "f": 1.5, "iv": (-3, 7), "uv": (1, 2, 9), "b": True, "v3": (0.1, 0.2, 0.3), "after": 4.25,
+    "m": np.arange(9.0).reshape(3, 3), "rm": np.arange(6.0).reshape(3, 2) + 10, "arr": [5, 6, 7],
+    "lights": [{"pos": (1, 2, 3), "r": 4}, {"pos": (5, 6, 7), "r": 8}],
+}  # fmt: skip
+
+
+def test_packed_block_reads_back_in_the_shader(gpu):
+    (layout,) = block_layouts(BLOCK)
+    expected = [1.5, 7, 9, 1, 0.3, 4.25, VALUES["m"][2, 1], VALUES["rm"][0, 1], 7, 6, 8, VALUES["m"][0, 2]]
+    mesh = gk.meshes.make_mesh("points", np.zeros((len(READS), 3)), primitive="points")
+    with gpu.effect(source=_effect_source()) as fx, gpu.block_buffer(layout, VALUES) as buf, gpu.target((len(READS), 1), color=["r32f"]) as t:
+        t.clear((-2, 0, 0, 0))
+        with pytest.raises(gk.UniformError, match="Params has no buffer bound"):
+            t.draw(fx, mesh)
+        fx.bind_block("Params", buf)
+        t.draw(fx, mesh)
+        got = t.read()[0, :, 0]
+    np.testing.assert_allclose(got, expected, rtol=1e-6)
+
+
+def test_two_programs_share_one_binding(gpu):
+    src = "#version 430 core\nlayout(std140) uniform Shared { vec4 color; };\n-- Vertex\nvoid main() { gl_Position = vec4(0, 0, 0, 1); }\n-- Fragment\nout vec4 c; void main() { c = color * {k}; }\n"
+    (layout,) = block_layouts("layout(std140) uniform Shared { vec4 color; };")
+    mesh = gk.meshes.make_mesh("pt", np.zeros((1, 3)), primitive="points")
+    with gpu.effect(source=src.replace("{k}", "1.0")) as a, gpu.effect(source=src.replace("{k}", "2.0")) as b, \
+            gpu.block_buffer(layout, {"color": (0.25, 0.125, 0.0625, 0.5)}) as buf, gpu.target((1, 1), color=["rgba32f"]) as t:  # fmt: skip
+        a.bind_block("Shared", buf)
+        b.bind_block("Shared", buf)
+        assert a.blocks["Shared"].binding == b.blocks["Shared"].binding
+        t.clear()
+        t.draw(a, mesh)
+        np.testing.assert_allclose(t.read()[0, 0], [0.25, 0.125, 0.0625, 0.5])
+        t.clear()
+        t.draw(b, mesh)
+        np.testing.assert_allclose(t.read()[0, 0], [0.5, 0.25, 0.125, 1.0])
+        with pytest.raises(gk.UniformError, match="did you mean 'Shared'"):
+            a.bind_block("Shard", buf)
