@@ -62,19 +62,21 @@ def cube(size: float = 2.0) -> Mesh:
     return make_mesh("cube", pos, normals=nrm, texcoords=uv, indices=idx)
 
 
+def _grid_indices(rows: int, cols: int) -> np.ndarray:
+    """Two triangles per cell of a (rows+1) x (cols+1) vertex grid, row-major."""
+    i, j = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
+    a = (i * (cols + 1) + j).reshape(-1)
+    b = a + cols + 1
+    return np.stack([a, b, a + 1, a + 1, b, b + 1], axis=1).reshape(-1)
+
+
 def uv_sphere(radius: float = 1.0, stacks: int = 32, slices: int = 64) -> Mesh:
     phi = np.linspace(0, np.pi, stacks + 1)
     theta = np.linspace(0, 2 * np.pi, slices + 1)
     th, ph = np.meshgrid(theta, phi)
     n = np.stack([np.sin(ph) * np.cos(th), np.cos(ph), -np.sin(ph) * np.sin(th)], axis=-1).reshape(-1, 3)
     uv = np.stack([th / (2 * np.pi), 1 - ph / np.pi], axis=-1).reshape(-1, 2)
-    idx = []
-    row = slices + 1
-    for i in range(stacks):
-        for j in range(slices):
-            a, b = i * row + j, (i + 1) * row + j
-            idx += [a, b, a + 1, a + 1, b, b + 1]
-    return make_mesh("sphere", n * radius, normals=n, texcoords=uv, indices=np.array(idx))
+    return make_mesh("sphere", n * radius, normals=n, texcoords=uv, indices=_grid_indices(stacks, slices))
 
 
 def plane(size: float = 2.0, divisions: int = 1) -> Mesh:
@@ -84,13 +86,7 @@ def plane(size: float = 2.0, divisions: int = 1) -> Mesh:
     pos = np.stack([x, np.zeros_like(x), z], axis=-1).reshape(-1, 3)
     uv = np.stack([(x / size + 0.5), (z / size + 0.5)], axis=-1).reshape(-1, 2)
     nrm = np.tile([0.0, 1.0, 0.0], (len(pos), 1))
-    idx = []
-    row = divisions + 1
-    for i in range(divisions):
-        for j in range(divisions):
-            a, b = i * row + j, (i + 1) * row + j
-            idx += [a, b, a + 1, a + 1, b, b + 1]
-    return make_mesh("plane", pos, normals=nrm, texcoords=uv, indices=np.array(idx))
+    return make_mesh("plane", pos, normals=nrm, texcoords=uv, indices=_grid_indices(divisions, divisions))
 
 
 def fullscreen() -> Mesh:
