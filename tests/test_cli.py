@@ -118,3 +118,22 @@ def test_layout_verb_table_verify_and_json(gpu, capsys):
     scene = json.loads(capsys.readouterr().out)[0]
     weights = next(m for m in scene["members"] if m["name"] == "weights[0]")
     assert weights["array_stride"] == 4
+
+
+def test_capture_writes_meshes(gpu, tmp_path, capsys):
+    fx = str(EXAMPLES / "icosphere.glsl")
+    args = ["capture", fx, "--mesh", "icosahedron", "--set", "innerTess=3", "--set", "outerTess=3"]
+    assert main([*args, "-o", str(tmp_path / "s.npz")]) == 0
+    assert "260 triangles" in capsys.readouterr().out  # 20 * (3*3 + 4*1 ...) = the spec's 13 per patch
+    data = np.load(tmp_path / "s.npz")
+    assert data["faces"].shape == (260, 3)
+    np.testing.assert_allclose(np.linalg.norm(data["positions"], axis=1), 1.0, atol=1e-4)
+    assert main([*args, "-o", str(tmp_path / "s.ply")]) == 0
+    head = (tmp_path / "s.ply").read_bytes()[:200]
+    assert b"element vertex 780" in head and b"element face 260" in head
+    assert main([*args, "-o", str(tmp_path / "s.obj")]) == 0
+    lines = (tmp_path / "s.obj").read_text().splitlines()
+    assert sum(ln.startswith("f ") for ln in lines) == 260
+    assert main([*args, "-o", str(tmp_path / "s.stl")]) == 2
+    assert main([*args, "--varying", "nope", "-o", str(tmp_path / "t.npz")]) == 1
+    assert "not an output of the geometry shader" in capsys.readouterr().err

@@ -62,6 +62,14 @@ def create_parser() -> argparse.ArgumentParser:
     _common_gl(p)
     p.set_defaults(run=_verbs.render)
 
+    p = sub.add_parser("capture", help="transform-feedback capture of the last vertex stage to .ply/.obj/.npz")
+    _effect_args(p)
+    _draw_args(p)
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="output mesh (.ply, .obj, or .npz with every varying)")
+    p.add_argument("--varying", action="append", default=None, metavar="NAME", help="capture only these outputs (default: all)")
+    _common_gl(p)
+    p.set_defaults(run=_verbs.capture)
+
     p = sub.add_parser("layout", help="offset, size, alignment and strides of every block member (std140/std430)")
     p.add_argument("file", metavar="FILE", help="a GLSL or effect file with uniform/buffer blocks")
     p.add_argument("--block", metavar="NAME", help="only this block")

@@ -139,6 +139,28 @@ def render(args: argparse.Namespace) -> int:
     return 0
 
 
+def capture(args: argparse.Namespace) -> int:
+    _require_files(args.effect)
+    out = Path(args.output)
+    if out.suffix.lower() not in geometry.MESH_SUFFIXES:
+        raise UsageProblem(f"-o {args.output}: use one of {', '.join(geometry.MESH_SUFFIXES)}")
+    with _context(args) as gpu:
+        fx = _load(gpu, args)
+        mesh = geometry.mesh(args.mesh) if args.mesh else default_mesh(fx)
+        with gpu.target(args.size) as target:
+            cap = target.capture(fx, mesh, mode=args.mode, instances=args.instances, patch_vertices=args.patch_vertices,
+                                 uniforms=dict(args.set), varyings=args.varying)  # fmt: skip
+        renderer = gpu.caps.renderer
+    for note in cap.notes:
+        print(f"note: {note}", file=sys.stderr)
+    name = cap.position_name()
+    geometry.write_mesh(out, cap.positions(), cap.faces(), extra=cap.varyings)
+    space = cap.position_space
+    print(f"wrote {out}: {cap.primitives} {cap.primitive}, {cap.vertex_count} vertices ({name}, {space}; {renderer})")
+    print(f"  varyings: {', '.join(f'{k} ({v.shape[1]})' for k, v in cap.varyings.items())}")
+    return 0
+
+
 def demo(args: argparse.Namespace) -> int:
     from ..demos import DEMOS
 

@@ -19,6 +19,7 @@ from ._shapes import (
     teapot,
     uv_sphere,
 )
+from ._write import MESH_SUFFIXES, write_mesh
 
 BUILTIN: dict[str, Callable[[], Mesh]] = {
     "icosahedron": icosahedron,
@@ -47,6 +48,7 @@ __all__ = [
     "ATTRIBUTES",
     "BUILTIN",
     "FILE_SUFFIXES",
+    "MESH_SUFFIXES",
     "Mesh",
     "OrbitCamera",
     "Primitive",
@@ -63,4 +65,5 @@ __all__ = [
     "quad_patch",
     "teapot",
     "uv_sphere",
+    "write_mesh",
 ]

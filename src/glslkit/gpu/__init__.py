@@ -2,6 +2,7 @@
 
 from ..glsltypes import GlslType, glsl_type
 from ._bind import MODES, attribute_key
+from ._capture import Capture
 from ._context import Caps, Context
 from ._egl import EglDevice, probe
 from ._program import AttributeInfo, Effect, GlslkitWarning, UniformInfo
@@ -12,6 +13,7 @@ __all__ = [
     "FORMATS",
     "MODES",
     "AttributeInfo",
+    "Capture",
     "Caps",
     "Context",
     "DrawStats",

@@ -104,6 +104,26 @@ class Target:
         wireframe: bool = False,
     ) -> DrawStats:
         """Draw `mesh` with `effect`; returns the primitives generated and GPU time."""
+        mode, pv = self.prepare(effect, mesh, mode, instances, patch_vertices, uniforms)
+        filled = self._fill_conventions(effect, mesh, camera)
+        try:
+            self._check_unset(effect)
+            effect.use_blocks()
+            return self._submit(effect, mesh, mode, pv, instances, cull, depth_test, wireframe)
+        finally:
+            for name in filled:
+                effect.values.pop(name, None)
+
+    def prepare(
+        self,
+        effect: Effect,
+        mesh: Mesh,
+        mode: str | None,
+        instances: int,
+        patch_vertices: int | None,
+        uniforms: Mapping[str, Any] | None,
+    ) -> tuple[str, int | None]:
+        """Validate a draw before anything is submitted: (draw mode, vertices per patch)."""
         self.context.activate()
         if effect.is_compute:
             raise InputError(f"{effect.source.name} is a compute shader; run it with dispatch, not draw")
@@ -114,14 +134,14 @@ class Target:
         self._check_geometry_input(effect, mode)
         if instances < 1:
             raise InputError(f"instances must be at least 1, got {instances}")
+        return mode, pv
+
+    def conventions(self, effect: Effect, mesh: Mesh, camera: OrbitCamera | None) -> list[str]:
+        """Fill the conventional uniforms the effect declares and the user left unset."""
         filled = self._fill_conventions(effect, mesh, camera)
-        try:
-            self._check_unset(effect)
-            effect.use_blocks()
-            return self._submit(effect, mesh, mode, pv, instances, cull, depth_test, wireframe)
-        finally:
-            for name in filled:
-                effect.values.pop(name, None)
+        self._check_unset(effect)
+        effect.use_blocks()
+        return filled
 
     def _resolve_mode(self, effect: Effect, mesh: Mesh, mode: str | None) -> str:
         if mode is None:
@@ -225,28 +245,7 @@ class Target:
         wireframe: bool,
     ) -> DrawStats:
         mgl = self.context.mgl
-        explicit = {n for d in effect.declarations.values() for n, (_, loc) in d.inputs.items() if loc is not None}
-        binding = match_attributes(
-            {n: (a.location, True) for n, a in effect.attributes.items()}, mesh, explicit, effect.source.name
-        )
-        buffers = []
-        content = []
-        for name, key in binding.items():
-            data = mesh.attributes[key]
-            info = effect.attributes[name]
-            if info.type.base not in ("float", "unknown"):
-                raise InputError(f"vertex input '{name}' is {info.type.name}; mesh attributes are floats")
-            buf = mgl.buffer(np.ascontiguousarray(data, dtype=np.float32).tobytes())
-            buffers.append(buf)
-            content.append((buf, f"{data.shape[1]}f", name))
-        ibo = None
-        if mesh.indices is not None:
-            ibo = mgl.buffer(np.ascontiguousarray(mesh.indices, dtype=np.uint32).tobytes())
-            buffers.append(ibo)
-        if not content:  # a shader that makes its vertices from gl_VertexID
-            vao = mgl.vertex_array(effect.program, [], index_buffer=ibo, index_element_size=4)
-        else:
-            vao = mgl.vertex_array(effect.program, content, index_buffer=ibo, index_element_size=4)
+        vao, buffers = self.vertex_array(effect, mesh)
         previous_pv = mgl.patch_vertices
         try:
             self.fbo.use()
@@ -267,6 +266,36 @@ class Target:
                 b.release()
             self.context._scratch.use()
         return DrawStats(q.primitives, q.elapsed_ns, mode, mesh.element_count, instances, pv)
+
+    def vertex_array(self, effect: Effect, mesh: Mesh) -> tuple[moderngl.VertexArray, list[moderngl.Buffer]]:
+        """A VAO feeding the effect's active inputs from the mesh; the caller releases both."""
+        mgl = self.context.mgl
+        explicit = {n for d in effect.declarations.values() for n, (_, loc) in d.inputs.items() if loc is not None}
+        binding = match_attributes(
+            {n: (a.location, True) for n, a in effect.attributes.items()}, mesh, explicit, effect.source.name
+        )
+        buffers = []
+        content = []
+        for name, key in binding.items():
+            data = mesh.attributes[key]
+            info = effect.attributes[name]
+            if info.type.base not in ("float", "unknown"):
+                raise InputError(f"vertex input '{name}' is {info.type.name}; mesh attributes are floats")
+            buf = mgl.buffer(np.ascontiguousarray(data, dtype=np.float32).tobytes())
+            buffers.append(buf)
+            content.append((buf, f"{data.shape[1]}f", name))
+        ibo = None
+        if mesh.indices is not None:
+            ibo = mgl.buffer(np.ascontiguousarray(mesh.indices, dtype=np.uint32).tobytes())
+            buffers.append(ibo)
+        vao = mgl.vertex_array(effect.program, content, index_buffer=ibo, index_element_size=4)
+        return vao, buffers
+
+    def capture(self, effect: Effect, mesh: Mesh, **kwargs: Any) -> Any:
+        """Transform feedback of the last vertex stage: a Capture of every `out` (see gpu.capture)."""
+        from ._capture import capture
+
+        return capture(self, effect, mesh, **kwargs)
 
     # -- reading ----------------------------------------------------------------
     def read(self, attachment: int = 0) -> np.ndarray:
