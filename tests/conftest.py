@@ -34,3 +34,12 @@ def gpu(_session_gpu):
             obj.release()
     assert err is None, f"the test left a GL error: {err}"
     assert not leaked, f"the test leaked: {leaked}"
+
+
+def pytest_addoption(parser):
+    parser.addoption("--glslkit-bless", action="store_true", help="(re)write golden images from this run")
+
+
+def pytest_configure(config):
+    if config.getoption("--glslkit-bless", default=False):
+        os.environ["GLSLKIT_BLESS"] = "1"

@@ -25,11 +25,18 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     os.close(fd)
     try:
         yield Path(tmp)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode
         os.replace(tmp, final)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def to_uint8(image: np.ndarray) -> np.ndarray:
@@ -110,9 +117,9 @@ def contact_sheet(
     from PIL import Image, ImageDraw, ImageFont
 
     h, w = panels[0][0].shape[:2]
-    font = ImageFont.load_default()
-    label_h = 16
-    title_h = 22 if title else 0
+    font = ImageFont.load_default(size=max(9, min(13, w // 20)))  # the default 10 px drops spaces
+    label_h = 18
+    title_h = 24 if title else 0
     rows = (len(panels) + columns - 1) // columns
     sheet = Image.new("RGB", (columns * (w + pad) + pad, title_h + rows * (h + label_h + pad) + pad), background)
     draw = ImageDraw.Draw(sheet)
@@ -122,5 +129,19 @@ def contact_sheet(
         x = pad + (i % columns) * (w + pad)
         y = title_h + pad + (i // columns) * (h + label_h + pad)
         sheet.paste(Image.fromarray(to_uint8(img)[..., :3]), (x, y))
+        while len(label) > 4 and font.getlength(label) > w - 4:
+            label = label[:-2].rstrip() + "…"
         draw.text((x + 2, y + h + 2), label, fill=(220, 220, 220), font=font)
     return np.asarray(sheet)
+
+
+def save_gif(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 20.0) -> Path:
+    """An animated GIF (loops forever), written atomically."""
+    from PIL import Image
+
+    if not frames:
+        raise InputError("no frames to write", path=str(path))
+    images = [Image.fromarray(to_uint8(f)[..., :3]) for f in frames]
+    with atomic_path(path) as tmp:
+        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
+    return Path(path)

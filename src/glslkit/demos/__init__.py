@@ -4,11 +4,16 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from . import icosphere, quad
+from . import bezier, cull, icosphere, isolines, lod, quad, tessellator
 
 DEMOS: dict[str, ModuleType] = {
     "icosphere": icosphere,
     "quad": quad,
+    "bezier": bezier,
+    "cull": cull,
+    "lod": lod,
+    "isolines": isolines,
+    "tessellator": tessellator,
 }
 
 __all__ = ["DEMOS"]

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from .. import geometry
 from ..gpu import Context
-from ..images import contact_sheet, save_png
+from ..images import contact_sheet, save_gif, save_png
 from ..pipeline import RenderSpec, render
 from ._common import load, outdir
 
@@ -35,4 +37,15 @@ def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
                 name = spacing.removesuffix("_spacing").replace("fractional_", "frac_")
                 panels.append((img, f"{name} {level:g}: {stats.primitives} tris"))
     sheet = contact_sheet(panels, len(LEVELS), title="quad patch. Rows: equal, fractional_odd, fractional_even spacing. Columns: inner = outer = level")
-    return [save_png(sheet, out / "quad_levels.png")]
+    return [save_png(sheet, out / "quad_levels.png"), animate(gpu, out, panel, cam)]
+
+
+def animate(gpu: Context, out: Path, size: int, cam: geometry.OrbitCamera) -> Path:
+    """fractional_odd levels rising from 1 to 7: new vertices appear on old ones and slide out."""
+    mesh = geometry.quad_patch()
+    frames = []
+    with load(gpu, "quad.glsl", SPACING="fractional_odd_spacing") as fx:
+        for level in np.linspace(1.0, 7.0, 61):
+            spec = RenderSpec((size, size), {"TessLevelInner": level, "TessLevelOuter": level}, camera=cam, wireframe=True)
+            frames.append(render(gpu, fx, mesh, spec)[0])
+    return save_gif(frames + frames[::-1], out / "quad_fractional_odd.gif", fps=20)

@@ -114,3 +114,19 @@ def bezier_patch() -> Mesh:
     z[1:3, 1:3] = 1.0
     pos = np.stack([x, y, z], axis=-1).reshape(-1, 3)
     return make_mesh("bezier-patch", pos, primitive="patches", patch_size=16)
+
+
+def quad_grid(n: int = 8, size: float = 2.0) -> Mesh:
+    """n x n quad patches (4 control points each, shared corners) in the xz plane, y up.
+
+    Patch k = j * n + i covers cell (i, j); its corners run (x0,z0) (x1,z0) (x1,z1) (x0,z1), so
+    a bilinear TES mix(mix(p0, p1, u), mix(p3, p2, u), v) has u along +x and v along +z.
+    """
+    t = np.linspace(-size / 2, size / 2, n + 1)
+    x, z = np.meshgrid(t, t)
+    pos = np.stack([x, np.zeros_like(x), z], axis=-1).reshape(-1, 3)
+    j, i = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    a = (j * (n + 1) + i).reshape(-1)
+    idx = np.stack([a, a + 1, a + n + 2, a + n + 1], axis=1).reshape(-1)
+    uv = np.stack([(x / size + 0.5), (z / size + 0.5)], axis=-1).reshape(-1, 2)
+    return make_mesh("quad-grid", pos, texcoords=uv, indices=idx, primitive="patches", patch_size=4)

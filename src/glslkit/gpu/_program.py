@@ -78,6 +78,7 @@ class Effect:
         self.values: dict[str, Any] = {}
         self.bound_blocks: dict[str, Any] = {}
         self._warned: set[str] = set()
+        self._twin: Effect | None = None
         self._key = context._track("Effect", source.name, self)
 
     # -- compiling ------------------------------------------------------------
@@ -264,8 +265,28 @@ class Effect:
         self.context.activate()
         return driver_blocks(self.context.gl, self.program.glo)
 
+    def wireframe_twin(self) -> Effect:
+        """The same effect linked a second time, with this one's uniforms and blocks.
+
+        llvmpipe (Mesa 22.3) corrupts its heap when one tessellation program is drawn with
+        polygon mode LINE after FILL (or the reverse): "realloc(): invalid next size", or a
+        blank image. A program kept for line mode alone is stable, so software renderers draw
+        wireframes with this twin.
+        """
+        if self._twin is None:
+            self._twin = Effect(self.context, self.source, varyings=self.varyings)
+        twin = self._twin
+        for name, value in self.values.items():
+            twin[name] = value
+        for name, (buffer, _binding) in self.bound_blocks.items():
+            twin.bind_block(name, buffer)
+        return twin
+
     # -- lifetime -------------------------------------------------------------
     def release(self) -> None:
+        if self._twin is not None:
+            self._twin.release()
+            self._twin = None
         if self.program is not None:
             self.program.release()
             self.program = None  # type: ignore[assignment]

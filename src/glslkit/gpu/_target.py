@@ -245,6 +245,8 @@ class Target:
         wireframe: bool,
     ) -> DrawStats:
         mgl = self.context.mgl
+        if wireframe and effect.has_tessellation and self.context.caps.is_software:
+            effect = effect.wireframe_twin()  # see Effect.wireframe_twin: an llvmpipe heap bug
         vao, buffers = self.vertex_array(effect, mesh)
         previous_pv = mgl.patch_vertices
         try:

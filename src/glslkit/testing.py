@@ -1,0 +1,74 @@
+"""Shader testing helpers: compare an image with a reviewed golden PNG, with a tolerance.
+
+On a mismatch the actual image, the golden and a magnified difference are written next to
+each other, and the message gives the worst pixel and the fraction of pixels that differ.
+Set GLSLKIT_BLESS=1 (or pass --glslkit-bless to pytest) to (re)write the goldens.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .images import load_image, save_png, to_uint8
+
+BLESS_ENV = "GLSLKIT_BLESS"
+
+
+class ImageMismatch(AssertionError):
+    pass
+
+
+def _sidecar(golden: Path) -> Path:
+    return golden.with_suffix(".json")
+
+
+def assert_image_close(
+    actual: np.ndarray,
+    golden_path: str | os.PathLike,
+    *,
+    max_channel_diff: int = 4,
+    max_bad_fraction: float = 0.01,
+    renderer: str | None = None,
+    output_dir: str | os.PathLike | None = None,
+) -> None:
+    """`actual` (H, W, C) matches the golden within the tolerance, or an ImageMismatch says how."""
+    golden = Path(golden_path)
+    actual = to_uint8(np.asarray(actual))[..., :3]
+    if os.environ.get(BLESS_ENV):
+        save_png(actual, golden)
+        _sidecar(golden).write_text(json.dumps({"renderer": renderer}, indent=1) + "\n")
+        return
+    if not golden.exists():
+        raise ImageMismatch(
+            f"no golden image {golden}; review the output, then create it with "
+            f"{BLESS_ENV}=1 pytest ... (or pytest --glslkit-bless)"
+        )
+    meta = json.loads(_sidecar(golden).read_text()) if _sidecar(golden).exists() else {}
+    tol_diff, tol_frac = max_channel_diff, max_bad_fraction
+    if renderer and meta.get("renderer") and meta["renderer"] != renderer:
+        # Another rasterizer: edges and rounding move; the picture must still agree broadly.
+        tol_diff, tol_frac = max(max_channel_diff, 48), max(max_bad_fraction, 0.08)
+    expected = np.asarray(load_image(golden))[..., :3]
+    if expected.shape != actual.shape:
+        raise ImageMismatch(f"{golden.name}: shape {actual.shape} vs golden {expected.shape}")
+    diff = np.abs(actual.astype(np.int16) - expected.astype(np.int16)).max(axis=-1)
+    bad = diff > tol_diff
+    fraction = float(bad.mean())
+    if fraction <= tol_frac:
+        return
+    where = Path(output_dir) if output_dir else golden.parent / "_failures"
+    where.mkdir(parents=True, exist_ok=True)
+    stem = golden.stem
+    save_png(actual, where / f"{stem}.actual.png")
+    save_png(expected, where / f"{stem}.golden.png")
+    save_png(np.clip(diff * 8, 0, 255).astype(np.uint8), where / f"{stem}.diff.png")
+    y, x = np.unravel_index(int(diff.argmax()), diff.shape)
+    raise ImageMismatch(
+        f"{golden.name}: {fraction:.2%} of pixels differ by more than {tol_diff} "
+        f"(allowed {tol_frac:.2%}); worst {int(diff.max())} at x={x}, y={y}. "
+        f"Wrote {stem}.actual.png, .golden.png and .diff.png to {where}"
+    )
