@@ -114,7 +114,10 @@ def _check_against_driver(gpu, blocks: list[tuple[str, str]]) -> int:
     assert set(driver) == set(ours), src
     for name, db in driver.items():
         ob = ours[name]
-        assert db.size == ob.size, f"{name}: size driver {db.size} vs {ob.size}\n{src}"
+        if gpu.caps.is_software:  # Mesa: the end of the data rounded up to 16, exactly
+            assert db.size == ob.size, f"{name}: size driver {db.size} vs {ob.size}\n{src}"
+        else:  # the spec leaves the rounding to the implementation
+            assert ob.min_size <= db.size <= ob.size, f"{name}: size driver {db.size} vs {ob.min_size}..{ob.size}\n{src}"
         leaves = {leaf.name: leaf for leaf in ob.leaves(every_element=db.kind == "buffer")}
         if db.kind == "uniform":  # std140 blocks keep every member active
             assert set(db.members) == set(leaves), f"{name}: names differ\n{src}"

@@ -297,8 +297,8 @@ def _verify_layout(args: argparse.Namespace, text: str, blocks: list) -> list[st
         if db is None:
             out.append(f"{b.name}: the driver reports no such active block")
             continue
-        if db.size != b.size:
-            out.append(f"{b.name}: size {b.size}, driver {db.size}")
+        if not b.min_size <= db.size <= b.size:
+            out.append(f"{b.name}: size {b.min_size}..{b.size}, driver {db.size}")
         ours = {leaf.name: leaf for leaf in b.leaves(every_element=True)}
         for name, dm in db.members.items():
             lf = ours.get(name)

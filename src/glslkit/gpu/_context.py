@@ -145,12 +145,19 @@ class Context:
         self.mgl: moderngl.Context | None = None
         for dev in candidates or [None]:
             kwargs = {"device_index": dev.index} if dev is not None else {}
-            try:
-                self.mgl = moderngl.create_context(standalone=True, backend="egl", require=MIN_VERSION, **kwargs)
+            # Mesa answers a 4.0 request with its highest core version; NVIDIA gives exactly
+            # what is asked, so hardware devices are asked for 4.6 first.
+            versions = (MIN_VERSION,) if dev is None or dev.is_software else (460, 450, 440, 430, 420, 410, MIN_VERSION)
+            for version in versions:
+                try:
+                    self.mgl = moderngl.create_context(standalone=True, backend="egl", require=version, **kwargs)
+                    break
+                except Exception as exc:  # glcontext raises plain Exception with EGL's code
+                    if version == MIN_VERSION:
+                        tried.append(f"{dev.describe() if dev else 'default EGL display'}: {exc}")
+            if self.mgl is not None:
                 self.device = dev
                 break
-            except Exception as exc:  # glcontext raises plain Exception with EGL's code
-                tried.append(f"{dev.describe() if dev else 'default EGL display'}: {exc}")
         if self.mgl is None:
             raise _driver_error("context creation failed on every device", found, tried)
         if tried:
@@ -185,7 +192,7 @@ class Context:
             self._caps = Caps(
                 version=(code // 100, (code // 10) % 10),
                 version_string=info["GL_VERSION"],
-                glsl_version=info.get("GL_SHADING_LANGUAGE_VERSION", ""),
+                glsl_version=self.gl.get_string(0x8B8C),  # GL_SHADING_LANGUAGE_VERSION
                 renderer=info["GL_RENDERER"],
                 vendor=info["GL_VENDOR"],
                 device=self.device,

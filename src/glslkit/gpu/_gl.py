@@ -30,6 +30,7 @@ _up = ctypes.POINTER(ctypes.c_uint)
 
 _SIGNATURES: dict[str, tuple[object, list[object]]] = {
     "glGetError": (_u, []),
+    "glGetString": (ctypes.c_char_p, [_u]),
     "glCreateShader": (_u, [_u]),
     "glShaderSource": (None, [_u, _i, ctypes.POINTER(ctypes.c_char_p), _ip]),
     "glCompileShader": (None, [_u]),
@@ -96,6 +97,10 @@ class GL:
         self.glGetShaderInfoLog(shader, len(buf), None, buf)
         self.glDeleteShader(shader)
         return bool(status.value), buf.value.decode(errors="replace")
+
+    def get_string(self, pname: int) -> str:
+        value = self.glGetString(pname)
+        return value.decode(errors="replace") if value else ""
 
     def get_int(self, pname: int) -> int:
         v = ctypes.c_int(0)

@@ -124,7 +124,8 @@ class BlockLayout:
     decl: BlockDecl
     std: str
     fields: tuple[Field, ...]
-    size: int
+    size: int  # the end of the data rounded up to 16: what Mesa reports, and a safe allocation
+    min_size: int = 0  # the end of the last byte of data: the least any driver may report
 
     @property
     def name(self) -> str:
@@ -194,11 +195,12 @@ def layout_block(decls: Declarations, block: BlockDecl, std: str | None = None) 
         f = engine.field(m, offset, block.row_major if m.row_major is None else m.row_major)
         fields.append(f)
         offset = f.offset + f.size
-    # The spec leaves the block's data size to the implementation (the minimum buffer size);
-    # Mesa reports the end of the last byte of data, trailing struct padding excluded,
-    # rounded up to a vec4, in both layouts.
+    # The spec leaves the block's data size to the implementation (the minimum buffer size).
+    # Mesa 22.3 reports the end of the last byte of data (trailing struct padding excluded)
+    # rounded up to 16 in both layouts; NVIDIA 580 agrees for std140 and reports a std430
+    # block ending in a vec2[] at 24 where Mesa says 32.
     end = max((f.offset + f.content for f in fields), default=0)
-    return BlockLayout(block, std, tuple(fields), _round(end, 16))
+    return BlockLayout(block, std, tuple(fields), _round(end, 16), end)
 
 
 # -- packing helpers ----------------------------------------------------------------
