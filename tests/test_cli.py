@@ -33,7 +33,10 @@ def test_check_ok_and_error(gpu, tmp_path, capsys):
     capsys.readouterr()
     assert main(["check", str(bad)]) == 1
     err = capsys.readouterr().err
-    assert f"{bad}:3:" in err and "undefined_thing" in err and "^" in err
+    assert f"{bad}:3:" in err and "undefined_thing" in err
+    assert "gl_Position = vec4(undefined_thing);" in err  # the source line
+    if gpu.caps.is_software:  # Mesa gives a column, so a caret; NVIDIA's log has none
+        assert "^" in err
     assert "Traceback" not in err
 
 
