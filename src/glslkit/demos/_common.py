@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
-from importlib.resources import as_file, files
 from pathlib import Path
 from typing import TYPE_CHECKING
+
+from .._resources import load_shader
 
 if TYPE_CHECKING:
     from ..gpu import Context, Effect
 
 
 def shader_path(name: str) -> Path:
-    with as_file(files("glslkit.demos").joinpath(name)) as p:
-        return Path(p)
+    return load_shader(f"demos/{name}")
 
 
 def load(gpu: Context, name: str, **defines: str) -> Effect:

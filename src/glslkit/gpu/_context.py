@@ -255,6 +255,27 @@ class Context:
         self.activate()
         return Target(self, TargetSpec.make(size, color, depth, samples))
 
+    def target_for(self, *textures: Any) -> Target:
+        """A target that draws into existing Textures (no depth): ping-pong passes."""
+        from ._target import Target, TargetSpec
+
+        self.activate()
+        return Target(self, TargetSpec.make(textures[0].size, [t.format for t in textures], False, 0), list(textures))
+
+    def texture(self, size: tuple[int, int], fmt: str = "rgba8", data: Any = None, **sampling: Any) -> Any:
+        """A 2D texture (formats as for targets), optionally filled from an (H, W[, C]) array."""
+        from ._texture import Texture
+
+        self.activate()
+        return Texture(self, size, fmt, data, **sampling)
+
+    def buffer(self, data: Any = None, *, size: int | None = None) -> Any:
+        """Raw GPU memory for storage buffers, from bytes/an array or of `size` bytes."""
+        from ._texture import Buffer
+
+        self.activate()
+        return Buffer(self, data, size=size)
+
     def block_buffer(self, layout: Any, values: Mapping[str, Any] | None = None) -> Any:
         """A buffer for one block (a layout.BlockLayout), optionally packed with `values`."""
         from ._buffer import BlockBuffer
@@ -262,15 +283,18 @@ class Context:
         self.activate()
         return BlockBuffer(self, layout, values)
 
-    def binding_for(self, kind: str, name: str, explicit: int | None) -> int:
-        """The binding point of a block: its layout(binding=N), else one per name, the same in every program."""
+    def binding_for(self, kind: str, name: str, explicit: int | None, taken: set[int] = frozenset()) -> int:  # type: ignore[assignment]
+        """A block's binding point: its layout(binding=N), else one per block name shared by
+        every program, skipping points that this program's own explicit bindings hold."""
+        if explicit is not None:
+            return explicit
         key = (kind, name)
-        if explicit is not None and explicit > 0:
-            self._bindings[key] = explicit
-        if key not in self._bindings:
-            used = {b for (k, _), b in self._bindings.items() if k == kind}
-            self._bindings[key] = next(i for i in range(1, 1 << 16) if i not in used)
-        return self._bindings[key]
+        binding = self._bindings.get(key)
+        if binding is None or binding in taken:
+            used = {b for (k, _), b in self._bindings.items() if k == kind} | set(taken)
+            binding = next(i for i in range(1, 1 << 16) if i not in used)
+            self._bindings.setdefault(key, binding)
+        return binding
 
     # -- lifetime -------------------------------------------------------------
     def release(self) -> None:

@@ -77,8 +77,11 @@ class Effect:
                 self.blocks[name] = member
         self.values: dict[str, Any] = {}
         self.bound_blocks: dict[str, Any] = {}
+        self.textures: dict[str, tuple[Any, int, str]] = {}  # sampler/image -> (Texture, unit, kind)
         self._warned: set[str] = set()
         self._twin: Effect | None = None
+        self._vao: moderngl.VertexArray | None = None
+        self._driver_blocks: dict[str, Any] | None = None
         self._key = context._track("Effect", source.name, self)
 
     # -- compiling ------------------------------------------------------------
@@ -205,13 +208,19 @@ class Effect:
     def _write(self, info: UniformInfo, value: Any) -> None:
         t = info.type
         if t.base in ("sampler", "image"):
-            unit = getattr(value, "unit", value)
-            if not isinstance(unit, int | np.integer) or isinstance(unit, bool):
+            if hasattr(value, "tex"):  # a Texture: give each sampler its own unit
+                units = [n for n, u in self.uniforms.items() if u.type.base == t.base]
+                unit = units.index(info.name)
+                self.textures[info.name] = (value, unit, t.base)
+                self.program[info.name].value = unit
+                return
+            if not isinstance(value, int | np.integer) or isinstance(value, bool):
                 raise UniformError(
                     f"uniform '{info.name}' is {t.name}; set it to a Texture or a texture unit (int), "
                     f"not {value!r}"
                 )
-            self.program[info.name].value = int(unit)
+            self.textures.pop(info.name, None)
+            self.program[info.name].value = int(value)
             return
         self.program[info.name].write(coerce(info, value, self.declared_length(info.name)).tobytes())
 
@@ -233,7 +242,7 @@ class Effect:
 
     # -- blocks ---------------------------------------------------------------
     def bind_block(self, name: str, buffer: Any) -> None:
-        """Attach a BlockBuffer to the block `name` at its shared binding point."""
+        """Attach a BlockBuffer (or a raw Buffer) to the block `name` at its shared binding point."""
         self.context.activate()
         if name not in self.blocks:
             close = difflib.get_close_matches(name, list(self.blocks), n=1)
@@ -242,9 +251,25 @@ class Effect:
         info = self.driver_blocks()[name]
         if buffer.size < info.size:
             raise UniformError(f"block '{name}' needs {info.size} bytes; the buffer has {buffer.size}")
-        binding = self.context.binding_for(info.kind, name, info.binding)
+        explicit = self.explicit_bindings()
+        taken = {b for (k, n), b in explicit.items() if k == info.kind and n != name}
+        taken |= {b for n, (_, b) in self.bound_blocks.items() if n != name and self.driver_blocks()[n].kind == info.kind}
+        binding = self.context.binding_for(info.kind, name, explicit.get((info.kind, name)), taken)
         self.blocks[name].binding = binding
         self.bound_blocks[name] = (buffer, binding)
+
+    def explicit_bindings(self) -> dict[tuple[str, str], int]:
+        """(kind, block name) -> N for every block the source declares with layout(binding = N)."""
+        import re
+
+        found: dict[tuple[str, str], int] = {}
+        pattern = re.compile(r"layout\s*\(([^)]*)\)\s*(uniform|buffer)\s+(\w+)\s*\{")
+        for stage in self.source.stages.values():
+            for m in pattern.finditer(stage.text):
+                b = re.search(r"\bbinding\s*=\s*(\d+)", m.group(1))
+                if b:
+                    found[(m.group(2), m.group(3))] = int(b.group(1))
+        return found
 
     def use_blocks(self) -> None:
         """Before a draw: every active block has a buffer, and each buffer is at its binding."""
@@ -257,13 +282,36 @@ class Effect:
             )
         for buffer, binding in self.bound_blocks.values():
             buffer.bind(binding)
+        for texture, unit, kind in self.textures.values():
+            if kind == "image":
+                texture.bind_image(unit)
+            else:
+                texture.use(unit)
+
+    def dispatch(self, x: int, y: int = 1, z: int = 1, *, barrier: bool = True) -> None:
+        """Run a compute effect over x * y * z work groups, with its textures and blocks bound."""
+        if not self.is_compute:
+            raise UniformError(f"{self.source.name} is not a compute shader; draw it into a target")
+        self.context.activate()
+        self.use_blocks()
+        self.program.run(x, y, z)
+        if barrier:
+            self.context.gl.glMemoryBarrier(0xFFFFFFFF)  # GL_ALL_BARRIER_BITS
 
     def driver_blocks(self) -> dict[str, Any]:
         """Every active block with the driver's size and member offsets (any layout)."""
         from ._introspect import driver_blocks
 
-        self.context.activate()
-        return driver_blocks(self.context.gl, self.program.glo)
+        if self._driver_blocks is None:
+            self.context.activate()
+            self._driver_blocks = driver_blocks(self.context.gl, self.program.glo)
+        return self._driver_blocks
+
+    def fullscreen_vao(self) -> moderngl.VertexArray:
+        """A VAO with no attributes, kept for full-screen passes."""
+        if self._vao is None:
+            self._vao = self.context.mgl.vertex_array(self.program, [])
+        return self._vao
 
     def wireframe_twin(self) -> Effect:
         """The same effect linked a second time, with this one's uniforms and blocks.
@@ -284,6 +332,9 @@ class Effect:
 
     # -- lifetime -------------------------------------------------------------
     def release(self) -> None:
+        if self._vao is not None:
+            self._vao.release()
+            self._vao = None
         if self._twin is not None:
             self._twin.release()
             self._twin = None

@@ -61,10 +61,18 @@ class TargetSpec:
 class Target:
     """A framebuffer with color attachments (and depth) that effects draw into."""
 
-    def __init__(self, context: Context, spec: TargetSpec):
+    def __init__(self, context: Context, spec: TargetSpec, textures: Sequence[Any] | None = None):
         self.context = context
         self.spec = spec
         mgl = context.mgl
+        if textures is not None:  # draw into existing Textures (ping-pong passes)
+            self.textures = [t.tex for t in textures]
+            self.depth = None
+            self.fbo = mgl.framebuffer(self.textures)
+            self._owns = False
+            self._key = context._track("Target", f"{spec.size[0]}x{spec.size[1]} (textures)", self)
+            return
+        self._owns = True
         limit = context.caps.limits.get("GL_MAX_COLOR_ATTACHMENTS", 8)
         if len(spec.color) > limit:
             raise InputError(f"{len(spec.color)} color attachments; this driver allows {limit}")
@@ -269,6 +277,16 @@ class Target:
             self.context._scratch.use()
         return DrawStats(q.primitives, q.elapsed_ns, mode, mesh.element_count, instances, pv)
 
+    def fullscreen(self, effect: Effect) -> None:
+        """One pass over every pixel: the vertex shader makes a covering triangle from gl_VertexID."""
+        self.context.activate()
+        vao = effect.fullscreen_vao()
+        effect.use_blocks()
+        self.fbo.use()
+        self.context.mgl.enable_only(0)
+        vao.render(moderngl.TRIANGLES, vertices=3)
+        self.context._scratch.use()
+
     def vertex_array(self, effect: Effect, mesh: Mesh) -> tuple[moderngl.VertexArray, list[moderngl.Buffer]]:
         """A VAO feeding the effect's active inputs from the mesh; the caller releases both."""
         mgl = self.context.mgl
@@ -322,8 +340,9 @@ class Target:
         if self.fbo is None:
             return
         self.fbo.release()
-        for t in self.textures:
-            t.release()
+        if self._owns:
+            for t in self.textures:
+                t.release()
         if self.depth is not None:
             self.depth.release()
         self.fbo = None  # type: ignore[assignment]

@@ -1,0 +1,180 @@
+"""Life on the GPU: the lecture's 9-fetch shader, gathers, a compute tile, and bit-packed words."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._resources import load_shader
+from ..errors import InputError
+from ..gpu import Context
+
+
+def _board(state: np.ndarray) -> np.ndarray:
+    board = np.asarray(state, dtype=bool)
+    if board.ndim != 2 or min(board.shape) < 1:
+        raise InputError(f"a Life board is a 2-D array with at least one cell, got shape {board.shape}")
+    return board
+
+
+class _PingPong:
+    """Two textures a pass reads from one and writes to the other."""
+
+    reads_per_cell = 9.0
+
+    def __init__(self, gpu: Context, state: np.ndarray, wrap: bool, fmt: str):
+        board = _board(state)
+        self.gpu, self.wrap = gpu, wrap
+        self.shape = board.shape
+        h, w = board.shape
+        self.tex = [gpu.texture((w, h), fmt, board.astype(np.uint8) * self._scale(), wrap="repeat" if wrap else "border")
+                    for _ in range(2)]  # fmt: skip
+        self.targets = [gpu.target_for(t) for t in self.tex]
+        self.current = 0
+
+    def _scale(self) -> int:
+        return 1
+
+    @property
+    def state(self) -> np.ndarray:
+        return self.tex[self.current].read()[..., 0] > 0
+
+    def finish(self) -> None:
+        self.gpu.mgl.finish()
+
+    def release(self) -> None:
+        for t in (*self.targets, *self.tex, getattr(self, "fx", None)):
+            if t is not None:
+                t.release()
+
+    def __enter__(self):  # noqa: ANN204
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
+class FetchLife(_PingPong):
+    """The lecture's baseline: a fragment shader, 9 texelFetch per cell, r8ui ping-pong."""
+
+    variant = "fetch"
+    sampling_calls = 9
+
+    def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True):
+        super().__init__(gpu, state, wrap, "r8ui")
+        self.fx = gpu.effect(load_shader("life/fetch.glsl"))
+        self.fx["wrap"] = int(wrap)
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            src, dst = self.current, 1 - self.current
+            self.fx["state"] = self.tex[src]
+            self.targets[dst].fullscreen(self.fx)
+            self.current = dst
+
+
+class GatherLife(FetchLife):
+    """2 textureGatherOffsets + 1 texelFetch per cell; the sampler wraps (repeat or black border)."""
+
+    variant = "gather"
+    sampling_calls = 3
+
+    def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True):
+        _PingPong.__init__(self, gpu, state, wrap, "r8")
+        self.fx = gpu.effect(load_shader("life/gather.glsl"))
+
+    def _scale(self) -> int:
+        return 255  # r8 is normalised: 255 samples as 1.0
+
+
+class ComputeLife(_PingPong):
+    """A compute shader, one byte per cell, an 18x18 shared-memory tile per 16x16 group."""
+
+    variant = "compute"
+    sampling_calls = 0
+    reads_per_cell = 18 * 18 / 256
+
+    def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True):
+        super().__init__(gpu, state, wrap, "r8ui")
+        self.fx = gpu.effect(load_shader("life/compute.glsl"))
+        self.fx["wrap"] = int(wrap)
+        h, w = self.shape
+        self.groups = ((w + 15) // 16, (h + 15) // 16)
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            src, dst = self.current, 1 - self.current
+            self.tex[src].bind_image(0, read=True, write=False)
+            self.tex[dst].bind_image(1, read=False, write=True)
+            self.fx.dispatch(*self.groups)
+            self.current = dst
+
+
+def pack(board: np.ndarray) -> tuple[np.ndarray, int, int]:
+    """(rows, words) uint32 with bit b of word w = cell 32 w + b; and words, tail bits."""
+    h, w = board.shape
+    words = (w + 31) // 32
+    padded = np.zeros((h, words * 32), dtype=bool)
+    padded[:, :w] = board
+    packed = np.packbits(padded, axis=1, bitorder="little").view("<u4")
+    return np.ascontiguousarray(packed), words, w - (words - 1) * 32
+
+
+def unpack(packed: np.ndarray, width: int) -> np.ndarray:
+    bits = np.unpackbits(np.ascontiguousarray(packed).view(np.uint8), axis=1, bitorder="little")
+    return bits[:, :width].astype(bool)
+
+
+class PackedLife:
+    """32 cells per uint in a storage buffer; bit-sliced adders, ROWS rows per invocation."""
+
+    variant = "packed"
+    sampling_calls = 0
+    rows_per_invocation = 16
+
+    def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True, *, rows: int = 16, group: tuple[int, int] = (32, 2)):
+        board = _board(state)
+        self.gpu, self.wrap, self.shape = gpu, wrap, board.shape
+        self.rows_per_invocation = rows
+        words_arr, self.words, tail = pack(board)
+        flat = words_arr.reshape(-1)
+        if flat.nbytes < 16:  # the driver reports a runtime-array block as at least 16 bytes
+            flat = np.concatenate([flat, np.zeros(4 - len(flat), dtype=flat.dtype)])
+        self.buffers = [gpu.buffer(flat), gpu.buffer(size=flat.nbytes)]
+        defines = {"ROWS": str(rows), "GROUP_X": str(group[0]), "GROUP_Y": str(group[1])}
+        self.fx = gpu.effect(load_shader("life/packed.glsl"), defines=defines)
+        self.fx.set({"words": self.words, "rows": board.shape[0], "tail": tail, "wrap": int(wrap)})
+        rows_per_group = group[1] * rows
+        self.groups = ((self.words + group[0] - 1) // group[0], (board.shape[0] + rows_per_group - 1) // rows_per_group)
+        self.current = 0
+
+    @property
+    def reads_per_cell(self) -> float:
+        r = self.rows_per_invocation
+        return 3 * 4 * (r + 2) / r / 32  # bytes: 3 words per row of the window, 32 cells a word
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            src, dst = self.current, 1 - self.current
+            self.fx.bind_block("Src", self.buffers[src])
+            self.fx.bind_block("Dst", self.buffers[dst])
+            self.fx.dispatch(*self.groups)
+            self.current = dst
+
+    @property
+    def state(self) -> np.ndarray:
+        h, w = self.shape
+        words = self.buffers[self.current].read(np.uint32)[: h * self.words]
+        return unpack(words.reshape(h, self.words), w)
+
+    def finish(self) -> None:
+        self.gpu.mgl.finish()
+
+    def release(self) -> None:
+        for b in (*self.buffers, self.fx):
+            b.release()
+
+    def __enter__(self):  # noqa: ANN204
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
