@@ -125,40 +125,80 @@ def unpack(packed: np.ndarray, width: int) -> np.ndarray:
 
 
 class PackedLife:
-    """32 cells per uint in a storage buffer; bit-sliced adders, ROWS rows per invocation."""
+    """32 cells per uint in a storage buffer, bit-sliced adders.
+
+    Boards up to 32768 cells wide (1024 words) run several generations per dispatch in
+    shared memory (packed_multi.glsl); wider ones one generation per dispatch with a
+    sliding window of rows (packed.glsl).
+    """
 
     variant = "packed"
     sampling_calls = 0
-    rows_per_invocation = 16
 
-    def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True, *, rows: int = 16, group: tuple[int, int] = (32, 2)):
+    def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True, *, gens: int | None = None, band: int | None = None):
         board = _board(state)
         self.gpu, self.wrap, self.shape = gpu, wrap, board.shape
-        self.rows_per_invocation = rows
         words_arr, self.words, tail = pack(board)
         flat = words_arr.reshape(-1)
         if flat.nbytes < 16:  # the driver reports a runtime-array block as at least 16 bytes
             flat = np.concatenate([flat, np.zeros(4 - len(flat), dtype=flat.dtype)])
         self.buffers = [gpu.buffer(flat), gpu.buffer(size=flat.nbytes)]
-        defines = {"ROWS": str(rows), "GROUP_X": str(group[0]), "GROUP_Y": str(group[1])}
-        self.fx = gpu.effect(load_shader("life/packed.glsl"), defines=defines)
-        self.fx.set({"words": self.words, "rows": board.shape[0], "tail": tail, "wrap": int(wrap)})
-        rows_per_group = group[1] * rows
-        self.groups = ((self.words + group[0] - 1) // group[0], (board.shape[0] + rows_per_group - 1) // rows_per_group)
+        self.gens, self.band = self._plan(gens, band)
+        if self.gens > 1:
+            defines = {"WORDS": str(self.words), "BAND": str(self.band), "GENS": str(self.gens)}
+            self.fx = gpu.effect(load_shader("life/packed_multi.glsl"), defines=defines)
+            self.fx.set({"rows": board.shape[0], "tail": tail, "wrap": int(wrap)})
+            self.groups = ((board.shape[0] + self.band - 1) // self.band, 1)
+            self.single = None
+        else:
+            self.fx = None
+        single = {"ROWS": "16", "GROUP_X": "32", "GROUP_Y": "2"}
+        self.single = gpu.effect(load_shader("life/packed.glsl"), defines=single)
+        self.single.set({"words": self.words, "rows": board.shape[0], "tail": tail, "wrap": int(wrap)})
+        self.single_groups = ((self.words + 31) // 32, (board.shape[0] + 31) // 32)
+        for fx in (self.fx, self.single):
+            if fx is not None:
+                fx.bind_block("Src", self.buffers[0])
+                fx.bind_block("Dst", self.buffers[1])
         self.current = 0
+
+    def _plan(self, gens: int | None, band: int | None) -> tuple[int, int]:
+        """Generations per dispatch and band height that fit the shared memory and group size."""
+        caps = self.gpu.caps.limits
+        if self.words > min(1024, caps.get("GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS", 1024)):
+            return 1, 0
+        shared = caps.get("GL_MAX_COMPUTE_SHARED_MEMORY_SIZE", 32768)
+        max_h = shared // (2 * 4 * self.words)
+        gens = gens or 16  # measured on llvmpipe at 1024^2: 16 x 96 best, 8 x 64 close
+        band = band or 96
+        while band + 2 * gens > max_h and band > 8:
+            band //= 2
+        while band + 2 * gens > max_h and gens > 1:
+            gens //= 2
+        if gens < 2 or band < 4:
+            return 1, 0
+        return gens, band
 
     @property
     def reads_per_cell(self) -> float:
-        r = self.rows_per_invocation
-        return 3 * 4 * (r + 2) / r / 32  # bytes: 3 words per row of the window, 32 cells a word
+        if self.gens > 1:
+            return 4 * (self.band + 2 * self.gens) / self.band / self.gens / 32
+        return 3 * 4 * 18 / 16 / 32  # 3 words per row of a 16-row sliding window
+
+    def _dispatch(self, fx, groups) -> None:  # noqa: ANN001
+        src, dst = self.current, 1 - self.current
+        fx.bound_blocks["Src"] = (self.buffers[src], fx.bound_blocks["Src"][1])
+        fx.bound_blocks["Dst"] = (self.buffers[dst], fx.bound_blocks["Dst"][1])
+        fx.dispatch(*groups)
+        self.current = dst
 
     def step(self, n: int = 1) -> None:
+        if self.gens > 1:
+            for _ in range(n // self.gens):
+                self._dispatch(self.fx, self.groups)
+            n %= self.gens
         for _ in range(n):
-            src, dst = self.current, 1 - self.current
-            self.fx.bind_block("Src", self.buffers[src])
-            self.fx.bind_block("Dst", self.buffers[dst])
-            self.fx.dispatch(*self.groups)
-            self.current = dst
+            self._dispatch(self.single, self.single_groups)
 
     @property
     def state(self) -> np.ndarray:
@@ -170,8 +210,9 @@ class PackedLife:
         self.gpu.mgl.finish()
 
     def release(self) -> None:
-        for b in (*self.buffers, self.fx):
-            b.release()
+        for b in (*self.buffers, self.fx, self.single):
+            if b is not None:
+                b.release()
 
     def __enter__(self):  # noqa: ANN204
         return self
