@@ -8,7 +8,7 @@ import pytest
 from glslkit import life
 from glslkit.errors import InputError
 
-GPU_VARIANTS = ["fetch", "gather", "compute", "packed"]
+GPU_VARIANTS = ["fetch", "gather", "gather4", "compute", "packed"]
 
 
 def _reference(board: np.ndarray, steps: int, wrap: bool) -> np.ndarray:

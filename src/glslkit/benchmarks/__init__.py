@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from . import tess
+from . import life, tess
 
-BENCHMARKS: dict[str, ModuleType] = {"tess": tess}
+BENCHMARKS: dict[str, ModuleType] = {"life": life, "tess": tess}
 
 __all__ = ["BENCHMARKS"]

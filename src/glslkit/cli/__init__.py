@@ -93,7 +93,10 @@ def create_parser() -> argparse.ArgumentParser:
     p.add_argument("name", nargs="?", metavar="NAME", help="one benchmark (default: all); see --list")
     p.add_argument("--list", action="store_true", help="list the benchmarks")
     p.add_argument("--json", action="store_true", help="machine-readable output")
-    p.add_argument("--size", type=_args.positive, default=None, metavar="N")
+    p.add_argument("--size", type=_args.positive, default=None, metavar="N", help="board or image size (default per benchmark)")
+    p.add_argument("--steps", type=_args.positive, default=None, metavar="S", help="life: generations per variant (default 64)")
+    p.add_argument("--variant", action="append", default=None, help="life: only these variants (repeatable)")
+    p.add_argument("--plot", metavar="PNG", help="life: also run 256, 512 and --size, and plot cells/s per variant and size")
     _common_gl(p)
     p.set_defaults(run=_verbs.bench)
     return parser

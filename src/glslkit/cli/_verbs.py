@@ -195,6 +195,11 @@ def bench(args: argparse.Namespace) -> int:
         return 0
     if args.name and args.name not in BENCHMARKS:
         raise UsageProblem(f"no benchmark {args.name!r}; the benchmarks are: {', '.join(BENCHMARKS)}")
+    from ..life import VARIANTS
+
+    for v in args.variant or ():
+        if v not in VARIANTS:
+            raise UsageProblem(f"--variant {v!r}: the variants are {', '.join(VARIANTS)}")
     names = [args.name] if args.name else list(BENCHMARKS)
     results = []
     with _context(args) as gpu:
@@ -202,11 +207,22 @@ def bench(args: argparse.Namespace) -> int:
             mod = BENCHMARKS[name]
             if not args.json:
                 print(f"== {name}: {mod.TITLE}", flush=True)
-            kwargs = {"size": args.size} if args.size else {}
+            kwargs: dict = {"size": args.size} if args.size else {}
+            if name == "life":
+                if args.steps:
+                    kwargs["steps"] = args.steps
+                if args.variant:
+                    kwargs["variants"] = tuple(args.variant)
             result = mod.run(gpu, **kwargs)
             results.append(result)
             if not args.json:
                 print("\n".join(mod.table(result)), flush=True)
+            if name == "life" and args.plot:
+                sizes = sorted({256, 512, result["size"]})
+                runs = [mod.run(gpu, **(kwargs | {"size": n})) if n != result["size"] else result for n in sizes]
+                mod.plot(runs, args.plot)
+                if not args.json:
+                    print(f"plot: {args.plot}")
     if args.json:
         print(json.dumps(results if len(results) > 1 else results[0], indent=2))
     return 0

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ._gpu import ComputeLife, FetchLife, GatherLife, PackedLife, pack, unpack
+from ._gpu import ComputeLife, FetchLife, Gather4Life, GatherLife, PackedLife, pack, unpack
 from ._numpy import NumpyLife, step_numpy
 from ._rle import PATTERNS, load_pattern, parse_rle, place, soup, to_rle
 
@@ -20,6 +20,7 @@ VARIANTS: dict[str, type] = {
     "numpy": NumpyLife,
     "fetch": FetchLife,
     "gather": GatherLife,
+    "gather4": Gather4Life,
     "compute": ComputeLife,
     "packed": PackedLife,
 }
@@ -37,6 +38,7 @@ __all__ = [
     "VARIANTS",
     "ComputeLife",
     "FetchLife",
+    "Gather4Life",
     "GatherLife",
     "NumpyLife",
     "PackedLife",

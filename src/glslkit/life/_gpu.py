@@ -61,8 +61,7 @@ class FetchLife(_PingPong):
 
     def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True):
         super().__init__(gpu, state, wrap, "r8ui")
-        self.fx = gpu.effect(load_shader("life/fetch.glsl"))
-        self.fx["wrap"] = int(wrap)
+        self.fx = gpu.effect(load_shader("life/fetch.glsl"), defines={"WRAP": str(int(wrap))})
 
     def step(self, n: int = 1) -> None:
         for _ in range(n):
@@ -84,6 +83,18 @@ class GatherLife(FetchLife):
 
     def _scale(self) -> int:
         return 255  # r8 is normalised: 255 samples as 1.0
+
+
+class Gather4Life(GatherLife):
+    """4 plain textureGather calls per cell: one call more than `gather`, cheaper where
+    textureGatherOffsets is emulated (llvmpipe)."""
+
+    variant = "gather4"
+    sampling_calls = 4
+
+    def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True):
+        _PingPong.__init__(self, gpu, state, wrap, "r8")
+        self.fx = gpu.effect(load_shader("life/gather4.glsl"))
 
 
 class ComputeLife(_PingPong):

@@ -7,12 +7,14 @@ void main() {
 }
 -- Fragment
 uniform usampler2D state;
-uniform int wrap;  // 1: toroidal, 0: dead border
 out uint next;
 
 uint cell(ivec2 p, ivec2 size) {
-    if (wrap == 1) return texelFetch(state, (p + size) % size, 0).r;
+#if WRAP  // toroidal
+    return texelFetch(state, (p + size) % size, 0).r;
+#else     // dead border
     return all(greaterThanEqual(p, ivec2(0))) && all(lessThan(p, size)) ? texelFetch(state, p, 0).r : 0u;
+#endif
 }
 
 void main() {

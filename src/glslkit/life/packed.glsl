@@ -37,6 +37,18 @@ uvec3 neighbours(int y) {
     return uvec3(west, c, east);
 }
 
+// Next state of 32 cells from their 8 neighbour words: a carry-save adder tree (27 ops).
+// Alive next when the count is 2 (and alive now) or 3, i.e. exactly one "two" and any "one".
+uint lifeWord(uint a, uint b, uint c, uint d, uint e, uint f, uint g, uint h, uint alive) {
+    uint ab = a ^ b, s1 = ab ^ c, c1 = (a & b) | (c & ab);      // full adder a + b + c
+    uint de = d ^ e, s2 = de ^ f, c2 = (d & e) | (f & de);      // full adder d + e + f
+    uint s3 = g ^ h, c3 = g & h;                                 // half adder g + h
+    uint s12 = s1 ^ s2, ones = s12 ^ s3, k = (s1 & s2) | (s3 & s12);  // the ones column
+    uint p = c1 ^ c2, q = c3 ^ k;                                // the twos: exactly one of four
+    uint oneTwo = (p ^ q) & ~(c1 & c2) & ~(c3 & k);
+    return oneTwo & (ones | alive);
+}
+
 void main() {
     W = int(gl_GlobalInvocationID.x);
     int y0 = int(gl_GlobalInvocationID.y) * ROWS;
@@ -52,14 +64,8 @@ void main() {
     for (int k = 0; k < ROWS && y0 + k < rows; ++k) {
         int y = y0 + k;
         uvec3 below = neighbours(y + 1);
-        // Bit-sliced count of the 8 neighbours, unrolled (an array and a loop here cost llvmpipe
-        // a third of its speed): s0, s1 count bits, s2 saturates at 4 or more.
-        uint s0 = 0u, s1 = 0u, s2 = 0u, c0, c1;
-#define ADD(x) c0 = s0 & (x); s0 ^= (x); c1 = s1 & c0; s1 ^= c0; s2 |= c1;
-        ADD(above.x) ADD(above.y) ADD(above.z) ADD(here.x) ADD(here.z) ADD(below.x) ADD(below.y) ADD(below.z)
-#undef ADD
         // alive next: exactly 3 neighbours, or 2 and alive now
-        dst[y * words + W] = (s1 & ~s2 & (s0 | here.y)) & mask;
+        dst[y * words + W] = lifeWord(above.x, above.y, above.z, here.x, here.z, below.x, below.y, below.z, here.y) & mask;
         above = here;
         here = below;
     }
