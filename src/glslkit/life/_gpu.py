@@ -139,7 +139,8 @@ class PackedLife:
     """32 cells per uint in a storage buffer, bit-sliced adders.
 
     Boards up to 32768 cells wide (1024 words) run several generations per dispatch in
-    shared memory (packed_multi.glsl); wider ones one generation per dispatch with a
+    shared memory (packed_multi4.glsl, four words an invocation, when the row has a multiple
+    of 4 words; else packed_multi.glsl); wider ones one generation per dispatch with a
     sliding window of rows (packed.glsl).
     """
 
@@ -157,7 +158,11 @@ class PackedLife:
         self.gens, self.band = self._plan(gens, band)
         if self.gens > 1:
             defines = {"WORDS": str(self.words), "BAND": str(self.band), "GENS": str(self.gens)}
-            self.fx = gpu.effect(load_shader("life/packed_multi.glsl"), defines=defines)
+            shader = "life/packed_multi.glsl"
+            if self.words % 4 == 0:  # four words per invocation: a third fewer shared loads
+                defines["QUADS"] = str(self.words // 4)
+                shader = "life/packed_multi4.glsl"
+            self.fx = gpu.effect(load_shader(shader), defines=defines)
             self.fx.set({"rows": board.shape[0], "tail": tail, "wrap": int(wrap)})
             self.groups = ((board.shape[0] + self.band - 1) // self.band, 1)
             self.single = None
@@ -180,8 +185,8 @@ class PackedLife:
             return 1, 0
         shared = caps.get("GL_MAX_COMPUTE_SHARED_MEMORY_SIZE", 32768)
         max_h = shared // (2 * 4 * self.words)
-        gens = gens or 16  # measured on llvmpipe at 1024^2: 16 x 96 best, 8 x 64 close
-        band = band or 96
+        gens = gens or 16  # llvmpipe, 1024^2: 16 x 64 gave 3.4-4.9 G cells/s over runs
+        band = band or 64
         while band + 2 * gens > max_h and band > 8:
             band //= 2
         while band + 2 * gens > max_h and gens > 1:
