@@ -86,6 +86,9 @@ def create_parser() -> argparse.ArgumentParser:
     p.add_argument("--list", action="store_true", help="list the demos")
     p.add_argument("-o", "--output", default="out", metavar="DIR", help="folder for the pictures (default: out)")
     p.add_argument("--size", type=_args.positive, default=None, metavar="N", help="panel size in pixels")
+    p.add_argument("--steps", type=_args.positive, default=None, metavar="S", help="life, life3d: generations to run")
+    p.add_argument("--variant", default=None, help="life, life3d: fetch, gather, gather4, compute, packed or numpy")
+    p.add_argument("--pattern", default=None, metavar="NAME|FILE.rle", help="life, life3d: soup, glider, pulsar, gosper-glider-gun, r-pentomino, ... or an .rle file")
     _common_gl(p)
     p.set_defaults(run=_verbs.demo)
 

@@ -172,12 +172,27 @@ def demo(args: argparse.Namespace) -> int:
     if args.name and args.name not in DEMOS:
         raise UsageProblem(f"no demo {args.name!r}; the demos are: {', '.join(DEMOS)}")
     names = [args.name] if args.name else list(DEMOS)
+    extra = {k: getattr(args, k) for k in ("steps", "variant", "pattern") if getattr(args, k) is not None}
+    if extra and not args.name:
+        raise UsageProblem(f"--{next(iter(extra))} needs a demo name (life or life3d)")
+    if extra:
+        import inspect
+
+        accepted = inspect.signature(DEMOS[args.name].run).parameters
+        wrong = [k for k in extra if k not in accepted]
+        if wrong:
+            raise UsageProblem(f"demo {args.name} takes no --{wrong[0]}")
+    if "variant" in extra:
+        from ..life import VARIANTS
+
+        if extra["variant"] not in VARIANTS:
+            raise UsageProblem(f"--variant {extra['variant']!r}: the variants are {', '.join(VARIANTS)}")
     outdir = Path(args.output)
     with _context(args) as gpu:
         print(f"renderer: {gpu.caps.renderer}")
         for name in names:
             t0 = time.perf_counter()
-            kwargs = {"size": args.size} if args.size else {}
+            kwargs = ({"size": args.size} if args.size else {}) | extra
             written = DEMOS[name].run(gpu, outdir, **kwargs)
             dt = time.perf_counter() - t0
             for path in written:

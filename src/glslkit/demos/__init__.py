@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from . import bezier, cull, icosphere, isolines, lod, quad, tessellator
+from . import bezier, cull, icosphere, isolines, life, life3d, lod, quad, tessellator
 
 DEMOS: dict[str, ModuleType] = {
     "icosphere": icosphere,
@@ -14,6 +14,8 @@ DEMOS: dict[str, ModuleType] = {
     "lod": lod,
     "isolines": isolines,
     "tessellator": tessellator,
+    "life": life,
+    "life3d": life3d,
 }
 
 __all__ = ["DEMOS"]
