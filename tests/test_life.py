@@ -82,3 +82,13 @@ def test_unknown_variant_and_bad_board(gpu):
         life.make("quantum", gpu, np.zeros((4, 4), bool))
     with pytest.raises(InputError, match="2-D array"):
         life.make("fetch", gpu, np.zeros((0, 4), bool))
+
+
+@pytest.mark.parametrize("gens", [2, 5, 16])
+def test_packed_multi_generation_kernels_on_any_renderer(gpu, gens):
+    for shape in ((61, 97), (64, 128), (37, 32)):
+        board = life.soup(shape, seed=5)
+        with life.PackedLife(gpu, board, gens=gens, band=16) as sim:
+            assert sim.gens == gens
+            sim.step(2 * gens + 1)
+            np.testing.assert_array_equal(sim.state, _reference(board, 2 * gens + 1, True))

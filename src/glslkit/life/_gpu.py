@@ -181,6 +181,8 @@ class PackedLife:
     def _plan(self, gens: int | None, band: int | None) -> tuple[int, int]:
         """Generations per dispatch and band height that fit the shared memory and group size."""
         caps = self.gpu.caps.limits
+        if gens is None and not self.gpu.caps.is_software:
+            return 1, 0  # dispatches are cheap on a GPU; blocking pays where each costs ~300 us
         if self.words > min(1024, caps.get("GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS", 1024)):
             return 1, 0
         shared = caps.get("GL_MAX_COMPUTE_SHARED_MEMORY_SIZE", 32768)
