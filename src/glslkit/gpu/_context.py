@@ -269,6 +269,13 @@ class Context:
         self.activate()
         return Texture(self, size, fmt, data, **sampling)
 
+    def texture_file(self, path: str, **sampling: Any) -> Any:
+        """An RGBA8 texture from an image file."""
+        from ._texture import texture_from_file
+
+        self.activate()
+        return texture_from_file(self, path, **sampling)
+
     def buffer(self, data: Any = None, *, size: int | None = None) -> Any:
         """Raw GPU memory for storage buffers, from bytes/an array or of `size` bytes."""
         from ._texture import Buffer

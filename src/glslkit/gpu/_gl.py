@@ -62,6 +62,8 @@ _SIGNATURES: dict[str, tuple[object, list[object]]] = {
     "glTexParameteri": (None, [_u, _u, _i]),
     "glTexParameterfv": (None, [_u, _u, _p]),
     "glMemoryBarrier": (None, [_u]),
+    "glGetFragDataLocation": (_i, [_u, ctypes.c_char_p]),
+    "glTexParameterf": (None, [_u, _u, ctypes.c_float]),
     "glDisable": (None, [_u]),
 }
 

@@ -80,6 +80,7 @@ class Effect:
         self.textures: dict[str, tuple[Any, int, str]] = {}  # sampler/image -> (Texture, unit, kind)
         self._warned: set[str] = set()
         self._twin: Effect | None = None
+        self._output_twins: dict[tuple[tuple[str, int], ...], Effect] = {}
         self._vao: moderngl.VertexArray | None = None
         self._driver_blocks: dict[str, Any] | None = None
         self._key = context._track("Effect", source.name, self)
@@ -313,6 +314,29 @@ class Effect:
             self._vao = self.context.mgl.vertex_array(self.program, [])
         return self._vao
 
+    def fragment_locations(self) -> dict[str, int]:
+        """Each declared fragment output's location in the linked program (-1 if inactive)."""
+        d = self.declarations.get("fragment")
+        if d is None or self.is_compute:
+            return {}
+        gl = self.context.gl
+        return {name: gl.glGetFragDataLocation(self.program.glo, name.encode()) for name in d.outputs}
+
+    def with_outputs(self, mapping: Mapping[str, int]) -> Effect:
+        """This effect linked with fragment outputs bound by name (setFragDataLocation), cached."""
+        key = tuple(sorted(mapping.items()))
+        twin = self._output_twins.get(key)
+        if twin is None:
+            twin = Effect(self.context, self.source, varyings=self.varyings, fragment_outputs=dict(mapping))
+            self._output_twins[key] = twin
+        for name, value in self.values.items():
+            twin[name] = value
+        for name, (texture, _unit, _kind) in self.textures.items():
+            twin[name] = texture
+        for name, (buffer, _binding) in self.bound_blocks.items():
+            twin.bind_block(name, buffer)
+        return twin
+
     def wireframe_twin(self) -> Effect:
         """The same effect linked a second time, with this one's uniforms and blocks.
 
@@ -326,6 +350,8 @@ class Effect:
         twin = self._twin
         for name, value in self.values.items():
             twin[name] = value
+        for name, (texture, _unit, _kind) in self.textures.items():
+            twin[name] = texture
         for name, (buffer, _binding) in self.bound_blocks.items():
             twin.bind_block(name, buffer)
         return twin
@@ -338,6 +364,9 @@ class Effect:
         if self._twin is not None:
             self._twin.release()
             self._twin = None
+        for twin in self._output_twins.values():
+            twin.release()
+        self._output_twins.clear()
         if self.program is not None:
             self.program.release()
             self.program = None  # type: ignore[assignment]

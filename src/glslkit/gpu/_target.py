@@ -82,6 +82,8 @@ class Target:
         ]
         self.depth = mgl.depth_texture(spec.size, samples=spec.samples) if spec.depth else None
         self.fbo = mgl.framebuffer(self.textures, self.depth)
+        self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)  # new GL storage is undefined; start clean
+        context._scratch.use()
         self._key = context._track("Target", f"{spec.size[0]}x{spec.size[1]}", self)
 
     @property
@@ -253,6 +255,7 @@ class Target:
         wireframe: bool,
     ) -> DrawStats:
         mgl = self.context.mgl
+        effect = self.bind_outputs(effect)
         if wireframe and effect.has_tessellation and self.context.caps.is_software:
             effect = effect.wireframe_twin()  # see Effect.wireframe_twin: an llvmpipe heap bug
         vao, buffers = self.vertex_array(effect, mesh)
@@ -276,6 +279,43 @@ class Target:
                 b.release()
             self.context._scratch.use()
         return DrawStats(q.primitives, q.elapsed_ns, mode, mesh.element_count, instances, pv)
+
+    def bind_outputs(self, effect: Effect) -> Effect:
+        """Match fragment outputs to attachments: by name where the target names them, else by
+        location; an output with no attachment, or an attachment no output writes, is an error."""
+        names = [n for n, _ in self.spec.color]
+        locations = effect.fragment_locations()
+        if any(names):
+            wanted = {n: i for i, n in enumerate(names) if n}
+            for n in wanted:
+                if n not in locations:
+                    raise InputError(
+                        f"{effect.source.name}: attachment '{n}' has no fragment output of that name "
+                        f"(outputs: {', '.join(locations) or 'none'})"
+                    )
+            explicit = {n: loc for n, (_t, loc) in effect.declarations["fragment"].outputs.items() if loc is not None}
+            for n, loc in explicit.items():
+                if n in wanted and wanted[n] != loc:
+                    raise InputError(
+                        f"{effect.source.name}: output '{n}' has layout(location = {loc}) but the target puts "
+                        f"'{n}' at attachment {wanted[n]}; drop one of the two"
+                    )
+            if any(locations.get(n) != i for n, i in wanted.items()):
+                effect = effect.with_outputs(wanted)
+                locations = effect.fragment_locations()
+        active = {n: loc for n, loc in locations.items() if loc >= 0}
+        for n, loc in active.items():
+            if loc >= len(self.textures):
+                raise InputError(
+                    f"{effect.source.name}: fragment output '{n}' (location {loc}) has no attachment; "
+                    f"the target has {len(self.textures)} ({', '.join(f for _, f in self.spec.color)})"
+                )
+        written = set(active.values())
+        for i, (name, fmt) in enumerate(self.spec.color):
+            if active and i not in written:
+                label = f"'{name}'" if name else str(i)
+                raise InputError(f"{effect.source.name}: attachment {label} ({fmt}) receives no fragment output")
+        return effect
 
     def fullscreen(self, effect: Effect) -> None:
         """One pass over every pixel: the vertex shader makes a covering triangle from gl_VertexID."""

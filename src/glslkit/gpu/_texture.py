@@ -24,7 +24,9 @@ class Texture:
     """A 2D texture owned by a Context; `fx["sampler"] = texture` binds it to a free unit."""
 
     def __init__(self, context: Context, size: tuple[int, int], fmt: str, data: np.ndarray | None = None,
-                 *, filter: Filter = "nearest", wrap: Wrap = "repeat", mipmaps: bool = False):  # fmt: skip
+                 *, filter: Filter = "nearest", wrap: Wrap = "repeat", mipmaps: bool = False,
+                 lod_bias: float = 0.0, min_lod: float = -1000.0, max_lod: float = 1000.0,
+                 anisotropy: float = 1.0):  # fmt: skip
         if fmt not in FORMATS:
             raise InputError(f"unknown texture format {fmt!r}; use one of {', '.join(FORMATS)}")
         self.context = context
@@ -37,8 +39,13 @@ class Texture:
         self.set_wrap(wrap)
         if data is not None:
             self.write(data)
+        self.levels = 1
         if mipmaps:
             self.tex.build_mipmaps()
+            self.levels = int(np.floor(np.log2(max(self.size)))) + 1
+            self.tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR if filter == "linear" else moderngl.NEAREST_MIPMAP_NEAREST,
+                               _FILTER[filter])  # fmt: skip
+        self._lod(lod_bias, min_lod, max_lod, anisotropy)
         self._key = context._track("Texture", f"{fmt} {self.size[0]}x{self.size[1]}", self)
 
     @property
@@ -60,15 +67,25 @@ class Texture:
                 black = np.zeros(4, dtype=np.float32)
                 gl.glTexParameterfv(0x0DE1, 0x1004, black.ctypes.data)  # GL_TEXTURE_BORDER_COLOR
 
-    def write(self, data: np.ndarray) -> None:
-        """(H, W[, C]) top row first, like every glslkit image."""
+    def _lod(self, bias: float, min_lod: float, max_lod: float, anisotropy: float) -> None:
+        gl = self.context.gl
+        self.tex.use(0)
+        gl.glTexParameterf(0x0DE1, 0x8501, bias)  # GL_TEXTURE_LOD_BIAS
+        gl.glTexParameterf(0x0DE1, 0x813A, min_lod)  # GL_TEXTURE_MIN_LOD
+        gl.glTexParameterf(0x0DE1, 0x813B, max_lod)  # GL_TEXTURE_MAX_LOD
+        if anisotropy > 1.0:
+            limit = float(self.context.mgl.max_anisotropy or 1.0)
+            self.tex.anisotropy = min(anisotropy, limit)
+
+    def write(self, data: np.ndarray, level: int = 0) -> None:
+        """(H, W[, C]) top row first, like every glslkit image; `level` for a mip level."""
         arr = np.asarray(data)
-        w, h = self.size
+        w, h = max(1, self.size[0] >> level), max(1, self.size[1] >> level)
         comps, mdtype, _ = FORMATS[self.format]
         want = (h, w) if comps == 1 else (h, w, comps)
         if arr.shape != want and not (comps == 1 and arr.shape == (h, w, 1)):
-            raise InputError(f"texture {w}x{h} {self.format} takes an array of shape {want}, got {arr.shape}")
-        self.tex.write(np.ascontiguousarray(arr[::-1], dtype=_NP_FOR[mdtype]).tobytes())
+            raise InputError(f"texture level {level} ({w}x{h}, {self.format}) takes an array of shape {want}, got {arr.shape}")
+        self.tex.write(np.ascontiguousarray(arr[::-1], dtype=_NP_FOR[mdtype]).tobytes(), level=level)
 
     def read(self) -> np.ndarray:
         comps, mdtype, ndtype = FORMATS[self.format]
@@ -94,6 +111,19 @@ class Texture:
 
     def __exit__(self, *exc: object) -> None:
         self.release()
+
+
+def texture_from_file(context: Context, path: str, **sampling: object) -> Texture:
+    """An RGBA8 texture from an image file (PNG, JPEG, ...), top row first."""
+    from ..images import load_image
+
+    img = np.asarray(load_image(path))
+    if img.ndim == 2:
+        img = np.stack([img, img, img, np.full_like(img, 255)], axis=-1)
+    elif img.shape[2] == 3:
+        img = np.concatenate([img, np.full_like(img[..., :1], 255)], axis=-1)
+    img = img.astype(np.uint8) if img.dtype == np.uint8 else (img / max(1, img.max()) * 255).astype(np.uint8)
+    return Texture(context, (img.shape[1], img.shape[0]), "rgba8", img, **sampling)  # type: ignore[arg-type]
 
 
 class Buffer:

@@ -1,0 +1,102 @@
+"""Render targets: MRT by name and by location, readback of any attachment, errors by name."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import glslkit as gk
+
+MRT = """#version 430 core
+-- Vertex
+in vec3 in_Position;
+void main() { gl_Position = vec4(in_Position.xy, 0.0, 1.0); }
+-- Fragment
+out vec4 albedo;
+out vec4 normal;
+out float depthish;
+out uint id;
+void main() {
+    albedo = vec4(0.25, 0.5, 0.75, 1.0);
+    normal = vec4(-0.5, 0.125, 2.5, 1.0);
+    depthish = 1234.5;
+    id = 77u;
+}
+"""
+
+
+def test_four_attachments_of_different_formats_by_name(gpu):
+    color = [("albedo", "rgba8"), ("normal", "rgba16f"), ("depthish", "r32f"), ("id", "r32ui")]
+    with gpu.effect(source=MRT) as fx, gpu.target((5, 3), color=color) as t:
+        t.clear((0, 0, 0, 0))
+        t.draw(fx, gk.meshes.fullscreen())
+        np.testing.assert_array_equal(t.read(0)[1, 2], [64, 128, 191, 255])
+        np.testing.assert_array_equal(t.read(1)[0, 0], np.array([-0.5, 0.125, 2.5, 1.0], np.float16))
+        assert t.read(2)[2, 4, 0] == np.float32(1234.5)
+        assert t.read(3).dtype == np.uint32 and t.read(3)[0, 0, 0] == 77
+
+
+def test_swapping_the_name_mapping_swaps_the_outputs(gpu):
+    a = [("albedo", "rgba16f"), ("normal", "rgba16f"), ("depthish", "r32f"), ("id", "r32ui")]
+    b = [("normal", "rgba16f"), ("albedo", "rgba16f"), ("depthish", "r32f"), ("id", "r32ui")]
+    with gpu.effect(source=MRT) as fx:
+        outs = []
+        for color in (a, b):
+            with gpu.target((2, 2), color=color) as t:
+                t.clear((0, 0, 0, 0))
+                t.draw(fx, gk.meshes.fullscreen())
+                outs.append((t.read(0)[0, 0].copy(), t.read(1)[0, 0].copy()))
+    np.testing.assert_array_equal(outs[0][0], outs[1][1])
+    np.testing.assert_array_equal(outs[0][1], outs[1][0])
+    assert not np.array_equal(outs[0][0], outs[0][1])
+
+
+def test_outputs_and_attachments_that_do_not_meet_are_named(gpu):
+    with gpu.effect(source=MRT) as fx:
+        with gpu.target((2, 2), color=[("albedo", "rgba8"), ("normals", "rgba8")]) as t, pytest.raises(gk.InputError, match="'normals' has no fragment output.*albedo, normal"):
+            t.draw(fx, gk.meshes.fullscreen())
+        with gpu.target((2, 2), color=["rgba8", "rgba8"]) as t, pytest.raises(gk.InputError, match="has no attachment"):
+            t.draw(fx, gk.meshes.fullscreen())
+    single = "-- Vertex\nin vec3 in_Position; void main() { gl_Position = vec4(in_Position, 1); }\n-- Fragment\nout vec4 c; void main() { c = vec4(1); }\n"
+    with gpu.effect(source=single) as fx, gpu.target((2, 2), color=["rgba8", "r32f"]) as t:
+        with pytest.raises(gk.InputError, match="attachment 1 \\(r32f\\) receives no fragment output"):
+            t.draw(fx, gk.meshes.fullscreen())
+
+
+def test_explicit_locations_are_honoured(gpu):
+    src = (
+        "#version 430 core\n-- Vertex\nin vec3 in_Position; void main() { gl_Position = vec4(in_Position, 1); }\n"
+        "-- Fragment\nlayout(location = 1) out vec4 first;\nlayout(location = 0) out vec4 second;\n"
+        "void main() { first = vec4(1, 0, 0, 1); second = vec4(0, 1, 0, 1); }\n"
+    )
+    with gpu.effect(source=src) as fx, gpu.target((1, 1), color=["rgba8", "rgba8"]) as t:
+        t.draw(fx, gk.meshes.fullscreen())
+        assert t.read(0)[0, 0, 1] == 255 and t.read(1)[0, 0, 0] == 255
+    with gpu.effect(source=src) as fx, gpu.target((1, 1), color=[("first", "rgba8"), ("second", "rgba8")]) as t:
+        with pytest.raises(gk.InputError, match="layout\\(location = 1\\)"):
+            t.draw(fx, gk.meshes.fullscreen())
+
+
+def test_odd_sized_rgb8_readback_is_exact(gpu):
+    w, h = 37, 23
+    src = (
+        "#version 430 core\n-- Vertex\nin vec3 in_Position; void main() { gl_Position = vec4(in_Position, 1); }\n"
+        "-- Fragment\nout vec4 c;\nvoid main() { ivec2 p = ivec2(gl_FragCoord.xy);"
+        " c = vec4(float(p.x) / 255.0, float(p.y) / 255.0, float((p.x * 7 + p.y * 13) % 256) / 255.0, 1.0); }\n"
+    )
+    with gpu.effect(source=src) as fx, gpu.target((w, h), color=["rgb8"]) as t:
+        t.draw(fx, gk.meshes.fullscreen())
+        got = t.read()
+    y, x = np.mgrid[0:h, 0:w]
+    gy = h - 1 - y  # read() is top row first
+    want = np.stack([x, gy, (x * 7 + gy * 13) % 256], axis=-1).astype(np.uint8)
+    assert got.shape == (h, w, 3)
+    np.testing.assert_array_equal(got, want)
+
+
+def test_depth_readback(gpu):
+    src = "-- Vertex\nin vec3 in_Position; void main() { gl_Position = vec4(in_Position.xy, 0.5, 1); }\n-- Fragment\nout vec4 c; void main() { c = vec4(1); }\n"
+    with gpu.effect(source=src) as fx, gpu.target((4, 4)) as t:
+        t.clear()
+        t.draw(fx, gk.meshes.fullscreen())
+        np.testing.assert_allclose(t.read_depth(), 0.75, atol=1e-6)  # window z = (ndc + 1) / 2

@@ -1,0 +1,128 @@
+"""Every texture function of the lecture against values computed from the texture itself."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import glslkit as gk
+
+W, H = 8, 4
+
+
+def _texture_values() -> np.ndarray:
+    # (H, W, 4) uint8, every texel distinct: r = x, g = y, b = x + 8 y, a = 255 - b
+    y, x = np.mgrid[0:H, 0:W]
+    b = x + 8 * y
+    return np.stack([x * 16, y * 32, b, 255 - b], axis=-1).astype(np.uint8)
+
+
+@pytest.fixture
+def tex(gpu):
+    t = gpu.texture((W, H), "rgba8", _texture_values())
+    yield t
+    t.release()
+
+
+def _draw(gpu, src_body, n, textures, **kw):
+    src = f"""#version 430 core
+-- Vertex
+void main() {{ gl_Position = vec4(float(2 * gl_VertexID + 1) / {n}.0 - 1.0, 0.0, 0.0, 1.0); }}
+-- Fragment
+{kw.get('header', 'uniform sampler2D tex;')}
+out {kw.get('out', 'vec4')} result;
+void main() {{ int i = int(gl_FragCoord.x); {src_body} }}
+"""
+    mesh = gk.meshes.make_mesh("points", np.zeros((n, 3)), primitive="points")
+    with gpu.effect(source=src) as fx, gpu.target((n, 1), color=[kw.get("fmt", "rgba32f")], depth=False) as t:
+        for name, value in textures.items():
+            fx[name] = value
+        t.clear((-1, -1, -1, -1))
+        t.draw(fx, mesh)
+        return t.read()[0]
+
+
+COORDS = [(0, 0), (3, 1), (7, 3), (5, 2)]  # texel (x, y), y counted from the bottom as GL does
+
+
+def _texel(x: int, y: int) -> np.ndarray:
+    """The value GL sees at texel (x, y): glslkit uploads top row first, GL's row 0 is the bottom."""
+    return _texture_values()[H - 1 - y, x].astype(np.float64) / 255.0
+
+
+def test_texel_fetch_is_exact(gpu, tex):
+    body = " ".join(f"if (i == {k}) result = texelFetch(tex, ivec2({x}, {y}), 0);" for k, (x, y) in enumerate(COORDS))
+    got = _draw(gpu, body, len(COORDS), {"tex": tex})
+    np.testing.assert_allclose(got, [_texel(x, y) for x, y in COORDS], atol=1e-6)
+
+
+def test_texture_offset_is_a_shifted_fetch(gpu, tex):
+    offsets = [(1, 0), (-1, 1), (2, -1), (-3, 2)]
+    body = " ".join(
+        f"if (i == {k}) result = textureOffset(tex, vec2({x}.5 / {W}.0, {y}.5 / {H}.0), ivec2({dx}, {dy}));"
+        for k, ((x, y), (dx, dy)) in enumerate(zip(COORDS, offsets, strict=True))
+    )
+    got = _draw(gpu, body, len(COORDS), {"tex": tex})
+    want = [_texel((x + dx) % W, (y + dy) % H) for (x, y), (dx, dy) in zip(COORDS, offsets, strict=True)]
+    np.testing.assert_allclose(got, want, atol=1e-6)
+
+
+def test_texture_lod_picks_the_mip_level(gpu):
+    size = 16
+    colors = [(255, 0, 0, 255), (0, 255, 0, 255), (0, 0, 255, 255), (255, 255, 0, 255), (0, 255, 255, 255)]
+    t = gpu.texture((size, size), "rgba8", np.zeros((size, size, 4), np.uint8), mipmaps=True)
+    for level, c in enumerate(colors):
+        n = size >> level
+        t.write(np.tile(np.array(c, np.uint8), (n, n, 1)), level=level)
+    body = " ".join(f"if (i == {k}) result = textureLod(tex, vec2(0.3, 0.6), {k}.0);" for k in range(5))
+    got = _draw(gpu, body, 5, {"tex": t})
+    t.release()
+    np.testing.assert_allclose(got, np.array(colors) / 255.0, atol=1e-6)
+
+
+@pytest.mark.parametrize("comp", [0, 1, 2, 3])
+def test_texture_gather_returns_i0j1_i1j1_i1j0_i0j0(gpu, tex, comp):
+    corners = [(1, 1), (4, 2), (7, 3)]  # i0 j0 of each footprint
+    body = " ".join(
+        f"if (i == {k}) result = textureGather(tex, vec2({x + 1}.0 / {W}.0, {y + 1}.0 / {H}.0), {comp});"
+        for k, (x, y) in enumerate(corners)
+    )
+    got = _draw(gpu, body, len(corners), {"tex": tex})
+    for row, (x, y) in zip(got, corners, strict=True):
+        x1, y1 = (x + 1) % W, (y + 1) % H
+        want = [_texel(x, y1)[comp], _texel(x1, y1)[comp], _texel(x1, y)[comp], _texel(x, y)[comp]]
+        np.testing.assert_allclose(row, want, atol=1e-6)
+
+
+def test_texture_gather_offsets_equals_four_gathers(gpu, tex):
+    offsets = "ivec2[4](ivec2(0, 0), ivec2(2, 1), ivec2(-1, 2), ivec2(3, -1))"
+    p = f"vec2(2.25 / {W}.0, 1.25 / {H}.0)"
+    body = (
+        f"const ivec2 o[4] = {offsets};"
+        f"if (i == 0) result = textureGatherOffsets(tex, {p}, o, 2);"
+        f"if (i == 1) result = vec4(textureGatherOffset(tex, {p}, o[0], 2).w, textureGatherOffset(tex, {p}, o[1], 2).w,"
+        f" textureGatherOffset(tex, {p}, o[2], 2).w, textureGatherOffset(tex, {p}, o[3], 2).w);"
+    )
+    got = _draw(gpu, body, 2, {"tex": tex})
+    np.testing.assert_allclose(got[0], got[1], atol=1e-6)
+    # P = (2.25, 1.25) texels: the footprint's i0j0 is (floor(2.25 - 0.5), floor(1.25 - 0.5)) = (1, 0)
+    want = [_texel((1 + dx) % W, (0 + dy) % H)[2] for dx, dy in ((0, 0), (2, 1), (-1, 2), (3, -1))]
+    np.testing.assert_allclose(got[0], want, atol=1e-6)
+
+
+def test_integer_samplers_gather_integers(gpu):
+    values = np.arange(W * H, dtype=np.uint32).reshape(H, W) * 1000 + 7
+    t = gpu.texture((W, H), "r32ui", values)
+    body = f"if (i == 0) result = textureGather(tex, vec2(3.0 / {W}.0, 2.0 / {H}.0));"
+    got = _draw(gpu, body, 1, {"tex": t}, header="uniform usampler2D tex;", out="uvec4", fmt="rgba32ui")
+    t.release()
+    gl = values[::-1]  # GL rows from the bottom
+    np.testing.assert_array_equal(got[0], [gl[2, 2], gl[2, 3], gl[1, 3], gl[1, 2]])
+
+
+def test_two_samplers_get_their_own_units(gpu, tex):
+    other = gpu.texture((1, 1), "rgba8", np.array([[[10, 20, 30, 40]]], np.uint8))
+    body = "result = texelFetch(tex, ivec2(0, 0), 0) + texelFetch(other, ivec2(0, 0), 0);"
+    got = _draw(gpu, body, 1, {"tex": tex, "other": other}, header="uniform sampler2D tex; uniform sampler2D other;")
+    other.release()
+    np.testing.assert_allclose(got[0], _texel(0, 0) + np.array([10, 20, 30, 40]) / 255, atol=1e-6)
