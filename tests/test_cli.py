@@ -140,3 +140,41 @@ def test_capture_writes_meshes(gpu, tmp_path, capsys):
     assert main([*args, "-o", str(tmp_path / "s.stl")]) == 2
     assert main([*args, "--varying", "nope", "-o", str(tmp_path / "t.npz")]) == 1
     assert "not an output of the geometry shader" in capsys.readouterr().err
+
+
+def test_render_mrt_outputs_and_depth(gpu, tmp_path, capsys):
+    fx = str(EXAMPLES / "mrt.glsl")
+    args = ["render", fx, "--mesh", "sphere", "--size", "48x40", "-o", str(tmp_path / "albedo.png"),
+            "--out", f"normal={tmp_path / 'normal.npy'}", "--out", f"depth={tmp_path / 'depth.png'}"]  # fmt: skip
+    assert main(args) == 0
+    normal = np.load(tmp_path / "normal.npy")
+    assert normal.shape == (40, 48, 4) and normal.dtype == np.float32
+    inside = normal[20, 24]
+    np.testing.assert_allclose(np.linalg.norm(inside[:3] * 2 - 1), 1.0, atol=1e-3)  # a unit normal, encoded
+    depth = np.asarray(Image.open(tmp_path / "depth.png"))
+    assert depth.dtype == np.uint16 or depth.max() > 255
+    assert main([*args[:-4], "--out", f"nosuch={tmp_path / 'x.png'}"]) == 2
+
+
+def test_render_texture_and_animation(gpu, tmp_path, capsys):
+    img = np.zeros((8, 8, 3), np.uint8)
+    img[:, :, 0] = 200
+    Image.fromarray(img).save(tmp_path / "red.png")
+    fx = str(EXAMPLES / "texture_functions.glsl")
+    assert main(["render", fx, "--texture", f"tex={tmp_path / 'red.png'}", "--set", "mode=3", "--size", "16x16",
+                 "-o", str(tmp_path / "t.png")]) == 0  # fmt: skip
+    out = np.asarray(Image.open(tmp_path / "t.png"))
+    assert out[..., 0].min() == 200 and out[..., 1].max() == 0
+    assert main(["render", fx, "--texture", f"nope={tmp_path / 'red.png'}", "-o", str(tmp_path / "u.png")]) == 2
+    plasma = str(EXAMPLES / "plasma.glsl")
+    assert main(["render", plasma, "--frames", "6", "--size", "32x24", "-o", str(tmp_path / "p.gif")]) == 0
+    gif = Image.open(tmp_path / "p.gif")
+    assert gif.n_frames == 6
+    frames = []
+    for i in range(2):
+        gif.seek(i)
+        frames.append(np.asarray(gif.convert("RGB")))
+    assert not np.array_equal(frames[0], frames[1])  # time advanced
+    assert main(["render", plasma, "--frames", "8", "--size", "34x22", "-o", str(tmp_path / "p.mp4")]) == 0
+    assert (tmp_path / "p.mp4").stat().st_size > 500
+    assert main(["render", plasma, "--frames", "3", "-o", str(tmp_path / "p.png")]) == 2

@@ -145,3 +145,43 @@ def save_gif(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 20.
     with atomic_path(path) as tmp:
         images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
     return Path(path)
+
+
+def save_video(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 30.0) -> Path:
+    """An H.264 MP4 through imageio's ffmpeg (the imageio-ffmpeg wheel), written atomically."""
+    try:
+        import imageio.v2 as imageio
+    except ImportError:
+        raise InputError("MP4 output needs imageio and imageio-ffmpeg: pip install 'glslkit[video]'", path=str(path)) from None
+    if not frames:
+        raise InputError("no frames to write", path=str(path))
+    with atomic_path(path) as tmp:
+        # yuv420p needs even sides; pad by one pixel where needed
+        h, w = frames[0].shape[:2]
+        ph, pw = h + (h % 2), w + (w % 2)
+        with imageio.get_writer(str(tmp), format="FFMPEG", mode="I", fps=fps, codec="libx264",
+                                pixelformat="yuv420p", macro_block_size=1) as writer:  # fmt: skip
+            for f in frames:
+                rgb = to_uint8(f)[..., :3]
+                if (ph, pw) != (h, w):
+                    rgb = np.pad(rgb, ((0, ph - h), (0, pw - w), (0, 0)), mode="edge")
+                writer.append_data(rgb)
+    return Path(path)
+
+
+def save_animation(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 30.0) -> Path:
+    suffix = Path(path).suffix.lower()
+    if suffix == ".gif":
+        return save_gif(frames, path, fps)
+    if suffix == ".mp4":
+        return save_video(frames, path, fps)
+    raise InputError(f"animations are written as .gif or .mp4, not {suffix or 'no suffix'}", path=str(path))
+
+
+def depth_png(depth: np.ndarray, path: str | os.PathLike) -> Path:
+    """Depth normalised to its own range (the far plane, 1.0, left white) as a 16-bit PNG."""
+    d = np.asarray(depth, dtype=np.float64)
+    near = d[d < 1.0]
+    lo, hi = (near.min(), near.max()) if near.size else (0.0, 1.0)
+    norm = np.where(d < 1.0, (d - lo) / max(hi - lo, 1e-12), 1.0)
+    return save_png(norm.astype(np.float32), path, bits=16)

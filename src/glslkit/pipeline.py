@@ -25,7 +25,7 @@ class RenderSpec:
     background: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
     wireframe: bool = False
     cull: bool = False
-    color: Sequence[str] = ("rgba8",)
+    color: Sequence[str | tuple[str, str]] = ("rgba8",)  # formats, or (output name, format)
 
 
 def render(gpu: Context, effect: Effect, mesh: Mesh, spec: RenderSpec = RenderSpec()) -> tuple[np.ndarray, DrawStats]:
@@ -44,3 +44,33 @@ def render(gpu: Context, effect: Effect, mesh: Mesh, spec: RenderSpec = RenderSp
             cull=spec.cull,
         )
         return target.read(0), stats
+
+
+@dataclass
+class Frame:
+    """Everything one render produced: each attachment, the depth buffer, the draw's stats."""
+
+    color: list[np.ndarray]
+    depth: np.ndarray
+    stats: DrawStats
+
+
+def render_all(gpu: Context, effect: Effect, mesh: Mesh, spec: RenderSpec = RenderSpec()) -> Frame:
+    """Like render(), keeping every attachment and the depth."""
+    with gpu.target(spec.size, color=spec.color, depth=True) as target:
+        target.clear(spec.background)
+        stats = target.draw(effect, mesh, mode=spec.mode, instances=spec.instances, patch_vertices=spec.patch_vertices,
+                            camera=spec.camera, uniforms=spec.uniforms, wireframe=spec.wireframe, cull=spec.cull)  # fmt: skip
+        return Frame([target.read(i) for i in range(len(spec.color))], target.read_depth(), stats)
+
+
+def attachments_for(effect: Effect) -> list[tuple[str, str]]:
+    """One attachment per declared fragment output, by name, in location order, format by type."""
+    outputs = effect.declarations.get("fragment")
+    if outputs is None:
+        return [("", "rgba8")]
+    by_type = {"float": "r32f", "vec2": "rg32f", "vec3": "rgba32f", "vec4": "rgba32f", "int": "r32i",
+               "uint": "r32ui", "ivec4": "rgba32i", "uvec4": "rgba32ui"}  # fmt: skip
+    items = list(outputs.outputs.items())
+    items.sort(key=lambda kv: (kv[1][1] is None, kv[1][1] if kv[1][1] is not None else 0))
+    return [(name, by_type.get(glsl, "rgba32f")) for name, (glsl, _loc) in items]

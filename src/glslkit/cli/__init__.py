@@ -57,7 +57,12 @@ def create_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("render", help="draw an effect to a PNG")
     _effect_args(p)
     _draw_args(p)
-    p.add_argument("-o", "--output", required=True, metavar="OUT", help="output image (.png, or .npy for raw values)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="output image (.png, .npy for raw values; .gif/.mp4 with --frames)")
+    p.add_argument("--out", dest="outputs", type=_args.named_path, action="append", default=[], metavar="NAME=PATH",
+                   help="also save the attachment of fragment output NAME (MRT), or 'depth' as a 16-bit PNG")
+    p.add_argument("--texture", type=_args.named_path, action="append", default=[], metavar="NAME=PATH", help="bind an image file to sampler NAME")
+    p.add_argument("--frames", type=_args.positive, default=1, metavar="N", help="render N frames with time = i / fps and frame = i")
+    p.add_argument("--fps", type=float, default=30.0, help="frames per second of an animation (default 30)")
     p.add_argument("--stats", action="store_true", help="print primitives generated and GPU time")
     _common_gl(p)
     p.set_defaults(run=_verbs.render)

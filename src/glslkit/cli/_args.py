@@ -75,3 +75,10 @@ def color(text: str) -> tuple[float, float, float, float]:
     if len(parts) not in (3, 4):
         raise argparse.ArgumentTypeError(f"{text!r}: write R,G,B or R,G,B,A with values in 0..1")
     return (*parts, 1.0)[:4] if len(parts) == 3 else tuple(parts)  # type: ignore[return-value]
+
+
+def named_path(text: str) -> tuple[str, str]:
+    name, sep, path = text.partition("=")
+    if not sep or not re.fullmatch(r"[A-Za-z_]\w*", name.strip()) or not path.strip():
+        raise argparse.ArgumentTypeError(f"{text!r}: write NAME=PATH, e.g. --texture tex=checker.png")
+    return name.strip(), path.strip()

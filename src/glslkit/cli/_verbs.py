@@ -103,40 +103,99 @@ def default_mesh(fx: Effect) -> geometry.Mesh:
 
 
 def render(args: argparse.Namespace) -> int:
-    from ..pipeline import RenderSpec
-    from ..pipeline import render as do_render
+    from ..images import depth_png, save_animation
+    from ..pipeline import RenderSpec, attachments_for, render_all
 
-    _require_files(args.effect)
+    _require_files(args.effect + [p for _, p in args.texture])
     out = Path(args.output)
-    if out.suffix.lower() not in (".png", ".npy"):
-        raise UsageProblem(f"-o {args.output}: use a .png or .npy file")
+    animated = args.frames > 1
+    allowed = (".gif", ".mp4") if animated else (".png", ".npy")
+    if out.suffix.lower() not in allowed:
+        raise UsageProblem(f"-o {args.output}: use {' or '.join(allowed)}" + ("" if animated else " (.gif/.mp4 need --frames N)"))
     t0 = time.perf_counter()
     with _context(args) as gpu:
         fx = _load(gpu, args)
         mesh = geometry.mesh(args.mesh) if args.mesh else default_mesh(fx)
         if not args.mesh:
             print(f"note: drawing the '{mesh.name}' mesh (choose another with --mesh)", file=sys.stderr)
-        spec = RenderSpec(
-            size=args.size,
-            uniforms=dict(args.set),
-            mode=args.mode,
-            patch_vertices=args.patch_vertices,
-            instances=args.instances,
-            background=args.background,
-            wireframe=args.wireframe,
-            cull=args.cull,
-        )
-        image, stats = do_render(gpu, fx, mesh, spec)
-        save_image(image, out)
+        for name, path in args.texture:
+            if name not in fx.uniforms or fx.uniforms[name].type.base != "sampler":
+                raise UsageProblem(f"--texture {name}=...: the effect has no active sampler '{name}'")
+            fx[name] = gpu.texture_file(path, filter="linear")
+        color: list = ["rgba8"]
+        wanted = {n for n, _ in args.outputs if n != "depth"}
+        if wanted:
+            color = attachments_for(fx)
+            names = {n for n, _ in color}
+            if wanted - names:
+                raise UsageProblem(f"--out {sorted(wanted - names)[0]}=...: no fragment output of that name (outputs: {', '.join(sorted(names))})")
+        if animated and not ({"time", "frame"} & set(fx.uniforms)):
+            print("note: the effect reads neither `time` nor `frame`; every frame is the same", file=sys.stderr)
+        frames, first = [], None
+        with _progress(args.frames, f"rendering {out.name}") as advance:
+            for i in range(args.frames):
+                uniforms = dict(args.set)
+                if animated:
+                    uniforms = {"time": i / args.fps, "frame": i} | uniforms
+                    uniforms = {k: v for k, v in uniforms.items() if k in fx.uniforms or k in dict(args.set)}
+                spec = RenderSpec(size=args.size, uniforms=uniforms, mode=args.mode, patch_vertices=args.patch_vertices,
+                                  instances=args.instances, background=args.background, wireframe=args.wireframe,
+                                  cull=args.cull, color=color)  # fmt: skip
+                frame = render_all(gpu, fx, mesh, spec)
+                first = first or frame
+                frames.append(frame.color[0])
+                advance()
+        stats = first.stats
+        if animated:
+            save_animation(frames, out, args.fps)
+        else:
+            save_image(_displayable(first.color[0], out), out)
+        names = [c[0] if isinstance(c, tuple) else "" for c in color]
+        for name, path in args.outputs:
+            if name == "depth":
+                depth_png(first.depth, path)
+            else:
+                save_image(_displayable(first.color[names.index(name)], Path(path)), path)
+            print(f"wrote {path} ({name})")
         renderer = gpu.caps.renderer
         timer = f"{stats.gpu_ms:.3f} ms GPU" if gpu.caps.timer_trustworthy else "GPU timer n/a on llvmpipe"
     wall = time.perf_counter() - t0
-    print(f"wrote {out} ({args.size[0]}x{args.size[1]}, {stats.primitives} primitives, {renderer})")
+    what = f"{args.frames} frames at {args.fps:g} fps" if animated else f"{args.size[0]}x{args.size[1]}"
+    print(f"wrote {out} ({what}, {stats.primitives} primitives, {renderer})")
     if args.stats:
         print(f"  mode {stats.mode}, {stats.vertices} vertices x {stats.instances} instance(s)"
               + (f", {stats.patch_vertices} per patch" if stats.patch_vertices else ""))  # fmt: skip
         print(f"  {timer}; {wall * 1000:.0f} ms wall, context to file")
     return 0
+
+
+def _displayable(image, path: Path):  # noqa: ANN001, ANN202
+    """Float attachments go to .npy as they are; to PNG clamped to 0..1."""
+    return image if path.suffix.lower() == ".npy" or image.dtype == "uint8" else image.astype("float32")
+
+
+class _progress:
+    """A rich progress bar for long renders on a terminal; silent otherwise."""
+
+    def __init__(self, total: int, label: str):
+        self.total, self.label, self.bar = total, label, None
+
+    def __enter__(self):  # noqa: ANN204
+        if self.total > 1 and sys.stderr.isatty():
+            from rich.progress import Progress
+
+            self.bar = Progress(transient=True)
+            self.bar.start()
+            self.task = self.bar.add_task(self.label, total=self.total)
+        return self.advance
+
+    def advance(self) -> None:
+        if self.bar is not None:
+            self.bar.advance(self.task)
+
+    def __exit__(self, *exc: object) -> None:
+        if self.bar is not None:
+            self.bar.stop()
 
 
 def capture(args: argparse.Namespace) -> int:

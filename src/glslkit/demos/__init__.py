@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from . import bezier, cull, icosphere, isolines, life, life3d, lod, quad, tessellator
+from . import bezier, cull, icosphere, isolines, life, life3d, lod, quad, sampling, tessellator
 
 DEMOS: dict[str, ModuleType] = {
     "icosphere": icosphere,
@@ -16,6 +16,7 @@ DEMOS: dict[str, ModuleType] = {
     "tessellator": tessellator,
     "life": life,
     "life3d": life3d,
+    "sampling": sampling,
 }
 
 __all__ = ["DEMOS"]
