@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .images import load_image, save_png, to_uint8
+from ..images import load_image, save_png, to_uint8
 
 BLESS_ENV = "GLSLKIT_BLESS"
 
