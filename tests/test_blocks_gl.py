@@ -69,3 +69,45 @@ def test_two_programs_share_one_binding(gpu):
         np.testing.assert_allclose(t.read()[0, 0], [0.5, 0.25, 0.125, 1.0])
         with pytest.raises(gk.UniformError, match="did you mean 'Shared'"):
             a.bind_block("Shard", buf)
+
+
+@pytest.mark.parametrize("qualifier", ["shared", "packed", "std140"])
+def test_shared_and_packed_blocks_pack_at_the_drivers_offsets(gpu, qualifier):
+    decl = (
+        f"struct L {{ vec3 pos; float r; }};\nlayout({qualifier}) uniform Params {{ float f; vec3 v; mat3 m;"
+        " float arr[3]; L lights[2]; };\n"
+    )
+    reads = ["f", "v.y", "m[2][1]", "arr[1]", "lights[1].pos.z", "lights[0].r"]
+    n = len(reads)
+    body = " ".join(f"if (i == {k}) x = {e};" for k, e in enumerate(reads))
+    src = (
+        f"#version 430 core\n{decl}\n-- Vertex\nvoid main() {{ gl_Position = vec4(float(2 * gl_VertexID - {n - 1}) / {n}.0, 0, 0, 1); }}\n"
+        f"-- Fragment\nout vec4 c;\nvoid main() {{ int i = int(gl_FragCoord.x); float x = -1.0; {body} c = vec4(x); }}\n"
+    )
+    values = {"f": 2.5, "v": (1, 2, 3), "m": np.arange(9.0).reshape(3, 3), "arr": [4, 5, 6],
+              "lights": [{"pos": (7, 8, 9), "r": 10}, {"pos": (11, 12, 13), "r": 14}]}  # fmt: skip
+    mesh = gk.meshes.make_mesh("points", np.zeros((n, 3)), primitive="points")
+    with gpu.effect(source=src) as fx:
+        layout = fx.block_layout("Params")
+        if qualifier == "std140":
+            assert layout.std == "std140"
+        with gpu.block_buffer(layout, values) as buf, gpu.target((n, 1), color=["r32f"]) as t:
+            fx.bind_block("Params", buf)
+            t.draw(fx, mesh)
+            got = t.read()[0, :, 0]
+    np.testing.assert_allclose(got, [2.5, 2, values["m"][1, 2], 5, 13, 10])
+
+
+def test_packed_block_members_the_driver_dropped_are_skipped(gpu):
+    src = (
+        "#version 430 core\nlayout(packed) uniform P { float used; vec4 unused; };\n-- Vertex\n"
+        "void main() { gl_Position = vec4(0, 0, 0, 1); }\n-- Fragment\nout vec4 c; void main() { c = vec4(used); }\n"
+    )
+    mesh = gk.meshes.make_mesh("pt", np.zeros((1, 3)), primitive="points")
+    with gpu.effect(source=src) as fx:
+        layout = fx.block_layout("P")
+        assert "unused" in layout.dropped
+        with gpu.block_buffer(layout, {"used": 0.75, "unused": (1, 2, 3, 4)}) as buf, gpu.target((1, 1), color=["r32f"]) as t:
+            fx.bind_block("P", buf)
+            t.draw(fx, mesh)
+            assert t.read()[0, 0, 0] == np.float32(0.75)

@@ -242,6 +242,30 @@ class Effect:
         ]
 
     # -- blocks ---------------------------------------------------------------
+    def block_layout(self, name: str) -> Any:
+        """The layout of block `name`: glslkit's own for std140/std430, the driver's offsets for
+        shared and packed blocks (on the same member tree, so pack/unpack work the same)."""
+        from dataclasses import replace
+
+        from ..layout import driver_layout as _driver_layout
+        from ..layout import layout_block, parse_declarations
+
+        if name not in self.blocks:
+            close = difflib.get_close_matches(name, list(self.blocks), n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise UniformError(f"{self.source.name}: no active block '{name}'{hint}")
+        for stage in self.source.stages.values():
+            decls = parse_declarations(stage.text, self.source.name)
+            for decl in decls.blocks:
+                if decl.name != name:
+                    continue
+                if decl.layout in ("std140", "std430"):
+                    return layout_block(decls, decl)
+                structure = layout_block(decls, replace(decl, layout="std140"), "std140")
+                info = self.driver_blocks()[name]
+                return _driver_layout(replace(structure, decl=decl), info.members, info.size)
+        raise UniformError(f"{self.source.name}: block '{name}' is active but glslkit could not read its declaration")
+
     def bind_block(self, name: str, buffer: Any) -> None:
         """Attach a BlockBuffer (or a raw Buffer) to the block `name` at its shared binding point."""
         self.context.activate()

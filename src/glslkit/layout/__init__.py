@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..errors import LayoutError
-from ._engine import BlockLayout, Field, Leaf, layout_block
+from ._engine import BlockLayout, Field, Leaf, driver_layout, layout_block
 from ._parse import BlockDecl, Declarations, MemberDecl, StructDecl, parse_declarations
 
 
@@ -28,6 +28,7 @@ __all__ = [
     "MemberDecl",
     "StructDecl",
     "block_layouts",
+    "driver_layout",
     "layout_block",
     "parse_declarations",
 ]

@@ -126,6 +126,7 @@ class BlockLayout:
     fields: tuple[Field, ...]
     size: int  # the end of the data rounded up to 16: what Mesa reports, and a safe allocation
     min_size: int = 0  # the end of the last byte of data: the least any driver may report
+    dropped: frozenset[str] = frozenset()  # members the driver optimised out (packed layout)
 
     @property
     def name(self) -> str:
@@ -149,6 +150,8 @@ class BlockLayout:
         if isinstance(values, np.ndarray | np.void) and values.dtype.names:
             values = _from_structured(values)
         buf = bytearray(self.size)
+        if self.dropped:
+            values = {k: v for k, v in values.items() if k not in self.dropped}
         _pack_fields(self.fields, values, buf, 0, self.name, partial)
         return bytes(buf)
 
@@ -311,3 +314,69 @@ def _unpack_element(f: Field, data: bytes, offset: int) -> Any:
 
 def _from_structured(value: np.ndarray | np.void) -> dict[str, Any]:
     return {name: value[name] for name in value.dtype.names}  # type: ignore[union-attr]
+
+
+def driver_layout(structure: BlockLayout, members: Mapping[str, Any], size: int) -> BlockLayout:
+    """`structure`'s members at the offsets a driver reported (for shared and packed blocks).
+
+    `members` maps the driver's names ('B.lights[0].color') to objects with offset,
+    array_stride, matrix_stride and row_major; members the driver dropped (packed) are left
+    out, so packing them is skipped.
+    """
+    prefix = f"{structure.decl.name}." if structure.decl.instance else ""
+    kept = {f.name: _relayout(f, prefix, members, 0) for f in structure.fields}
+    fields = tuple(f for f in kept.values() if f is not None)
+    dropped = frozenset(name for name, f in kept.items() if f is None)
+    return BlockLayout(structure.decl, structure.decl.layout, fields, size, size, dropped)
+
+
+def _first_leaf(f: Field, name: str, members: Mapping[str, Any]) -> Any:
+    """The driver's entry for the first basic element inside `f` (named `name`), or None."""
+    if f.type is not None:
+        return members.get(name + "[0]" * len(f.dims))
+    element = name + "[0]" * len(f.dims)
+    for c in f.children:
+        hit = _first_leaf(c, f"{element}.{c.name}", members)
+        if hit is not None:
+            return hit
+    return None
+
+
+def _relayout(f: Field, prefix: str, members: Mapping[str, Any], base: int) -> Field | None:
+    name = prefix + f.name
+    first = _first_leaf(f, name, members)
+    if first is None:
+        return None  # optimised out (packed layout)
+    offset = first.offset - base
+    strides = list(f.strides)
+    for d in range(len(f.dims)):
+        if (f.dims[d] or 1) < 2:
+            continue
+        idx = ["[0]"] * len(f.dims)
+        idx[d] = "[1]"
+        if f.type is not None and d == len(f.dims) - 1:
+            strides[d] = first.array_stride
+            continue
+        second = _first_leaf_at(f, name, idx, members)
+        if second is not None:
+            strides[d] = second.offset - first.offset
+    if f.type is not None:
+        return Field(f.name, f.type, None, f.dims, offset, f.align, f.size, tuple(strides), f.element_size,
+                     first.matrix_stride, bool(first.row_major), (), f.content)  # fmt: skip
+    element = name + "[0]" * len(f.dims)
+    children = tuple(c for c in (_relayout(c, f"{element}.", members, first.offset) for c in f.children) if c is not None)
+    # children are relative to the element's first leaf, which stands for the element's start
+    return Field(f.name, None, f.struct, f.dims, offset, f.align, f.size, tuple(strides), f.element_size, 0, False,
+                 children, f.content)  # fmt: skip
+
+
+def _first_leaf_at(f: Field, name: str, idx: list[str], members: Mapping[str, Any]) -> Any:
+    element = name + "".join(idx)
+    if f.type is not None:
+        return members.get(element)
+    for c in f.children:
+        hit = _first_leaf(c, f"{element}.{c.name}", members)
+        if hit is not None:
+            return hit
+    return None
+
