@@ -178,3 +178,40 @@ def test_render_texture_and_animation(gpu, tmp_path, capsys):
     assert main(["render", plasma, "--frames", "8", "--size", "34x22", "-o", str(tmp_path / "p.mp4")]) == 0
     assert (tmp_path / "p.mp4").stat().st_size > 500
     assert main(["render", plasma, "--frames", "3", "-o", str(tmp_path / "p.png")]) == 2
+
+
+def test_watch_rerenders_on_save_and_keeps_the_last_good_image(gpu, tmp_path):
+    import subprocess
+    import sys
+    import time
+
+    fx = tmp_path / "live.glsl"
+    good = "-- Vertex\nin vec3 in_Position; void main() { gl_Position = vec4(in_Position, 1); }\n-- Fragment\nout vec4 c; void main() { c = vec4(1, 0, 0, 1); }\n"
+    fx.write_text(good)
+    out = tmp_path / "live.png"
+    proc = subprocess.Popen([sys.executable, "-m", "glslkit", "watch", str(fx), "-o", str(out), "--size", "8x8",
+                             "--interval", "0.1", "--timeout", "8"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+
+    def wait_for(pred, seconds=5.0):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            if pred():
+                return True
+            time.sleep(0.05)
+        return False
+
+    try:
+        assert wait_for(lambda: out.exists())
+        assert tuple(np.asarray(Image.open(out))[0, 0][:3]) == (255, 0, 0)
+        first = out.stat().st_mtime_ns
+        time.sleep(0.05)
+        fx.write_text(good.replace("c = vec4(1, 0, 0, 1)", "c = vec4(undefined_thing)"))
+        time.sleep(0.6)
+        assert out.stat().st_mtime_ns == first  # the broken save leaves the image alone
+        fx.write_text(good.replace("vec4(1, 0, 0, 1)", "vec4(0, 1, 0, 1)"))
+        assert wait_for(lambda: out.stat().st_mtime_ns != first and tuple(np.asarray(Image.open(out))[0, 0][:3]) == (0, 255, 0))
+    finally:
+        proc.terminate()
+        stdout, stderr = proc.communicate(timeout=10)
+    assert "undefined_thing" in stderr and "kept the last good program" in stderr
+    assert stdout.count("rendered") >= 2

@@ -67,6 +67,16 @@ def create_parser() -> argparse.ArgumentParser:
     _common_gl(p)
     p.set_defaults(run=_verbs.render)
 
+    p = sub.add_parser("watch", help="re-render on every save; keeps the last good program, shows mapped errors")
+    _effect_args(p)
+    _draw_args(p)
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="the image to keep up to date (.png)")
+    p.add_argument("--interval", type=float, default=0.25, help="seconds between checks (default 0.25)")
+    p.add_argument("--timeout", type=float, default=None, help="stop after this many seconds (default: run until Ctrl-C)")
+    p.add_argument("--window", action="store_true", help="also show the image in a window (needs glfw and a display)")
+    _common_gl(p)
+    p.set_defaults(run=_verbs.watch)
+
     p = sub.add_parser("capture", help="transform-feedback capture of the last vertex stage to .ply/.obj/.npz")
     _effect_args(p)
     _draw_args(p)

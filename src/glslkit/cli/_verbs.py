@@ -198,6 +198,67 @@ class _progress:
             self.bar.stop()
 
 
+def watch(args: argparse.Namespace) -> int:
+    """Poll the effect and its includes; re-render on change, keep the last good program."""
+    from ..pipeline import RenderSpec
+    from ..pipeline import render as do_render
+
+    _require_files(args.effect)
+    if args.window:
+        raise UsageProblem("--window needs glfw and a display, which this build does not have; watch the PNG instead")
+    out = Path(args.output)
+    if out.suffix.lower() != ".png":
+        raise UsageProblem(f"-o {args.output}: watch writes a .png")
+    deadline = time.monotonic() + args.timeout if args.timeout else None
+    with _context(args) as gpu:
+        fx = None
+        seen: dict[Path, float] = {}
+        print(f"watching {', '.join(args.effect)} -> {out} ({gpu.caps.renderer}); Ctrl-C to stop", flush=True)
+        try:
+            while deadline is None or time.monotonic() < deadline:
+                files = [Path(p) for p in args.effect] + (
+                    [Path(f) for st in fx.source.stages.values() for f in st.files[1:]] if fx else []
+                )
+                stamps = {f: f.stat().st_mtime_ns for f in files if f.exists()}
+                if stamps != seen:
+                    seen = stamps
+                    fx = _watch_once(gpu, args, fx, out, RenderSpec, do_render)
+                    if fx is not None:  # includes may have changed: record their stamps too
+                        seen = {Path(f): Path(f).stat().st_mtime_ns
+                                for f in [*args.effect, *(f for st in fx.source.stages.values() for f in st.files[1:])]
+                                if Path(f).exists()}  # fmt: skip
+                time.sleep(args.interval)
+        except KeyboardInterrupt:
+            pass
+        if fx is not None:
+            fx.release()
+    return 0
+
+
+def _watch_once(gpu: Context, args: argparse.Namespace, good: Effect | None, out: Path, RenderSpec, do_render) -> Effect | None:  # noqa: ANN001, N803
+    stamp = time.strftime("%H:%M:%S")
+    try:
+        fx = gpu.effect(args.effect if len(args.effect) > 1 else args.effect[0], defines=dict(args.define),
+                        include_path=args.include_path)  # fmt: skip
+    except GlslkitError as exc:
+        print(f"[{stamp}] {exc}\n[{stamp}] kept the last good program; {out} is unchanged", file=sys.stderr, flush=True)
+        return good
+    try:
+        mesh = geometry.mesh(args.mesh) if args.mesh else default_mesh(fx)
+        spec = RenderSpec(size=args.size, uniforms=dict(args.set), mode=args.mode, patch_vertices=args.patch_vertices,
+                          instances=args.instances, background=args.background, wireframe=args.wireframe, cull=args.cull)  # fmt: skip
+        image, stats = do_render(gpu, fx, mesh, spec)
+        save_image(image, out)
+    except GlslkitError as exc:
+        print(f"[{stamp}] {exc}", file=sys.stderr, flush=True)
+        fx.release()
+        return good
+    if good is not None:
+        good.release()
+    print(f"[{stamp}] rendered {out} ({stats.primitives} primitives)", flush=True)
+    return fx
+
+
 def capture(args: argparse.Namespace) -> int:
     _require_files(args.effect)
     out = Path(args.output)
