@@ -353,6 +353,10 @@ class Effect:
         if twin is None:
             twin = Effect(self.context, self.source, varyings=self.varyings, fragment_outputs=dict(mapping))
             self._output_twins[key] = twin
+        return self._share_state(twin)
+
+    def _share_state(self, twin: Effect) -> Effect:
+        """Give a relinked twin this effect's uniforms, textures and blocks."""
         for name, value in self.values.items():
             twin[name] = value
         for name, (texture, _unit, _kind) in self.textures.items():
@@ -371,14 +375,7 @@ class Effect:
         """
         if self._twin is None:
             self._twin = Effect(self.context, self.source, varyings=self.varyings)
-        twin = self._twin
-        for name, value in self.values.items():
-            twin[name] = value
-        for name, (texture, _unit, _kind) in self.textures.items():
-            twin[name] = texture
-        for name, (buffer, _binding) in self.bound_blocks.items():
-            twin.bind_block(name, buffer)
-        return twin
+        return self._share_state(self._twin)
 
     # -- lifetime -------------------------------------------------------------
     def release(self) -> None:

@@ -1,10 +1,7 @@
 // Life, the lecture's baseline: a fragment shader with 9 texelFetch calls per cell.
 #version 430 core
 -- Vertex
-void main() {
-    vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);
-    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
-}
+#include "fullscreen_vertex.glsl"
 -- Fragment
 uniform usampler2D state;
 out uint next;

@@ -3,10 +3,7 @@
 // runs textureGatherOffsets as four separate fetches.
 #version 430 core
 -- Vertex
-void main() {
-    vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);
-    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
-}
+#include "fullscreen_vertex.glsl"
 -- Fragment
 uniform sampler2D state;
 out float next;

@@ -37,17 +37,8 @@ uvec3 neighbours(int y) {
     return uvec3(west, c, east);
 }
 
-// Next state of 32 cells from their 8 neighbour words: a carry-save adder tree (27 ops).
-// Alive next when the count is 2 (and alive now) or 3, i.e. exactly one "two" and any "one".
-uint lifeWord(uint a, uint b, uint c, uint d, uint e, uint f, uint g, uint h, uint alive) {
-    uint ab = a ^ b, s1 = ab ^ c, c1 = (a & b) | (c & ab);      // full adder a + b + c
-    uint de = d ^ e, s2 = de ^ f, c2 = (d & e) | (f & de);      // full adder d + e + f
-    uint s3 = g ^ h, c3 = g & h;                                 // half adder g + h
-    uint s12 = s1 ^ s2, ones = s12 ^ s3, k = (s1 & s2) | (s3 & s12);  // the ones column
-    uint p = c1 ^ c2, q = c3 ^ k;                                // the twos: exactly one of four
-    uint oneTwo = (p ^ q) & ~(c1 & c2) & ~(c3 & k);
-    return oneTwo & (ones | alive);
-}
+#define LIFE_T uint
+#include "lifeword.glsl"
 
 void main() {
     W = int(gl_GlobalInvocationID.x);

@@ -26,15 +26,8 @@ void row(int buf, int i, out uvec4 west, out uvec4 c, out uvec4 east) {
     east = (c >> 1u) | uvec4(c.y << 31u, c.z << 31u, c.w << 31u, carryE);
 }
 
-uvec4 lifeWord(uvec4 a, uvec4 b, uvec4 c, uvec4 d, uvec4 e, uvec4 f, uvec4 g, uvec4 h, uvec4 alive) {
-    uvec4 ab = a ^ b, s1 = ab ^ c, c1 = (a & b) | (c & ab);
-    uvec4 de = d ^ e, s2 = de ^ f, c2 = (d & e) | (f & de);
-    uvec4 s3 = g ^ h, c3 = g & h;
-    uvec4 s12 = s1 ^ s2, ones = s12 ^ s3, k = (s1 & s2) | (s3 & s12);
-    uvec4 p = c1 ^ c2, r = c3 ^ k;
-    uvec4 oneTwo = (p ^ r) & ~(c1 & c2) & ~(c3 & k);
-    return oneTwo & (ones | alive);
-}
+#define LIFE_T uvec4
+#include "lifeword.glsl"
 
 void main() {
     q = int(gl_LocalInvocationID.x);

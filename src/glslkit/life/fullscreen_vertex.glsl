@@ -1,0 +1,5 @@
+// A vertex shader body for full-screen passes: one triangle from gl_VertexID, no inputs.
+void main() {
+    vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);
+    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}
