@@ -71,7 +71,7 @@ class Effect:
                 self.uniforms[name] = UniformInfo(
                     name, glsl_type(member.gl_type), member.array_length, member.location
                 )
-            elif isinstance(member, moderngl.Attribute):
+            elif isinstance(member, moderngl.Attribute) and not name.startswith("gl_"):
                 self.attributes[name] = AttributeInfo(name, glsl_type(member.gl_type), member.location)
             elif isinstance(member, moderngl.UniformBlock | moderngl.StorageBlock):
                 self.blocks[name] = member

@@ -6,6 +6,11 @@
 // which pays on llvmpipe, where a dispatch costs about 250 us.
 #version 430 core
 -- Compute
+#ifndef WORDS  // set by glslkit.life for the board; these let `glslkit check` compile it
+#define WORDS 32
+#define BAND 64
+#define GENS 16
+#endif
 layout(local_size_x = WORDS) in;
 layout(std430, binding = 0) readonly buffer Src { uint src[]; };
 layout(std430, binding = 1) writeonly buffer Dst { uint dst[]; };

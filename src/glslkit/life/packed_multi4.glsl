@@ -2,6 +2,11 @@
 // loads for 4 words instead of 12, which is what limits llvmpipe. Needs words % 4 == 0.
 #version 430 core
 -- Compute
+#ifndef QUADS  // set by glslkit.life for the board; these let `glslkit check` compile it
+#define QUADS 8
+#define BAND 64
+#define GENS 16
+#endif
 layout(local_size_x = QUADS) in;
 layout(std430, binding = 0) readonly buffer Src { uvec4 src[]; };
 layout(std430, binding = 1) writeonly buffer Dst { uvec4 dst[]; };
