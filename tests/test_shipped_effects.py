@@ -8,7 +8,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "src" / "glslkit"
-FRAGMENTS = {"fullscreen_vertex.glsl", "lifeword.glsl"}  # #include'd pieces, not effects
+X
 EFFECTS = sorted(
     [*ROOT.glob("examples/*.glsl"), *PACKAGE.glob("demos/*.glsl"), *PACKAGE.glob("life/*.glsl")],
     key=lambda p: str(p),
