@@ -8,7 +8,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "src" / "glslkit"
-X
+# #include'd pieces, and blocks.glsl, a declarations file for `glslkit layout` (tested there)
+FRAGMENTS = {"fullscreen_vertex.glsl", "lifeword.glsl", "blocks.glsl"}
 EFFECTS = sorted(
     [*ROOT.glob("examples/*.glsl"), *PACKAGE.glob("demos/*.glsl"), *PACKAGE.glob("life/*.glsl")],
     key=lambda p: str(p),
