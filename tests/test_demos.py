@@ -21,6 +21,9 @@ def test_demo_runs_and_matches_its_golden(gpu, tmp_path, name):
     written = mod.run(gpu, tmp_path, size=128)
     assert written
     for path in written:
+        if path.suffix == ".mp4":
+            assert path.stat().st_size > 1000
+            continue
         img = np.asarray(Image.open(path).convert("RGB"))
         assert img.ndim == 3 and img.std() > 5, f"{path.name} looks blank"
         if mod.CHECK == "compare" and path.suffix == ".png":

@@ -126,3 +126,26 @@ def test_two_samplers_get_their_own_units(gpu, tex):
     got = _draw(gpu, body, 1, {"tex": tex, "other": other}, header="uniform sampler2D tex; uniform sampler2D other;")
     other.release()
     np.testing.assert_allclose(got[0], _texel(0, 0) + np.array([10, 20, 30, 40]) / 255, atol=1e-6)
+
+
+def test_array_3d_and_cube_textures_sample_their_layers(gpu):
+    layers = np.stack([np.full((4, 4, 4), v, np.uint8) for v in (10, 80, 160, 240)])
+    arr = gpu.texture_stack("2d_array", layers)
+    vol = gpu.texture_stack("3d", layers)
+    faces = np.stack([np.full((2, 2, 4), 20 * (k + 1), np.uint8) for k in range(6)])
+    cube = gpu.texture_stack("cube", faces)
+    body = (
+        "if (i < 4) result = texture(arr, vec3(0.5, 0.5, float(i)));"
+        "else if (i < 8) result = texture(vol, vec3(0.5, 0.5, (float(i - 4) + 0.5) / 4.0));"
+        "else { vec3 d[6] = vec3[6](vec3(1,0,0), vec3(-1,0,0), vec3(0,1,0), vec3(0,-1,0), vec3(0,0,1), vec3(0,0,-1));"
+        " result = texture(cube, d[i - 8]); }"
+    )
+    header = "uniform sampler2DArray arr; uniform sampler3D vol; uniform samplerCube cube;"
+    got = _draw(gpu, body, 14, {"arr": arr, "vol": vol, "cube": cube}, header=header)
+    for t in (arr, vol, cube):
+        t.release()
+    np.testing.assert_allclose(got[:4, 0] * 255, [10, 80, 160, 240], atol=0.01)
+    np.testing.assert_allclose(got[4:8, 0] * 255, [10, 80, 160, 240], atol=0.01)
+    np.testing.assert_allclose(got[8:, 0] * 255, [20, 40, 60, 80, 100, 120], atol=0.01)
+    with pytest.raises(gk.InputError, match="6 square faces"):
+        gpu.texture_stack("cube", faces[:5])

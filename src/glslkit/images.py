@@ -185,3 +185,11 @@ def depth_png(depth: np.ndarray, path: str | os.PathLike) -> Path:
     lo, hi = (near.min(), near.max()) if near.size else (0.0, 1.0)
     norm = np.where(d < 1.0, (d - lo) / max(hi - lo, 1e-12), 1.0)
     return save_png(norm.astype(np.float32), path, bits=16)
+
+
+def video_available() -> bool:
+    try:
+        import imageio_ffmpeg  # noqa: F401
+    except ImportError:
+        return False
+    return True

@@ -8,7 +8,7 @@ import numpy as np
 
 from .. import life
 from ..gpu import Context
-from ..images import save_gif, save_png
+from ..images import save_gif, save_png, save_video, video_available
 from ._common import outdir
 
 TITLE = "Game of Life: any variant (default packed), a soup or an RLE pattern; PNG and GIF"
@@ -40,4 +40,7 @@ def run(gpu: Context, out: Path, size: int = 512, steps: int = 128, variant: str
             sim.step(every)
             frames.append(picture(sim.state, scale))
         final = sim.state
-    return [save_png(picture(final, scale), out / "life.png"), save_gif(frames, out / "life.gif", fps=12)]
+    written = [save_png(picture(final, scale), out / "life.png"), save_gif(frames, out / "life.gif", fps=12)]
+    if video_available():
+        written.append(save_video(frames, out / "life.mp4", fps=12))
+    return written

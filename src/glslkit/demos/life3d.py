@@ -8,7 +8,7 @@ import numpy as np
 
 from .. import geometry, life
 from ..gpu import Context, DrawStats, Effect
-from ..images import save_gif, save_png
+from ..images import save_gif, save_png, save_video, video_available
 from ._common import load, outdir
 
 TITLE = "Life in 3D: one instanced draw (gl_InstanceID -> a cell), last generations stacked in height"
@@ -71,4 +71,7 @@ def run(gpu: Context, out: Path, size: int = 512, steps: int = 64, depth: int = 
     with load(gpu, "life3d.glsl") as fx:
         frames = [draw(gpu, fx, h, size // 2, cam)[0] for h in histories[:: max(1, steps // 24)]]
         image, _stats = draw(gpu, fx, histories[-1], size, cam)
-    return [save_png(image, out / "life3d.png"), save_gif(frames, out / "life3d.gif", fps=10)]
+    written = [save_png(image, out / "life3d.png"), save_gif(frames, out / "life3d.gif", fps=10)]
+    if video_available():
+        written.append(save_video(frames, out / "life3d.mp4", fps=10))
+    return written

@@ -269,6 +269,13 @@ class Context:
         self.activate()
         return Texture(self, size, fmt, data, **sampling)
 
+    def texture_stack(self, kind: str, data: Any, fmt: str = "rgba8", **sampling: Any) -> Any:
+        """A 2D array ("2d_array"), 3D ("3d") or cube-map ("cube") texture from (layers, H, W, C)."""
+        from ._texture import TextureStack
+
+        self.activate()
+        return TextureStack(self, kind, data, fmt, **sampling)
+
     def texture_file(self, path: str, **sampling: Any) -> Any:
         """An RGBA8 texture from an image file."""
         from ._texture import texture_from_file

@@ -126,6 +126,50 @@ def texture_from_file(context: Context, path: str, **sampling: object) -> Textur
     return Texture(context, (img.shape[1], img.shape[0]), "rgba8", img, **sampling)  # type: ignore[arg-type]
 
 
+class TextureStack(Texture):
+    """A 2D array, 3D or cube-map texture from a (layers, H, W[, C]) array, top row first.
+
+    kind "2d_array": any number of layers; "3d": depth slices; "cube": 6 faces in GL order
+    +X, -X, +Y, -Y, +Z, -Z.
+    """
+
+    def __init__(self, context: Context, kind: str, data: np.ndarray, fmt: str,
+                 *, filter: Filter = "nearest", wrap: Wrap = "clamp"):  # fmt: skip
+        if fmt not in FORMATS:
+            raise InputError(f"unknown texture format {fmt!r}; use one of {', '.join(FORMATS)}")
+        comps, mdtype, _ = FORMATS[fmt]
+        arr = np.asarray(data)
+        if arr.ndim == 3 and comps == 1:
+            arr = arr[..., None]
+        if arr.ndim != 4 or arr.shape[3] != comps:
+            raise InputError(f"a {kind} texture of {fmt} takes (layers, H, W, {comps}), got {arr.shape}")
+        layers, h, w = arr.shape[:3]
+        if kind == "cube" and (layers != 6 or h != w):
+            raise InputError(f"a cube map takes 6 square faces, got {layers} of {w}x{h}")
+        raw = np.ascontiguousarray(arr[:, ::-1], dtype=_NP_FOR[mdtype]).tobytes()
+        mgl = context.mgl
+        if kind == "2d_array":
+            tex = mgl.texture_array((w, h, layers), comps, raw, dtype=mdtype)
+        elif kind == "3d":
+            tex = mgl.texture3d((w, h, layers), comps, raw, dtype=mdtype)
+        elif kind == "cube":
+            tex = mgl.texture_cube((w, h), comps, raw, dtype=mdtype)
+        else:
+            raise InputError(f"unknown texture kind {kind!r}: use 2d_array, 3d or cube")
+        self.context, self.format, self.kind, self.size, self.tex, self.unit, self.levels = context, fmt, kind, (w, h), tex, 0, 1
+        f = _FILTER[filter]
+        tex.filter = (f, f)
+        if hasattr(tex, "repeat_x"):
+            tex.repeat_x = tex.repeat_y = wrap == "repeat"
+        self._key = context._track("Texture", f"{kind} {fmt} {w}x{h}x{layers}", self)
+
+    def write(self, data: np.ndarray, level: int = 0) -> None:  # noqa: ARG002
+        raise InputError("create a new TextureStack to change its contents")
+
+    def read(self) -> np.ndarray:
+        raise InputError(f"reading back a {self.kind} texture is not supported; sample it in a shader")
+
+
 class Buffer:
     """Raw bytes on the GPU, for storage buffers a compute shader reads and writes."""
 
