@@ -1,5 +1,5 @@
 // Multiple render targets: three outputs bound by name, as the lecture's setFragDataLocation.
-// glslkit render examples/mrt.glsl --mesh teapot --patch-vertices 16 -o albedo.png --out normal=normal.png --out depth=depth.png
+// glslkit render examples/mrt.glsl --mesh sphere -o albedo.png --out normal=normal.png --out depth=depth.png
 #version 400 core
 uniform mat4 projMatrix;
 uniform mat4 modelviewMatrix;
