@@ -8,7 +8,9 @@ from hypothesis import strategies as st
 
 SCALARS = ["float", "int", "uint", "bool", "double"]
 VECTORS = [f"{p}vec{n}" for p in ("", "i", "u", "b", "d") for n in (2, 3, 4)]
-MATRICES = [f"mat{c}" for c in (2, 3, 4)] + [f"mat{c}x{r}" for c in (2, 3, 4) for r in (2, 3, 4) if c != r]
+MATRICES = [f"mat{c}" for c in (2, 3, 4)] + [
+    f"mat{c}x{r}" for c in (2, 3, 4) for r in (2, 3, 4) if c != r
+]
 MATRICES += [f"d{m}" for m in MATRICES]
 BASIC = SCALARS + VECTORS + MATRICES
 
@@ -51,11 +53,15 @@ def block_source(draw, index: int, kind: str, std: str) -> tuple[str, str]:
     for s in range(draw(st.integers(0, 2))):
         inner_types = BASIC + [x.name for x in structs]
         n = draw(st.integers(1, 4))
-        structs.append(Struct(f"S{index}_{s}", [draw(member(f"f{i}", inner_types, False)) for i in range(n)]))
+        structs.append(
+            Struct(f"S{index}_{s}", [draw(member(f"f{i}", inner_types, False)) for i in range(n)])
+        )
     types = BASIC + [s.name for s in structs]
     members = [draw(member(f"m{index}_{i}", types)) for i in range(draw(st.integers(1, 6)))]
     instance = draw(st.booleans())
-    text = "".join(f"struct {s.name} {{ {' '.join(_decl(m) for m in s.members)} }};\n" for s in structs)
+    text = "".join(
+        f"struct {s.name} {{ {' '.join(_decl(m) for m in s.members)} }};\n" for s in structs
+    )
     name = f"B{index}"
     inst = f" b{index}" if instance else ""
     text += f"layout({std}) {kind} {name} {{ {' '.join(_decl(m) for m in members)} }}{inst};\n"
@@ -74,9 +80,12 @@ def block_source(draw, index: int, kind: str, std: str) -> tuple[str, str]:
     if kind == "buffer":
         # Mesa drops unread buffer variables: read every member by comparing it with a twin block.
         twin = f"T{index}"
-        text += f"layout({std}) buffer {twin} {{ {' '.join(_decl(m) for m in members)} }} t{index};\n"
+        text += (
+            f"layout({std}) buffer {twin} {{ {' '.join(_decl(m) for m in members)} }} t{index};\n"
+        )
         prefix = f"b{index}." if instance else ""
         use = " ".join(
-            f"if ({prefix}{m.name} != t{index}.{m.name}) k += {j + 1}.0 * k + 1.0;" for j, m in enumerate(members)
+            f"if ({prefix}{m.name} != t{index}.{m.name}) k += {j + 1}.0 * k + 1.0;"
+            for j, m in enumerate(members)
         )
     return text, use

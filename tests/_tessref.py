@@ -23,7 +23,9 @@ def triangles(inner: float, outer: float, spacing: str) -> int:
     if i_raw <= 1 and o == 1 and spacing != "fractional_even":
         return 1
     # inner 1 with an outer > 1 tessellates as 1 + epsilon, i.e. the next allowed count
-    i = effective_level(max(i_raw, 1.0 + 1e-6) if o > 1 or spacing == "fractional_even" else i_raw, spacing)
+    i = effective_level(
+        max(i_raw, 1.0 + 1e-6) if o > 1 or spacing == "fractional_even" else i_raw, spacing
+    )
     if i == 1:
         return 1
     total = 3 * o + 3 * (i - 2)  # the outer ring: outer edges against the first inner ring
@@ -39,7 +41,9 @@ def quads(inner: float, outer: float, spacing: str) -> int:
     o = effective_level(outer, spacing)
     if inner <= 1 and o == 1 and spacing != "fractional_even":
         return 2
-    i = effective_level(max(inner, 1.0 + 1e-6) if o > 1 or spacing == "fractional_even" else inner, spacing)
+    i = effective_level(
+        max(inner, 1.0 + 1e-6) if o > 1 or spacing == "fractional_even" else inner, spacing
+    )
     if i == 1:
         return 2
     return 2 * (i - 2) ** 2 + 4 * (o + i - 2)

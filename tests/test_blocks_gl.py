@@ -40,9 +40,26 @@ VALUES = {
 
 def test_packed_block_reads_back_in_the_shader(gpu):
     (layout,) = block_layouts(BLOCK)
-    expected = [1.5, 7, 9, 1, 0.3, 4.25, VALUES["m"][2, 1], VALUES["rm"][0, 1], 7, 6, 8, VALUES["m"][0, 2]]
+    expected = [
+        1.5,
+        7,
+        9,
+        1,
+        0.3,
+        4.25,
+        VALUES["m"][2, 1],
+        VALUES["rm"][0, 1],
+        7,
+        6,
+        8,
+        VALUES["m"][0, 2],
+    ]
     mesh = gk.meshes.make_mesh("points", np.zeros((len(READS), 3)), primitive="points")
-    with gpu.effect(source=_effect_source()) as fx, gpu.block_buffer(layout, VALUES) as buf, gpu.target((len(READS), 1), color=["r32f"]) as t:
+    with (
+        gpu.effect(source=_effect_source()) as fx,
+        gpu.block_buffer(layout, VALUES) as buf,
+        gpu.target((len(READS), 1), color=["r32f"]) as t,
+    ):
         t.clear((-2, 0, 0, 0))
         with pytest.raises(gk.UniformError, match="Params has no buffer bound"):
             t.draw(fx, mesh)
@@ -107,7 +124,10 @@ def test_packed_block_members_the_driver_dropped_are_skipped(gpu):
     with gpu.effect(source=src) as fx:
         layout = fx.block_layout("P")
         assert "unused" in layout.dropped
-        with gpu.block_buffer(layout, {"used": 0.75, "unused": (1, 2, 3, 4)}) as buf, gpu.target((1, 1), color=["r32f"]) as t:
+        with (
+            gpu.block_buffer(layout, {"used": 0.75, "unused": (1, 2, 3, 4)}) as buf,
+            gpu.target((1, 1), color=["r32f"]) as t,
+        ):
             fx.bind_block("P", buf)
             t.draw(fx, mesh)
             assert t.read()[0, 0, 0] == np.float32(0.75)

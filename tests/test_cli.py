@@ -68,7 +68,16 @@ def test_render_quad_without_version(gpu, tmp_path, capsys):
 
 def test_failed_render_keeps_the_earlier_file(gpu, tmp_path, capsys):
     out = tmp_path / "keep.png"
-    args = ["render", str(EXAMPLES / "icosphere.glsl"), "--mesh", "icosahedron", "--size", "32x32", "-o", str(out)]
+    args = [
+        "render",
+        str(EXAMPLES / "icosphere.glsl"),
+        "--mesh",
+        "icosahedron",
+        "--size",
+        "32x32",
+        "-o",
+        str(out),
+    ]
     assert main([*args, "--set", "innerTess=2", "--set", "outerTess=2"]) == 0
     before = out.read_bytes()
     assert main([*args, "--set", "innerTess=oops"]) == 2  # not a number: usage
@@ -127,7 +136,9 @@ def test_capture_writes_meshes(gpu, tmp_path, capsys):
     fx = str(EXAMPLES / "icosphere.glsl")
     args = ["capture", fx, "--mesh", "icosahedron", "--set", "innerTess=3", "--set", "outerTess=3"]
     assert main([*args, "-o", str(tmp_path / "s.npz")]) == 0
-    assert "260 triangles" in capsys.readouterr().out  # 20 * (3*3 + 4*1 ...) = the spec's 13 per patch
+    assert (
+        "260 triangles" in capsys.readouterr().out
+    )  # 20 * (3*3 + 4*1 ...) = the spec's 13 per patch
     data = np.load(tmp_path / "s.npz")
     assert data["faces"].shape == (260, 3)
     np.testing.assert_allclose(np.linalg.norm(data["positions"], axis=1), 1.0, atol=1e-4)
@@ -150,7 +161,9 @@ def test_render_mrt_outputs_and_depth(gpu, tmp_path, capsys):
     normal = np.load(tmp_path / "normal.npy")
     assert normal.shape == (40, 48, 4) and normal.dtype == np.float32
     inside = normal[20, 24]
-    np.testing.assert_allclose(np.linalg.norm(inside[:3] * 2 - 1), 1.0, atol=1e-3)  # a unit normal, encoded
+    np.testing.assert_allclose(
+        np.linalg.norm(inside[:3] * 2 - 1), 1.0, atol=1e-3
+    )  # a unit normal, encoded
     depth = np.asarray(Image.open(tmp_path / "depth.png"))
     assert depth.dtype == np.uint16 or depth.max() > 255
     assert main([*args[:-4], "--out", f"nosuch={tmp_path / 'x.png'}"]) == 2
@@ -165,9 +178,24 @@ def test_render_texture_and_animation(gpu, tmp_path, capsys):
                  "-o", str(tmp_path / "t.png")]) == 0  # fmt: skip
     out = np.asarray(Image.open(tmp_path / "t.png"))
     assert out[..., 0].min() == 200 and out[..., 1].max() == 0
-    assert main(["render", fx, "--texture", f"nope={tmp_path / 'red.png'}", "-o", str(tmp_path / "u.png")]) == 2
+    assert (
+        main(
+            [
+                "render",
+                fx,
+                "--texture",
+                f"nope={tmp_path / 'red.png'}",
+                "-o",
+                str(tmp_path / "u.png"),
+            ]
+        )
+        == 2
+    )
     plasma = str(EXAMPLES / "plasma.glsl")
-    assert main(["render", plasma, "--frames", "6", "--size", "32x24", "-o", str(tmp_path / "p.gif")]) == 0
+    assert (
+        main(["render", plasma, "--frames", "6", "--size", "32x24", "-o", str(tmp_path / "p.gif")])
+        == 0
+    )
     gif = Image.open(tmp_path / "p.gif")
     assert gif.n_frames == 6
     frames = []
@@ -175,7 +203,10 @@ def test_render_texture_and_animation(gpu, tmp_path, capsys):
         gif.seek(i)
         frames.append(np.asarray(gif.convert("RGB")))
     assert not np.array_equal(frames[0], frames[1])  # time advanced
-    assert main(["render", plasma, "--frames", "8", "--size", "34x22", "-o", str(tmp_path / "p.mp4")]) == 0
+    assert (
+        main(["render", plasma, "--frames", "8", "--size", "34x22", "-o", str(tmp_path / "p.mp4")])
+        == 0
+    )
     assert (tmp_path / "p.mp4").stat().st_size > 500
     assert main(["render", plasma, "--frames", "3", "-o", str(tmp_path / "p.png")]) == 2
 
@@ -209,7 +240,12 @@ def test_watch_rerenders_on_save_and_keeps_the_last_good_image(gpu, tmp_path):
         time.sleep(0.6)
         assert out.stat().st_mtime_ns == first  # the broken save leaves the image alone
         fx.write_text(good.replace("vec4(1, 0, 0, 1)", "vec4(0, 1, 0, 1)"))
-        assert wait_for(lambda: out.stat().st_mtime_ns != first and tuple(np.asarray(Image.open(out))[0, 0][:3]) == (0, 255, 0))
+        assert wait_for(
+            lambda: (
+                out.stat().st_mtime_ns != first
+                and tuple(np.asarray(Image.open(out))[0, 0][:3]) == (0, 255, 0)
+            )
+        )
     finally:
         proc.terminate()
         stdout, stderr = proc.communicate(timeout=10)

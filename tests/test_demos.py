@@ -17,7 +17,9 @@ GOLDEN = Path(__file__).resolve().parent / "golden"
 @pytest.mark.parametrize("name", sorted(DEMOS))
 def test_demo_runs_and_matches_its_golden(gpu, tmp_path, name):
     mod = DEMOS[name]
-    assert getattr(mod, "CHECK", None) in ("run", "compare"), f"demo {name} declares neither run nor compare"
+    assert getattr(mod, "CHECK", None) in ("run", "compare"), (
+        f"demo {name} declares neither run nor compare"
+    )
     written = mod.run(gpu, tmp_path, size=128)
     assert written
     for path in written:
@@ -27,4 +29,9 @@ def test_demo_runs_and_matches_its_golden(gpu, tmp_path, name):
         img = np.asarray(Image.open(path).convert("RGB"))
         assert img.ndim == 3 and img.std() > 5, f"{path.name} looks blank"
         if mod.CHECK == "compare" and path.suffix == ".png":
-            assert_image_close(img, GOLDEN / name / path.name, renderer=gpu.caps.renderer, output_dir=tmp_path / "failures")
+            assert_image_close(
+                img,
+                GOLDEN / name / path.name,
+                renderer=gpu.caps.renderer,
+                output_dir=tmp_path / "failures",
+            )

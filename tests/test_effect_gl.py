@@ -35,7 +35,14 @@ def test_icosphere_disc_has_the_projected_radius(gpu, ico):
     size = 256
     mesh = gk.meshes.icosahedron()
     cam = gk.OrbitCamera.framing(*mesh.bounding_sphere())
-    image, _ = render(gpu, ico, mesh, RenderSpec((size, size), {"innerTess": 8, "outerTess": 8}, camera=cam, background=(0, 0, 0, 0)))
+    image, _ = render(
+        gpu,
+        ico,
+        mesh,
+        RenderSpec(
+            (size, size), {"innerTess": 8, "outerTess": 8}, camera=cam, background=(0, 0, 0, 0)
+        ),
+    )
     covered = image[..., 3] > 0  # alpha is 1 wherever a fragment landed
     measured = math.sqrt(covered.sum() / math.pi)
     expected = gk.gpu.projected_radius_px(cam, 1.0, size)
@@ -96,13 +103,18 @@ def test_matrix_uniform_is_math_convention(gpu):
         fx["m"] = m
         with gpu.target((1, 1), color=["rgba32f"]) as t:
             t.clear()
-            t.draw(fx, gk.meshes.make_mesh("pt", np.zeros((1, 3)), primitive="points"), mode="points")
+            t.draw(
+                fx, gk.meshes.make_mesh("pt", np.zeros((1, 3)), primitive="points"), mode="points"
+            )
             got = t.read()[0, 0]
     np.testing.assert_allclose(got, m @ np.array([1, 2, 3, 1]), rtol=1e-6)
 
 
 def test_unset_uniform_is_reported_by_name(gpu, ico):
-    with gpu.target((16, 16)) as t, pytest.raises(gk.UniformError, match="float innerTess.*float outerTess"):
+    with (
+        gpu.target((16, 16)) as t,
+        pytest.raises(gk.UniformError, match="float innerTess.*float outerTess"),
+    ):
         t.draw(ico, gk.meshes.icosahedron())
 
 
@@ -116,14 +128,18 @@ def test_optimised_out_inputs_are_fine_and_missing_inputs_are_named(gpu):
         assert set(fx.attributes) == {"in_Position"}
 
 
-@pytest.mark.parametrize("name", ["in_Position", "inPosition", "aPos", "a_position", "position", "vertex"])
+@pytest.mark.parametrize(
+    "name", ["in_Position", "inPosition", "aPos", "a_position", "position", "vertex"]
+)
 def test_attribute_names_match_by_convention(name):
     assert gk.gpu.attribute_key(name) == "position"
 
 
 def test_explicit_location_uses_the_convention(gpu):
     src = "-- Vertex\nlayout(location = 1) in vec3 whatever;\nout vec3 n;\nvoid main() { n = whatever; gl_Position = vec4(0, 0, 0, 1); }\n-- Fragment\nin vec3 n; out vec4 c; void main() { c = vec4(n, 1); }\n"
-    mesh = gk.meshes.make_mesh("pt", np.zeros((1, 3)), normals=np.array([[0.25, 0.5, 0.75]]), primitive="points")
+    mesh = gk.meshes.make_mesh(
+        "pt", np.zeros((1, 3)), normals=np.array([[0.25, 0.5, 0.75]]), primitive="points"
+    )
     with gpu.effect(source=src) as fx, gpu.target((1, 1), color=["rgba32f"]) as t:
         t.clear()
         t.draw(fx, mesh)
@@ -138,7 +154,9 @@ def test_geometry_shader_input_must_match_the_draw(gpu):
         "-- Fragment\nout vec4 c; void main() { c = vec4(1); }\n"
     )
     with gpu.effect(source=src) as fx, gpu.target((8, 8)) as t:
-        with pytest.raises(gk.InputError, match=r"layout\(triangles\) in.*'points'.*gives it points"):
+        with pytest.raises(
+            gk.InputError, match=r"layout\(triangles\) in.*'points'.*gives it points"
+        ):
             t.draw(fx, gk.meshes.icosahedron(), mode="points")
         stats = t.draw(fx, gk.meshes.icosahedron())
         assert stats.primitives == 20  # the trivial geometry shader: triangles in, triangles out
@@ -146,7 +164,12 @@ def test_geometry_shader_input_must_match_the_draw(gpu):
 
 def test_patch_size_must_divide_the_vertex_count(gpu, ico):
     with gpu.target((8, 8)) as t, pytest.raises(gk.InputError, match="not a multiple of 7"):
-        t.draw(ico, gk.meshes.icosahedron(), patch_vertices=7, uniforms={"innerTess": 1, "outerTess": 1})
+        t.draw(
+            ico,
+            gk.meshes.icosahedron(),
+            patch_vertices=7,
+            uniforms={"innerTess": 1, "outerTess": 1},
+        )
 
 
 def test_patch_vertices_is_not_left_behind(gpu, ico):

@@ -21,7 +21,11 @@ def test_icosahedron():
     np.testing.assert_allclose(np.linalg.norm(m.positions, axis=1), 1.0, rtol=1e-6)
     n, c = _face_normals(m)
     assert (np.einsum("ij,ij->i", n, c) > 0).all()  # ccw seen from outside
-    edges = {tuple(sorted(e)) for f in m.indices.reshape(-1, 3) for e in ((f[0], f[1]), (f[1], f[2]), (f[2], f[0]))}
+    edges = {
+        tuple(sorted(e))
+        for f in m.indices.reshape(-1, 3)
+        for e in ((f[0], f[1]), (f[1], f[2]), (f[2], f[0]))
+    }
     assert len(edges) == 30  # closed: V - E + F = 2
 
 

@@ -128,7 +128,9 @@ def _check_against_driver(gpu, blocks: list[tuple[str, str]]) -> int:
     decls = "".join(b[0] for b in blocks)
     uses = " ".join(b[1] for b in blocks)
     src = f"#version 430 core\n{decls}void main() {{ float k = 0.0; {uses} gl_Position = vec4(k); }}\n"
-    with gpu.effect(source=src.replace("#version 430 core\n", "#version 430 core\n-- Vertex\n", 1)) as fx:
+    with gpu.effect(
+        source=src.replace("#version 430 core\n", "#version 430 core\n-- Vertex\n", 1)
+    ) as fx:
         driver = fx.driver_blocks()
     ours = {b.name: b for b in block_layouts(src)}
     assert set(driver) == set(ours), src
@@ -140,7 +142,9 @@ def _check_against_driver(gpu, blocks: list[tuple[str, str]]) -> int:
         if gpu.caps.is_software:  # Mesa: the end of the data rounded up to 16, exactly
             assert db.size == ob.size, f"{name}: size driver {db.size} vs {ob.size}\n{src}"
         else:  # the spec leaves the rounding to the implementation
-            assert ob.min_size <= db.size <= ob.size, f"{name}: size driver {db.size} vs {ob.min_size}..{ob.size}\n{src}"
+            assert ob.min_size <= db.size <= ob.size, (
+                f"{name}: size driver {db.size} vs {ob.min_size}..{ob.size}\n{src}"
+            )
         leaves = {leaf.name: leaf for leaf in ob.leaves(every_element=db.kind == "buffer")}
         if db.kind == "uniform":  # std140 blocks keep every member active
             assert set(db.members) == set(leaves), f"{name}: names differ\n{src}"
@@ -149,8 +153,22 @@ def _check_against_driver(gpu, blocks: list[tuple[str, str]]) -> int:
             assert db.members, src
         for mname, dm in db.members.items():
             lf = leaves[mname]
-            got = (lf.offset, lf.array_stride, lf.matrix_stride, lf.row_major, lf.array_size, lf.type)
-            want = (dm.offset, dm.array_stride, dm.matrix_stride, dm.row_major, dm.array_size, dm.type)
+            got = (
+                lf.offset,
+                lf.array_stride,
+                lf.matrix_stride,
+                lf.row_major,
+                lf.array_size,
+                lf.type,
+            )
+            want = (
+                dm.offset,
+                dm.array_stride,
+                dm.matrix_stride,
+                dm.row_major,
+                dm.array_size,
+                dm.type,
+            )
             assert got == want, f"{mname}: ours {got} driver {want}\n{src}"
     return len(blocks)
 

@@ -28,7 +28,9 @@ def test_variant_equals_numpy(gpu, variant, shape, wrap):
             for steps in (1, 1, 48):  # states after 1, 2 and 50 steps
                 sim.step(steps)
                 done += steps
-                np.testing.assert_array_equal(sim.state, _reference(board, done, wrap), err_msg=f"after {done} steps")
+                np.testing.assert_array_equal(
+                    sim.state, _reference(board, done, wrap), err_msg=f"after {done} steps"
+                )
 
 
 @pytest.mark.parametrize("variant", ["numpy", *GPU_VARIANTS])
@@ -45,7 +47,9 @@ def test_oscillators(gpu, variant):
 @pytest.mark.parametrize("variant", ["numpy", *GPU_VARIANTS])
 def test_glider_moves_one_cell_diagonally_every_4_steps_across_the_wrap(gpu, variant):
     shape = (12, 40)
-    board = life.place(life.load_pattern("glider"), shape, at=(9, 37))  # near the bottom-right corner
+    board = life.place(
+        life.load_pattern("glider"), shape, at=(9, 37)
+    )  # near the bottom-right corner
     with life.make(variant, gpu, board) as sim:
         for k in range(1, 6):
             sim.step(4)

@@ -11,7 +11,9 @@ from glslkit.demos._common import load
 
 
 def test_one_instanced_draw_with_a_cube_at_every_live_cell(gpu):
-    board = life.place(life.load_pattern("glider"), (10, 12), at=(2, 3)) | life.place(life.load_pattern("block"), (10, 12), at=(6, 8))
+    board = life.place(life.load_pattern("glider"), (10, 12), at=(2, 3)) | life.place(
+        life.load_pattern("block"), (10, 12), at=(6, 8)
+    )
     history = [board]
     cam = life3d.camera(history, top_down=True)
     size = 240
@@ -26,7 +28,9 @@ def test_one_instanced_draw_with_a_cube_at_every_live_cell(gpu):
     background = image[2, 2, :3].astype(int)
     for r in range(h):
         for c in range(w):
-            centre = np.array([c - 0.5 * w + 0.5, 0.0, r - 0.5 * h + 0.5, 1.0])  # top face at y = 0.4
+            centre = np.array(
+                [c - 0.5 * w + 0.5, 0.0, r - 0.5 * h + 0.5, 1.0]
+            )  # top face at y = 0.4
             clip = mvp @ (centre + np.array([0, 0.4, 0, 0]))
             x = int((clip[0] / clip[3] * 0.5 + 0.5) * size)
             y = int((0.5 - clip[1] / clip[3] * 0.5) * size)
@@ -42,7 +46,25 @@ def test_history_stacks_generations(gpu):
 
 
 def test_life_demo_options(gpu, tmp_path, capsys):
-    assert main(["demo", "life", "-o", str(tmp_path), "--size", "64", "--steps", "8", "--variant", "gather4", "--pattern", "glider"]) == 0
+    assert (
+        main(
+            [
+                "demo",
+                "life",
+                "-o",
+                str(tmp_path),
+                "--size",
+                "64",
+                "--steps",
+                "8",
+                "--variant",
+                "gather4",
+                "--pattern",
+                "glider",
+            ]
+        )
+        == 0
+    )
     assert (tmp_path / "life.png").exists() and (tmp_path / "life.gif").exists()
     assert main(["demo", "life", "--variant", "magic"]) == 2
     assert main(["demo", "quad", "--steps", "3"]) == 2

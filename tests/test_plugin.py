@@ -32,11 +32,11 @@ def _run(pytester, body: str, *args: str):
 
 
 def test_a_passing_image_test_and_bless(pytester):
-    body = '''
+    body = """
 def test_red(gl, tmp_path):
     img = render(gl, SRC, "fullscreen", (16, 16), {"tint": (1, 0, 0, 1)})
     assert_image_close(img, "golden/red.png", renderer=gl.caps.renderer)
-'''
+"""
     missing = _run(pytester, body)
     missing.assert_outcomes(failed=1)
     assert "--glslkit-bless" in missing.stdout.str()
@@ -46,13 +46,13 @@ def test_red(gl, tmp_path):
 
 
 def test_a_failing_image_test_writes_the_diff_and_gives_numbers(pytester):
-    body = '''
+    body = """
 def test_bless(gl):
     assert_image_close(render(gl, SRC, "fullscreen", (16, 16), {"tint": (1, 0, 0, 1)}), "golden/c.png")
 
 def test_changed(gl):
     assert_image_close(render(gl, SRC, "fullscreen", (16, 16), {"tint": (0, 0, 1, 1)}), "golden/c.png")
-'''
+"""
     _run(pytester, body, "--glslkit-bless", "-k", "bless").assert_outcomes(passed=1, deselected=1)
     result = _run(pytester, body, "-k", "changed")
     result.assert_outcomes(failed=1, deselected=1)
@@ -63,27 +63,27 @@ def test_changed(gl):
 
 
 def test_a_leaking_test_fails_naming_the_object(pytester):
-    body = '''
+    body = """
 def test_leak(gl):
     gl.target((8, 8))
-'''
+"""
     result = _run(pytester, body)
     result.assert_outcomes(passed=1, errors=1)
     assert "leaked 1 glslkit object(s): Target '8x8'" in result.stdout.str()
 
 
 def test_a_gl_error_fails_the_test(pytester):
-    body = '''
+    body = """
 def test_error(gl):
     gl.gl.glEnable(0x1234)  # GL_INVALID_ENUM
-'''
+"""
     result = _run(pytester, body)
     result.assert_outcomes(passed=1, errors=1)
     assert "left a GL error: GL_INVALID_ENUM" in result.stdout.str()
 
 
 def test_markers_skip_with_their_reason(pytester):
-    body = '''
+    body = """
 @pytest.mark.requires_gl(9, 9)
 def test_future(gl):
     pass
@@ -95,7 +95,7 @@ def test_imaginary(gl):
 @pytest.mark.requires_gl(4, 0)
 def test_present(gl):
     pass
-'''
+"""
     result = _run(pytester, body, "-rs")
     result.assert_outcomes(passed=1, skipped=2)
     out = result.stdout.str()
@@ -121,7 +121,12 @@ def test_rendering_is_deterministic_in_one_session_and_across_processes(gl):
     np.testing.assert_array_equal(first, second)
     if not gl.caps.is_software:
         pytest.skip("byte-identical output across processes is checked on llvmpipe")
-    runs = [subprocess.run([sys.executable, "-c", SCRIPT, effect], capture_output=True, text=True, check=True).stdout for _ in range(2)]
+    runs = [
+        subprocess.run(
+            [sys.executable, "-c", SCRIPT, effect], capture_output=True, text=True, check=True
+        ).stdout
+        for _ in range(2)
+    ]
     import hashlib
 
     assert runs[0] == runs[1] == hashlib.sha256(first.tobytes()).hexdigest() + "\n"

@@ -16,7 +16,11 @@ EFFECTS = sorted(
 )
 
 
-@pytest.mark.parametrize("path", [p for p in EFFECTS if p.name not in FRAGMENTS], ids=lambda p: f"{p.parent.name}/{p.name}")
+@pytest.mark.parametrize(
+    "path",
+    [p for p in EFFECTS if p.name not in FRAGMENTS],
+    ids=lambda p: f"{p.parent.name}/{p.name}",
+)
 def test_shipped_effect_compiles_and_links(gpu, path):
     with gpu.effect(path) as fx:
         assert fx.stages

@@ -42,12 +42,17 @@ def test_sections_share_the_preamble_and_inject_version(tmp_path):
 
 
 def test_section_names_are_case_insensitive_with_aliases():
-    fx = parse_effect("-- VERTEX\nvoid main(){}\n-- tesscontrol\nlayout(vertices=3) out; void main(){}\n-- TessEval\nlayout(triangles) in; void main(){}\n-- fragment\nvoid main(){}\n")
+    fx = parse_effect(
+        "-- VERTEX\nvoid main(){}\n-- tesscontrol\nlayout(vertices=3) out; void main(){}\n-- TessEval\nlayout(triangles) in; void main(){}\n-- fragment\nvoid main(){}\n"
+    )
     assert list(fx.stages) == ["vertex", "tess_control", "tess_eval", "fragment"]
 
 
 def test_version_is_kept_and_lines_map_back():
-    fx = parse_effect("#version 430 core\n-- Vertex\nvoid main() {}\n-- Fragment\nout vec4 c;\nvoid main() {}\n", "x.glsl")
+    fx = parse_effect(
+        "#version 430 core\n-- Vertex\nvoid main() {}\n-- Fragment\nout vec4 c;\nvoid main() {}\n",
+        "x.glsl",
+    )
     frag = fx.stages["fragment"]
     assert frag.text.startswith("#version 430 core\n")
     assert fx.notes == ()
@@ -66,7 +71,9 @@ def test_guard_style_defines_one_stage_each_and_keeps_shared_text():
 
 
 def test_shader_macro_spelling_is_accepted():
-    fx = parse_effect("#if defined(VERTEX_SHADER)\nvoid main(){}\n#elif defined(FRAGMENT_SHADER)\nvoid main(){}\n#endif\n")
+    fx = parse_effect(
+        "#if defined(VERTEX_SHADER)\nvoid main(){}\n#elif defined(FRAGMENT_SHADER)\nvoid main(){}\n#endif\n"
+    )
     assert list(fx.stages) == ["vertex", "fragment"]
 
 
@@ -87,7 +94,11 @@ def test_one_file_per_stage(tmp_path):
 
 def test_include_is_expanded_under_its_own_source_number(tmp_path):
     _write(tmp_path, "lib/util.glsl", "// util\nfloat twice(float x) { return 2.0 * x; }\n")
-    main = _write(tmp_path, "main.glsl", '#include "lib/util.glsl"\n-- Vertex\nvoid main() { gl_Position = vec4(twice(1.0)); }\n')
+    main = _write(
+        tmp_path,
+        "main.glsl",
+        '#include "lib/util.glsl"\n-- Vertex\nvoid main() { gl_Position = vec4(twice(1.0)); }\n',
+    )
     fx = load_effect(main)
     vs = fx.stages["vertex"]
     assert "float twice" in vs.text
@@ -126,18 +137,24 @@ def test_include_outside_the_roots_is_refused(tmp_path):
 
 
 def test_include_inside_a_comment_is_ignored():
-    fx = parse_effect('/* #include "nope.glsl" */\n// #include "nope.glsl"\n-- Vertex\nvoid main(){}\n')
+    fx = parse_effect(
+        '/* #include "nope.glsl" */\n// #include "nope.glsl"\n-- Vertex\nvoid main(){}\n'
+    )
     assert "vertex" in fx.stages
 
 
 def test_pragma_once(tmp_path):
     _write(tmp_path, "once.glsl", "#pragma once\nfloat one() { return 1.0; }\n")
-    main = _write(tmp_path, "m.glsl", '#include "once.glsl"\n#include "once.glsl"\n-- Vertex\nvoid main(){}\n')
+    main = _write(
+        tmp_path, "m.glsl", '#include "once.glsl"\n#include "once.glsl"\n-- Vertex\nvoid main(){}\n'
+    )
     assert load_effect(main).stages["vertex"].text.count("float one()") == 1
 
 
 def test_defines_from_the_command_line_come_after_version():
-    fx = parse_effect("#version 450 core\n-- Vertex\nvoid main(){}\n", defines={"N": "4", "FLAG": None})
+    fx = parse_effect(
+        "#version 450 core\n-- Vertex\nvoid main(){}\n", defines={"N": "4", "FLAG": None}
+    )
     head = fx.stages["vertex"].text.splitlines()[:3]
     assert head == ["#version 450 core", "#define N 4", "#define FLAG"]
 
@@ -152,7 +169,11 @@ def test_defines_from_the_command_line_come_after_version():
         ("#ifdef _VERTEX_\nvoid main(){}\n", "never closed", 1),
         ("-- Vertex\nvoid main(){}\n-- Vertex\nvoid main(){}\n", "second", 3),
         ("-- Fragment\nvoid main(){}\n", "no vertex stage", None),
-        ("-- Vertex\nvoid main(){}\n-- Compute\nvoid main(){}\n", "compute shader cannot share", None),
+        (
+            "-- Vertex\nvoid main(){}\n-- Compute\nvoid main(){}\n",
+            "compute shader cannot share",
+            None,
+        ),
         ("#version 120\n-- Vertex\nvoid main(){}\n", "predates", 1),
     ],
 )
@@ -177,21 +198,31 @@ def test_missing_file():
 
 # -- log rewriting ------------------------------------------------------------
 
-INCLUDED = "\n".join(f"// line {i}" for i in range(1, 7)) + "\nfloat broken() { return undefined_thing; }\n"
+INCLUDED = (
+    "\n".join(f"// line {i}" for i in range(1, 7))
+    + "\nfloat broken() { return undefined_thing; }\n"
+)
 
 
 def _planted(tmp_path: Path):
     _write(tmp_path, "inc.glsl", INCLUDED)
-    main = _write(tmp_path, "main.glsl", '#version 400 core\n#include "inc.glsl"\n-- Vertex\nvoid main(){}\n')
+    main = _write(
+        tmp_path, "main.glsl", '#version 400 core\n#include "inc.glsl"\n-- Vertex\nvoid main(){}\n'
+    )
     return load_effect(main).stages["vertex"]
 
 
 def test_mesa_log_maps_into_the_included_file(tmp_path):
     vs = _planted(tmp_path)
     # Mesa's format, with the source-string number the #line directive gave the include
-    log = "2:7(26): error: `undefined_thing' undeclared\n2:7(19): error: return value of type error\n"
+    log = (
+        "2:7(26): error: `undefined_thing' undeclared\n2:7(19): error: return value of type error\n"
+    )
     diags = parse_log(log, vs)
-    assert [(d.path.endswith("inc.glsl"), d.line, d.column) for d in diags] == [(True, 7, 26), (True, 7, 19)]
+    assert [(d.path.endswith("inc.glsl"), d.line, d.column) for d in diags] == [
+        (True, 7, 26),
+        (True, 7, 19),
+    ]
     # Mesa's semantic errors lose the source number; the line number alone still finds the file
     lost = parse_log("0:200007(26): error: `undefined_thing' undeclared", vs)[0]
     assert lost.path.endswith("inc.glsl") and lost.line == 7
@@ -206,14 +237,22 @@ def test_nvidia_log_maps_the_same_way(tmp_path):
     vs = _planted(tmp_path)
     log = '2(7) : error C1008: undefined variable "undefined_thing"\n1(3) : warning C7050: "x" might be used before being initialized\n'
     diags = parse_log(log, vs)
-    assert diags[0].path.endswith("inc.glsl") and diags[0].line == 7 and diags[0].severity == "error"
+    assert (
+        diags[0].path.endswith("inc.glsl") and diags[0].line == 7 and diags[0].severity == "error"
+    )
     assert "C1008" in diags[0].message
-    assert diags[1].path.endswith("main.glsl") and diags[1].line == 3 and diags[1].severity == "warning"
+    assert (
+        diags[1].path.endswith("main.glsl")
+        and diags[1].line == 3
+        and diags[1].severity == "warning"
+    )
 
 
 def test_amd_intel_log_format(tmp_path):
     vs = _planted(tmp_path)
-    diags = parse_log("ERROR: 2:7: 'undefined_thing' : undeclared identifier\nERROR: 1 compilation errors.\n", vs)
+    diags = parse_log(
+        "ERROR: 2:7: 'undefined_thing' : undeclared identifier\nERROR: 1 compilation errors.\n", vs
+    )
     assert diags[0].path.endswith("inc.glsl") and diags[0].line == 7
     assert len(diags) == 2
 

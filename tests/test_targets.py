@@ -31,7 +31,9 @@ def test_four_attachments_of_different_formats_by_name(gpu):
         t.clear((0, 0, 0, 0))
         t.draw(fx, gk.meshes.fullscreen())
         np.testing.assert_array_equal(t.read(0)[1, 2], [64, 128, 191, 255])
-        np.testing.assert_array_equal(t.read(1)[0, 0], np.array([-0.5, 0.125, 2.5, 1.0], np.float16))
+        np.testing.assert_array_equal(
+            t.read(1)[0, 0], np.array([-0.5, 0.125, 2.5, 1.0], np.float16)
+        )
         assert t.read(2)[2, 4, 0] == np.float32(1234.5)
         assert t.read(3).dtype == np.uint32 and t.read(3)[0, 0, 0] == 77
 
@@ -53,13 +55,21 @@ def test_swapping_the_name_mapping_swaps_the_outputs(gpu):
 
 def test_outputs_and_attachments_that_do_not_meet_are_named(gpu):
     with gpu.effect(source=MRT) as fx:
-        with gpu.target((2, 2), color=[("albedo", "rgba8"), ("normals", "rgba8")]) as t, pytest.raises(gk.InputError, match="'normals' has no fragment output.*albedo, normal"):
+        with (
+            gpu.target((2, 2), color=[("albedo", "rgba8"), ("normals", "rgba8")]) as t,
+            pytest.raises(gk.InputError, match="'normals' has no fragment output.*albedo, normal"),
+        ):
             t.draw(fx, gk.meshes.fullscreen())
-        with gpu.target((2, 2), color=["rgba8", "rgba8"]) as t, pytest.raises(gk.InputError, match="has no attachment"):
+        with (
+            gpu.target((2, 2), color=["rgba8", "rgba8"]) as t,
+            pytest.raises(gk.InputError, match="has no attachment"),
+        ):
             t.draw(fx, gk.meshes.fullscreen())
     single = "-- Vertex\nin vec3 in_Position; void main() { gl_Position = vec4(in_Position, 1); }\n-- Fragment\nout vec4 c; void main() { c = vec4(1); }\n"
     with gpu.effect(source=single) as fx, gpu.target((2, 2), color=["rgba8", "r32f"]) as t:
-        with pytest.raises(gk.InputError, match="attachment 1 \\(r32f\\) receives no fragment output"):
+        with pytest.raises(
+            gk.InputError, match="attachment 1 \\(r32f\\) receives no fragment output"
+        ):
             t.draw(fx, gk.meshes.fullscreen())
 
 
@@ -72,7 +82,10 @@ def test_explicit_locations_are_honoured(gpu):
     with gpu.effect(source=src) as fx, gpu.target((1, 1), color=["rgba8", "rgba8"]) as t:
         t.draw(fx, gk.meshes.fullscreen())
         assert t.read(0)[0, 0, 1] == 255 and t.read(1)[0, 0, 0] == 255
-    with gpu.effect(source=src) as fx, gpu.target((1, 1), color=[("first", "rgba8"), ("second", "rgba8")]) as t:
+    with (
+        gpu.effect(source=src) as fx,
+        gpu.target((1, 1), color=[("first", "rgba8"), ("second", "rgba8")]) as t,
+    ):
         with pytest.raises(gk.InputError, match="layout\\(location = 1\\)"):
             t.draw(fx, gk.meshes.fullscreen())
 

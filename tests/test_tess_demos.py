@@ -48,7 +48,10 @@ def _kept_patches(mesh: gk.Mesh, cam: gk.OrbitCamera, aspect: float) -> int:
     """The TCS's one-plane test, in numpy on the undisplaced corners."""
     u = cam.uniforms(aspect)
     corners = mesh.positions[mesh.indices.reshape(-1, 4)]
-    clip = np.concatenate([corners, np.ones(corners.shape[:2] + (1,))], axis=-1) @ (u["projMatrix"] @ u["modelviewMatrix"]).T
+    clip = (
+        np.concatenate([corners, np.ones(corners.shape[:2] + (1,))], axis=-1)
+        @ (u["projMatrix"] @ u["modelviewMatrix"]).T
+    )
     w = clip[..., 3]
     outside = np.zeros(len(clip), dtype=bool)
     for axis in range(3):
@@ -72,21 +75,37 @@ def test_culling_drops_the_patches_out_of_view_and_keeps_the_picture(gpu):
 def test_isolines_ribbons_are_two_triangles_per_line(gpu):
     with load(gpu, "isolines.glsl") as fx, gpu.target((64, 64)) as t:
         for curves, segments in ((3, 5), (16, 8)):
-            stats = t.draw(fx, isolines.patch(), uniforms={"curves": curves, "segments": segments}, camera=isolines.camera())
+            stats = t.draw(
+                fx,
+                isolines.patch(),
+                uniforms={"curves": curves, "segments": segments},
+                camera=isolines.camera(),
+            )
             assert stats.primitives == 2 * curves * segments
-            cap = t.capture(fx, isolines.patch(), uniforms={"curves": curves, "segments": segments}, camera=isolines.camera())
+            cap = t.capture(
+                fx,
+                isolines.patch(),
+                uniforms={"curves": curves, "segments": segments},
+                camera=isolines.camera(),
+            )
             assert cap.primitive == "triangles" and cap.primitives == 2 * curves * segments
 
 
 def test_teapot_patch_counts_and_normals(gpu):
     with load(gpu, "bezier.glsl") as fx, gpu.target((64, 64)) as t:
         for level in (1, 3, 8):
-            stats = t.draw(fx, gk.meshes.teapot(), uniforms={"level": level}, camera=bezier.camera())
+            stats = t.draw(
+                fx, gk.meshes.teapot(), uniforms={"level": level}, camera=bezier.camera()
+            )
             assert stats.primitives == 32 * ref.quads(level, level, "equal")
         cap = t.capture(fx, gk.meshes.teapot(), uniforms={"level": 4}, camera=bezier.camera())
     np.testing.assert_allclose(np.linalg.norm(cap["teNormal"], axis=1), 1.0, atol=1e-4)
     # Bezier patches interpolate their corner control points: every corner appears in the capture
-    corners = gk.meshes.teapot().positions[gk.meshes.teapot().indices.reshape(32, 16)[:, [0, 3, 12, 15]]].reshape(-1, 3)
+    corners = (
+        gk.meshes.teapot()
+        .positions[gk.meshes.teapot().indices.reshape(32, 16)[:, [0, 3, 12, 15]]]
+        .reshape(-1, 3)
+    )
     got = cap["tePosition"]
     nearest = np.min(np.linalg.norm(got[None, :, :] - corners[:, None, :], axis=-1), axis=1)
     assert nearest.max() < 1e-4
@@ -98,9 +117,16 @@ def test_wireframe_and_fill_alternate_safely(gpu, sequence):
     # glslkit draws wireframes with a twin program. Every draw must equal a fresh one.
     mesh, cam = gk.meshes.teapot(), bezier.camera()
     with load(gpu, "bezier.glsl") as fx:
-        images = [render(gpu, fx, mesh, RenderSpec((96, 96), {"level": 2}, camera=cam, wireframe=c == "w"))[0] for c in sequence]
+        images = [
+            render(
+                gpu, fx, mesh, RenderSpec((96, 96), {"level": 2}, camera=cam, wireframe=c == "w")
+            )[0]
+            for c in sequence
+        ]
     with load(gpu, "bezier.glsl") as fresh_w, load(gpu, "bezier.glsl") as fresh_f:
-        wire = render(gpu, fresh_w, mesh, RenderSpec((96, 96), {"level": 2}, camera=cam, wireframe=True))[0]
+        wire = render(
+            gpu, fresh_w, mesh, RenderSpec((96, 96), {"level": 2}, camera=cam, wireframe=True)
+        )[0]
         fill = render(gpu, fresh_f, mesh, RenderSpec((96, 96), {"level": 2}, camera=cam))[0]
     for c, img in zip(sequence, images, strict=True):
         np.testing.assert_array_equal(img, wire if c == "w" else fill)

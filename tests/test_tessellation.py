@@ -83,7 +83,9 @@ def test_uniform_levels_match_the_spec_and_facts(gpu, mode, spacing):
     counter = {"triangles": ref.triangles, "quads": ref.quads, "isolines": ref.isolines}[mode]
     mesh = _patch_mesh(mode)
     with _effect(gpu, mode, spacing, uniform_outer0=True) as fx, gpu.target((4, 4)) as t:
-        got = [t.capture(fx, mesh, uniforms={"inner": n, "outer": n}).primitives for n in range(1, 9)]
+        got = [
+            t.capture(fx, mesh, uniforms={"inner": n, "outer": n}).primitives for n in range(1, 9)
+        ]
     assert got == [counter(n, n, spacing) for n in range(1, 9)]
     assert got == FACTS[(mode, spacing)]
 
@@ -111,7 +113,10 @@ def test_isolines_grid(gpu):
 
 def test_fractional_levels_capture_the_rounded_count(gpu):
     mesh = _patch_mesh("triangles")
-    with _effect(gpu, "triangles", "fractional_odd", uniform_outer0=True) as fx, gpu.target((4, 4)) as t:
+    with (
+        _effect(gpu, "triangles", "fractional_odd", uniform_outer0=True) as fx,
+        gpu.target((4, 4)) as t,
+    ):
         for level in (1.5, 2.25, 3.0, 3.75, 4.5, 6.1):
             got = t.capture(fx, mesh, uniforms={"inner": level, "outer": level}).primitives
             assert got == ref.triangles(level, level, "fractional_odd"), level
@@ -135,8 +140,12 @@ def test_tes_positions_on_the_sphere(gpu):
     src = ICOSPHERE.read_text()
     # capture the TES output by removing the geometry stage
     start, end = src.index("#ifdef _GEOMETRY_"), src.index("#ifdef _FRAGMENT_")
-    no_gs = src[:start] + src[end:].replace("in vec3 gFacetNormal;", "in vec3 tePosition; vec3 gFacetNormal = tePosition;")
-    no_gs = no_gs.replace("in vec3 gPatchDistance;", "in vec3 tePatchDistance; vec3 gPatchDistance = tePatchDistance;")
+    no_gs = src[:start] + src[end:].replace(
+        "in vec3 gFacetNormal;", "in vec3 tePosition; vec3 gFacetNormal = tePosition;"
+    )
+    no_gs = no_gs.replace(
+        "in vec3 gPatchDistance;", "in vec3 tePatchDistance; vec3 gPatchDistance = tePatchDistance;"
+    )
     no_gs = no_gs.replace("in vec3 gTriDistance;", "vec3 gTriDistance = vec3(1);")
     with gpu.effect(source=no_gs) as fx, gpu.target((8, 8)) as t:
         fx["radius"] = 1.75

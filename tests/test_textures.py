@@ -29,12 +29,15 @@ def _draw(gpu, src_body, n, textures, **kw):
 -- Vertex
 void main() {{ gl_Position = vec4(float(2 * gl_VertexID + 1) / {n}.0 - 1.0, 0.0, 0.0, 1.0); }}
 -- Fragment
-{kw.get('header', 'uniform sampler2D tex;')}
-out {kw.get('out', 'vec4')} result;
+{kw.get("header", "uniform sampler2D tex;")}
+out {kw.get("out", "vec4")} result;
 void main() {{ int i = int(gl_FragCoord.x); {src_body} }}
 """
     mesh = gk.meshes.make_mesh("points", np.zeros((n, 3)), primitive="points")
-    with gpu.effect(source=src) as fx, gpu.target((n, 1), color=[kw.get("fmt", "rgba32f")], depth=False) as t:
+    with (
+        gpu.effect(source=src) as fx,
+        gpu.target((n, 1), color=[kw.get("fmt", "rgba32f")], depth=False) as t,
+    ):
         for name, value in textures.items():
             fx[name] = value
         t.clear((-1, -1, -1, -1))
@@ -51,7 +54,10 @@ def _texel(x: int, y: int) -> np.ndarray:
 
 
 def test_texel_fetch_is_exact(gpu, tex):
-    body = " ".join(f"if (i == {k}) result = texelFetch(tex, ivec2({x}, {y}), 0);" for k, (x, y) in enumerate(COORDS))
+    body = " ".join(
+        f"if (i == {k}) result = texelFetch(tex, ivec2({x}, {y}), 0);"
+        for k, (x, y) in enumerate(COORDS)
+    )
     got = _draw(gpu, body, len(COORDS), {"tex": tex})
     np.testing.assert_allclose(got, [_texel(x, y) for x, y in COORDS], atol=1e-6)
 
@@ -63,18 +69,28 @@ def test_texture_offset_is_a_shifted_fetch(gpu, tex):
         for k, ((x, y), (dx, dy)) in enumerate(zip(COORDS, offsets, strict=True))
     )
     got = _draw(gpu, body, len(COORDS), {"tex": tex})
-    want = [_texel((x + dx) % W, (y + dy) % H) for (x, y), (dx, dy) in zip(COORDS, offsets, strict=True)]
+    want = [
+        _texel((x + dx) % W, (y + dy) % H) for (x, y), (dx, dy) in zip(COORDS, offsets, strict=True)
+    ]
     np.testing.assert_allclose(got, want, atol=1e-6)
 
 
 def test_texture_lod_picks_the_mip_level(gpu):
     size = 16
-    colors = [(255, 0, 0, 255), (0, 255, 0, 255), (0, 0, 255, 255), (255, 255, 0, 255), (0, 255, 255, 255)]
+    colors = [
+        (255, 0, 0, 255),
+        (0, 255, 0, 255),
+        (0, 0, 255, 255),
+        (255, 255, 0, 255),
+        (0, 255, 255, 255),
+    ]
     t = gpu.texture((size, size), "rgba8", np.zeros((size, size, 4), np.uint8), mipmaps=True)
     for level, c in enumerate(colors):
         n = size >> level
         t.write(np.tile(np.array(c, np.uint8), (n, n, 1)), level=level)
-    body = " ".join(f"if (i == {k}) result = textureLod(tex, vec2(0.3, 0.6), {k}.0);" for k in range(5))
+    body = " ".join(
+        f"if (i == {k}) result = textureLod(tex, vec2(0.3, 0.6), {k}.0);" for k in range(5)
+    )
     got = _draw(gpu, body, 5, {"tex": t})
     t.release()
     np.testing.assert_allclose(got, np.array(colors) / 255.0, atol=1e-6)
@@ -114,7 +130,9 @@ def test_integer_samplers_gather_integers(gpu):
     values = np.arange(W * H, dtype=np.uint32).reshape(H, W) * 1000 + 7
     t = gpu.texture((W, H), "r32ui", values)
     body = f"if (i == 0) result = textureGather(tex, vec2(3.0 / {W}.0, 2.0 / {H}.0));"
-    got = _draw(gpu, body, 1, {"tex": t}, header="uniform usampler2D tex;", out="uvec4", fmt="rgba32ui")
+    got = _draw(
+        gpu, body, 1, {"tex": t}, header="uniform usampler2D tex;", out="uvec4", fmt="rgba32ui"
+    )
     t.release()
     gl = values[::-1]  # GL rows from the bottom
     np.testing.assert_array_equal(got[0], [gl[2, 2], gl[2, 3], gl[1, 3], gl[1, 2]])
@@ -123,7 +141,13 @@ def test_integer_samplers_gather_integers(gpu):
 def test_two_samplers_get_their_own_units(gpu, tex):
     other = gpu.texture((1, 1), "rgba8", np.array([[[10, 20, 30, 40]]], np.uint8))
     body = "result = texelFetch(tex, ivec2(0, 0), 0) + texelFetch(other, ivec2(0, 0), 0);"
-    got = _draw(gpu, body, 1, {"tex": tex, "other": other}, header="uniform sampler2D tex; uniform sampler2D other;")
+    got = _draw(
+        gpu,
+        body,
+        1,
+        {"tex": tex, "other": other},
+        header="uniform sampler2D tex; uniform sampler2D other;",
+    )
     other.release()
     np.testing.assert_allclose(got[0], _texel(0, 0) + np.array([10, 20, 30, 40]) / 255, atol=1e-6)
 

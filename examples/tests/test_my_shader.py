@@ -24,6 +24,8 @@ def test_tessellation_emits_the_spec_count(gl):
 
 @pytest.mark.requires_gl(4, 3)
 def test_compute_needs_gl_43(gl):
-    fx = gl.effect(source="#version 430 core\n-- Compute\nlayout(local_size_x = 1) in;\nvoid main() {}\n")
+    fx = gl.effect(
+        source="#version 430 core\n-- Compute\nlayout(local_size_x = 1) in;\nvoid main() {}\n"
+    )
     fx.dispatch(1)
     fx.release()

@@ -21,7 +21,9 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     final = Path(path)
     if final.parent and not final.parent.exists():
         final.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{final.name}.", suffix=final.suffix or ".tmp", dir=final.parent or ".")
+    fd, tmp = tempfile.mkstemp(
+        prefix=f".{final.name}.", suffix=final.suffix or ".tmp", dir=final.parent or "."
+    )
     os.close(fd)
     try:
         yield Path(tmp)
@@ -81,7 +83,9 @@ def save_image(image: np.ndarray, path: str | os.PathLike) -> Path:
         with atomic_path(path) as tmp, open(tmp, "wb") as f:
             np.save(f, image)
         return Path(path)
-    raise InputError(f"cannot write {suffix or 'files without a suffix'}; use .png or .npy", path=str(path))
+    raise InputError(
+        f"cannot write {suffix or 'files without a suffix'}; use .png or .npy", path=str(path)
+    )
 
 
 def load_image(path: str | os.PathLike) -> np.ndarray:
@@ -89,7 +93,9 @@ def load_image(path: str | os.PathLike) -> np.ndarray:
 
     try:
         with Image.open(path) as img:
-            return np.asarray(img.convert("RGBA") if img.mode not in ("RGBA", "RGB", "L", "I;16") else img)
+            return np.asarray(
+                img.convert("RGBA") if img.mode not in ("RGBA", "RGB", "L", "I;16") else img
+            )
     except FileNotFoundError:
         raise InputError("image file not found", path=str(path)) from None
     except OSError as exc:
@@ -121,7 +127,9 @@ def contact_sheet(
     label_h = 18
     title_h = 24 if title else 0
     rows = (len(panels) + columns - 1) // columns
-    sheet = Image.new("RGB", (columns * (w + pad) + pad, title_h + rows * (h + label_h + pad) + pad), background)
+    sheet = Image.new(
+        "RGB", (columns * (w + pad) + pad, title_h + rows * (h + label_h + pad) + pad), background
+    )
     draw = ImageDraw.Draw(sheet)
     if title:
         draw.text((pad, 5), title, fill=(235, 235, 235), font=font)
@@ -143,7 +151,14 @@ def save_gif(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 20.
         raise InputError("no frames to write", path=str(path))
     images = [Image.fromarray(to_uint8(f)[..., :3]) for f in frames]
     with atomic_path(path) as tmp:
-        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
+        images[0].save(
+            tmp,
+            format="GIF",
+            save_all=True,
+            append_images=images[1:],
+            duration=int(1000 / fps),
+            loop=0,
+        )
     return Path(path)
 
 
@@ -152,7 +167,10 @@ def save_video(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 3
     try:
         import imageio.v2 as imageio
     except ImportError:
-        raise InputError("MP4 output needs imageio and imageio-ffmpeg: pip install 'glslkit[video]'", path=str(path)) from None
+        raise InputError(
+            "MP4 output needs imageio and imageio-ffmpeg: pip install 'glslkit[video]'",
+            path=str(path),
+        ) from None
     if not frames:
         raise InputError("no frames to write", path=str(path))
     with atomic_path(path) as tmp:
@@ -175,7 +193,9 @@ def save_animation(frames: list[np.ndarray], path: str | os.PathLike, fps: float
         return save_gif(frames, path, fps)
     if suffix == ".mp4":
         return save_video(frames, path, fps)
-    raise InputError(f"animations are written as .gif or .mp4, not {suffix or 'no suffix'}", path=str(path))
+    raise InputError(
+        f"animations are written as .gif or .mp4, not {suffix or 'no suffix'}", path=str(path)
+    )
 
 
 def depth_png(depth: np.ndarray, path: str | os.PathLike) -> Path:

@@ -28,7 +28,9 @@ class RenderSpec:
     color: Sequence[str | tuple[str, str]] = ("rgba8",)  # formats, or (output name, format)
 
 
-def render(gpu: Context, effect: Effect, mesh: Mesh, spec: RenderSpec = RenderSpec()) -> tuple[np.ndarray, DrawStats]:
+def render(
+    gpu: Context, effect: Effect, mesh: Mesh, spec: RenderSpec = RenderSpec()
+) -> tuple[np.ndarray, DrawStats]:
     """Draw once into a fresh target; (H, W, 4) uint8 top row first, and the draw's stats."""
     with gpu.target(spec.size, color=spec.color, depth=True) as target:
         target.clear(spec.background)

@@ -16,7 +16,9 @@ class Timing:
     source: str  # "gpu timer" | "wall clock"
 
 
-def time_gpu(gpu: Context, work: Callable[[], int | None], repeats: int = 5, warmup: int = 1) -> Timing:
+def time_gpu(
+    gpu: Context, work: Callable[[], int | None], repeats: int = 5, warmup: int = 1
+) -> Timing:
     """`work` issues GL calls and may return GPU nanoseconds from its own timer query."""
     for _ in range(warmup):
         work()

@@ -44,7 +44,9 @@ def host_bandwidth() -> float:
     return best
 
 
-def time_variant(gpu: Context, variant: str, board: np.ndarray, steps: int, min_seconds: float = 0.3) -> dict[str, Any]:
+def time_variant(
+    gpu: Context, variant: str, board: np.ndarray, steps: int, min_seconds: float = 0.3
+) -> dict[str, Any]:
     """Steps in chunks that double until `min_seconds` have passed or `steps` are done.
 
     GPU chunks are multiples of 16 so that `packed` runs its 16-generation dispatches.
@@ -67,7 +69,9 @@ def time_variant(gpu: Context, variant: str, board: np.ndarray, steps: int, min_
                 "bytes_per_cell": _bytes_per_cell(sim), "sampling_calls": _sampling_calls(variant)}  # fmt: skip
 
 
-def run(gpu: Context, size: int = 1024, steps: int = 64, variants: tuple[str, ...] | None = None) -> dict[str, Any]:
+def run(
+    gpu: Context, size: int = 1024, steps: int = 64, variants: tuple[str, ...] | None = None
+) -> dict[str, Any]:
     board = life.soup((size, size), seed=1)
     names = variants or tuple(life.VARIANTS)
     rows = [time_variant(gpu, v, board, steps) for v in names]
@@ -80,21 +84,33 @@ def run(gpu: Context, size: int = 1024, steps: int = 64, variants: tuple[str, ..
         bw, bw_source = None, "unknown for this device"
     for r in rows:
         r["ratio_to_numpy"] = r["cells_per_s"] / base if base else None
-        r["bandwidth_fraction"] = r["cells_per_s"] * r["bytes_per_cell"] / bw if bw and r["variant"] != "numpy" else None
+        r["bandwidth_fraction"] = (
+            r["cells_per_s"] * r["bytes_per_cell"] / bw if bw and r["variant"] != "numpy" else None
+        )
     lecture = {"bytes_per_cell": 72, "fps": 30, "gb_per_s": size * size * 72 * 30 / 1e9}
     return {"benchmark": "life", "renderer": gpu.caps.renderer, "size": size, "steps": steps, "rows": rows,
             "bandwidth": bw, "bandwidth_source": bw_source, "lecture_arithmetic": lecture}  # fmt: skip
 
 
 def table(result: dict[str, Any]) -> list[str]:
-    lines = [f"renderer: {result['renderer']}  ({result['size']}x{result['size']}, up to {result['steps']} steps)"]
-    lines.append(f"{'variant':<8} {'cells/s':>10} {'x numpy':>8} {'calls':>6} {'B/cell':>7} {'of bandwidth':>13}")
+    lines = [
+        f"renderer: {result['renderer']}  ({result['size']}x{result['size']}, up to {result['steps']} steps)"
+    ]
+    lines.append(
+        f"{'variant':<8} {'cells/s':>10} {'x numpy':>8} {'calls':>6} {'B/cell':>7} {'of bandwidth':>13}"
+    )
     for r in result["rows"]:
         ratio = f"{r['ratio_to_numpy']:.2f}" if r["ratio_to_numpy"] else "-"
         frac = f"{r['bandwidth_fraction']:.1%}" if r["bandwidth_fraction"] is not None else "-"
-        lines.append(f"{r['variant']:<8} {r['cells_per_s']:>10.3e} {ratio:>8} {r['sampling_calls']:>6} {r['bytes_per_cell']:>7.3f} {frac:>13}")
+        lines.append(
+            f"{r['variant']:<8} {r['cells_per_s']:>10.3e} {ratio:>8} {r['sampling_calls']:>6} {r['bytes_per_cell']:>7.3f} {frac:>13}"
+        )
     bw = result["bandwidth"]
-    lines.append(f"bandwidth used for the fraction: {bw / 1e9:.1f} GB/s ({result['bandwidth_source']})" if bw else "bandwidth: unknown")
+    lines.append(
+        f"bandwidth used for the fraction: {bw / 1e9:.1f} GB/s ({result['bandwidth_source']})"
+        if bw
+        else "bandwidth: unknown"
+    )
     lec = result["lecture_arithmetic"]
     lines.append(f"the lecture's arithmetic: 9 requests x 2 floats x 4 B = {lec['bytes_per_cell']} B/cell; "
                  f"{result['size']}^2 at {lec['fps']} fps = {lec['gb_per_s']:.2f} GB/s of texture requests")  # fmt: skip
@@ -117,8 +133,10 @@ def plot(results: list[dict[str, Any]], path: str) -> None:
     font = ImageFont.load_default(size=13)
     values = [r["cells_per_s"] for res in results for r in res["rows"]]
     lo, hi = math.floor(math.log10(min(values))), math.ceil(math.log10(max(values)))
+
     def y_of(v: float) -> float:
         return h - bottom - (math.log10(v) - lo) / max(hi - lo, 1) * (h - bottom - 40)
+
     for e in range(lo, hi + 1):
         y = y_of(10**e)
         d.line((left, y, w - 20, y), fill=(220, 220, 225))
@@ -129,10 +147,15 @@ def plot(results: list[dict[str, Any]], path: str) -> None:
         x0 = left + g * group_w + bar / 2
         for i, r in enumerate(res["rows"]):
             x = x0 + i * bar
-            d.rectangle((x, y_of(r["cells_per_s"]), x + bar * 0.85, h - bottom), fill=colors[i % len(colors)])
+            d.rectangle(
+                (x, y_of(r["cells_per_s"]), x + bar * 0.85, h - bottom),
+                fill=colors[i % len(colors)],
+            )
         d.text((x0, h - bottom + 8), f"{res['size']}x{res['size']}", fill=(40, 40, 40), font=font)
     for i, v in enumerate(variants):
         d.rectangle((left + i * 110, 12, left + i * 110 + 12, 24), fill=colors[i % len(colors)])
         d.text((left + i * 110 + 16, 11), v, fill=(40, 40, 40), font=font)
-    d.text((left, h - 24), f"cells per second, {results[0]['renderer']}", fill=(40, 40, 40), font=font)
+    d.text(
+        (left, h - 24), f"cells per second, {results[0]['renderer']}", fill=(40, 40, 40), font=font
+    )
     save_png(np.asarray(img), path)

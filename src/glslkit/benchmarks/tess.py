@@ -35,7 +35,11 @@ void main() { c = vec4(normalize(n) * 0.5 + 0.5, 1); }
 def run(gpu: Context, size: int = 512, repeats: int = 5) -> dict[str, Any]:
     rows = []
     ico = geometry.icosahedron()
-    with load(gpu, "icosphere.glsl") as fx, gpu.effect(source=_PLAIN) as plain, gpu.target((size, size)) as target:
+    with (
+        load(gpu, "icosphere.glsl") as fx,
+        gpu.effect(source=_PLAIN) as plain,
+        gpu.target((size, size)) as target,
+    ):
         for level in LEVELS:
             uniforms = {"innerTess": level, "outerTess": level}
             box: dict[str, Any] = {}

@@ -9,7 +9,9 @@ import re
 def size(text: str) -> tuple[int, int]:
     m = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text)
     if not m or int(m.group(1)) < 1 or int(m.group(2)) < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a size; write WIDTHxHEIGHT, e.g. 512x512")
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a size; write WIDTHxHEIGHT, e.g. 512x512"
+        )
     w, h = int(m.group(1)), int(m.group(2))
     if w > 16384 or h > 16384:
         raise argparse.ArgumentTypeError(f"{text!r}: at most 16384 on a side")
@@ -37,7 +39,9 @@ def assignment(text: str) -> tuple[str, float | int | list[float | int]]:
     name, sep, value = text.partition("=")
     name = name.strip()
     if not sep or not re.fullmatch(r"[A-Za-z_][\w.\[\]]*", name) or not value.strip():
-        raise argparse.ArgumentTypeError(f"{text!r}: write NAME=VALUE, e.g. --set radius=1.5 or --set color=1,0,0")
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: write NAME=VALUE, e.g. --set radius=1.5 or --set color=1,0,0"
+        )
     parts = [p for p in re.split(r"[,\s]+", value.strip().strip("()[]")) if p]
     values = [_number(p) for p in parts]
     return name, values[0] if len(values) == 1 else values
@@ -46,7 +50,9 @@ def assignment(text: str) -> tuple[str, float | int | list[float | int]]:
 def define(text: str) -> tuple[str, str | None]:
     name, sep, value = text.partition("=")
     if not re.fullmatch(r"[A-Za-z_]\w*", name.strip()):
-        raise argparse.ArgumentTypeError(f"{text!r}: write NAME or NAME=VALUE, e.g. --define SAMPLES=16")
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: write NAME or NAME=VALUE, e.g. --define SAMPLES=16"
+        )
     return name.strip(), (value if sep else None)
 
 
@@ -64,7 +70,9 @@ def device(text: str) -> str:
     t = text.strip().lower()
     if t in ("auto", "llvmpipe", "software", "cpu", "nvidia", "gpu", "hardware") or t.isdigit():
         return t
-    raise argparse.ArgumentTypeError(f"{text!r}: use auto, llvmpipe, nvidia, gpu or an EGL device index")
+    raise argparse.ArgumentTypeError(
+        f"{text!r}: use auto, llvmpipe, nvidia, gpu or an EGL device index"
+    )
 
 
 def color(text: str) -> tuple[float, float, float, float]:
@@ -80,5 +88,7 @@ def color(text: str) -> tuple[float, float, float, float]:
 def named_path(text: str) -> tuple[str, str]:
     name, sep, path = text.partition("=")
     if not sep or not re.fullmatch(r"[A-Za-z_]\w*", name.strip()) or not path.strip():
-        raise argparse.ArgumentTypeError(f"{text!r}: write NAME=PATH, e.g. --texture tex=checker.png")
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: write NAME=PATH, e.g. --texture tex=checker.png"
+        )
     return name.strip(), path.strip()

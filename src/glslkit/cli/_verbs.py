@@ -51,7 +51,9 @@ def info(args: argparse.Namespace) -> int:
     print(f"OpenGL     {caps.version_string}")
     print(f"GLSL       {caps.glsl_version}")
     print(f"device     {data['device']}{'  (software rasterizer)' if caps.is_software else ''}")
-    print(f"timers     {'trustworthy' if caps.timer_trustworthy else 'not meaningful on this renderer (wall clock is used)'}")
+    print(
+        f"timers     {'trustworthy' if caps.timer_trustworthy else 'not meaningful on this renderer (wall clock is used)'}"
+    )
     for dev in data["egl"]["devices"]:
         print(f"found      {dev}")
     print("limits")
@@ -81,7 +83,9 @@ def check(args: argparse.Namespace) -> int:
             for note in fx.source.notes:
                 print(f"note: {note}", file=sys.stderr)
             stages = ", ".join(STAGE_TITLES[s].removesuffix(" shader") for s in fx.stages)
-            print(f"ok  {label}  ({stages}; {len(fx.uniforms)} uniforms, {len(fx.attributes)} inputs)")
+            print(
+                f"ok  {label}  ({stages}; {len(fx.uniforms)} uniforms, {len(fx.attributes)} inputs)"
+            )
             fx.release()
     return 1 if failed else 0
 
@@ -89,14 +93,18 @@ def check(args: argparse.Namespace) -> int:
 def _is_per_stage(paths: list[str]) -> bool:
     from ..source import EXTENSIONS
 
-    return len(paths) > 1 and all(any(s.lower() in EXTENSIONS for s in Path(p).suffixes) for p in paths)
+    return len(paths) > 1 and all(
+        any(s.lower() in EXTENSIONS for s in Path(p).suffixes) for p in paths
+    )
 
 
 def default_mesh(fx: Effect) -> geometry.Mesh:
     """A mesh that suits the effect when --mesh is not given."""
     if fx.has_tessellation:
         n = fx.tcs_vertices()
-        return {4: geometry.quad_patch, 16: geometry.bezier_patch}.get(n or 3, geometry.icosahedron)()
+        return {4: geometry.quad_patch, 16: geometry.bezier_patch}.get(
+            n or 3, geometry.icosahedron
+        )()
     if any(n in fx.uniforms for n in ("projMatrix", "modelviewMatrix", "mvp")):
         return geometry.uv_sphere()
     return geometry.fullscreen()
@@ -111,16 +119,24 @@ def render(args: argparse.Namespace) -> int:
     animated = args.frames > 1
     allowed = (".gif", ".mp4") if animated else (".png", ".npy")
     if out.suffix.lower() not in allowed:
-        raise UsageProblem(f"-o {args.output}: use {' or '.join(allowed)}" + ("" if animated else " (.gif/.mp4 need --frames N)"))
+        raise UsageProblem(
+            f"-o {args.output}: use {' or '.join(allowed)}"
+            + ("" if animated else " (.gif/.mp4 need --frames N)")
+        )
     t0 = time.perf_counter()
     with _context(args) as gpu:
         fx = _load(gpu, args)
         mesh = geometry.mesh(args.mesh) if args.mesh else default_mesh(fx)
         if not args.mesh:
-            print(f"note: drawing the '{mesh.name}' mesh (choose another with --mesh)", file=sys.stderr)
+            print(
+                f"note: drawing the '{mesh.name}' mesh (choose another with --mesh)",
+                file=sys.stderr,
+            )
         for name, path in args.texture:
             if name not in fx.uniforms or fx.uniforms[name].type.base != "sampler":
-                raise UsageProblem(f"--texture {name}=...: the effect has no active sampler '{name}'")
+                raise UsageProblem(
+                    f"--texture {name}=...: the effect has no active sampler '{name}'"
+                )
             fx[name] = gpu.texture_file(path, filter="linear")
         color: list = ["rgba8"]
         wanted = {n for n, _ in args.outputs if n != "depth"}
@@ -128,16 +144,23 @@ def render(args: argparse.Namespace) -> int:
             color = attachments_for(fx)
             names = {n for n, _ in color}
             if wanted - names:
-                raise UsageProblem(f"--out {sorted(wanted - names)[0]}=...: no fragment output of that name (outputs: {', '.join(sorted(names))})")
+                raise UsageProblem(
+                    f"--out {sorted(wanted - names)[0]}=...: no fragment output of that name (outputs: {', '.join(sorted(names))})"
+                )
         if animated and not ({"time", "frame"} & set(fx.uniforms)):
-            print("note: the effect reads neither `time` nor `frame`; every frame is the same", file=sys.stderr)
+            print(
+                "note: the effect reads neither `time` nor `frame`; every frame is the same",
+                file=sys.stderr,
+            )
         frames, first = [], None
         with _progress(args.frames, f"rendering {out.name}") as advance:
             for i in range(args.frames):
                 uniforms = dict(args.set)
                 if animated:
                     uniforms = {"time": i / args.fps, "frame": i} | uniforms
-                    uniforms = {k: v for k, v in uniforms.items() if k in fx.uniforms or k in dict(args.set)}
+                    uniforms = {
+                        k: v for k, v in uniforms.items() if k in fx.uniforms or k in dict(args.set)
+                    }
                 spec = RenderSpec(size=args.size, uniforms=uniforms, mode=args.mode, patch_vertices=args.patch_vertices,
                                   instances=args.instances, background=args.background, wireframe=args.wireframe,
                                   cull=args.cull, color=color)  # fmt: skip
@@ -158,9 +181,17 @@ def render(args: argparse.Namespace) -> int:
                 save_image(_displayable(first.color[names.index(name)], Path(path)), path)
             print(f"wrote {path} ({name})")
         renderer = gpu.caps.renderer
-        timer = f"{stats.gpu_ms:.3f} ms GPU" if gpu.caps.timer_trustworthy else "GPU timer n/a on llvmpipe"
+        timer = (
+            f"{stats.gpu_ms:.3f} ms GPU"
+            if gpu.caps.timer_trustworthy
+            else "GPU timer n/a on llvmpipe"
+        )
     wall = time.perf_counter() - t0
-    what = f"{args.frames} frames at {args.fps:g} fps" if animated else f"{args.size[0]}x{args.size[1]}"
+    what = (
+        f"{args.frames} frames at {args.fps:g} fps"
+        if animated
+        else f"{args.size[0]}x{args.size[1]}"
+    )
     print(f"wrote {out} ({what}, {stats.primitives} primitives, {renderer})")
     if args.stats:
         print(f"  mode {stats.mode}, {stats.vertices} vertices x {stats.instances} instance(s)"
@@ -171,7 +202,11 @@ def render(args: argparse.Namespace) -> int:
 
 def _displayable(image, path: Path):  # noqa: ANN001, ANN202
     """Float attachments go to .npy as they are; to PNG clamped to 0..1."""
-    return image if path.suffix.lower() == ".npy" or image.dtype == "uint8" else image.astype("float32")
+    return (
+        image
+        if path.suffix.lower() == ".npy" or image.dtype == "uint8"
+        else image.astype("float32")
+    )
 
 
 class _progress:
@@ -205,7 +240,9 @@ def watch(args: argparse.Namespace) -> int:
 
     _require_files(args.effect)
     if args.window:
-        raise UsageProblem("--window needs glfw and a display, which this build does not have; watch the PNG instead")
+        raise UsageProblem(
+            "--window needs glfw and a display, which this build does not have; watch the PNG instead"
+        )
     out = Path(args.output)
     if out.suffix.lower() != ".png":
         raise UsageProblem(f"-o {args.output}: watch writes a .png")
@@ -213,11 +250,16 @@ def watch(args: argparse.Namespace) -> int:
     with _context(args) as gpu:
         fx = None
         seen: dict[Path, float] = {}
-        print(f"watching {', '.join(args.effect)} -> {out} ({gpu.caps.renderer}); Ctrl-C to stop", flush=True)
+        print(
+            f"watching {', '.join(args.effect)} -> {out} ({gpu.caps.renderer}); Ctrl-C to stop",
+            flush=True,
+        )
         try:
             while deadline is None or time.monotonic() < deadline:
                 files = [Path(p) for p in args.effect] + (
-                    [Path(f) for st in fx.source.stages.values() for f in st.files[1:]] if fx else []
+                    [Path(f) for st in fx.source.stages.values() for f in st.files[1:]]
+                    if fx
+                    else []
                 )
                 stamps = {f: f.stat().st_mtime_ns for f in files if f.exists()}
                 if stamps != seen:
@@ -235,13 +277,19 @@ def watch(args: argparse.Namespace) -> int:
     return 0
 
 
-def _watch_once(gpu: Context, args: argparse.Namespace, good: Effect | None, out: Path, RenderSpec, do_render) -> Effect | None:  # noqa: ANN001, N803
+def _watch_once(
+    gpu: Context, args: argparse.Namespace, good: Effect | None, out: Path, RenderSpec, do_render
+) -> Effect | None:  # noqa: ANN001, N803
     stamp = time.strftime("%H:%M:%S")
     try:
         fx = gpu.effect(args.effect if len(args.effect) > 1 else args.effect[0], defines=dict(args.define),
                         include_path=args.include_path)  # fmt: skip
     except GlslkitError as exc:
-        print(f"[{stamp}] {exc}\n[{stamp}] kept the last good program; {out} is unchanged", file=sys.stderr, flush=True)
+        print(
+            f"[{stamp}] {exc}\n[{stamp}] kept the last good program; {out} is unchanged",
+            file=sys.stderr,
+            flush=True,
+        )
         return good
     try:
         mesh = geometry.mesh(args.mesh) if args.mesh else default_mesh(fx)
@@ -276,7 +324,9 @@ def capture(args: argparse.Namespace) -> int:
     name = cap.position_name()
     geometry.write_mesh(out, cap.positions(), cap.faces(), extra=cap.varyings)
     space = cap.position_space
-    print(f"wrote {out}: {cap.primitives} {cap.primitive}, {cap.vertex_count} vertices ({name}, {space}; {renderer})")
+    print(
+        f"wrote {out}: {cap.primitives} {cap.primitive}, {cap.vertex_count} vertices ({name}, {space}; {renderer})"
+    )
     print(f"  varyings: {', '.join(f'{k} ({v.shape[1]})' for k, v in cap.varyings.items())}")
     return 0
 
@@ -292,7 +342,9 @@ def demo(args: argparse.Namespace) -> int:
     if args.name and args.name not in DEMOS:
         raise UsageProblem(f"no demo {args.name!r}; the demos are: {', '.join(DEMOS)}")
     names = [args.name] if args.name else list(DEMOS)
-    extra = {k: getattr(args, k) for k in ("steps", "variant", "pattern") if getattr(args, k) is not None}
+    extra = {
+        k: getattr(args, k) for k in ("steps", "variant", "pattern") if getattr(args, k) is not None
+    }
     if extra and not args.name:
         raise UsageProblem(f"--{next(iter(extra))} needs a demo name (life or life3d)")
     if extra:
@@ -306,7 +358,9 @@ def demo(args: argparse.Namespace) -> int:
         from ..life import VARIANTS
 
         if extra["variant"] not in VARIANTS:
-            raise UsageProblem(f"--variant {extra['variant']!r}: the variants are {', '.join(VARIANTS)}")
+            raise UsageProblem(
+                f"--variant {extra['variant']!r}: the variants are {', '.join(VARIANTS)}"
+            )
     outdir = Path(args.output)
     with _context(args) as gpu:
         print(f"renderer: {gpu.caps.renderer}")
@@ -329,7 +383,9 @@ def bench(args: argparse.Namespace) -> int:
             print(f"{name:<8}  {mod.TITLE}")
         return 0
     if args.name and args.name not in BENCHMARKS:
-        raise UsageProblem(f"no benchmark {args.name!r}; the benchmarks are: {', '.join(BENCHMARKS)}")
+        raise UsageProblem(
+            f"no benchmark {args.name!r}; the benchmarks are: {', '.join(BENCHMARKS)}"
+        )
     from ..life import VARIANTS
 
     for v in args.variant or ():
@@ -354,7 +410,10 @@ def bench(args: argparse.Namespace) -> int:
                 print("\n".join(mod.table(result)), flush=True)
             if name == "life" and args.plot:
                 sizes = sorted({256, 512, result["size"]})
-                runs = [mod.run(gpu, **(kwargs | {"size": n})) if n != result["size"] else result for n in sizes]
+                runs = [
+                    mod.run(gpu, **(kwargs | {"size": n})) if n != result["size"] else result
+                    for n in sizes
+                ]
                 mod.plot(runs, args.plot)
                 if not args.json:
                     print(f"plot: {args.plot}")
@@ -386,24 +445,34 @@ def layout(args: argparse.Namespace) -> int:
              "members": [vars(leaf) for leaf in b.leaves()]}
             for b in blocks
         ]  # fmt: skip
-        print(json.dumps(out if mismatches is None else {"blocks": out, "mismatches": mismatches}, indent=2))
+        print(
+            json.dumps(
+                out if mismatches is None else {"blocks": out, "mismatches": mismatches}, indent=2
+            )
+        )
     else:
         for b in blocks:
             print("\n".join(_layout_table(b)))
         if mismatches is not None:
             for line in mismatches:
                 print(f"MISMATCH {line}")
-            print(f"verified against {args.renderer}: {'no differences' if not mismatches else f'{len(mismatches)} difference(s)'}")
+            print(
+                f"verified against {args.renderer}: {'no differences' if not mismatches else f'{len(mismatches)} difference(s)'}"
+            )
     return 1 if mismatches else 0
 
 
 def _layout_table(b) -> list[str]:  # noqa: ANN001 - BlockLayout
     lines = [f"{b.decl.kind} block {b.name} ({b.std}), {b.size} bytes"]
-    lines.append(f"  {'offset':>6} {'size':>5} {'align':>5} {'array':>5} {'stride':>6} {'mstride':>7}  member")
+    lines.append(
+        f"  {'offset':>6} {'size':>5} {'align':>5} {'array':>5} {'stride':>6} {'mstride':>7}  member"
+    )
     end = 0
     for leaf in sorted(b.leaves(), key=lambda lf: lf.offset):
         if leaf.offset > end:
-            lines.append(f"  {end:>6} {leaf.offset - end:>5} {'':>5} {'':>5} {'':>6} {'':>7}  (padding)")
+            lines.append(
+                f"  {end:>6} {leaf.offset - end:>5} {'':>5} {'':>5} {'':>6} {'':>7}  (padding)"
+            )
         count = leaf.array_size if leaf.array_size != 1 else ""
         lines.append(
             f"  {leaf.offset:>6} {leaf.size:>5} {leaf.align:>5} {count!s:>5} {leaf.array_stride or '':>6} "
@@ -412,7 +481,9 @@ def _layout_table(b) -> list[str]:  # noqa: ANN001 - BlockLayout
         n = max(leaf.array_size, 1)
         end = max(end, leaf.offset + (n - 1) * leaf.array_stride + leaf.size)
     if b.size > end:
-        lines.append(f"  {end:>6} {b.size - end:>5} {'':>5} {'':>5} {'':>6} {'':>7}  (padding to the block size)")
+        lines.append(
+            f"  {end:>6} {b.size - end:>5} {'':>5} {'':>5} {'':>6} {'':>7}  (padding to the block size)"
+        )
     return lines
 
 
@@ -430,16 +501,20 @@ def _verify_layout(args: argparse.Namespace, text: str, blocks: list) -> list[st
         leaf = b.leaves()[0]
         name = leaf.name
         if b.decl.instance:
-            name = b.decl.instance + name[len(b.name):]
+            name = b.decl.instance + name[len(b.name) :]
         uses.append(f"if ({name} != {leaf.type}(0)) k += 1.0;")
-    src = f"#version {max(430, int(version.group(1)) if version else 430)} core\n-- Vertex\n{decls}\n"
+    src = (
+        f"#version {max(430, int(version.group(1)) if version else 430)} core\n-- Vertex\n{decls}\n"
+    )
     src += f"void main() {{ float k = 0.0; {' '.join(uses)} gl_Position = vec4(k); }}\n"
     with _context(args) as gpu:
         args.renderer = gpu.caps.renderer
         try:
             fx = gpu.effect(source=src)
         except ShaderError as exc:
-            raise InputError(f"the blocks do not compile on the driver:\n{exc}", path=args.file) from None
+            raise InputError(
+                f"the blocks do not compile on the driver:\n{exc}", path=args.file
+            ) from None
         driver = fx.driver_blocks()
         fx.release()
     out = []

@@ -19,11 +19,15 @@ def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
     out = outdir(out)
     mesh = geometry.icosahedron()
     with load(gpu, "icosphere.glsl") as fx:
-        image, _ = render(gpu, fx, mesh, RenderSpec((size, size), {"innerTess": 4.0, "outerTess": 4.0}))
+        image, _ = render(
+            gpu, fx, mesh, RenderSpec((size, size), {"innerTess": 4.0, "outerTess": 4.0})
+        )
         main = save_png(image, out / "icosphere.png")
         panels = []
         for n in LEVELS:
-            img, stats = render(gpu, fx, mesh, RenderSpec((size // 2, size // 2), {"innerTess": n, "outerTess": n}))
+            img, stats = render(
+                gpu, fx, mesh, RenderSpec((size // 2, size // 2), {"innerTess": n, "outerTess": n})
+            )
             panels.append((img, f"inner=outer={n}: {stats.primitives} triangles"))
     sheet = contact_sheet(panels, len(LEVELS), title="icosphere: 20 patches, equal_spacing")
     return [main, save_png(sheet, out / "icosphere_levels.png")]

@@ -23,7 +23,9 @@ def patch() -> geometry.Mesh:
 
 
 def camera() -> geometry.OrbitCamera:
-    return geometry.OrbitCamera(target=(0.0, 0.0, 0.0), distance=3.4, azimuth=0.0, elevation=0.0, fov_y=50.0)
+    return geometry.OrbitCamera(
+        target=(0.0, 0.0, 0.0), distance=3.4, azimuth=0.0, elevation=0.0, fov_y=50.0
+    )
 
 
 def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
@@ -32,7 +34,21 @@ def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
     panels = []
     with load(gpu, "isolines.glsl") as fx:
         for curves, segments in ((4, 2), (8, 6), (32, 16), (64, 24)):
-            img, stats = render(gpu, fx, mesh, RenderSpec((size // 2, size // 2), {"curves": curves, "segments": segments}, camera=cam, background=(0.1, 0.1, 0.14, 1)))
-            panels.append((img, f"{curves} curves x {segments} segments: {stats.primitives} ribbon triangles"))
-    sheet = contact_sheet(panels, 4, title="isolines: outer[0] curves, outer[1] segments; GS: 1 line -> 2 triangles")
+            img, stats = render(
+                gpu,
+                fx,
+                mesh,
+                RenderSpec(
+                    (size // 2, size // 2),
+                    {"curves": curves, "segments": segments},
+                    camera=cam,
+                    background=(0.1, 0.1, 0.14, 1),
+                ),
+            )
+            panels.append(
+                (img, f"{curves} curves x {segments} segments: {stats.primitives} ribbon triangles")
+            )
+    sheet = contact_sheet(
+        panels, 4, title="isolines: outer[0] curves, outer[1] segments; GS: 1 line -> 2 triangles"
+    )
     return [save_png(sheet, out / "isolines.png")]

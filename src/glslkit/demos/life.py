@@ -22,7 +22,9 @@ def board_for(pattern: str | None, size: int, seed: int = 7) -> np.ndarray:
 
 
 def picture(board: np.ndarray, scale: int) -> np.ndarray:
-    img = np.where(board[..., None], np.array([240, 220, 120], np.uint8), np.array([20, 24, 32], np.uint8))
+    img = np.where(
+        board[..., None], np.array([240, 220, 120], np.uint8), np.array([20, 24, 32], np.uint8)
+    )
     return np.repeat(np.repeat(img, scale, axis=0), scale, axis=1)
 
 
@@ -40,7 +42,10 @@ def run(gpu: Context, out: Path, size: int = 512, steps: int = 128, variant: str
             sim.step(every)
             frames.append(picture(sim.state, scale))
         final = sim.state
-    written = [save_png(picture(final, scale), out / "life.png"), save_gif(frames, out / "life.gif", fps=12)]
+    written = [
+        save_png(picture(final, scale), out / "life.png"),
+        save_gif(frames, out / "life.gif", fps=12),
+    ]
     if video_available():
         written.append(save_video(frames, out / "life.mp4", fps=12))
     return written

@@ -11,7 +11,9 @@ from ..gpu import Context, DrawStats, Effect
 from ..images import save_gif, save_png, save_video, video_available
 from ._common import load, outdir
 
-TITLE = "Life in 3D: one instanced draw (gl_InstanceID -> a cell), last generations stacked in height"
+TITLE = (
+    "Life in 3D: one instanced draw (gl_InstanceID -> a cell), last generations stacked in height"
+)
 CHECK = "compare"
 
 
@@ -34,23 +36,37 @@ def camera(history: list[np.ndarray], *, top_down: bool = False) -> geometry.Orb
     height = len(history)
     if top_down:
         extent = 0.5 * float(max(w, h)) * 1.05
-        return geometry.OrbitCamera.framing(np.array([0.0, height - 1.0, 0.0]), extent, elevation=89.99, azimuth=0.0, fov_y=20.0, fill=0.98)
+        return geometry.OrbitCamera.framing(
+            np.array([0.0, height - 1.0, 0.0]),
+            extent,
+            elevation=89.99,
+            azimuth=0.0,
+            fov_y=20.0,
+            fill=0.98,
+        )
     centre = np.array([(x.min() + x.max()) / 2, height / 2, (z.min() + z.max()) / 2])
     radius = 0.5 * float(np.hypot(np.ptp(x) + 1, np.ptp(z) + 1) + height)
     return geometry.OrbitCamera.framing(centre, radius, elevation=30.0, azimuth=35.0, fill=0.9)
 
 
-def draw(gpu: Context, fx: Effect, history: list[np.ndarray], size: int, cam: geometry.OrbitCamera) -> tuple[np.ndarray, DrawStats | None]:
+def draw(
+    gpu: Context, fx: Effect, history: list[np.ndarray], size: int, cam: geometry.OrbitCamera
+) -> tuple[np.ndarray, DrawStats | None]:
     """One instanced draw of every live cell of the history; (image, stats or None if empty)."""
     cells = instances(history)
     h, w = history[-1].shape
-    with gpu.buffer(cells if len(cells) else np.zeros((1, 4), np.int32)) as buf, gpu.target((size, size)) as target:
+    with (
+        gpu.buffer(cells if len(cells) else np.zeros((1, 4), np.int32)) as buf,
+        gpu.target((size, size)) as target,
+    ):
         fx.bind_block("Cells", buf)
         target.clear((0.05, 0.05, 0.07, 1.0))
         stats = None
         if len(cells):
             uniforms = {"generations": float(len(history)), "board": (w, h)}
-            stats = target.draw(fx, geometry.cube(), instances=len(cells), camera=cam, uniforms=uniforms, cull=True)
+            stats = target.draw(
+                fx, geometry.cube(), instances=len(cells), camera=cam, uniforms=uniforms, cull=True
+            )
         image = target.read()
         fx.bound_blocks.pop("Cells", None)
     return image, stats

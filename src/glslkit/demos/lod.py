@@ -20,7 +20,9 @@ def terrain() -> geometry.Mesh:
 
 
 def camera() -> geometry.OrbitCamera:
-    return geometry.OrbitCamera(target=(0.0, 0.0, 0.5), distance=5.0, azimuth=15.0, elevation=28.0, fov_y=55.0)
+    return geometry.OrbitCamera(
+        target=(0.0, 0.0, 0.5), distance=5.0, azimuth=15.0, elevation=28.0, fov_y=55.0
+    )
 
 
 def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
@@ -29,8 +31,12 @@ def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
     panels = []
     for edge, label in ((1, "edge levels (watertight)"), (0, "one level per patch (cracks)")):
         with load(gpu, "lod.glsl", EDGE_LEVELS=str(edge)) as fx:
-            img, stats = render(gpu, fx, mesh, RenderSpec((size, size), camera=cam, background=(1, 1, 1, 1)))
+            img, stats = render(
+                gpu, fx, mesh, RenderSpec((size, size), camera=cam, background=(1, 1, 1, 1))
+            )
             wire, _ = render(gpu, fx, mesh, RenderSpec((size, size), camera=cam, wireframe=True))
         panels += [(img, f"{label}: {stats.primitives} triangles"), (wire, "wireframe")]
-    sheet = contact_sheet(panels, 2, title="LOD terrain, fractional_even_spacing; white shows through cracks")
+    sheet = contact_sheet(
+        panels, 2, title="LOD terrain, fractional_even_spacing; white shows through cracks"
+    )
     return [save_png(sheet, out / "lod.png")]

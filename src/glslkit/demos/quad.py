@@ -21,7 +21,9 @@ LEVELS = (1.0, 2.0, 3.0, 3.5, 5.0)
 def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
     out = outdir(out)
     mesh = geometry.quad_patch()
-    cam = geometry.OrbitCamera.framing(*mesh.bounding_sphere(), azimuth=0.0, elevation=0.0, fill=0.95)
+    cam = geometry.OrbitCamera.framing(
+        *mesh.bounding_sphere(), azimuth=0.0, elevation=0.0, fill=0.95
+    )
     panel = max(64, size // 3)
     panels = []
     for spacing in SPACINGS:
@@ -36,7 +38,11 @@ def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
                 img, stats = render(gpu, fx, mesh, spec)
                 name = spacing.removesuffix("_spacing").replace("fractional_", "frac_")
                 panels.append((img, f"{name} {level:g}: {stats.primitives} tris"))
-    sheet = contact_sheet(panels, len(LEVELS), title="quad patch. Rows: equal, fractional_odd, fractional_even spacing. Columns: inner = outer = level")
+    sheet = contact_sheet(
+        panels,
+        len(LEVELS),
+        title="quad patch. Rows: equal, fractional_odd, fractional_even spacing. Columns: inner = outer = level",
+    )
     return [save_png(sheet, out / "quad_levels.png"), animate(gpu, out, panel, cam)]
 
 
@@ -46,6 +52,11 @@ def animate(gpu: Context, out: Path, size: int, cam: geometry.OrbitCamera) -> Pa
     frames = []
     with load(gpu, "quad.glsl", SPACING="fractional_odd_spacing") as fx:
         for level in np.linspace(1.0, 7.0, 61):
-            spec = RenderSpec((size, size), {"TessLevelInner": level, "TessLevelOuter": level}, camera=cam, wireframe=True)
+            spec = RenderSpec(
+                (size, size),
+                {"TessLevelInner": level, "TessLevelOuter": level},
+                camera=cam,
+                wireframe=True,
+            )
             frames.append(render(gpu, fx, mesh, spec)[0])
     return save_gif(frames + frames[::-1], out / "quad_fractional_odd.gif", fps=20)

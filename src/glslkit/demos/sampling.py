@@ -26,7 +26,15 @@ def test_texture(size: int = 32) -> list[np.ndarray]:
     """Level 0: a checker with a gradient; each smaller level tinted so textureLod shows which."""
     y, x = np.mgrid[0:size, 0:size]
     checker = ((x // 4 + y // 4) % 2).astype(np.float64)
-    base = np.stack([0.25 + 0.75 * checker * x / size, 0.25 + 0.75 * checker * y / size, 0.3 + 0.7 * (1 - checker), np.ones_like(checker)], -1)
+    base = np.stack(
+        [
+            0.25 + 0.75 * checker * x / size,
+            0.25 + 0.75 * checker * y / size,
+            0.3 + 0.7 * (1 - checker),
+            np.ones_like(checker),
+        ],
+        -1,
+    )
     levels = []
     n = size
     for tint in MIP_TINTS:
@@ -42,7 +50,9 @@ def test_texture(size: int = 32) -> list[np.ndarray]:
 def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
     out = outdir(out)
     levels = test_texture()
-    tex = gpu.texture((levels[0].shape[1], levels[0].shape[0]), "rgba8", levels[0], filter="linear", mipmaps=True)
+    tex = gpu.texture(
+        (levels[0].shape[1], levels[0].shape[0]), "rgba8", levels[0], filter="linear", mipmaps=True
+    )
     for i, lvl in enumerate(levels[1:], start=1):
         tex.write(lvl, level=i)
     panel = max(96, size // 3)
@@ -50,8 +60,14 @@ def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
     with load(gpu, "sampling.glsl") as fx:
         fx["tex"] = tex
         for mode, label in PANELS:
-            img, _ = render(gpu, fx, geometry.fullscreen(), RenderSpec((panel, panel), {"mode": mode}))
+            img, _ = render(
+                gpu, fx, geometry.fullscreen(), RenderSpec((panel, panel), {"mode": mode})
+            )
             panels.append((img, label))
     tex.release()
-    sheet = contact_sheet(panels, 3, title="the lecture's texture functions on one 32x32 test texture (mip levels tinted)")
+    sheet = contact_sheet(
+        panels,
+        3,
+        title="the lecture's texture functions on one 32x32 test texture (mip levels tinted)",
+    )
     return [save_png(sheet, out / "sampling.png")]

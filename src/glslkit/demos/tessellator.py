@@ -50,7 +50,10 @@ def tess_coords(gpu: Context, mode: str, spacing: str, inner: float, outer: floa
     from .. import geometry
 
     point = geometry.make_mesh("patch", np.zeros((1, 3)), primitive="patches", patch_size=1)
-    with gpu.effect(source=_SOURCE.format(mode=mode, spacing=spacing)) as fx, gpu.target((1, 1)) as t:
+    with (
+        gpu.effect(source=_SOURCE.format(mode=mode, spacing=spacing)) as fx,
+        gpu.target((1, 1)) as t,
+    ):
         cap = t.capture(fx, point, uniforms={"inner": inner, "outer": outer}, patch_vertices=1)
     return cap["teCoord"].reshape(-1, 3, 3)
 
@@ -77,7 +80,9 @@ def draw(coords: np.ndarray, mode: str, size: int, label_points: bool) -> np.nda
     pts = _to_2d(coords, mode)
     for k, tri in enumerate(pts):
         shade = 40 + (k * 37) % 60
-        d.polygon([px(p) for p in tri], fill=(shade, shade + 20, shade + 50), outline=(230, 230, 230))
+        d.polygon(
+            [px(p) for p in tri], fill=(shade, shade + 20, shade + 50), outline=(230, 230, 230)
+        )
     seen: set[tuple[float, ...]] = set()
     for tri, tc in zip(pts, coords, strict=True):
         for p, c in zip(tri, tc, strict=True):
@@ -88,7 +93,11 @@ def draw(coords: np.ndarray, mode: str, size: int, label_points: bool) -> np.nda
             x, y = px(p)
             d.ellipse((x - 2.5, y - 2.5, x + 2.5, y + 2.5), fill=(255, 170, 60))
             if label_points:
-                text = f"{c[0]:.2f},{c[1]:.2f}" if mode == "quads" else f"{c[0]:.2f},{c[1]:.2f},{c[2]:.2f}"
+                text = (
+                    f"{c[0]:.2f},{c[1]:.2f}"
+                    if mode == "quads"
+                    else f"{c[0]:.2f},{c[1]:.2f},{c[2]:.2f}"
+                )
                 d.text((x + 3, y - 12), text, fill=(200, 200, 120), font=font)
     return np.asarray(img)
 
@@ -101,6 +110,12 @@ def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
         coords = tess_coords(gpu, mode, spacing, inner, outer)
         img = draw(coords, mode, panel, label_points=len(coords) <= 20)
         name = spacing.removesuffix("_spacing")
-        panels.append((img, f"{mode} {name}, inner {inner:g} outer {outer:g}: {len(coords)} triangles"))
-    sheet = contact_sheet(panels, 3, title="what the tessellator emits: outer rings match the outer levels; inner rings the inner level")
+        panels.append(
+            (img, f"{mode} {name}, inner {inner:g} outer {outer:g}: {len(coords)} triangles")
+        )
+    sheet = contact_sheet(
+        panels,
+        3,
+        title="what the tessellator emits: outer rings match the outer levels; inner rings the inner level",
+    )
     return [save_png(sheet, out / "tessellator.png")]

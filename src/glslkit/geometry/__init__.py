@@ -43,7 +43,9 @@ def mesh(name_or_path: str | Path) -> Mesh:
     if Path(key).suffix.lower() in FILE_SUFFIXES:
         return load_mesh_file(key)
     names = ", ".join(BUILTIN)
-    raise InputError(f"unknown mesh {key!r}: use one of {names}, or a path to {'/'.join(FILE_SUFFIXES)}")
+    raise InputError(
+        f"unknown mesh {key!r}: use one of {names}, or a path to {'/'.join(FILE_SUFFIXES)}"
+    )
 
 
 __all__ = [

@@ -28,7 +28,9 @@ def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
     f = f / np.linalg.norm(f)
     s = np.cross(f, up)
     if np.linalg.norm(s) < 1e-9:  # looking along `up`: pick another
-        s = np.cross(f, np.array([0.0, 0.0, 1.0]) if abs(up[2]) < 0.9 else np.array([1.0, 0.0, 0.0]))
+        s = np.cross(
+            f, np.array([0.0, 0.0, 1.0]) if abs(up[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+        )
     s /= np.linalg.norm(s)
     u = np.cross(s, f)
     m = np.eye(4)
@@ -80,7 +82,9 @@ class OrbitCamera:
         return np.array(self.target) + self.distance * d
 
     def view(self) -> np.ndarray:
-        return look_at(self.eye, np.array(self.target, dtype=np.float64), np.array(self.up, dtype=np.float64))
+        return look_at(
+            self.eye, np.array(self.target, dtype=np.float64), np.array(self.up, dtype=np.float64)
+        )
 
     def projection(self, aspect: float) -> np.ndarray:
         near = max(self.distance * 0.01, 1e-4)

@@ -30,7 +30,11 @@ def load_mesh_file(path: str | Path) -> Mesh:
         raise InputError("the file holds no triangle mesh", path=str(path))
     uv = None
     visual = getattr(loaded, "visual", None)
-    if visual is not None and getattr(visual, "uv", None) is not None and len(visual.uv) == len(loaded.vertices):
+    if (
+        visual is not None
+        and getattr(visual, "uv", None) is not None
+        and len(visual.uv) == len(loaded.vertices)
+    ):
         uv = np.asarray(visual.uv)
     return make_mesh(
         path.stem,

@@ -28,7 +28,9 @@ class Mesh:
         n = len(self.attributes["position"])
         for key, arr in self.attributes.items():
             if arr.ndim != 2 or len(arr) != n:
-                raise ValueError(f"mesh {self.name!r}: attribute {key!r} has shape {arr.shape}, expected ({n}, k)")
+                raise ValueError(
+                    f"mesh {self.name!r}: attribute {key!r} has shape {arr.shape}, expected ({n}, k)"
+                )
         if self.indices is not None and len(self.indices) and int(self.indices.max()) >= n:
             raise ValueError(f"mesh {self.name!r}: index {int(self.indices.max())} >= {n} vertices")
 

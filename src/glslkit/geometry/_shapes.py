@@ -30,7 +30,9 @@ def icosahedron() -> Mesh:
             [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
         ]
     )  # fmt: skip
-    return make_mesh("icosahedron", v, normals=v, indices=faces, primitive="triangles", patch_size=3)
+    return make_mesh(
+        "icosahedron", v, normals=v, indices=faces, primitive="triangles", patch_size=3
+    )
 
 
 def quad_patch(size: float = 2.0) -> Mesh:
@@ -74,9 +76,13 @@ def uv_sphere(radius: float = 1.0, stacks: int = 32, slices: int = 64) -> Mesh:
     phi = np.linspace(0, np.pi, stacks + 1)
     theta = np.linspace(0, 2 * np.pi, slices + 1)
     th, ph = np.meshgrid(theta, phi)
-    n = np.stack([np.sin(ph) * np.cos(th), np.cos(ph), -np.sin(ph) * np.sin(th)], axis=-1).reshape(-1, 3)
+    n = np.stack([np.sin(ph) * np.cos(th), np.cos(ph), -np.sin(ph) * np.sin(th)], axis=-1).reshape(
+        -1, 3
+    )
     uv = np.stack([th / (2 * np.pi), 1 - ph / np.pi], axis=-1).reshape(-1, 2)
-    return make_mesh("sphere", n * radius, normals=n, texcoords=uv, indices=_grid_indices(stacks, slices))
+    return make_mesh(
+        "sphere", n * radius, normals=n, texcoords=uv, indices=_grid_indices(stacks, slices)
+    )
 
 
 def plane(size: float = 2.0, divisions: int = 1) -> Mesh:
@@ -86,7 +92,9 @@ def plane(size: float = 2.0, divisions: int = 1) -> Mesh:
     pos = np.stack([x, np.zeros_like(x), z], axis=-1).reshape(-1, 3)
     uv = np.stack([(x / size + 0.5), (z / size + 0.5)], axis=-1).reshape(-1, 2)
     nrm = np.tile([0.0, 1.0, 0.0], (len(pos), 1))
-    return make_mesh("plane", pos, normals=nrm, texcoords=uv, indices=_grid_indices(divisions, divisions))
+    return make_mesh(
+        "plane", pos, normals=nrm, texcoords=uv, indices=_grid_indices(divisions, divisions)
+    )
 
 
 def fullscreen() -> Mesh:

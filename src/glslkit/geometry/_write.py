@@ -34,7 +34,10 @@ def write_mesh(
         elif suffix == ".obj":
             _obj(tmp, positions, faces)
         else:
-            raise InputError(f"cannot write {suffix or 'a file without suffix'}; use {', '.join(MESH_SUFFIXES)}", path=str(path))
+            raise InputError(
+                f"cannot write {suffix or 'a file without suffix'}; use {', '.join(MESH_SUFFIXES)}",
+                path=str(path),
+            )
     return path
 
 
@@ -45,7 +48,11 @@ def _ply(path: Path, positions: np.ndarray, faces: np.ndarray) -> None:
         f"element vertex {len(positions)}", "property float x", "property float y", "property float z",
         f"element {'edge' if edges else 'face'} {len(faces)}",
     ]  # fmt: skip
-    head += ["property int vertex1", "property int vertex2"] if edges else ["property list uchar int vertex_indices"]
+    head += (
+        ["property int vertex1", "property int vertex2"]
+        if edges
+        else ["property list uchar int vertex_indices"]
+    )
     with open(path, "wb") as f:
         f.write(("\n".join(head) + "\nend_header\n").encode())
         f.write(positions.astype("<f4").tobytes())

@@ -14,7 +14,9 @@ if TYPE_CHECKING:
 class BlockBuffer:
     """A GL buffer holding one block's bytes; bind it to effects by block name."""
 
-    def __init__(self, context: Context, layout: BlockLayout, values: Mapping[str, Any] | None = None):
+    def __init__(
+        self, context: Context, layout: BlockLayout, values: Mapping[str, Any] | None = None
+    ):
         self.context = context
         self.layout = layout
         self.kind = layout.decl.kind

@@ -45,7 +45,9 @@ class Capture:
     primitive: str  # "triangles" | "lines" | "points"
     primitives: int
     notes: list[str] = field(default_factory=list)
-    clip_to_object: np.ndarray | None = None  # inverse of the conventional proj @ modelview, if glslkit set them
+    clip_to_object: np.ndarray | None = (
+        None  # inverse of the conventional proj @ modelview, if glslkit set them
+    )
 
     @property
     def vertices_per_primitive(self) -> int:
@@ -59,7 +61,9 @@ class Capture:
         return self.varyings[name]
 
     def faces(self) -> np.ndarray:
-        return np.arange(self.vertex_count, dtype=np.uint32).reshape(-1, self.vertices_per_primitive)
+        return np.arange(self.vertex_count, dtype=np.uint32).reshape(
+            -1, self.vertices_per_primitive
+        )
 
     def position_name(self) -> str:
         """The object-space position varying (tePosition, gPosition, ...), else gl_Position."""
@@ -81,7 +85,11 @@ class Capture:
     def position_space(self) -> str:
         if self.position_name() != "gl_Position":
             return "object space"
-        return "object space, un-projected from gl_Position" if self.clip_to_object is not None else "NDC"
+        return (
+            "object space, un-projected from gl_Position"
+            if self.clip_to_object is not None
+            else "NDC"
+        )
 
 
 def last_stage(effect: Effect) -> str:
@@ -137,10 +145,16 @@ def capture(
         known = {n for n, _, _ in wanted}
         for v in varyings:
             if v not in known:
-                raise InputError(f"{effect.source.name}: '{v}' is not an output of the {last_stage(effect)} shader (outputs: {', '.join(sorted(known))})")
+                raise InputError(
+                    f"{effect.source.name}: '{v}' is not an output of the {last_stage(effect)} shader (outputs: {', '.join(sorted(known))})"
+                )
         wanted = [w for w in wanted if w[0] in varyings]
     names = [n for n, _, _ in wanted]
-    twin = effect if list(effect.varyings) == names else Effect(effect.context, effect.source, varyings=names)
+    twin = (
+        effect
+        if list(effect.varyings) == names
+        else Effect(effect.context, effect.source, varyings=names)
+    )
     try:
         if twin is not effect:
             for k, v in effect.values.items():
@@ -154,7 +168,9 @@ def capture(
             result = _run(target, twin, mesh, mode, pv, instances, prim, wanted)
             if "projMatrix" in filled and "modelviewMatrix" in filled:
                 cam = twin.values
-                result.clip_to_object = np.linalg.inv(np.asarray(cam["projMatrix"]) @ np.asarray(cam["modelviewMatrix"]))
+                result.clip_to_object = np.linalg.inv(
+                    np.asarray(cam["projMatrix"]) @ np.asarray(cam["modelviewMatrix"])
+                )
             elif "mvp" in filled:
                 result.clip_to_object = np.linalg.inv(np.asarray(twin.values["mvp"]))
             _level_notes(twin, result)

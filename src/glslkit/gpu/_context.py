@@ -113,7 +113,9 @@ def _choose(request: str | int | None, found: EglProbe) -> tuple[list[EglDevice]
 
 def _driver_error(what: str, found: EglProbe, tried: Sequence[str] = ()) -> DriverError:
     lines = [f"no usable OpenGL 4 driver: {what}"]
-    lines.append(f"  libEGL: {found.library or 'not found'}; libGL: {found.gl_library or 'not found'}")
+    lines.append(
+        f"  libEGL: {found.library or 'not found'}; libGL: {found.gl_library or 'not found'}"
+    )
     lines.append(f"  EGL vendor files: {', '.join(found.vendor_files) or 'none'}")
     if found.devices:
         lines += [f"  {d.describe()}" for d in found.devices]
@@ -147,10 +149,16 @@ class Context:
             kwargs = {"device_index": dev.index} if dev is not None else {}
             # Mesa answers a 4.0 request with its highest core version; NVIDIA gives exactly
             # what is asked, so hardware devices are asked for 4.6 first.
-            versions = (MIN_VERSION,) if dev is None or dev.is_software else (460, 450, 440, 430, 420, 410, MIN_VERSION)
+            versions = (
+                (MIN_VERSION,)
+                if dev is None or dev.is_software
+                else (460, 450, 440, 430, 420, 410, MIN_VERSION)
+            )
             for version in versions:
                 try:
-                    self.mgl = moderngl.create_context(standalone=True, backend="egl", require=version, **kwargs)
+                    self.mgl = moderngl.create_context(
+                        standalone=True, backend="egl", require=version, **kwargs
+                    )
                     break
                 except Exception as exc:  # glcontext raises plain Exception with EGL's code
                     if version == MIN_VERSION:
@@ -260,9 +268,15 @@ class Context:
         from ._target import Target, TargetSpec
 
         self.activate()
-        return Target(self, TargetSpec.make(textures[0].size, [t.format for t in textures], False, 0), list(textures))
+        return Target(
+            self,
+            TargetSpec.make(textures[0].size, [t.format for t in textures], False, 0),
+            list(textures),
+        )
 
-    def texture(self, size: tuple[int, int], fmt: str = "rgba8", data: Any = None, **sampling: Any) -> Any:
+    def texture(
+        self, size: tuple[int, int], fmt: str = "rgba8", data: Any = None, **sampling: Any
+    ) -> Any:
         """A 2D texture (formats as for targets), optionally filled from an (H, W[, C]) array."""
         from ._texture import Texture
 
@@ -297,7 +311,9 @@ class Context:
         self.activate()
         return BlockBuffer(self, layout, values)
 
-    def binding_for(self, kind: str, name: str, explicit: int | None, taken: set[int] = frozenset()) -> int:  # type: ignore[assignment]
+    def binding_for(
+        self, kind: str, name: str, explicit: int | None, taken: set[int] = frozenset()
+    ) -> int:  # type: ignore[assignment]
         """A block's binding point: its layout(binding=N), else one per block name shared by
         every program, skipping points that this program's own explicit bindings hold."""
         if explicit is not None:
@@ -342,4 +358,3 @@ def describe_probe() -> dict[str, Any]:
         "devices": [d.describe() for d in found.devices],
         "error": found.error,
     }
-

@@ -93,7 +93,9 @@ def probe() -> EglProbe:
     count = ctypes.c_int(0)
     if not query(32, handles, ctypes.byref(count)):
         code = egl.eglGetError()
-        return EglProbe(lib, gl, (), f"eglQueryDevicesEXT failed: {EGL_ERRORS.get(code, hex(code))}", files)
+        return EglProbe(
+            lib, gl, (), f"eglQueryDevicesEXT failed: {EGL_ERRORS.get(code, hex(code))}", files
+        )
     devices = []
     for i in range(count.value):
         ext = string(handles[i], EGL_EXTENSIONS) or b""

@@ -72,10 +72,20 @@ def driver_blocks(gl: GL, prog: int) -> dict[str, DriverBlock]:
         names = []
         for i in range(_count(gl, prog, block_iface)):
             name = _name(gl, prog, block_iface, i)
-            size, binding = _props(gl, prog, block_iface, i, [GL_BUFFER_DATA_SIZE, GL_BUFFER_BINDING])
+            size, binding = _props(
+                gl, prog, block_iface, i, [GL_BUFFER_DATA_SIZE, GL_BUFFER_BINDING]
+            )
             names.append(name)
             out[name] = DriverBlock(kind, name, size, binding, {})
-        props = [GL_TYPE, GL_ARRAY_SIZE, GL_OFFSET, GL_BLOCK_INDEX, GL_ARRAY_STRIDE, GL_MATRIX_STRIDE, GL_IS_ROW_MAJOR]
+        props = [
+            GL_TYPE,
+            GL_ARRAY_SIZE,
+            GL_OFFSET,
+            GL_BLOCK_INDEX,
+            GL_ARRAY_STRIDE,
+            GL_MATRIX_STRIDE,
+            GL_IS_ROW_MAJOR,
+        ]
         if kind == "buffer":
             props.append(GL_TOP_LEVEL_ARRAY_STRIDE)
         for i in range(_count(gl, prog, var_iface)):
@@ -85,6 +95,13 @@ def driver_blocks(gl: GL, prog: int) -> dict[str, DriverBlock]:
             name = _name(gl, prog, var_iface, i)
             block = out[names[v[3]]]
             block.members[name] = DriverMember(
-                name, glsl_type(v[0]).name, v[2], v[1], v[4], v[5], bool(v[6]), v[7] if kind == "buffer" else 0
+                name,
+                glsl_type(v[0]).name,
+                v[2],
+                v[1],
+                v[4],
+                v[5],
+                bool(v[6]),
+                v[7] if kind == "buffer" else 0,
             )
     return out

@@ -59,7 +59,9 @@ class Effect:
     ):
         self.context = context
         self.source = source
-        self.declarations: dict[Stage, Declarations] = {s: scan(st) for s, st in source.stages.items()}
+        self.declarations: dict[Stage, Declarations] = {
+            s: scan(st) for s, st in source.stages.items()
+        }
         self.varyings = tuple(varyings)
         self.program = self._link(fragment_outputs)
         self.uniforms: dict[str, UniformInfo] = {}
@@ -72,12 +74,16 @@ class Effect:
                     name, glsl_type(member.gl_type), member.array_length, member.location
                 )
             elif isinstance(member, moderngl.Attribute) and not name.startswith("gl_"):
-                self.attributes[name] = AttributeInfo(name, glsl_type(member.gl_type), member.location)
+                self.attributes[name] = AttributeInfo(
+                    name, glsl_type(member.gl_type), member.location
+                )
             elif isinstance(member, moderngl.UniformBlock | moderngl.StorageBlock):
                 self.blocks[name] = member
         self.values: dict[str, Any] = {}
         self.bound_blocks: dict[str, Any] = {}
-        self.textures: dict[str, tuple[Any, int, str]] = {}  # sampler/image -> (Texture, unit, kind)
+        self.textures: dict[
+            str, tuple[Any, int, str]
+        ] = {}  # sampler/image -> (Texture, unit, kind)
         self._warned: set[str] = set()
         self._twin: Effect | None = None
         self._output_twins: dict[tuple[tuple[str, int], ...], Effect] = {}
@@ -86,7 +92,9 @@ class Effect:
         self._key = context._track("Effect", source.name, self)
 
     # -- compiling ------------------------------------------------------------
-    def _link(self, fragment_outputs: Mapping[str, int] | None) -> moderngl.Program | moderngl.ComputeShader:
+    def _link(
+        self, fragment_outputs: Mapping[str, int] | None
+    ) -> moderngl.Program | moderngl.ComputeShader:
         mgl = self.context.mgl
         stages = self.source.stages
         try:
@@ -114,7 +122,8 @@ class Effect:
         if diagnostics:
             n = sum(d.severity == "error" for d in diagnostics)
             return ShaderError(
-                f"{self.source.name}: {n} error{'s' * (n != 1)} in the {', '.join(failed)}", diagnostics
+                f"{self.source.name}: {n} error{'s' * (n != 1)} in the {', '.join(failed)}",
+                diagnostics,
             )
         log = message.split("GLSL Linker failed", 1)[-1].strip()
         found = parse_log(log, None)
@@ -141,7 +150,10 @@ class Effect:
         return out
 
     def has_initializer(self, name: str) -> bool:
-        return any(name in d.uniforms and d.uniforms[name].has_initializer for d in self.declarations.values())
+        return any(
+            name in d.uniforms and d.uniforms[name].has_initializer
+            for d in self.declarations.values()
+        )
 
     def tcs_vertices(self) -> int | None:
         d = self.declarations.get("tess_control")
@@ -223,7 +235,9 @@ class Effect:
             self.textures.pop(info.name, None)
             self.program[info.name].value = int(value)
             return
-        self.program[info.name].write(coerce(info, value, self.declared_length(info.name)).tobytes())
+        self.program[info.name].write(
+            coerce(info, value, self.declared_length(info.name)).tobytes()
+        )
 
     def declared_length(self, name: str) -> int | None:
         for d in self.declarations.values():
@@ -264,7 +278,9 @@ class Effect:
                 structure = layout_block(decls, replace(decl, layout="std140"), "std140")
                 info = self.driver_blocks()[name]
                 return _driver_layout(replace(structure, decl=decl), info.members, info.size)
-        raise UniformError(f"{self.source.name}: block '{name}' is active but glslkit could not read its declaration")
+        raise UniformError(
+            f"{self.source.name}: block '{name}' is active but glslkit could not read its declaration"
+        )
 
     def bind_block(self, name: str, buffer: Any) -> None:
         """Attach a BlockBuffer (or a raw Buffer) to the block `name` at its shared binding point."""
@@ -272,13 +288,21 @@ class Effect:
         if name not in self.blocks:
             close = difflib.get_close_matches(name, list(self.blocks), n=1)
             hint = f"; did you mean '{close[0]}'?" if close else ""
-            raise UniformError(f"{self.source.name}: no active block '{name}'{hint} (blocks: {', '.join(self.blocks) or 'none'})")
+            raise UniformError(
+                f"{self.source.name}: no active block '{name}'{hint} (blocks: {', '.join(self.blocks) or 'none'})"
+            )
         info = self.driver_blocks()[name]
         if buffer.size < info.size:
-            raise UniformError(f"block '{name}' needs {info.size} bytes; the buffer has {buffer.size}")
+            raise UniformError(
+                f"block '{name}' needs {info.size} bytes; the buffer has {buffer.size}"
+            )
         explicit = self.explicit_bindings()
         taken = {b for (k, n), b in explicit.items() if k == info.kind and n != name}
-        taken |= {b for n, (_, b) in self.bound_blocks.items() if n != name and self.driver_blocks()[n].kind == info.kind}
+        taken |= {
+            b
+            for n, (_, b) in self.bound_blocks.items()
+            if n != name and self.driver_blocks()[n].kind == info.kind
+        }
         binding = self.context.binding_for(info.kind, name, explicit.get((info.kind, name)), taken)
         self.blocks[name].binding = binding
         self.bound_blocks[name] = (buffer, binding)
@@ -344,14 +368,18 @@ class Effect:
         if d is None or self.is_compute:
             return {}
         gl = self.context.gl
-        return {name: gl.glGetFragDataLocation(self.program.glo, name.encode()) for name in d.outputs}
+        return {
+            name: gl.glGetFragDataLocation(self.program.glo, name.encode()) for name in d.outputs
+        }
 
     def with_outputs(self, mapping: Mapping[str, int]) -> Effect:
         """This effect linked with fragment outputs bound by name (setFragDataLocation), cached."""
         key = tuple(sorted(mapping.items()))
         twin = self._output_twins.get(key)
         if twin is None:
-            twin = Effect(self.context, self.source, varyings=self.varyings, fragment_outputs=dict(mapping))
+            twin = Effect(
+                self.context, self.source, varyings=self.varyings, fragment_outputs=dict(mapping)
+            )
             self._output_twins[key] = twin
         return self._share_state(twin)
 
@@ -400,13 +428,23 @@ class Effect:
         self.release()
 
 
-_DTYPES = {"float": np.float32, "double": np.float64, "int": np.int32, "uint": np.uint32, "bool": np.int32}
+_DTYPES = {
+    "float": np.float32,
+    "double": np.float64,
+    "int": np.int32,
+    "uint": np.uint32,
+    "bool": np.int32,
+}
 
 
 def coerce(info: UniformInfo, value: Any, declared_length: int | None = None) -> np.ndarray:
     """A user value as the flat, column-major array the uniform takes, or a UniformError."""
     t = info.type
-    label = f"uniform '{info.name}' is {t.name}" + (f"[{declared_length or info.array_length}]" if info.array_length > 1 or declared_length else "")
+    label = f"uniform '{info.name}' is {t.name}" + (
+        f"[{declared_length or info.array_length}]"
+        if info.array_length > 1 or declared_length
+        else ""
+    )
     if isinstance(value, str | bytes) or value is None:
         raise UniformError(f"{label}; cannot set it to {value!r} ({type(value).__name__})")
     try:
@@ -426,7 +464,9 @@ def coerce(info: UniformInfo, value: Any, declared_length: int | None = None) ->
     if flat.size not in lengths:
         want = " or ".join(str(n) for n in sorted(lengths))
         shape = f"{t.rows}x{t.columns} matrix" if t.is_matrix else f"{per} component(s)"
-        raise UniformError(f"{label} ({shape}); got {flat.size} value(s) {_short(value)}, expected {want}")
+        raise UniformError(
+            f"{label} ({shape}); got {flat.size} value(s) {_short(value)}, expected {want}"
+        )
     flat = flat[: per * count]
     if t.base in ("int", "uint", "bool"):
         if np.issubdtype(flat.dtype, np.floating) and not np.all(np.mod(flat, 1) == 0):

@@ -44,7 +44,11 @@ class TargetSpec:
 
     @classmethod
     def make(
-        cls, size: tuple[int, int], color: Sequence[str | tuple[str, str]], depth: bool, samples: int
+        cls,
+        size: tuple[int, int],
+        color: Sequence[str | tuple[str, str]],
+        depth: bool,
+        samples: int,
     ) -> TargetSpec:
         w, h = (int(size[0]), int(size[1]))
         if w < 1 or h < 1:
@@ -136,7 +140,9 @@ class Target:
         """Validate a draw before anything is submitted: (draw mode, vertices per patch)."""
         self.context.activate()
         if effect.is_compute:
-            raise InputError(f"{effect.source.name} is a compute shader; run it with dispatch, not draw")
+            raise InputError(
+                f"{effect.source.name} is a compute shader; run it with dispatch, not draw"
+            )
         if uniforms:
             effect.set(uniforms)
         mode = self._resolve_mode(effect, mesh, mode)
@@ -172,7 +178,9 @@ class Target:
             )
         return mode
 
-    def _resolve_patch(self, effect: Effect, mesh: Mesh, mode: str, explicit: int | None) -> int | None:
+    def _resolve_patch(
+        self, effect: Effect, mesh: Mesh, mode: str, explicit: int | None
+    ) -> int | None:
         if mode != "patches":
             return None
         tcs = effect.tcs_vertices()
@@ -202,7 +210,11 @@ class Target:
             return
         if effect.has_tessellation:
             prim = effect.tess_primitive()
-            gets = "points" if effect.tess_point_mode() else {"isolines": "lines"}.get(prim or "", "triangles")
+            gets = (
+                "points"
+                if effect.tess_point_mode()
+                else {"isolines": "lines"}.get(prim or "", "triangles")
+            )
             origin = f"the tessellator's {prim or 'triangles'} output"
         else:
             gets = assembled_primitive(mode)
@@ -213,7 +225,9 @@ class Target:
                 f"gives it {gets}"
             )
 
-    def _fill_conventions(self, effect: Effect, mesh: Mesh, camera: OrbitCamera | None) -> list[str]:
+    def _fill_conventions(
+        self, effect: Effect, mesh: Mesh, camera: OrbitCamera | None
+    ) -> list[str]:
         wanted = [n for n in CONVENTIONS if n in effect.uniforms and n not in effect.values]
         if not wanted:
             return []
@@ -228,7 +242,9 @@ class Target:
             info = effect.uniforms[name]
             value = values[name]
             if info.type.is_matrix:
-                value = _fit_matrix(np.asarray(value, dtype=np.float64), info.type.rows, info.type.columns)
+                value = _fit_matrix(
+                    np.asarray(value, dtype=np.float64), info.type.rows, info.type.columns
+                )
             effect[name] = value
         return wanted
 
@@ -270,7 +286,11 @@ class Target:
                 mgl.patch_vertices = pv
             mgl.wireframe = wireframe
             with Queries(self.context.gl) as q:
-                vao.render(getattr(moderngl, mode.upper()), vertices=mesh.element_count, instances=instances)
+                vao.render(
+                    getattr(moderngl, mode.upper()),
+                    vertices=mesh.element_count,
+                    instances=instances,
+                )
         finally:
             mgl.patch_vertices = previous_pv
             mgl.wireframe = False
@@ -293,7 +313,11 @@ class Target:
                         f"{effect.source.name}: attachment '{n}' has no fragment output of that name "
                         f"(outputs: {', '.join(locations) or 'none'})"
                     )
-            explicit = {n: loc for n, (_t, loc) in effect.declarations["fragment"].outputs.items() if loc is not None}
+            explicit = {
+                n: loc
+                for n, (_t, loc) in effect.declarations["fragment"].outputs.items()
+                if loc is not None
+            }
             for n, loc in explicit.items():
                 if n in wanted and wanted[n] != loc:
                     raise InputError(
@@ -314,7 +338,9 @@ class Target:
         for i, (name, fmt) in enumerate(self.spec.color):
             if active and i not in written:
                 label = f"'{name}'" if name else str(i)
-                raise InputError(f"{effect.source.name}: attachment {label} ({fmt}) receives no fragment output")
+                raise InputError(
+                    f"{effect.source.name}: attachment {label} ({fmt}) receives no fragment output"
+                )
         return effect
 
     def fullscreen(self, effect: Effect) -> None:
@@ -327,12 +353,22 @@ class Target:
         vao.render(moderngl.TRIANGLES, vertices=3)
         self.context._scratch.use()
 
-    def vertex_array(self, effect: Effect, mesh: Mesh) -> tuple[moderngl.VertexArray, list[moderngl.Buffer]]:
+    def vertex_array(
+        self, effect: Effect, mesh: Mesh
+    ) -> tuple[moderngl.VertexArray, list[moderngl.Buffer]]:
         """A VAO feeding the effect's active inputs from the mesh; the caller releases both."""
         mgl = self.context.mgl
-        explicit = {n for d in effect.declarations.values() for n, (_, loc) in d.inputs.items() if loc is not None}
+        explicit = {
+            n
+            for d in effect.declarations.values()
+            for n, (_, loc) in d.inputs.items()
+            if loc is not None
+        }
         binding = match_attributes(
-            {n: (a.location, True) for n, a in effect.attributes.items()}, mesh, explicit, effect.source.name
+            {n: (a.location, True) for n, a in effect.attributes.items()},
+            mesh,
+            explicit,
+            effect.source.name,
         )
         buffers = []
         content = []
@@ -340,7 +376,9 @@ class Target:
             data = mesh.attributes[key]
             info = effect.attributes[name]
             if info.type.base not in ("float", "unknown"):
-                raise InputError(f"vertex input '{name}' is {info.type.name}; mesh attributes are floats")
+                raise InputError(
+                    f"vertex input '{name}' is {info.type.name}; mesh attributes are floats"
+                )
             buf = mgl.buffer(np.ascontiguousarray(data, dtype=np.float32).tobytes())
             buffers.append(buf)
             content.append((buf, f"{data.shape[1]}f", name))

@@ -17,7 +17,15 @@ Filter = Literal["nearest", "linear"]
 Wrap = Literal["repeat", "clamp", "mirror", "border"]
 _WRAP = {"repeat": 0x2901, "clamp": 0x812F, "mirror": 0x8370, "border": 0x812D}
 _FILTER = {"nearest": moderngl.NEAREST, "linear": moderngl.LINEAR}
-_NP_FOR = {"u1": np.uint8, "f1": np.uint8, "f2": np.float16, "f4": np.float32, "u2": np.uint16, "u4": np.uint32, "i4": np.int32}
+_NP_FOR = {
+    "u1": np.uint8,
+    "f1": np.uint8,
+    "f2": np.float16,
+    "f4": np.float32,
+    "u2": np.uint16,
+    "u4": np.uint32,
+    "i4": np.int32,
+}
 
 
 class Texture:
@@ -84,8 +92,12 @@ class Texture:
         comps, mdtype, _ = FORMATS[self.format]
         want = (h, w) if comps == 1 else (h, w, comps)
         if arr.shape != want and not (comps == 1 and arr.shape == (h, w, 1)):
-            raise InputError(f"texture level {level} ({w}x{h}, {self.format}) takes an array of shape {want}, got {arr.shape}")
-        self.tex.write(np.ascontiguousarray(arr[::-1], dtype=_NP_FOR[mdtype]).tobytes(), level=level)
+            raise InputError(
+                f"texture level {level} ({w}x{h}, {self.format}) takes an array of shape {want}, got {arr.shape}"
+            )
+        self.tex.write(
+            np.ascontiguousarray(arr[::-1], dtype=_NP_FOR[mdtype]).tobytes(), level=level
+        )
 
     def read(self) -> np.ndarray:
         comps, mdtype, ndtype = FORMATS[self.format]
@@ -122,7 +134,11 @@ def texture_from_file(context: Context, path: str, **sampling: object) -> Textur
         img = np.stack([img, img, img, np.full_like(img, 255)], axis=-1)
     elif img.shape[2] == 3:
         img = np.concatenate([img, np.full_like(img[..., :1], 255)], axis=-1)
-    img = img.astype(np.uint8) if img.dtype == np.uint8 else (img / max(1, img.max()) * 255).astype(np.uint8)
+    img = (
+        img.astype(np.uint8)
+        if img.dtype == np.uint8
+        else (img / max(1, img.max()) * 255).astype(np.uint8)
+    )
     return Texture(context, (img.shape[1], img.shape[0]), "rgba8", img, **sampling)  # type: ignore[arg-type]
 
 
@@ -142,7 +158,9 @@ class TextureStack(Texture):
         if arr.ndim == 3 and comps == 1:
             arr = arr[..., None]
         if arr.ndim != 4 or arr.shape[3] != comps:
-            raise InputError(f"a {kind} texture of {fmt} takes (layers, H, W, {comps}), got {arr.shape}")
+            raise InputError(
+                f"a {kind} texture of {fmt} takes (layers, H, W, {comps}), got {arr.shape}"
+            )
         layers, h, w = arr.shape[:3]
         if kind == "cube" and (layers != 6 or h != w):
             raise InputError(f"a cube map takes 6 square faces, got {layers} of {w}x{h}")
@@ -156,7 +174,15 @@ class TextureStack(Texture):
             tex = mgl.texture_cube((w, h), comps, raw, dtype=mdtype)
         else:
             raise InputError(f"unknown texture kind {kind!r}: use 2d_array, 3d or cube")
-        self.context, self.format, self.kind, self.size, self.tex, self.unit, self.levels = context, fmt, kind, (w, h), tex, 0, 1
+        self.context, self.format, self.kind, self.size, self.tex, self.unit, self.levels = (
+            context,
+            fmt,
+            kind,
+            (w, h),
+            tex,
+            0,
+            1,
+        )
         f = _FILTER[filter]
         tex.filter = (f, f)
         if hasattr(tex, "repeat_x"):
@@ -167,13 +193,17 @@ class TextureStack(Texture):
         raise InputError("create a new TextureStack to change its contents")
 
     def read(self) -> np.ndarray:
-        raise InputError(f"reading back a {self.kind} texture is not supported; sample it in a shader")
+        raise InputError(
+            f"reading back a {self.kind} texture is not supported; sample it in a shader"
+        )
 
 
 class Buffer:
     """Raw bytes on the GPU, for storage buffers a compute shader reads and writes."""
 
-    def __init__(self, context: Context, data: bytes | np.ndarray | None = None, *, size: int | None = None):
+    def __init__(
+        self, context: Context, data: bytes | np.ndarray | None = None, *, size: int | None = None
+    ):
         self.context = context
         if data is not None:
             raw = data.tobytes() if isinstance(data, np.ndarray) else bytes(data)

@@ -7,7 +7,9 @@ from ._engine import BlockLayout, Field, Leaf, driver_layout, layout_block
 from ._parse import BlockDecl, Declarations, MemberDecl, StructDecl, parse_declarations
 
 
-def block_layouts(text: str, path: str = "<string>", *, std: str | None = None) -> list[BlockLayout]:
+def block_layouts(
+    text: str, path: str = "<string>", *, std: str | None = None
+) -> list[BlockLayout]:
     """Every std140/std430 block in `text` laid out (others need the driver: LayoutError)."""
     decls = parse_declarations(text, path)
     out = []
@@ -15,7 +17,9 @@ def block_layouts(text: str, path: str = "<string>", *, std: str | None = None) 
         try:
             out.append(layout_block(decls, b, std))
         except LayoutError as exc:
-            raise LayoutError(str(exc).removeprefix(f"{path}: "), path=path, line=exc.line or b.line) from None
+            raise LayoutError(
+                str(exc).removeprefix(f"{path}: "), path=path, line=exc.line or b.line
+            ) from None
     return out
 
 

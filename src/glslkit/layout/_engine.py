@@ -45,7 +45,9 @@ class Field:
     matrix_stride: int
     row_major: bool
     children: tuple[Field, ...] = ()  # a struct's members, offsets relative to one element
-    content: int = 0  # bytes from `offset` to the end of the last byte of data (no trailing padding)
+    content: int = (
+        0  # bytes from `offset` to the end of the last byte of data (no trailing padding)
+    )
 
     @property
     def array_stride(self) -> int:
@@ -72,7 +74,9 @@ class _Engine:
         self.decls = decls
         self.std = std
 
-    def element(self, m: MemberDecl, row_major: bool) -> tuple[int, int, int, tuple[Field, ...], GlslType | None, int]:
+    def element(
+        self, m: MemberDecl, row_major: bool
+    ) -> tuple[int, int, int, tuple[Field, ...], GlslType | None, int]:
         """(align, size, matrix_stride, children, type, content) of one element of `m`."""
         t = GLSL_TYPES.get(m.type_name)
         if t is None:
@@ -141,7 +145,9 @@ class BlockLayout:
         prefix = f"{self.decl.name}." if self.decl.instance else ""
         out: list[Leaf] = []
         for f in self.fields:
-            _leaves(f, prefix, 0, out, top_level_buffer=self.decl.kind == "buffer" and not every_element)
+            _leaves(
+                f, prefix, 0, out, top_level_buffer=self.decl.kind == "buffer" and not every_element
+            )
         return out
 
     # -- packing -----------------------------------------------------------------
@@ -166,7 +172,9 @@ def _leaves(f: Field, prefix: str, base: int, out: list[Leaf], top_level_buffer:
     dims = f.dims
     if f.type is not None:
         outer = dims[:-1]
-        ranges = [range(1 if (top_level_buffer and i == 0) else (d or 1)) for i, d in enumerate(outer)]
+        ranges = [
+            range(1 if (top_level_buffer and i == 0) else (d or 1)) for i, d in enumerate(outer)
+        ]
         for idx in itertools.product(*ranges):
             off = base + f.offset + sum(i * s for i, s in zip(idx, f.strides, strict=False))
             suffix = "".join(f"[{i}]" for i in idx) + ("[0]" if dims else "")
@@ -193,8 +201,13 @@ def layout_block(decls: Declarations, block: BlockDecl, std: str | None = None) 
     engine = _Engine(decls, std)
     fields, offset = [], 0
     for i, m in enumerate(block.members):
-        if None in m.dims and (block.kind != "buffer" or i != len(block.members) - 1 or m.dims[0] is not None):
-            raise LayoutError(f"'{m.name}[]': only the last member of a buffer block may be runtime-sized", line=m.line)
+        if None in m.dims and (
+            block.kind != "buffer" or i != len(block.members) - 1 or m.dims[0] is not None
+        ):
+            raise LayoutError(
+                f"'{m.name}[]': only the last member of a buffer block may be runtime-sized",
+                line=m.line,
+            )
         f = engine.field(m, offset, block.row_major if m.row_major is None else m.row_major)
         fields.append(f)
         offset = f.offset + f.size
@@ -208,18 +221,30 @@ def layout_block(decls: Declarations, block: BlockDecl, std: str | None = None) 
 
 # -- packing helpers ----------------------------------------------------------------
 
-_NP = {"float": np.float32, "double": np.float64, "int": np.int32, "uint": np.uint32, "bool": np.uint32}
+_NP = {
+    "float": np.float32,
+    "double": np.float64,
+    "int": np.int32,
+    "uint": np.uint32,
+    "bool": np.uint32,
+}
 
 
-def _pack_fields(fields: tuple[Field, ...], values: Any, buf: bytearray, base: int, where: str, partial: bool) -> None:
+def _pack_fields(
+    fields: tuple[Field, ...], values: Any, buf: bytearray, base: int, where: str, partial: bool
+) -> None:
     if not isinstance(values, Mapping):
-        raise LayoutError(f"'{where}' is a block or struct: give a dict of its members, not {type(values).__name__}")
+        raise LayoutError(
+            f"'{where}' is a block or struct: give a dict of its members, not {type(values).__name__}"
+        )
     names = {f.name for f in fields}
     for key in values:
         if key not in names:
             close = difflib.get_close_matches(key, names, n=1)
             hint = f"; did you mean '{close[0]}'?" if close else ""
-            raise LayoutError(f"'{where}' has no member '{key}'{hint} (members: {', '.join(sorted(names))})")
+            raise LayoutError(
+                f"'{where}' has no member '{key}'{hint} (members: {', '.join(sorted(names))})"
+            )
     for f in fields:
         path = f"{where}.{f.name}"
         if f.name not in values:
@@ -229,14 +254,18 @@ def _pack_fields(fields: tuple[Field, ...], values: Any, buf: bytearray, base: i
         _pack_value(f, values[f.name], buf, base + f.offset, path, partial)
 
 
-def _pack_value(f: Field, value: Any, buf: bytearray, offset: int, path: str, partial: bool) -> None:
+def _pack_value(
+    f: Field, value: Any, buf: bytearray, offset: int, path: str, partial: bool
+) -> None:
     if f.dims:
         _pack_array(f, 0, value, buf, offset, path, partial)
     else:
         _pack_element(f, value, buf, offset, path, partial)
 
 
-def _pack_array(f: Field, dim: int, value: Any, buf: bytearray, offset: int, path: str, partial: bool) -> None:
+def _pack_array(
+    f: Field, dim: int, value: Any, buf: bytearray, offset: int, path: str, partial: bool
+) -> None:
     n = f.dims[dim]
     items = list(value) if not isinstance(value, np.ndarray) else list(value)
     if n is not None and len(items) != n:
@@ -251,7 +280,9 @@ def _pack_array(f: Field, dim: int, value: Any, buf: bytearray, offset: int, pat
             _pack_element(f, item, buf, at, f"{path}[{i}]", partial)
 
 
-def _pack_element(f: Field, value: Any, buf: bytearray, offset: int, path: str, partial: bool) -> None:
+def _pack_element(
+    f: Field, value: Any, buf: bytearray, offset: int, path: str, partial: bool
+) -> None:
     if f.type is None:
         if isinstance(value, np.void) and value.dtype.names:
             value = _from_structured(value)
@@ -266,7 +297,9 @@ def _pack_element(f: Field, value: Any, buf: bytearray, offset: int, path: str, 
     if t.is_matrix:
         if arr.shape != (t.rows, t.columns):
             if arr.size != t.components:
-                raise LayoutError(f"'{path}' is {t.name} ({t.rows}x{t.columns}); got shape {arr.shape}")
+                raise LayoutError(
+                    f"'{path}' is {t.name} ({t.rows}x{t.columns}); got shape {arr.shape}"
+                )
             arr = arr.reshape(t.columns, t.rows).T  # a flat list is column-major, as in GLSL
         vectors = arr if f.row_major else arr.T  # rows, or columns
         for i, vec in enumerate(vectors):
@@ -364,7 +397,11 @@ def _relayout(f: Field, prefix: str, members: Mapping[str, Any], base: int) -> F
         return Field(f.name, f.type, None, f.dims, offset, f.align, f.size, tuple(strides), f.element_size,
                      first.matrix_stride, bool(first.row_major), (), f.content)  # fmt: skip
     element = name + "[0]" * len(f.dims)
-    children = tuple(c for c in (_relayout(c, f"{element}.", members, first.offset) for c in f.children) if c is not None)
+    children = tuple(
+        c
+        for c in (_relayout(c, f"{element}.", members, first.offset) for c in f.children)
+        if c is not None
+    )
     # children are relative to the element's first leaf, which stands for the element's start
     return Field(f.name, None, f.struct, f.dims, offset, f.align, f.size, tuple(strides), f.element_size, 0, False,
                  children, f.content)  # fmt: skip
@@ -379,4 +416,3 @@ def _first_leaf_at(f: Field, name: str, idx: list[str], members: Mapping[str, An
         if hit is not None:
             return hit
     return None
-

@@ -82,7 +82,9 @@ class _Tokens:
     def expect(self, tok: str) -> None:
         got = self.next()
         if got != tok:
-            raise LayoutError(f"expected '{tok}', found '{got}'", path=self.path, line=self.items[self.i - 1][1])
+            raise LayoutError(
+                f"expected '{tok}', found '{got}'", path=self.path, line=self.items[self.i - 1][1]
+            )
 
     def skip_statement(self) -> None:
         depth = 0
@@ -133,8 +135,14 @@ def _dims(t: _Tokens, consts: dict[str, int]) -> tuple[int | None, ...]:
             continue
         text = " ".join(str(consts.get(e, e)) for e in expr)
         if not re.fullmatch(r"[\d\s+*()uU-]+", text):
-            raise LayoutError(f"array size '{' '.join(expr)}' is not a constant glslkit can evaluate", path=t.path, line=t.line)
-        value = int(eval(text.replace("u", "").replace("U", ""), {"__builtins__": {}}, {}))  # digits and + - * ( ) only
+            raise LayoutError(
+                f"array size '{' '.join(expr)}' is not a constant glslkit can evaluate",
+                path=t.path,
+                line=t.line,
+            )
+        value = int(
+            eval(text.replace("u", "").replace("U", ""), {"__builtins__": {}}, {})
+        )  # digits and + - * ( ) only
         if value < 1:
             raise LayoutError(f"array size {value} must be positive", path=t.path, line=t.line)
         dims.append(value)
@@ -165,7 +173,11 @@ def _members(t: _Tokens, decls: Declarations) -> tuple[MemberDecl, ...]:
         line = t.line
         type_name = t.next()
         if type_name == "struct":
-            raise LayoutError("a struct cannot be defined inside a block; define it before", path=t.path, line=line)
+            raise LayoutError(
+                "a struct cannot be defined inside a block; define it before",
+                path=t.path,
+                line=line,
+            )
         if type_name not in GLSL_TYPES and type_name not in decls.structs:
             raise LayoutError(f"unknown type '{type_name}'", path=t.path, line=line)
         type_dims = _dims(t, decls.constants)
@@ -177,7 +189,9 @@ def _members(t: _Tokens, decls: Declarations) -> tuple[MemberDecl, ...]:
             if sep == ";":
                 break
             if sep != ",":
-                raise LayoutError(f"expected ';' after member '{name}', found '{sep}'", path=t.path, line=line)
+                raise LayoutError(
+                    f"expected ';' after member '{name}', found '{sep}'", path=t.path, line=line
+                )
     t.next()
     return tuple(members)
 

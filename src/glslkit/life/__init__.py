@@ -1,8 +1,8 @@
 """Conway's Life, the lecture's cost-of-sampling case study: one interface, five variants.
 
-    with gk.Context() as gpu, gk.life.make("packed", gpu, board) as sim:
-        sim.step(50)
-        board = sim.state            # (rows, columns) bool, top row first
+with gk.Context() as gpu, gk.life.make("packed", gpu, board) as sim:
+    sim.step(50)
+    board = sim.state            # (rows, columns) bool, top row first
 """
 
 from __future__ import annotations

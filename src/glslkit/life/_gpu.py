@@ -12,7 +12,9 @@ from ..gpu import Context
 def _board(state: np.ndarray) -> np.ndarray:
     board = np.asarray(state, dtype=bool)
     if board.ndim != 2 or min(board.shape) < 1:
-        raise InputError(f"a Life board is a 2-D array with at least one cell, got shape {board.shape}")
+        raise InputError(
+            f"a Life board is a 2-D array with at least one cell, got shape {board.shape}"
+        )
     return board
 
 
@@ -147,7 +149,15 @@ class PackedLife:
     variant = "packed"
     sampling_calls = 0
 
-    def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True, *, gens: int | None = None, band: int | None = None):
+    def __init__(
+        self,
+        gpu: Context,
+        state: np.ndarray,
+        wrap: bool = True,
+        *,
+        gens: int | None = None,
+        band: int | None = None,
+    ):
         board = _board(state)
         self.gpu, self.wrap, self.shape = gpu, wrap, board.shape
         words_arr, self.words, tail = pack(board)
@@ -170,7 +180,9 @@ class PackedLife:
             self.fx = None
         single = {"ROWS": "16", "GROUP_X": "32", "GROUP_Y": "2"}
         self.single = gpu.effect(load_shader("life/packed.glsl"), defines=single)
-        self.single.set({"words": self.words, "rows": board.shape[0], "tail": tail, "wrap": int(wrap)})
+        self.single.set(
+            {"words": self.words, "rows": board.shape[0], "tail": tail, "wrap": int(wrap)}
+        )
         self.single_groups = ((self.words + 31) // 32, (board.shape[0] + 31) // 32)
         for fx in (self.fx, self.single):
             if fx is not None:

@@ -9,11 +9,18 @@ def step_numpy(state: np.ndarray, wrap: bool = True) -> np.ndarray:
     """One generation: np.roll over the 8 neighbours (toroidal), or a dead border."""
     s = state.astype(np.uint8)
     if wrap:
-        n = sum(np.roll(np.roll(s, dy, 0), dx, 1) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dy or dx)
+        n = sum(
+            np.roll(np.roll(s, dy, 0), dx, 1) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dy or dx
+        )
     else:
         p = np.pad(s, 1)
         h, w = s.shape
-        n = sum(p[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w] for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dy or dx)
+        n = sum(
+            p[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w]
+            for dy in (-1, 0, 1)
+            for dx in (-1, 0, 1)
+            if dy or dx
+        )
     return (n == 3) | ((n == 2) & state)
 
 

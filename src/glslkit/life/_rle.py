@@ -39,11 +39,17 @@ def parse_rle(text: str, name: str = "<rle>") -> np.ndarray:
         if width is None:
             m = _HEADER.match(line)
             if not m:
-                raise InputError("expected the header 'x = WIDTH, y = HEIGHT[, rule = B3/S23]'", path=name, line=lineno)
+                raise InputError(
+                    "expected the header 'x = WIDTH, y = HEIGHT[, rule = B3/S23]'",
+                    path=name,
+                    line=lineno,
+                )
             width, height = int(m.group(1)), int(m.group(2))
             rule = (m.group(3) or "B3/S23").upper()
             if rule.replace(" ", "") not in ("B3/S23", "23/3"):
-                raise InputError(f"rule {rule!r}: only Conway's B3/S23 is simulated", path=name, line=lineno)
+                raise InputError(
+                    f"rule {rule!r}: only Conway's B3/S23 is simulated", path=name, line=lineno
+                )
             continue
         body.append((lineno, line))
     if width is None or height is None:
@@ -55,7 +61,9 @@ def parse_rle(text: str, name: str = "<rle>") -> np.ndarray:
         pos = 0
         for m in _TOKEN.finditer(line):
             if m.start() != pos and line[pos : m.start()].strip():
-                raise InputError(f"unexpected {line[pos:m.start()].strip()!r}", path=name, line=lineno)
+                raise InputError(
+                    f"unexpected {line[pos : m.start()].strip()!r}", path=name, line=lineno
+                )
             pos = m.end()
             if done:
                 break
@@ -69,7 +77,11 @@ def parse_rle(text: str, name: str = "<rle>") -> np.ndarray:
             else:
                 alive = tag not in "b."
                 if x + count > width or y >= height:
-                    raise InputError(f"the pattern runs outside its {width}x{height} header at row {y + 1}", path=name, line=lineno)
+                    raise InputError(
+                        f"the pattern runs outside its {width}x{height} header at row {y + 1}",
+                        path=name,
+                        line=lineno,
+                    )
                 grid[y, x : x + count] = alive
                 x += count
         if pos != len(line) and line[pos:].strip() and not done:
@@ -77,7 +89,9 @@ def parse_rle(text: str, name: str = "<rle>") -> np.ndarray:
         if done:
             break
     if not done:
-        raise InputError("the pattern has no closing '!'", path=name, line=body[-1][0] if body else None)
+        raise InputError(
+            "the pattern has no closing '!'", path=name, line=body[-1][0] if body else None
+        )
     return grid
 
 
@@ -112,7 +126,9 @@ def load_pattern(spec: str) -> np.ndarray:
     raise InputError(f"unknown pattern {spec!r}: use one of {', '.join(PATTERNS)}, or an .rle file")
 
 
-def place(pattern: np.ndarray, shape: tuple[int, int], at: tuple[int, int] | None = None) -> np.ndarray:
+def place(
+    pattern: np.ndarray, shape: tuple[int, int], at: tuple[int, int] | None = None
+) -> np.ndarray:
     """A board of `shape` (rows, columns) with the pattern at `at` (row, column; default centred)."""
     h, w = shape
     ph, pw = pattern.shape

@@ -128,7 +128,9 @@ def scan(stage: StageSource) -> Declarations:
     lines = stage.text.splitlines()
     codes = code_lines(lines)
     keep = active_lines(codes, set(stage.defines))
-    body = " ".join(c for c, k in zip(codes, keep, strict=True) if k and not c.lstrip().startswith("#"))
+    body = " ".join(
+        c for c, k in zip(codes, keep, strict=True) if k and not c.lstrip().startswith("#")
+    )
     decls = Declarations()
     # Only statements at file scope carry these, and function bodies never hold `uniform`.
     flat = _strip_blocks(body)

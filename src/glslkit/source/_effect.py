@@ -68,7 +68,9 @@ EXTENSIONS: dict[str, Stage] = {
 }
 
 _SECTION = re.compile(r"^--\s*([A-Za-z]\w*)(?:\.[\w.]*)?\s*$")
-_GUARD_USE = re.compile(r"^\s*#\s*(?:ifdef|ifndef|if|elif)\b.*?\b(" + "|".join(_GUARD_STAGE) + r")\b")
+_GUARD_USE = re.compile(
+    r"^\s*#\s*(?:ifdef|ifndef|if|elif)\b.*?\b(" + "|".join(_GUARD_STAGE) + r")\b"
+)
 _INCLUDE = re.compile(r'^\s*(?:"([^"]+)"|<([^>]+)>)\s*$')
 
 INJECTED = "<glslkit>"
@@ -228,7 +230,9 @@ class _Builder:
 
     def finish(self, stage: Stage, version: str, defines: dict[str, str | None]) -> StageSource:
         head = [f"#version {version}"]
-        head += [f"#define {k} {v}" if v is not None else f"#define {k}" for k, v in defines.items()]
+        head += [
+            f"#define {k} {v}" if v is not None else f"#define {k}" for k, v in defines.items()
+        ]
         self.file_lines[0] = tuple(head)
         return StageSource(
             stage=stage,
@@ -251,7 +255,9 @@ def _check_version(version: str, unit: _Unit, lineno: int) -> str:
     parts = version.split()
     if not parts or not parts[0].isdigit():
         raise EffectError(
-            f"malformed #version {version!r}; write e.g. #version 400 core", path=unit.display, line=lineno
+            f"malformed #version {version!r}; write e.g. #version 400 core",
+            path=unit.display,
+            line=lineno,
         )
     if len(parts) > 1 and parts[1] == "compatibility":
         raise EffectError(
@@ -444,7 +450,9 @@ def parse_effect(
     if isinstance(text, bytes):
         text = decode(text, name)
     options = _Options(dict(defines or {}), tuple(Path(p) for p in include_path), default_version)
-    roots = tuple(dict.fromkeys([Path.cwd().resolve(), *(p.resolve() for p in options.include_path)]))
+    roots = tuple(
+        dict.fromkeys([Path.cwd().resolve(), *(p.resolve() for p in options.include_path)])
+    )
     notes: list[str] = []
     unit = _Unit(None, name, text)
     check_conditionals(unit.codes, name)

@@ -13,7 +13,9 @@ import re
 from ..errors import Diagnostic
 from ._effect import LINE_BASE, STAGE_TITLES, StageSource
 
-_MESA = re.compile(r"^\s*(\d+):(\d+)\((\d+)\):\s*(error|warning|note|preprocessor error)\s*:?\s*(.*)$", re.I)
+_MESA = re.compile(
+    r"^\s*(\d+):(\d+)\((\d+)\):\s*(error|warning|note|preprocessor error)\s*:?\s*(.*)$", re.I
+)
 _NVIDIA = re.compile(r"^\s*(\d+)\((\d+)\)\s*:\s*(error|warning|note)\s*(\w*)\s*:\s*(.*)$", re.I)
 _KHRONOS = re.compile(r"^\s*(ERROR|WARNING|NOTE):\s*(\d+):(\d+):\s*(.*)$", re.I)
 _PLAIN = re.compile(r"^\s*(error|warning)\s*:\s*(.*)$", re.I)

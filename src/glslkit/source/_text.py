@@ -92,9 +92,7 @@ def check_conditionals(codes: list[str], display: str, first_line: int = 1) -> N
                 )
             stack.pop()
     if stack:
-        raise EffectError(
-            "#if/#ifdef is never closed; add an #endif", path=display, line=stack[-1]
-        )
+        raise EffectError("#if/#ifdef is never closed; add an #endif", path=display, line=stack[-1])
 
 
 _DEFINED = re.compile(r"defined\s*\(?\s*(\w+)\s*\)?")

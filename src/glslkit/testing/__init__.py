@@ -50,7 +50,11 @@ def render(
 
 
 def capture(
-    gl: Context, effect: Effect | str, mesh: Mesh | str, uniforms: Mapping[str, Any] | None = None, **draw: Any
+    gl: Context,
+    effect: Effect | str,
+    mesh: Mesh | str,
+    uniforms: Mapping[str, Any] | None = None,
+    **draw: Any,
 ) -> Capture:
     """Every vertex the last vertex stage emitted (transform feedback), per varying."""
     fx, owned = _effect(gl, effect)

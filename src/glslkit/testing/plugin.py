@@ -13,13 +13,23 @@ _PROBE: dict[str, object] = {}
 
 def pytest_addoption(parser: pytest.Parser) -> None:
     group = parser.getgroup("glslkit")
-    group.addoption("--glslkit-bless", action="store_true", help="(re)write golden images from this run")
-    group.addoption("--glslkit-device", default=None, help="EGL device for the gl fixture (llvmpipe, nvidia, index)")
+    group.addoption(
+        "--glslkit-bless", action="store_true", help="(re)write golden images from this run"
+    )
+    group.addoption(
+        "--glslkit-device",
+        default=None,
+        help="EGL device for the gl fixture (llvmpipe, nvidia, index)",
+    )
 
 
 def pytest_configure(config: pytest.Config) -> None:
-    config.addinivalue_line("markers", "requires_gl(major, minor): skip unless the context is at least this GL version")
-    config.addinivalue_line("markers", "requires_extension(name): skip unless the driver has this extension")
+    config.addinivalue_line(
+        "markers", "requires_gl(major, minor): skip unless the context is at least this GL version"
+    )
+    config.addinivalue_line(
+        "markers", "requires_extension(name): skip unless the driver has this extension"
+    )
     if config.getoption("--glslkit-bless", default=False) and not os.environ.get(BLESS_ENV):
         os.environ[BLESS_ENV] = "1"
         config.add_cleanup(lambda: os.environ.pop(BLESS_ENV, None))
@@ -32,14 +42,20 @@ def _context(config: pytest.Config):  # noqa: ANN202
         from ..gpu import Context
 
         try:
-            _PROBE["ctx"] = Context(device=config.getoption("--glslkit-device", default=None) or os.environ.get("GLSLKIT_DEVICE") or None)
+            _PROBE["ctx"] = Context(
+                device=config.getoption("--glslkit-device", default=None)
+                or os.environ.get("GLSLKIT_DEVICE")
+                or None
+            )
         except DriverError as exc:
             _PROBE["ctx"] = exc
     return _PROBE["ctx"]
 
 
 def pytest_runtest_setup(item: pytest.Item) -> None:
-    gl_marks = list(item.iter_markers("requires_gl")) + list(item.iter_markers("requires_extension"))
+    gl_marks = list(item.iter_markers("requires_gl")) + list(
+        item.iter_markers("requires_extension")
+    )
     if not gl_marks:
         return
     ctx = _context(item.config)
@@ -48,7 +64,9 @@ def pytest_runtest_setup(item: pytest.Item) -> None:
     for mark in item.iter_markers("requires_gl"):
         want = tuple(int(v) for v in mark.args[:2]) if mark.args else (4, 0)
         if ctx.caps.version < want:
-            pytest.skip(f"needs OpenGL {want[0]}.{want[1]}; {ctx.caps.renderer} has {ctx.caps.version_string}")
+            pytest.skip(
+                f"needs OpenGL {want[0]}.{want[1]}; {ctx.caps.renderer} has {ctx.caps.version_string}"
+            )
     for mark in item.iter_markers("requires_extension"):
         for name in mark.args:
             if name not in ctx.caps.extensions:
@@ -75,7 +93,11 @@ def gl(_glslkit_session):  # noqa: ANN001, ANN201
     yield ctx
     ctx.activate()
     err = ctx.gl_error()
-    leaked = [(kind, label, obj) for kind, label, obj in list(ctx._objects.values()) if id(obj) not in before]
+    leaked = [
+        (kind, label, obj)
+        for kind, label, obj in list(ctx._objects.values())
+        if id(obj) not in before
+    ]
     for _, _, obj in leaked:
         obj.release()
     problems = []
@@ -85,6 +107,8 @@ def gl(_glslkit_session):  # noqa: ANN001, ANN201
         problems.append(f"the test left a GL error: {err}")
     if leaked:
         listed = ", ".join(f"{kind} '{label}'" for kind, label, _ in leaked)
-        problems.append(f"the test leaked {len(leaked)} glslkit object(s): {listed} (release them or use `with`)")
+        problems.append(
+            f"the test leaked {len(leaked)} glslkit object(s): {listed} (release them or use `with`)"
+        )
     if problems:
         pytest.fail("; ".join(problems), pytrace=False)
