@@ -14,8 +14,8 @@ test: $(STAMP) driver
 	GLSLKIT_REQUIRE_GL=1 $(PY) -m pytest -q
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check src tests
-	$(VENV)/bin/ruff format --check src tests
+	$(VENV)/bin/ruff check src tests examples
+	$(VENV)/bin/ruff format --check src tests examples
 
 bench: $(STAMP) driver
 	$(PY) -m glslkit bench
