@@ -38,7 +38,7 @@ def _load(gpu: Context, args: argparse.Namespace) -> Effect:
 
 
 def info(args: argparse.Namespace) -> int:
-    from ..gpu._context import describe_probe
+    from ..gpu import describe_probe
 
     with _context(args) as gpu:
         caps = gpu.caps
@@ -424,7 +424,7 @@ def bench(args: argparse.Namespace) -> int:
 
 def layout(args: argparse.Namespace) -> int:
     from ..layout import block_layouts
-    from ..source._text import read_text
+    from ..source import read_text
 
     _require_files([args.file])
     text = read_text(Path(args.file), args.file)

@@ -68,7 +68,7 @@ def draw(
                 fx, geometry.cube(), instances=len(cells), camera=cam, uniforms=uniforms, cull=True
             )
         image = target.read()
-        fx.bound_blocks.pop("Cells", None)
+        fx.unbind_block("Cells")
     return image, stats
 
 

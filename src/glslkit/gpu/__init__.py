@@ -3,7 +3,7 @@
 from ..glsltypes import GlslType, glsl_type
 from ._bind import MODES, attribute_key
 from ._capture import Capture
-from ._context import Caps, Context
+from ._context import Caps, Context, describe_probe
 from ._egl import EglDevice, probe
 from ._program import AttributeInfo, Effect, GlslkitWarning, UniformInfo
 from ._query import DrawStats
@@ -25,6 +25,7 @@ __all__ = [
     "TargetSpec",
     "UniformInfo",
     "attribute_key",
+    "describe_probe",
     "glsl_type",
     "probe",
     "projected_radius_px",

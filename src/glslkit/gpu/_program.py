@@ -89,6 +89,7 @@ class Effect:
         self._output_twins: dict[tuple[tuple[str, int], ...], Effect] = {}
         self._vao: moderngl.VertexArray | None = None
         self._driver_blocks: dict[str, Any] | None = None
+        self._explicit: dict[tuple[str, str], int] | None = None
         self._key = context._track("Effect", source.name, self)
 
     # -- compiling ------------------------------------------------------------
@@ -311,6 +312,8 @@ class Effect:
         """(kind, block name) -> N for every block the source declares with layout(binding = N)."""
         import re
 
+        if self._explicit is not None:
+            return self._explicit
         found: dict[tuple[str, str], int] = {}
         pattern = re.compile(r"layout\s*\(([^)]*)\)\s*(uniform|buffer)\s+(\w+)\s*\{")
         for stage in self.source.stages.values():
@@ -318,7 +321,16 @@ class Effect:
                 b = re.search(r"\bbinding\s*=\s*(\d+)", m.group(1))
                 if b:
                     found[(m.group(2), m.group(3))] = int(b.group(1))
+        self._explicit = found
         return found
+
+    def swap_block(self, name: str, buffer: Any) -> None:
+        """Put another buffer of the same size at a bound block's binding (ping-pong), without checks."""
+        _old, binding = self.bound_blocks[name]
+        self.bound_blocks[name] = (buffer, binding)
+
+    def unbind_block(self, name: str) -> None:
+        self.bound_blocks.pop(name, None)
 
     def use_blocks(self) -> None:
         """Before a draw: every active block has a buffer, and each buffer is at its binding."""

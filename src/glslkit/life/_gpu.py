@@ -217,8 +217,8 @@ class PackedLife:
 
     def _dispatch(self, fx, groups) -> None:  # noqa: ANN001
         src, dst = self.current, 1 - self.current
-        fx.bound_blocks["Src"] = (self.buffers[src], fx.bound_blocks["Src"][1])
-        fx.bound_blocks["Dst"] = (self.buffers[dst], fx.bound_blocks["Dst"][1])
+        fx.swap_block("Src", self.buffers[src])
+        fx.swap_block("Dst", self.buffers[dst])
         fx.dispatch(*groups)
         self.current = dst
 

@@ -14,6 +14,7 @@ from ._effect import (
     parse_effect,
 )
 from ._log import parse_log
+from ._text import read_text
 
 __all__ = [
     "EXTENSIONS",
@@ -29,5 +30,6 @@ __all__ = [
     "load_effect",
     "parse_effect",
     "parse_log",
+    "read_text",
     "scan",
 ]
