@@ -251,3 +251,31 @@ def test_watch_rerenders_on_save_and_keeps_the_last_good_image(gpu, tmp_path):
         stdout, stderr = proc.communicate(timeout=10)
     assert "undefined_thing" in stderr and "kept the last good program" in stderr
     assert stdout.count("rendered") >= 2
+
+
+def test_orbit_and_frame_flags_move_the_camera(gpu, tmp_path):
+    fx = str(EXAMPLES / "icosphere.glsl")
+    base = [
+        "render",
+        fx,
+        "--mesh",
+        "icosahedron",
+        "--set",
+        "innerTess=3",
+        "--set",
+        "outerTess=3",
+        "--size",
+        "64x64",
+    ]
+    assert main([*base, "-o", str(tmp_path / "a.png")]) == 0
+    assert main([*base, "--frame", "3", "-o", str(tmp_path / "b.png")]) == 0
+    assert main([*base, "--orbit", "120,-30", "-o", str(tmp_path / "c.png")]) == 0
+    lit = [
+        (np.asarray(Image.open(tmp_path / f"{k}.png"))[..., :3].max(axis=-1) > 0).sum()
+        for k in "abc"
+    ]
+    assert lit[1] < lit[0] / 4  # framing a sphere of radius 3 shows the unit sphere much smaller
+    assert not np.array_equal(
+        np.asarray(Image.open(tmp_path / "a.png")), np.asarray(Image.open(tmp_path / "c.png"))
+    )
+    assert main([*base, "--orbit", "10,100", "-o", str(tmp_path / "d.png")]) == 2

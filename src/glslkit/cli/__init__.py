@@ -82,6 +82,10 @@ def _draw_args(p: argparse.ArgumentParser) -> None:
         metavar="NAME=VALUE",
         help="a uniform: a number, true/false, or a comma list (vectors; matrices column-major)",
     )
+    p.add_argument("--orbit", type=_args.orbit, default=None, metavar="AZ,EL",
+                   help="camera azimuth and elevation in degrees (default 30,20)")  # fmt: skip
+    p.add_argument("--frame", type=float, default=None, metavar="RADIUS",
+                   help="frame a sphere of this radius around the mesh centre (default: the mesh's own; instanced scenes need more)")  # fmt: skip
     p.add_argument(
         "--wireframe", action="store_true", help="draw polygon edges only, to see the tessellation"
     )

@@ -92,3 +92,15 @@ def named_path(text: str) -> tuple[str, str]:
             f"{text!r}: write NAME=PATH, e.g. --texture tex=checker.png"
         )
     return name.strip(), path.strip()
+
+
+def orbit(text: str) -> tuple[float, float]:
+    try:
+        az, el = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: write AZIMUTH,ELEVATION in degrees, e.g. 30,20"
+        ) from None
+    if not -90 <= el <= 90:
+        raise argparse.ArgumentTypeError(f"elevation {el:g}: must be within -90..90 degrees")
+    return az, el

@@ -98,6 +98,15 @@ def _is_per_stage(paths: list[str]) -> bool:
     )
 
 
+def camera_for(args: argparse.Namespace, mesh: geometry.Mesh) -> geometry.OrbitCamera | None:
+    """The orbit camera the flags ask for, or None for glslkit's default framing."""
+    if getattr(args, "orbit", None) is None and getattr(args, "frame", None) is None:
+        return None
+    centre, radius = mesh.bounding_sphere()
+    az, el = args.orbit or (30.0, 20.0)
+    return geometry.OrbitCamera.framing(centre, args.frame or radius, azimuth=az, elevation=el)
+
+
 def default_mesh(fx: Effect) -> geometry.Mesh:
     """A mesh that suits the effect when --mesh is not given."""
     if fx.has_tessellation:
@@ -163,7 +172,7 @@ def render(args: argparse.Namespace) -> int:
                     }
                 spec = RenderSpec(size=args.size, uniforms=uniforms, mode=args.mode, patch_vertices=args.patch_vertices,
                                   instances=args.instances, background=args.background, wireframe=args.wireframe,
-                                  cull=args.cull, color=color)  # fmt: skip
+                                  cull=args.cull, color=color, camera=camera_for(args, mesh))  # fmt: skip
                 frame = render_all(gpu, fx, mesh, spec)
                 first = first or frame
                 frames.append(frame.color[0])
@@ -294,7 +303,8 @@ def _watch_once(
     try:
         mesh = geometry.mesh(args.mesh) if args.mesh else default_mesh(fx)
         spec = RenderSpec(size=args.size, uniforms=dict(args.set), mode=args.mode, patch_vertices=args.patch_vertices,
-                          instances=args.instances, background=args.background, wireframe=args.wireframe, cull=args.cull)  # fmt: skip
+                          instances=args.instances, background=args.background, wireframe=args.wireframe, cull=args.cull,
+                          camera=camera_for(args, mesh))  # fmt: skip
         image, stats = do_render(gpu, fx, mesh, spec)
         save_image(image, out)
     except GlslkitError as exc:
@@ -317,7 +327,7 @@ def capture(args: argparse.Namespace) -> int:
         mesh = geometry.mesh(args.mesh) if args.mesh else default_mesh(fx)
         with gpu.target(args.size) as target:
             cap = target.capture(fx, mesh, mode=args.mode, instances=args.instances, patch_vertices=args.patch_vertices,
-                                 uniforms=dict(args.set), varyings=args.varying)  # fmt: skip
+                                 uniforms=dict(args.set), varyings=args.varying, camera=camera_for(args, mesh))  # fmt: skip
         renderer = gpu.caps.renderer
     for note in cap.notes:
         print(f"note: {note}", file=sys.stderr)
