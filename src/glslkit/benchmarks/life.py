@@ -126,7 +126,14 @@ def plot(results: list[dict[str, Any]], path: str) -> None:
     from ..images import save_png
 
     variants = [r["variant"] for r in results[0]["rows"]]
-    colors = [(120, 120, 130), (230, 140, 60), (120, 200, 120), (200, 100, 180), (230, 210, 80), (70, 140, 230)]
+    colors = [
+        (120, 120, 130),
+        (230, 140, 60),
+        (120, 200, 120),
+        (200, 100, 180),
+        (230, 210, 80),
+        (70, 140, 230),
+    ]
     w, h, left, bottom = 760, 420, 70, 60
     img = Image.new("RGB", (w, h), (250, 250, 252))
     d = ImageDraw.Draw(img)

@@ -56,6 +56,8 @@ def info(args: argparse.Namespace) -> int:
     )
     for dev in data["egl"]["devices"]:
         print(f"found      {dev}")
+    for note in gpu.notes:
+        print(f"note       {note}")
     print("limits")
     for k, v in caps.limits.items():
         print(f"  {k.removeprefix('GL_'):<42} {v}")

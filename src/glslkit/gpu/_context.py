@@ -124,7 +124,8 @@ def _driver_error(what: str, found: EglProbe, tried: Sequence[str] = ()) -> Driv
     lines += [f"  tried {t}" for t in tried]
     lines.append(f"  fix: {INSTALL_HINT}   (Mesa llvmpipe, CPU-only, works everywhere)")
     lines.append(
-        "  NVIDIA: export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/share/glvnd/egl_vendor.d/10_nvidia.json"
+        "  NVIDIA: point __EGL_VENDOR_LIBRARY_FILENAMES at the driver's 10_nvidia.json (in "
+        "/usr/share/glvnd/egl_vendor.d/ or /usr/local/nvidia/share/glvnd/egl_vendor.d/)"
     )
     return DriverError("\n".join(lines))
 
