@@ -113,3 +113,31 @@ def test_depth_readback(gpu):
         t.clear()
         t.draw(fx, gk.meshes.fullscreen())
         np.testing.assert_allclose(t.read_depth(), 0.75, atol=1e-6)  # window z = (ndc + 1) / 2
+
+
+def test_multisampling_resolves_on_read(gpu):
+    src = (
+        "#version 430 core\n-- Vertex\nin vec3 in_Position; void main() { gl_Position = vec4(in_Position.xy * 0.8, 0, 1); }\n"
+        "-- Fragment\nout vec4 a; out vec4 b; void main() { a = vec4(1); b = vec4(0, 1, 0, 1); }\n"
+    )
+    tri = gk.meshes.make_mesh("tri", np.array([[-1.0, -1, 0], [1, -0.6, 0], [-0.2, 1, 0]]))
+    images = {}
+    for samples in (0, 4):
+        with (
+            gpu.effect(source=src) as fx,
+            gpu.target((32, 32), color=[("a", "rgba8"), ("b", "rgba8")], samples=samples) as t,
+        ):
+            t.clear((0, 0, 0, 1))
+            t.draw(fx, tri)
+            images[samples] = (t.read(0), t.read(1))
+    hard, soft = images[0][0][..., 0], images[4][0][..., 0]
+    assert set(np.unique(hard)) <= {0, 255}
+    partial = ((soft > 0) & (soft < 255)).sum()
+    assert partial > 10  # edge pixels covered by some of the samples
+    assert (
+        abs(int(soft.astype(int).sum()) - int(hard.astype(int).sum()))
+        < 0.05 * hard.astype(int).sum()
+    )
+    assert (
+        images[4][1][..., 1].max() == 255 and images[4][1][..., 0].max() == 0
+    )  # the second attachment resolves too

@@ -26,13 +26,14 @@ class RenderSpec:
     wireframe: bool = False
     cull: bool = False
     color: Sequence[str | tuple[str, str]] = ("rgba8",)  # formats, or (output name, format)
+    samples: int = 0  # multisampling, resolved on read
 
 
 def render(
     gpu: Context, effect: Effect, mesh: Mesh, spec: RenderSpec = RenderSpec()
 ) -> tuple[np.ndarray, DrawStats]:
     """Draw once into a fresh target; (H, W, 4) uint8 top row first, and the draw's stats."""
-    with gpu.target(spec.size, color=spec.color, depth=True) as target:
+    with gpu.target(spec.size, color=spec.color, depth=True, samples=spec.samples) as target:
         target.clear(spec.background)
         stats = target.draw(
             effect,
@@ -53,17 +54,18 @@ class Frame:
     """Everything one render produced: each attachment, the depth buffer, the draw's stats."""
 
     color: list[np.ndarray]
-    depth: np.ndarray
+    depth: np.ndarray | None  # None for a multisampled render
     stats: DrawStats
 
 
 def render_all(gpu: Context, effect: Effect, mesh: Mesh, spec: RenderSpec = RenderSpec()) -> Frame:
     """Like render(), keeping every attachment and the depth."""
-    with gpu.target(spec.size, color=spec.color, depth=True) as target:
+    with gpu.target(spec.size, color=spec.color, depth=True, samples=spec.samples) as target:
         target.clear(spec.background)
         stats = target.draw(effect, mesh, mode=spec.mode, instances=spec.instances, patch_vertices=spec.patch_vertices,
                             camera=spec.camera, uniforms=spec.uniforms, wireframe=spec.wireframe, cull=spec.cull)  # fmt: skip
-        return Frame([target.read(i) for i in range(len(spec.color))], target.read_depth(), stats)
+        depth = None if spec.samples else target.read_depth()
+        return Frame([target.read(i) for i in range(len(spec.color))], depth, stats)
 
 
 def attachments_for(effect: Effect) -> list[tuple[str, str]]:

@@ -174,7 +174,7 @@ def render(args: argparse.Namespace) -> int:
                     }
                 spec = RenderSpec(size=args.size, uniforms=uniforms, mode=args.mode, patch_vertices=args.patch_vertices,
                                   instances=args.instances, background=args.background, wireframe=args.wireframe,
-                                  cull=args.cull, color=color, camera=camera_for(args, mesh))  # fmt: skip
+                                  cull=args.cull, color=color, camera=camera_for(args, mesh), samples=args.samples)  # fmt: skip
                 frame = render_all(gpu, fx, mesh, spec)
                 first = first or frame
                 frames.append(frame.color[0])

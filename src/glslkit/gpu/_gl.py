@@ -63,6 +63,9 @@ _SIGNATURES: dict[str, tuple[object, list[object]]] = {
     "glTexParameterfv": (None, [_u, _u, _p]),
     "glMemoryBarrier": (None, [_u]),
     "glGetFragDataLocation": (_i, [_u, ctypes.c_char_p]),
+    "glBindFramebuffer": (None, [_u, _u]),
+    "glReadBuffer": (None, [_u]),
+    "glBlitFramebuffer": (None, [_i, _i, _i, _i, _i, _i, _i, _i, _u, _u]),
     "glTexParameterf": (None, [_u, _u, ctypes.c_float]),
     "glDisable": (None, [_u]),
 }

@@ -74,6 +74,7 @@ class Target:
             self.depth = None
             self.fbo = mgl.framebuffer(self.textures)
             self._owns = False
+            self._resolved = []
             self._key = context._track("Target", f"{spec.size[0]}x{spec.size[1]} (textures)", self)
             return
         self._owns = True
@@ -87,6 +88,16 @@ class Target:
         self.depth = mgl.depth_texture(spec.size, samples=spec.samples) if spec.depth else None
         self.fbo = mgl.framebuffer(self.textures, self.depth)
         self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)  # new GL storage is undefined; start clean
+        self._resolved: list[
+            Any
+        ] = []  # single-sample copies of a multisampled target, per attachment
+        if spec.samples:
+            limit = context.caps.limits.get("GL_MAX_SAMPLES", 4)
+            if spec.samples > limit:
+                raise InputError(f"{spec.samples} samples; this driver allows at most {limit}")
+            for _, fmt in spec.color:
+                tex = mgl.texture(spec.size, FORMATS[fmt][0], dtype=FORMATS[fmt][1])
+                self._resolved.append((tex, mgl.framebuffer([tex])))
         context._scratch.use()
         self._key = context._track("Target", f"{spec.size[0]}x{spec.size[1]}", self)
 
@@ -403,13 +414,30 @@ class Target:
             raise InputError(f"attachment {attachment}: this target has {len(self.textures)}")
         comps, mdtype, ndtype = FORMATS[self.spec.color[attachment][1]]
         w, h = self.size
-        data = self.fbo.read(components=comps, attachment=attachment, alignment=1, dtype=mdtype)
+        fbo, index = self.fbo, attachment
+        if self._resolved:  # resolve the samples of this attachment into its single-sample copy
+            gl = self.context.gl
+            tex, fbo = self._resolved[attachment]
+            gl.glBindFramebuffer(0x8CA8, self.fbo.glo)  # GL_READ_FRAMEBUFFER
+            gl.glReadBuffer(0x8CE0 + attachment)  # GL_COLOR_ATTACHMENT0 + i
+            gl.glBindFramebuffer(0x8CA9, fbo.glo)  # GL_DRAW_FRAMEBUFFER
+            gl.glBlitFramebuffer(
+                0, 0, w, h, 0, 0, w, h, 0x4000, 0x2600
+            )  # COLOR_BUFFER_BIT, NEAREST
+            gl.glBindFramebuffer(0x8D40, 0)
+            self.context._scratch.use()
+            index = 0
+        data = fbo.read(components=comps, attachment=index, alignment=1, dtype=mdtype)
         return np.frombuffer(data, dtype=ndtype).reshape(h, w, comps)[::-1].copy()
 
     def read_depth(self) -> np.ndarray:
         """Depth in [0, 1], (H, W) float32, top row first."""
         if self.depth is None:
             raise InputError("this target has no depth attachment")
+        if self.spec.samples:
+            raise InputError(
+                "the depth of a multisampled target cannot be read; render with samples=0 for depth"
+            )
         w, h = self.size
         data = self.depth.read(alignment=1)
         return np.frombuffer(data, dtype=np.float32).reshape(h, w)[::-1].copy()
@@ -418,6 +446,9 @@ class Target:
         if self.fbo is None:
             return
         self.fbo.release()
+        for tex, fbo in self._resolved:
+            fbo.release()
+            tex.release()
         if self._owns:
             for t in self.textures:
                 t.release()
