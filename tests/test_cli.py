@@ -279,3 +279,36 @@ def test_orbit_and_frame_flags_move_the_camera(gpu, tmp_path):
         np.asarray(Image.open(tmp_path / "a.png")), np.asarray(Image.open(tmp_path / "c.png"))
     )
     assert main([*base, "--orbit", "10,100", "-o", str(tmp_path / "d.png")]) == 2
+
+
+def test_render_samples(gpu, tmp_path, capsys):
+    fx = str(EXAMPLES / "icosphere.glsl")
+    base = [
+        "render",
+        fx,
+        "--mesh",
+        "icosahedron",
+        "--set",
+        "innerTess=2",
+        "--set",
+        "outerTess=2",
+        "--size",
+        "32x32",
+    ]
+    assert main([*base, "--samples", "4", "-o", str(tmp_path / "a.png")]) == 0
+    assert main([*base, "--samples", "999", "-o", str(tmp_path / "b.png")]) == 1
+    assert "allows at most" in capsys.readouterr().err
+    assert (
+        main(
+            [
+                *base,
+                "--samples",
+                "4",
+                "--out",
+                f"depth={tmp_path / 'd.png'}",
+                "-o",
+                str(tmp_path / "c.png"),
+            ]
+        )
+        == 2
+    )

@@ -155,6 +155,8 @@ def create_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--fps", type=float, default=30.0, help="frames per second of an animation (default 30)"
     )
+    p.add_argument("--samples", type=int, default=0, metavar="N",
+                   help="multisample anti-aliasing with N samples, resolved before saving")  # fmt: skip
     p.add_argument("--stats", action="store_true", help="print primitives generated and GPU time")
     _common_gl(p)
     p.set_defaults(run=_verbs.render)

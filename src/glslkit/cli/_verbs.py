@@ -134,6 +134,10 @@ def render(args: argparse.Namespace) -> int:
             f"-o {args.output}: use {' or '.join(allowed)}"
             + ("" if animated else " (.gif/.mp4 need --frames N)")
         )
+    if args.samples and any(n == "depth" for n, _ in args.outputs):
+        raise UsageProblem("--out depth=... needs a single-sample render (drop --samples)")
+    if args.samples < 0:
+        raise UsageProblem(f"--samples {args.samples}: must be 0 or more")
     t0 = time.perf_counter()
     with _context(args) as gpu:
         fx = _load(gpu, args)

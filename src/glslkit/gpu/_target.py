@@ -78,6 +78,10 @@ class Target:
             self._key = context._track("Target", f"{spec.size[0]}x{spec.size[1]} (textures)", self)
             return
         self._owns = True
+        if spec.samples:
+            limit = context.caps.limits.get("GL_MAX_SAMPLES", 4)
+            if spec.samples > limit:
+                raise InputError(f"{spec.samples} samples; this driver allows at most {limit}")
         limit = context.caps.limits.get("GL_MAX_COLOR_ATTACHMENTS", 8)
         if len(spec.color) > limit:
             raise InputError(f"{len(spec.color)} color attachments; this driver allows {limit}")
@@ -92,9 +96,6 @@ class Target:
             Any
         ] = []  # single-sample copies of a multisampled target, per attachment
         if spec.samples:
-            limit = context.caps.limits.get("GL_MAX_SAMPLES", 4)
-            if spec.samples > limit:
-                raise InputError(f"{spec.samples} samples; this driver allows at most {limit}")
             for _, fmt in spec.color:
                 tex = mgl.texture(spec.size, FORMATS[fmt][0], dtype=FORMATS[fmt][1])
                 self._resolved.append((tex, mgl.framebuffer([tex])))
