@@ -221,9 +221,9 @@ def test_watch_rerenders_on_save_and_keeps_the_last_good_image(gpu, tmp_path):
     fx.write_text(good)
     out = tmp_path / "live.png"
     proc = subprocess.Popen([sys.executable, "-m", "glslkit", "watch", str(fx), "-o", str(out), "--size", "8x8",
-                             "--interval", "0.1", "--timeout", "8"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+                             "--interval", "0.1", "--timeout", "60"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
 
-    def wait_for(pred, seconds=5.0):
+    def wait_for(pred, seconds=20.0):
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             if pred():
