@@ -32,6 +32,6 @@ def test_demo_runs_and_matches_its_golden(gpu, tmp_path, name):
             assert_image_close(
                 img,
                 GOLDEN / name / path.name,
-                renderer=gpu.caps.renderer,
+                context=gpu,
                 output_dir=tmp_path / "failures",
             )

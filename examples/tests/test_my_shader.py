@@ -13,7 +13,7 @@ SPHERE = HERE.parent / "icosphere.glsl"
 
 def test_sphere_matches_its_golden(gl):
     image = render(gl, SPHERE.as_posix(), "icosahedron", (96, 96), {"innerTess": 3, "outerTess": 3})
-    assert_image_close(image, HERE / "golden" / "sphere.png", renderer=gl.caps.renderer)
+    assert_image_close(image, HERE / "golden" / "sphere.png", context=gl)
 
 
 def test_tessellation_emits_the_spec_count(gl):

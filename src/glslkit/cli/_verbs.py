@@ -202,6 +202,9 @@ def render(args: argparse.Namespace) -> int:
             else "GPU timer n/a on llvmpipe"
         )
     wall = time.perf_counter() - t0
+    if stats.primitives == 0 and stats.mode == "patches":
+        print("note: no primitives: a patch is discarded when an outer tessellation level is <= 0 or NaN",
+              file=sys.stderr)  # fmt: skip
     what = (
         f"{args.frames} frames at {args.fps:g} fps"
         if animated

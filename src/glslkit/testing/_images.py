@@ -34,13 +34,24 @@ def assert_image_close(
     max_bad_fraction: float = 0.01,
     renderer: str | None = None,
     output_dir: str | os.PathLike | None = None,
+    context: object | None = None,
 ) -> None:
-    """`actual` (H, W, C) matches the golden within the tolerance, or an ImageMismatch says how."""
+    """`actual` (H, W, C) matches the golden within the tolerance, or an ImageMismatch says how.
+
+    Pass the `gl` fixture as `context` (or a `renderer` string) so that blessing records the
+    renderer and driver version, and a comparison on another renderer says so and loosens.
+    """
     golden = Path(golden_path)
+    version = None
+    if context is not None:
+        renderer = context.caps.renderer  # type: ignore[attr-defined]
+        version = context.caps.version_string  # type: ignore[attr-defined]
     actual = to_uint8(np.asarray(actual))[..., :3]
     if os.environ.get(BLESS_ENV):
         save_png(actual, golden)
-        _sidecar(golden).write_text(json.dumps({"renderer": renderer}, indent=1) + "\n")
+        _sidecar(golden).write_text(
+            json.dumps({"renderer": renderer, "version": version}, indent=1) + "\n"
+        )
         return
     if not golden.exists():
         raise ImageMismatch(
@@ -52,6 +63,9 @@ def assert_image_close(
     if renderer and meta.get("renderer") and meta["renderer"] != renderer:
         # Another rasterizer: edges and rounding move; the picture must still agree broadly.
         tol_diff, tol_frac = max(max_channel_diff, 48), max(max_bad_fraction, 0.08)
+        other = f" (golden from {meta['renderer']}, compared on {renderer}: looser tolerance)"
+    else:
+        other = ""
     expected = np.asarray(load_image(golden))[..., :3]
     if expected.shape != actual.shape:
         raise ImageMismatch(f"{golden.name}: shape {actual.shape} vs golden {expected.shape}")
@@ -69,6 +83,6 @@ def assert_image_close(
     y, x = np.unravel_index(int(diff.argmax()), diff.shape)
     raise ImageMismatch(
         f"{golden.name}: {fraction:.2%} of pixels differ by more than {tol_diff} "
-        f"(allowed {tol_frac:.2%}); worst {int(diff.max())} at x={x}, y={y}. "
+        f"(allowed {tol_frac:.2%}){other}; worst {int(diff.max())} at x={x}, y={y}. "
         f"Wrote {stem}.actual.png, .golden.png and .diff.png to {where}"
     )
