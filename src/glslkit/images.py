@@ -102,15 +102,6 @@ def load_image(path: str | os.PathLike) -> np.ndarray:
         raise InputError(f"cannot read image: {exc}", path=str(path)) from None
 
 
-def compare(actual: np.ndarray, expected: np.ndarray) -> tuple[int, float]:
-    """(largest channel difference, fraction of pixels that differ at all)."""
-    if actual.shape != expected.shape:
-        raise InputError(f"images differ in shape: {actual.shape} vs {expected.shape}")
-    diff = np.abs(actual.astype(np.int32) - expected.astype(np.int32))
-    per_pixel = diff.max(axis=-1) if diff.ndim == 3 else diff
-    return int(per_pixel.max()), float((per_pixel > 0).mean())
-
-
 def contact_sheet(
     panels: list[tuple[np.ndarray, str]],
     columns: int,

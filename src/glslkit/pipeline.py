@@ -29,23 +29,18 @@ class RenderSpec:
     samples: int = 0  # multisampling, resolved on read
 
 
+def _draw(target: Any, effect: Effect, mesh: Mesh, spec: RenderSpec) -> DrawStats:
+    target.clear(spec.background)
+    return target.draw(effect, mesh, mode=spec.mode, instances=spec.instances, patch_vertices=spec.patch_vertices,
+                       camera=spec.camera, uniforms=spec.uniforms, wireframe=spec.wireframe, cull=spec.cull)  # fmt: skip
+
+
 def render(
     gpu: Context, effect: Effect, mesh: Mesh, spec: RenderSpec = RenderSpec()
 ) -> tuple[np.ndarray, DrawStats]:
     """Draw once into a fresh target; (H, W, 4) uint8 top row first, and the draw's stats."""
     with gpu.target(spec.size, color=spec.color, depth=True, samples=spec.samples) as target:
-        target.clear(spec.background)
-        stats = target.draw(
-            effect,
-            mesh,
-            mode=spec.mode,
-            instances=spec.instances,
-            patch_vertices=spec.patch_vertices,
-            camera=spec.camera,
-            uniforms=spec.uniforms,
-            wireframe=spec.wireframe,
-            cull=spec.cull,
-        )
+        stats = _draw(target, effect, mesh, spec)
         return target.read(0), stats
 
 
@@ -58,14 +53,14 @@ class Frame:
     stats: DrawStats
 
 
-def render_all(gpu: Context, effect: Effect, mesh: Mesh, spec: RenderSpec = RenderSpec()) -> Frame:
-    """Like render(), keeping every attachment and the depth."""
+def render_all(
+    gpu: Context, effect: Effect, mesh: Mesh, spec: RenderSpec = RenderSpec(), *, depth: bool = True
+) -> Frame:
+    """Like render(), keeping every attachment and (unless multisampled or not asked) the depth."""
     with gpu.target(spec.size, color=spec.color, depth=True, samples=spec.samples) as target:
-        target.clear(spec.background)
-        stats = target.draw(effect, mesh, mode=spec.mode, instances=spec.instances, patch_vertices=spec.patch_vertices,
-                            camera=spec.camera, uniforms=spec.uniforms, wireframe=spec.wireframe, cull=spec.cull)  # fmt: skip
-        depth = None if spec.samples else target.read_depth()
-        return Frame([target.read(i) for i in range(len(spec.color))], depth, stats)
+        stats = _draw(target, effect, mesh, spec)
+        z = target.read_depth() if depth and not spec.samples else None
+        return Frame([target.read(i) for i in range(len(spec.color))], z, stats)
 
 
 def attachments_for(effect: Effect) -> list[tuple[str, str]]:

@@ -22,12 +22,12 @@ def time_gpu(
     """`work` issues GL calls and may return GPU nanoseconds from its own timer query."""
     for _ in range(warmup):
         work()
-    gpu.mgl.finish()
+    gpu.finish()
     gpu_ns, wall = [], []
     for _ in range(repeats):
         t0 = time.perf_counter()
         ns = work()
-        gpu.mgl.finish()
+        gpu.finish()
         wall.append(time.perf_counter() - t0)
         if ns:
             gpu_ns.append(ns)

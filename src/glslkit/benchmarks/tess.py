@@ -11,7 +11,7 @@ import math
 from typing import Any
 
 from .. import geometry
-from ..demos._common import load
+from .._resources import load_shader
 from ..gpu import Context
 from ._timing import time_gpu
 
@@ -36,7 +36,7 @@ def run(gpu: Context, size: int = 512, repeats: int = 5) -> dict[str, Any]:
     rows = []
     ico = geometry.icosahedron()
     with (
-        load(gpu, "icosphere.glsl") as fx,
+        gpu.effect(load_shader("demos/icosphere.glsl")) as fx,
         gpu.effect(source=_PLAIN) as plain,
         gpu.target((size, size)) as target,
     ):

@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from .. import geometry
+from .. import geometry, pipeline
 from ..errors import GlslkitError
 from ..gpu import Context, Effect
 from ..images import save_image
@@ -25,7 +25,6 @@ from ._common import (
 
 def render(args: argparse.Namespace) -> int:
     from ..images import depth_png, save_animation
-    from ..pipeline import RenderSpec, attachments_for, render_all
 
     _require_files(args.effect + [p for _, p in args.texture])
     out = Path(args.output)
@@ -58,7 +57,7 @@ def render(args: argparse.Namespace) -> int:
         color: list = ["rgba8"]
         wanted = {n for n, _ in args.outputs if n != "depth"}
         if wanted:
-            color = attachments_for(fx)
+            color = pipeline.attachments_for(fx)
             names = {n for n, _ in color}
             if wanted - names:
                 raise UsageProblem(
@@ -78,10 +77,12 @@ def render(args: argparse.Namespace) -> int:
                     uniforms = {
                         k: v for k, v in uniforms.items() if k in fx.uniforms or k in dict(args.set)
                     }
-                spec = RenderSpec(size=args.size, uniforms=uniforms, mode=args.mode, patch_vertices=args.patch_vertices,
+                spec = pipeline.RenderSpec(size=args.size, uniforms=uniforms, mode=args.mode, patch_vertices=args.patch_vertices,
                                   instances=args.instances, background=args.background, wireframe=args.wireframe,
                                   cull=args.cull, color=color, camera=camera_for(args, mesh), samples=args.samples)  # fmt: skip
-                frame = render_all(gpu, fx, mesh, spec)
+                frame = pipeline.render_all(
+                    gpu, fx, mesh, spec, depth=any(n == "depth" for n, _ in args.outputs)
+                )
                 first = first or frame
                 frames.append(frame.color[0])
                 advance()
@@ -122,9 +123,6 @@ def render(args: argparse.Namespace) -> int:
 
 def watch(args: argparse.Namespace) -> int:
     """Poll the effect and its includes; re-render on change, keep the last good program."""
-    from ..pipeline import RenderSpec
-    from ..pipeline import render as do_render
-
     _require_files(args.effect)
     if args.window:
         raise UsageProblem(
@@ -143,19 +141,9 @@ def watch(args: argparse.Namespace) -> int:
         )
         try:
             while deadline is None or time.monotonic() < deadline:
-                files = [Path(p) for p in args.effect] + (
-                    [Path(f) for st in fx.source.stages.values() for f in st.files[1:]]
-                    if fx
-                    else []
-                )
-                stamps = {f: f.stat().st_mtime_ns for f in files if f.exists()}
-                if stamps != seen:
-                    seen = stamps
-                    fx = _watch_once(gpu, args, fx, out, RenderSpec, do_render)
-                    if fx is not None:  # includes may have changed: record their stamps too
-                        seen = {Path(f): Path(f).stat().st_mtime_ns
-                                for f in [*args.effect, *(f for st in fx.source.stages.values() for f in st.files[1:])]
-                                if Path(f).exists()}  # fmt: skip
+                if _stamps(args, fx) != seen:
+                    fx = _watch_once(gpu, args, fx, out)
+                    seen = _stamps(args, fx)  # the new program may include other files
                 time.sleep(args.interval)
         except KeyboardInterrupt:
             pass
@@ -164,9 +152,17 @@ def watch(args: argparse.Namespace) -> int:
     return 0
 
 
+def _stamps(args: argparse.Namespace, fx: Effect | None) -> dict[Path, int]:
+    """Modification times of the effect files and, once compiled, everything they include."""
+    files = [Path(p) for p in args.effect]
+    if fx is not None:
+        files += [Path(f) for st in fx.source.stages.values() for f in st.files[1:]]
+    return {f: f.stat().st_mtime_ns for f in files if f.exists()}
+
+
 def _watch_once(
-    gpu: Context, args: argparse.Namespace, good: Effect | None, out: Path, RenderSpec, do_render
-) -> Effect | None:  # noqa: ANN001, N803
+    gpu: Context, args: argparse.Namespace, good: Effect | None, out: Path
+) -> Effect | None:
     stamp = time.strftime("%H:%M:%S")
     try:
         fx = gpu.effect(args.effect if len(args.effect) > 1 else args.effect[0], defines=dict(args.define),
@@ -180,10 +176,10 @@ def _watch_once(
         return good
     try:
         mesh = geometry.mesh(args.mesh) if args.mesh else default_mesh(fx)
-        spec = RenderSpec(size=args.size, uniforms=dict(args.set), mode=args.mode, patch_vertices=args.patch_vertices,
+        spec = pipeline.RenderSpec(size=args.size, uniforms=dict(args.set), mode=args.mode, patch_vertices=args.patch_vertices,
                           instances=args.instances, background=args.background, wireframe=args.wireframe, cull=args.cull,
                           camera=camera_for(args, mesh))  # fmt: skip
-        image, stats = do_render(gpu, fx, mesh, spec)
+        image, stats = pipeline.render(gpu, fx, mesh, spec)
         save_image(image, out)
     except GlslkitError as exc:
         print(f"[{stamp}] {exc}", file=sys.stderr, flush=True)

@@ -219,9 +219,18 @@ class Context:
     def _untrack(self, key: int) -> None:
         self._objects.pop(key, None)
 
+    def owned(self) -> list[tuple[str, str, Any]]:
+        """(kind, label, object) of every glslkit object not yet released."""
+        return list(self._objects.values())
+
     def live_objects(self) -> list[tuple[str, str]]:
         """(kind, label) of every glslkit object not yet released."""
         return [(kind, label) for kind, label, _ in self._objects.values()]
+
+    def finish(self) -> None:
+        """Wait until the GPU has done everything submitted (for wall-clock timing)."""
+        self.activate()
+        self.mgl.finish()
 
     def gl_error(self) -> str | None:
         err = self.mgl.error

@@ -19,8 +19,6 @@ GL_SHADER_TYPES = {
     "fragment": 0x8B30,
     "compute": 0x91B9,
 }
-GL_PRIMITIVES_GENERATED = 0x8C87
-GL_QUERY_RESULT = 0x8866
 
 _u = ctypes.c_uint
 _i = ctypes.c_int

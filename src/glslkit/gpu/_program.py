@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 import moderngl
 import numpy as np
 
-from ..errors import GlslkitError, ShaderError, UniformError
+from ..errors import ShaderError, UniformError
 from ..glsltypes import GlslType, glsl_type
 from ..source import STAGE_TITLES, Declarations, EffectSource, Stage, parse_log, scan
 
@@ -491,9 +491,3 @@ def coerce(info: UniformInfo, value: Any, declared_length: int | None = None) ->
 def _short(value: Any) -> str:
     text = repr(value)
     return text if len(text) < 60 else text[:57] + "..."
-
-
-def ensure_no_error(context: Context, what: str) -> None:
-    err = context.gl_error()
-    if err:
-        raise GlslkitError(f"OpenGL reported {err} after {what}")

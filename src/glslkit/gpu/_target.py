@@ -131,10 +131,8 @@ class Target:
     ) -> DrawStats:
         """Draw `mesh` with `effect`; returns the primitives generated and GPU time."""
         mode, pv = self.prepare(effect, mesh, mode, instances, patch_vertices, uniforms)
-        filled = self._fill_conventions(effect, mesh, camera)
+        filled = self.conventions(effect, mesh, camera)
         try:
-            self._check_unset(effect)
-            effect.use_blocks()
             return self._submit(effect, mesh, mode, pv, instances, cull, depth_test, wireframe)
         finally:
             for name in filled:

@@ -363,11 +363,12 @@ def driver_layout(structure: BlockLayout, members: Mapping[str, Any], size: int)
     return BlockLayout(structure.decl, structure.decl.layout, fields, size, size, dropped)
 
 
-def _first_leaf(f: Field, name: str, members: Mapping[str, Any]) -> Any:
-    """The driver's entry for the first basic element inside `f` (named `name`), or None."""
+def _first_leaf(f: Field, name: str, members: Mapping[str, Any], index: str | None = None) -> Any:
+    """The driver's entry for the first basic element inside element `index` of `f` (default the
+    first element), named `name`; None if the driver dropped it."""
+    element = name + (index if index is not None else "[0]" * len(f.dims))
     if f.type is not None:
-        return members.get(name + "[0]" * len(f.dims))
-    element = name + "[0]" * len(f.dims)
+        return members.get(element)
     for c in f.children:
         hit = _first_leaf(c, f"{element}.{c.name}", members)
         if hit is not None:
@@ -390,7 +391,7 @@ def _relayout(f: Field, prefix: str, members: Mapping[str, Any], base: int) -> F
         if f.type is not None and d == len(f.dims) - 1:
             strides[d] = first.array_stride
             continue
-        second = _first_leaf_at(f, name, idx, members)
+        second = _first_leaf(f, name, members, "".join(idx))
         if second is not None:
             strides[d] = second.offset - first.offset
     if f.type is not None:
@@ -405,14 +406,3 @@ def _relayout(f: Field, prefix: str, members: Mapping[str, Any], base: int) -> F
     # children are relative to the element's first leaf, which stands for the element's start
     return Field(f.name, None, f.struct, f.dims, offset, f.align, f.size, tuple(strides), f.element_size, 0, False,
                  children, f.content)  # fmt: skip
-
-
-def _first_leaf_at(f: Field, name: str, idx: list[str], members: Mapping[str, Any]) -> Any:
-    element = name + "".join(idx)
-    if f.type is not None:
-        return members.get(element)
-    for c in f.children:
-        hit = _first_leaf(c, f"{element}.{c.name}", members)
-        if hit is not None:
-            return hit
-    return None

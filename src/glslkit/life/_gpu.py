@@ -18,7 +18,30 @@ def _board(state: np.ndarray) -> np.ndarray:
     return board
 
 
-class _PingPong:
+class _GpuLife:
+    """What every GPU variant shares: waiting for the GPU, owning its objects, `with`."""
+
+    gpu: Context
+
+    def _owned(self) -> tuple:
+        return ()
+
+    def finish(self) -> None:
+        self.gpu.finish()
+
+    def release(self) -> None:
+        for obj in self._owned():
+            if obj is not None:
+                obj.release()
+
+    def __enter__(self):  # noqa: ANN204
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
+class _PingPong(_GpuLife):
     """Two textures a pass reads from one and writes to the other."""
 
     reads_per_cell = 9.0
@@ -40,19 +63,8 @@ class _PingPong:
     def state(self) -> np.ndarray:
         return self.tex[self.current].read()[..., 0] > 0
 
-    def finish(self) -> None:
-        self.gpu.mgl.finish()
-
-    def release(self) -> None:
-        for t in (*self.targets, *self.tex, getattr(self, "fx", None)):
-            if t is not None:
-                t.release()
-
-    def __enter__(self):  # noqa: ANN204
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.release()
+    def _owned(self) -> tuple:
+        return (*self.targets, *self.tex, getattr(self, "fx", None))
 
 
 class FetchLife(_PingPong):
@@ -137,7 +149,7 @@ def unpack(packed: np.ndarray, width: int) -> np.ndarray:
     return bits[:, :width].astype(bool)
 
 
-class PackedLife:
+class PackedLife(_GpuLife):
     """32 cells per uint in a storage buffer, bit-sliced adders.
 
     Boards up to 32768 cells wide (1024 words) run several generations per dispatch in
@@ -236,16 +248,5 @@ class PackedLife:
         words = self.buffers[self.current].read(np.uint32)[: h * self.words]
         return unpack(words.reshape(h, self.words), w)
 
-    def finish(self) -> None:
-        self.gpu.mgl.finish()
-
-    def release(self) -> None:
-        for b in (*self.buffers, self.fx, self.single):
-            if b is not None:
-                b.release()
-
-    def __enter__(self):  # noqa: ANN204
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.release()
+    def _owned(self) -> tuple:
+        return (*self.buffers, self.fx, self.single)

@@ -89,15 +89,11 @@ def gl(_glslkit_session):  # noqa: ANN001, ANN201
     ctx = _glslkit_session
     ctx.activate()
     stale = ctx.gl_error()
-    before = {id(obj) for _, _, obj in ctx._objects.values()}
+    before = {id(obj) for _, _, obj in ctx.owned()}
     yield ctx
     ctx.activate()
     err = ctx.gl_error()
-    leaked = [
-        (kind, label, obj)
-        for kind, label, obj in list(ctx._objects.values())
-        if id(obj) not in before
-    ]
+    leaked = [(kind, label, obj) for kind, label, obj in ctx.owned() if id(obj) not in before]
     for _, _, obj in leaked:
         obj.release()
     problems = []
