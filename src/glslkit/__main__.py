@@ -1,5 +1,7 @@
+"""`python -m glslkit`: the same as the `glslkit` command."""
+
 import sys
 
-from .cli import main
+from .cli import console
 
-sys.exit(main())
+sys.exit(console())

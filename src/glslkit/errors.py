@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 __all__ = [
     "Diagnostic",
     "DriverError",
     "EffectError",
+    "GLError",
+    "GpuTimeout",
     "GlslkitError",
     "InputError",
     "LayoutError",
     "ShaderError",
     "UniformError",
+    "UsageError",
 ]
 
 
@@ -27,8 +30,10 @@ class Diagnostic:
     column: int | None = None
     stage: str | None = None
     source_line: str | None = None
+    detail: tuple[str, ...] = ()  # further lines of the same message (overload candidates)
+    raw_line: int | None = field(default=None, compare=False)  # the driver's own line number
 
-    def format(self) -> str:
+    def format(self, max_detail: int = 6) -> str:
         where = self.path or "<glslkit>"
         if self.line is not None:
             where += f":{self.line}"
@@ -43,6 +48,11 @@ class Diagnostic:
                 # Keep tabs so the caret lines up under the same glyph.
                 lead = "".join(c if c == "\t" else " " for c in self.source_line[: self.column - 1])
                 text += f"\n{' ' * 5} | {lead}^"
+        shown = self.detail[:max_detail]
+        for more in shown:
+            text += f"\n{' ' * 5} |   {more}"
+        if len(self.detail) > len(shown):
+            text += f"\n{' ' * 5} |   ... and {len(self.detail) - len(shown)} more"
         return text
 
 
@@ -55,13 +65,29 @@ class GlslkitError(Exception):
 class InputError(GlslkitError):
     """A file or value given by the user is wrong (missing, malformed, out of range)."""
 
-    def __init__(self, message: str, *, path: str | None = None, line: int | None = None):
+    def __init__(self, message: str, *, path: str | None = None, line: int | None = None,
+                 column: int | None = None):  # fmt: skip
+        self.message = message
         self.path = path
         self.line = line
-        where = ""
-        if path:
-            where = f"{path}:{line}: " if line else f"{path}: "
-        super().__init__(f"{where}{message}")
+        self.column = column
+        super().__init__(f"{self.where}: {message}" if self.where else message)
+
+    @property
+    def where(self) -> str:
+        """'path:line:col' as far as known, '' without a path."""
+        if not self.path:
+            return ""
+        out = self.path
+        if self.line:
+            out += f":{self.line}"
+            if self.column:
+                out += f":{self.column}"
+        return out
+
+    def format(self) -> str:
+        """One line in the compiler's shape: `path:line:col: error: message`."""
+        return f"{self.where}: error: {self.message}" if self.where else f"error: {self.message}"
 
 
 class EffectError(InputError):
@@ -88,6 +114,20 @@ class UniformError(InputError):
 
 class LayoutError(InputError):
     """A uniform or buffer block declaration cannot be laid out or packed."""
+
+
+class UsageError(GlslkitError):
+    """The invocation is wrong (a bad option value, a missing file): exit code 2."""
+
+    exit_code = 2
+
+
+class GLError(GlslkitError):
+    """The driver reported a GL error after an operation: the output cannot be trusted."""
+
+
+class GpuTimeout(GlslkitError):
+    """GPU work did not finish in the time allowed; the worker that ran it was stopped."""
 
 
 class DriverError(GlslkitError):

@@ -1,38 +1,174 @@
-"""Image files, written atomically: a failed write never destroys an earlier good file."""
+"""Image files, written atomically: a failed write never destroys an earlier good file.
+
+Every output is written to a hidden temporary file beside it and renamed over it only when
+it is complete (a symlinked output is written through: the link stays, its target is
+replaced; an existing file keeps its permissions). `Outputs` does the same for several files
+at once: each is checked before any GL work, all are written, then all are renamed.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
+import stat
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
 
+from ._files import read_bytes
 from .errors import InputError
 
-IMAGE_SUFFIXES = (".png", ".npy")
+TEMP_TAG = ".glslkit-"
+
+
+def _final(path: str | os.PathLike) -> Path:
+    """Where bytes for `path` really go: through symlinks, to the file they name."""
+    p = Path(path)
+    if p.is_symlink():
+        return Path(os.path.realpath(p))
+    return p
+
+
+def _why(exc: OSError) -> str:
+    if exc.errno == errno.ENOSPC:
+        return "the disk is full"
+    if exc.errno == errno.EROFS:
+        return "the filesystem is read-only"
+    if exc.errno in (errno.EACCES, errno.EPERM):
+        return "permission denied"
+    if exc.errno == errno.EISDIR:
+        return "is a folder"
+    return exc.strerror or str(exc)
+
+
+def check_writable(path: str | os.PathLike, suffixes: tuple[str, ...] | None = None,
+                   what: str = "output") -> Path:  # fmt: skip
+    """Refuse an output path before any work: wrong suffix, a folder, an unwritable place."""
+    p = Path(path)
+    if suffixes is not None and p.suffix.lower() not in suffixes:
+        raise InputError(f"cannot write {p.suffix or 'a file without a suffix'} for the {what}; "
+                         f"use {' or '.join(suffixes)}", path=str(path))  # fmt: skip
+    final = _final(p)
+    if final.is_dir():
+        raise InputError(f"is a folder; give a file name for the {what}", path=str(path))
+    parent = final.parent if str(final.parent) else Path(".")
+    probe = parent
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    if not probe.is_dir():
+        raise InputError(f"cannot write the {what}: {probe} is not a folder", path=str(path))
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise InputError(f"cannot write the {what}: {probe} is not writable", path=str(path))
+    if final.exists() and not stat.S_ISREG(final.stat().st_mode):
+        raise InputError(f"is not a regular file (a device or FIFO); glslkit writes files", path=str(path))
+    return final
+
+
+def _temp_beside(final: Path) -> Path:
+    try:
+        final.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{final.name}{TEMP_TAG}{os.getpid()}.",
+                                   suffix=final.suffix or ".tmp", dir=final.parent)  # fmt: skip
+    except OSError as exc:
+        raise InputError(f"cannot write: {_why(exc)}", path=str(final)) from None
+    os.close(fd)
+    return Path(tmp)
+
+
+def _commit(tmp: Path, final: Path) -> None:
+    try:
+        mode = stat.S_IMODE(final.stat().st_mode) if final.exists() else 0o666 & ~_umask()
+        os.chmod(tmp, mode)
+        os.replace(tmp, final)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise InputError(f"cannot write: {_why(exc)}", path=str(final)) from None
 
 
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """A temporary path beside `path`, renamed over it only if the block succeeds."""
-    final = Path(path)
-    if final.parent and not final.parent.exists():
-        final.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(
-        prefix=f".{final.name}.", suffix=final.suffix or ".tmp", dir=final.parent or "."
-    )
-    os.close(fd)
+    final = _final(path)
+    if final.is_dir():
+        raise InputError("is a folder, not a file name", path=str(path))
+    tmp = _temp_beside(final)
     try:
-        yield Path(tmp)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode
-        os.replace(tmp, final)
+        try:
+            yield tmp
+        except OSError as exc:
+            raise InputError(f"cannot write: {_why(exc)}", path=str(path)) from None
+        _commit(tmp, final)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+class Outputs:
+    """Several output files that appear together or not at all.
+
+    check() each path before any GL work; write() each into a temporary file; commit() renames
+    them all. If anything fails before commit, every temporary file is removed and no earlier
+    file is touched.
+    """
+
+    def __init__(self) -> None:
+        self.pending: list[tuple[Path, Path, str]] = []  # (tmp, final, as given)
+        self.checked: dict[str, Path] = {}
+
+    def check(self, path: str | os.PathLike, suffixes: tuple[str, ...] | None = None,
+              what: str = "output") -> Path:  # fmt: skip
+        final = check_writable(path, suffixes, what)
+        key = str(final.resolve()) if final.exists() else str(final.absolute())
+        if key in self.checked:
+            raise InputError(f"is given as two outputs ({what})", path=str(path))
+        self.checked[key] = final
+        return final
+
+    def write(self, path: str | os.PathLike, writer: Callable[[Path], object]) -> None:
+        final = _final(path)
+        tmp = _temp_beside(final)
+        self.pending.append((tmp, final, str(path)))
+        try:
+            writer(tmp)
+        except OSError as exc:
+            raise InputError(f"cannot write: {_why(exc)}", path=str(path)) from None
+
+    def commit(self) -> list[str]:
+        done = []
+        for tmp, final, shown in self.pending:
+            _commit(tmp, final)
+            done.append(shown)
+        self.pending.clear()
+        return done
+
+    def abort(self) -> None:
+        for tmp, _, _ in self.pending:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+        self.pending.clear()
+
+    def __enter__(self) -> Outputs:
+        return self
+
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        if exc_type is None:
+            self.commit()
+        else:
+            self.abort()
+
+
+def remove_orphans(paths: list[str | os.PathLike], pid: int) -> None:
+    """Delete the temporary files a killed worker `pid` left beside these outputs."""
+    for p in paths:
+        final = _final(p)
+        with contextlib.suppress(OSError):
+            for leftover in final.parent.glob(f".{final.name}{TEMP_TAG}{pid}.*"):
+                leftover.unlink()
 
 
 def _umask() -> int:
@@ -49,8 +185,16 @@ def to_uint8(image: np.ndarray) -> np.ndarray:
     return np.clip(image, 0, 255).astype(np.uint8)
 
 
-def save_png(image: np.ndarray, path: str | os.PathLike, *, bits: int = 8) -> Path:
-    """(H, W[, C]) top-row-first pixels to PNG; floats are clamped to [0, 1]."""
+def opaque(image: np.ndarray) -> np.ndarray:
+    """The picture as a screen shows it: alpha set to full (RGB kept)."""
+    arr = np.asarray(image)
+    if arr.ndim == 3 and arr.shape[2] == 4:
+        arr = arr.copy()
+        arr[..., 3] = 255 if arr.dtype == np.uint8 else (1.0 if np.issubdtype(arr.dtype, np.floating) else np.iinfo(arr.dtype).max)
+    return arr
+
+
+def _png_image(image: np.ndarray, bits: int, path: str | os.PathLike):  # noqa: ANN202 - a PIL image
     from PIL import Image
 
     arr = np.asarray(image)
@@ -62,44 +206,81 @@ def save_png(image: np.ndarray, path: str | os.PathLike, *, bits: int = 8) -> Pa
         if arr.ndim != 2:
             raise InputError("16-bit PNG is written for one-channel images only", path=str(path))
         if np.issubdtype(arr.dtype, np.floating):
-            arr = (np.clip(arr, 0, 1) * 65535 + 0.5).astype(np.uint16)
-        img = Image.fromarray(arr.astype(np.uint16))
-    else:
-        arr = to_uint8(arr)
-        if arr.ndim == 3 and arr.shape[2] == 2:
-            arr = np.concatenate([arr, np.zeros_like(arr[:, :, :1])], axis=2)
-        img = Image.fromarray(arr)
+            arr = (np.clip(np.nan_to_num(arr), 0, 1) * 65535 + 0.5).astype(np.uint16)
+        return Image.fromarray(arr.astype(np.uint16))
+    arr = to_uint8(arr)
+    if arr.ndim == 3 and arr.shape[2] == 2:
+        arr = np.concatenate([arr, np.zeros_like(arr[:, :, :1])], axis=2)
+    return Image.fromarray(arr)
+
+
+def write_png(image: np.ndarray, tmp: Path, *, bits: int = 8) -> None:
+    _png_image(image, bits, tmp).save(tmp, format="PNG")
+
+
+def save_png(image: np.ndarray, path: str | os.PathLike, *, bits: int = 8) -> Path:
+    """(H, W[, C]) top-row-first pixels to PNG; floats are clamped to [0, 1]."""
+    img = _png_image(image, bits, path)
     with atomic_path(path) as tmp:
         img.save(tmp, format="PNG")
     return Path(path)
 
 
+def write_image(image: np.ndarray, tmp: Path, suffix: str) -> None:
+    """By suffix: .png (8-bit), .npy (the raw array), into an already chosen file."""
+    if suffix == ".png":
+        write_png(image, tmp)
+    elif suffix == ".npy":
+        with open(tmp, "wb") as f:
+            np.save(f, image)
+    else:
+        raise InputError(f"cannot write {suffix or 'files without a suffix'}; use .png or .npy", path=str(tmp))
+
+
 def save_image(image: np.ndarray, path: str | os.PathLike) -> Path:
     """By suffix: .png (8-bit), .npy (the raw array)."""
     suffix = Path(path).suffix.lower()
-    if suffix == ".png":
-        return save_png(image, path)
-    if suffix == ".npy":
-        with atomic_path(path) as tmp, open(tmp, "wb") as f:
-            np.save(f, image)
-        return Path(path)
-    raise InputError(
-        f"cannot write {suffix or 'files without a suffix'}; use .png or .npy", path=str(path)
-    )
+    if suffix not in (".png", ".npy"):
+        raise InputError(f"cannot write {suffix or 'files without a suffix'}; use .png or .npy", path=str(path))
+    with atomic_path(path) as tmp:
+        write_image(image, tmp, suffix)
+    return Path(path)
 
 
-def load_image(path: str | os.PathLike) -> np.ndarray:
+def load_image(path: str | os.PathLike, *, max_side: int = 16384) -> np.ndarray:
+    """An image file as (H, W[, C]) uint8 (or uint16 for 16-bit grey), top row first."""
+    import io
+
     from PIL import Image
 
+    data = read_bytes(path, "image")
     try:
-        with Image.open(path) as img:
+        with Image.open(io.BytesIO(data)) as img:
+            w, h = img.size
+            if max(w, h) > max_side:
+                raise InputError(f"is {w}x{h}; textures here are at most {max_side} a side", path=str(path))
+            Image.MAX_IMAGE_PIXELS = max(Image.MAX_IMAGE_PIXELS or 0, max_side * max_side)
             return np.asarray(
                 img.convert("RGBA") if img.mode not in ("RGBA", "RGB", "L", "I;16") else img
             )
-    except FileNotFoundError:
-        raise InputError("image file not found", path=str(path)) from None
-    except OSError as exc:
+    except InputError:
+        raise
+    except Exception as exc:  # PIL raises OSError, ValueError, DecompressionBombError, SyntaxError...
         raise InputError(f"cannot read image: {exc}", path=str(path)) from None
+
+
+def load_array(path: str | os.PathLike) -> np.ndarray:
+    """A .npy file (no pickles), size-limited."""
+    import io
+
+    data = read_bytes(path, "array")
+    try:
+        arr = np.load(io.BytesIO(data), allow_pickle=False)
+    except Exception as exc:  # noqa: BLE001 - numpy raises ValueError, EOFError, ...
+        raise InputError(f"cannot read a .npy array: {exc}", path=str(path)) from None
+    if not isinstance(arr, np.ndarray) or arr.dtype.kind not in "biuf":
+        raise InputError("holds no numeric array", path=str(path))
+    return arr
 
 
 def contact_sheet(
@@ -109,93 +290,169 @@ def contact_sheet(
     title: str | None = None,
     pad: int = 6,
     background: tuple[int, int, int] = (24, 24, 28),
+    font_size: int | None = None,
 ) -> np.ndarray:
-    """Panels of equal size in a grid, each with its label underneath; RGB uint8."""
+    """Panels of equal size in a grid, each with its label underneath (wrapped, never cut); RGB."""
     from PIL import Image, ImageDraw, ImageFont
 
     h, w = panels[0][0].shape[:2]
-    font = ImageFont.load_default(size=max(9, min(13, w // 20)))  # the default 10 px drops spaces
-    label_h = 18
-    title_h = 24 if title else 0
+    size = font_size or max(11, min(15, w // 18))
+    font = ImageFont.load_default(size=size)
+    wrapped = [_wrap(label, font, w - 4) for _, label in panels]
+    line_h = size + 4
+    label_h = max(1, max(len(lines) for lines in wrapped)) * line_h + 4
+    title_lines = _wrap(title, font, columns * (w + pad) - pad) if title else []
+    title_h = len(title_lines) * line_h + 6 if title else 0
     rows = (len(panels) + columns - 1) // columns
     sheet = Image.new(
         "RGB", (columns * (w + pad) + pad, title_h + rows * (h + label_h + pad) + pad), background
     )
     draw = ImageDraw.Draw(sheet)
-    if title:
-        draw.text((pad, 5), title, fill=(235, 235, 235), font=font)
-    for i, (img, label) in enumerate(panels):
+    for i, line in enumerate(title_lines):
+        draw.text((pad, 5 + i * line_h), line, fill=(235, 235, 235), font=font)
+    for i, (img, _label) in enumerate(panels):
         x = pad + (i % columns) * (w + pad)
         y = title_h + pad + (i // columns) * (h + label_h + pad)
-        sheet.paste(Image.fromarray(to_uint8(img)[..., :3]), (x, y))
-        while len(label) > 4 and font.getlength(label) > w - 4:
-            label = label[:-2].rstrip() + "…"
-        draw.text((x + 2, y + h + 2), label, fill=(220, 220, 220), font=font)
+        sheet.paste(Image.fromarray(to_uint8(opaque(img))[..., :3]), (x, y))
+        for k, line in enumerate(wrapped[i]):
+            draw.text((x + 2, y + h + 2 + k * line_h), line, fill=(220, 220, 220), font=font)
     return np.asarray(sheet)
+
+
+def _wrap(text: str, font: object, width: int) -> list[str]:
+    words = text.split()
+    lines: list[str] = []
+    cur = ""
+    for word in words:
+        trial = f"{cur} {word}".strip()
+        if font.getlength(trial) <= width or not cur:  # type: ignore[attr-defined]
+            cur = trial
+        else:
+            lines.append(cur)
+            cur = word
+    if cur:
+        lines.append(cur)
+    return lines or [""]
+
+
+class Animation:
+    """Frames streamed to a GIF or an MP4 as they come (memory stays at one frame for MP4),
+    written to a temporary file and renamed on close()."""
+
+    def __init__(self, path: str | os.PathLike, fps: float = 30.0, outputs: Outputs | None = None):
+        self.path = Path(path)
+        self.suffix = self.path.suffix.lower()
+        if self.suffix not in (".gif", ".mp4"):
+            raise InputError(
+                f"animations are written as .gif or .mp4, not {self.suffix or 'no suffix'}", path=str(path)
+            )
+        if not (0.1 <= fps <= 1000):
+            raise InputError(f"{fps:g} frames per second: use 0.1..1000", path=str(path))
+        self.fps = fps
+        self.count = 0
+        self._gif: list = []
+        self._writer = None
+        self._outputs = outputs or Outputs()
+        self._own_outputs = outputs is None
+        self._tmp: Path | None = None
+        if self.suffix == ".mp4":
+            try:
+                import imageio.v2  # noqa: F401
+                import imageio_ffmpeg  # noqa: F401
+            except ImportError:
+                raise InputError(
+                    "MP4 output needs imageio and imageio-ffmpeg: pip install 'glslkit[video]'",
+                    path=str(path),
+                ) from None
+
+    def add(self, frame: np.ndarray) -> None:
+        from PIL import Image
+
+        rgb = to_uint8(opaque(frame))[..., :3]
+        self.count += 1
+        if self.suffix == ".gif":
+            self._gif.append(Image.fromarray(rgb).quantize(colors=256, method=Image.Quantize.MEDIANCUT))
+            return
+        if self._writer is None:
+            import imageio.v2 as imageio
+
+            self._outputs.write(self.path, self._open)
+            assert self._tmp is not None
+            self._writer = imageio.get_writer(str(self._tmp), format="FFMPEG", mode="I", fps=self.fps,
+                                              codec="libx264", pixelformat="yuv420p", macro_block_size=1)  # fmt: skip
+            self._shape = rgb.shape
+        h, w = self._shape[:2]
+        ph, pw = h + (h % 2), w + (w % 2)  # yuv420p needs even sides; pad by one pixel
+        if (ph, pw) != (h, w):
+            rgb = np.pad(rgb, ((0, ph - h), (0, pw - w), (0, 0)), mode="edge")
+        self._writer.append_data(rgb)
+
+    def _open(self, tmp: Path) -> None:
+        self._tmp = tmp
+
+    def close(self) -> None:
+        """Finish the file (committed now if this animation owns its Outputs)."""
+        if self.count == 0:
+            raise InputError("no frames to write", path=str(self.path))
+        if self.suffix == ".gif":
+            first, rest = self._gif[0], self._gif[1:]
+
+            def write(tmp: Path) -> None:
+                first.save(tmp, format="GIF", save_all=True, append_images=rest,
+                           duration=max(1, int(1000 / self.fps)), loop=0)  # fmt: skip
+
+            self._outputs.write(self.path, write)
+            self._gif = []
+        elif self._writer is not None:
+            self._writer.close()
+            self._writer = None
+        if self._own_outputs:
+            self._outputs.commit()
+
+    def abort(self) -> None:
+        if self._writer is not None:
+            with contextlib.suppress(Exception):
+                self._writer.close()
+            self._writer = None
+        self._outputs.abort()
 
 
 def save_gif(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 20.0) -> Path:
     """An animated GIF (loops forever), written atomically."""
-    from PIL import Image
-
-    if not frames:
-        raise InputError("no frames to write", path=str(path))
-    images = [Image.fromarray(to_uint8(f)[..., :3]) for f in frames]
-    with atomic_path(path) as tmp:
-        images[0].save(
-            tmp,
-            format="GIF",
-            save_all=True,
-            append_images=images[1:],
-            duration=int(1000 / fps),
-            loop=0,
-        )
-    return Path(path)
+    return save_animation(frames, path, fps)
 
 
 def save_video(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 30.0) -> Path:
     """An H.264 MP4 through imageio's ffmpeg (the imageio-ffmpeg wheel), written atomically."""
+    return save_animation(frames, path, fps)
+
+
+def save_animation(frames, path: str | os.PathLike, fps: float = 30.0) -> Path:  # noqa: ANN001
+    """Frames (a list or any iterable) to .gif or .mp4."""
+    anim = Animation(path, fps)
     try:
-        import imageio.v2 as imageio
-    except ImportError:
-        raise InputError(
-            "MP4 output needs imageio and imageio-ffmpeg: pip install 'glslkit[video]'",
-            path=str(path),
-        ) from None
-    if not frames:
-        raise InputError("no frames to write", path=str(path))
-    with atomic_path(path) as tmp:
-        # yuv420p needs even sides; pad by one pixel where needed
-        h, w = frames[0].shape[:2]
-        ph, pw = h + (h % 2), w + (w % 2)
-        with imageio.get_writer(str(tmp), format="FFMPEG", mode="I", fps=fps, codec="libx264",
-                                pixelformat="yuv420p", macro_block_size=1) as writer:  # fmt: skip
-            for f in frames:
-                rgb = to_uint8(f)[..., :3]
-                if (ph, pw) != (h, w):
-                    rgb = np.pad(rgb, ((0, ph - h), (0, pw - w), (0, 0)), mode="edge")
-                writer.append_data(rgb)
+        for f in frames:
+            anim.add(f)
+        anim.close()
+    except BaseException:
+        anim.abort()
+        raise
     return Path(path)
-
-
-def save_animation(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 30.0) -> Path:
-    suffix = Path(path).suffix.lower()
-    if suffix == ".gif":
-        return save_gif(frames, path, fps)
-    if suffix == ".mp4":
-        return save_video(frames, path, fps)
-    raise InputError(
-        f"animations are written as .gif or .mp4, not {suffix or 'no suffix'}", path=str(path)
-    )
 
 
 def depth_png(depth: np.ndarray, path: str | os.PathLike) -> Path:
     """Depth normalised to its own range (the far plane, 1.0, left white) as a 16-bit PNG."""
+    with atomic_path(path) as tmp:
+        write_depth_png(depth, tmp)
+    return Path(path)
+
+
+def write_depth_png(depth: np.ndarray, tmp: Path) -> None:
     d = np.asarray(depth, dtype=np.float64)
     near = d[d < 1.0]
     lo, hi = (near.min(), near.max()) if near.size else (0.0, 1.0)
     norm = np.where(d < 1.0, (d - lo) / max(hi - lo, 1e-12), 1.0)
-    return save_png(norm.astype(np.float32), path, bits=16)
+    write_png(norm.astype(np.float32), tmp, bits=16)
 
 
 def video_available() -> bool:

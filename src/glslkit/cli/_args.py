@@ -1,21 +1,36 @@
-"""Typed argument values, parsed once and rejected with a clear message."""
+"""Typed argument values, parsed once and rejected with a clear message (exit 2)."""
 
 from __future__ import annotations
 
 import argparse
+import math
 import re
+
+MAX_SIDE = 1 << 15
 
 
 def size(text: str) -> tuple[int, int]:
-    m = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text)
-    if not m or int(m.group(1)) < 1 or int(m.group(2)) < 1:
+    """WIDTHxHEIGHT, or N for a square."""
+    m = re.fullmatch(r"\s*(\d+)\s*(?:[xX]\s*(\d+))?\s*", text)
+    if not m:
         raise argparse.ArgumentTypeError(
-            f"{text!r} is not a size; write WIDTHxHEIGHT, e.g. 512x512"
+            f"{text!r} is not a size; write WIDTHxHEIGHT (e.g. 512x512) or N for a square"
         )
-    w, h = int(m.group(1)), int(m.group(2))
-    if w > 16384 or h > 16384:
-        raise argparse.ArgumentTypeError(f"{text!r}: at most 16384 on a side")
+    w = int(m.group(1))
+    h = int(m.group(2)) if m.group(2) else w
+    if w < 1 or h < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: both sides must be at least 1")
+    if w > MAX_SIDE or h > MAX_SIDE:
+        raise argparse.ArgumentTypeError(f"{text!r}: at most {MAX_SIDE} on a side")
     return w, h
+
+
+def side(text: str) -> int:
+    """N, or NxN: one side of a square."""
+    w, h = size(text)
+    if w != h:
+        raise argparse.ArgumentTypeError(f"{text!r}: this takes a square, N or NxN")
+    return w
 
 
 def _number(text: str) -> float | int:
@@ -34,13 +49,18 @@ def _number(text: str) -> float | int:
         raise argparse.ArgumentTypeError(f"{text.strip()!r} is not a number") from None
 
 
+_NAME = re.compile(r"[A-Za-z_]\w*(\[\d+\])?(\.[A-Za-z_]\w*(\[\d+\])*)*")
+
+
 def assignment(text: str) -> tuple[str, float | int | list[float | int]]:
-    """NAME=VALUE with VALUE a number, 'true'/'false', or a comma list (vectors, matrices)."""
+    """NAME=VALUE with VALUE a number, 'true'/'false', or a comma list (vectors, matrices);
+    NAME may be Block.member or block[1].member."""
     name, sep, value = text.partition("=")
     name = name.strip()
-    if not sep or not re.fullmatch(r"[A-Za-z_][\w.\[\]]*", name) or not value.strip():
+    if not sep or not _NAME.fullmatch(name) or not value.strip():
         raise argparse.ArgumentTypeError(
-            f"{text!r}: write NAME=VALUE, e.g. --set radius=1.5 or --set color=1,0,0"
+            f"{text!r}: write NAME=VALUE, e.g. --set radius=1.5, --set color=1,0,0 or "
+            "--set Transform.MVP=..."
         )
     parts = [p for p in re.split(r"[,\s]+", value.strip().strip("()[]")) if p]
     values = [_number(p) for p in parts]
@@ -53,6 +73,8 @@ def define(text: str) -> tuple[str, str | None]:
         raise argparse.ArgumentTypeError(
             f"{text!r}: write NAME or NAME=VALUE, e.g. --define SAMPLES=16"
         )
+    if sep and (not value.isprintable() or not value.isascii()):
+        raise argparse.ArgumentTypeError(f"{text!r}: a macro value is printable ASCII on one line")
     return name.strip(), (value if sep else None)
 
 
@@ -64,6 +86,44 @@ def positive(text: str) -> int:
     if n < 1:
         raise argparse.ArgumentTypeError(f"{n}: must be at least 1")
     return n
+
+
+def count(text: str) -> int:
+    """A whole number, 0 or more."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"{n}: must be 0 or more")
+    return n
+
+
+def samples(text: str) -> int:
+    n = count(text)
+    if n and n & (n - 1):
+        raise argparse.ArgumentTypeError(f"{n} samples: use 0 (off) or a power of two (2, 4, 8, 16)")
+    return n
+
+
+def fps(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of frames per second") from None
+    if not math.isfinite(v) or not 0.1 <= v <= 1000:
+        raise argparse.ArgumentTypeError(f"{text!r}: frames per second must be within 0.1..1000")
+    return v
+
+
+def seconds(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not math.isfinite(v) or v < 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: seconds must be 0 or more (0: no limit)")
+    return v
 
 
 def device(text: str) -> str:
@@ -80,18 +140,89 @@ def color(text: str) -> tuple[float, float, float, float]:
         parts = [float(p) for p in text.replace(" ", "").split(",") if p]
     except ValueError:
         parts = []
-    if len(parts) not in (3, 4):
+    if len(parts) not in (3, 4) or not all(math.isfinite(p) for p in parts):
         raise argparse.ArgumentTypeError(f"{text!r}: write R,G,B or R,G,B,A with values in 0..1")
     return (*parts, 1.0)[:4] if len(parts) == 3 else tuple(parts)  # type: ignore[return-value]
 
 
 def named_path(text: str) -> tuple[str, str]:
     name, sep, path = text.partition("=")
-    if not sep or not re.fullmatch(r"[A-Za-z_]\w*", name.strip()) or not path.strip():
-        raise argparse.ArgumentTypeError(
-            f"{text!r}: write NAME=PATH, e.g. --texture tex=checker.png"
-        )
+    if not sep or not re.fullmatch(r"[A-Za-z_][\w.]*", name.strip()) or not path.strip():
+        raise argparse.ArgumentTypeError(f"{text!r}: write NAME=PATH, e.g. --texture tex=checker.png")
     return name.strip(), path.strip()
+
+
+def file_stage(text: str) -> tuple[str, str]:
+    """FILE=STAGE or FILE:STAGE (--stage shader.glsl=tesc)."""
+    from ..source import STAGE_WORDS
+
+    for sep in ("=", ":"):
+        path, found, word = text.rpartition(sep)
+        if found and word.strip().lower() in STAGE_WORDS:
+            return path.strip(), word.strip().lower()
+    raise argparse.ArgumentTypeError(
+        f"{text!r}: write FILE=STAGE with STAGE one of vert, tesc, tese, geom, frag, comp"
+    )
+
+
+def section(text: str) -> tuple[str, str]:
+    """STAGE=SECTION (--section TessEval=FlatTessEval)."""
+    stage, sep, name = text.partition("=")
+    if not sep or not stage.strip() or not re.fullmatch(r"[A-Za-z][\w.]*", name.strip()):
+        raise argparse.ArgumentTypeError(f"{text!r}: write STAGE=SECTION, e.g. --section TessEval=FlatTessEval")
+    return stage.strip(), name.strip()
+
+
+def binding(text: str) -> tuple[str, str]:
+    """NAME=ROLE (--bind u_world=model)."""
+    from ..geometry._conventions import ROLES
+
+    name, sep, role = text.partition("=")
+    role = role.strip().lower()
+    if not sep or not _NAME.fullmatch(name.strip()) or role not in ROLES:
+        raise argparse.ArgumentTypeError(f"{text!r}: write NAME=ROLE with ROLE one of {', '.join(ROLES)}")
+    return name.strip(), role
+
+
+def attribute(text: str) -> tuple[str, str, int]:
+    """NAME=FILE.npy[:DIVISOR]."""
+    name, sep, rest = text.partition("=")
+    path, colon, div = rest.rpartition(":")
+    if not colon or not div.strip().isdigit():
+        path, div = rest, "0"
+    if not sep or not re.fullmatch(r"[A-Za-z_]\w*", name.strip()) or not path.strip():
+        raise argparse.ArgumentTypeError(f"{text!r}: write NAME=FILE.npy or NAME=FILE.npy:1 (per instance)")
+    return name.strip(), path.strip(), int(div)
+
+
+def buffer_spec(text: str) -> tuple[str, str]:
+    """NAME=FILE.npy or NAME=BYTES (an SSBO's initial contents or size)."""
+    return named_path(text)
+
+
+def image_spec(text: str) -> tuple[str, tuple[int, int], str]:
+    """NAME=WxH:FORMAT (--image dst=512x512:rgba32f)."""
+    from ..gpu import FORMATS
+
+    name, sep, rest = text.partition("=")
+    dims, colon, fmt = rest.partition(":")
+    fmt = fmt.strip() or "rgba32f"
+    if not sep or not re.fullmatch(r"[A-Za-z_]\w*", name.strip()) or fmt not in FORMATS:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: write NAME=WxH:FORMAT with FORMAT one of {', '.join(FORMATS)}"
+        )
+    return name.strip(), size(dims), fmt
+
+
+def groups(text: str) -> tuple[int, int, int]:
+    parts = [p for p in re.split(r"[,x\s]+", text.strip()) if p]
+    try:
+        values = [int(p) for p in parts]
+    except ValueError:
+        values = []
+    if not 1 <= len(values) <= 3 or min(values) < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: write X[,Y[,Z]] work groups, each at least 1")
+    return (*values, 1, 1)[:3]  # type: ignore[return-value]
 
 
 def orbit(text: str) -> tuple[float, float]:
@@ -101,6 +232,59 @@ def orbit(text: str) -> tuple[float, float]:
         raise argparse.ArgumentTypeError(
             f"{text!r}: write AZIMUTH,ELEVATION in degrees, e.g. 30,20"
         ) from None
+    if not (math.isfinite(az) and math.isfinite(el)):
+        raise argparse.ArgumentTypeError(f"{text!r}: angles must be finite numbers")
     if not -90 <= el <= 90:
         raise argparse.ArgumentTypeError(f"elevation {el:g}: must be within -90..90 degrees")
     return az, el
+
+
+def radius(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(v) or v <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: the radius must be a positive number")
+    return v
+
+
+def up(text: str) -> tuple[float, float, float]:
+    t = text.strip().lower()
+    axes = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0),
+            "-x": (-1.0, 0.0, 0.0), "-y": (0.0, -1.0, 0.0), "-z": (0.0, 0.0, -1.0)}  # fmt: skip
+    if t in axes:
+        return axes[t]
+    try:
+        v = tuple(float(p) for p in t.split(","))
+    except ValueError:
+        v = ()
+    if len(v) != 3 or not all(math.isfinite(c) for c in v) or math.hypot(*v) == 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: write x, y, z, -z ... or a vector X,Y,Z")
+    return v  # type: ignore[return-value]
+
+
+def sweep(text: str) -> tuple[str, list[float]]:
+    """NAME=A..B[:STEP] or NAME=v1,v2,v3."""
+    name, sep, spec = text.partition("=")
+    if not sep or not _NAME.fullmatch(name.strip()):
+        raise argparse.ArgumentTypeError(f"{text!r}: write NAME=A..B[:STEP] or NAME=V1,V2,...")
+    m = re.fullmatch(r"\s*([-+0-9.eE]+)\s*\.\.\s*([-+0-9.eE]+)\s*(?::\s*([-+0-9.eE]+))?\s*", spec)
+    try:
+        if m:
+            a, b = float(m.group(1)), float(m.group(2))
+            step = float(m.group(3)) if m.group(3) else 1.0
+            if step <= 0 or not all(map(math.isfinite, (a, b, step))):
+                raise ValueError
+            n = int(math.floor((b - a) / step + 1e-9)) + 1
+            if n < 1 or n > 100_000:
+                raise ValueError
+            values = [a + i * step for i in range(n)]
+        else:
+            values = [float(v) for v in spec.split(",") if v.strip()]
+            if not values or not all(map(math.isfinite, values)):
+                raise ValueError
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: write NAME=A..B[:STEP] (A <= B, STEP > 0) or NAME=V1,V2,...") from None
+    values = [int(v) if float(v).is_integer() else v for v in values]
+    return name.strip(), values

@@ -7,32 +7,45 @@ from typing import Literal
 
 import numpy as np
 
+from ..errors import InputError
+
 Primitive = Literal["points", "lines", "triangles", "patches"]
 ATTRIBUTES = ("position", "normal", "texcoord", "color")
 
 
 @dataclass(frozen=True, eq=False)
 class Mesh:
-    """Vertex attributes (float32 arrays, one row a vertex), optional indices, a primitive."""
+    """Vertex attributes (one row a vertex), optional indices, a primitive.
+
+    Attributes are float32 (or int32/uint32 for integer inputs). An attribute with a divisor
+    in `divisors` advances per instance (glVertexAttribDivisor) and may have any row count.
+    glslkit keeps a mesh's buffers on the GPU between draws: treat its arrays as read-only.
+    """
 
     name: str
     attributes: dict[str, np.ndarray]
     indices: np.ndarray | None = None
     primitive: Primitive = "triangles"
     patch_size: int = 3  # vertices per primitive when drawn as patches
-    notes: tuple[str, ...] = field(default=())
+    divisors: dict[str, int] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if "position" not in self.attributes:
-            raise ValueError(f"mesh {self.name!r} has no 'position' attribute")
+            raise InputError(f"mesh {self.name!r} has no 'position' attribute")
         n = len(self.attributes["position"])
         for key, arr in self.attributes.items():
-            if arr.ndim != 2 or len(arr) != n:
-                raise ValueError(
+            per_instance = self.divisors.get(key, 0) > 0
+            if arr.ndim != 2 or (len(arr) != n and not per_instance):
+                raise InputError(
                     f"mesh {self.name!r}: attribute {key!r} has shape {arr.shape}, expected ({n}, k)"
                 )
-        if self.indices is not None and len(self.indices) and int(self.indices.max()) >= n:
-            raise ValueError(f"mesh {self.name!r}: index {int(self.indices.max())} >= {n} vertices")
+            if arr.dtype.kind == "f" and not np.all(np.isfinite(arr)):
+                raise InputError(f"mesh {self.name!r}: attribute {key!r} holds NaN or infinity")
+        if self.indices is not None and len(self.indices):
+            if int(self.indices.min()) < 0 or int(self.indices.max()) >= n:
+                raise InputError(
+                    f"mesh {self.name!r}: index {int(self.indices.max())} is outside its {n} vertices"
+                )
 
     @property
     def positions(self) -> np.ndarray:
@@ -68,12 +81,20 @@ def make_mesh(
     *,
     normals: np.ndarray | None = None,
     texcoords: np.ndarray | None = None,
-    colors: np.ndarray | None = None,
+    colors: np.ndarray | str | None = None,
     indices: np.ndarray | None = None,
     primitive: Primitive = "triangles",
     patch_size: int = 3,
 ) -> Mesh:
+    """A mesh from arrays; colors="auto" gives each vertex 0.5 + 0.5 * its normal (or position)."""
     attrs = {"position": np.ascontiguousarray(positions, dtype=np.float32)}
+    if isinstance(colors, str):
+        basis = normals if normals is not None else attrs["position"][:, :3]
+        basis = np.asarray(basis, dtype=np.float64)
+        if normals is None:
+            span = np.ptp(basis, axis=0)
+            basis = (basis - basis.min(axis=0)) / np.where(span > 0, span, 1) * 2 - 1
+        colors = np.concatenate([0.5 + 0.5 * basis[:, :3], np.ones((len(basis), 1))], axis=1)
     for key, arr in (("normal", normals), ("texcoord", texcoords), ("color", colors)):
         if arr is not None:
             attrs[key] = np.ascontiguousarray(arr, dtype=np.float32)

@@ -1,32 +1,39 @@
-"""Everything that talks to OpenGL: context, programs, targets, queries."""
+"""Everything that talks to OpenGL: context, programs, draw plans, targets, textures, buffers."""
 
-from ..glsltypes import GlslType, glsl_type
-from ._bind import MODES, attribute_key
+from ._bind import MODES
+from ._buffer import BlockBuffer
 from ._capture import Capture
 from ._context import Caps, Context, describe_probe
-from ._egl import EglDevice, probe
+from ._introspect import compare_layout, verify_layouts
+from ._mesh import GpuMesh
+from ._plan import DrawPlan
 from ._program import AttributeInfo, Effect, GlslkitWarning, UniformInfo
 from ._query import DrawStats
-from ._target import FORMATS, Target, TargetSpec, projected_radius_px
+from ._resource import ReleasedError
+from ._target import FORMATS, Target, TargetSpec
+from ._texture import Buffer, Texture, TextureStack
 
 __all__ = [
     "FORMATS",
     "MODES",
     "AttributeInfo",
+    "BlockBuffer",
+    "Buffer",
     "Capture",
     "Caps",
     "Context",
+    "DrawPlan",
     "DrawStats",
     "Effect",
-    "EglDevice",
-    "GlslType",
     "GlslkitWarning",
+    "GpuMesh",
+    "ReleasedError",
     "Target",
     "TargetSpec",
+    "Texture",
+    "TextureStack",
     "UniformInfo",
-    "attribute_key",
+    "compare_layout",
     "describe_probe",
-    "glsl_type",
-    "probe",
-    "projected_radius_px",
+    "verify_layouts",
 ]

@@ -7,20 +7,23 @@ import re
 from ..errors import InputError
 from ..geometry import Mesh
 
-_PREFIXES = ("in_", "a_", "v_", "i_", "attr_", "vertex_", "in", "a", "v", "i", "attr")
+_PREFIXES = ("in_", "a_", "v_", "i_", "attr_", "vertex_", "vs_", "in", "a", "v", "i", "attr", "vertex")
 _ALIASES = {
     "position": "position", "pos": "position", "vertex": "position", "p": "position", "vert": "position",
-    "normal": "normal", "norm": "normal", "n": "normal", "normals": "normal",
-    "texcoord": "texcoord", "texcoords": "texcoord", "texcoord0": "texcoord", "uv": "texcoord",
-    "st": "texcoord", "tex": "texcoord", "texturecoord": "texcoord", "uv0": "texcoord",
-    "color": "color", "colour": "color", "col": "color", "color0": "color", "rgba": "color",
+    "positions": "position", "xyz": "position", "coord": "position", "coords": "position",
+    "normal": "normal", "norm": "normal", "n": "normal", "normals": "normal", "nrm": "normal",
+    "texcoord": "texcoord", "texcoords": "texcoord", "uv": "texcoord", "st": "texcoord",
+    "tex": "texcoord", "texturecoord": "texcoord", "texturecoords": "texcoord", "texcoordinate": "texcoord",
+    "texturecoordinate": "texcoord", "tc": "texcoord", "uvs": "texcoord",
+    "color": "color", "colour": "color", "col": "color", "rgba": "color", "colors": "color",
+    "colours": "color", "rgb": "color", "vertexcolor": "color",
 }  # fmt: skip
-LOCATION_CONVENTION = {0: "position", 1: "normal", 2: "texcoord", 3: "color"}
 
 
 def attribute_key(name: str) -> str | None:
-    """'in_Position', 'inPosition', 'aPos', 'a_position', 'position' -> 'position'."""
+    """'in_Position', 'inPosition', 'aPos', 'a_position', 'in_texcoord_0', 'Texcoord' -> a mesh key."""
     base = re.sub(r"\[\d*\]$", "", name)
+    base = re.sub(r"_?\d+$", "", base) or base  # in_texcoord_0, uv0, Color0
     candidates = [base]
     for prefix in _PREFIXES:
         if base.startswith(prefix) and len(base) > len(prefix):
@@ -35,26 +38,42 @@ def attribute_key(name: str) -> str | None:
 
 
 def match_attributes(
-    attributes: dict[str, tuple[int, bool]], mesh: Mesh, explicit: set[str], effect_name: str
-) -> dict[str, str]:
-    """Vertex input name -> mesh attribute key; `attributes` maps name -> (location, _)."""
+    attributes: dict[str, int], mesh: Mesh, effect_name: str
+) -> tuple[dict[str, str], list[str]]:
+    """(vertex input name -> mesh attribute key, notes); `attributes` maps name -> location.
+
+    An input is fed by its own name (custom --attr arrays), else by what its name means
+    (in_Position, aPos, Texcoord...). A name that means nothing is fed the position only at
+    location 0; anywhere else it is an error rather than a guess (a tutorial's `aOffset` at
+    location 2 is not a texcoord).
+    """
     out: dict[str, str] = {}
-    for name, (location, _) in attributes.items():
+    notes: list[str] = []
+    for name, location in attributes.items():
         if name.startswith("gl_"):
             continue
+        if name in mesh.attributes:
+            out[name] = name
+            continue
         key = attribute_key(name)
-        if (key is None or key not in mesh.attributes) and name in explicit:
-            key = LOCATION_CONVENTION.get(location, key)
-        if key is None or key not in mesh.attributes:
-            has = ", ".join(f"{k} ({v.shape[1]})" for k, v in mesh.attributes.items())
-            why = f"it reads as '{key}'" if key else "its name matches no mesh attribute"
+        if key is None and location == 0:
+            key = "position"
+            notes.append(f"vertex input '{name}' at location 0 is fed the mesh's positions")
+        has = ", ".join(f"{k} ({v.shape[1]})" for k, v in mesh.attributes.items())
+        if key is None:
             raise InputError(
-                f"{effect_name}: vertex input '{name}' cannot be fed from mesh '{mesh.name}' ({why}); "
-                f"the mesh has: {has}. Name the input after one of them (in_Position, in_Normal, "
-                "in_TexCoord, in_Color) or give it layout(location=0..3)"
+                f"{effect_name}: vertex input '{name}' (location {location}) matches no attribute "
+                f"of mesh '{mesh.name}' (it has: {has}). Give it an array with "
+                f"--attr {name}=FILE.npy[:DIVISOR] (per instance with a divisor), or name it after "
+                "one of position, normal, texcoord, color (in_Position, aNormal, ...)"
+            )
+        if key not in mesh.attributes:
+            raise InputError(
+                f"{effect_name}: vertex input '{name}' reads as the mesh's {key}, and mesh "
+                f"'{mesh.name}' has none (it has: {has}); use a mesh with {key}s or --attr {name}=FILE.npy"
             )
         out[name] = key
-    return out
+    return out, notes
 
 
 MODES = (

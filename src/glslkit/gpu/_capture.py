@@ -16,6 +16,7 @@ import numpy as np
 from ..errors import InputError
 from ..geometry import Mesh, OrbitCamera
 from ..glsltypes import GLSL_TYPES
+from ._plan import auto_blocks
 from ._query import Queries
 
 if TYPE_CHECKING:
@@ -27,11 +28,6 @@ GL_RASTERIZER_DISCARD = 0x8C89
 GL_PATCH_VERTICES = 0x8E72
 GL_UNSIGNED_INT = 0x1405
 GL_POINTS, GL_LINES, GL_TRIANGLES = 0, 1, 4
-MODE_ENUMS = {
-    "points": 0, "lines": 1, "line_loop": 2, "line_strip": 3, "triangles": 4, "triangle_strip": 5,
-    "triangle_fan": 6, "lines_adjacency": 10, "line_strip_adjacency": 11, "triangles_adjacency": 12,
-    "triangle_strip_adjacency": 13, "patches": 14,
-}  # fmt: skip
 PRIMITIVE_NAMES = {GL_POINTS: "points", GL_LINES: "lines", GL_TRIANGLES: "triangles"}
 VERTICES_PER = {GL_POINTS: 1, GL_LINES: 2, GL_TRIANGLES: 3}
 _DTYPES = {"float": np.float32, "int": np.int32, "uint": np.uint32, "double": np.float64}
@@ -100,14 +96,23 @@ def last_stage(effect: Effect) -> str:
 
 
 def capture_varyings(effect: Effect) -> list[tuple[str, int, str]]:
-    """(name, components, scalar base) of every `out` of the last vertex-processing stage."""
+    """(name, components, scalar base) of every `out` of the last vertex-processing stage,
+    members of output blocks as 'Block.member' (the name transform feedback knows them by)."""
     decls = effect.declarations[last_stage(effect)]
     out = [("gl_Position", 4, "float")]
-    for name, (glsl, _loc) in decls.outputs.items():
-        t = GLSL_TYPES.get(glsl)
-        if t is None or t.base not in _DTYPES:
+    for name, var in decls.outputs.items():
+        t = GLSL_TYPES.get(var.glsl_type)
+        if t is None or t.base not in _DTYPES or var.dims:
             continue
         out.append((name, t.components, t.base))
+    for block in decls.out_blocks:
+        if block.name == "gl_PerVertex" or block.instance_dims:
+            continue
+        for m in block.members:
+            t = GLSL_TYPES.get(m.type_name)
+            if t is None or t.base not in _DTYPES or m.dims:
+                continue
+            out.append((f"{block.name}.{m.name}", t.components, t.base))
     return out
 
 
@@ -136,82 +141,89 @@ def capture(
     camera: OrbitCamera | None = None,
     uniforms: Mapping[str, Any] | None = None,
     varyings: Sequence[str] | None = None,
+    time: float = 0.0,
+    frame: int = 0,
 ) -> Capture:
     """Run one draw with rasterizer discard and return what the last stage emitted."""
-    from ._program import Effect
-
     wanted = capture_varyings(effect)
     if varyings is not None:
         known = {n for n, _, _ in wanted}
         for v in varyings:
             if v not in known:
                 raise InputError(
-                    f"{effect.source.name}: '{v}' is not an output of the {last_stage(effect)} shader (outputs: {', '.join(sorted(known))})"
+                    f"{effect.source.name}: '{v}' is not an output of the {last_stage(effect)} shader "
+                    f"(outputs: {', '.join(sorted(known))})"
                 )
-        wanted = [w for w in wanted if w[0] in varyings]
+        wanted = [w for w in wanted if w[0] in varyings or w[0] == "gl_Position"]
     names = [n for n, _, _ in wanted]
-    twin = (
-        effect
-        if list(effect.varyings) == names
-        else Effect(effect.context, effect.source, varyings=names)
-    )
-    try:
-        if twin is not effect:
-            for k, v in effect.values.items():
-                twin[k] = v
-            for block, (buf, _binding) in effect.bound_blocks.items():
-                twin.bind_block(block, buf)
-        mode, pv = target.prepare(twin, mesh, mode, instances, patch_vertices, uniforms)
-        filled = target.conventions(twin, mesh, camera)
-        prim = feedback_primitive(twin, mode)
-        try:
-            result = _run(target, twin, mesh, mode, pv, instances, prim, wanted)
-            if "projMatrix" in filled and "modelviewMatrix" in filled:
-                cam = twin.values
-                result.clip_to_object = np.linalg.inv(
-                    np.asarray(cam["projMatrix"]) @ np.asarray(cam["modelviewMatrix"])
-                )
-            elif "mvp" in filled:
-                result.clip_to_object = np.linalg.inv(np.asarray(twin.values["mvp"]))
-            _level_notes(twin, result)
-            return result
-        finally:
-            for name in filled:
-                twin.values.pop(name, None)
-    finally:
-        if twin is not effect:
-            twin.release()
+    comps = sum(n for _, n, _ in wanted)
+    limit = target.context.caps.limit("GL_MAX_TRANSFORM_FEEDBACK_INTERLEAVED_COMPONENTS")
+    if limit and comps > limit:
+        raise InputError(
+            f"{effect.source.name}: capturing {comps} components a vertex; this driver takes "
+            f"{limit} (GL_MAX_TRANSFORM_FEEDBACK_INTERLEAVED_COMPONENTS); pick some with --varying"
+        )
+    plan = target.plan(effect, mesh, mode=mode, patch_vertices=patch_vertices, varyings=names)
+    if uniforms:
+        effect.set(uniforms)
+    fx = plan.effect
+    if fx is not effect:
+        effect._share_state(fx)
+    plan.check()
+    inputs = plan.inputs(camera, time=time, frame=frame)
+    if plan.conventions:
+        plan._apply_overlay(fx, inputs)
+    auto_blocks(fx, inputs)
+    fx.use_blocks()
+    prim = feedback_primitive(fx, plan.mode)
+    result = _run(target, plan, instances, prim, wanted)
+    filled = {role for name, role, _ in plan.conventions if name not in effect.values}
+    if inputs.flat:
+        pass
+    elif "mvp" in filled:
+        from ..geometry._conventions import role_value
+
+        result.clip_to_object = np.linalg.inv(role_value("mvp", inputs))
+    elif {"projection", "modelview"} <= filled or {"projection", "view"} <= filled:
+        from ..geometry._conventions import role_value
+
+        result.clip_to_object = np.linalg.inv(role_value("mvp", inputs))
+    result.notes += plan.notes
+    _level_notes(effect, result)
+    return result
 
 
-def _run(target: Target, fx: Effect, mesh: Mesh, mode: str, pv: int | None, instances: int,
-         prim: int, wanted: list[tuple[str, int, str]]) -> Capture:  # fmt: skip
+def _run(target: Target, plan: Any, instances: int, prim: int,
+         wanted: list[tuple[str, int, str]]) -> Capture:  # fmt: skip
     ctx = target.context
     gl, mgl = ctx.gl, ctx.mgl
+    fx = plan.effect
     stride = sum(n * (8 if base == "double" else 4) for _, n, base in wanted)
-    vao, buffers = target.vertex_array(fx, mesh)
-    count = mesh.element_count
+    count = plan.count
+    mode_enum = plan.mode_enum
+    indexed = plan.indexed
 
     def draw() -> None:
         # Program and VAO are bound before glBeginTransformFeedback: glUseProgram is an
         # INVALID_OPERATION while feedback is active.
-        if mesh.indices is not None:
-            gl.glDrawElementsInstanced(MODE_ENUMS[mode], count, GL_UNSIGNED_INT, None, instances)
+        if indexed:
+            gl.glDrawElementsInstanced(mode_enum, count, GL_UNSIGNED_INT, None, instances)
         else:
-            gl.glDrawArraysInstanced(MODE_ENUMS[mode], 0, count, instances)
+            gl.glDrawArraysInstanced(mode_enum, 0, count, instances)
 
     out = None
-    previous_pv = mgl.patch_vertices
     try:
-        target.fbo.use()
+        ctx._state(target.fbo, 0, plan.patch_vertices, False, None)
         gl.glUseProgram(fx.program.glo)
-        gl.glBindVertexArray(vao.glo)
-        if pv is not None:
-            gl.glPatchParameteri(GL_PATCH_VERTICES, pv)
+        gl.glBindVertexArray(plan.vao.glo)
+        if plan.patch_vertices is not None:
+            gl.glPatchParameteri(GL_PATCH_VERTICES, plan.patch_vertices)
         gl.glEnable(GL_RASTERIZER_DISCARD)
         with Queries(gl) as counted:
             draw()
         n = counted.primitives
         size = max(n * VERTICES_PER[prim] * stride, 4)
+        ctx.check_memory(size, f"capturing {n} primitives")
         out = mgl.buffer(reserve=size)
         gl.glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, out.glo)
         with Queries(gl) as q:
@@ -220,24 +232,20 @@ def _run(target: Target, fx: Effect, mesh: Mesh, mode: str, pv: int | None, inst
             gl.glEndTransformFeedback()
         gl.glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, 0)
         gl.glDisable(GL_RASTERIZER_DISCARD)
+        ctx.check_gl(f"capturing {fx.source.name}")
         data = out.read()
     finally:
         gl.glDisable(GL_RASTERIZER_DISCARD)
         gl.glBindVertexArray(0)
         gl.glUseProgram(0)
-        mgl.patch_vertices = previous_pv
-        vao.release()
-        for b in buffers:
-            b.release()
         if out is not None:
             out.release()
-        ctx._scratch.use()
     vertices = q.primitives * VERTICES_PER[prim]
     dtype = np.dtype([(name, _DTYPES[base], (n,)) for name, n, base in wanted])
     records = np.frombuffer(data[: vertices * stride], dtype=dtype, count=vertices)
     result = Capture({name: np.ascontiguousarray(records[name]) for name, _, _ in wanted},
                      PRIMITIVE_NAMES[prim], q.primitives)  # fmt: skip
-    if q.primitives == 0 and mode == "patches":
+    if q.primitives == 0 and plan.mode == "patches":
         result.notes.append(
             "no primitives: a patch is discarded when any relevant outer tessellation level is <= 0 "
             "or NaN (the lecture's frustum culling does this on purpose)"
@@ -247,7 +255,7 @@ def _run(target: Target, fx: Effect, mesh: Mesh, mode: str, pv: int | None, inst
 
 def _level_notes(fx: Effect, result: Capture) -> None:
     """Say when a uniform that may feed a tessellation level exceeds the driver's maximum."""
-    limit = fx.context.caps.limits.get("GL_MAX_TESS_GEN_LEVEL")
+    limit = fx.context.caps.limit("GL_MAX_TESS_GEN_LEVEL")
     if not limit or not fx.has_tessellation:
         return
     for name, value in fx.values.items():

@@ -1,47 +1,69 @@
-"""The headless OpenGL 4 context: device choice, capabilities, ownership of GL objects."""
+"""The headless OpenGL 4 context: device choice, capabilities, ownership of GL objects, and the
+GL state it last set (so draws only change what differs)."""
 
 from __future__ import annotations
 
 import os
+import weakref
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import moderngl
 
-from ..errors import DriverError
+from ..errors import DriverError, GLError, InputError, UsageError
 from ._egl import EglDevice, EglProbe, probe
 from ._gl import GL
 
 if TYPE_CHECKING:
+    from ..geometry import Mesh
+    from ..layout import BlockLayout
+    from ._buffer import BlockBuffer
+    from ._mesh import GpuMesh
+    from ._plan import DrawPlan
     from ._program import Effect
-    from ._target import Target
+    from ._target import Target, TargetSpec
+    from ._texture import Buffer, Texture, TextureStack
 
 MIN_VERSION = 400
-_LIVE: list[Context] = []  # contexts not yet released, most recent last
-_CURRENT: list[Context | None] = [None]
 INSTALL_HINT = "sudo apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri"
+GL_ERRORS = {
+    0x0500: "GL_INVALID_ENUM", 0x0501: "GL_INVALID_VALUE", 0x0502: "GL_INVALID_OPERATION",
+    0x0503: "GL_STACK_OVERFLOW", 0x0504: "GL_STACK_UNDERFLOW", 0x0505: "GL_OUT_OF_MEMORY",
+    0x0506: "GL_INVALID_FRAMEBUFFER_OPERATION",
+}  # fmt: skip
 
-LIMIT_NAMES = (
-    "GL_MAX_TEXTURE_SIZE",
-    "GL_MAX_COLOR_ATTACHMENTS",
-    "GL_MAX_DRAW_BUFFERS",
-    "GL_MAX_SAMPLES",
-    "GL_MAX_PATCH_VERTICES",
-    "GL_MAX_TESS_GEN_LEVEL",
-    "GL_MAX_GEOMETRY_OUTPUT_VERTICES",
-    "GL_MAX_VERTEX_ATTRIBS",
-    "GL_MAX_UNIFORM_BLOCK_SIZE",
-    "GL_MAX_UNIFORM_BUFFER_BINDINGS",
-    "GL_MAX_VERTEX_UNIFORM_BLOCKS",
-    "GL_MAX_FRAGMENT_UNIFORM_BLOCKS",
-    "GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS",
-    "GL_MAX_TRANSFORM_FEEDBACK_SEPARATE_ATTRIBS",
-    "GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS",
-    "GL_MAX_COMPUTE_SHARED_MEMORY_SIZE",
-    "GL_MAX_SHADER_STORAGE_BLOCK_SIZE",
-)
-_RAW_LIMITS = {"GL_MAX_PATCH_VERTICES": 0x8E7D, "GL_MAX_TESS_GEN_LEVEL": 0x8E7E}
+LIMITS: dict[str, int] = {
+    "GL_MAX_TEXTURE_SIZE": 0x0D33,
+    "GL_MAX_3D_TEXTURE_SIZE": 0x8073,
+    "GL_MAX_ARRAY_TEXTURE_LAYERS": 0x88FF,
+    "GL_MAX_RENDERBUFFER_SIZE": 0x84E8,
+    "GL_MAX_COLOR_ATTACHMENTS": 0x8CDF,
+    "GL_MAX_DRAW_BUFFERS": 0x8824,
+    "GL_MAX_SAMPLES": 0x8D57,
+    "GL_MAX_PATCH_VERTICES": 0x8E7D,
+    "GL_MAX_TESS_GEN_LEVEL": 0x8E7E,
+    "GL_MAX_GEOMETRY_OUTPUT_VERTICES": 0x8DE0,
+    "GL_MAX_VERTEX_ATTRIBS": 0x8869,
+    "GL_MAX_UNIFORM_BLOCK_SIZE": 0x8A30,
+    "GL_MAX_UNIFORM_BUFFER_BINDINGS": 0x8A2F,
+    "GL_MAX_VERTEX_UNIFORM_BLOCKS": 0x8A2B,
+    "GL_MAX_FRAGMENT_UNIFORM_BLOCKS": 0x8A2D,
+    "GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS": 0x8B4D,
+    "GL_MAX_IMAGE_UNITS": 0x8F38,
+    "GL_MAX_TRANSFORM_FEEDBACK_SEPARATE_ATTRIBS": 0x8C8B,
+    "GL_MAX_TRANSFORM_FEEDBACK_INTERLEAVED_COMPONENTS": 0x8C8A,
+    "GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS": 0x90EB,
+    "GL_MAX_COMPUTE_SHARED_MEMORY_SIZE": 0x8262,
+    "GL_MAX_SHADER_STORAGE_BLOCK_SIZE": 0x90DE,
+    "GL_MAX_SHADER_STORAGE_BUFFER_BINDINGS": 0x90DD,
+}
+DEFAULTS = {  # the spec's minimums, for a limit a driver will not answer
+    "GL_MAX_TEXTURE_SIZE": 1024, "GL_MAX_SAMPLES": 4, "GL_MAX_COLOR_ATTACHMENTS": 8,
+    "GL_MAX_PATCH_VERTICES": 32, "GL_MAX_TESS_GEN_LEVEL": 64, "GL_MAX_GEOMETRY_OUTPUT_VERTICES": 256,
+    "GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS": 80, "GL_MAX_COMPUTE_SHARED_MEMORY_SIZE": 32768,
+    "GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS": 1024,
+}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -68,7 +90,10 @@ class Caps:
         return not self.is_software
 
     def limit(self, name: str) -> int:
-        return int(self.limits[name])
+        value = self.limits.get(name)
+        if value is None or value <= 0:
+            return DEFAULTS.get(name, 0)
+        return int(value)
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -95,7 +120,7 @@ def _choose(request: str | int | None, found: EglProbe) -> tuple[list[EglDevice]
         index = int(request)
         chosen = [d for d in devices if d.index == index]
         if not chosen:
-            raise _driver_error(f"EGL device index {index} does not exist", found)
+            raise _driver_error(f"EGL device index {index} does not exist", found, hint=False)
         return chosen, []
     name = str(request).lower()
     if name in ("llvmpipe", "software", "cpu", "mesa"):
@@ -103,15 +128,16 @@ def _choose(request: str | int | None, found: EglProbe) -> tuple[list[EglDevice]
     elif name in ("nvidia", "gpu", "hardware"):
         chosen = [d for d in devices if (d.is_nvidia if name == "nvidia" else not d.is_software)]
     else:
-        raise DriverError(
-            f"unknown device {request!r}: use 'llvmpipe', 'nvidia', 'gpu', or an EGL device index"
+        raise UsageError(
+            f"unknown device {request!r} (from --device or GLSLKIT_DEVICE): use 'auto', "
+            "'llvmpipe', 'nvidia', 'gpu', or an EGL device index"
         )
     if not chosen:
-        raise _driver_error(f"no {name} EGL device found", found)
+        raise _driver_error(f"no {name} EGL device found", found, hint=name in ("llvmpipe", "software", "cpu", "mesa"))
     return chosen, []
 
 
-def _driver_error(what: str, found: EglProbe, tried: Sequence[str] = ()) -> DriverError:
+def _driver_error(what: str, found: EglProbe, tried: Sequence[str] = (), *, hint: bool = True) -> DriverError:
     lines = [f"no usable OpenGL 4 driver: {what}"]
     lines.append(
         f"  libEGL: {found.library or 'not found'}; libGL: {found.gl_library or 'not found'}"
@@ -122,7 +148,11 @@ def _driver_error(what: str, found: EglProbe, tried: Sequence[str] = ()) -> Driv
     elif found.error:
         lines.append(f"  EGL: {found.error}")
     lines += [f"  tried {t}" for t in tried]
-    lines.append(f"  fix: {INSTALL_HINT}   (Mesa llvmpipe, CPU-only, works everywhere)")
+    if any("0x3009" in t or "EGL_BAD_MATCH" in t for t in tried):
+        lines.append("  the driver has no OpenGL 4.0 core profile (glslkit needs 4.0 or newer)")
+    has_software = any(d.is_software for d in found.devices)
+    if hint and not has_software:
+        lines.append(f"  fix: {INSTALL_HINT}   (Mesa llvmpipe, CPU-only, works everywhere)")
     lines.append(
         "  NVIDIA: point __EGL_VENDOR_LIBRARY_FILENAMES at the driver's 10_nvidia.json (in "
         "/usr/share/glvnd/egl_vendor.d/ or /usr/local/nvidia/share/glvnd/egl_vendor.d/)"
@@ -137,6 +167,9 @@ class Context:
     GLSLKIT_DEVICE sets the default.
     """
 
+    _current: ClassVar[Context | None] = None
+    _live: ClassVar[list[Context]] = []
+
     def __init__(self, device: str | int | None = None):
         if device is None:
             device = os.environ.get("GLSLKIT_DEVICE") or None
@@ -146,6 +179,7 @@ class Context:
         candidates, self.notes = _choose(device, found)
         tried: list[str] = []
         self.mgl: moderngl.Context | None = None
+        self.device: EglDevice | None = None
         for dev in candidates or [None]:
             kwargs = {"device_index": dev.index} if dev is not None else {}
             # Mesa answers a 4.0 request with its highest core version; NVIDIA gives exactly
@@ -172,60 +206,117 @@ class Context:
         if tried:
             self.notes.append("fell back after: " + "; ".join(tried))
         self.gl = GL()
-        self._objects: dict[int, tuple[str, str, Any]] = {}
+        self._objects: dict[int, tuple[str, str, Any, bool]] = {}
         self._bindings: dict[tuple[str, str], int] = {}  # (kind, block name) -> binding point
         self._counter = 0
         self._caps: Caps | None = None
+        self._meshes: dict[int, tuple[weakref.ref, GpuMesh]] = {}
+        self._stale: list[GpuMesh] = []
+        self._plans: dict[tuple, DrawPlan] = {}
+        # GL state as last set by glslkit (None: unknown, set it next time)
+        self._bound_fbo: Any = None
+        self._flags: int | None = None
+        self._patch: int | None = None
+        self._wire: bool | None = None
+        self._blend: tuple | None = None
+        self._units: dict[int, int] = {}
         # A standalone EGL context has no default framebuffer; keep one bound so that
         # draws with rasterizer discard (captures) are complete.
         self._scratch = self.mgl.simple_framebuffer((1, 1))
         self._scratch.use()
-        _LIVE.append(self)
-        _CURRENT[0] = self
+        Context._live.append(self)
+        Context._current = self
 
     def activate(self) -> None:
         """Make this context current (several may exist; each call site that draws uses this)."""
-        if _CURRENT[0] is not self and self.mgl is not None:
+        if Context._current is not self:
+            if self.mgl is None:
+                from ._resource import ReleasedError
+
+                raise ReleasedError("this Context was released")
             self.mgl.__enter__()
-            _CURRENT[0] = self
+            Context._current = self
+            self._forget_state()
 
     # -- capabilities -------------------------------------------------------
     @property
     def caps(self) -> Caps:
         if self._caps is None:
-            info = self.mgl.info
-            limits = {k: info[k] for k in LIMIT_NAMES if k in info}
-            for name, enum in _RAW_LIMITS.items():
-                limits[name] = self.gl.get_int(enum)
+            self.activate()
+            limits = {name: self.gl.get_int(enum) for name, enum in LIMITS.items()}
+            self.gl.glGetError()  # a limit this driver does not know leaves GL_INVALID_ENUM
             code = self.mgl.version_code
             self._caps = Caps(
                 version=(code // 100, (code // 10) % 10),
-                version_string=info["GL_VERSION"],
+                version_string=self.gl.get_string(0x1F02),  # GL_VERSION
                 glsl_version=self.gl.get_string(0x8B8C),  # GL_SHADING_LANGUAGE_VERSION
-                renderer=info["GL_RENDERER"],
-                vendor=info["GL_VENDOR"],
+                renderer=self.gl.get_string(0x1F01),
+                vendor=self.gl.get_string(0x1F00),
                 device=self.device,
                 limits=limits,
                 extensions=frozenset(self.mgl.extensions),
             )
         return self._caps
 
+    def check_gl(self, what: str) -> None:
+        """Raise GLError if the driver flagged an error since the last check."""
+        errors = []
+        for _ in range(8):
+            code = self.gl.glGetError()
+            if not code:
+                break
+            errors.append(GL_ERRORS.get(code, hex(code)))
+        if errors:
+            raise GLError(
+                f"the driver reported {', '.join(errors)} while {what}; the result is not "
+                "valid (a texture, target or count beyond the driver's limits, or samplers of "
+                "different kinds on one unit)"
+            )
+
+    def check_target(self, spec: TargetSpec) -> None:
+        """Refuse a target the driver cannot make, naming the limit, before GL sees it."""
+        caps = self.caps
+        w, h = spec.size
+        side = min(caps.limit("GL_MAX_TEXTURE_SIZE"), caps.limit("GL_MAX_RENDERBUFFER_SIZE") or 1 << 30)
+        if max(w, h) > side:
+            raise InputError(
+                f"a {w}x{h} target: this driver allows at most {side} pixels a side "
+                "(GL_MAX_TEXTURE_SIZE / GL_MAX_RENDERBUFFER_SIZE)"
+            )
+        limit = caps.limit("GL_MAX_COLOR_ATTACHMENTS")
+        if len(spec.color) > limit:
+            raise InputError(f"{len(spec.color)} color attachments; this driver allows {limit} (GL_MAX_COLOR_ATTACHMENTS)")
+        if spec.samples:
+            max_samples = caps.limit("GL_MAX_SAMPLES")
+            if spec.samples > max_samples:
+                raise InputError(f"{spec.samples} samples; this driver allows at most {max_samples} (GL_MAX_SAMPLES)")
+            if spec.samples & (spec.samples - 1):
+                raise InputError(f"{spec.samples} samples: use a power of two (2, 4, 8...)")
+        self.check_memory(spec.bytes, f"a {w}x{h} target ({', '.join(f for _, f in spec.color)})")
+
+    def check_memory(self, nbytes: int, what: str) -> None:
+        """Refuse an allocation that cannot fit (llvmpipe: free RAM; GPUs: their dedicated memory)."""
+        free = available_memory(self)
+        if free is not None and nbytes > free:
+            raise InputError(
+                f"{what} needs {nbytes / 2**30:.1f} GiB; about {free / 2**30:.1f} GiB is free on "
+                f"{self.caps.renderer}. Use a smaller size"
+            )
+
     # -- ownership ------------------------------------------------------------
-    def _track(self, kind: str, label: str, obj: Any) -> int:
+    def _track(self, kind: str, label: str, obj: Any, cache: bool = False) -> int:
         self._counter += 1
-        self._objects[self._counter] = (kind, label, obj)
+        self._objects[self._counter] = (kind, label, obj, cache)
         return self._counter
 
     def _untrack(self, key: int) -> None:
         self._objects.pop(key, None)
 
-    def owned(self) -> list[tuple[str, str, Any]]:
-        """(kind, label, object) of every glslkit object not yet released."""
-        return list(self._objects.values())
-
-    def live_objects(self) -> list[tuple[str, str]]:
-        """(kind, label) of every glslkit object not yet released."""
-        return [(kind, label) for kind, label, _ in self._objects.values()]
+    def owned(self, *, include_cache: bool = False) -> list[tuple[str, str, Any]]:
+        """(kind, label, object) of every glslkit object not yet released; the context's own
+        caches (GPU-resident meshes) only with include_cache."""
+        self._collect()
+        return [(k, lbl, o) for k, lbl, o, cache in self._objects.values() if include_cache or not cache]
 
     def finish(self) -> None:
         """Wait until the GPU has done everything submitted (for wall-clock timing)."""
@@ -233,8 +324,104 @@ class Context:
         self.mgl.finish()
 
     def gl_error(self) -> str | None:
-        err = self.mgl.error
-        return None if err == "GL_NO_ERROR" else err
+        self.activate()
+        code = self.gl.glGetError()
+        return GL_ERRORS.get(code, hex(code)) if code else None
+
+    # -- GPU-resident meshes and draw plans -----------------------------------
+    def resident(self, mesh: Mesh) -> GpuMesh:
+        """The mesh's buffers on the GPU, uploaded on first use and kept while the Mesh lives."""
+        from ._mesh import GpuMesh
+
+        self._collect()
+        entry = self._meshes.get(id(mesh))
+        if entry is not None and entry[0]() is mesh and not entry[1].released:
+            return entry[1]
+        self.activate()
+        gm = GpuMesh(self, mesh)
+        self._meshes[id(mesh)] = (weakref.ref(mesh), gm)
+        weakref.finalize(mesh, self._stale.append, gm)
+        return gm
+
+    def forget(self, mesh: Mesh) -> None:
+        """Release a mesh's GPU copy now (after changing its arrays in place)."""
+        entry = self._meshes.pop(id(mesh), None)
+        if entry is not None:
+            self._forget_mesh(entry[1])
+            entry[1].release()
+
+    def _collect(self) -> None:
+        while self._stale:
+            gm = self._stale.pop()
+            for key in [k for k, (ref, g) in self._meshes.items() if g is gm]:
+                del self._meshes[key]
+            if self.mgl is not None:
+                self._forget_mesh(gm)
+                gm.release()
+
+    def plan(self, target: Target, effect: Effect, mesh: Mesh, **options: Any) -> DrawPlan:
+        """The cached DrawPlan for this target, effect, mesh and options (see Target.plan)."""
+        from ._plan import DrawPlan
+
+        gm = self.resident(mesh)
+        key = (id(target), id(effect), id(gm), tuple(sorted((k, _hashable(v)) for k, v in options.items())))
+        plan = self._plans.get(key)
+        if plan is not None and plan.target is target and plan.user is effect and plan.mesh is gm:
+            return plan
+        self.activate()
+        plan = DrawPlan(target, effect, mesh, **options)
+        self._plans[key] = plan
+        return plan
+
+    def _forget_effect(self, effect: Effect) -> None:
+        for key in [k for k, p in self._plans.items() if p.user is effect or p.effect is effect]:
+            del self._plans[key]
+        for _ref, gm in self._meshes.values():
+            gm.forget(effect)
+
+    def _forget_target(self, target: Target) -> None:
+        for key in [k for k, p in self._plans.items() if p.target is target]:
+            del self._plans[key]
+        # moderngl re-binds the last framebuffer it bound after a clear(): never leave it a dead one
+        self._scratch.use()
+        self._bound_fbo = self._scratch
+
+    def _forget_mesh(self, gm: GpuMesh) -> None:
+        for key in [k for k, p in self._plans.items() if p.mesh is gm]:
+            del self._plans[key]
+
+    # -- GL state, set only where it differs ----------------------------------
+    def _forget_state(self) -> None:
+        self._bound_fbo = self._flags = self._patch = self._wire = self._blend = None
+        self._units.clear()
+
+    def _state(self, fbo: Any, flags: int, patch: int | None, wireframe: bool, blend: tuple | None) -> None:
+        mgl = self.mgl
+        if self._bound_fbo is not fbo:
+            fbo.use()
+            self._bound_fbo = fbo
+        if self._flags != flags:
+            mgl.enable_only(flags)
+            self._flags = flags
+        if patch is not None and self._patch != patch:
+            mgl.patch_vertices = patch
+            self._patch = patch
+        if self._wire is not wireframe:
+            mgl.wireframe = wireframe
+            self._wire = wireframe
+        if blend is not None and self._blend != blend:
+            mgl.blend_func = blend
+            self._blend = blend
+
+    def _use_texture(self, unit: int, texture: Any) -> None:
+        glo = texture.tex.glo
+        if self._units.get(unit) != glo:
+            texture.tex.use(unit)
+            self._units[unit] = glo
+
+    def _touched_unit(self, unit: int = 0) -> None:
+        """Something bound a texture to `unit` behind the shadow state (parameter changes)."""
+        self._units.pop(unit, None)
 
     # -- factories ------------------------------------------------------------
     def effect(
@@ -246,6 +433,8 @@ class Context:
         include_path: Sequence[str | os.PathLike] = (),
         varyings: Sequence[str] = (),
         fragment_outputs: Mapping[str, int] | None = None,
+        stages: Mapping[str, str] | None = None,
+        sections: Mapping[str, str] | None = None,
     ) -> Effect:
         """Compile and link an effect file (or `source` text); mapped errors on failure."""
         from ..source import load_effect, parse_effect
@@ -253,9 +442,10 @@ class Context:
 
         self.activate()
         if source is not None:
-            src = parse_effect(source, defines=defines, include_path=include_path)
+            src = parse_effect(source, defines=defines, include_path=include_path, sections=sections)
         elif path is not None:
-            src = load_effect(path, defines=defines, include_path=include_path)
+            src = load_effect(path, defines=defines, include_path=include_path, stages=stages,
+                              sections=sections)  # fmt: skip
         else:
             raise TypeError("effect() needs a path or source=")
         return Effect(self, src, varyings=varyings, fragment_outputs=fragment_outputs)
@@ -273,57 +463,58 @@ class Context:
         self.activate()
         return Target(self, TargetSpec.make(size, color, depth, samples))
 
-    def target_for(self, *textures: Any) -> Target:
-        """A target that draws into existing Textures (no depth): ping-pong passes."""
+    def target_for(self, *textures: Texture, depth: bool | Texture = False,
+                   names: Sequence[str | None] | None = None) -> Target:  # fmt: skip
+        """A target that draws into existing Textures (passes, ping-pong); depth=True adds one."""
         from ._target import Target, TargetSpec
 
+        if not textures:
+            raise InputError("target_for() needs at least one texture")
+        sizes = {t.size for t in textures}
+        if len(sizes) > 1:
+            raise InputError(f"target_for(): the textures differ in size ({', '.join(f'{w}x{h}' for w, h in sizes)})")
         self.activate()
-        return Target(
-            self,
-            TargetSpec.make(textures[0].size, [t.format for t in textures], False, 0),
-            list(textures),
-        )
+        labels = list(names) if names is not None else [None] * len(textures)
+        spec = TargetSpec.make(textures[0].size, [(n or "", t.format) for n, t in zip(labels, textures, strict=True)],
+                               bool(depth), 0)  # fmt: skip
+        return Target(self, spec, list(textures), depth)
 
-    def texture(
-        self, size: tuple[int, int], fmt: str = "rgba8", data: Any = None, **sampling: Any
-    ) -> Any:
+    def texture(self, size: tuple[int, int], fmt: str = "rgba8", data: Any = None, **sampling: Any) -> Texture:
         """A 2D texture (formats as for targets), optionally filled from an (H, W[, C]) array."""
         from ._texture import Texture
 
         self.activate()
         return Texture(self, size, fmt, data, **sampling)
 
-    def texture_stack(self, kind: str, data: Any, fmt: str = "rgba8", **sampling: Any) -> Any:
+    def texture_stack(self, kind: str, data: Any, fmt: str = "rgba8", **sampling: Any) -> TextureStack:
         """A 2D array ("2d_array"), 3D ("3d") or cube-map ("cube") texture from (layers, H, W, C)."""
         from ._texture import TextureStack
 
         self.activate()
         return TextureStack(self, kind, data, fmt, **sampling)
 
-    def texture_file(self, path: str, **sampling: Any) -> Any:
-        """An RGBA8 texture from an image file."""
+    def texture_file(self, path: str | os.PathLike, **sampling: Any) -> Texture:
+        """A texture from an image file (RGBA8) or a .npy array (its own format)."""
         from ._texture import texture_from_file
 
         self.activate()
         return texture_from_file(self, path, **sampling)
 
-    def buffer(self, data: Any = None, *, size: int | None = None) -> Any:
+    def buffer(self, data: Any = None, *, size: int | None = None) -> Buffer:
         """Raw GPU memory for storage buffers, from bytes/an array or of `size` bytes."""
         from ._texture import Buffer
 
         self.activate()
         return Buffer(self, data, size=size)
 
-    def block_buffer(self, layout: Any, values: Mapping[str, Any] | None = None) -> Any:
+    def block_buffer(self, layout: BlockLayout, values: Mapping[str, Any] | None = None) -> BlockBuffer:
         """A buffer for one block (a layout.BlockLayout), optionally packed with `values`."""
         from ._buffer import BlockBuffer
 
         self.activate()
         return BlockBuffer(self, layout, values)
 
-    def binding_for(
-        self, kind: str, name: str, explicit: int | None, taken: set[int] = frozenset()
-    ) -> int:  # type: ignore[assignment]
+    def binding_for(self, kind: str, name: str, explicit: int | None, taken: set[int] | frozenset[int] = frozenset()) -> int:
         """A block's binding point: its layout(binding=N), else one per block name shared by
         every program, skipping points that this program's own explicit bindings hold."""
         if explicit is not None:
@@ -341,22 +532,53 @@ class Context:
         if self.mgl is None:
             return
         self.activate()
-        for _, _, obj in list(self._objects.values()):
-            obj.release()
+        self._plans.clear()
+        for _, _, obj, _ in reversed(list(self._objects.values())):
+            try:
+                obj.release()
+            except Exception:  # noqa: BLE001 - release everything we can
+                pass
+        self._objects.clear()
+        self._meshes.clear()
+        self._stale.clear()
         self._scratch.release()
         self.mgl.release()
         self.mgl = None
-        if self in _LIVE:
-            _LIVE.remove(self)
-        _CURRENT[0] = None
-        if _LIVE:
-            _LIVE[-1].activate()
+        if self in Context._live:
+            Context._live.remove(self)
+        Context._current = None
+        if Context._live:
+            Context._live[-1].activate()
 
     def __enter__(self) -> Context:
         return self
 
     def __exit__(self, *exc: object) -> None:
         self.release()
+
+
+def _hashable(value: Any) -> Any:
+    if isinstance(value, list | tuple):
+        return tuple(value)
+    return value
+
+
+def available_memory(ctx: Context) -> int | None:
+    """Bytes an allocation may take: free RAM on a software renderer, GPU memory otherwise."""
+    if ctx.caps.is_software:
+        try:
+            with open("/proc/meminfo") as f:
+                for line in f:
+                    if line.startswith("MemAvailable:"):
+                        return int(line.split()[1]) * 1024
+        except OSError:
+            return None
+        return None
+    if "GL_NVX_gpu_memory_info" in ctx.caps.extensions:
+        kb = ctx.gl.get_int(0x9049)  # GL_GPU_MEMORY_INFO_CURRENT_AVAILABLE_VIDMEM_NVX
+        ctx.gl.glGetError()
+        return kb * 1024 if kb > 0 else None
+    return None
 
 
 def describe_probe() -> dict[str, Any]:

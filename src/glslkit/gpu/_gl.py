@@ -66,6 +66,7 @@ _SIGNATURES: dict[str, tuple[object, list[object]]] = {
     "glBlitFramebuffer": (None, [_i, _i, _i, _i, _i, _i, _i, _i, _u, _u]),
     "glTexParameterf": (None, [_u, _u, ctypes.c_float]),
     "glDisable": (None, [_u]),
+    "glClear": (None, [_u]),
 }
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import ctypes
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from ..glsltypes import glsl_type
 
@@ -105,3 +105,134 @@ def driver_blocks(gl: GL, prog: int) -> dict[str, DriverBlock]:
                 v[7] if kind == "buffer" else 0,
             )
     return out
+
+
+# -- verifying glslkit's layouts against the driver -----------------------------------------
+
+
+def compare_layout(ours: Any, driver: DriverBlock, *, exact_size: bool) -> list[str]:
+    """Every difference between glslkit's layout of a block and the driver's: size, member
+    names, offsets, strides, majorness, array sizes, types. Empty when they agree."""
+    out: list[str] = []
+    name = driver.name
+    if exact_size:
+        if driver.size != ours.size:
+            out.append(f"{name}: size {ours.size}, driver {driver.size}")
+    elif not ours.min_size <= driver.size <= ours.size:
+        out.append(f"{name}: size {ours.min_size}..{ours.size}, driver {driver.size}")
+    leaves = {leaf.name: leaf for leaf in ours.leaves(every_element=driver.kind == "buffer")}
+    if driver.kind == "uniform" and ours.std == "std140":
+        for missing in sorted(set(leaves) - set(driver.members)):
+            out.append(f"{missing}: listed by glslkit, not reported by the driver")
+    for mname, dm in driver.members.items():
+        lf = leaves.get(mname)
+        if lf is None:
+            out.append(f"{mname}: reported by the driver, not by glslkit")
+            continue
+        for what, a, b in (("offset", lf.offset, dm.offset), ("array stride", lf.array_stride, dm.array_stride),
+                           ("matrix stride", lf.matrix_stride, dm.matrix_stride),
+                           ("row_major", lf.row_major, dm.row_major), ("array size", lf.array_size, dm.array_size),
+                           ("type", lf.type, dm.type)):  # fmt: skip
+            if a != b:
+                out.append(f"{mname}: {what} {a}, driver {b}")
+    return out
+
+
+def _probe_use(layout: Any) -> str:
+    """A statement that makes the block active: read (or, for writeonly, write) its first member."""
+    decl = layout.decl
+    leaf = layout.leaves()[0]
+    path = leaf.name
+    if decl.instance:
+        inst = decl.instance + "[0]" * len(decl.instance_dims)
+        path = inst + path[len(decl.name):]
+    if leaf.array_size == 0:  # a runtime-sized array: name[0] is already in the leaf name
+        pass
+    if "writeonly" in decl.memory:
+        return f"{path} = {leaf.type}(0);"
+    return f"if ({path} != {leaf.type}(0)) k += 1.0;"
+
+
+def _declare(decls: Any, layout: Any, std: str) -> str:
+    """A block re-declared with another layout qualifier (for --std140/--std430 overrides)."""
+    d = layout.decl
+
+    def member(m: Any) -> str:
+        q = []
+        if m.row_major is not None:
+            q.append("row_major" if m.row_major else "column_major")
+        if m.offset is not None:
+            q.append(f"offset = {m.offset}")
+        if m.align is not None:
+            q.append(f"align = {m.align}")
+        lay = f"layout({', '.join(q)}) " if q else ""
+        dims = "".join(f"[{x}]" if x is not None else "[]" for x in m.dims)
+        return f"{lay}{m.type_name} {m.name}{dims};"
+
+    quals = [std] + (["row_major"] if d.row_major else [])
+    memory = " ".join(sorted(d.memory))
+    inst = ""
+    if d.instance:
+        inst = " " + d.instance + "".join(f"[{x}]" for x in d.instance_dims)
+    body = " ".join(member(m) for m in d.members)
+    return f"layout({', '.join(quals)}) {memory + ' ' if memory else ''}{d.kind} {d.name} {{ {body} }}{inst};"
+
+
+def verify_layouts(context: Any, text: str, path: str = "<string>", *, std: str | None = None,
+                   blocks: list[Any] | None = None) -> tuple[list[Any], list[str]]:  # fmt: skip
+    """glslkit's layout of every std140/std430 block in `text`, and its differences from the
+    driver's, compiled from the file's own lines (so driver errors point into it)."""
+    import re
+
+    from ..layout import block_layouts, parse_declarations
+    from ..source import read_declarations, split_lines
+    from ..source._stage import INJECTED, EffectSource, StageSource
+    from ._program import Effect
+
+    layouts = blocks if blocks is not None else block_layouts(text, path, std=std)
+    if not layouts:
+        return [], []
+    decls = parse_declarations(text, path)
+    lines = split_lines(text)
+    compute = path.lower().endswith((".comp", ".cs")) or bool(
+        re.search(r"\blocal_size_x\b", text)
+    )
+    version = re.search(r"^\s*#\s*version\s+(\d+)", text, re.M)
+    number = max(430, int(version.group(1)) if version else 430)
+    # The blocks and the structs they use, declared again from what glslkit read (each line
+    # maps back to its declaration), so a file of any style compiles as one probe stage.
+    body: list[str] = []
+    line_map: list[tuple[int, int]] = []
+    for st in decls.structs.values():
+        members = " ".join(f"{m.type_name} {m.name}{''.join(f'[{x}]' for x in m.dims)};" for m in st.members)
+        body.append(f"struct {st.name} {{ {members} }};")
+        line_map.append((1, st.line))
+    for b in layouts:
+        body.append(_declare(decls, b, std or b.decl.layout))
+        line_map.append((1, b.decl.line))
+    uses = " ".join(_probe_use(b) for b in layouts)
+    tail = []
+    if compute:
+        if not read_declarations(text, path).layout_in("local_size_x"):
+            tail.append("layout(local_size_x = 1) in;")
+        tail.append(f"void main() {{ float k = 0.0; {uses} }}")
+    else:
+        tail.append(f"void main() {{ float k = 0.0; {uses} gl_Position = vec4(k); }}")
+    head = [f"#version {number} core"]
+    all_lines = head + body + tail
+    file_lines = (tuple(head + tail), tuple(lines))
+    full_map = [(0, 1)] + line_map + [(0, 2 + i) for i in range(len(tail))]
+    stage = StageSource("compute" if compute else "vertex", "\n".join(all_lines) + "\n",
+                        (INJECTED, path), file_lines, tuple(full_map), frozenset())  # fmt: skip
+    source = EffectSource(path, "single", {stage.stage: stage}, f"{number} core")
+    with Effect(context, source) as fx:
+        driver = fx.driver_blocks()
+    out: list[str] = []
+    for b in layouts:
+        names = [b.name] if b.name in driver else sorted(n for n in driver if n.startswith(b.name + "["))
+        if not names:
+            out.append(f"{b.name}: the driver reports no such active block")
+            continue
+        for n in names[:1]:
+            out += compare_layout(b, driver[n], exact_size=context.caps.is_software)
+    return layouts, out

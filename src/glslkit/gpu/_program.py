@@ -3,20 +3,26 @@
 from __future__ import annotations
 
 import difflib
+import math
+import re
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import moderngl
 import numpy as np
 
-from ..errors import ShaderError, UniformError
+from ..errors import InputError, ShaderError, UniformError
 from ..glsltypes import GlslType, glsl_type
 from ..source import STAGE_TITLES, Declarations, EffectSource, Stage, parse_log, scan
+from ..source._log import parse_link_log
+from ._resource import Resource, release_all
 
 if TYPE_CHECKING:
+    from ..layout import BlockLayout
     from ._context import Context
+    from ._introspect import DriverBlock
 
 _MGL_STAGE_ARGS: dict[Stage, str] = {
     "vertex": "vertex_shader",
@@ -24,6 +30,12 @@ _MGL_STAGE_ARGS: dict[Stage, str] = {
     "tess_eval": "tess_evaluation_shader",
     "geometry": "geometry_shader",
     "fragment": "fragment_shader",
+}
+_LIMITS = {
+    "float": (-3.4028234663852886e38, 3.4028234663852886e38),
+    "int": (-(2**31), 2**31 - 1),
+    "uint": (0, 2**32 - 1),
+    "bool": (0, 1),
 }
 
 
@@ -44,60 +56,49 @@ class AttributeInfo:
     name: str
     type: GlslType
     location: int
+    array_length: int = 1
 
 
-class Effect:
+class Effect(Resource):
     """All stages of one effect, linked. Set uniforms with `fx["name"] = value`."""
 
-    def __init__(
-        self,
-        context: Context,
-        source: EffectSource,
-        *,
-        varyings: Sequence[str] = (),
-        fragment_outputs: Mapping[str, int] | None = None,
-    ):
+    kind = "Effect"
+
+    def __init__(self, context: Context, source: EffectSource, *, varyings: Sequence[str] = (),
+                 fragment_outputs: Mapping[str, int] | None = None,
+                 declarations: Mapping[Stage, Declarations] | None = None):  # fmt: skip
         self.context = context
         self.source = source
-        self.declarations: dict[Stage, Declarations] = {
+        self.declarations: dict[Stage, Declarations] = dict(declarations) if declarations else {
             s: scan(st) for s, st in source.stages.items()
         }
         self.varyings = tuple(varyings)
         self.program = self._link(fragment_outputs)
-        self.uniforms: dict[str, UniformInfo] = {}
-        self.attributes: dict[str, AttributeInfo] = {}
-        self.blocks: dict[str, Any] = {}
-        for name in self.program:
-            member = self.program[name]
-            if isinstance(member, moderngl.Uniform):
-                self.uniforms[name] = UniformInfo(
-                    name, glsl_type(member.gl_type), member.array_length, member.location
-                )
-            elif isinstance(member, moderngl.Attribute) and not name.startswith("gl_"):
-                self.attributes[name] = AttributeInfo(
-                    name, glsl_type(member.gl_type), member.location
-                )
-            elif isinstance(member, moderngl.UniformBlock | moderngl.StorageBlock):
-                self.blocks[name] = member
+        try:
+            self._introspect()
+        except BaseException:
+            self.program.release()
+            raise
         self.values: dict[str, Any] = {}
-        self.bound_blocks: dict[str, Any] = {}
-        self.textures: dict[
-            str, tuple[Any, int, str]
-        ] = {}  # sampler/image -> (Texture, unit, kind)
+        self.block_values: dict[str, dict[str, Any]] = {}  # block -> member path -> value
+        self.bound_blocks: dict[str, tuple[Any, int]] = {}
+        self.textures: dict[str, tuple[Any, int, str]] = {}  # sampler/image -> (Texture, unit, kind)
+        self.bindings: dict[str, str] = {}  # uniform or member name -> convention role (--bind)
         self._warned: set[str] = set()
-        self._twin: Effect | None = None
-        self._output_twins: dict[tuple[tuple[str, int], ...], Effect] = {}
-        self._vao: moderngl.VertexArray | None = None
-        self._driver_blocks: dict[str, Any] | None = None
-        self._explicit: dict[tuple[str, str], int] | None = None
-        self._key = context._track("Effect", source.name, self)
+        self._twins: dict[tuple, Effect] = {}
+        self._driver_blocks: dict[str, DriverBlock] | None = None
+        self._layouts: dict[str, BlockLayout] = {}
+        self._overlay: dict[str, object] = {}  # uniform -> the overlay bytes it holds now
+        self._auto: dict[str, Any] = {}  # block -> the buffer glslkit made for it
+        self._auto_key: dict[str, object] = {}
+        self.version = 0  # bumped on every user write: draw plans cache checks against it
+        self._own(context, source.name)
 
     # -- compiling ------------------------------------------------------------
-    def _link(
-        self, fragment_outputs: Mapping[str, int] | None
-    ) -> moderngl.Program | moderngl.ComputeShader:
+    def _link(self, fragment_outputs: Mapping[str, int] | None) -> moderngl.Program | moderngl.ComputeShader:
         mgl = self.context.mgl
         stages = self.source.stages
+        self.context.activate()
         try:
             if "compute" in stages:
                 return mgl.compute_shader(stages["compute"].text)
@@ -109,6 +110,8 @@ class Effect:
             return mgl.program(**kwargs)
         except moderngl.Error as exc:
             raise self._diagnose(str(exc)) from None
+        except KeyError as exc:  # moderngl's own #include handling, should a line reach it
+            raise ShaderError(f"{self.source.name}: {exc.args[0]}", []) from None
 
     def _diagnose(self, message: str) -> ShaderError:
         """Compile every stage alone to collect every error, then fall back to the link log."""
@@ -122,13 +125,70 @@ class Effect:
                 diagnostics += found or [parse_log("error: compilation failed", st)[0]]
         if diagnostics:
             n = sum(d.severity == "error" for d in diagnostics)
+            files = list(dict.fromkeys(d.path for d in diagnostics if d.path and d.severity == "error"))
+            where = ", ".join(files) or self.source.name
             return ShaderError(
-                f"{self.source.name}: {n} error{'s' * (n != 1)} in the {', '.join(failed)}",
-                diagnostics,
+                f"{where}: {n} error{'s' * (n != 1)} in the {', '.join(failed)}", diagnostics
             )
-        log = message.split("GLSL Linker failed", 1)[-1].strip()
-        found = parse_log(log, None)
+        log = message.split("GLSL Linker failed", 1)[-1]
+        found = parse_link_log(log, self.source.stages, self.declarations)
         return ShaderError(f"{self.source.name}: linking failed", found)
+
+    def _introspect(self) -> None:
+        self.uniforms: dict[str, UniformInfo] = {}
+        self.attributes: dict[str, AttributeInfo] = {}
+        self.blocks: dict[str, Any] = {}
+        for name in self.program:
+            member = self.program[name]
+            if isinstance(member, moderngl.Uniform):
+                self.uniforms[name] = UniformInfo(
+                    name, glsl_type(member.gl_type), member.array_length, member.location
+                )
+            elif isinstance(member, moderngl.Attribute) and not name.startswith("gl_"):
+                self.attributes[name] = AttributeInfo(
+                    name, glsl_type(member.gl_type), member.location, member.array_length
+                )
+            elif isinstance(member, moderngl.UniformBlock | moderngl.StorageBlock):
+                self.blocks[name] = member
+        self._setters: dict[str, Callable[[Any], None]] = {}
+        self.units: dict[str, int] = {}
+        self._assign_units()
+
+    def _assign_units(self) -> None:
+        """Each sampler (and image) its own unit, so two samplers of different kinds never share
+        unit 0 (GL_INVALID_OPERATION at the draw); layout(binding = N) is kept."""
+        limit = self.context.caps.limit("GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS")
+        for base in ("sampler", "image"):
+            names = [n for n, u in self.uniforms.items() if u.type.base == base]
+            explicit = {n: b for n in names if (b := self._explicit_binding(n)) is not None}
+            taken = {b + k for n, b in explicit.items() for k in range(self.uniforms[n].array_length)}
+            unit = 0
+            for n in names:
+                if n in explicit:
+                    self.units[n] = explicit[n]
+                    continue
+                while any(unit + k in taken for k in range(self.uniforms[n].array_length)):
+                    unit += 1
+                count = self.uniforms[n].array_length
+                if base == "sampler" and unit + count > limit:
+                    raise InputError(
+                        f"{self.source.name}: more samplers than the driver's "
+                        f"GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS ({limit})"
+                    )
+                self.units[n] = unit
+                if count > 1:
+                    self.program[n].value = list(range(unit, unit + count))
+                else:
+                    self.program[n].value = unit
+                taken |= set(range(unit, unit + count))
+                unit += count
+
+    def _explicit_binding(self, name: str) -> int | None:
+        for d in self.declarations.values():
+            u = d.uniforms.get(name)
+            if u is not None and u.binding is not None:
+                return u.binding
+        return None
 
     # -- what the effect declares -------------------------------------------
     @property
@@ -176,11 +236,23 @@ class Effect:
             return None
         return d.in_has("points", "lines_adjacency", "lines", "triangles_adjacency", "triangles")
 
+    def local_size(self) -> tuple[int, int, int]:
+        """A compute shader's layout(local_size_x, _y, _z) in (1 where not given)."""
+        d = self.declarations.get("compute")
+        if d is None:
+            return (1, 1, 1)
+        out = []
+        for axis in "xyz":
+            v = d.layout_in(f"local_size_{axis}")
+            out.append(int(v) if v and v.isdigit() else 1)
+        return (out[0], out[1], out[2])
+
     # -- uniforms -------------------------------------------------------------
     def __contains__(self, name: str) -> bool:
         return name in self.uniforms
 
     def __getitem__(self, name: str) -> Any:
+        self._alive()
         if name in self.values:
             return self.values[name]
         if name in self.uniforms:
@@ -188,19 +260,72 @@ class Effect:
         raise UniformError(self._unknown(name))
 
     def __setitem__(self, name: str, value: Any) -> None:
-        self.context.activate()
-        info = self.uniforms.get(name)
-        if info is None:
-            if name in self.declared_uniforms():
-                self._warn_inactive(name)
+        self._alive()
+        setter = self._setters.get(name)
+        if setter is None:
+            setter = self._setter(name)
+            if setter is None:
                 return
-            raise UniformError(self._unknown(name))
-        self._write(info, value)
+        self.context.activate()
+        setter(value)
         self.values[name] = value
+        self._overlay.pop(name, None)
+        self.version += 1
 
     def set(self, values: Mapping[str, Any]) -> None:
         for k, v in values.items():
             self[k] = v
+
+    def _setter(self, name: str) -> Callable[[Any], None] | None:
+        info = self.uniforms.get(name)
+        if info is None:
+            if self._block_member(name):
+                return self._block_setter(name)
+            struct = self._struct_members(name)
+            if struct:
+                raise UniformError(
+                    f"{self.source.name}: uniform '{name}' is a struct; set its members: "
+                    + ", ".join(f"{m}=..." for m in struct)
+                )
+            if name in self.declared_uniforms():
+                self._warn_inactive(name)
+                return None
+            raise UniformError(self._unknown(name))
+        if info.type.base in ("sampler", "image"):
+            setter = self._texture_setter(info)
+        else:
+            setter = _value_setter(self.program[name], info, self._declared_length(name))
+        self._setters[name] = setter
+        return setter
+
+    def _texture_setter(self, info: UniformInfo) -> Callable[[Any], None]:
+        def set_texture(value: Any) -> None:
+            unit = self.units[info.name]
+            if hasattr(value, "tex"):  # a Texture: it goes to this sampler's own unit
+                value._alive()
+                self.textures[info.name] = (value, unit, info.type.base)
+                return
+            if not isinstance(value, int | np.integer) or isinstance(value, bool):
+                raise UniformError(
+                    f"uniform '{info.name}' is {info.type.name}; set it to a Texture or a texture "
+                    f"unit (int), not {_short(value)}"
+                )
+            limit = self.context.caps.limit("GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS")
+            if not 0 <= int(value) < limit:
+                raise UniformError(
+                    f"uniform '{info.name}': texture unit {int(value)} is outside 0..{limit - 1} "
+                    "(GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS)"
+                )
+            self.textures.pop(info.name, None)
+            self.units[info.name] = int(value)
+            self.program[info.name].value = int(value)
+
+        return set_texture
+
+    def _struct_members(self, name: str) -> list[str]:
+        prefix = name + "."
+        direct = [n for n in self.uniforms if n.startswith(prefix) or n.startswith(name + "[")]
+        return direct
 
     def _warn_inactive(self, name: str) -> None:
         if name not in self._warned:
@@ -209,7 +334,7 @@ class Effect:
                 f"{self.source.name}: uniform '{name}' is declared in source but inactive "
                 "(the driver optimised it out); setting it has no effect",
                 GlslkitWarning,
-                stacklevel=3,
+                stacklevel=4,
             )
 
     def _unknown(self, name: str) -> str:
@@ -219,33 +344,11 @@ class Effect:
         known = ", ".join(names) or "none"
         return f"{self.source.name}: no uniform '{name}'{hint} (uniforms: {known})"
 
-    def _write(self, info: UniformInfo, value: Any) -> None:
-        t = info.type
-        if t.base in ("sampler", "image"):
-            if hasattr(value, "tex"):  # a Texture: give each sampler its own unit
-                units = [n for n, u in self.uniforms.items() if u.type.base == t.base]
-                unit = units.index(info.name)
-                self.textures[info.name] = (value, unit, t.base)
-                self.program[info.name].value = unit
-                return
-            if not isinstance(value, int | np.integer) or isinstance(value, bool):
-                raise UniformError(
-                    f"uniform '{info.name}' is {t.name}; set it to a Texture or a texture unit (int), "
-                    f"not {value!r}"
-                )
-            self.textures.pop(info.name, None)
-            self.program[info.name].value = int(value)
-            return
-        self.program[info.name].write(
-            coerce(info, value, self.declared_length(info.name)).tobytes()
-        )
-
-    def declared_length(self, name: str) -> int | None:
+    def _declared_length(self, name: str) -> int | None:
         for d in self.declarations.values():
             u = d.uniforms.get(name)
-            if u and u.array:
-                inner = u.array.strip("[] ")
-                return int(inner) if inner.isdigit() else None
+            if u and u.dims and isinstance(u.dims[0], int):
+                return u.dims[0]
         return None
 
     def unset_uniforms(self) -> list[UniformInfo]:
@@ -257,72 +360,95 @@ class Effect:
         ]
 
     # -- blocks ---------------------------------------------------------------
-    def block_layout(self, name: str) -> Any:
+    def block_decl(self, name: str) -> tuple[Declarations, Any] | None:
+        """(declarations, BlockDecl) of block `name` ('Transform', 'Transform[1]', or the
+        instance name)."""
+        base = re.sub(r"\[\d+\]$", "", name)
+        for decls in self.declarations.values():
+            for b in decls.blocks:
+                if base in (b.name, b.instance):
+                    return decls, b
+        return None
+
+    def block_name(self, name: str) -> str:
+        """The driver's name for a block given by its name, its instance name or an element."""
+        if name in self.blocks:
+            return name
+        found = self.block_decl(name)
+        if found is not None:
+            decl = found[1]
+            index = re.search(r"\[\d+\]$", name)
+            candidate = decl.name + (index.group(0) if index else "")
+            if candidate in self.blocks:
+                return candidate
+            if not index and f"{decl.name}[0]" in self.blocks:
+                elements = sorted(n for n in self.blocks if n.startswith(decl.name + "["))
+                raise UniformError(
+                    f"{self.source.name}: block '{name}' is an array; name an element "
+                    f"({', '.join(elements)})"
+                )
+        close = difflib.get_close_matches(name, list(self.blocks), n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise UniformError(
+            f"{self.source.name}: no active block '{name}'{hint} "
+            f"(blocks: {', '.join(self.blocks) or 'none'})"
+        )
+
+    def block_layout(self, name: str) -> BlockLayout:
         """The layout of block `name`: glslkit's own for std140/std430, the driver's offsets for
         shared and packed blocks (on the same member tree, so pack/unpack work the same)."""
         from dataclasses import replace
 
-        from ..layout import driver_layout as _driver_layout
-        from ..layout import layout_block, parse_declarations
+        from ..layout import driver_layout, layout_block
 
-        if name not in self.blocks:
-            close = difflib.get_close_matches(name, list(self.blocks), n=1)
-            hint = f"; did you mean '{close[0]}'?" if close else ""
-            raise UniformError(f"{self.source.name}: no active block '{name}'{hint}")
-        for stage in self.source.stages.values():
-            decls = parse_declarations(stage.text, self.source.name)
-            for decl in decls.blocks:
-                if decl.name != name:
-                    continue
-                if decl.layout in ("std140", "std430"):
-                    return layout_block(decls, decl)
-                structure = layout_block(decls, replace(decl, layout="std140"), "std140")
-                info = self.driver_blocks()[name]
-                return _driver_layout(replace(structure, decl=decl), info.members, info.size)
-        raise UniformError(
-            f"{self.source.name}: block '{name}' is active but glslkit could not read its declaration"
-        )
+        key = self.block_name(name)
+        if key in self._layouts:
+            return self._layouts[key]
+        found = self.block_decl(key)
+        if found is None:
+            raise UniformError(
+                f"{self.source.name}: block '{key}' is active but glslkit could not read its declaration"
+            )
+        decls, decl = found
+        if decl.layout in ("std140", "std430"):
+            layout = layout_block(decls, decl)
+        else:
+            structure = layout_block(decls, replace(decl, layout="std140"), "std140")
+            info = self.driver_blocks()[key]
+            layout = driver_layout(replace(structure, decl=decl), info.members, info.size)
+        self._layouts[key] = layout
+        return layout
 
     def bind_block(self, name: str, buffer: Any) -> None:
-        """Attach a BlockBuffer (or a raw Buffer) to the block `name` at its shared binding point."""
+        """Attach a BlockBuffer (or a raw Buffer) to the block `name` at its binding point."""
+        self._alive()
         self.context.activate()
-        if name not in self.blocks:
-            close = difflib.get_close_matches(name, list(self.blocks), n=1)
-            hint = f"; did you mean '{close[0]}'?" if close else ""
-            raise UniformError(
-                f"{self.source.name}: no active block '{name}'{hint} (blocks: {', '.join(self.blocks) or 'none'})"
-            )
-        info = self.driver_blocks()[name]
+        key = self.block_name(name)
+        info = self.driver_blocks()[key]
         if buffer.size < info.size:
-            raise UniformError(
-                f"block '{name}' needs {info.size} bytes; the buffer has {buffer.size}"
-            )
+            raise UniformError(f"block '{key}' needs {info.size} bytes; the buffer has {buffer.size}")
         explicit = self.explicit_bindings()
-        taken = {b for (k, n), b in explicit.items() if k == info.kind and n != name}
+        taken = {b for (k, n), b in explicit.items() if k == info.kind and n != key}
         taken |= {
             b
             for n, (_, b) in self.bound_blocks.items()
-            if n != name and self.driver_blocks()[n].kind == info.kind
+            if n != key and self.driver_blocks()[n].kind == info.kind
         }
-        binding = self.context.binding_for(info.kind, name, explicit.get((info.kind, name)), taken)
-        self.blocks[name].binding = binding
-        self.bound_blocks[name] = (buffer, binding)
+        binding = self.context.binding_for(info.kind, key, explicit.get((info.kind, key)), taken)
+        self.blocks[key].binding = binding
+        self.bound_blocks[key] = (buffer, binding)
 
     def explicit_bindings(self) -> dict[tuple[str, str], int]:
         """(kind, block name) -> N for every block the source declares with layout(binding = N)."""
-        import re
-
-        if self._explicit is not None:
-            return self._explicit
-        found: dict[tuple[str, str], int] = {}
-        pattern = re.compile(r"layout\s*\(([^)]*)\)\s*(uniform|buffer)\s+(\w+)\s*\{")
-        for stage in self.source.stages.values():
-            for m in pattern.finditer(stage.text):
-                b = re.search(r"\bbinding\s*=\s*(\d+)", m.group(1))
-                if b:
-                    found[(m.group(2), m.group(3))] = int(b.group(1))
-        self._explicit = found
-        return found
+        out: dict[tuple[str, str], int] = {}
+        for d in self.declarations.values():
+            for (kind, name), binding in d.bindings().items():
+                out[(kind, name)] = binding
+                for n in self.blocks:  # arrays of blocks take consecutive points
+                    m = re.fullmatch(re.escape(name) + r"\[(\d+)\]", n)
+                    if m:
+                        out[(kind, n)] = binding + int(m.group(1))
+        return out
 
     def swap_block(self, name: str, buffer: Any) -> None:
         """Put another buffer of the same size at a bound block's binding (ping-pong), without checks."""
@@ -332,34 +458,64 @@ class Effect:
     def unbind_block(self, name: str) -> None:
         self.bound_blocks.pop(name, None)
 
+    def _block_member(self, name: str) -> bool:
+        head = re.split(r"[.\[]", name, maxsplit=1)[0]
+        return "." in name and self.block_decl(head) is not None
+
+    def _block_setter(self, name: str) -> Callable[[Any], None]:
+        """`Block.member`, `instance.member` or `block[1].member`: stored for the block's buffer,
+        which the draw plan makes and binds when no buffer was bound by hand."""
+        m = re.match(r"([A-Za-z_]\w*)(\[\d+\])?\.(.+)$", name)
+        if not m:
+            raise UniformError(f"{self.source.name}: cannot read '{name}' as BLOCK.MEMBER")
+        key = self.block_name(m.group(1) + (m.group(2) or ""))
+
+        def set_member(value: Any) -> None:
+            self.block_values.setdefault(key, {})[m.group(3)] = value
+
+        return set_member
+
     def use_blocks(self) -> None:
-        """Before a draw: every active block has a buffer, and each buffer is at its binding."""
+        """Before a draw or dispatch: every active block has a buffer at its binding, every
+        texture is on its unit."""
         missing = [n for n in self.blocks if n not in self.bound_blocks]
         if missing:
             raise UniformError(
                 f"{self.source.name}: block{'s' * (len(missing) > 1)} {', '.join(missing)} "
-                "ha{} no buffer bound; create one with gpu.block_buffer(layout, values) and "
-                "fx.bind_block(name, buffer)".format("ve" if len(missing) > 1 else "s")
+                "ha{} no buffer bound; set its members (--set {}.MEMBER=VALUE, or "
+                "fx['{}.member'] = ...) or bind one with fx.bind_block(name, buffer)".format(
+                    "ve" if len(missing) > 1 else "s", missing[0], missing[0]
+                )
             )
+        ctx = self.context
         for buffer, binding in self.bound_blocks.values():
             buffer.bind(binding)
         for texture, unit, kind in self.textures.values():
             if kind == "image":
                 texture.bind_image(unit)
             else:
-                texture.use(unit)
+                ctx._use_texture(unit, texture)
 
     def dispatch(self, x: int, y: int = 1, z: int = 1, *, barrier: bool = True) -> None:
         """Run a compute effect over x * y * z work groups, with its textures and blocks bound."""
+        self._alive()
         if not self.is_compute:
-            raise UniformError(f"{self.source.name} is not a compute shader; draw it into a target")
+            raise InputError(
+                f"{self.source.name} has no compute shader; draw it into a target instead"
+            )
+        groups = (int(x), int(y), int(z))
+        if min(groups) < 1:
+            raise InputError(f"dispatch {x}x{y}x{z}: every work-group count must be at least 1")
         self.context.activate()
+        from ._plan import auto_blocks
+
+        auto_blocks(self)
         self.use_blocks()
-        self.program.run(x, y, z)
+        self.program.run(*groups)
         if barrier:
             self.context.gl.glMemoryBarrier(0xFFFFFFFF)  # GL_ALL_BARRIER_BITS
 
-    def driver_blocks(self) -> dict[str, Any]:
+    def driver_blocks(self) -> dict[str, DriverBlock]:
         """Every active block with the driver's size and member offsets (any layout)."""
         from ._introspect import driver_blocks
 
@@ -367,12 +523,6 @@ class Effect:
             self.context.activate()
             self._driver_blocks = driver_blocks(self.context.gl, self.program.glo)
         return self._driver_blocks
-
-    def fullscreen_vao(self) -> moderngl.VertexArray:
-        """A VAO with no attributes, kept for full-screen passes."""
-        if self._vao is None:
-            self._vao = self.context.mgl.vertex_array(self.program, [])
-        return self._vao
 
     def fragment_locations(self) -> dict[str, int]:
         """Each declared fragment output's location in the linked program (-1 if inactive)."""
@@ -384,26 +534,25 @@ class Effect:
             name: gl.glGetFragDataLocation(self.program.glo, name.encode()) for name in d.outputs
         }
 
-    def with_outputs(self, mapping: Mapping[str, int]) -> Effect:
-        """This effect linked with fragment outputs bound by name (setFragDataLocation), cached."""
-        key = tuple(sorted(mapping.items()))
-        twin = self._output_twins.get(key)
-        if twin is None:
-            twin = Effect(
-                self.context, self.source, varyings=self.varyings, fragment_outputs=dict(mapping)
-            )
-            self._output_twins[key] = twin
+    # -- relinked twins -------------------------------------------------------
+    def twin(self, *, fragment_outputs: Mapping[str, int] | None = None,
+             varyings: Sequence[str] | None = None, tag: str = "") -> Effect:  # fmt: skip
+        """This effect linked again (outputs bound by name, other varyings, or a tag of its own),
+        cached, with this one's uniforms, textures and blocks."""
+        key = (tuple(sorted((fragment_outputs or {}).items())),
+               tuple(self.varyings if varyings is None else varyings), tag)  # fmt: skip
+        twin = self._twins.get(key)
+        if twin is None or twin.released:
+            twin = Effect(self.context, self.source,
+                          varyings=self.varyings if varyings is None else varyings,
+                          fragment_outputs=fragment_outputs, declarations=self.declarations)  # fmt: skip
+            twin.bindings = self.bindings
+            self._twins[key] = twin
         return self._share_state(twin)
 
-    def _share_state(self, twin: Effect) -> Effect:
-        """Give a relinked twin this effect's uniforms, textures and blocks."""
-        for name, value in self.values.items():
-            twin[name] = value
-        for name, (texture, _unit, _kind) in self.textures.items():
-            twin[name] = texture
-        for name, (buffer, _binding) in self.bound_blocks.items():
-            twin.bind_block(name, buffer)
-        return twin
+    def with_outputs(self, mapping: Mapping[str, int]) -> Effect:
+        """This effect linked with fragment outputs bound by name (setFragDataLocation), cached."""
+        return self.twin(fragment_outputs=mapping)
 
     def wireframe_twin(self) -> Effect:
         """The same effect linked a second time, with this one's uniforms and blocks.
@@ -413,31 +562,73 @@ class Effect:
         blank image. A program kept for line mode alone is stable, so software renderers draw
         wireframes with this twin.
         """
-        if self._twin is None:
-            self._twin = Effect(self.context, self.source, varyings=self.varyings)
-        return self._share_state(self._twin)
+        return self.twin(tag="wireframe")
+
+    def _share_state(self, twin: Effect) -> Effect:
+        """Give a relinked twin this effect's uniforms, textures and blocks (when changed)."""
+        if twin._synced == self.version and twin is not self:
+            return twin
+        for name, value in self.values.items():
+            if name in twin.uniforms or twin._block_member(name):
+                twin[name] = value
+        for name, (texture, _unit, _kind) in self.textures.items():
+            if name in twin.uniforms:
+                twin[name] = texture
+        for name, (buffer, _binding) in self.bound_blocks.items():
+            if name in twin.blocks:
+                twin.bind_block(name, buffer)
+        twin.block_values = self.block_values
+        twin._synced = self.version
+        return twin
+
+    _synced = -1
 
     # -- lifetime -------------------------------------------------------------
-    def release(self) -> None:
-        if self._vao is not None:
-            self._vao.release()
-            self._vao = None
-        if self._twin is not None:
-            self._twin.release()
-            self._twin = None
-        for twin in self._output_twins.values():
-            twin.release()
-        self._output_twins.clear()
-        if self.program is not None:
-            self.program.release()
-            self.program = None  # type: ignore[assignment]
-            self.context._untrack(self._key)
+    def _free(self) -> None:
+        release_all(*self._twins.values(), *self._auto.values())
+        self._auto.clear()
+        self._twins.clear()
+        self.context._forget_effect(self)
+        self.program.release()
 
-    def __enter__(self) -> Effect:
-        return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.release()
+def _value_setter(uniform: Any, info: UniformInfo, declared: int | None) -> Callable[[Any], None]:
+    """A checked writer for one uniform: a fast path for plain numbers, numpy for the rest."""
+    t = info.type
+    scalar = t.components == 1 and info.array_length == 1 and not declared
+    lo, hi = _LIMITS.get(t.base, (None, None))
+    if scalar and t.base in ("float", "int", "uint", "bool"):
+        integer = t.base != "float"
+
+        def set_scalar(value: Any) -> None:
+            if type(value) in (float, int):
+                v = value
+            elif isinstance(value, np.generic) and value.size == 1 and not isinstance(value, np.str_):
+                v = value.item()
+            else:
+                uniform.write(coerce(info, value, declared).tobytes())
+                return
+            if integer:
+                if isinstance(v, float) and not v.is_integer():
+                    raise UniformError(f"uniform '{info.name}' is {t.name}; got non-integer {v!r}")
+                if not lo <= v <= hi:  # type: ignore[operator]
+                    raise UniformError(
+                        f"uniform '{info.name}' is {t.name}; {v!r} is outside {lo}..{hi}"
+                    )
+                uniform.value = int(v)
+            else:
+                if not math.isnan(v) and not lo <= v <= hi:  # type: ignore[operator]
+                    raise UniformError(
+                        f"uniform '{info.name}' is {t.name}; {v!r} overflows a 32-bit float"
+                    )
+                uniform.value = float(v)
+
+        return set_scalar
+
+    def set_array(value: Any) -> None:
+        uniform.write(coerce(info, value, declared).tobytes())
+
+    return set_array
 
 
 _DTYPES = {
@@ -458,13 +649,13 @@ def coerce(info: UniformInfo, value: Any, declared_length: int | None = None) ->
         else ""
     )
     if isinstance(value, str | bytes) or value is None:
-        raise UniformError(f"{label}; cannot set it to {value!r} ({type(value).__name__})")
+        raise UniformError(f"{label}; cannot set it to {_short(value)} ({type(value).__name__})")
     try:
         arr = np.asarray(value)
     except (ValueError, TypeError):
-        raise UniformError(f"{label}; cannot read {value!r} as numbers") from None
+        raise UniformError(f"{label}; cannot read {_short(value)} as numbers") from None
     if arr.dtype == object or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == bool):
-        raise UniformError(f"{label}; cannot set it to {value!r}")
+        raise UniformError(f"{label}; cannot set it to {_short(value)}")
     per = t.components
     count = info.array_length
     if t.is_matrix and arr.ndim >= 2 and arr.shape[-2:] == (t.rows, t.columns):
@@ -480,11 +671,16 @@ def coerce(info: UniformInfo, value: Any, declared_length: int | None = None) ->
             f"{label} ({shape}); got {flat.size} value(s) {_short(value)}, expected {want}"
         )
     flat = flat[: per * count]
+    lo, hi = _LIMITS.get(t.base, (None, None))
     if t.base in ("int", "uint", "bool"):
         if np.issubdtype(flat.dtype, np.floating) and not np.all(np.mod(flat, 1) == 0):
             raise UniformError(f"{label}; got non-integer {_short(value)}")
-        if t.base == "uint" and np.any(flat < 0):
-            raise UniformError(f"{label}; got a negative value {_short(value)}")
+        if np.any(flat < lo) or np.any(flat > hi):
+            raise UniformError(f"{label}; a value of {_short(value)} is outside {lo}..{hi}")
+    elif t.base == "float" and np.issubdtype(flat.dtype, np.number):
+        finite = flat[np.isfinite(flat)] if np.issubdtype(flat.dtype, np.floating) else flat
+        if finite.size and np.max(np.abs(finite.astype(np.float64))) > hi:
+            raise UniformError(f"{label}; {_short(value)} overflows a 32-bit float")
     return flat.astype(_DTYPES.get(t.base, np.float32))
 
 

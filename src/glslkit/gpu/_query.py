@@ -24,6 +24,7 @@ class DrawStats:
     vertices: int
     instances: int
     patch_vertices: int | None
+    notes: tuple[str, ...] = ()
 
     @property
     def gpu_ms(self) -> float:

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
 import moderngl
 import numpy as np
 
 from ..errors import InputError
-from ._target import FORMATS
+from ._resource import Resource
+from ._target import BYTES, FORMATS
 
 if TYPE_CHECKING:
     from ._context import Context
@@ -28,8 +31,15 @@ _NP_FOR = {
 }
 
 
-class Texture:
-    """A 2D texture owned by a Context; `fx["sampler"] = texture` binds it to a free unit."""
+def _check_choice(kind: str, value: str, table: dict) -> None:
+    if value not in table:
+        raise InputError(f"unknown {kind} {value!r}; use one of {', '.join(table)}")
+
+
+class Texture(Resource):
+    """A 2D texture owned by a Context; `fx["sampler"] = texture` binds it to the sampler's unit."""
+
+    kind = "Texture"
 
     def __init__(self, context: Context, size: tuple[int, int], fmt: str, data: np.ndarray | None = None,
                  *, filter: Filter = "nearest", wrap: Wrap = "repeat", mipmaps: bool = False,
@@ -37,38 +47,55 @@ class Texture:
                  anisotropy: float = 1.0):  # fmt: skip
         if fmt not in FORMATS:
             raise InputError(f"unknown texture format {fmt!r}; use one of {', '.join(FORMATS)}")
+        _check_choice("filter", filter, _FILTER)
+        _check_choice("wrap mode", wrap, _WRAP)
         self.context = context
         self.format = fmt
         comps, mdtype, _ = FORMATS[fmt]
-        self.size = (int(size[0]), int(size[1]))
+        try:
+            self.size = (int(size[0]), int(size[1]))
+        except (TypeError, ValueError, IndexError):
+            raise InputError(f"texture size {size!r}: give (width, height)") from None
+        w, h = self.size
+        limit = context.caps.limit("GL_MAX_TEXTURE_SIZE")
+        if w < 1 or h < 1 or max(w, h) > limit:
+            raise InputError(
+                f"a {w}x{h} texture: sides must be 1..{limit} on this driver (GL_MAX_TEXTURE_SIZE)"
+            )
+        context.check_memory(w * h * comps * BYTES[mdtype] * (2 if mipmaps else 1), f"a {w}x{h} {fmt} texture")
         self.tex = context.mgl.texture(self.size, comps, dtype=mdtype)
-        self.unit = 0
-        self.set_filter(filter)
-        self.set_wrap(wrap)
-        if data is not None:
-            self.write(data)
-        self.levels = 1
-        if mipmaps:
-            self.tex.build_mipmaps()
-            self.levels = int(np.floor(np.log2(max(self.size)))) + 1
-            self.tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR if filter == "linear" else moderngl.NEAREST_MIPMAP_NEAREST,
-                               _FILTER[filter])  # fmt: skip
-        self._lod(lod_bias, min_lod, max_lod, anisotropy)
-        self._key = context._track("Texture", f"{fmt} {self.size[0]}x{self.size[1]}", self)
+        try:
+            self.set_filter(filter)
+            self.set_wrap(wrap)
+            if data is not None:
+                self.write(data)
+            if mipmaps:
+                self.tex.build_mipmaps()
+                self.tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR if filter == "linear" else moderngl.NEAREST_MIPMAP_NEAREST,
+                                   _FILTER[filter])  # fmt: skip
+            self._lod(lod_bias, min_lod, max_lod, anisotropy)
+            context.check_gl(f"creating a {w}x{h} {fmt} texture")
+        except BaseException:
+            self.tex.release()
+            raise
+        self._own(context, f"{fmt} {w}x{h}")
 
     @property
     def glo(self) -> int:
         return self.tex.glo
 
     def set_filter(self, filter: Filter) -> None:
+        _check_choice("filter", filter, _FILTER)
         f = _FILTER[filter]
         self.tex.filter = (f, f)
 
     def set_wrap(self, wrap: Wrap) -> None:
+        _check_choice("wrap mode", wrap, _WRAP)
         self.tex.repeat_x = self.tex.repeat_y = wrap == "repeat"
         if wrap != "repeat":  # moderngl only knows repeat or clamp; set the rest directly
             gl = self.context.gl
             self.tex.use(0)
+            self.context._touched_unit(0)
             for pname in (0x2802, 0x2803):  # GL_TEXTURE_WRAP_S / _T
                 gl.glTexParameteri(0x0DE1, pname, _WRAP[wrap])
             if wrap == "border":  # transparent black outside
@@ -78,6 +105,7 @@ class Texture:
     def _lod(self, bias: float, min_lod: float, max_lod: float, anisotropy: float) -> None:
         gl = self.context.gl
         self.tex.use(0)
+        self.context._touched_unit(0)
         gl.glTexParameterf(0x0DE1, 0x8501, bias)  # GL_TEXTURE_LOD_BIAS
         gl.glTexParameterf(0x0DE1, 0x813A, min_lod)  # GL_TEXTURE_MIN_LOD
         gl.glTexParameterf(0x0DE1, 0x813B, max_lod)  # GL_TEXTURE_MAX_LOD
@@ -87,6 +115,7 @@ class Texture:
 
     def write(self, data: np.ndarray, level: int = 0) -> None:
         """(H, W[, C]) top row first, like every glslkit image; `level` for a mip level."""
+        self._alive()
         arr = np.asarray(data)
         w, h = max(1, self.size[0] >> level), max(1, self.size[1] >> level)
         comps, mdtype, _ = FORMATS[self.format]
@@ -95,45 +124,61 @@ class Texture:
             raise InputError(
                 f"texture level {level} ({w}x{h}, {self.format}) takes an array of shape {want}, got {arr.shape}"
             )
+        self.context.activate()
         self.tex.write(
             np.ascontiguousarray(arr[::-1], dtype=_NP_FOR[mdtype]).tobytes(), level=level
         )
 
     def read(self) -> np.ndarray:
+        self._alive()
+        self.context.activate()
         comps, mdtype, ndtype = FORMATS[self.format]
         w, h = self.size
         data = np.frombuffer(self.tex.read(alignment=1), dtype=ndtype).reshape(h, w, comps)
         return data[::-1].copy()
 
     def use(self, unit: int) -> None:
-        self.unit = unit
-        self.tex.use(unit)
+        self._alive()
+        self.context._use_texture(unit, self)
 
     def bind_image(self, unit: int, read: bool = True, write: bool = True) -> None:
+        self._alive()
         self.tex.bind_to_image(unit, read=read, write=write)
 
-    def release(self) -> None:
-        if self.tex is not None:
-            self.tex.release()
-            self.tex = None  # type: ignore[assignment]
-            self.context._untrack(self._key)
-
-    def __enter__(self) -> Texture:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.release()
+    def _free(self) -> None:
+        self.context._units.clear()
+        self.tex.release()
 
 
-def texture_from_file(context: Context, path: str, **sampling: object) -> Texture:
-    """An RGBA8 texture from an image file (PNG, JPEG, ...), top row first."""
+def texture_from_file(context: Context, path: str | os.PathLike, **sampling: object) -> Texture:
+    """A texture from an image file (RGBA8, top row first) or a .npy array of shape (H, W[, C])
+    (r/rg/rgba in 32-bit float, or 8-bit for uint8 arrays)."""
     from ..images import load_image
 
-    img = np.asarray(load_image(path))
+    p = Path(path)
+    if p.suffix.lower() == ".npy":
+        from ..images import load_array
+
+        arr = load_array(p)
+        if arr.ndim == 2:
+            arr = arr[..., None]
+        if arr.ndim != 3 or arr.shape[2] not in (1, 2, 3, 4):
+            raise InputError(f"a texture array is (H, W[, 1..4]); got shape {arr.shape}", path=str(path))
+        if arr.shape[2] == 3:
+            arr = np.concatenate([arr, np.ones_like(arr[..., :1])], axis=2)
+        comps = arr.shape[2]
+        if arr.dtype == np.uint8:
+            fmt = {1: "r8", 2: "rg8", 4: "rgba8"}[comps]
+        else:
+            fmt = {1: "r32f", 2: "rg32f", 4: "rgba32f"}[comps]
+            arr = arr.astype(np.float32)
+        data = arr[..., 0] if comps == 1 else arr
+        return Texture(context, (arr.shape[1], arr.shape[0]), fmt, data, **sampling)  # type: ignore[arg-type]
+    img = np.asarray(load_image(path, max_side=context.caps.limit("GL_MAX_TEXTURE_SIZE")))
     if img.ndim == 2:
-        img = np.stack([img, img, img, np.full_like(img, 255)], axis=-1)
+        img = np.stack([img, img, img, np.full_like(img, 255 if img.dtype == np.uint8 else img.max())], axis=-1)
     elif img.shape[2] == 3:
-        img = np.concatenate([img, np.full_like(img[..., :1], 255)], axis=-1)
+        img = np.concatenate([img, np.full_like(img[..., :1], 255 if img.dtype == np.uint8 else 65535)], axis=-1)
     img = (
         img.astype(np.uint8)
         if img.dtype == np.uint8
@@ -149,10 +194,14 @@ class TextureStack(Texture):
     +X, -X, +Y, -Y, +Z, -Z.
     """
 
+    kind = "Texture"
+
     def __init__(self, context: Context, kind: str, data: np.ndarray, fmt: str,
                  *, filter: Filter = "nearest", wrap: Wrap = "clamp"):  # fmt: skip
         if fmt not in FORMATS:
             raise InputError(f"unknown texture format {fmt!r}; use one of {', '.join(FORMATS)}")
+        _check_choice("filter", filter, _FILTER)
+        _check_choice("wrap mode", wrap, _WRAP)
         comps, mdtype, _ = FORMATS[fmt]
         arr = np.asarray(data)
         if arr.ndim == 3 and comps == 1:
@@ -174,65 +223,65 @@ class TextureStack(Texture):
             tex = mgl.texture_cube((w, h), comps, raw, dtype=mdtype)
         else:
             raise InputError(f"unknown texture kind {kind!r}: use 2d_array, 3d or cube")
-        self.context, self.format, self.kind, self.size, self.tex, self.unit, self.levels = (
-            context,
-            fmt,
-            kind,
-            (w, h),
-            tex,
-            0,
-            1,
-        )
+        self.context, self.format, self.stack_kind, self.size, self.tex = context, fmt, kind, (w, h), tex
+        self.layers = layers
         f = _FILTER[filter]
         tex.filter = (f, f)
         if hasattr(tex, "repeat_x"):
             tex.repeat_x = tex.repeat_y = wrap == "repeat"
-        self._key = context._track("Texture", f"{kind} {fmt} {w}x{h}x{layers}", self)
+        self._own(context, f"{kind} {fmt} {w}x{h}x{layers}")
 
     def write(self, data: np.ndarray, level: int = 0) -> None:  # noqa: ARG002
         raise InputError("create a new TextureStack to change its contents")
 
     def read(self) -> np.ndarray:
         raise InputError(
-            f"reading back a {self.kind} texture is not supported; sample it in a shader"
+            f"reading back a {self.stack_kind} texture is not supported; sample it in a shader"
         )
 
 
-class Buffer:
+class Buffer(Resource):
     """Raw bytes on the GPU, for storage buffers a compute shader reads and writes."""
+
+    kind = "Buffer"
 
     def __init__(
         self, context: Context, data: bytes | np.ndarray | None = None, *, size: int | None = None
     ):
         self.context = context
         if data is not None:
-            raw = data.tobytes() if isinstance(data, np.ndarray) else bytes(data)
+            raw = np.ascontiguousarray(data).tobytes() if isinstance(data, np.ndarray) else bytes(data)
+            if not raw:
+                raise InputError("a buffer of 0 bytes; give data or size >= 1")
+            context.check_memory(len(raw), f"a buffer of {len(raw)} bytes")
             self.buf = context.mgl.buffer(raw)
         else:
-            self.buf = context.mgl.buffer(reserve=int(size or 4))
-        self._key = context._track("Buffer", f"{self.buf.size} bytes", self)
+            if size is None or isinstance(size, bool) or int(size) < 1:
+                raise InputError(f"buffer size {size!r}: give a number of bytes, at least 1")
+            context.check_memory(int(size), f"a buffer of {int(size)} bytes")
+            self.buf = context.mgl.buffer(reserve=int(size))
+        self._own(context, f"{self.buf.size} bytes")
 
     @property
     def size(self) -> int:
         return self.buf.size
 
-    def write(self, data: bytes | np.ndarray) -> None:
-        self.buf.write(data.tobytes() if isinstance(data, np.ndarray) else data)
+    def write(self, data: bytes | np.ndarray, offset: int = 0) -> None:
+        self._alive()
+        raw = np.ascontiguousarray(data).tobytes() if isinstance(data, np.ndarray) else bytes(data)
+        if offset + len(raw) > self.size:
+            raise InputError(f"writing {len(raw)} bytes at {offset} into a buffer of {self.size}")
+        self.context.activate()
+        self.buf.write(raw, offset=offset)
 
     def read(self, dtype: type | str = np.uint8) -> np.ndarray:
+        self._alive()
+        self.context.activate()
         return np.frombuffer(self.buf.read(), dtype=dtype).copy()
 
     def bind(self, binding: int) -> None:
+        self._alive()
         self.buf.bind_to_storage_buffer(binding)
 
-    def release(self) -> None:
-        if self.buf is not None:
-            self.buf.release()
-            self.buf = None  # type: ignore[assignment]
-            self.context._untrack(self._key)
-
-    def __enter__(self) -> Buffer:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.release()
+    def _free(self) -> None:
+        self.buf.release()

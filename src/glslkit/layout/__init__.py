@@ -17,9 +17,9 @@ def block_layouts(
         try:
             out.append(layout_block(decls, b, std))
         except LayoutError as exc:
-            raise LayoutError(
-                str(exc).removeprefix(f"{path}: "), path=path, line=exc.line or b.line
-            ) from None
+            if exc.path:
+                raise
+            raise LayoutError(exc.message, path=path, line=exc.line or b.line) from None
     return out
 
 

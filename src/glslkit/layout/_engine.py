@@ -80,7 +80,15 @@ class _Engine:
         """(align, size, matrix_stride, children, type, content) of one element of `m`."""
         t = GLSL_TYPES.get(m.type_name)
         if t is None:
-            struct = self.decls.structs[m.type_name]
+            struct = self.decls.structs.get(m.type_name)
+            if struct is None:
+                raise LayoutError(f"'{m.name}': unknown type '{m.type_name}'", path=m.path, line=m.line)
+            if not struct.members:
+                raise LayoutError(
+                    f"struct {struct.name} has no members (GLSL does not allow an empty struct)",
+                    path=struct.path,
+                    line=struct.line,
+                )
             children, offset, align = [], 0, 0
             for c in struct.members:
                 f = self.field(c, offset, row_major if c.row_major is None else c.row_major)
@@ -92,7 +100,7 @@ class _Engine:
             content = max((c.offset + c.content for c in children), default=0)
             return align, _round(offset, align), 0, tuple(children), None, content
         if t.base in ("sampler", "image"):
-            raise LayoutError(f"'{m.name}': {t.name} cannot be a block member", line=m.line)
+            raise LayoutError(f"'{m.name}': {t.name} cannot be a block member", path=m.path, line=m.line)
         n = t.scalar_size
         if t.is_matrix:
             vec, count = (t.columns, t.rows) if row_major else (t.rows, t.columns)
@@ -102,7 +110,18 @@ class _Engine:
             return va, va * count, va, (), t, va * (count - 1) + vec * n
         return _vec_align(t.rows, n), t.rows * n, 0, (), t, t.rows * n
 
-    def field(self, m: MemberDecl, offset: int, row_major: bool) -> Field:
+    def field(self, m: MemberDecl, offset: int, row_major: bool, *,
+              min_align: int | None = None) -> Field:  # fmt: skip
+        """`m` laid out at the next offset from `offset`, honouring layout(offset=, align=)."""
+        for d in m.dims:
+            if isinstance(d, str):
+                raise LayoutError(
+                    f"'{m.name}': array size '{d}' is not a constant glslkit can evaluate",
+                    path=m.path,
+                    line=m.line,
+                )
+            if isinstance(d, int) and d < 1:
+                raise LayoutError(f"'{m.name}': array size {d} must be positive", path=m.path, line=m.line)
         align, size, mstride, children, t, content = self.element(m, row_major)
         esize = size
         strides: list[int] = []
@@ -115,7 +134,32 @@ class _Engine:
                 stride *= d if d is not None else 1
             size = stride
             content += sum(((d or 1) - 1) * st for d, st in zip(m.dims, strides, strict=True))
-        off = _round(offset, align)
+        base = align
+        for asked, what in ((m.align, "align"), (min_align if m.align is None else None, "align")):
+            if asked is None:
+                continue
+            if asked < 1 or asked & (asked - 1):
+                raise LayoutError(f"'{m.name}': layout({what} = {asked}) must be a power of 2",
+                                  path=m.path, line=m.line)  # fmt: skip
+            align = max(align, asked)
+        start = offset
+        if m.offset is not None:
+            if m.offset % base:
+                raise LayoutError(
+                    f"'{m.name}': layout(offset = {m.offset}) is not a multiple of its base "
+                    f"alignment {base}",
+                    path=m.path,
+                    line=m.line,
+                )
+            if m.offset < offset:
+                raise LayoutError(
+                    f"'{m.name}': layout(offset = {m.offset}) lies within the previous member "
+                    f"(the next free offset is {offset})",
+                    path=m.path,
+                    line=m.line,
+                )
+            start = m.offset
+        off = _round(start, align)
         return Field(m.name, t, m.type_name if t is None else None, m.dims, off, align, size,
                      tuple(strides), esize, mstride, bool(row_major and t is not None and t.is_matrix), children,
                      content)  # fmt: skip
@@ -161,6 +205,59 @@ class BlockLayout:
         _pack_fields(self.fields, values, buf, 0, self.name, partial)
         return bytes(buf)
 
+    def pack_paths(self, values: Mapping[str, Any], base: bytes | None = None) -> bytes:
+        """Values by member path ('MVP', 'lights[1].color', 'weights') -> the block's bytes;
+        members no path reaches stay zero (or as in `base`)."""
+        buf = bytearray(base if base is not None else bytes(self.size))
+        if len(buf) < self.size:
+            buf.extend(bytes(self.size - len(buf)))
+        for path, value in values.items():
+            f, offset, dim = self._resolve(path)
+            if dim < len(f.dims):
+                _pack_array(f, dim, value, buf, offset, path, True)
+            else:
+                _pack_element(f, value, buf, offset, path, True)
+        return bytes(buf)
+
+    def _resolve(self, path: str) -> tuple[Field, int, int]:
+        """(field, byte offset, array dimensions already indexed) of a member path."""
+        import re
+
+        tokens = re.findall(r"[A-Za-z_]\w*|\[\s*\d+\s*\]|\S", path)
+        fields, offset, i = self.fields, 0, 0
+        while i < len(tokens):
+            name = tokens[i]
+            by_name = {f.name: f for f in fields}
+            if name not in by_name:
+                close = difflib.get_close_matches(name, by_name, n=1)
+                hint = f"; did you mean '{close[0]}'?" if close else ""
+                raise LayoutError(
+                    f"block '{self.name}' has no member '{path}'{hint} "
+                    f"(members: {', '.join(by_name)})"
+                )
+            f = by_name[name]
+            offset += f.offset
+            i += 1
+            dim = 0
+            while i < len(tokens) and tokens[i].startswith("["):
+                index = int(tokens[i].strip("[] "))
+                if dim >= len(f.dims):
+                    raise LayoutError(f"'{path}': '{name}' has only {len(f.dims)} array dimension(s)")
+                n = f.dims[dim]
+                if n is not None and not 0 <= index < n:  # type: ignore[operator]
+                    raise LayoutError(f"'{path}': index {index} is outside {name}[{n}]")
+                offset += index * f.strides[dim]
+                dim += 1
+                i += 1
+            if i < len(tokens):
+                if tokens[i] != "." or not f.children or dim != len(f.dims):
+                    raise LayoutError(f"cannot read '{path}' as a path into block '{self.name}'")
+                fields = f.children
+                i += 1
+                continue
+            return f, offset, dim
+        raise LayoutError(f"empty member path for block '{self.name}'")
+
     def unpack(self, data: bytes) -> dict[str, Any]:
         if len(data) < self.size:
             raise LayoutError(f"block '{self.name}' needs {self.size} bytes, got {len(data)}")
@@ -196,9 +293,12 @@ def layout_block(decls: Declarations, block: BlockDecl, std: str | None = None) 
         raise LayoutError(
             f"block '{block.name}' is layout({std}): its offsets are the driver's choice; "
             "use --verify (or Effect.block_layout) to read them, or declare it std140",
+            path=block.path,
             line=block.line,
         )
     engine = _Engine(decls, std)
+    if not block.members:
+        raise LayoutError(f"block '{block.name}' has no members", path=block.path, line=block.line)
     fields, offset = [], 0
     for i, m in enumerate(block.members):
         if None in m.dims and (
@@ -206,9 +306,11 @@ def layout_block(decls: Declarations, block: BlockDecl, std: str | None = None) 
         ):
             raise LayoutError(
                 f"'{m.name}[]': only the last member of a buffer block may be runtime-sized",
+                path=m.path,
                 line=m.line,
             )
-        f = engine.field(m, offset, block.row_major if m.row_major is None else m.row_major)
+        row = block.row_major if m.row_major is None else m.row_major
+        f = engine.field(m, offset, row, min_align=block.align)
         fields.append(f)
         offset = f.offset + f.size
     # The spec leaves the block's data size to the implementation (the minimum buffer size).

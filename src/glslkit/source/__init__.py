@@ -1,20 +1,28 @@
-"""Effect files: stages, #include, #version, #line source maps, driver-log rewriting. No GL."""
+"""Effect files: stages, #include, #version, line maps, driver-log rewriting, declarations. No GL."""
 
-from ._decls import Declarations, UniformDecl, scan
+from ._decls import (
+    BlockDecl,
+    Declarations,
+    MemberDecl,
+    StructDecl,
+    UniformDecl,
+    VarDecl,
+    read_declarations,
+    scan,
+)
 from ._effect import (
     EXTENSIONS,
     GUARDS,
-    INJECTED,
-    STAGE_TITLES,
-    STAGES,
-    EffectSource,
-    Stage,
-    StageSource,
+    STAGE_WORDS,
+    guess_stage,
     load_effect,
     parse_effect,
+    stage_of_file,
+    stage_stem,
 )
 from ._log import parse_log
-from ._text import read_text
+from ._stage import INJECTED, STAGE_TITLES, STAGES, EffectSource, Stage, StageSource
+from ._text import read_text, split_lines
 
 __all__ = [
     "EXTENSIONS",
@@ -22,14 +30,24 @@ __all__ = [
     "INJECTED",
     "STAGES",
     "STAGE_TITLES",
+    "STAGE_WORDS",
+    "BlockDecl",
     "Declarations",
     "EffectSource",
+    "MemberDecl",
     "Stage",
     "StageSource",
+    "StructDecl",
     "UniformDecl",
+    "VarDecl",
+    "guess_stage",
     "load_effect",
     "parse_effect",
     "parse_log",
+    "read_declarations",
     "read_text",
     "scan",
+    "split_lines",
+    "stage_of_file",
+    "stage_stem",
 ]

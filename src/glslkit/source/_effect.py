@@ -5,44 +5,37 @@ from __future__ import annotations
 import os
 import re
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
 
+from .._files import display_path
+from .._resources import read_shader
 from ..errors import EffectError
-from ._text import check_conditionals, code_lines, decode, directive, read_text
-
-Stage = Literal["vertex", "tess_control", "tess_eval", "geometry", "fragment", "compute"]
-STAGES: tuple[Stage, ...] = (
-    "vertex",
-    "tess_control",
-    "tess_eval",
-    "geometry",
-    "fragment",
-    "compute",
+from ._preproc import Conditions, predefined
+from ._stage import INJECTED, STAGE_TITLES, STAGES, EffectSource, Stage, StageSource
+from ._text import (
+    block_comment_starts,
+    check_conditionals,
+    code_lines,
+    decode,
+    directive,
+    read_text,
+    split_lines,
 )
-STAGE_TITLES: dict[Stage, str] = {
-    "vertex": "vertex shader",
-    "tess_control": "tessellation control shader",
-    "tess_eval": "tessellation evaluation shader",
-    "geometry": "geometry shader",
-    "fragment": "fragment shader",
-    "compute": "compute shader",
-}
 
 _SECTION_NAMES: dict[str, Stage] = {}
 for _stage, _names in {
-    "vertex": "vertex vert vs",
-    "tess_control": "tesscontrol tessellationcontrol tesc tcs hull control",
-    "tess_eval": "tesseval tessevaluation tessellationevaluation tese tes domain evaluation",
-    "geometry": "geometry geom gs",
-    "fragment": "fragment frag fs pixel",
-    "compute": "compute comp cs",
+    "vertex": "vertex vert vs vertexshader",
+    "tess_control": "tesscontrol tessellationcontrol tesc tcs hull control tesscontrolshader",
+    "tess_eval": "tesseval tessevaluation tessellationevaluation tese tes domain evaluation eval",
+    "geometry": "geometry geom gs geometryshader",
+    "fragment": "fragment frag fs pixel ps fragmentshader",
+    "compute": "compute comp cs computeshader",
 }.items():
     for _n in _names.split():
         _SECTION_NAMES[_n] = _stage  # type: ignore[assignment]
 
-GUARDS: dict[Stage, tuple[str, str]] = {
+GUARDS: dict[Stage, tuple[str, ...]] = {
     "vertex": ("_VERTEX_", "VERTEX_SHADER"),
     "tess_control": ("_TESSCONTROL_", "TESS_CONTROL_SHADER"),
     "tess_eval": ("_TESSEVAL_", "TESS_EVALUATION_SHADER"),
@@ -53,67 +46,38 @@ GUARDS: dict[Stage, tuple[str, str]] = {
 _GUARD_STAGE = {macro: stage for stage, macros in GUARDS.items() for macro in macros}
 
 EXTENSIONS: dict[str, Stage] = {
-    ".vert": "vertex",
-    ".vs": "vertex",
-    ".tesc": "tess_control",
-    ".tcs": "tess_control",
-    ".tese": "tess_eval",
-    ".tes": "tess_eval",
-    ".geom": "geometry",
-    ".gs": "geometry",
-    ".frag": "fragment",
-    ".fs": "fragment",
-    ".comp": "compute",
-    ".cs": "compute",
+    **dict.fromkeys((".vert", ".vs", ".vsh", ".glslv"), "vertex"),
+    **dict.fromkeys((".tesc", ".tcs", ".cont", ".tcsh"), "tess_control"),
+    **dict.fromkeys((".tese", ".tes", ".eval", ".tesh"), "tess_eval"),
+    **dict.fromkeys((".geom", ".gs", ".gsh", ".geo"), "geometry"),
+    **dict.fromkeys((".frag", ".fs", ".fsh", ".glslf"), "fragment"),
+    **dict.fromkeys((".comp", ".cs", ".csh"), "compute"),
+}  # type: ignore[dict-item]
+# name_vs.glsl, name-frag.glsl, name.vertex.glsl, vertex.glsl: the stage word ends the stem
+_STEM_WORDS: dict[str, Stage] = {
+    **dict.fromkeys(("vs", "vert", "vertex"), "vertex"),
+    **dict.fromkeys(("tcs", "tesc", "cont", "control", "tesscontrol", "hull"), "tess_control"),
+    **dict.fromkeys(("tes", "tese", "eval", "evaluation", "tesseval", "domain"), "tess_eval"),
+    **dict.fromkeys(("gs", "geom", "geometry"), "geometry"),
+    **dict.fromkeys(("fs", "frag", "fragment", "pixel", "ps"), "fragment"),
+    **dict.fromkeys(("cs", "comp", "compute"), "compute"),
+}  # type: ignore[dict-item]
+STAGE_WORDS = {  # what --stage FILE=WORD accepts
+    **_STEM_WORDS,
+    **{s: s for s in STAGES},
+    "tess-control": "tess_control",
+    "tess-eval": "tess_eval",
 }
 
-_SECTION = re.compile(r"^--\s*([A-Za-z]\w*)(?:\.[\w.]*)?\s*$")
+_SECTION = re.compile(r"^--\s*([A-Za-z][\w.]*)\s*$")
 _GUARD_USE = re.compile(
     r"^\s*#\s*(?:ifdef|ifndef|if|elif)\b.*?\b(" + "|".join(_GUARD_STAGE) + r")\b"
 )
-_INCLUDE = re.compile(r'^\s*(?:"([^"]+)"|<([^>]+)>)\s*$')
-
-INJECTED = "<glslkit>"
-# Mesa 22 drops the source-string number of `#line N S` from semantic errors ("0:12(5)"),
-# so each file's lines are also numbered from its own base: line L of source S is
-# compiled as S * LINE_BASE + L, and any driver's line number alone finds the file.
-LINE_BASE = 100_000
-
-
-@dataclass(frozen=True)
-class StageSource:
-    """The text one stage is compiled from, and where each of its lines came from."""
-
-    stage: Stage
-    text: str
-    files: tuple[str, ...]  # source-string number -> display path ("<glslkit>" for 0)
-    file_lines: tuple[tuple[str, ...], ...]  # source-string number -> that file's lines
-    defines: frozenset[str]  # macros defined for this stage (guards, --define)
-
-    def origin(self, source: int, line: int) -> tuple[str, str | None]:
-        """(display path, text of that line) for a driver's (source string, line)."""
-        if line >= LINE_BASE:
-            source, line = divmod(line, LINE_BASE)
-        if 0 <= source < len(self.files):
-            lines = self.file_lines[source]
-            text = lines[line - 1] if 1 <= line <= len(lines) else None
-            return self.files[source], text
-        return f"<source {source}>", None
-
-
-@dataclass(frozen=True)
-class EffectSource:
-    """Every stage of an effect, ready for the driver."""
-
-    name: str
-    style: Literal["sections", "guards", "files"]
-    stages: dict[Stage, StageSource]
-    version: str
-    notes: tuple[str, ...] = field(default=())
-
-    @property
-    def is_compute(self) -> bool:
-        return "compute" in self.stages
+_INCLUDE = re.compile(r'^(?:"([^"]*)"|<([^>]*)>|([^\s"<>]+))\s*$')
+_MAIN_IMAGE = re.compile(r"\bvoid\s+mainImage\s*\(")
+_MAIN = re.compile(r"\bvoid\s+main\s*\(")
+MAX_INCLUDE_DEPTH = 64
+MAX_NAME = 255
 
 
 @dataclass
@@ -121,37 +85,42 @@ class _Options:
     defines: Mapping[str, str | None]
     include_path: tuple[Path, ...]
     default_version: str
-
-
-def _display(path: Path) -> str:
-    try:
-        rel = os.path.relpath(path)
-    except ValueError:
-        return str(path)
-    return rel if not rel.startswith("..") else str(path)
+    sections: Mapping[str, str]  # stage word or stage -> section name to use
 
 
 class _Unit:
-    """One file as lines, with its comment-free view."""
+    """One file as GLSL's lines, with its comment-free view."""
 
     def __init__(self, path: Path | None, display: str, text: str):
         self.path = path
         self.display = display
-        self.lines = text.splitlines()
+        self.lines = split_lines(text)
         self.codes = code_lines(self.lines)
+        self.text = text
 
 
 class _Builder:
-    """Assembles one stage's text: #version, injected defines, then files under #line."""
+    """Assembles one stage's text: #version, injected defines, then the files' lines, with a
+    map from every compiled line back to its file and line."""
 
-    def __init__(self, options: _Options, roots: tuple[Path, ...]):
+    def __init__(self, options: _Options, roots: tuple[Path, ...], notes: list[str],
+                 version: str, macros: Mapping[str, str | None]):  # fmt: skip
         self.options = options
         self.roots = roots
+        self.notes = notes
         self.files: list[str] = [INJECTED]
         self.file_lines: list[tuple[str, ...]] = [()]
+        self.comments: list[tuple[bool, ...]] = [()]
         self.numbers: dict[str, int] = {}
         self.out: list[str] = []
+        self.map: list[tuple[int, int]] = []
+        self.extensions: list[tuple[str, tuple[int, int]]] = []
+        self.version_at: tuple[int, int] = (0, 1)
         self.once: set[Path] = set()
+        self.read: list[str] = []
+        base: dict[str, object] = predefined(version)
+        base.update({k: (v if v is not None else "") for k, v in macros.items()})
+        self.cond = Conditions(base)
 
     def number(self, unit: _Unit) -> int:
         key = str(unit.path) if unit.path else unit.display
@@ -159,26 +128,66 @@ class _Builder:
             self.numbers[key] = len(self.files)
             self.files.append(unit.display)
             self.file_lines.append(tuple(unit.lines))
+            self.comments.append(tuple(block_comment_starts(unit.lines)))
+            if unit.path is not None:
+                self.read.append(unit.display)
         return self.numbers[key]
+
+    def add(self, text: str, file: int, line: int) -> None:
+        self.out.append(text)
+        self.map.append((file, line))
 
     def emit(self, unit: _Unit, start: int, end: int, chain: tuple[Path, ...]) -> None:
         """Lines start..end (1-based, inclusive) of `unit`, with includes expanded."""
         n = self.number(unit)
-        self.out.append(f"#line {n * LINE_BASE + start} {n}")
+        dropped_line = False
         for lineno in range(start, end + 1):
-            code = unit.codes[lineno - 1]
-            d = directive(code)
-            if d and d[0] == "version":
-                self.out.append("")  # placed at the top by the caller
-            elif d and d[0] == "include":
-                child = self.resolve(unit, lineno, d[1], chain)
-                if child is not None:
-                    self.emit(child, 1, len(child.lines), (*chain, child.path))  # type: ignore[arg-type]
-                self.out.append(f"#line {n * LINE_BASE + lineno + 1} {n}")
-            elif d and d[0] == "pragma" and d[1] == "once":
-                self.out.append("")
+            raw = unit.lines[lineno - 1]
+            d = directive(unit.codes[lineno - 1])
+            name = d[0] if d else None
+            if d and self.cond.feed(*d):
+                self.add(raw, n, lineno)
+            elif name == "version":
+                self.version_at = (n, lineno)
+                self.add("", n, lineno)  # placed at the top by finish()
+            elif name == "extension" and self.cond.active is True:
+                self.extensions.append((raw.strip(), (n, lineno)))
+                self.add("", n, lineno)  # must precede every declaration: hoisted
+            elif name == "line":
+                dropped_line = True
+                self.add("", n, lineno)
+            elif name == "include":
+                self.include(unit, n, lineno, d[1], chain)  # type: ignore[index]
+            elif name == "pragma" and d[1].split() == ["once"]:  # type: ignore[index]
+                self.add("", n, lineno)
             else:
-                self.out.append(unit.lines[lineno - 1])
+                # moderngl rewrites every `#include "x"` it sees, comments included
+                self.add(raw.replace("#include", "# include"), n, lineno)
+        if dropped_line:
+            note = (
+                f"{unit.display}: #line directives are dropped; glslkit maps every line "
+                "back to its file itself"
+            )
+            if note not in self.notes:
+                self.notes.append(note)
+
+    def include(self, unit: _Unit, n: int, lineno: int, arg: str, chain: tuple[Path, ...]) -> None:
+        active = self.cond.active
+        if active is False:  # the driver skips this branch; keep moderngl from reading it
+            self.add(unit.lines[lineno - 1].replace("#include", "# include"), n, lineno)
+            return
+        try:
+            child = self.resolve(unit, lineno, arg, chain)
+        except EffectError as exc:
+            if active is True:
+                raise
+            # Under a condition only the driver can evaluate: fail there, if the branch is taken
+            message = str(exc).split(": ", 2)[-1].replace('"', "'")
+            self.add(f"#error glslkit: {message}", n, lineno)
+            return
+        self.add("", n, lineno)
+        if child is not None:
+            self.emit(child, 1, len(child.lines), (*chain, child.path))  # type: ignore[arg-type]
 
     def resolve(self, unit: _Unit, lineno: int, arg: str, chain: tuple[Path, ...]) -> _Unit | None:
         m = _INCLUDE.match(arg)
@@ -188,12 +197,30 @@ class _Builder:
                 path=unit.display,
                 line=lineno,
             )
-        name = m.group(1) or m.group(2)
+        name = m.group(1) or m.group(2) or m.group(3) or ""
+        if not name or len(name) > 4096 or any(len(p) > MAX_NAME for p in name.split("/")):
+            what = "is empty" if not name else f"is longer than a file name can be ({MAX_NAME})"
+            raise EffectError(f"#include name {what}", path=unit.display, line=lineno)
+        if len(chain) > MAX_INCLUDE_DEPTH:
+            tail = " -> ".join(display_path(p) for p in chain[-4:])
+            raise EffectError(
+                f"includes nest more than {MAX_INCLUDE_DEPTH} deep (... -> {tail}); "
+                "is an include guard missing?",
+                path=unit.display,
+                line=lineno,
+            )
         here = unit.path.parent if unit.path else Path.cwd()
         candidates = [here / name, *(p / name for p in self.options.include_path)]
-        found = next((c for c in candidates if c.is_file()), None)
+        found = None
+        for c in candidates:
+            try:
+                if c.is_file():
+                    found = c
+                    break
+            except OSError:  # a name the filesystem cannot hold
+                continue
         if found is None:
-            looked = ", ".join(_display(c.parent) for c in candidates)
+            looked = ", ".join(dict.fromkeys(display_path(c.parent) for c in candidates))
             raise EffectError(
                 f'#include "{name}": no such file (looked in {looked}); '
                 "add its folder with --include-path",
@@ -202,7 +229,7 @@ class _Builder:
             )
         real = found.resolve()
         if not any(real.is_relative_to(root) for root in self.roots):
-            allowed = ", ".join(_display(r) for r in self.roots)
+            allowed = ", ".join(display_path(r) for r in self.roots)
             raise EffectError(
                 f'#include "{name}" resolves to {real}, outside the allowed roots ({allowed}); '
                 "add its folder with --include-path if it is meant to be included",
@@ -210,11 +237,12 @@ class _Builder:
                 line=lineno,
             )
         if real in chain:
-            names = " -> ".join(_display(p) for p in (*chain, real))
+            names = " -> ".join(display_path(p) for p in (*chain, real))
             raise EffectError(f"#include cycle: {names}", path=unit.display, line=lineno)
         if real in self.once:
             return None
-        child = _Unit(real, _display(real), read_text(real, _display(real)))
+        shown = display_path(real)
+        child = _Unit(real, shown, read_text(real, shown))
         check_conditionals(child.codes, child.display)
         for i, code in enumerate(child.codes, start=1):
             d = directive(code)
@@ -224,22 +252,28 @@ class _Builder:
                     path=child.display,
                     line=i,
                 )
-            if d and d[0] == "pragma" and d[1] == "once":
+            if d and d[0] == "pragma" and d[1].split() == ["once"]:
                 self.once.add(real)
         return child
 
-    def finish(self, stage: Stage, version: str, defines: dict[str, str | None]) -> StageSource:
-        head = [f"#version {version}"]
-        head += [
-            f"#define {k} {v}" if v is not None else f"#define {k}" for k, v in defines.items()
-        ]
-        self.file_lines[0] = tuple(head)
+    def finish(self, stage: Stage, version: str, defines: Mapping[str, str | None],
+               extra: Sequence[str] = ()) -> StageSource:  # fmt: skip
+        """The stage text: #version, hoisted #extension lines, injected lines, then the body."""
+        injected = [f"#define {k} {v}" if v is not None else f"#define {k}" for k, v in defines.items()]
+        injected += list(extra)
+        self.file_lines[0] = (f"#version {version}", *injected)
+        head = [(f"#version {version}", self.version_at if self.version_at[0] else (0, 1))]
+        head += [(text, at) for text, at in self.extensions]
+        head += [(text, (0, i)) for i, text in enumerate(injected, start=2)]
+        lines = [t for t, _ in head] + self.out
         return StageSource(
             stage=stage,
-            text="\n".join(head + self.out) + "\n",
+            text="\n".join(lines) + "\n",
             files=tuple(self.files),
             file_lines=tuple(self.file_lines),
+            line_map=tuple([at for _, at in head] + self.map),
             defines=frozenset(defines),
+            comment_starts=tuple(self.comments),
         )
 
 
@@ -253,7 +287,7 @@ def _find_version(unit: _Unit, start: int, end: int) -> tuple[str, int] | None:
 
 def _check_version(version: str, unit: _Unit, lineno: int) -> str:
     parts = version.split()
-    if not parts or not parts[0].isdigit():
+    if not parts or not re.fullmatch(r"[0-9]+", parts[0]) or len(parts) > 2:
         raise EffectError(
             f"malformed #version {version!r}; write e.g. #version 400 core",
             path=unit.display,
@@ -266,9 +300,28 @@ def _check_version(version: str, unit: _Unit, lineno: int) -> str:
             path=unit.display,
             line=lineno,
         )
-    if int(parts[0]) < 330:
+    if len(parts) > 1 and parts[1] not in ("core", "es"):
+        raise EffectError(
+            f"#version {parts[0]} {parts[1]}: the profile is 'core'", path=unit.display, line=lineno
+        )
+    number = int(parts[0])
+    if number < 330:
         raise EffectError(
             f"#version {parts[0]} predates GLSL 3.30; the lecture's features need #version 400 core",
+            path=unit.display,
+            line=lineno,
+        )
+    if len(parts) > 1 and parts[1] == "es":
+        raise EffectError(
+            f"#version {version}: GLSL ES needs an ES context; glslkit runs desktop GL "
+            "(write #version 430 core: ES 3.x code is mostly valid there)",
+            path=unit.display,
+            line=lineno,
+        )
+    if number not in (330, 400, 410, 420, 430, 440, 450, 460):
+        raise EffectError(
+            f"#version {number} does not exist; desktop GLSL is 330, 400, 410, 420, 430, 440, "
+            "450 or 460",
             path=unit.display,
             line=lineno,
         )
@@ -280,34 +333,98 @@ def _user_defines(options: _Options) -> dict[str, str | None]:
     for name, value in options.defines.items():
         if not re.fullmatch(r"[A-Za-z_]\w*", name):
             raise EffectError(f"--define {name!r}: not a macro name")
+        if value is not None and (
+            any(c in value for c in "\r\n\x00") or not value.isprintable() or not value.isascii()
+        ):
+            raise EffectError(
+                f"--define {name}={value!r}: a macro value is one line of printable ASCII"
+            )
         out[name] = value
     return out
 
 
-def _sections(unit: _Unit) -> list[tuple[Stage, int, int]]:
-    """(stage, first body line, last body line) for each `-- Stage` header."""
-    heads: list[tuple[Stage, int]] = []
+def _section_key(name: str) -> tuple[Stage | None, str]:
+    """(stage, variant name) of a section header: 'TessEval' -> (tess_eval, 'TessEval');
+    'FlatTessEval' and 'TessEval.Flat' are variants of tess_eval."""
+    key = name.lower().replace("_", "")
+    for part in (key, key.split(".")[0], key.split(".")[-1]):
+        if part in _SECTION_NAMES:
+            return _SECTION_NAMES[part], name
+    for word in sorted(_SECTION_NAMES, key=len, reverse=True):
+        if len(word) >= 4 and (key.endswith(word) or key.startswith(word)):
+            return _SECTION_NAMES[word], name
+    return None, name
+
+
+def _sections(unit: _Unit, options: _Options) -> list[tuple[Stage, int, int]]:
+    """(stage, first body line, last body line) for the chosen `-- Stage` section of each stage."""
+    heads: list[tuple[Stage | None, str, int]] = []
     for lineno, (line, code) in enumerate(zip(unit.lines, unit.codes, strict=True), start=1):
-        m = _SECTION.match(line)
+        m = _SECTION.match(line.rstrip())
         if not m or not code.startswith("--"):
             continue
-        key = m.group(1).lower().replace("_", "")
-        stage = _SECTION_NAMES.get(key)
-        if stage is None:
+        stage, name = _section_key(m.group(1))
+        heads.append((stage, name, lineno))
+    if not heads:
+        return []
+    ranges = []
+    for i, (stage, name, lineno) in enumerate(heads):
+        end = heads[i + 1][2] - 1 if i + 1 < len(heads) else len(unit.lines)
+        ranges.append((stage, name, lineno, end))
+    wanted = {(_stage_word(k) or k): v for k, v in options.sections.items()}
+    names = [name for _, name, _, _ in ranges]
+    for stage_word, chosen in options.sections.items():
+        if chosen not in names:
             raise EffectError(
-                f"unknown stage '-- {m.group(1)}'; sections are -- Vertex, -- TessControl, "
-                "-- TessEval, -- Geometry, -- Fragment, -- Compute",
+                f"--section {stage_word}={chosen}: no section '-- {chosen}' (sections: "
+                f"{', '.join(names)})",
                 path=unit.display,
-                line=lineno,
             )
-        if any(s == stage for s, _ in heads):
-            raise EffectError(f"a second '-- {m.group(1)}' section", path=unit.display, line=lineno)
-        heads.append((stage, lineno))
-    out = []
-    for i, (stage, lineno) in enumerate(heads):
-        end = heads[i + 1][1] - 1 if i + 1 < len(heads) else len(unit.lines)
+    out: list[tuple[Stage, int, int]] = []
+    by_stage: dict[Stage, list[tuple[str, int, int]]] = {}
+    for stage, name, lineno, end in ranges:
+        if stage is None:
+            if name in wanted.values():
+                stage = next(s for s, v in wanted.items() if v == name)  # type: ignore[assignment]
+            else:
+                raise EffectError(
+                    f"unknown stage '-- {name}'; sections are -- Vertex, -- TessControl, "
+                    "-- TessEval, -- Geometry, -- Fragment, -- Compute (variants such as "
+                    "-- FlatTessEval are picked with --section TessEval=FlatTessEval)",
+                    path=unit.display,
+                    line=lineno,
+                )
+        by_stage.setdefault(stage, []).append((name, lineno, end))  # type: ignore[arg-type]
+    for stage, found in by_stage.items():
+        pick = wanted.get(stage)
+        if pick is not None:
+            chosen = [f for f in found if f[0] == pick]
+            if not chosen:
+                continue
+        else:
+            plain = [f for f in found if f[0].lower().replace("_", "") in _SECTION_NAMES]
+            if len(plain) > 1:
+                raise EffectError(
+                    f"a second '-- {plain[1][0]}' section", path=unit.display, line=plain[1][1]
+                )
+            chosen = plain or (found if len(found) == 1 else [])
+            if not chosen:
+                variants = ", ".join(f[0] for f in found)
+                raise EffectError(
+                    f"{len(found)} {STAGE_TITLES[stage]} sections ({variants}) and no plain one; "
+                    f"pick one with --section {found[0][0]}=NAME",
+                    path=unit.display,
+                    line=found[0][1],
+                )
+        _name, lineno, end = chosen[0]
         out.append((stage, lineno + 1, end))
+    out.sort(key=lambda r: r[1])
     return out
+
+
+def _stage_word(word: str) -> Stage | None:
+    key = word.lower().replace("_", "").replace("-", "")
+    return _SECTION_NAMES.get(key) or STAGE_WORDS.get(word.lower())  # type: ignore[return-value]
 
 
 def _guards(unit: _Unit) -> list[Stage]:
@@ -319,9 +436,26 @@ def _guards(unit: _Unit) -> list[Stage]:
     return [s for s in STAGES if s in found]
 
 
-def _version_for(
-    unit: _Unit, ranges: list[tuple[int, int]], options: _Options, notes: list[str]
-) -> str:
+def guess_stage(text: str) -> Stage:
+    """The stage of a single-stage file with no name to go by, from what its code does."""
+    code = "\n".join(code_lines(split_lines(text)))
+    if re.search(r"\blocal_size_[xyz]\b", code):
+        return "compute"
+    if re.search(r"\bEmitVertex\s*\(|\bEndPrimitive\s*\(", code):
+        return "geometry"
+    if re.search(r"\bgl_TessLevel(Inner|Outer)\s*\[", code) and re.search(r"\bvertices\s*=", code):
+        return "tess_control"
+    if re.search(r"\bgl_TessCoord\b", code):
+        return "tess_eval"
+    if _MAIN_IMAGE.search(code) or re.search(r"\bgl_Frag(Coord|Color|Data|Depth)\b|\bdiscard\b", code):
+        return "fragment"
+    if re.search(r"\bgl_Position\s*=", code):
+        return "vertex"
+    return "fragment"
+
+
+def _version_for(unit: _Unit, ranges: list[tuple[int, int]], options: _Options,
+                 notes: list[str]) -> str:  # fmt: skip
     for start, end in ranges:
         found = _find_version(unit, start, end)
         if found:
@@ -349,7 +483,12 @@ def _validate(stages: dict[Stage, StageSource], name: str) -> None:
             path=name,
         )
     if "compute" not in stages and "vertex" not in stages:
-        raise EffectError("the effect has no vertex stage; every draw needs one", path=name)
+        present = ", ".join(STAGE_TITLES[s] for s in stages)
+        raise EffectError(
+            f"the effect has a {present} but no vertex shader; glslkit supplies one only for "
+            "fragment-only effects",
+            path=name,
+        )
     if "tess_control" in stages and "tess_eval" not in stages:
         raise EffectError(
             "a tessellation control stage needs a tessellation evaluation stage (-- TessEval)",
@@ -357,37 +496,121 @@ def _validate(stages: dict[Stage, StageSource], name: str) -> None:
         )
 
 
-def _assemble_single(
-    unit: _Unit, options: _Options, roots: tuple[Path, ...], notes: list[str]
-) -> tuple[str, dict[Stage, StageSource]]:
-    stages: dict[Stage, StageSource] = {}
-    sections = _sections(unit)
-    n = len(unit.lines)
-    if sections:
-        preamble_end = sections[0][1] - 2  # the line before the first header
-        for stage, start, end in sections:
-            version = _version_for(unit, [(start, end), (1, preamble_end)], options, notes)
-            b = _Builder(options, roots)
-            root = unit.path.resolve() if unit.path else Path.cwd()
-            if preamble_end >= 1:
-                b.emit(unit, 1, preamble_end, (root,))
-            b.emit(unit, start, end, (root,))
-            stages[stage] = b.finish(stage, version, _user_defines(options))
-        return "sections", stages
-    version = _version_for(unit, [(1, n)], options, notes)
-    for stage in _guards(unit):
-        b = _Builder(options, roots)
+class _Loader:
+    """State of one load: options, roots, notes, and every file read."""
+
+    def __init__(self, options: _Options, roots: tuple[Path, ...]):
+        self.options = options
+        self.roots = roots
+        self.notes: list[str] = []
+        self.read: list[str] = []
+
+    def builder(self, version: str, defines: Mapping[str, str | None]) -> _Builder:
+        return _Builder(self.options, self.roots, self.notes, version, defines)
+
+    def done(self, b: _Builder, stage: Stage, version: str, defines: Mapping[str, str | None]) -> StageSource:
+        self.read += [r for r in b.read if r not in self.read]
+        return b.finish(stage, version, defines)
+
+    def single(self, unit: _Unit, forced: Stage | None) -> tuple[str, dict[Stage, StageSource], bool]:
+        """One file: sections, guards, or one stage told by its name or its code."""
+        stages: dict[Stage, StageSource] = {}
+        sections = [] if forced else _sections(unit, self.options)
         root = unit.path.resolve() if unit.path else Path.cwd()
-        b.emit(unit, 1, n, (root,))
-        defines: dict[str, str | None] = {macro: "1" for macro in GUARDS[stage]}
-        defines.update(_user_defines(options))
-        stages[stage] = b.finish(stage, version, defines)
-    return "guards", stages
+        user = _user_defines(self.options)
+        if sections:
+            preamble_end = _first_header(unit) - 1
+            for stage, start, end in sections:
+                version = _version_for(unit, [(start, end), (1, preamble_end)], self.options, self.notes)
+                b = self.builder(version, user)
+                if preamble_end >= 1:
+                    b.emit(unit, 1, preamble_end, (root,))
+                b.emit(unit, start, end, (root,))
+                stages[stage] = self.done(b, stage, version, user)
+            return "sections", stages, False
+        guards = [] if forced else _guards(unit)
+        n = len(unit.lines)
+        if guards:
+            version = _version_for(unit, [(1, n)], self.options, self.notes)
+            for stage in guards:
+                defines: dict[str, str | None] = {macro: "1" for macro in GUARDS[stage]}
+                defines.update(user)
+                b = self.builder(version, defines)
+                b.emit(unit, 1, n, (root,))
+                stages[stage] = self.done(b, stage, version, defines)
+            return "guards", stages, False
+        stage = forced or (stage_of_file(unit.path) if unit.path else None) or guess_stage(unit.text)
+        toy = stage == "fragment" and bool(_MAIN_IMAGE.search("\n".join(unit.codes))) and not _MAIN.search("\n".join(unit.codes))
+        version = _version_for(unit, [(1, n)], self.options, self.notes) if not toy or _find_version(unit, 1, n) else "430 core"
+        b = self.builder(version, user)
+        if toy:
+            self._shadertoy(b, unit, root)
+        else:
+            b.emit(unit, 1, n, (root,))
+        stages[stage] = self.done(b, stage, version, user)
+        return "single", stages, toy
+
+    def _shadertoy(self, b: _Builder, unit: _Unit, root: Path) -> None:
+        """mainImage(out vec4, in vec2) between Shadertoy's uniforms and a main() that calls it."""
+        for part in ("shadertoy_prelude.glsl", "user", "shadertoy_main.glsl"):
+            if part == "user":
+                b.emit(unit, 1, len(unit.lines), (root,))
+                continue
+            text = read_shader(f"source/{part}")
+            lib = _Unit(None, f"<glslkit {part}>", text)
+            b.emit(lib, 1, len(lib.lines), (root,))
+        note = f"{unit.display}: Shadertoy-style mainImage(); iTime, iResolution, iMouse, iChannel0..3 ... are provided"
+        if note not in self.notes:
+            self.notes.append(note)
+
+
+def _first_header(unit: _Unit) -> int:
+    for lineno, (line, code) in enumerate(zip(unit.lines, unit.codes, strict=True), start=1):
+        if _SECTION.match(line.rstrip()) and code.startswith("--"):
+            return lineno
+    return len(unit.lines) + 1
 
 
 def _roots(paths: Sequence[Path], options: _Options) -> tuple[Path, ...]:
     roots = [p.resolve().parent for p in paths] + [p.resolve() for p in options.include_path]
     return tuple(dict.fromkeys(roots))
+
+
+def stage_of_file(path: str | os.PathLike) -> Stage | None:
+    """The stage a file's name says: .vert/.frag/..., .cont/.eval, name_vs.glsl, vertex.glsl."""
+    p = Path(path)
+    for suffix in reversed(p.suffixes):
+        if suffix.lower() in EXTENSIONS:
+            return EXTENSIONS[suffix.lower()]
+    stem = p.name[: -len(p.suffix)] if p.suffix else p.name
+    word = re.split(r"[._\-]", stem.lower())[-1]
+    if word in _STEM_WORDS and (word != stem.lower() or len(word) >= 4):
+        return _STEM_WORDS[word]
+    return None
+
+
+def stage_stem(path: str | os.PathLike) -> str:
+    """What files of one effect share: 'a' for a.vert, a.frag, a_vs.glsl, a.vs.glsl."""
+    p = Path(path)
+    name = p.name
+    for suffix in reversed(p.suffixes):
+        if suffix.lower() in EXTENSIONS:
+            return str(p.parent / name[: name.lower().rindex(suffix.lower())])
+    stem = name[: -len(p.suffix)] if p.suffix else name
+    parts = re.split(r"([._\-])", stem)
+    if len(parts) >= 3 and parts[-1].lower() in _STEM_WORDS:
+        return str(p.parent / "".join(parts[:-2]))
+    return str(p.parent / stem)
+
+
+def _split_variant(path: str | os.PathLike) -> tuple[str | os.PathLike, list[str]]:
+    """'fx.glsl#FlatTessEval' -> ('fx.glsl', ['FlatTessEval']) when fx.glsl is the file."""
+    text = os.fspath(path)
+    if "#" in text and not Path(text).exists():
+        base, _, rest = text.partition("#")
+        if Path(base).exists():
+            return base, [v for v in re.split(r"[#,]", rest) if v]
+    return path, []
 
 
 def load_effect(
@@ -396,46 +619,129 @@ def load_effect(
     defines: Mapping[str, str | None] | None = None,
     include_path: Sequence[str | os.PathLike] = (),
     default_version: str = "400 core",
+    stages: Mapping[str, str] | None = None,
+    sections: Mapping[str, str] | None = None,
 ) -> EffectSource:
-    """Read an effect: one file (section or guard style) or one file per stage."""
-    if isinstance(paths, (str, os.PathLike)):
+    """Read an effect: one file (sections, guards, or one stage), or one file per stage.
+
+    stages: file -> stage word for files whose name does not say it ('tesc', 'fragment'...);
+    sections: stage -> section name, to pick a variant ('TessEval': 'FlatTessEval').
+    """
+    if isinstance(paths, str | os.PathLike):
         paths = [paths]
-    files = [Path(p) for p in paths]
+    chosen: dict[str, str] = dict(sections or {})
+    files: list[Path] = []
+    for p in paths:
+        base, variants = _split_variant(p)
+        files.append(Path(base))
+        for v in variants:
+            stage, _ = _section_key(v)
+            chosen[stage or v] = v
     if not files:
         raise EffectError("no effect file given")
-    options = _Options(dict(defines or {}), tuple(Path(p) for p in include_path), default_version)
-    roots = _roots(files, options)
-    notes: list[str] = []
+    forced = _forced_stages(files, stages or {})
+    options = _Options(dict(defines or {}), tuple(Path(p) for p in include_path), default_version, chosen)
+    loader = _Loader(options, _roots(files, options))
     units = []
     for f in files:
-        display = _display(f) if f.is_absolute() else str(f)
+        display = display_path(f) if f.is_absolute() else str(f)
         unit = _Unit(f, display, read_text(f, display))
         check_conditionals(unit.codes, unit.display)
         units.append(unit)
-    if len(units) == 1 and _stage_of_file(files[0]) is None:
-        style, stages = _assemble_single(units[0], options, roots, notes)
+    toy = False
+    if len(units) == 1:
+        style, found, toy = loader.single(units[0], forced.get(0))
     else:
-        style, stages = "files", {}
-        for f, unit in zip(files, units, strict=True):
-            stage = _stage_of_file(f)
+        style, found = "files", {}
+        for i, (f, unit) in enumerate(zip(files, units, strict=True)):
+            stage = forced.get(i) or stage_of_file(f)
             if stage is None:
                 exts = " ".join(EXTENSIONS)
                 raise EffectError(
-                    f"cannot tell which stage this file is; name it with one of {exts}",
+                    f"cannot tell which stage this file is; name it with one of {exts}, or say "
+                    f"--stage {unit.display}=vert|tesc|tese|geom|frag|comp",
                     path=unit.display,
                 )
-            if stage in stages:
+            if stage in found:
                 raise EffectError(f"a second {STAGE_TITLES[stage]} file", path=unit.display)
-            version = _version_for(unit, [(1, len(unit.lines))], options, notes)
-            b = _Builder(options, roots)
+            if len(units) > 1 and (_sections(unit, options) or _guards(unit)):
+                raise EffectError(
+                    "holds several stages (sections or guards); pass it alone, not with other "
+                    "stage files",
+                    path=unit.display,
+                )
+            version = _version_for(unit, [(1, len(unit.lines))], options, loader.notes)
+            b = loader.builder(version, _user_defines(options))
             b.emit(unit, 1, len(unit.lines), (f.resolve(),))
-            stages[stage] = b.finish(stage, version, _user_defines(options))
-    name = units[0].display
-    _validate(stages, name)
-    ordered = {s: stages[s] for s in STAGES if s in stages}
+            found[stage] = loader.done(b, stage, version, _user_defines(options))
+            toy = toy or (stage == "fragment" and _is_toy(unit))
+    return _finish(units[0].display, style, found, loader, toy)
+
+
+def _is_toy(unit: _Unit) -> bool:
+    code = "\n".join(unit.codes)
+    return bool(_MAIN_IMAGE.search(code)) and not _MAIN.search(code)
+
+
+def _forced_stages(files: list[Path], stages: Mapping[str, str]) -> dict[int, Stage]:
+    out: dict[int, Stage] = {}
+    for key, word in stages.items():
+        stage = STAGE_WORDS.get(word.lower().strip())
+        if stage is None:
+            raise EffectError(
+                f"--stage {key}={word}: not a stage; use vert, tesc, tese, geom, frag or comp"
+            )
+        matches = [i for i, f in enumerate(files) if f == Path(key) or f.resolve() == Path(key).resolve()]
+        if not matches:
+            raise EffectError(f"--stage {key}={word}: {key} is not one of the effect's files")
+        out[matches[0]] = stage  # type: ignore[assignment]
+    return out
+
+
+def _finish(name: str, style: str, found: dict[Stage, StageSource], loader: _Loader,
+            toy: bool) -> EffectSource:  # fmt: skip
+    supplied: set[Stage] = set()
+    if set(found) == {"fragment"}:
+        found["vertex"] = _fullscreen_vertex(found["fragment"])
+        supplied.add("vertex")
+        loader.notes.append(
+            f"{name}: no vertex shader; glslkit supplies a full-screen triangle"
+            " (its vec2 outputs run 0..1 across the target)"
+        )
+    _validate(found, name)
+    ordered = {s: found[s] for s in STAGES if s in found}
     first = next(iter(ordered.values()))
     version = first.text.split("\n", 1)[0].removeprefix("#version ")
-    return EffectSource(name, style, ordered, version, tuple(notes))  # type: ignore[arg-type]
+    return EffectSource(name, style, ordered, version, tuple(loader.notes),  # type: ignore[arg-type]
+                        frozenset(supplied), toy, tuple(loader.read))  # fmt: skip
+
+
+def _fullscreen_vertex(fragment: StageSource) -> StageSource:
+    """A vertex stage covering the target, feeding each fragment input something sensible."""
+    from ._decls import scan
+
+    version = fragment.text.split("\n", 1)[0].removeprefix("#version ")
+    decls = scan(fragment)
+    outs, assigns = [], []
+    for name, (glsl, _loc) in decls.inputs.items():
+        value = {"vec2": "p", "vec3": "vec3(p * 2.0 - 1.0, 0.0)", "vec4": "vec4(p * 2.0 - 1.0, 0.0, 1.0)",
+                 "float": "0.0"}.get(glsl)  # fmt: skip
+        qual = "" if glsl in ("vec2", "vec3", "vec4", "float") else "flat "
+        outs.append(f"{qual}out {glsl} {name};")
+        assigns.append(f"{name} = {value or glsl + '(0)'};")
+    for block in decls.in_blocks:
+        members = " ".join(f"{m.type_name} {m.name};" for m in block.members)
+        inst = f" {block.instance}" if block.instance else ""
+        outs.append(f"out {block.name} {{ {members} }}{inst};")
+        prefix = f"{block.instance}." if block.instance else ""
+        for m in block.members:
+            value = {"vec2": "p", "vec3": "vec3(p * 2.0 - 1.0, 0.0)", "vec4": "vec4(p * 2.0 - 1.0, 0.0, 1.0)"}.get(m.type_name, f"{m.type_name}(0)")  # fmt: skip
+            assigns.append(f"{prefix}{m.name} = {value};")
+    lib = _Unit(None, "<glslkit fullscreen.vert>", read_shader("source/fullscreen.vert"))
+    b = _Builder(_Options({}, (), version, {}), (), [], version, {})
+    b.emit(lib, 1, len(lib.lines), (Path.cwd(),))
+    feed = " ".join(assigns) or "/* nothing to feed */"
+    return b.finish("vertex", version, {}, [*outs, f"#define GLSLKIT_FEED(p) {feed}"])
 
 
 def parse_effect(
@@ -445,26 +751,22 @@ def parse_effect(
     defines: Mapping[str, str | None] | None = None,
     include_path: Sequence[str | os.PathLike] = (),
     default_version: str = "400 core",
+    sections: Mapping[str, str] | None = None,
+    stage: str | None = None,
 ) -> EffectSource:
-    """An effect from a string (section or guard style); includes resolve from the cwd."""
+    """An effect from a string (sections, guards, or one stage); includes resolve from the cwd."""
     if isinstance(text, bytes):
         text = decode(text, name)
-    options = _Options(dict(defines or {}), tuple(Path(p) for p in include_path), default_version)
+    options = _Options(dict(defines or {}), tuple(Path(p) for p in include_path), default_version,
+                       dict(sections or {}))  # fmt: skip
     roots = tuple(
         dict.fromkeys([Path.cwd().resolve(), *(p.resolve() for p in options.include_path)])
     )
-    notes: list[str] = []
+    loader = _Loader(options, roots)
     unit = _Unit(None, name, text)
     check_conditionals(unit.codes, name)
-    style, stages = _assemble_single(unit, options, roots, notes)
-    _validate(stages, name)
-    ordered = {s: stages[s] for s in STAGES if s in stages}
-    version = next(iter(ordered.values())).text.split("\n", 1)[0].removeprefix("#version ")
-    return EffectSource(name, style, ordered, version, tuple(notes))  # type: ignore[arg-type]
-
-
-def _stage_of_file(path: Path) -> Stage | None:
-    for suffix in reversed(path.suffixes):
-        if suffix.lower() in EXTENSIONS:
-            return EXTENSIONS[suffix.lower()]
-    return None
+    forced = STAGE_WORDS.get(stage.lower()) if stage else None
+    if stage and forced is None:
+        raise EffectError(f"stage {stage!r}: use vert, tesc, tese, geom, frag or comp")
+    style, found, toy = loader.single(unit, forced)  # type: ignore[arg-type]
+    return _finish(name, style, found, loader, toy)

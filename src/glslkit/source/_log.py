@@ -4,59 +4,151 @@ Formats seen in the wild:
   Mesa        0:12(5): error: `foo' undeclared
   NVIDIA      0(12) : error C1008: undefined variable "foo"
   AMD/Intel   ERROR: 0:12: 'foo' : undeclared identifier
+
+glslkit gives the driver one source string with no #line directives, so the line number is
+the line of the compiled text, and the stage's line map finds the file and line.
 """
 
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
 
 from ..errors import Diagnostic
-from ._effect import LINE_BASE, STAGE_TITLES, StageSource
+from ._stage import STAGE_TITLES, Stage, StageSource
+from ._text import collapsed_columns
 
 _MESA = re.compile(
-    r"^\s*(\d+):(\d+)\((\d+)\):\s*(error|warning|note|preprocessor error)\s*:?\s*(.*)$", re.I
+    r"^\s*(\d+):(\d+)\((\d+)\):\s*(error|warning|note|preprocessor error|preprocessor warning)\s*:?\s?(.*)$",
+    re.I,
 )
 _NVIDIA = re.compile(r"^\s*(\d+)\((\d+)\)\s*:\s*(error|warning|note)\s*(\w*)\s*:\s*(.*)$", re.I)
 _KHRONOS = re.compile(r"^\s*(ERROR|WARNING|NOTE):\s*(\d+):(\d+):\s*(.*)$", re.I)
 _PLAIN = re.compile(r"^\s*(error|warning)\s*:\s*(.*)$", re.I)
+_BANNER = re.compile(
+    r"^\s*(GLSL (Compiler|Linker) failed|[a-z_]+_shader|compute_shader|Program|=+|-+|"
+    r"(Vertex|Fragment|Geometry|Tessellation \w+|Compute) info|ERROR: \d+ compilation errors?\..*)\s*$",
+    re.I,
+)
+_NAMES = re.compile(r"`([A-Za-z_]\w*)'|\"([A-Za-z_]\w*)\"|'([A-Za-z_]\w*)'")
+MAX_DETAIL = 6
 
 
 def parse_log(log: str, stage: StageSource | None) -> list[Diagnostic]:
-    """Every message in a compile or link log, mapped through the stage's source map."""
+    """Every message in a compile or link log, mapped through the stage's line map."""
     out: list[Diagnostic] = []
     title = STAGE_TITLES[stage.stage] if stage else None
     for raw in log.splitlines():
-        if not raw.strip():
+        if not raw.strip() or _BANNER.match(raw):
             continue
         parsed = _parse_line(raw)
         if parsed is None:
             if out and raw.startswith((" ", "\t")):
-                last = out[-1]
-                out[-1] = Diagnostic(
-                    last.severity, f"{last.message} {raw.strip()}", last.path, last.line,
-                    last.column, last.stage, last.source_line,
-                )  # fmt: skip
+                out[-1] = _extend(out[-1], raw.strip())
             else:
                 out.append(Diagnostic("error", raw.strip(), stage=title))
             continue
-        severity, source, line, column, message = parsed
-        path, text = (None, None)
-        if stage is not None and source is not None and line is not None:
-            path, text = stage.origin(source, line)
-            line = line % LINE_BASE
-        out.append(Diagnostic(severity, message, path, line, column, title, text))
+        severity, line, column, message, mesa = parsed
+        # Mesa lists overload candidates as further "errors" at the same place, indented
+        if (
+            out
+            and message[:1].isspace()
+            and out[-1].raw_line == line
+            and out[-1].severity == severity
+        ):
+            out[-1] = _detail(out[-1], message.strip())
+            continue
+        message = message.strip()
+        path, text, fline = None, None, None
+        if stage is not None and line is not None:
+            path, fline, text = stage.locate(line)
+            if mesa and column is not None and text is not None:
+                column = _user_column(text, column, stage.in_comment_at(line))
+        out.append(Diagnostic(severity, message, path, fline if path else line, column, title, text,
+                              raw_line=line))  # fmt: skip
     return out
 
 
-def _parse_line(raw: str) -> tuple[str, int | None, int | None, int | None, str] | None:
+def _extend(d: Diagnostic, more: str) -> Diagnostic:
+    return Diagnostic(d.severity, f"{d.message} {more}", d.path, d.line, d.column, d.stage,
+                      d.source_line, d.detail, d.raw_line)  # fmt: skip
+
+
+def _detail(d: Diagnostic, more: str) -> Diagnostic:
+    return Diagnostic(d.severity, d.message, d.path, d.line, d.column, d.stage, d.source_line,
+                      (*d.detail, more), d.raw_line)  # fmt: skip
+
+
+def _user_column(text: str, column: int, in_comment: bool) -> int | None:
+    """Mesa's 1-based column in its whitespace-collapsed line -> the column in the user's line."""
+    cols = collapsed_columns(text, in_comment)
+    if 1 <= column <= len(cols):
+        return cols[column - 1] + 1
+    return None
+
+
+def _parse_line(raw: str) -> tuple[str, int | None, int | None, str, bool] | None:
+    """(severity, compiled line, column, message, is Mesa) of one log line."""
     if m := _MESA.match(raw):
-        sev = "error" if "error" in m.group(4).lower() else m.group(4).lower()
-        return sev, int(m.group(1)), int(m.group(2)), int(m.group(3)), m.group(5).strip()
+        sev = "error" if "error" in m.group(4).lower() else m.group(4).lower().split()[-1]
+        return sev, int(m.group(2)), int(m.group(3)), m.group(5), True
     if m := _NVIDIA.match(raw):
         code = f" ({m.group(4)})" if m.group(4) else ""
-        return m.group(3).lower(), int(m.group(1)), int(m.group(2)), None, m.group(5).strip() + code
+        return m.group(3).lower(), int(m.group(2)), None, m.group(5).strip() + code, False
     if m := _KHRONOS.match(raw):
-        return m.group(1).lower(), int(m.group(2)), int(m.group(3)), None, m.group(4).strip()
+        return m.group(1).lower(), int(m.group(3)), None, m.group(4).strip(), False
     if m := _PLAIN.match(raw):
-        return m.group(1).lower(), None, None, None, m.group(2).strip()
+        return m.group(1).lower(), None, None, m.group(2).strip(), False
     return None
+
+
+def parse_link_log(log: str, stages: Mapping[Stage, StageSource],
+                   declared: Mapping[Stage, object]) -> list[Diagnostic]:  # fmt: skip
+    """A link log; each message that names a variable points at its declaration.
+
+    `declared` maps stages to source.Declarations (inputs, outputs, uniforms, blocks).
+    """
+    out = []
+    for d in parse_log(log, None):
+        names = [next(g for g in m.groups() if g) for m in _NAMES.finditer(d.message)]
+        where = _declaration(d.message, names, stages, declared)
+        if where is None:
+            out.append(d)
+            continue
+        path, line, text, stage = where
+        out.append(Diagnostic(d.severity, d.message, path, line, None, STAGE_TITLES[stage], text,
+                              d.detail))  # fmt: skip
+    return out
+
+
+def _declaration(message: str, names: list[str], stages: Mapping[Stage, StageSource],
+                 declared: Mapping[Stage, object]) -> tuple[str, int, str | None, Stage] | None:  # fmt: skip
+    """(path, line, text, stage) of the first named declaration, preferring the stage the
+    message names last ("... but fragment shader input ...")."""
+    lowered = message.lower()
+    order = sorted(
+        stages,
+        key=lambda s: -max(lowered.rfind(STAGE_TITLES[s].split()[0]), lowered.rfind(s.replace("_", " "))),
+    )
+    for name in names:
+        for stage in order:
+            decls = declared.get(stage)
+            if decls is None:
+                continue
+            for table in ("inputs", "outputs", "uniforms"):
+                var = getattr(decls, table, {}).get(name)
+                if var is not None and getattr(var, "path", None):
+                    return var.path, var.line, _text_at(stages[stage], var.path, var.line), stage
+            for block in [*getattr(decls, "blocks", []), *getattr(decls, "in_blocks", []),
+                          *getattr(decls, "out_blocks", [])]:  # fmt: skip
+                if name in (block.name, block.instance) and block.path:
+                    return block.path, block.line, _text_at(stages[stage], block.path, block.line), stage
+    return None
+
+
+def _text_at(stage: StageSource, path: str, line: int) -> str | None:
+    try:
+        lines = stage.file_lines[stage.files.index(path)]
+    except ValueError:
+        return None
+    return lines[line - 1] if 1 <= line <= len(lines) else None

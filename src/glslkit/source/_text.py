@@ -1,53 +1,60 @@
-"""Line-level reading of GLSL text: decoding, comments, directives. No GL."""
+"""Line-level reading of GLSL text: decoding, GLSL's line breaks, comments, directives. No GL."""
 
 from __future__ import annotations
 
 import re
 from pathlib import Path
 
+from .._files import read_bytes
 from ..errors import EffectError
 
-_DIRECTIVE = re.compile(r"^\s*#\s*(\w+)\s*(.*)$")
+_DIRECTIVE = re.compile(r"^\s*#\s*(\w*)\s*(.*)$")
+_BREAK = re.compile(r"\r\n|\r|\n")
 
 
 def read_text(path: Path, display: str) -> str:
-    """Read a source file as UTF-8, naming the line of the first bad byte if it is not."""
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise EffectError("file not found", path=display) from None
-    except IsADirectoryError:
-        raise EffectError("is a folder, not a GLSL file", path=display) from None
-    except OSError as exc:
-        raise EffectError(f"cannot read: {exc.strerror}", path=display) from None
-    return decode(data, display)
+    """Read a source file as UTF-8 (regular files only, size-limited), naming the bad line."""
+    return decode(read_bytes(path, "source", EffectError, display), display)
 
 
 def decode(data: bytes, display: str) -> str:
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        line = data[: exc.start].count(b"\n") + 1
+        line = len(_BREAK.findall(data[: exc.start].decode("latin-1"))) + 1
         raise EffectError(
             f"byte 0x{data[exc.start]:02x} is not UTF-8 text; save the file as UTF-8",
             path=display,
             line=line,
         ) from None
+    if "\x00" in text:
+        line = len(_BREAK.findall(text[: text.index("\x00")])) + 1
+        raise EffectError("a NUL byte: this is not a text file", path=display, line=line)
     return text.removeprefix("\ufeff")
 
 
+def split_lines(text: str) -> list[str]:
+    """Lines as GLSL counts them: only CR, LF and CRLF end a line (not form feed, NEL, U+2028)."""
+    lines = _BREAK.split(text)
+    if lines and lines[-1] == "":
+        lines.pop()
+    return lines
+
+
 def code_lines(lines: list[str]) -> list[str]:
-    """The lines with // and /* */ comments blanked, so directives inside comments are ignored."""
+    """The lines with // and /* */ comments replaced by one space each, so that directives and
+    declarations inside comments are not read."""
     out: list[str] = []
     in_block = False
     for line in lines:
         result = []
         i = 0
-        while i < len(line):
+        n = len(line)
+        while i < n:
             if in_block:
                 end = line.find("*/", i)
                 if end < 0:
-                    i = len(line)
+                    i = n
                 else:
                     in_block = False
                     i = end + 2
@@ -65,10 +72,75 @@ def code_lines(lines: list[str]) -> list[str]:
     return out
 
 
+def block_comment_starts(lines: list[str]) -> list[bool]:
+    """For each line, whether it begins inside a /* */ comment."""
+    out: list[bool] = []
+    in_block = False
+    for line in lines:
+        out.append(in_block)
+        i = 0
+        while True:
+            if in_block:
+                end = line.find("*/", i)
+                if end < 0:
+                    break
+                in_block, i = False, end + 2
+            else:
+                a, b = line.find("//", i), line.find("/*", i)
+                if b < 0 or (0 <= a < b):
+                    break
+                in_block, i = True, b + 2
+    return out
+
+
 def directive(code: str) -> tuple[str, str] | None:
     """('include', '"file"') for a preprocessor line, else None."""
     m = _DIRECTIVE.match(code)
     return (m.group(1), m.group(2).strip()) if m else None
+
+
+def collapsed_columns(line: str, in_comment: bool = False) -> list[int]:
+    """Mesa's glcpp turns every run of whitespace and comments into one space before the
+    compiler sees a line, so its columns count in that collapsed text. Index k of the result
+    is the 0-based column in `line` of collapsed character k."""
+    out: list[int] = []
+    i, n = 0, len(line)
+    gap = False
+    gap_at = 0
+    while i < n:
+        if in_comment:
+            end = line.find("*/", i)
+            if end < 0:
+                i = n
+                break
+            in_comment = False
+            i = end + 2
+            continue
+        if line.startswith("//", i):
+            if not gap:
+                gap, gap_at = True, i
+            i = n
+            break
+        if line.startswith("/*", i):
+            if not gap:
+                gap, gap_at = True, i
+            in_comment = True
+            i += 2
+            continue
+        ch = line[i]
+        if ch in " \t\v\f":
+            if not gap:
+                gap, gap_at = True, i
+            i += 1
+            continue
+        if gap:
+            out.append(gap_at)
+            gap = False
+        out.append(i)
+        i += 1
+    if gap:
+        out.append(gap_at)
+    return out
 
 
 def check_conditionals(codes: list[str], display: str, first_line: int = 1) -> None:
@@ -93,71 +165,3 @@ def check_conditionals(codes: list[str], display: str, first_line: int = 1) -> N
             stack.pop()
     if stack:
         raise EffectError("#if/#ifdef is never closed; add an #endif", path=display, line=stack[-1])
-
-
-_DEFINED = re.compile(r"defined\s*\(?\s*(\w+)\s*\)?")
-
-
-def active_lines(codes: list[str], defined: set[str]) -> list[bool]:
-    """Which lines survive #ifdef/#ifndef/#if defined() for the given macros.
-
-    Expressions it cannot evaluate count as true: good enough to tell stages apart
-    in a guard-style file, which is what it is for. #define/#undef update `defined`.
-    """
-    macros = set(defined)
-    keep: list[bool] = []
-    # Each frame: (parent active, this branch active, some branch taken)
-    stack: list[tuple[bool, bool, bool]] = []
-
-    def active() -> bool:
-        return all(frame[1] for frame in stack)
-
-    def evaluate(expr: str) -> bool:
-        expr = expr.strip()
-        if expr in ("0", "false"):
-            return False
-        names = _DEFINED.findall(expr)
-        if names and re.fullmatch(r"[\s!()&|]*(defined\s*\(?\s*\w+\s*\)?[\s!()&|]*)+", expr):
-            py = _DEFINED.sub(lambda m: str(m.group(1) in macros), expr)
-            py = py.replace("&&", " and ").replace("||", " or ").replace("!", " not ")
-            try:
-                return bool(eval(py, {"__builtins__": {}}, {}))  # only True/False/and/or/not
-            except SyntaxError:
-                return True
-        return True
-
-    for code in codes:
-        d = directive(code)
-        if d is None:
-            keep.append(active())
-            continue
-        name, rest = d
-        if name in ("ifdef", "ifndef"):
-            word = rest.split()[0] if rest.split() else ""
-            value = (word in macros) == (name == "ifdef")
-            stack.append((active(), value, value))
-            keep.append(False)
-        elif name == "if":
-            value = evaluate(rest)
-            stack.append((active(), value, value))
-            keep.append(False)
-        elif name == "elif" and stack:
-            parent, _, taken = stack[-1]
-            value = not taken and evaluate(rest)
-            stack[-1] = (parent, value, taken or value)
-            keep.append(False)
-        elif name == "else" and stack:
-            parent, _, taken = stack[-1]
-            stack[-1] = (parent, not taken, True)
-            keep.append(False)
-        elif name == "endif" and stack:
-            stack.pop()
-            keep.append(False)
-        else:
-            on = active()
-            if on and name == "define" and rest:
-                macros.add(rest.split()[0].split("(")[0])
-            elif on and name == "undef" and rest:
-                macros.discard(rest.split()[0])
-            keep.append(on)
-    return keep

@@ -8,8 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from .geometry import Mesh, OrbitCamera
-from .gpu import Context, DrawStats, Effect
+from ..geometry import Mesh, OrbitCamera
+from ..gpu import Context, DrawStats, Effect
 
 
 @dataclass(frozen=True)
@@ -27,12 +27,17 @@ class RenderSpec:
     cull: bool = False
     color: Sequence[str | tuple[str, str]] = ("rgba8",)  # formats, or (output name, format)
     samples: int = 0  # multisampling, resolved on read
+    time: float = 0.0
+    frame: int = 0
+    fps: float = 30.0
+    blend: str | None = None
 
 
 def _draw(target: Any, effect: Effect, mesh: Mesh, spec: RenderSpec) -> DrawStats:
     target.clear(spec.background)
     return target.draw(effect, mesh, mode=spec.mode, instances=spec.instances, patch_vertices=spec.patch_vertices,
-                       camera=spec.camera, uniforms=spec.uniforms, wireframe=spec.wireframe, cull=spec.cull)  # fmt: skip
+                       camera=spec.camera, uniforms=spec.uniforms, wireframe=spec.wireframe, cull=spec.cull,
+                       time=spec.time, frame=spec.frame, fps=spec.fps, blend=spec.blend)  # fmt: skip
 
 
 def render(
@@ -71,5 +76,5 @@ def attachments_for(effect: Effect) -> list[tuple[str, str]]:
     by_type = {"float": "r32f", "vec2": "rg32f", "vec3": "rgba32f", "vec4": "rgba32f", "int": "r32i",
                "uint": "r32ui", "ivec4": "rgba32i", "uvec4": "rgba32ui"}  # fmt: skip
     items = list(outputs.outputs.items())
-    items.sort(key=lambda kv: (kv[1][1] is None, kv[1][1] if kv[1][1] is not None else 0))
-    return [(name, by_type.get(glsl, "rgba32f")) for name, (glsl, _loc) in items]
+    items.sort(key=lambda kv: (kv[1].location is None, kv[1].location if kv[1].location is not None else 0))
+    return [(name, by_type.get(v.glsl_type, "rgba32f")) for name, v in items]

@@ -1,0 +1,78 @@
+"""`glslkit demo`: the lecture's case studies, rendered."""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import time
+from pathlib import Path
+
+from ..errors import UsageError
+from . import _args, _flags
+from ._build import context
+
+HELP = "the lecture's case studies, rendered"
+EXAMPLE = "glslkit demo life --pattern gosper-glider-gun --steps 200 -o out"
+OPTIONS = ("size", "steps", "variant", "pattern", "samples", "kernel", "frames", "count")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    from ..demos import DEMOS
+
+    p.add_argument("name", nargs="?", metavar="NAME", help=f"one demo (default: all): {', '.join(DEMOS)}")
+    p.add_argument("--list", action="store_true", help="list the demos")
+    p.add_argument("-o", "--output", default="out", metavar="DIR", help="folder for the pictures (default: out)")
+    p.add_argument("--size", type=_args.side, default=None, metavar="N", help="panel size in pixels (N or NxN)")
+    p.add_argument("--steps", type=_args.positive, default=None, metavar="S", help="life, life3d, particles, hair: steps to run")
+    p.add_argument("--variant", default=None, help="life, life3d: fetch, gather, gather4, compute, packed or numpy")
+    p.add_argument("--pattern", default=None, metavar="NAME|FILE.rle",
+                   help="life, life3d: soup, glider, pulsar, gosper-glider-gun, r-pentomino, ... or an .rle file")  # fmt: skip
+    p.add_argument("--samples", type=_args.positive, default=None, metavar="N", help="ssao: samples per pixel")
+    p.add_argument("--kernel", choices=("sphere", "hemisphere"), default=None, help="ssao: sample kernel")
+    p.add_argument("--frames", type=_args.positive, default=None, metavar="N", help="animated demos: frames")
+    p.add_argument("--count", type=_args.positive, default=None, metavar="N", help="particles, hair: how many")
+    _flags.device(p)
+    _flags.timeout(p, 1800.0)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..demos import DEMOS
+
+    if args.list:
+        width = max(len(n) for n in DEMOS)
+        for name, mod in DEMOS.items():
+            print(f"{name:<{width}}  {mod.TITLE}")
+        return 0
+    if args.name and args.name not in DEMOS:
+        raise UsageError(f"no demo {args.name!r}; the demos are: {', '.join(DEMOS)}")
+    names = [args.name] if args.name else list(DEMOS)
+    extra = {k: getattr(args, k) for k in OPTIONS if k != "size" and getattr(args, k) is not None}
+    if extra and not args.name:
+        raise UsageError(f"--{next(iter(extra))} needs a demo name")
+    if extra:
+        accepted = inspect.signature(DEMOS[args.name].run).parameters
+        wrong = [k for k in extra if k not in accepted]
+        if wrong:
+            raise UsageError(f"demo {args.name} takes no --{wrong[0]}")
+    if "variant" in extra:
+        from ..life import VARIANTS
+
+        if extra["variant"] not in VARIANTS:
+            raise UsageError(f"--variant {extra['variant']!r}: the variants are {', '.join(VARIANTS)}")
+    outdir = Path(args.output)
+    if outdir.exists() and not outdir.is_dir():
+        raise UsageError(f"-o {args.output}: is a file; demos write into a folder")
+    from ..images import check_writable
+
+    check_writable(outdir / "probe.png", None, "demo pictures")
+    with context(args) as gpu:
+        print(f"renderer: {gpu.caps.renderer}")
+        for name in names:
+            t0 = time.perf_counter()
+            kwargs = ({"size": args.size} if args.size else {}) | extra
+            written = DEMOS[name].run(gpu, outdir, **kwargs)
+            dt = time.perf_counter() - t0
+            for path in written:
+                print(f"{name}: wrote {path}")
+            print(f"{name}: done in {dt:.1f} s")
+    return 0

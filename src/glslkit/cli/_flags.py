@@ -1,0 +1,109 @@
+"""Every CLI flag, defined once; verbs take the groups they use. Help comes from the registries."""
+
+from __future__ import annotations
+
+import argparse
+
+from . import _args
+
+DEFAULT_TIMEOUT = 600.0
+
+
+def device(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--device", type=_args.device,
+                   help="auto (default), llvmpipe, nvidia, gpu, or an EGL device index; env GLSLKIT_DEVICE")  # fmt: skip
+
+
+def timeout(p: argparse.ArgumentParser, default: float = DEFAULT_TIMEOUT) -> None:
+    p.add_argument("--timeout", type=_args.seconds, default=default, metavar="SECONDS",
+                   help=f"stop GPU work that runs longer (default {default:g}; 0: no limit). The work "
+                        "runs in a worker process that is killed on timeout or Ctrl-C")  # fmt: skip
+
+
+def effect(p: argparse.ArgumentParser, *, many: bool = True) -> None:
+    p.add_argument("effect", nargs="+" if many else 1, metavar="EFFECT",
+                   help="an effect file (sections, guards, or one stage), one file per stage "
+                        "(.vert .tesc/.cont .tese/.eval .geom .frag .comp, name_vs.glsl ...), "
+                        "FILE#Variant to pick a section variant, or a pipeline .toml")  # fmt: skip
+    p.add_argument("-D", "--define", type=_args.define, action="append", default=[],
+                   metavar="NAME[=VALUE]", help="a preprocessor macro for every stage")  # fmt: skip
+    p.add_argument("-I", "--include-path", action="append", default=[], metavar="DIR",
+                   help="another folder to search for #include files")  # fmt: skip
+    p.add_argument("--stage", type=_args.file_stage, action="append", default=[], metavar="FILE=STAGE",
+                   help="say which stage a file is (vert, tesc, tese, geom, frag, comp)")  # fmt: skip
+    p.add_argument("--section", type=_args.section, action="append", default=[], metavar="STAGE=NAME",
+                   help="use section '-- NAME' for STAGE, e.g. TessEval=FlatTessEval")  # fmt: skip
+
+
+def mesh(p: argparse.ArgumentParser) -> None:
+    from ..geometry import BUILTIN, FILE_SUFFIXES
+    from ..gpu import MODES
+
+    p.add_argument("--mesh", default=None, metavar="NAME|PATH",
+                   help=f"{', '.join(BUILTIN)}, or a {'/'.join(s.lstrip('.') for s in FILE_SUFFIXES)} file "
+                        "(default: one that suits the effect; a full-screen triangle for fragment-only effects)")  # fmt: skip
+    p.add_argument("--mode", default=None, choices=MODES, metavar="MODE",
+                   help=f"draw mode: {', '.join(MODES)} (default: patches for tessellation effects, else the mesh's)")  # fmt: skip
+    p.add_argument("--patch-vertices", type=_args.positive, default=None, metavar="N",
+                   help="vertices per patch (default: the TCS's layout(vertices=N), else the mesh's)")  # fmt: skip
+    p.add_argument("--instances", type=_args.positive, default=1, metavar="N", help="instanced draw of N copies")
+    p.add_argument("--attr", type=_args.attribute, action="append", default=[], metavar="NAME=FILE.npy[:DIV]",
+                   help="feed vertex input NAME from an (N, k) array; :1 advances it per instance "
+                        "(float or integer; a mat4 input takes 16 columns)")  # fmt: skip
+
+
+def camera(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--orbit", type=_args.orbit, default=None, metavar="AZ,EL",
+                   help="camera azimuth and elevation in degrees (default 30,20)")  # fmt: skip
+    p.add_argument("--frame", type=_args.radius, default=None, metavar="RADIUS",
+                   help="frame a sphere of this radius around the mesh centre (default: the mesh's own)")  # fmt: skip
+    p.add_argument("--up", type=_args.up, default=None, metavar="AXIS",
+                   help="the world's up axis: y (default), z (Z-up models), -y, or X,Y,Z")  # fmt: skip
+
+
+def inputs(p: argparse.ArgumentParser) -> None:
+    """Values for the effect: uniforms, block members, roles, textures, buffers."""
+    from ..geometry._conventions import ROLES
+
+    p.add_argument("--set", type=_args.assignment, action="append", default=[], metavar="NAME=VALUE",
+                   help="a uniform or block member (Block.member, block[1].member): a number, true/false, "
+                        "or a comma list (vectors; matrices column-major)")  # fmt: skip
+    p.add_argument("--bind", type=_args.binding, action="append", default=[], metavar="NAME=ROLE",
+                   help=f"fill uniform NAME by convention: {', '.join(ROLES)}")  # fmt: skip
+    p.add_argument("--texture", type=_args.named_path, action="append", default=[], metavar="NAME=PATH",
+                   help="bind an image file (or a .npy array, float kept) to sampler NAME")  # fmt: skip
+    p.add_argument("--buffer", type=_args.buffer_spec, action="append", default=[], metavar="NAME=FILE.npy|BYTES",
+                   help="a storage buffer for block NAME: its contents from a .npy file, or a size in bytes")  # fmt: skip
+
+
+def draw(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--size", type=_args.size, default=(512, 512), metavar="WxH",
+                   help="image size (default 512x512; N for a square)")  # fmt: skip
+    p.add_argument("--wireframe", action="store_true", help="draw polygon edges only, to see the tessellation")
+    p.add_argument("--cull", action="store_true", help="cull back faces")
+    p.add_argument("--background", type=_args.color, default=(0.0, 0.0, 0.0, 1.0), metavar="R,G,B[,A]",
+                   help="clear color r,g,b[,a] (default 0,0,0,1)")  # fmt: skip
+    p.add_argument("--samples", type=_args.samples, default=0, metavar="N",
+                   help="multisample anti-aliasing with N samples, resolved before saving")  # fmt: skip
+    p.add_argument("--shadertoy", action="store_true",
+                   help="treat a fragment file as Shadertoy code even without mainImage() detection")  # fmt: skip
+    p.add_argument("--channel", type=_args.named_path, action="append", default=[], metavar="N=IMAGE",
+                   help="Shadertoy: bind an image (or .npy) to iChannelN")  # fmt: skip
+
+
+def outputs(p: argparse.ArgumentParser) -> None:
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="output image (.png, .npy for raw values; .gif/.mp4 with --frames)")  # fmt: skip
+    p.add_argument("--out", dest="outputs", type=_args.named_path, action="append", default=[],
+                   metavar="NAME=PATH",
+                   help="also save the attachment of fragment output NAME (MRT, .png/.npy), or 'depth' as a 16-bit PNG")  # fmt: skip
+    p.add_argument("--alpha", choices=("opaque", "keep"), default="opaque",
+                   help="PNG alpha: opaque (default: what the screen shows; a vec3 colour or alpha 0 "
+                        "is not invisible) or keep the shader's alpha")  # fmt: skip
+
+
+def frames(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--frames", type=_args.positive, default=1, metavar="N",
+                   help="render N frames with time = i / fps and frame = i (a .gif or .mp4)")  # fmt: skip
+    p.add_argument("--fps", type=_args.fps, default=30.0, help="frames per second of an animation (default 30)")
+    p.add_argument("--stats", action="store_true", help="print primitives generated and GPU time")

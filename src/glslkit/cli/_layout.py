@@ -1,0 +1,93 @@
+"""`glslkit layout`: every block member's offset, size, alignment and strides, checked against the driver."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from ..errors import UsageError
+from . import _flags
+from ._build import context, require_files
+
+HELP = "offset, size, alignment and strides of every block member (std140/std430)"
+EXAMPLE = "glslkit layout examples/blocks.glsl --verify"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", metavar="FILE", help="a GLSL or effect file with uniform/buffer blocks")
+    p.add_argument("--block", metavar="NAME", help="only this block")
+    std = p.add_mutually_exclusive_group()
+    std.add_argument("--std140", dest="std", action="store_const", const="std140", help="lay every block out as std140")
+    std.add_argument("--std430", dest="std", action="store_const", const="std430", help="lay every block out as std430")
+    p.add_argument("--verify", action="store_true", help="compile the blocks on the driver and diff its offsets")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    _flags.device(p)
+    _flags.timeout(p)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..layout import block_layouts
+    from ..source import read_text
+
+    require_files([args.file])
+    text = read_text(Path(args.file), args.file)
+    blocks = block_layouts(text, args.file, std=args.std)
+    if args.block:
+        chosen = [b for b in blocks if args.block in (b.name, b.decl.instance)]
+        if not chosen:
+            names = ", ".join(b.name for b in blocks) or "none"
+            raise UsageError(f"no block {args.block!r} in {args.file} (blocks: {names})")
+        blocks = chosen
+    if not blocks:
+        print(f"{args.file}: no uniform or buffer blocks")
+        return 0
+    mismatches = None
+    renderer = ""
+    if args.verify:
+        from ..gpu import verify_layouts
+
+        with context(args) as gpu:
+            renderer = gpu.caps.renderer
+            _, mismatches = verify_layouts(gpu, text, args.file, std=args.std, blocks=blocks)
+    if args.json:
+        out = [
+            {"block": b.name, "kind": b.decl.kind, "layout": b.std, "size": b.size,
+             "memory": sorted(b.decl.memory), "instance": b.decl.instance,
+             "members": [vars(leaf) for leaf in b.leaves()]}
+            for b in blocks
+        ]  # fmt: skip
+        print(json.dumps(out if mismatches is None else {"blocks": out, "mismatches": mismatches,
+                                                         "renderer": renderer}, indent=2))  # fmt: skip
+    else:
+        for b in blocks:
+            print("\n".join(table(b)))
+        if mismatches is not None:
+            for line in mismatches:
+                print(f"MISMATCH {line}")
+            print(f"verified against {renderer}: "
+                  f"{'no differences' if not mismatches else f'{len(mismatches)} difference(s)'}")  # fmt: skip
+    return 1 if mismatches else 0
+
+
+def table(b) -> list[str]:  # noqa: ANN001 - BlockLayout
+    quals = " ".join(sorted(b.decl.memory))
+    inst = f" {b.decl.instance}{''.join(f'[{d}]' for d in b.decl.instance_dims)}" if b.decl.instance else ""
+    lines = [f"{b.decl.kind} block {b.name}{inst} ({b.std}{', ' + quals if quals else ''}), {b.size} bytes"]
+    lines.append(f"  {'offset':>6} {'size':>5} {'align':>5} {'array':>5} {'stride':>6} {'mstride':>7}  member")
+    end = 0
+    for leaf in sorted(b.leaves(), key=lambda lf: lf.offset):
+        if leaf.offset > end:
+            lines.append(f"  {end:>6} {leaf.offset - end:>5} {'':>5} {'':>5} {'':>6} {'':>7}  (padding)")
+        count = leaf.array_size if leaf.array_size != 1 else ""
+        if leaf.array_size == 0:
+            count = "[]"
+        lines.append(
+            f"  {leaf.offset:>6} {leaf.size:>5} {leaf.align:>5} {count!s:>5} {leaf.array_stride or '':>6} "
+            f"{leaf.matrix_stride or '':>7}  {leaf.type} {leaf.name}{' (row_major)' if leaf.row_major else ''}"
+        )
+        n = max(leaf.array_size, 1)
+        end = max(end, leaf.offset + (n - 1) * leaf.array_stride + leaf.size)
+    if b.size > end:
+        lines.append(f"  {end:>6} {b.size - end:>5} {'':>5} {'':>5} {'':>6} {'':>7}  (padding to the block size)")
+    return lines

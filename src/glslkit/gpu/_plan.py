@@ -1,0 +1,404 @@
+"""The draw plan: everything a draw needs, resolved and checked once per (effect, mesh, target).
+
+Making a plan decides the draw mode and patch size, checks the geometry shader's input
+against what reaches it, binds fragment outputs to attachments, matches vertex inputs to the
+mesh's GPU-resident buffers (one VAO, cached), and finds which uniforms glslkit fills by
+convention (camera matrices, time, resolution, Shadertoy's inputs). `DrawPlan.draw()` then
+only writes what changed and submits: per-draw values are an overlay, never written into the
+effect's own values.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
+
+import moderngl
+import numpy as np
+
+from .. import geometry
+from ..errors import InputError, UniformError
+from ..geometry import Mesh, OrbitCamera
+from ..geometry._conventions import FrameInputs, fit, role_of, role_value
+from ._bind import MODES, assembled_primitive, match_attributes
+from ._query import DrawStats, Queries
+
+if TYPE_CHECKING:
+    from ._program import Effect
+    from ._target import Target
+
+MODE_ENUMS = {
+    "points": 0, "lines": 1, "line_loop": 2, "line_strip": 3, "triangles": 4, "triangle_strip": 5,
+    "triangle_fan": 6, "lines_adjacency": 10, "line_strip_adjacency": 11, "triangles_adjacency": 12,
+    "triangle_strip_adjacency": 13, "patches": 14,
+}  # fmt: skip
+BLENDS = {
+    None: None,
+    "add": (moderngl.ONE, moderngl.ONE),
+    "alpha": (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA),
+    "premultiplied": (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA),
+}
+FULLSCREEN = geometry.fullscreen()  # kept alive here, so it stays resident
+
+
+class DrawPlan:
+    """A validated draw of one effect and mesh into one target; `draw()` submits it."""
+
+    def __init__(self, target: Target, effect: Effect, mesh: Mesh, *, mode: str | None = None,
+                 patch_vertices: int | None = None, cull: bool = False, depth_test: bool = True,
+                 wireframe: bool = False, varyings: Sequence[str] | None = None,
+                 blend: str | None = None):  # fmt: skip
+        effect._alive()
+        target._alive()
+        self.target = target
+        self.context = ctx = target.context
+        self.user = effect
+        self.notes: list[str] = []
+        if effect.is_compute:
+            raise InputError(
+                f"{effect.source.name} is a compute shader; run it with dispatch, not draw"
+            )
+        if blend not in BLENDS:
+            raise InputError(f"blend {blend!r}: use one of {', '.join(b for b in BLENDS if b)}")
+        self.mesh = ctx.resident(mesh)
+        self.mode = self._resolve_mode(effect, mesh, mode)
+        self.patch_vertices = self._resolve_patch(effect, mesh, self.mode, patch_vertices)
+        self._check_geometry_input(effect, self.mode)
+        self.mode_enum = MODE_ENUMS[self.mode]
+        program = target.bind_outputs(effect)
+        if varyings is not None:
+            program = program.twin(varyings=varyings) if list(program.varyings) != list(varyings) else program
+        if wireframe and effect.has_tessellation and ctx.caps.is_software:
+            program = program.twin(tag="wireframe")  # see Effect.wireframe_twin: an llvmpipe heap bug
+        self.effect = program
+        binding, notes = match_attributes(
+            {n: a.location for n, a in program.attributes.items()}, mesh, effect.source.name
+        )
+        self.notes += notes
+        self.binding = binding
+        # points of an indexed mesh: each vertex once, not once per index
+        self.indexed = self.mesh.indexed and not (self.mode == "points" and mesh.primitive != "points")
+        self.count = self.mesh.element_count if self.indexed else self.mesh.vertex_count
+        self.vao = self.mesh.vao(program, binding) if self.indexed or not self.mesh.indexed else (
+            self._unindexed_vao(program, binding))  # fmt: skip
+        self.max_instances = self.mesh.instances_available(binding)
+        self.flags = (moderngl.DEPTH_TEST if depth_test and target.depth is not None else 0) | (
+            moderngl.CULL_FACE if cull else 0
+        ) | (moderngl.BLEND if blend else 0)
+        self.blend = BLENDS[blend]
+        self.wireframe = wireframe
+        self.flat = mesh is FULLSCREEN or mesh.name == "fullscreen"
+        self.camera = OrbitCamera.framing(*self.mesh.bounding_sphere)
+        self.conventions, self.required = self._conventions(program)
+        self._checked = -1
+        self._overlay_key: tuple | None = None
+        self._overlay_bytes: dict[str, bytes] = {}
+        self._warn_unset_samplers(program)
+
+    # -- resolving ------------------------------------------------------------
+    def _resolve_mode(self, effect: Effect, mesh: Mesh, mode: str | None) -> str:
+        if mode is None:
+            mode = "patches" if effect.has_tessellation else mesh.primitive
+            if mode == "patches" and not effect.has_tessellation:
+                mode = {2: "lines", 3: "triangles"}.get(mesh.patch_size, "points")
+                if mode == "points":
+                    self.notes.append(
+                        f"mesh '{mesh.name}' holds patches of {mesh.patch_size} control points and "
+                        f"{effect.source.name} has no tessellation stages: drawing its "
+                        f"{mesh.vertex_count} control points as points"
+                    )
+        if mode not in MODES:
+            raise InputError(f"unknown draw mode {mode!r}; use one of {', '.join(MODES)}")
+        if effect.has_tessellation and mode != "patches":
+            raise InputError(
+                f"{effect.source.name} has tessellation stages, which only take patches; "
+                f"draw with mode 'patches', not {mode!r}"
+            )
+        if mode == "patches" and not effect.has_tessellation:
+            raise InputError(
+                f"mode 'patches' needs tessellation stages (-- TessControl / -- TessEval) "
+                f"and {effect.source.name} has none"
+            )
+        return mode
+
+    def _resolve_patch(self, effect: Effect, mesh: Mesh, mode: str, explicit: int | None) -> int | None:
+        if mode != "patches":
+            return None
+        tcs = effect.tcs_vertices()
+        if explicit is not None:
+            pv = explicit
+        elif mesh.primitive == "patches" and tcs is not None and tcs != mesh.patch_size:
+            raise InputError(
+                f"mesh '{mesh.name}' has patches of {mesh.patch_size} control points, but the "
+                f"tessellation control shader declares layout(vertices = {tcs}) out; "
+                f"pass patch_vertices (--patch-vertices {mesh.patch_size}) to draw it anyway"
+            )
+        else:
+            pv = mesh.patch_size if mesh.primitive == "patches" or tcs is None else tcs
+        limit = self.context.caps.limit("GL_MAX_PATCH_VERTICES")
+        if not 1 <= pv <= limit:
+            raise InputError(f"patch vertices {pv}: this driver takes 1..{limit} (GL_MAX_PATCH_VERTICES)")
+        if mesh.element_count % pv:
+            raise InputError(
+                f"mesh '{mesh.name}' has {mesh.element_count} "
+                f"{'indices' if mesh.indices is not None else 'vertices'}, not a multiple of "
+                f"{pv} vertices per patch ({mesh.element_count % pv} left over)"
+            )
+        return pv
+
+    def _check_geometry_input(self, effect: Effect, mode: str) -> None:
+        wants = effect.geometry_input()
+        if wants is None:
+            return
+        if effect.has_tessellation:
+            prim = effect.tess_primitive()
+            gets = (
+                "points"
+                if effect.tess_point_mode()
+                else {"isolines": "lines"}.get(prim or "", "triangles")
+            )
+            origin = f"the tessellator's {prim or 'triangles'} output"
+        else:
+            gets = assembled_primitive(mode)
+            origin = f"draw mode '{mode}'"
+        if gets != wants:
+            raise InputError(
+                f"{effect.source.name}: the geometry shader takes layout({wants}) in, but {origin} "
+                f"gives it {gets}"
+            )
+        limit = self.context.caps.limit("GL_MAX_GEOMETRY_OUTPUT_VERTICES")
+        declared = effect.declarations["geometry"].layout_out("max_vertices")
+        if declared and declared.isdigit() and int(declared) > limit:
+            raise InputError(
+                f"{effect.source.name}: the geometry shader declares max_vertices = {declared}; "
+                f"this driver allows {limit} (GL_MAX_GEOMETRY_OUTPUT_VERTICES)"
+            )
+
+    def _unindexed_vao(self, program: Effect, binding: dict[str, str]) -> moderngl.VertexArray:
+        key = (id(program), program.program.glo, tuple(sorted(binding.items())), "unindexed")
+        vao = self.mesh.vaos.get(key)
+        if vao is None:
+            ibo, self.mesh.ibo = self.mesh.ibo, None
+            try:
+                vao = self.mesh.vao(program, binding)
+            finally:
+                self.mesh.ibo = ibo
+            self.mesh.vaos.pop(next(k for k, v in self.mesh.vaos.items() if v is vao))
+            self.mesh.vaos[key] = vao
+        return vao
+
+    def _conventions(self, fx: Effect) -> tuple[list[tuple[str, str, Any]], tuple[str, ...]]:
+        """(uniform, role, uniform object) filled by convention; names that need a value."""
+        conventions, required = [], []
+        for name, info in fx.uniforms.items():
+            if info.type.base in ("sampler", "image"):
+                continue
+            role = fx.bindings.get(name) or role_of(name, info.type.name)
+            if role is not None:
+                conventions.append((name, role, info))
+            elif not fx.has_initializer(name):
+                required.append(name)
+        return conventions, tuple(required)
+
+    def _warn_unset_samplers(self, fx: Effect) -> None:
+        unset = [n for n, u in fx.uniforms.items() if u.type.base == "sampler" and n not in self.user.textures
+                 and n not in self.user.values]  # fmt: skip
+        if unset:
+            warnings.warn(
+                f"{fx.source.name}: sampler{'s' * (len(unset) > 1)} {', '.join(unset)} "
+                f"ha{'ve' if len(unset) > 1 else 's'} no texture and read(s) zeros; bind one with "
+                f"--texture {unset[0]}=IMAGE (or fx['{unset[0]}'] = texture)",
+                _SamplerWarning,
+                stacklevel=4,
+            )
+
+    # -- drawing ----------------------------------------------------------------
+    def check(self) -> None:
+        """Every uniform without a convention or a default has a value."""
+        fx = self.user
+        if self._checked == fx.version:
+            return
+        missing = [n for n in self.required if n not in fx.values]
+        if missing:
+            infos = [fx.uniforms[n] for n in missing]
+            listed = ", ".join(f"{u.type.name} {u.name}" for u in infos)
+            first = missing[0]
+            raise UniformError(
+                f"{fx.source.name}: uniform{'s' * (len(missing) > 1)} not set: {listed}. "
+                f"Set {'them' if len(missing) > 1 else 'it'} (--set {first}=VALUE, or "
+                f"fx['{first}'] = ...), give {'them' if len(missing) > 1 else 'it'} a meaning "
+                f"(--bind {first}=mvp|model|time|...), or a default in the shader "
+                "(uniform float x = 1.0;)"
+            )
+        self._checked = fx.version
+
+    def inputs(self, camera: OrbitCamera | None = None, *, time: float = 0.0, frame: int = 0,
+               fps: float = 30.0, mouse: Sequence[float] = (0, 0, 0, 0),
+               model: np.ndarray | None = None) -> FrameInputs:  # fmt: skip
+        sizes = tuple(
+            self.effect.textures[f"iChannel{i}"][0].size if f"iChannel{i}" in self.effect.textures else (0, 0)
+            for i in range(4)
+        )
+        return FrameInputs(camera or self.camera, self.target.size, time, frame, fps, model,
+                           tuple(mouse), sizes, flat=self.flat and camera is None)  # type: ignore[arg-type]  # fmt: skip
+
+    def _apply_overlay(self, fx: Effect, inputs: FrameInputs) -> None:
+        key = (inputs.camera, inputs.size, inputs.time, inputs.frame, inputs.fps, inputs.mouse,
+               None if inputs.model is None else inputs.model.tobytes(), inputs.flat,
+               inputs.channel_sizes)  # fmt: skip
+        if key != self._overlay_key:
+            self._overlay_bytes = {}
+            self._overlay_key = key
+        values = self.user.values
+        for name, role, info in self.conventions:
+            if name in values:
+                continue
+            data = self._overlay_bytes.get(name)
+            if data is None:
+                t = info.type
+                v = fit(role_value(role, inputs), t.name, t.rows, t.columns, t.components)
+                if info.array_length > 1:
+                    v = np.resize(np.asarray(role_value(role, inputs)).reshape(-1), t.components * info.array_length)
+                if t.is_matrix:
+                    v = v.T  # column-major
+                dtype = {"int": np.int32, "uint": np.uint32, "bool": np.int32, "double": np.float64}.get(t.base, np.float32)
+                data = np.ascontiguousarray(v, dtype=dtype).tobytes()
+                self._overlay_bytes[name] = data
+            if fx._overlay.get(name) is not data:
+                fx.program[name].write(data)
+                fx._overlay[name] = data
+
+    def draw(self, uniforms: Mapping[str, Any] | None = None, *, camera: OrbitCamera | None = None,
+             instances: int = 1, time: float = 0.0, frame: int = 0, fps: float = 30.0,
+             mouse: Sequence[float] = (0, 0, 0, 0), model: np.ndarray | None = None,
+             stats: bool = False) -> DrawStats | None:  # fmt: skip
+        """Submit the draw; with `stats` the primitives generated and GPU time (a sync point)."""
+        ctx = self.context
+        if ctx._current is not ctx:
+            ctx.activate()
+        if self.target._released or self.user._released:
+            self.target._alive()
+            self.user._alive()
+        fx = self.user
+        if uniforms:
+            fx.set(uniforms)
+        program = self.effect
+        if program is not fx:
+            fx._share_state(program)
+        self.check()
+        if instances < 1:
+            raise InputError(f"instances must be at least 1, got {instances}")
+        if self.max_instances is not None and instances > self.max_instances:
+            raise InputError(
+                f"{instances} instances, but the per-instance attributes hold {self.max_instances} rows"
+            )
+        inputs = self.inputs(camera, time=time, frame=frame, fps=fps, mouse=mouse, model=model)
+        if self.conventions:
+            self._apply_overlay(program, inputs)
+        if program.blocks:
+            auto_blocks(program, inputs)
+        program.use_blocks()
+        ctx._state(self.target.fbo, self.flags, self.patch_vertices, self.wireframe, self.blend)
+        if not stats:
+            self.vao.render(self.mode_enum, vertices=self.count, instances=instances)
+            return None
+        with Queries(ctx.gl) as q:
+            self.vao.render(self.mode_enum, vertices=self.count, instances=instances)
+        ctx.check_gl(f"drawing {fx.source.name}")
+        return DrawStats(q.primitives, q.elapsed_ns, self.mode, self.count, instances,
+                         self.patch_vertices, tuple(self.notes))  # fmt: skip
+
+    __call__ = draw
+
+
+class _SamplerWarning(UserWarning):
+    pass
+
+
+def _fill_roles(layout: Any, inputs: FrameInputs | None, bindings: Mapping[str, str]) -> dict[str, Any]:
+    """Block members with a camera or time role -> values, by their path inside the block."""
+    if inputs is None:
+        return {}
+    out: dict[str, Any] = {}
+    prefix = f"{layout.decl.name}."
+    for leaf in layout.leaves(every_element=True):
+        path = leaf.name.removeprefix(prefix)
+        if leaf.array_size > 1 or "[" in path.split(".")[-1]:
+            continue
+        role = bindings.get(path) or bindings.get(f"{layout.decl.name}.{path}") or role_of(path, leaf.type)
+        if role is None:
+            continue
+        from ..glsltypes import GLSL_TYPES
+
+        t = GLSL_TYPES[leaf.type]
+        out[path] = fit(role_value(role, inputs), t.name, t.rows, t.columns, t.components)
+    return out
+
+
+class _AutoBuffer:
+    """A buffer glslkit made for a block whose members were set by name; owned by the effect."""
+
+    def __init__(self, effect: Effect, size: int):
+        self.buffer = effect.context.mgl.buffer(reserve=max(size, 16))
+        self.kind = "buffer"
+
+    @property
+    def size(self) -> int:
+        return self.buffer.size
+
+    def bind(self, binding: int) -> None:
+        if self.kind == "buffer":
+            self.buffer.bind_to_storage_buffer(binding)
+        else:
+            self.buffer.bind_to_uniform_block(binding)
+
+    def release(self) -> None:
+        self.buffer.release()
+
+
+def auto_blocks(effect: Effect, inputs: FrameInputs | None = None) -> None:
+    """Make, fill and bind a buffer for every active block the user did not bind but whose
+    members were set by name (`--set Block.member=...`) or have a camera/time role."""
+    for name in effect.blocks:
+        bound = effect.bound_blocks.get(name)
+        auto = effect._auto.get(name)
+        if bound is not None and (auto is None or bound[0] is not auto):
+            continue  # bound by the user
+        layout = effect.block_layout(name)
+        if layout.decl.kind == "buffer" and not effect.block_values.get(name):
+            continue
+        roles = _fill_roles(layout, inputs, effect.bindings)
+        values = dict(effect.block_values.get(name, {}))
+        if not values and not roles:
+            continue
+        key = (repr(sorted(values.items(), key=lambda kv: kv[0]))[:4096], id(inputs and inputs.camera),
+               None if inputs is None else (inputs.size, inputs.time, inputs.frame, inputs.camera))  # fmt: skip
+        if effect._auto_key.get(name) == key and auto is not None:
+            continue
+        given = {**roles, **values}
+        tops = {p.split(".")[0].split("[")[0] for p in given}
+        missing = [f.name for f in layout.fields if f.name not in tops and f.name not in layout.dropped]
+        if missing:
+            raise UniformError(
+                f"{effect.source.name}: block '{name}' has no value for "
+                f"{', '.join(missing)}; set {'them' if len(missing) > 1 else 'it'} with "
+                f"--set {name}.{missing[0]}=VALUE (or fx['{name}.{missing[0]}'] = ...)"
+            )
+        data = layout.pack_paths(given)
+        if auto is None or auto.size < len(data):
+            if auto is not None:
+                auto.release()
+            auto = _AutoBuffer(effect, len(data))
+            auto.kind = layout.decl.kind
+            effect._auto[name] = auto
+        auto.buffer.write(data)
+        effect.bind_block(name, auto)
+        effect._auto_key[name] = key
+
+
+def projected_radius_px(camera: OrbitCamera, radius: float, height: int) -> float:
+    """Pixels from the image centre to the silhouette of a sphere at the camera's target."""
+    r = camera.silhouette_radius(radius)
+    return r * height / 2 if math.isfinite(r) else math.inf

@@ -1,0 +1,90 @@
+"""What an effect is once read: each stage's text and where every one of its lines came from."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+Stage = Literal["vertex", "tess_control", "tess_eval", "geometry", "fragment", "compute"]
+STAGES: tuple[Stage, ...] = (
+    "vertex",
+    "tess_control",
+    "tess_eval",
+    "geometry",
+    "fragment",
+    "compute",
+)
+STAGE_TITLES: dict[Stage, str] = {
+    "vertex": "vertex shader",
+    "tess_control": "tessellation control shader",
+    "tess_eval": "tessellation evaluation shader",
+    "geometry": "geometry shader",
+    "fragment": "fragment shader",
+    "compute": "compute shader",
+}
+INJECTED = "<glslkit>"
+
+
+@dataclass(frozen=True)
+class StageSource:
+    """The text one stage is compiled from, and where each of its lines came from.
+
+    glslkit writes no `#line` directives (NVIDIA rejects source-string numbers, Mesa drops
+    them from semantic errors): every driver then numbers the lines of the one source
+    string it is given from 1, and `line_map[n - 1]` says which file and line line n is.
+    """
+
+    stage: Stage
+    text: str
+    files: tuple[str, ...]  # file number -> display path ("<glslkit>" for 0)
+    file_lines: tuple[tuple[str, ...], ...]  # file number -> that file's lines
+    line_map: tuple[tuple[int, int], ...]  # compiled line - 1 -> (file number, line in file)
+    defines: frozenset[str]  # macros defined for this stage (guards, --define)
+    comment_starts: tuple[tuple[bool, ...], ...] = ()  # file -> lines that begin in /* */
+
+    def locate(self, line: int) -> tuple[str, int | None, str | None]:
+        """(display path, line in that file, its text) for a line number of the compiled text."""
+        if 1 <= line <= len(self.line_map):
+            f, n = self.line_map[line - 1]
+            lines = self.file_lines[f]
+            text = lines[n - 1] if 1 <= n <= len(lines) else None
+            return self.files[f], n, text
+        return INJECTED, None, None
+
+    def in_comment_at(self, line: int) -> bool:
+        if not self.comment_starts or not 1 <= line <= len(self.line_map):
+            return False
+        f, n = self.line_map[line - 1]
+        starts = self.comment_starts[f]
+        return 1 <= n <= len(starts) and starts[n - 1]
+
+    def origin(self, source: int, line: int) -> tuple[str, str | None]:
+        """(display path, text) for a driver's (source string, line); the source is always 0."""
+        path, _n, text = self.locate(line)
+        return path, text
+
+    def lines_of(self, path: str) -> list[int]:
+        """Compiled line numbers that come from `path`."""
+        try:
+            f = self.files.index(path)
+        except ValueError:
+            return []
+        return [i + 1 for i, (g, _) in enumerate(self.line_map) if g == f]
+
+
+@dataclass(frozen=True)
+class EffectSource:
+    """Every stage of an effect, ready for the driver."""
+
+    name: str
+    style: Literal["sections", "guards", "files", "single"]
+    stages: dict[Stage, StageSource]
+    version: str
+    notes: tuple[str, ...] = field(default=())
+    supplied: frozenset[Stage] = frozenset()  # stages glslkit wrote (fragment-only effects)
+    shadertoy: bool = False  # mainImage(out vec4, in vec2) wrapped with Shadertoy's uniforms
+    paths: tuple[str, ...] = ()  # every file read: the effect's own, then includes
+
+    @property
+    def is_compute(self) -> bool:
+        return "compute" in self.stages
