@@ -90,14 +90,14 @@ def test_failed_render_keeps_the_earlier_file(gpu, tmp_path, capsys):
 def test_bad_size_and_bad_mesh(gpu, tmp_path, capsys):
     fx = str(EXAMPLES / "quad.glsl")
     assert main(["render", fx, "--size", "12by3", "-o", str(tmp_path / "x.png")]) == 2
-    assert main(["render", fx, "--mesh", "dodecahedron", "-o", str(tmp_path / "x.png")]) == 1
+    assert main(["render", fx, "--mesh", "dodecahedron", "-o", str(tmp_path / "x.png")]) == 2
     assert "unknown mesh 'dodecahedron'" in capsys.readouterr().err
 
 
 def test_bad_device_exits_3(tmp_path, capsys):
     assert main(["info", "--device", "57"]) == 3
     err = capsys.readouterr().err
-    assert "EGL device index 57" in err and "apt-get install" in err
+    assert "EGL device index 57" in err and "device 0" in err  # what was found
 
 
 def test_demo_list(capsys):
@@ -221,7 +221,7 @@ def test_watch_rerenders_on_save_and_keeps_the_last_good_image(gpu, tmp_path):
     fx.write_text(good)
     out = tmp_path / "live.png"
     proc = subprocess.Popen([sys.executable, "-m", "glslkit", "watch", str(fx), "-o", str(out), "--size", "8x8",
-                             "--interval", "0.1", "--timeout", "60"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+                             "--interval", "0.1", "--duration", "60"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
 
     def wait_for(pred, seconds=20.0):
         end = time.monotonic() + seconds
@@ -296,7 +296,7 @@ def test_render_samples(gpu, tmp_path, capsys):
         "32x32",
     ]
     assert main([*base, "--samples", "4", "-o", str(tmp_path / "a.png")]) == 0
-    assert main([*base, "--samples", "999", "-o", str(tmp_path / "b.png")]) == 1
+    assert main([*base, "--samples", "1024", "-o", str(tmp_path / "b.png")]) == 1
     assert "allows at most" in capsys.readouterr().err
     assert (
         main(

@@ -45,7 +45,7 @@ def test_icosphere_disc_has_the_projected_radius(gpu, ico):
     )
     covered = image[..., 3] > 0  # alpha is 1 wherever a fragment landed
     measured = math.sqrt(covered.sum() / math.pi)
-    expected = gk.gpu.projected_radius_px(cam, 1.0, size)
+    expected = gk.meshes.projected_radius_px(cam, 1.0, size)
     assert abs(measured - expected) / expected < 0.03, (measured, expected)
     ys, xs = np.nonzero(covered)
     assert abs(xs.mean() - (size - 1) / 2) < 1.5 and abs(ys.mean() - (size - 1) / 2) < 1.5
@@ -121,7 +121,7 @@ def test_unset_uniform_is_reported_by_name(gpu, ico):
 def test_optimised_out_inputs_are_fine_and_missing_inputs_are_named(gpu):
     src = "-- Vertex\nin vec3 in_Position; in vec4 in_Weights;\nvoid main() { gl_Position = vec4(in_Position, 1) + in_Weights; }\n-- Fragment\nout vec4 c; void main() { c = vec4(1); }\n"
     with gpu.effect(source=src) as fx, gpu.target((8, 8)) as t:
-        with pytest.raises(gk.InputError, match="in_Weights.*the mesh has: position"):
+        with pytest.raises(gk.InputError, match="in_Weights.*it has: position.*--attr in_Weights="):
             t.draw(fx, gk.meshes.icosahedron())
     # the lecture's shader declares in_Normal and in_TexCoord and never reads them
     with gpu.effect(EXAMPLES / "icosphere.glsl") as fx:
@@ -129,21 +129,59 @@ def test_optimised_out_inputs_are_fine_and_missing_inputs_are_named(gpu):
 
 
 @pytest.mark.parametrize(
-    "name", ["in_Position", "inPosition", "aPos", "a_position", "position", "vertex"]
+    "name",
+    [
+        "in_Position",
+        "inPosition",
+        "aPos",
+        "a_position",
+        "position",
+        "vertex",
+        "Position",
+        "in_position",
+    ],
 )
 def test_attribute_names_match_by_convention(name):
-    assert gk.gpu.attribute_key(name) == "position"
+    from glslkit.gpu._bind import attribute_key
+
+    assert attribute_key(name) == "position"
 
 
-def test_explicit_location_uses_the_convention(gpu):
-    src = "-- Vertex\nlayout(location = 1) in vec3 whatever;\nout vec3 n;\nvoid main() { n = whatever; gl_Position = vec4(0, 0, 0, 1); }\n-- Fragment\nin vec3 n; out vec4 c; void main() { c = vec4(n, 1); }\n"
+@pytest.mark.parametrize(
+    ("name", "key"),
+    [
+        ("in_texcoord_0", "texcoord"),
+        ("Texcoord", "texcoord"),
+        ("aTexCoords", "texcoord"),
+        ("uv0", "texcoord"),
+        ("aNormal", "normal"),
+        ("in_normal", "normal"),
+        ("Color", "color"),
+        ("aColor", "color"),
+        ("aOffset", None),
+        ("aInstanceMatrix", None),
+    ],
+)
+def test_attribute_names_of_real_code(name, key):
+    from glslkit.gpu._bind import attribute_key
+
+    assert attribute_key(name) == key
+
+
+def test_a_name_that_means_nothing_is_fed_only_at_location_zero(gpu):
+    src = "-- Vertex\nlayout(location = {loc}) in vec3 whatever;\nout vec3 n;\nvoid main() {{ n = whatever; gl_Position = vec4(0, 0, 0, 1); }}\n-- Fragment\nin vec3 n; out vec4 c; void main() {{ c = vec4(n, 1); }}\n"
     mesh = gk.meshes.make_mesh(
-        "pt", np.zeros((1, 3)), normals=np.array([[0.25, 0.5, 0.75]]), primitive="points"
+        "pt", np.array([[0.25, 0.5, 0.75]]), normals=np.array([[1.0, 0.0, 0.0]]), primitive="points"
     )
-    with gpu.effect(source=src) as fx, gpu.target((1, 1), color=["rgba32f"]) as t:
+    with gpu.effect(source=src.format(loc=0)) as fx, gpu.target((1, 1), color=["rgba32f"]) as t:
         t.clear()
-        t.draw(fx, mesh)
-        np.testing.assert_allclose(t.read()[0, 0, :3], [0.25, 0.5, 0.75])
+        stats = t.draw(fx, mesh)
+        np.testing.assert_allclose(t.read()[0, 0, :3], [0.25, 0.5, 0.75])  # the positions
+        assert any("location 0" in n for n in stats.notes)
+    # at location 1 a tutorial's aOffset is not a normal: an error that says what to do
+    with gpu.effect(source=src.format(loc=1)) as fx, gpu.target((1, 1)) as t:
+        with pytest.raises(gk.InputError, match="whatever.*location 1.*--attr whatever="):
+            t.draw(fx, mesh)
 
 
 def test_geometry_shader_input_must_match_the_draw(gpu):

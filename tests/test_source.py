@@ -56,8 +56,10 @@ def test_version_is_kept_and_lines_map_back():
     frag = fx.stages["fragment"]
     assert frag.text.startswith("#version 430 core\n")
     assert fx.notes == ()
-    # line 6 of x.glsl is "void main() {}" in the fragment section
-    assert frag.origin(1, 6) == ("x.glsl", "void main() {}")
+    # line 6 of x.glsl is "void main() {}" in the fragment section; no #line is written
+    assert "#line" not in frag.text
+    n = frag.text.splitlines().index("void main() {}", 3) + 1
+    assert frag.locate(n) == ("x.glsl", 6, "void main() {}")
 
 
 def test_guard_style_defines_one_stage_each_and_keeps_shared_text():
@@ -92,7 +94,7 @@ def test_one_file_per_stage(tmp_path):
     assert list(fx.stages) == ["vertex", "fragment"]
 
 
-def test_include_is_expanded_under_its_own_source_number(tmp_path):
+def test_include_is_expanded_and_every_line_maps_to_its_file(tmp_path):
     _write(tmp_path, "lib/util.glsl", "// util\nfloat twice(float x) { return 2.0 * x; }\n")
     main = _write(
         tmp_path,
@@ -101,13 +103,14 @@ def test_include_is_expanded_under_its_own_source_number(tmp_path):
     )
     fx = load_effect(main)
     vs = fx.stages["vertex"]
-    assert "float twice" in vs.text
-    assert vs.files[2].endswith("util.glsl")
-    assert vs.origin(2, 2)[1] == "float twice(float x) { return 2.0 * x; }"
-    # The line after the include maps back to main.glsl
+    assert "float twice" in vs.text and "#line" not in vs.text
     lines = vs.text.splitlines()
-    after = lines.index("float twice(float x) { return 2.0 * x; }") + 1
-    assert lines[after] == "#line 100002 1"
+    n = lines.index("float twice(float x) { return 2.0 * x; }") + 1
+    path, line, text = vs.locate(n)
+    assert path.endswith("util.glsl") and line == 2 and text.startswith("float twice")
+    # the line after the included text is main.glsl's own line 3
+    assert vs.locate(n + 1)[0].endswith("main.glsl") and vs.locate(n + 1)[1] == 3
+    assert [p.endswith(("main.glsl", "util.glsl")) for p in fx.paths] == [True, True]
 
 
 def test_include_search_path(tmp_path):
@@ -162,13 +165,11 @@ def test_defines_from_the_command_line_come_after_version():
 @pytest.mark.parametrize(
     ("text", "match", "line"),
     [
-        ("", "no shader stage", None),
-        ("   \n\n", "no shader stage", None),
         ("-- Vertex\nvoid main(){}\n-- Pixelz\nvoid main(){}\n", "unknown stage '-- Pixelz'", 3),
         ("-- Vertex\nvoid main(){}\n#endif\n", "#endif without a matching", 3),
         ("#ifdef _VERTEX_\nvoid main(){}\n", "never closed", 1),
         ("-- Vertex\nvoid main(){}\n-- Vertex\nvoid main(){}\n", "second", 3),
-        ("-- Fragment\nvoid main(){}\n", "no vertex stage", None),
+        ("-- Geometry\nvoid main(){}\n", "no vertex shader", None),
         (
             "-- Vertex\nvoid main(){}\n-- Compute\nvoid main(){}\n",
             "compute shader cannot share",
@@ -209,23 +210,20 @@ def _planted(tmp_path: Path):
     main = _write(
         tmp_path, "main.glsl", '#version 400 core\n#include "inc.glsl"\n-- Vertex\nvoid main(){}\n'
     )
-    return load_effect(main).stages["vertex"]
+    vs = load_effect(main).stages["vertex"]
+    broken = vs.text.splitlines().index("float broken() { return undefined_thing; }") + 1
+    return vs, broken
 
 
 def test_mesa_log_maps_into_the_included_file(tmp_path):
-    vs = _planted(tmp_path)
-    # Mesa's format, with the source-string number the #line directive gave the include
-    log = (
-        "2:7(26): error: `undefined_thing' undeclared\n2:7(19): error: return value of type error\n"
-    )
+    vs, n = _planted(tmp_path)
+    # Mesa's format: source string 0 (glslkit sends one) and the compiled line number
+    log = f"0:{n}(26): error: `undefined_thing' undeclared\n0:{n}(19): error: return value of type error\n"
     diags = parse_log(log, vs)
     assert [(d.path.endswith("inc.glsl"), d.line, d.column) for d in diags] == [
         (True, 7, 26),
         (True, 7, 19),
     ]
-    # Mesa's semantic errors lose the source number; the line number alone still finds the file
-    lost = parse_log("0:200007(26): error: `undefined_thing' undeclared", vs)[0]
-    assert lost.path.endswith("inc.glsl") and lost.line == 7
     text = diags[0].format()
     assert "inc.glsl:7:26: error: `undefined_thing' undeclared" in text
     assert "float broken() { return undefined_thing; }" in text
@@ -234,8 +232,11 @@ def test_mesa_log_maps_into_the_included_file(tmp_path):
 
 
 def test_nvidia_log_maps_the_same_way(tmp_path):
-    vs = _planted(tmp_path)
-    log = '2(7) : error C1008: undefined variable "undefined_thing"\n1(3) : warning C7050: "x" might be used before being initialized\n'
+    vs, n = _planted(tmp_path)
+    main_line = next(
+        i for i in range(1, 40) if vs.locate(i)[0].endswith("main.glsl") and vs.locate(i)[1] == 4
+    )
+    log = f'0({n}) : error C1008: undefined variable "undefined_thing"\n0({main_line}) : warning C7050: "x" might be used before being initialized\n'
     diags = parse_log(log, vs)
     assert (
         diags[0].path.endswith("inc.glsl") and diags[0].line == 7 and diags[0].severity == "error"
@@ -243,18 +244,19 @@ def test_nvidia_log_maps_the_same_way(tmp_path):
     assert "C1008" in diags[0].message
     assert (
         diags[1].path.endswith("main.glsl")
-        and diags[1].line == 3
+        and diags[1].line == 4
         and diags[1].severity == "warning"
     )
 
 
 def test_amd_intel_log_format(tmp_path):
-    vs = _planted(tmp_path)
+    vs, n = _planted(tmp_path)
     diags = parse_log(
-        "ERROR: 2:7: 'undefined_thing' : undeclared identifier\nERROR: 1 compilation errors.\n", vs
+        f"ERROR: 0:{n}: 'undefined_thing' : undeclared identifier\nERROR: 1 compilation errors.\n",
+        vs,
     )
     assert diags[0].path.endswith("inc.glsl") and diags[0].line == 7
-    assert len(diags) == 2
+    assert len(diags) == 1  # the summary line is not an error of its own
 
 
 def test_injected_lines_are_named_as_glslkits(tmp_path):

@@ -46,7 +46,9 @@ def check_regular(path: str | os.PathLike, kind: str, error: type[InputError] = 
         raise error("is a folder, not a file", path=display)
     if not stat.S_ISREG(st.st_mode):
         what = "a FIFO" if stat.S_ISFIFO(st.st_mode) else "a device or socket"
-        raise error(f"is {what}, not a regular file; glslkit reads regular files only", path=display)
+        raise error(
+            f"is {what}, not a regular file; glslkit reads regular files only", path=display
+        )
     limit = _limit(kind)
     if st.st_size > limit:
         raise error(

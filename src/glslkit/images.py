@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ._files import read_bytes
-from .errors import InputError
+from .errors import InputError, UsageError
 
 TEMP_TAG = ".glslkit-"
 
@@ -49,11 +49,11 @@ def check_writable(path: str | os.PathLike, suffixes: tuple[str, ...] | None = N
     """Refuse an output path before any work: wrong suffix, a folder, an unwritable place."""
     p = Path(path)
     if suffixes is not None and p.suffix.lower() not in suffixes:
-        raise InputError(f"cannot write {p.suffix or 'a file without a suffix'} for the {what}; "
-                         f"use {' or '.join(suffixes)}", path=str(path))  # fmt: skip
+        raise UsageError(f"{path}: cannot write {p.suffix or 'a file without a suffix'} for the {what}; "
+                         f"use {' or '.join(suffixes)}")  # fmt: skip
     final = _final(p)
     if final.is_dir():
-        raise InputError(f"is a folder; give a file name for the {what}", path=str(path))
+        raise UsageError(f"{path}: is a folder; give a file name for the {what}")
     parent = final.parent if str(final.parent) else Path(".")
     probe = parent
     while not probe.exists() and probe != probe.parent:
@@ -63,7 +63,9 @@ def check_writable(path: str | os.PathLike, suffixes: tuple[str, ...] | None = N
     if not os.access(probe, os.W_OK | os.X_OK):
         raise InputError(f"cannot write the {what}: {probe} is not writable", path=str(path))
     if final.exists() and not stat.S_ISREG(final.stat().st_mode):
-        raise InputError(f"is not a regular file (a device or FIFO); glslkit writes files", path=str(path))
+        raise InputError(
+            "is not a regular file (a device or FIFO); glslkit writes files", path=str(path)
+        )
     return final
 
 
@@ -190,7 +192,11 @@ def opaque(image: np.ndarray) -> np.ndarray:
     arr = np.asarray(image)
     if arr.ndim == 3 and arr.shape[2] == 4:
         arr = arr.copy()
-        arr[..., 3] = 255 if arr.dtype == np.uint8 else (1.0 if np.issubdtype(arr.dtype, np.floating) else np.iinfo(arr.dtype).max)
+        arr[..., 3] = (
+            255
+            if arr.dtype == np.uint8
+            else (1.0 if np.issubdtype(arr.dtype, np.floating) else np.iinfo(arr.dtype).max)
+        )
     return arr
 
 
@@ -234,14 +240,18 @@ def write_image(image: np.ndarray, tmp: Path, suffix: str) -> None:
         with open(tmp, "wb") as f:
             np.save(f, image)
     else:
-        raise InputError(f"cannot write {suffix or 'files without a suffix'}; use .png or .npy", path=str(tmp))
+        raise InputError(
+            f"cannot write {suffix or 'files without a suffix'}; use .png or .npy", path=str(tmp)
+        )
 
 
 def save_image(image: np.ndarray, path: str | os.PathLike) -> Path:
     """By suffix: .png (8-bit), .npy (the raw array)."""
     suffix = Path(path).suffix.lower()
     if suffix not in (".png", ".npy"):
-        raise InputError(f"cannot write {suffix or 'files without a suffix'}; use .png or .npy", path=str(path))
+        raise InputError(
+            f"cannot write {suffix or 'files without a suffix'}; use .png or .npy", path=str(path)
+        )
     with atomic_path(path) as tmp:
         write_image(image, tmp, suffix)
     return Path(path)
@@ -258,14 +268,18 @@ def load_image(path: str | os.PathLike, *, max_side: int = 16384) -> np.ndarray:
         with Image.open(io.BytesIO(data)) as img:
             w, h = img.size
             if max(w, h) > max_side:
-                raise InputError(f"is {w}x{h}; textures here are at most {max_side} a side", path=str(path))
+                raise InputError(
+                    f"is {w}x{h}; textures here are at most {max_side} a side", path=str(path)
+                )
             Image.MAX_IMAGE_PIXELS = max(Image.MAX_IMAGE_PIXELS or 0, max_side * max_side)
             return np.asarray(
                 img.convert("RGBA") if img.mode not in ("RGBA", "RGB", "L", "I;16") else img
             )
     except InputError:
         raise
-    except Exception as exc:  # PIL raises OSError, ValueError, DecompressionBombError, SyntaxError...
+    except (
+        Exception
+    ) as exc:  # PIL raises OSError, ValueError, DecompressionBombError, SyntaxError...
         raise InputError(f"cannot read image: {exc}", path=str(path)) from None
 
 
@@ -344,7 +358,8 @@ class Animation:
         self.suffix = self.path.suffix.lower()
         if self.suffix not in (".gif", ".mp4"):
             raise InputError(
-                f"animations are written as .gif or .mp4, not {self.suffix or 'no suffix'}", path=str(path)
+                f"animations are written as .gif or .mp4, not {self.suffix or 'no suffix'}",
+                path=str(path),
             )
         if not (0.1 <= fps <= 1000):
             raise InputError(f"{fps:g} frames per second: use 0.1..1000", path=str(path))
@@ -371,7 +386,9 @@ class Animation:
         rgb = to_uint8(opaque(frame))[..., :3]
         self.count += 1
         if self.suffix == ".gif":
-            self._gif.append(Image.fromarray(rgb).quantize(colors=256, method=Image.Quantize.MEDIANCUT))
+            self._gif.append(
+                Image.fromarray(rgb).quantize(colors=256, method=Image.Quantize.MEDIANCUT)
+            )
             return
         if self._writer is None:
             import imageio.v2 as imageio

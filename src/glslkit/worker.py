@@ -182,7 +182,9 @@ def call(fn: Callable[..., Any], *args: Any, timeout: float | None = None, **kwa
         kind, value = parent.recv()
     except EOFError:
         proc.join()
-        raise GlslkitError(f"the worker exited with code {proc.exitcode} before answering") from None
+        raise GlslkitError(
+            f"the worker exited with code {proc.exitcode} before answering"
+        ) from None
     finally:
         parent.close()
     proc.join()

@@ -97,7 +97,9 @@ def main(argv: Sequence[str] | None = None, *, isolate: bool = False) -> int:
         from ..worker import isolate as run_isolated
 
         paths = getattr(args.module, "output_paths", lambda a: [])(args)
-        return run_isolated(lambda: _run(args), timeout=timeout, outputs=paths, label=f"glslkit {args.verb}")
+        return run_isolated(
+            lambda: _run(args), timeout=timeout, outputs=paths, label=f"glslkit {args.verb}"
+        )
     return _run(args)
 
 
@@ -109,4 +111,13 @@ def console() -> int:
         return 130
 
 
-__all__ = ["EXIT_DRIVER", "EXIT_INPUT", "EXIT_OK", "EXIT_USAGE", "UsageError", "console", "create_parser", "main"]
+__all__ = [
+    "EXIT_DRIVER",
+    "EXIT_INPUT",
+    "EXIT_OK",
+    "EXIT_USAGE",
+    "UsageError",
+    "console",
+    "create_parser",
+    "main",
+]

@@ -102,7 +102,9 @@ def count(text: str) -> int:
 def samples(text: str) -> int:
     n = count(text)
     if n and n & (n - 1):
-        raise argparse.ArgumentTypeError(f"{n} samples: use 0 (off) or a power of two (2, 4, 8, 16)")
+        raise argparse.ArgumentTypeError(
+            f"{n} samples: use 0 (off) or a power of two (2, 4, 8, 16)"
+        )
     return n
 
 
@@ -148,7 +150,9 @@ def color(text: str) -> tuple[float, float, float, float]:
 def named_path(text: str) -> tuple[str, str]:
     name, sep, path = text.partition("=")
     if not sep or not re.fullmatch(r"[A-Za-z_][\w.]*", name.strip()) or not path.strip():
-        raise argparse.ArgumentTypeError(f"{text!r}: write NAME=PATH, e.g. --texture tex=checker.png")
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: write NAME=PATH, e.g. --texture tex=checker.png"
+        )
     return name.strip(), path.strip()
 
 
@@ -169,7 +173,9 @@ def section(text: str) -> tuple[str, str]:
     """STAGE=SECTION (--section TessEval=FlatTessEval)."""
     stage, sep, name = text.partition("=")
     if not sep or not stage.strip() or not re.fullmatch(r"[A-Za-z][\w.]*", name.strip()):
-        raise argparse.ArgumentTypeError(f"{text!r}: write STAGE=SECTION, e.g. --section TessEval=FlatTessEval")
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: write STAGE=SECTION, e.g. --section TessEval=FlatTessEval"
+        )
     return stage.strip(), name.strip()
 
 
@@ -180,7 +186,9 @@ def binding(text: str) -> tuple[str, str]:
     name, sep, role = text.partition("=")
     role = role.strip().lower()
     if not sep or not _NAME.fullmatch(name.strip()) or role not in ROLES:
-        raise argparse.ArgumentTypeError(f"{text!r}: write NAME=ROLE with ROLE one of {', '.join(ROLES)}")
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: write NAME=ROLE with ROLE one of {', '.join(ROLES)}"
+        )
     return name.strip(), role
 
 
@@ -191,7 +199,9 @@ def attribute(text: str) -> tuple[str, str, int]:
     if not colon or not div.strip().isdigit():
         path, div = rest, "0"
     if not sep or not re.fullmatch(r"[A-Za-z_]\w*", name.strip()) or not path.strip():
-        raise argparse.ArgumentTypeError(f"{text!r}: write NAME=FILE.npy or NAME=FILE.npy:1 (per instance)")
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: write NAME=FILE.npy or NAME=FILE.npy:1 (per instance)"
+        )
     return name.strip(), path.strip(), int(div)
 
 
@@ -285,6 +295,8 @@ def sweep(text: str) -> tuple[str, list[float]]:
             if not values or not all(map(math.isfinite, values)):
                 raise ValueError
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: write NAME=A..B[:STEP] (A <= B, STEP > 0) or NAME=V1,V2,...") from None
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: write NAME=A..B[:STEP] (A <= B, STEP > 0) or NAME=V1,V2,..."
+        ) from None
     values = [int(v) if float(v).is_integer() else v for v in values]
     return name.strip(), values

@@ -17,15 +17,38 @@ EXAMPLE = "glslkit bench life --size 1024"
 def add_arguments(p: argparse.ArgumentParser) -> None:
     from ..benchmarks import BENCHMARKS
 
-    p.add_argument("name", nargs="?", metavar="NAME", help=f"one benchmark (default: all): {', '.join(BENCHMARKS)}")
+    p.add_argument(
+        "name",
+        nargs="?",
+        metavar="NAME",
+        help=f"one benchmark (default: all): {', '.join(BENCHMARKS)}",
+    )
     p.add_argument("--list", action="store_true", help="list the benchmarks")
     p.add_argument("--json", action="store_true", help="machine-readable output")
-    p.add_argument("--size", type=_args.side, default=None, metavar="N", help="board or image size (default per benchmark)")
-    p.add_argument("--steps", type=_args.positive, default=None, metavar="S", help="life: generations per variant (default 64)")
-    p.add_argument("--variant", action="append", default=None, help="life: only these variants (repeatable)")
+    p.add_argument(
+        "--size",
+        type=_args.side,
+        default=None,
+        metavar="N",
+        help="board or image size (default per benchmark)",
+    )
+    p.add_argument(
+        "--steps",
+        type=_args.positive,
+        default=None,
+        metavar="S",
+        help="life: generations per variant (default 64)",
+    )
+    p.add_argument(
+        "--variant", action="append", default=None, help="life: only these variants (repeatable)"
+    )
     p.add_argument("--samples", type=_args.positive, action="append", default=None, metavar="N",
                    help="ssao: sample counts to time (repeatable)")  # fmt: skip
-    p.add_argument("--plot", metavar="PNG", help="life: also run 256, 512 and --size, and plot cells/s per variant and size")
+    p.add_argument(
+        "--plot",
+        metavar="PNG",
+        help="life: also run 256, 512 and --size, and plot cells/s per variant and size",
+    )
     _flags.device(p)
     _flags.timeout(p, 3600.0)
 
@@ -56,7 +79,12 @@ def run(args: argparse.Namespace) -> int:
             mod = BENCHMARKS[name]
             accepted = inspect.signature(mod.run).parameters
             kwargs: dict = {}
-            for flag, key in (("size", "size"), ("steps", "steps"), ("variant", "variants"), ("samples", "samples")):
+            for flag, key in (
+                ("size", "size"),
+                ("steps", "steps"),
+                ("variant", "variants"),
+                ("samples", "samples"),
+            ):
                 value = getattr(args, flag)
                 if value is None:
                     continue
@@ -73,7 +101,10 @@ def run(args: argparse.Namespace) -> int:
                 print("\n".join(mod.table(result)), flush=True)
             if name == "life" and args.plot:
                 sizes = sorted({256, 512, result["size"]})
-                runs = [mod.run(gpu, **(kwargs | {"size": n})) if n != result["size"] else result for n in sizes]
+                runs = [
+                    mod.run(gpu, **(kwargs | {"size": n})) if n != result["size"] else result
+                    for n in sizes
+                ]
                 mod.plot(runs, args.plot)
                 if not args.json:
                     print(f"plot: {args.plot}")

@@ -111,7 +111,9 @@ def default_mesh(fx: Effect) -> geometry.Mesh:
     """A mesh that suits the effect when --mesh is not given."""
     if fx.has_tessellation:
         n = fx.tcs_vertices()
-        return {4: geometry.quad_patch, 16: geometry.bezier_patch}.get(n or 3, geometry.icosahedron)()
+        return {4: geometry.quad_patch, 16: geometry.bezier_patch}.get(
+            n or 3, geometry.icosahedron
+        )()
     from ..geometry._conventions import role_of
 
     if not fx.attributes:
@@ -124,7 +126,11 @@ def default_mesh(fx: Effect) -> geometry.Mesh:
 
 def camera_for(args: argparse.Namespace, mesh: geometry.Mesh) -> geometry.OrbitCamera | None:
     """The orbit camera the flags ask for, or None for glslkit's default framing."""
-    orbit, frame, up = getattr(args, "orbit", None), getattr(args, "frame", None), getattr(args, "up", None)
+    orbit, frame, up = (
+        getattr(args, "orbit", None),
+        getattr(args, "frame", None),
+        getattr(args, "up", None),
+    )
     if orbit is None and frame is None and up is None:
         return None
     centre, radius = mesh.bounding_sphere()

@@ -11,7 +11,9 @@ from . import _flags
 from ._build import apply_inputs, camera_for, context, load, mesh_for, plural
 
 HELP = "transform-feedback capture of the last vertex stage to .ply/.obj/.npz"
-EXAMPLE = "glslkit capture examples/icosphere.glsl --set innerTess=8 --set outerTess=8 -o sphere.ply"
+EXAMPLE = (
+    "glslkit capture examples/icosphere.glsl --set innerTess=8 --set outerTess=8 -o sphere.ply"
+)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -54,8 +56,9 @@ def run(args: argparse.Namespace) -> int:
     for note in cap.notes:
         print(f"note: {note}", file=sys.stderr)
     name = cap.position_name()
-    notes = geometry.write_mesh(args.output, cap.positions(), cap.faces(), extra=cap.varyings)
-    for note in notes or ():
+    notes: list[str] = []
+    geometry.write_mesh(args.output, cap.positions(), cap.faces(), extra=cap.varyings, notes=notes)
+    for note in notes:
         print(f"note: {note}", file=sys.stderr)
     print(f"wrote {args.output}: {plural(cap.primitives, cap.primitive.rstrip('s'))}, "
           f"{plural(cap.vertex_count, 'vertex')} ({name}, {cap.position_space}; {renderer})")  # fmt: skip

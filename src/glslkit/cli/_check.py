@@ -55,7 +55,8 @@ def run(args: argparse.Namespace) -> int:
                 print(exc.format() if hasattr(exc, "format") else f"error: {exc}", file=sys.stderr)
                 continue
             stages = ", ".join(
-                STAGE_TITLES[s].removesuffix(" shader") + (" (supplied)" if s in fx.source.supplied else "")
+                STAGE_TITLES[s].removesuffix(" shader")
+                + (" (supplied)" if s in fx.source.supplied else "")
                 for s in fx.stages
             )
             print(f"ok  {label}  ({stages}; {plural(len(fx.uniforms), 'uniform')}, "

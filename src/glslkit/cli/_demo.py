@@ -19,18 +19,46 @@ OPTIONS = ("size", "steps", "variant", "pattern", "samples", "kernel", "frames",
 def add_arguments(p: argparse.ArgumentParser) -> None:
     from ..demos import DEMOS
 
-    p.add_argument("name", nargs="?", metavar="NAME", help=f"one demo (default: all): {', '.join(DEMOS)}")
+    p.add_argument(
+        "name", nargs="?", metavar="NAME", help=f"one demo (default: all): {', '.join(DEMOS)}"
+    )
     p.add_argument("--list", action="store_true", help="list the demos")
-    p.add_argument("-o", "--output", default="out", metavar="DIR", help="folder for the pictures (default: out)")
-    p.add_argument("--size", type=_args.side, default=None, metavar="N", help="panel size in pixels (N or NxN)")
-    p.add_argument("--steps", type=_args.positive, default=None, metavar="S", help="life, life3d, particles, hair: steps to run")
-    p.add_argument("--variant", default=None, help="life, life3d: fetch, gather, gather4, compute, packed or numpy")
+    p.add_argument(
+        "-o",
+        "--output",
+        default="out",
+        metavar="DIR",
+        help="folder for the pictures (default: out)",
+    )
+    p.add_argument(
+        "--size", type=_args.side, default=None, metavar="N", help="panel size in pixels (N or NxN)"
+    )
+    p.add_argument(
+        "--steps",
+        type=_args.positive,
+        default=None,
+        metavar="S",
+        help="life, life3d, particles, hair: steps to run",
+    )
+    p.add_argument(
+        "--variant",
+        default=None,
+        help="life, life3d: fetch, gather, gather4, compute, packed or numpy",
+    )
     p.add_argument("--pattern", default=None, metavar="NAME|FILE.rle",
                    help="life, life3d: soup, glider, pulsar, gosper-glider-gun, r-pentomino, ... or an .rle file")  # fmt: skip
-    p.add_argument("--samples", type=_args.positive, default=None, metavar="N", help="ssao: samples per pixel")
-    p.add_argument("--kernel", choices=("sphere", "hemisphere"), default=None, help="ssao: sample kernel")
-    p.add_argument("--frames", type=_args.positive, default=None, metavar="N", help="animated demos: frames")
-    p.add_argument("--count", type=_args.positive, default=None, metavar="N", help="particles, hair: how many")
+    p.add_argument(
+        "--samples", type=_args.positive, default=None, metavar="N", help="ssao: samples per pixel"
+    )
+    p.add_argument(
+        "--kernel", choices=("sphere", "hemisphere"), default=None, help="ssao: sample kernel"
+    )
+    p.add_argument(
+        "--frames", type=_args.positive, default=None, metavar="N", help="animated demos: frames"
+    )
+    p.add_argument(
+        "--count", type=_args.positive, default=None, metavar="N", help="particles, hair: how many"
+    )
     _flags.device(p)
     _flags.timeout(p, 1800.0)
 
@@ -58,7 +86,9 @@ def run(args: argparse.Namespace) -> int:
         from ..life import VARIANTS
 
         if extra["variant"] not in VARIANTS:
-            raise UsageError(f"--variant {extra['variant']!r}: the variants are {', '.join(VARIANTS)}")
+            raise UsageError(
+                f"--variant {extra['variant']!r}: the variants are {', '.join(VARIANTS)}"
+            )
     outdir = Path(args.output)
     if outdir.exists() and not outdir.is_dir():
         raise UsageError(f"-o {args.output}: is a file; demos write into a folder")

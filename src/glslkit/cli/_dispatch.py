@@ -29,12 +29,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="an image uniform NAME (image2D...) backed by a new texture, zeros")  # fmt: skip
     p.add_argument("--texture", type=_args.named_path, action="append", default=[], metavar="NAME=PATH",
                    help="a sampler or image uniform from an image file or .npy")  # fmt: skip
-    p.add_argument("--repeat", type=_args.positive, default=1, metavar="N", help="dispatch N times (ping-pong free)")
+    p.add_argument(
+        "--repeat",
+        type=_args.positive,
+        default=1,
+        metavar="N",
+        help="dispatch N times (ping-pong free)",
+    )
     p.add_argument("-o", "--output", dest="outputs", type=_args.named_path, action="append", required=True,
                    metavar="NAME=OUT",
                    help="after the dispatch, save block NAME (.npy: as the .npy given for it, else uint32) "
                         "or image NAME (.npy or .png)")  # fmt: skip
-    p.add_argument("--dtype", default=None, help="numpy dtype for saved buffers (default: the input's, else float32)")
+    p.add_argument(
+        "--dtype",
+        default=None,
+        help="numpy dtype for saved buffers (default: the input's, else float32)",
+    )
     _flags.device(p)
     _flags.timeout(p)
 
@@ -44,7 +54,9 @@ def output_paths(args: argparse.Namespace) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    require_files(args.effect + [p for _, p in args.texture] + [s for _, s in args.buffer if not s.isdigit()])
+    require_files(
+        args.effect + [p for _, p in args.texture] + [s for _, s in args.buffer if not s.isdigit()]
+    )
     outputs = Outputs()
     for name, path in args.outputs:
         outputs.check(path, (".npy", ".png"), f"'{name}' output")
@@ -52,7 +64,9 @@ def run(args: argparse.Namespace) -> int:
         worker.status("compiling")
         fx = load(gpu, args)
         if not fx.is_compute:
-            raise UsageError(f"{fx.source.name} has no compute shader; render it with glslkit render")
+            raise UsageError(
+                f"{fx.source.name} has no compute shader; render it with glslkit render"
+            )
         made, dtypes, images = [], {}, {}
         try:
             for name, spec in args.buffer:
@@ -63,14 +77,18 @@ def run(args: argparse.Namespace) -> int:
                     dtypes[fx.block_name(name)] = load_array(spec).dtype
             for name, size, fmt in args.image:
                 if name not in fx.uniforms or fx.uniforms[name].type.base != "image":
-                    raise UsageError(f"--image {name}=...: the shader has no active image uniform '{name}'")
+                    raise UsageError(
+                        f"--image {name}=...: the shader has no active image uniform '{name}'"
+                    )
                 tex = gpu.texture(size, fmt)
                 made.append(tex)
                 fx[name] = tex
                 images[name] = tex
             for name, path in args.texture:
                 if name not in fx.uniforms:
-                    raise UsageError(f"--texture {name}=...: the shader has no active uniform '{name}'")
+                    raise UsageError(
+                        f"--texture {name}=...: the shader has no active uniform '{name}'"
+                    )
                 tex = gpu.texture_file(path)
                 made.append(tex)
                 fx[name] = tex
@@ -79,7 +97,9 @@ def run(args: argparse.Namespace) -> int:
                 fx[name] = value
             groups = args.groups or _cover(fx, images)
             for i in range(args.repeat):
-                worker.status(f"dispatch {i + 1} of {args.repeat} ({groups[0]}x{groups[1]}x{groups[2]} groups)")
+                worker.status(
+                    f"dispatch {i + 1} of {args.repeat} ({groups[0]}x{groups[1]}x{groups[2]} groups)"
+                )
                 fx.dispatch(*groups)
             gpu.finish()
             gpu.check_gl(f"dispatching {fx.source.name}")
@@ -94,9 +114,19 @@ def run(args: argparse.Namespace) -> int:
                     key = fx.block_name(name)
                     buffer = fx.bound_blocks.get(key)
                     if buffer is None:
-                        raise UsageError(f"-o {name}=...: block '{key}' has no buffer; give it one with --buffer")
-                    dtype = np.dtype(args.dtype) if args.dtype else dtypes.get(key, np.dtype(np.float32))
-                    raw = buffer[0].buffer.read() if hasattr(buffer[0], "buffer") else buffer[0].buf.read()
+                        raise UsageError(
+                            f"-o {name}=...: block '{key}' has no buffer; give it one with --buffer"
+                        )
+                    dtype = (
+                        np.dtype(args.dtype)
+                        if args.dtype
+                        else dtypes.get(key, np.dtype(np.float32))
+                    )
+                    raw = (
+                        buffer[0].buffer.read()
+                        if hasattr(buffer[0], "buffer")
+                        else buffer[0].buf.read()
+                    )
                     raw = raw[: len(raw) // dtype.itemsize * dtype.itemsize]
                     data = np.frombuffer(raw, dtype=dtype).copy()
                     if suffix == ".png":
@@ -122,5 +152,3 @@ def _cover(fx, images: dict) -> tuple[int, int, int]:  # noqa: ANN001
     w, h = next(iter(images.values())).size
     lx, ly, _ = fx.local_size()
     return (-(-w // lx), -(-h // ly), 1)
-
-

@@ -46,7 +46,13 @@ def mesh(p: argparse.ArgumentParser) -> None:
                    help=f"draw mode: {', '.join(MODES)} (default: patches for tessellation effects, else the mesh's)")  # fmt: skip
     p.add_argument("--patch-vertices", type=_args.positive, default=None, metavar="N",
                    help="vertices per patch (default: the TCS's layout(vertices=N), else the mesh's)")  # fmt: skip
-    p.add_argument("--instances", type=_args.positive, default=1, metavar="N", help="instanced draw of N copies")
+    p.add_argument(
+        "--instances",
+        type=_args.positive,
+        default=1,
+        metavar="N",
+        help="instanced draw of N copies",
+    )
     p.add_argument("--attr", type=_args.attribute, action="append", default=[], metavar="NAME=FILE.npy[:DIV]",
                    help="feed vertex input NAME from an (N, k) array; :1 advances it per instance "
                         "(float or integer; a mat4 input takes 16 columns)")  # fmt: skip
@@ -79,7 +85,9 @@ def inputs(p: argparse.ArgumentParser) -> None:
 def draw(p: argparse.ArgumentParser) -> None:
     p.add_argument("--size", type=_args.size, default=(512, 512), metavar="WxH",
                    help="image size (default 512x512; N for a square)")  # fmt: skip
-    p.add_argument("--wireframe", action="store_true", help="draw polygon edges only, to see the tessellation")
+    p.add_argument(
+        "--wireframe", action="store_true", help="draw polygon edges only, to see the tessellation"
+    )
     p.add_argument("--cull", action="store_true", help="cull back faces")
     p.add_argument("--background", type=_args.color, default=(0.0, 0.0, 0.0, 1.0), metavar="R,G,B[,A]",
                    help="clear color r,g,b[,a] (default 0,0,0,1)")  # fmt: skip
@@ -105,5 +113,7 @@ def outputs(p: argparse.ArgumentParser) -> None:
 def frames(p: argparse.ArgumentParser) -> None:
     p.add_argument("--frames", type=_args.positive, default=1, metavar="N",
                    help="render N frames with time = i / fps and frame = i (a .gif or .mp4)")  # fmt: skip
-    p.add_argument("--fps", type=_args.fps, default=30.0, help="frames per second of an animation (default 30)")
+    p.add_argument(
+        "--fps", type=_args.fps, default=30.0, help="frames per second of an animation (default 30)"
+    )
     p.add_argument("--stats", action="store_true", help="print primitives generated and GPU time")

@@ -32,7 +32,11 @@ def run(args: argparse.Namespace) -> int:
     print(f"OpenGL     {caps.version_string}")
     print(f"GLSL       {caps.glsl_version}")
     print(f"device     {data['device']}{'  (software rasterizer)' if caps.is_software else ''}")
-    timers = "trustworthy" if caps.timer_trustworthy else "not meaningful on this renderer (wall clock is used)"
+    timers = (
+        "trustworthy"
+        if caps.timer_trustworthy
+        else "not meaningful on this renderer (wall clock is used)"
+    )
     print(f"timers     {timers}")
     for dev in data["egl"]["devices"]:
         print(f"found      {dev}")

@@ -18,9 +18,25 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", metavar="FILE", help="a GLSL or effect file with uniform/buffer blocks")
     p.add_argument("--block", metavar="NAME", help="only this block")
     std = p.add_mutually_exclusive_group()
-    std.add_argument("--std140", dest="std", action="store_const", const="std140", help="lay every block out as std140")
-    std.add_argument("--std430", dest="std", action="store_const", const="std430", help="lay every block out as std430")
-    p.add_argument("--verify", action="store_true", help="compile the blocks on the driver and diff its offsets")
+    std.add_argument(
+        "--std140",
+        dest="std",
+        action="store_const",
+        const="std140",
+        help="lay every block out as std140",
+    )
+    std.add_argument(
+        "--std430",
+        dest="std",
+        action="store_const",
+        const="std430",
+        help="lay every block out as std430",
+    )
+    p.add_argument(
+        "--verify",
+        action="store_true",
+        help="compile the blocks on the driver and diff its offsets",
+    )
     p.add_argument("--json", action="store_true", help="machine-readable output")
     _flags.device(p)
     _flags.timeout(p)
@@ -72,13 +88,23 @@ def run(args: argparse.Namespace) -> int:
 
 def table(b) -> list[str]:  # noqa: ANN001 - BlockLayout
     quals = " ".join(sorted(b.decl.memory))
-    inst = f" {b.decl.instance}{''.join(f'[{d}]' for d in b.decl.instance_dims)}" if b.decl.instance else ""
-    lines = [f"{b.decl.kind} block {b.name}{inst} ({b.std}{', ' + quals if quals else ''}), {b.size} bytes"]
-    lines.append(f"  {'offset':>6} {'size':>5} {'align':>5} {'array':>5} {'stride':>6} {'mstride':>7}  member")
+    inst = (
+        f" {b.decl.instance}{''.join(f'[{d}]' for d in b.decl.instance_dims)}"
+        if b.decl.instance
+        else ""
+    )
+    lines = [
+        f"{b.decl.kind} block {b.name}{inst} ({b.std}{', ' + quals if quals else ''}), {b.size} bytes"
+    ]
+    lines.append(
+        f"  {'offset':>6} {'size':>5} {'align':>5} {'array':>5} {'stride':>6} {'mstride':>7}  member"
+    )
     end = 0
     for leaf in sorted(b.leaves(), key=lambda lf: lf.offset):
         if leaf.offset > end:
-            lines.append(f"  {end:>6} {leaf.offset - end:>5} {'':>5} {'':>5} {'':>6} {'':>7}  (padding)")
+            lines.append(
+                f"  {end:>6} {leaf.offset - end:>5} {'':>5} {'':>5} {'':>6} {'':>7}  (padding)"
+            )
         count = leaf.array_size if leaf.array_size != 1 else ""
         if leaf.array_size == 0:
             count = "[]"
@@ -89,5 +115,7 @@ def table(b) -> list[str]:  # noqa: ANN001 - BlockLayout
         n = max(leaf.array_size, 1)
         end = max(end, leaf.offset + (n - 1) * leaf.array_stride + leaf.size)
     if b.size > end:
-        lines.append(f"  {end:>6} {b.size - end:>5} {'':>5} {'':>5} {'':>6} {'':>7}  (padding to the block size)")
+        lines.append(
+            f"  {end:>6} {b.size - end:>5} {'':>5} {'':>5} {'':>6} {'':>7}  (padding to the block size)"
+        )
     return lines

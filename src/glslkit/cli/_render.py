@@ -41,13 +41,18 @@ def check_outputs(args: argparse.Namespace, outputs: Outputs) -> None:
     main = (".gif", ".mp4") if animated else (".png", ".npy")
     if Path(args.output).suffix.lower() not in main:
         raise UsageError(
-            f"-o {args.output}: use {' or '.join(main)}" + ("" if animated else " (.gif/.mp4 need --frames N)")
+            f"-o {args.output}: use {' or '.join(main)}"
+            + ("" if animated else " (.gif/.mp4 need --frames N)")
         )
     outputs.check(args.output, main, "image")
     for name, path in args.outputs:
         if animated:
             raise UsageError(f"--out {name}=...: with --frames only -o is written (one animation)")
-        if name == "depth" and Path(path).suffix.lower() != ".png" and Path(path).suffix.lower() != ".npy":
+        if (
+            name == "depth"
+            and Path(path).suffix.lower() != ".png"
+            and Path(path).suffix.lower() != ".npy"
+        ):
             raise UsageError(f"--out depth={path}: depth is written as a 16-bit .png or a .npy")
         suffix = Path(path).suffix.lower()
         if suffix not in (".png", ".npy"):
@@ -84,7 +89,11 @@ def run(args: argparse.Namespace) -> int:
     if stats.primitives == 0 and stats.mode == "patches":
         print("note: no primitives: a patch is discarded when an outer tessellation level is <= 0 or NaN",
               file=sys.stderr)  # fmt: skip
-    what = f"{args.frames} frames at {args.fps:g} fps" if args.frames > 1 else f"{args.size[0]}x{args.size[1]}"
+    what = (
+        f"{args.frames} frames at {args.fps:g} fps"
+        if args.frames > 1
+        else f"{args.size[0]}x{args.size[1]}"
+    )
     print(f"wrote {args.output} ({what}, {plural(stats.primitives, 'primitive')}, {renderer})")
     if args.stats:
         timer = f"{stats.gpu_ms:.3f} ms GPU" if trusted else "GPU timer n/a on llvmpipe"

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..errors import GlslkitError, UsageError
 from ..images import Outputs
-from . import _args, _flags
+from . import _args
 from ._build import context, load, require_files
 
 HELP = "re-render on every save (includes too); keeps the last good program and image, shows mapped errors"
@@ -20,16 +20,28 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     from ._render import add_arguments as render_arguments
 
     render_arguments(p)
-    p.add_argument("--interval", type=_args.seconds, default=0.25, help="seconds between checks (default 0.25)")
+    p.add_argument(
+        "--interval", type=_args.seconds, default=0.25, help="seconds between checks (default 0.25)"
+    )
     p.add_argument("--duration", type=_args.seconds, default=None, metavar="SECONDS",
                    help="stop after this many seconds (default: run until Ctrl-C)")  # fmt: skip
     p.add_argument("--serve", nargs="?", const="127.0.0.1:0", default=None, metavar="[HOST:]PORT",
                    help="serve a live page of the frame, errors and uniform controls (default 127.0.0.1, a free port)")  # fmt: skip
-    p.add_argument("--allow-remote", action="store_true", help="--serve: allow binding to an address other than localhost")
-    p.add_argument("--window", action="store_true", help="show the frame in a native window (needs glfw and a display)")
+    p.add_argument(
+        "--allow-remote",
+        action="store_true",
+        help="--serve: allow binding to an address other than localhost",
+    )
+    p.add_argument(
+        "--window",
+        action="store_true",
+        help="show the frame in a native window (needs glfw and a display)",
+    )
     for action in p._actions:
         if action.dest == "timeout":
-            action.default = 0.0  # a watch runs until stopped; each render is bounded by the page instead
+            action.default = (
+                0.0  # a watch runs until stopped; each render is bounded by the page instead
+            )
 
 
 def stamps(paths: list[Path]) -> dict[Path, int]:
@@ -94,7 +106,9 @@ def _once(gpu, args: argparse.Namespace, state: dict) -> None:  # noqa: ANN001
     except GlslkitError as exc:
         path = getattr(exc, "path", None)
         diags = getattr(exc, "diagnostics", [])
-        state["include_errors"] = {Path(p) for p in [path, *(d.path for d in diags)] if p and Path(p).exists()}
+        state["include_errors"] = {
+            Path(p) for p in [path, *(d.path for d in diags)] if p and Path(p).exists()
+        }
         text = str(exc) if diags else (exc.format() if hasattr(exc, "format") else str(exc))
         print(f"[{stamp}] {text}\n[{stamp}] kept the last good program; {args.output} is unchanged",
               file=sys.stderr, flush=True)  # fmt: skip
@@ -107,7 +121,11 @@ def _once(gpu, args: argparse.Namespace, state: dict) -> None:  # noqa: ANN001
         outputs.commit()
     except GlslkitError as exc:
         outputs.abort()
-        print(f"[{stamp}] {exc.format() if hasattr(exc, 'format') else exc}", file=sys.stderr, flush=True)
+        print(
+            f"[{stamp}] {exc.format() if hasattr(exc, 'format') else exc}",
+            file=sys.stderr,
+            flush=True,
+        )
         fx.release()
         return
     if good is not None:

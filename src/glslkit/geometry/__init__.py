@@ -6,7 +6,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..errors import InputError
-from ._camera import OrbitCamera, look_at, perspective
+from ._camera import OrbitCamera, look_at, perspective, projected_radius_px
 from ._files import FILE_SUFFIXES, load_mesh_file
 from ._mesh import ATTRIBUTES, Mesh, Primitive, make_mesh
 from ._shapes import (
@@ -66,6 +66,7 @@ __all__ = [
     "mesh",
     "perspective",
     "plane",
+    "projected_radius_px",
     "quad_grid",
     "quad_patch",
     "teapot",

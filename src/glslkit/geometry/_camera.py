@@ -107,3 +107,9 @@ class OrbitCamera:
             "normalMatrix": np.linalg.inv(v[:3, :3]).T,
             "mvp": p @ v,
         }
+
+
+def projected_radius_px(camera: OrbitCamera, radius: float, height: int) -> float:
+    """Pixels from the image centre to the silhouette of a sphere at the camera's target."""
+    r = camera.silhouette_radius(radius)
+    return r * height / 2 if math.isfinite(r) else math.inf

@@ -88,7 +88,7 @@ def _key(name: str) -> list[str]:
     keys = [low]
     for prefix in ("u_", "m_", "g_", "c_"):
         if low.startswith(prefix) and len(low) > len(prefix) + 1:
-            keys.append(low[len(prefix):])
+            keys.append(low[len(prefix) :])
     if len(name) > 2 and name[0] == "u" and name[1].isupper():  # uModelViewProjection
         keys.append(low[1:])
     return keys
@@ -111,7 +111,10 @@ def role_of(name: str, glsl_type: str) -> str | None:
 
 def roles_table() -> list[tuple[str, str, str]]:
     """(role, GLSL types, recognised names) for the README and `--bind` help."""
-    return [(role, "/".join(_TYPES.get(role, ("mat4",))), ", ".join(names)) for role, names in _TABLE.items()]
+    return [
+        (role, "/".join(_TYPES.get(role, ("mat4",))), ", ".join(names))
+        for role, names in _TABLE.items()
+    ]
 
 
 @dataclass(frozen=True)
@@ -150,7 +153,9 @@ def role_value(role: str, inputs: FrameInputs) -> np.ndarray:
         return np.array(inputs.mouse, dtype=np.float64)
     if role == "date":
         t = _time.localtime()
-        return np.array([t.tm_year, t.tm_mon - 1, t.tm_mday, t.tm_hour * 3600 + t.tm_min * 60 + t.tm_sec])
+        return np.array(
+            [t.tm_year, t.tm_mon - 1, t.tm_mday, t.tm_hour * 3600 + t.tm_min * 60 + t.tm_sec]
+        )
     if role == "sample_rate":
         return np.float64(44100.0)
     if role == "channel_time":

@@ -41,11 +41,14 @@ class Mesh:
                 )
             if arr.dtype.kind == "f" and not np.all(np.isfinite(arr)):
                 raise InputError(f"mesh {self.name!r}: attribute {key!r} holds NaN or infinity")
-        if self.indices is not None and len(self.indices):
-            if int(self.indices.min()) < 0 or int(self.indices.max()) >= n:
-                raise InputError(
-                    f"mesh {self.name!r}: index {int(self.indices.max())} is outside its {n} vertices"
-                )
+        if (
+            self.indices is not None
+            and len(self.indices)
+            and (int(self.indices.min()) < 0 or int(self.indices.max()) >= n)
+        ):
+            raise InputError(
+                f"mesh {self.name!r}: index {int(self.indices.max())} is outside its {n} vertices"
+            )
 
     @property
     def positions(self) -> np.ndarray:

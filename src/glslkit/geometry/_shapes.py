@@ -31,7 +31,12 @@ def icosahedron() -> Mesh:
         ]
     )  # fmt: skip
     return make_mesh(
-        "icosahedron", v, normals=v, indices=faces, primitive="triangles", patch_size=3,
+        "icosahedron",
+        v,
+        normals=v,
+        indices=faces,
+        primitive="triangles",
+        patch_size=3,
         colors="auto",
     )
 
@@ -42,7 +47,9 @@ def quad_patch(size: float = 2.0) -> Mesh:
     p = np.array([[-h, -h, 0], [h, -h, 0], [h, h, 0], [-h, h, 0]])
     uv = np.array([[0, 0], [1, 0], [1, 1], [0, 1]])
     n = np.tile([0.0, 0.0, 1.0], (4, 1))
-    return make_mesh("quad", p, normals=n, texcoords=uv, colors="auto", primitive="patches", patch_size=4)
+    return make_mesh(
+        "quad", p, normals=n, texcoords=uv, colors="auto", primitive="patches", patch_size=4
+    )
 
 
 def cube(size: float = 2.0) -> Mesh:
@@ -82,7 +89,11 @@ def uv_sphere(radius: float = 1.0, stacks: int = 32, slices: int = 64) -> Mesh:
     )
     uv = np.stack([th / (2 * np.pi), 1 - ph / np.pi], axis=-1).reshape(-1, 2)
     return make_mesh(
-        "sphere", n * radius, normals=n, texcoords=uv, colors="auto",
+        "sphere",
+        n * radius,
+        normals=n,
+        texcoords=uv,
+        colors="auto",
         indices=_grid_indices(stacks, slices),
     )
 
@@ -95,7 +106,11 @@ def plane(size: float = 2.0, divisions: int = 1) -> Mesh:
     uv = np.stack([(x / size + 0.5), (z / size + 0.5)], axis=-1).reshape(-1, 2)
     nrm = np.tile([0.0, 1.0, 0.0], (len(pos), 1))
     return make_mesh(
-        "plane", pos, normals=nrm, texcoords=uv, colors="auto",
+        "plane",
+        pos,
+        normals=nrm,
+        texcoords=uv,
+        colors="auto",
         indices=_grid_indices(divisions, divisions),
     )
 

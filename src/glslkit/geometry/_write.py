@@ -19,16 +19,24 @@ def write_mesh(
     faces: np.ndarray,
     *,
     extra: dict[str, np.ndarray] | None = None,
+    notes: list[str] | None = None,
 ) -> Path:
-    """Triangles (or lines, two indices a row) to PLY/OBJ; .npz keeps every array in `extra` too."""
+    """Triangles (or lines, two indices a row) to PLY/OBJ; .npz keeps every array in `extra` too
+    (one named like the mesh's own `positions` or `faces` is stored as `varying_NAME`)."""
     path = Path(path)
     suffix = path.suffix.lower()
+    arrays: dict[str, np.ndarray] = {}
+    for name, arr in (extra or {}).items():
+        key = name if name not in ("positions", "faces") else f"varying_{name}"
+        if key != name and notes is not None:
+            notes.append(f"varying '{name}' is stored as '{key}' ('{name}' holds the mesh's own)")
+        arrays[key] = arr
     positions = np.asarray(positions, dtype=np.float64)
     faces = np.asarray(faces, dtype=np.int64)
     with atomic_path(path) as tmp:
         if suffix == ".npz":
             with open(tmp, "wb") as f:
-                np.savez(f, positions=positions, faces=faces, **(extra or {}))
+                np.savez(f, positions=positions, faces=faces, **arrays)
         elif suffix == ".ply":
             _ply(tmp, positions, faces)
         elif suffix == ".obj":

@@ -7,7 +7,21 @@ import re
 from ..errors import InputError
 from ..geometry import Mesh
 
-_PREFIXES = ("in_", "a_", "v_", "i_", "attr_", "vertex_", "vs_", "in", "a", "v", "i", "attr", "vertex")
+_PREFIXES = (
+    "in_",
+    "a_",
+    "v_",
+    "i_",
+    "attr_",
+    "vertex_",
+    "vs_",
+    "in",
+    "a",
+    "v",
+    "i",
+    "attr",
+    "vertex",
+)
 _ALIASES = {
     "position": "position", "pos": "position", "vertex": "position", "p": "position", "vert": "position",
     "positions": "position", "xyz": "position", "coord": "position", "coords": "position",

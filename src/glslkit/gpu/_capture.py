@@ -180,11 +180,9 @@ def capture(
     filled = {role for name, role, _ in plan.conventions if name not in effect.values}
     if inputs.flat:
         pass
-    elif "mvp" in filled:
-        from ..geometry._conventions import role_value
-
-        result.clip_to_object = np.linalg.inv(role_value("mvp", inputs))
-    elif {"projection", "modelview"} <= filled or {"projection", "view"} <= filled:
+    elif (
+        "mvp" in filled or {"projection", "modelview"} <= filled or {"projection", "view"} <= filled
+    ):
         from ..geometry._conventions import role_value
 
         result.clip_to_object = np.linalg.inv(role_value("mvp", inputs))

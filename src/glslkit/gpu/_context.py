@@ -3,6 +3,7 @@ GL state it last set (so draws only change what differs)."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import weakref
 from collections.abc import Mapping, Sequence
@@ -133,11 +134,17 @@ def _choose(request: str | int | None, found: EglProbe) -> tuple[list[EglDevice]
             "'llvmpipe', 'nvidia', 'gpu', or an EGL device index"
         )
     if not chosen:
-        raise _driver_error(f"no {name} EGL device found", found, hint=name in ("llvmpipe", "software", "cpu", "mesa"))
+        raise _driver_error(
+            f"no {name} EGL device found",
+            found,
+            hint=name in ("llvmpipe", "software", "cpu", "mesa"),
+        )
     return chosen, []
 
 
-def _driver_error(what: str, found: EglProbe, tried: Sequence[str] = (), *, hint: bool = True) -> DriverError:
+def _driver_error(
+    what: str, found: EglProbe, tried: Sequence[str] = (), *, hint: bool = True
+) -> DriverError:
     lines = [f"no usable OpenGL 4 driver: {what}"]
     lines.append(
         f"  libEGL: {found.library or 'not found'}; libGL: {found.gl_library or 'not found'}"
@@ -277,7 +284,9 @@ class Context:
         """Refuse a target the driver cannot make, naming the limit, before GL sees it."""
         caps = self.caps
         w, h = spec.size
-        side = min(caps.limit("GL_MAX_TEXTURE_SIZE"), caps.limit("GL_MAX_RENDERBUFFER_SIZE") or 1 << 30)
+        side = min(
+            caps.limit("GL_MAX_TEXTURE_SIZE"), caps.limit("GL_MAX_RENDERBUFFER_SIZE") or 1 << 30
+        )
         if max(w, h) > side:
             raise InputError(
                 f"a {w}x{h} target: this driver allows at most {side} pixels a side "
@@ -285,11 +294,15 @@ class Context:
             )
         limit = caps.limit("GL_MAX_COLOR_ATTACHMENTS")
         if len(spec.color) > limit:
-            raise InputError(f"{len(spec.color)} color attachments; this driver allows {limit} (GL_MAX_COLOR_ATTACHMENTS)")
+            raise InputError(
+                f"{len(spec.color)} color attachments; this driver allows {limit} (GL_MAX_COLOR_ATTACHMENTS)"
+            )
         if spec.samples:
             max_samples = caps.limit("GL_MAX_SAMPLES")
             if spec.samples > max_samples:
-                raise InputError(f"{spec.samples} samples; this driver allows at most {max_samples} (GL_MAX_SAMPLES)")
+                raise InputError(
+                    f"{spec.samples} samples; this driver allows at most {max_samples} (GL_MAX_SAMPLES)"
+                )
             if spec.samples & (spec.samples - 1):
                 raise InputError(f"{spec.samples} samples: use a power of two (2, 4, 8...)")
         self.check_memory(spec.bytes, f"a {w}x{h} target ({', '.join(f for _, f in spec.color)})")
@@ -316,7 +329,9 @@ class Context:
         """(kind, label, object) of every glslkit object not yet released; the context's own
         caches (GPU-resident meshes) only with include_cache."""
         self._collect()
-        return [(k, lbl, o) for k, lbl, o, cache in self._objects.values() if include_cache or not cache]
+        return [
+            (k, lbl, o) for k, lbl, o, cache in self._objects.values() if include_cache or not cache
+        ]
 
     def finish(self) -> None:
         """Wait until the GPU has done everything submitted (for wall-clock timing)."""
@@ -364,7 +379,12 @@ class Context:
         from ._plan import DrawPlan
 
         gm = self.resident(mesh)
-        key = (id(target), id(effect), id(gm), tuple(sorted((k, _hashable(v)) for k, v in options.items())))
+        key = (
+            id(target),
+            id(effect),
+            id(gm),
+            tuple(sorted((k, _hashable(v)) for k, v in options.items())),
+        )
         plan = self._plans.get(key)
         if plan is not None and plan.target is target and plan.user is effect and plan.mesh is gm:
             return plan
@@ -395,7 +415,9 @@ class Context:
         self._bound_fbo = self._flags = self._patch = self._wire = self._blend = None
         self._units.clear()
 
-    def _state(self, fbo: Any, flags: int, patch: int | None, wireframe: bool, blend: tuple | None) -> None:
+    def _state(
+        self, fbo: Any, flags: int, patch: int | None, wireframe: bool, blend: tuple | None
+    ) -> None:
         mgl = self.mgl
         if self._bound_fbo is not fbo:
             fbo.use()
@@ -442,7 +464,9 @@ class Context:
 
         self.activate()
         if source is not None:
-            src = parse_effect(source, defines=defines, include_path=include_path, sections=sections)
+            src = parse_effect(
+                source, defines=defines, include_path=include_path, sections=sections
+            )
         elif path is not None:
             src = load_effect(path, defines=defines, include_path=include_path, stages=stages,
                               sections=sections)  # fmt: skip
@@ -472,21 +496,27 @@ class Context:
             raise InputError("target_for() needs at least one texture")
         sizes = {t.size for t in textures}
         if len(sizes) > 1:
-            raise InputError(f"target_for(): the textures differ in size ({', '.join(f'{w}x{h}' for w, h in sizes)})")
+            raise InputError(
+                f"target_for(): the textures differ in size ({', '.join(f'{w}x{h}' for w, h in sizes)})"
+            )
         self.activate()
         labels = list(names) if names is not None else [None] * len(textures)
         spec = TargetSpec.make(textures[0].size, [(n or "", t.format) for n, t in zip(labels, textures, strict=True)],
                                bool(depth), 0)  # fmt: skip
         return Target(self, spec, list(textures), depth)
 
-    def texture(self, size: tuple[int, int], fmt: str = "rgba8", data: Any = None, **sampling: Any) -> Texture:
+    def texture(
+        self, size: tuple[int, int], fmt: str = "rgba8", data: Any = None, **sampling: Any
+    ) -> Texture:
         """A 2D texture (formats as for targets), optionally filled from an (H, W[, C]) array."""
         from ._texture import Texture
 
         self.activate()
         return Texture(self, size, fmt, data, **sampling)
 
-    def texture_stack(self, kind: str, data: Any, fmt: str = "rgba8", **sampling: Any) -> TextureStack:
+    def texture_stack(
+        self, kind: str, data: Any, fmt: str = "rgba8", **sampling: Any
+    ) -> TextureStack:
         """A 2D array ("2d_array"), 3D ("3d") or cube-map ("cube") texture from (layers, H, W, C)."""
         from ._texture import TextureStack
 
@@ -507,14 +537,22 @@ class Context:
         self.activate()
         return Buffer(self, data, size=size)
 
-    def block_buffer(self, layout: BlockLayout, values: Mapping[str, Any] | None = None) -> BlockBuffer:
+    def block_buffer(
+        self, layout: BlockLayout, values: Mapping[str, Any] | None = None
+    ) -> BlockBuffer:
         """A buffer for one block (a layout.BlockLayout), optionally packed with `values`."""
         from ._buffer import BlockBuffer
 
         self.activate()
         return BlockBuffer(self, layout, values)
 
-    def binding_for(self, kind: str, name: str, explicit: int | None, taken: set[int] | frozenset[int] = frozenset()) -> int:
+    def binding_for(
+        self,
+        kind: str,
+        name: str,
+        explicit: int | None,
+        taken: set[int] | frozenset[int] = frozenset(),
+    ) -> int:
         """A block's binding point: its layout(binding=N), else one per block name shared by
         every program, skipping points that this program's own explicit bindings hold."""
         if explicit is not None:
@@ -534,10 +572,8 @@ class Context:
         self.activate()
         self._plans.clear()
         for _, _, obj, _ in reversed(list(self._objects.values())):
-            try:
+            with contextlib.suppress(Exception):  # release everything we can
                 obj.release()
-            except Exception:  # noqa: BLE001 - release everything we can
-                pass
         self._objects.clear()
         self._meshes.clear()
         self._stale.clear()

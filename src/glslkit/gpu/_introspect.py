@@ -145,7 +145,7 @@ def _probe_use(layout: Any) -> str:
     path = leaf.name
     if decl.instance:
         inst = decl.instance + "[0]" * len(decl.instance_dims)
-        path = inst + path[len(decl.name):]
+        path = inst + path[len(decl.name) :]
     if leaf.array_size == 0:  # a runtime-sized array: name[0] is already in the leaf name
         pass
     if "writeonly" in decl.memory:
@@ -194,9 +194,7 @@ def verify_layouts(context: Any, text: str, path: str = "<string>", *, std: str 
         return [], []
     decls = parse_declarations(text, path)
     lines = split_lines(text)
-    compute = path.lower().endswith((".comp", ".cs")) or bool(
-        re.search(r"\blocal_size_x\b", text)
-    )
+    compute = path.lower().endswith((".comp", ".cs")) or bool(re.search(r"\blocal_size_x\b", text))
     version = re.search(r"^\s*#\s*version\s+(\d+)", text, re.M)
     number = max(430, int(version.group(1)) if version else 430)
     # The blocks and the structs they use, declared again from what glslkit read (each line
@@ -204,7 +202,9 @@ def verify_layouts(context: Any, text: str, path: str = "<string>", *, std: str 
     body: list[str] = []
     line_map: list[tuple[int, int]] = []
     for st in decls.structs.values():
-        members = " ".join(f"{m.type_name} {m.name}{''.join(f'[{x}]' for x in m.dims)};" for m in st.members)
+        members = " ".join(
+            f"{m.type_name} {m.name}{''.join(f'[{x}]' for x in m.dims)};" for m in st.members
+        )
         body.append(f"struct {st.name} {{ {members} }};")
         line_map.append((1, st.line))
     for b in layouts:
@@ -229,7 +229,11 @@ def verify_layouts(context: Any, text: str, path: str = "<string>", *, std: str 
         driver = fx.driver_blocks()
     out: list[str] = []
     for b in layouts:
-        names = [b.name] if b.name in driver else sorted(n for n in driver if n.startswith(b.name + "["))
+        names = (
+            [b.name]
+            if b.name in driver
+            else sorted(n for n in driver if n.startswith(b.name + "["))
+        )
         if not names:
             out.append(f"{b.name}: the driver reports no such active block")
             continue

@@ -78,7 +78,9 @@ class GpuMesh(Resource):
                     )
                 fmt = "i" if base == "int" else "u"
             elif base == "double":
-                raise InputError(f"vertex input '{name}' is {info.type.name}: double inputs are not fed by glslkit")
+                raise InputError(
+                    f"vertex input '{name}' is {info.type.name}: double inputs are not fed by glslkit"
+                )
             elif base in ("float", "unknown"):
                 if kind in "iu":
                     raise InputError(

@@ -10,7 +10,6 @@ effect's own values.
 
 from __future__ import annotations
 
-import math
 import warnings
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
@@ -69,9 +68,15 @@ class DrawPlan:
         self.mode_enum = MODE_ENUMS[self.mode]
         program = target.bind_outputs(effect)
         if varyings is not None:
-            program = program.twin(varyings=varyings) if list(program.varyings) != list(varyings) else program
+            program = (
+                program.twin(varyings=varyings)
+                if list(program.varyings) != list(varyings)
+                else program
+            )
         if wireframe and effect.has_tessellation and ctx.caps.is_software:
-            program = program.twin(tag="wireframe")  # see Effect.wireframe_twin: an llvmpipe heap bug
+            program = program.twin(
+                tag="wireframe"
+            )  # see Effect.wireframe_twin: an llvmpipe heap bug
         self.effect = program
         binding, notes = match_attributes(
             {n: a.location for n, a in program.attributes.items()}, mesh, effect.source.name
@@ -79,14 +84,18 @@ class DrawPlan:
         self.notes += notes
         self.binding = binding
         # points of an indexed mesh: each vertex once, not once per index
-        self.indexed = self.mesh.indexed and not (self.mode == "points" and mesh.primitive != "points")
+        self.indexed = self.mesh.indexed and not (
+            self.mode == "points" and mesh.primitive != "points"
+        )
         self.count = self.mesh.element_count if self.indexed else self.mesh.vertex_count
         self.vao = self.mesh.vao(program, binding) if self.indexed or not self.mesh.indexed else (
             self._unindexed_vao(program, binding))  # fmt: skip
         self.max_instances = self.mesh.instances_available(binding)
-        self.flags = (moderngl.DEPTH_TEST if depth_test and target.depth is not None else 0) | (
-            moderngl.CULL_FACE if cull else 0
-        ) | (moderngl.BLEND if blend else 0)
+        self.flags = (
+            (moderngl.DEPTH_TEST if depth_test and target.depth is not None else 0)
+            | (moderngl.CULL_FACE if cull else 0)
+            | (moderngl.BLEND if blend else 0)
+        )
         self.blend = BLENDS[blend]
         self.wireframe = wireframe
         self.flat = mesh is FULLSCREEN or mesh.name == "fullscreen"
@@ -123,7 +132,9 @@ class DrawPlan:
             )
         return mode
 
-    def _resolve_patch(self, effect: Effect, mesh: Mesh, mode: str, explicit: int | None) -> int | None:
+    def _resolve_patch(
+        self, effect: Effect, mesh: Mesh, mode: str, explicit: int | None
+    ) -> int | None:
         if mode != "patches":
             return None
         tcs = effect.tcs_vertices()
@@ -139,7 +150,9 @@ class DrawPlan:
             pv = mesh.patch_size if mesh.primitive == "patches" or tcs is None else tcs
         limit = self.context.caps.limit("GL_MAX_PATCH_VERTICES")
         if not 1 <= pv <= limit:
-            raise InputError(f"patch vertices {pv}: this driver takes 1..{limit} (GL_MAX_PATCH_VERTICES)")
+            raise InputError(
+                f"patch vertices {pv}: this driver takes 1..{limit} (GL_MAX_PATCH_VERTICES)"
+            )
         if mesh.element_count % pv:
             raise InputError(
                 f"mesh '{mesh.name}' has {mesh.element_count} "
@@ -238,7 +251,9 @@ class DrawPlan:
                fps: float = 30.0, mouse: Sequence[float] = (0, 0, 0, 0),
                model: np.ndarray | None = None) -> FrameInputs:  # fmt: skip
         sizes = tuple(
-            self.effect.textures[f"iChannel{i}"][0].size if f"iChannel{i}" in self.effect.textures else (0, 0)
+            self.effect.textures[f"iChannel{i}"][0].size
+            if f"iChannel{i}" in self.effect.textures
+            else (0, 0)
             for i in range(4)
         )
         return FrameInputs(camera or self.camera, self.target.size, time, frame, fps, model,
@@ -260,10 +275,18 @@ class DrawPlan:
                 t = info.type
                 v = fit(role_value(role, inputs), t.name, t.rows, t.columns, t.components)
                 if info.array_length > 1:
-                    v = np.resize(np.asarray(role_value(role, inputs)).reshape(-1), t.components * info.array_length)
+                    v = np.resize(
+                        np.asarray(role_value(role, inputs)).reshape(-1),
+                        t.components * info.array_length,
+                    )
                 if t.is_matrix:
                     v = v.T  # column-major
-                dtype = {"int": np.int32, "uint": np.uint32, "bool": np.int32, "double": np.float64}.get(t.base, np.float32)
+                dtype = {
+                    "int": np.int32,
+                    "uint": np.uint32,
+                    "bool": np.int32,
+                    "double": np.float64,
+                }.get(t.base, np.float32)
                 data = np.ascontiguousarray(v, dtype=dtype).tobytes()
                 self._overlay_bytes[name] = data
             if fx._overlay.get(name) is not data:
@@ -317,7 +340,9 @@ class _SamplerWarning(UserWarning):
     pass
 
 
-def _fill_roles(layout: Any, inputs: FrameInputs | None, bindings: Mapping[str, str]) -> dict[str, Any]:
+def _fill_roles(
+    layout: Any, inputs: FrameInputs | None, bindings: Mapping[str, str]
+) -> dict[str, Any]:
     """Block members with a camera or time role -> values, by their path inside the block."""
     if inputs is None:
         return {}
@@ -327,7 +352,11 @@ def _fill_roles(layout: Any, inputs: FrameInputs | None, bindings: Mapping[str, 
         path = leaf.name.removeprefix(prefix)
         if leaf.array_size > 1 or "[" in path.split(".")[-1]:
             continue
-        role = bindings.get(path) or bindings.get(f"{layout.decl.name}.{path}") or role_of(path, leaf.type)
+        role = (
+            bindings.get(path)
+            or bindings.get(f"{layout.decl.name}.{path}")
+            or role_of(path, leaf.type)
+        )
         if role is None:
             continue
         from ..glsltypes import GLSL_TYPES
@@ -379,7 +408,9 @@ def auto_blocks(effect: Effect, inputs: FrameInputs | None = None) -> None:
             continue
         given = {**roles, **values}
         tops = {p.split(".")[0].split("[")[0] for p in given}
-        missing = [f.name for f in layout.fields if f.name not in tops and f.name not in layout.dropped]
+        missing = [
+            f.name for f in layout.fields if f.name not in tops and f.name not in layout.dropped
+        ]
         if missing:
             raise UniformError(
                 f"{effect.source.name}: block '{name}' has no value for "
@@ -396,9 +427,3 @@ def auto_blocks(effect: Effect, inputs: FrameInputs | None = None) -> None:
         auto.buffer.write(data)
         effect.bind_block(name, auto)
         effect._auto_key[name] = key
-
-
-def projected_radius_px(camera: OrbitCamera, radius: float, height: int) -> float:
-    """Pixels from the image centre to the silhouette of a sphere at the camera's target."""
-    r = camera.silhouette_radius(radius)
-    return r * height / 2 if math.isfinite(r) else math.inf

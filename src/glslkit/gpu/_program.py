@@ -69,9 +69,9 @@ class Effect(Resource):
                  declarations: Mapping[Stage, Declarations] | None = None):  # fmt: skip
         self.context = context
         self.source = source
-        self.declarations: dict[Stage, Declarations] = dict(declarations) if declarations else {
-            s: scan(st) for s, st in source.stages.items()
-        }
+        self.declarations: dict[Stage, Declarations] = (
+            dict(declarations) if declarations else {s: scan(st) for s, st in source.stages.items()}
+        )
         self.varyings = tuple(varyings)
         self.program = self._link(fragment_outputs)
         try:
@@ -82,7 +82,9 @@ class Effect(Resource):
         self.values: dict[str, Any] = {}
         self.block_values: dict[str, dict[str, Any]] = {}  # block -> member path -> value
         self.bound_blocks: dict[str, tuple[Any, int]] = {}
-        self.textures: dict[str, tuple[Any, int, str]] = {}  # sampler/image -> (Texture, unit, kind)
+        self.textures: dict[
+            str, tuple[Any, int, str]
+        ] = {}  # sampler/image -> (Texture, unit, kind)
         self.bindings: dict[str, str] = {}  # uniform or member name -> convention role (--bind)
         self._warned: set[str] = set()
         self._twins: dict[tuple, Effect] = {}
@@ -95,7 +97,9 @@ class Effect(Resource):
         self._own(context, source.name)
 
     # -- compiling ------------------------------------------------------------
-    def _link(self, fragment_outputs: Mapping[str, int] | None) -> moderngl.Program | moderngl.ComputeShader:
+    def _link(
+        self, fragment_outputs: Mapping[str, int] | None
+    ) -> moderngl.Program | moderngl.ComputeShader:
         mgl = self.context.mgl
         stages = self.source.stages
         self.context.activate()
@@ -125,7 +129,9 @@ class Effect(Resource):
                 diagnostics += found or [parse_log("error: compilation failed", st)[0]]
         if diagnostics:
             n = sum(d.severity == "error" for d in diagnostics)
-            files = list(dict.fromkeys(d.path for d in diagnostics if d.path and d.severity == "error"))
+            files = list(
+                dict.fromkeys(d.path for d in diagnostics if d.path and d.severity == "error")
+            )
             where = ", ".join(files) or self.source.name
             return ShaderError(
                 f"{where}: {n} error{'s' * (n != 1)} in the {', '.join(failed)}", diagnostics
@@ -161,7 +167,9 @@ class Effect(Resource):
         for base in ("sampler", "image"):
             names = [n for n, u in self.uniforms.items() if u.type.base == base]
             explicit = {n: b for n in names if (b := self._explicit_binding(n)) is not None}
-            taken = {b + k for n, b in explicit.items() for k in range(self.uniforms[n].array_length)}
+            taken = {
+                b + k for n, b in explicit.items() for k in range(self.uniforms[n].array_length)
+            }
             unit = 0
             for n in names:
                 if n in explicit:
@@ -426,7 +434,9 @@ class Effect(Resource):
         key = self.block_name(name)
         info = self.driver_blocks()[key]
         if buffer.size < info.size:
-            raise UniformError(f"block '{key}' needs {info.size} bytes; the buffer has {buffer.size}")
+            raise UniformError(
+                f"block '{key}' needs {info.size} bytes; the buffer has {buffer.size}"
+            )
         explicit = self.explicit_bindings()
         taken = {b for (k, n), b in explicit.items() if k == info.kind and n != key}
         taken |= {
@@ -603,7 +613,9 @@ def _value_setter(uniform: Any, info: UniformInfo, declared: int | None) -> Call
         def set_scalar(value: Any) -> None:
             if type(value) in (float, int):
                 v = value
-            elif isinstance(value, np.generic) and value.size == 1 and not isinstance(value, np.str_):
+            elif (
+                isinstance(value, np.generic) and value.size == 1 and not isinstance(value, np.str_)
+            ):
                 v = value.item()
             else:
                 uniform.write(coerce(info, value, declared).tobytes())

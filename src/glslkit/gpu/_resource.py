@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from typing import TYPE_CHECKING, Any
 
 from ..errors import GlslkitError
@@ -41,10 +42,14 @@ class Resource:
     def _alive(self) -> None:
         """Raise a clear error when used after release."""
         if self._released:
-            raise ReleasedError(f"{self.kind} '{getattr(self, 'label', '?')}' was released; create a new one")
+            raise ReleasedError(
+                f"{self.kind} '{getattr(self, 'label', '?')}' was released; create a new one"
+            )
         ctx = getattr(self, "context", None)
         if ctx is not None and ctx.mgl is None:
-            raise ReleasedError(f"{self.kind} '{getattr(self, 'label', '?')}' belongs to a released Context")
+            raise ReleasedError(
+                f"{self.kind} '{getattr(self, 'label', '?')}' belongs to a released Context"
+            )
 
     @property
     def released(self) -> bool:
@@ -78,7 +83,5 @@ def release_all(*objects: Any) -> None:
     for obj in objects:
         if obj is None:
             continue
-        try:
+        with contextlib.suppress(Exception):  # cleanup must not hide the original error
             obj.release()
-        except Exception:  # noqa: BLE001 - cleanup must not hide the original error
-            pass

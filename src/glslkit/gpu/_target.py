@@ -112,7 +112,9 @@ class Target(Resource):
                                       samples=spec.samples)  # fmt: skip
                     made.append(tex)
                 self.textures = list(made)
-                self.depth = mgl.depth_texture(spec.size, samples=spec.samples) if spec.depth else None
+                self.depth = (
+                    mgl.depth_texture(spec.size, samples=spec.samples) if spec.depth else None
+                )
                 if self.depth is not None:
                     made.append(self.depth)
                 self.fbo = mgl.framebuffer(self.textures, self.depth)
@@ -246,7 +248,9 @@ class Target(Resource):
         if isinstance(attachment, str):
             names = [n for n, _ in self.spec.color]
             if attachment not in names:
-                raise InputError(f"no attachment '{attachment}' (attachments: {', '.join(str(n) for n in names)})")
+                raise InputError(
+                    f"no attachment '{attachment}' (attachments: {', '.join(str(n) for n in names)})"
+                )
             attachment = names.index(attachment)
         if not 0 <= attachment < len(self.textures):
             raise InputError(f"attachment {attachment}: this target has {len(self.textures)}")
@@ -259,7 +263,9 @@ class Target(Resource):
             gl.glBindFramebuffer(0x8CA8, self.fbo.glo)  # GL_READ_FRAMEBUFFER
             gl.glReadBuffer(0x8CE0 + attachment)  # GL_COLOR_ATTACHMENT0 + i
             gl.glBindFramebuffer(0x8CA9, fbo.glo)  # GL_DRAW_FRAMEBUFFER
-            gl.glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, 0x4000, 0x2600)  # COLOR_BUFFER_BIT, NEAREST
+            gl.glBlitFramebuffer(
+                0, 0, w, h, 0, 0, w, h, 0x4000, 0x2600
+            )  # COLOR_BUFFER_BIT, NEAREST
             gl.glBindFramebuffer(0x8D40, 0)
             self.context._bound_fbo = None
             index = 0

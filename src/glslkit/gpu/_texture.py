@@ -62,7 +62,9 @@ class Texture(Resource):
             raise InputError(
                 f"a {w}x{h} texture: sides must be 1..{limit} on this driver (GL_MAX_TEXTURE_SIZE)"
             )
-        context.check_memory(w * h * comps * BYTES[mdtype] * (2 if mipmaps else 1), f"a {w}x{h} {fmt} texture")
+        context.check_memory(
+            w * h * comps * BYTES[mdtype] * (2 if mipmaps else 1), f"a {w}x{h} {fmt} texture"
+        )
         self.tex = context.mgl.texture(self.size, comps, dtype=mdtype)
         try:
             self.set_filter(filter)
@@ -163,7 +165,9 @@ def texture_from_file(context: Context, path: str | os.PathLike, **sampling: obj
         if arr.ndim == 2:
             arr = arr[..., None]
         if arr.ndim != 3 or arr.shape[2] not in (1, 2, 3, 4):
-            raise InputError(f"a texture array is (H, W[, 1..4]); got shape {arr.shape}", path=str(path))
+            raise InputError(
+                f"a texture array is (H, W[, 1..4]); got shape {arr.shape}", path=str(path)
+            )
         if arr.shape[2] == 3:
             arr = np.concatenate([arr, np.ones_like(arr[..., :1])], axis=2)
         comps = arr.shape[2]
@@ -176,9 +180,13 @@ def texture_from_file(context: Context, path: str | os.PathLike, **sampling: obj
         return Texture(context, (arr.shape[1], arr.shape[0]), fmt, data, **sampling)  # type: ignore[arg-type]
     img = np.asarray(load_image(path, max_side=context.caps.limit("GL_MAX_TEXTURE_SIZE")))
     if img.ndim == 2:
-        img = np.stack([img, img, img, np.full_like(img, 255 if img.dtype == np.uint8 else img.max())], axis=-1)
+        img = np.stack(
+            [img, img, img, np.full_like(img, 255 if img.dtype == np.uint8 else img.max())], axis=-1
+        )
     elif img.shape[2] == 3:
-        img = np.concatenate([img, np.full_like(img[..., :1], 255 if img.dtype == np.uint8 else 65535)], axis=-1)
+        img = np.concatenate(
+            [img, np.full_like(img[..., :1], 255 if img.dtype == np.uint8 else 65535)], axis=-1
+        )
     img = (
         img.astype(np.uint8)
         if img.dtype == np.uint8
@@ -223,7 +231,13 @@ class TextureStack(Texture):
             tex = mgl.texture_cube((w, h), comps, raw, dtype=mdtype)
         else:
             raise InputError(f"unknown texture kind {kind!r}: use 2d_array, 3d or cube")
-        self.context, self.format, self.stack_kind, self.size, self.tex = context, fmt, kind, (w, h), tex
+        self.context, self.format, self.stack_kind, self.size, self.tex = (
+            context,
+            fmt,
+            kind,
+            (w, h),
+            tex,
+        )
         self.layers = layers
         f = _FILTER[filter]
         tex.filter = (f, f)
@@ -250,7 +264,11 @@ class Buffer(Resource):
     ):
         self.context = context
         if data is not None:
-            raw = np.ascontiguousarray(data).tobytes() if isinstance(data, np.ndarray) else bytes(data)
+            raw = (
+                np.ascontiguousarray(data).tobytes()
+                if isinstance(data, np.ndarray)
+                else bytes(data)
+            )
             if not raw:
                 raise InputError("a buffer of 0 bytes; give data or size >= 1")
             context.check_memory(len(raw), f"a buffer of {len(raw)} bytes")

@@ -82,7 +82,9 @@ class _Engine:
         if t is None:
             struct = self.decls.structs.get(m.type_name)
             if struct is None:
-                raise LayoutError(f"'{m.name}': unknown type '{m.type_name}'", path=m.path, line=m.line)
+                raise LayoutError(
+                    f"'{m.name}': unknown type '{m.type_name}'", path=m.path, line=m.line
+                )
             if not struct.members:
                 raise LayoutError(
                     f"struct {struct.name} has no members (GLSL does not allow an empty struct)",
@@ -100,7 +102,9 @@ class _Engine:
             content = max((c.offset + c.content for c in children), default=0)
             return align, _round(offset, align), 0, tuple(children), None, content
         if t.base in ("sampler", "image"):
-            raise LayoutError(f"'{m.name}': {t.name} cannot be a block member", path=m.path, line=m.line)
+            raise LayoutError(
+                f"'{m.name}': {t.name} cannot be a block member", path=m.path, line=m.line
+            )
         n = t.scalar_size
         if t.is_matrix:
             vec, count = (t.columns, t.rows) if row_major else (t.rows, t.columns)
@@ -121,7 +125,9 @@ class _Engine:
                     line=m.line,
                 )
             if isinstance(d, int) and d < 1:
-                raise LayoutError(f"'{m.name}': array size {d} must be positive", path=m.path, line=m.line)
+                raise LayoutError(
+                    f"'{m.name}': array size {d} must be positive", path=m.path, line=m.line
+                )
         align, size, mstride, children, t, content = self.element(m, row_major)
         esize = size
         strides: list[int] = []
@@ -242,7 +248,9 @@ class BlockLayout:
             while i < len(tokens) and tokens[i].startswith("["):
                 index = int(tokens[i].strip("[] "))
                 if dim >= len(f.dims):
-                    raise LayoutError(f"'{path}': '{name}' has only {len(f.dims)} array dimension(s)")
+                    raise LayoutError(
+                        f"'{path}': '{name}' has only {len(f.dims)} array dimension(s)"
+                    )
                 n = f.dims[dim]
                 if n is not None and not 0 <= index < n:  # type: ignore[operator]
                     raise LayoutError(f"'{path}': index {index} is outside {name}[{n}]")

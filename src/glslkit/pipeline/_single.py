@@ -76,5 +76,7 @@ def attachments_for(effect: Effect) -> list[tuple[str, str]]:
     by_type = {"float": "r32f", "vec2": "rg32f", "vec3": "rgba32f", "vec4": "rgba32f", "int": "r32i",
                "uint": "r32ui", "ivec4": "rgba32i", "uvec4": "rgba32ui"}  # fmt: skip
     items = list(outputs.outputs.items())
-    items.sort(key=lambda kv: (kv[1].location is None, kv[1].location if kv[1].location is not None else 0))
+    items.sort(
+        key=lambda kv: (kv[1].location is None, kv[1].location if kv[1].location is not None else 0)
+    )
     return [(name, by_type.get(v.glsl_type, "rgba32f")) for name, v in items]

@@ -302,13 +302,17 @@ class _Reader:
         members: list[MemberDecl] = []
         while self.peek() not in ("}", None):
             layout, words = self.qualifiers()
-            row_major = True if "row_major" in layout else False if "column_major" in layout else None
+            row_major = (
+                True if "row_major" in layout else False if "column_major" in layout else None
+            )
             line = self.line()
             type_name = self.take()
             if type_name == "struct":
                 path, n = self.where(line)
                 raise LayoutError(
-                    f"a struct cannot be defined inside {owner}; define it before", path=path, line=n
+                    f"a struct cannot be defined inside {owner}; define it before",
+                    path=path,
+                    line=n,
                 )
             if type_name == ";":
                 continue
@@ -318,8 +322,16 @@ class _Reader:
                 dims = type_dims + self.dims()
                 path, n = self.where(line)
                 members.append(
-                    MemberDecl(name, type_name, dims, row_major, n, _int(layout.get("offset")),
-                               _int(layout.get("align")), path)  # fmt: skip
+                    MemberDecl(
+                        name,
+                        type_name,
+                        dims,
+                        row_major,
+                        n,
+                        _int(layout.get("offset")),
+                        _int(layout.get("align")),
+                        path,
+                    )  # fmt: skip
                 )
                 sep = self.take()
                 if sep == ";":
@@ -414,7 +426,9 @@ class _Reader:
                 if "align" in layout:
                     self.default_align[kind] = _int(layout["align"])
 
-    def block(self, storage: str, layout: dict[str, str | None], words: set[str], line: int) -> None:
+    def block(
+        self, storage: str, layout: dict[str, str | None], words: set[str], line: int
+    ) -> None:
         name = self.take()
         members = self.members(f"block {name}")
         instance, idims = None, ()
@@ -436,9 +450,20 @@ class _Reader:
         if "column_major" in layout:
             row = False
         self.decls.blocks.append(
-            BlockDecl(storage, name, instance, idims, std, _int(layout.get("binding")), row, members,
-                      n, frozenset(w for w in words if w in MEMORY),
-                      _int(layout.get("align")) or self.default_align[storage], path)  # fmt: skip
+            BlockDecl(
+                storage,
+                name,
+                instance,
+                idims,
+                std,
+                _int(layout.get("binding")),
+                row,
+                members,
+                n,
+                frozenset(w for w in words if w in MEMORY),
+                _int(layout.get("align")) or self.default_align[storage],
+                path,
+            )  # fmt: skip
         )
 
     def variables(self, type_name: str, layout: dict[str, str | None], words: set[str],
@@ -469,12 +494,24 @@ class _Reader:
             location = _int(layout.get("location"))
             if "uniform" in words:
                 self.decls.uniforms[name] = UniformDecl(
-                    name, type_name, init, array, dims, location, _int(layout.get("binding")), n, path
+                    name,
+                    type_name,
+                    init,
+                    array,
+                    dims,
+                    location,
+                    _int(layout.get("binding")),
+                    n,
+                    path,
                 )
             elif "in" in words:
-                self.decls.inputs[name] = VarDecl(name, type_name, location, dims, frozenset(words), n, path)
+                self.decls.inputs[name] = VarDecl(
+                    name, type_name, location, dims, frozenset(words), n, path
+                )
             elif "out" in words:
-                self.decls.outputs[name] = VarDecl(name, type_name, location, dims, frozenset(words), n, path)
+                self.decls.outputs[name] = VarDecl(
+                    name, type_name, location, dims, frozenset(words), n, path
+                )
             sep = self.take()
             if sep == ";":
                 return
@@ -533,7 +570,10 @@ def read_declarations(text: str, path: str = "<string>", defines: dict[str, str]
     guards_unknown: read every stage of a guard-style file (`#ifdef _VERTEX_` counts as maybe).
     """
     lines = split_lines(text)
-    codes = ["" if re.match(r"^--\s*[A-Za-z]", ln) else c for ln, c in zip(lines, code_lines(lines), strict=True)]
+    codes = [
+        "" if re.match(r"^--\s*[A-Za-z]", ln) else c
+        for ln, c in zip(lines, code_lines(lines), strict=True)
+    ]
     version = next((d[1] for c in codes if (d := directive(c)) and d[0] == "version"), "400")
     macros: dict[str, object] = predefined(version)
     if guards_unknown:

@@ -259,7 +259,9 @@ class _Builder:
     def finish(self, stage: Stage, version: str, defines: Mapping[str, str | None],
                extra: Sequence[str] = ()) -> StageSource:  # fmt: skip
         """The stage text: #version, hoisted #extension lines, injected lines, then the body."""
-        injected = [f"#define {k} {v}" if v is not None else f"#define {k}" for k, v in defines.items()]
+        injected = [
+            f"#define {k} {v}" if v is not None else f"#define {k}" for k, v in defines.items()
+        ]
         injected += list(extra)
         self.file_lines[0] = (f"#version {version}", *injected)
         head = [(f"#version {version}", self.version_at if self.version_at[0] else (0, 1))]
@@ -351,7 +353,7 @@ def _section_key(name: str) -> tuple[Stage | None, str]:
         if part in _SECTION_NAMES:
             return _SECTION_NAMES[part], name
     for word in sorted(_SECTION_NAMES, key=len, reverse=True):
-        if len(word) >= 4 and (key.endswith(word) or key.startswith(word)):
+        if len(word) >= 4 and key.endswith(word):
             return _SECTION_NAMES[word], name
     return None, name
 
@@ -447,7 +449,9 @@ def guess_stage(text: str) -> Stage:
         return "tess_control"
     if re.search(r"\bgl_TessCoord\b", code):
         return "tess_eval"
-    if _MAIN_IMAGE.search(code) or re.search(r"\bgl_Frag(Coord|Color|Data|Depth)\b|\bdiscard\b", code):
+    if _MAIN_IMAGE.search(code) or re.search(
+        r"\bgl_Frag(Coord|Color|Data|Depth)\b|\bdiscard\b", code
+    ):
         return "fragment"
     if re.search(r"\bgl_Position\s*=", code):
         return "vertex"
@@ -508,11 +512,15 @@ class _Loader:
     def builder(self, version: str, defines: Mapping[str, str | None]) -> _Builder:
         return _Builder(self.options, self.roots, self.notes, version, defines)
 
-    def done(self, b: _Builder, stage: Stage, version: str, defines: Mapping[str, str | None]) -> StageSource:
+    def done(
+        self, b: _Builder, stage: Stage, version: str, defines: Mapping[str, str | None]
+    ) -> StageSource:
         self.read += [r for r in b.read if r not in self.read]
         return b.finish(stage, version, defines)
 
-    def single(self, unit: _Unit, forced: Stage | None) -> tuple[str, dict[Stage, StageSource], bool]:
+    def single(
+        self, unit: _Unit, forced: Stage | None
+    ) -> tuple[str, dict[Stage, StageSource], bool]:
         """One file: sections, guards, or one stage told by its name or its code."""
         stages: dict[Stage, StageSource] = {}
         sections = [] if forced else _sections(unit, self.options)
@@ -521,7 +529,9 @@ class _Loader:
         if sections:
             preamble_end = _first_header(unit) - 1
             for stage, start, end in sections:
-                version = _version_for(unit, [(start, end), (1, preamble_end)], self.options, self.notes)
+                version = _version_for(
+                    unit, [(start, end), (1, preamble_end)], self.options, self.notes
+                )
                 b = self.builder(version, user)
                 if preamble_end >= 1:
                     b.emit(unit, 1, preamble_end, (root,))
@@ -539,9 +549,19 @@ class _Loader:
                 b.emit(unit, 1, n, (root,))
                 stages[stage] = self.done(b, stage, version, defines)
             return "guards", stages, False
-        stage = forced or (stage_of_file(unit.path) if unit.path else None) or guess_stage(unit.text)
-        toy = stage == "fragment" and bool(_MAIN_IMAGE.search("\n".join(unit.codes))) and not _MAIN.search("\n".join(unit.codes))
-        version = _version_for(unit, [(1, n)], self.options, self.notes) if not toy or _find_version(unit, 1, n) else "430 core"
+        stage = (
+            forced or (stage_of_file(unit.path) if unit.path else None) or guess_stage(unit.text)
+        )
+        toy = (
+            stage == "fragment"
+            and bool(_MAIN_IMAGE.search("\n".join(unit.codes)))
+            and not _MAIN.search("\n".join(unit.codes))
+        )
+        version = (
+            _version_for(unit, [(1, n)], self.options, self.notes)
+            if not toy or _find_version(unit, 1, n)
+            else "430 core"
+        )
         b = self.builder(version, user)
         if toy:
             self._shadertoy(b, unit, root)
@@ -640,7 +660,9 @@ def load_effect(
     if not files:
         raise EffectError("no effect file given")
     forced = _forced_stages(files, stages or {})
-    options = _Options(dict(defines or {}), tuple(Path(p) for p in include_path), default_version, chosen)
+    options = _Options(
+        dict(defines or {}), tuple(Path(p) for p in include_path), default_version, chosen
+    )
     loader = _Loader(options, _roots(files, options))
     units = []
     for f in files:
@@ -691,7 +713,9 @@ def _forced_stages(files: list[Path], stages: Mapping[str, str]) -> dict[int, St
             raise EffectError(
                 f"--stage {key}={word}: not a stage; use vert, tesc, tese, geom, frag or comp"
             )
-        matches = [i for i, f in enumerate(files) if f == Path(key) or f.resolve() == Path(key).resolve()]
+        matches = [
+            i for i, f in enumerate(files) if f == Path(key) or f.resolve() == Path(key).resolve()
+        ]
         if not matches:
             raise EffectError(f"--stage {key}={word}: {key} is not one of the effect's files")
         out[matches[0]] = stage  # type: ignore[assignment]

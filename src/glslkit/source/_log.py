@@ -128,7 +128,9 @@ def _declaration(message: str, names: list[str], stages: Mapping[Stage, StageSou
     lowered = message.lower()
     order = sorted(
         stages,
-        key=lambda s: -max(lowered.rfind(STAGE_TITLES[s].split()[0]), lowered.rfind(s.replace("_", " "))),
+        key=lambda s: (
+            -max(lowered.rfind(STAGE_TITLES[s].split()[0]), lowered.rfind(s.replace("_", " ")))
+        ),
     )
     for name in names:
         for stage in order:
@@ -142,7 +144,12 @@ def _declaration(message: str, names: list[str], stages: Mapping[Stage, StageSou
             for block in [*getattr(decls, "blocks", []), *getattr(decls, "in_blocks", []),
                           *getattr(decls, "out_blocks", [])]:  # fmt: skip
                 if name in (block.name, block.instance) and block.path:
-                    return block.path, block.line, _text_at(stages[stage], block.path, block.line), stage
+                    return (
+                        block.path,
+                        block.line,
+                        _text_at(stages[stage], block.path, block.line),
+                        stage,
+                    )
     return None
 
 
