@@ -33,6 +33,54 @@ def test_variant_equals_numpy(gpu, variant, shape, wrap):
                 )
 
 
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"kernel": "wave", "gens": 8, "band": 16},
+        {"kernel": "wave", "gens": 5, "band": 7, "bands": 3},
+        {"kernel": "wave", "gens": 31, "band": 64, "bands": 1},
+        {"kernel": "multi"},
+        {"kernel": "single"},
+    ],
+)
+@pytest.mark.parametrize("shape", [(64, 64), (50, 96), (128, 512), (40, 1024), (19, 100)])
+@pytest.mark.parametrize("wrap", [True, False])
+def test_every_packed_kernel_equals_numpy(gpu, options, shape, wrap):
+    """The GPU's register-wave kernel (here with its shared-memory exchange, as on llvmpipe),
+    the shared-memory bands and one generation a dispatch, at step counts that are and are not
+    multiples of the generations a dispatch advances."""
+    from glslkit.life._gpu import PackedLife
+
+    board = life.soup(shape, seed=5)
+    with PackedLife(gpu, board, wrap, **options) as sim:
+        done = 0
+        for steps in (1, options.get("gens", 16), 23):
+            sim.step(steps)
+            done += steps
+            np.testing.assert_array_equal(
+                sim.state, _reference(board, done, wrap), err_msg=f"{sim.kernel} after {done} steps"
+            )
+
+
+@pytest.mark.parametrize("shape", [(48, 64), (20, 36)])
+def test_compute_takes_the_byte_kernel_when_rows_hold_whole_quads(gpu, shape):
+    board = life.soup(shape, seed=2)
+    with life.make("compute", gpu, board) as sim:
+        assert type(sim).__name__ == ("ComputeLife" if shape[1] % 16 == 0 else "ComputeImageLife")
+        sim.step(9)
+        np.testing.assert_array_equal(sim.state, _reference(board, 9, True))
+
+
+def test_a_variant_that_fails_to_build_leaks_nothing(gpu):
+    """The buffers are made before the kernel compiles; a kernel the driver refuses (a work
+    group larger than it allows) must not leave them behind (the gl fixture counts)."""
+    from glslkit.errors import ShaderError
+    from glslkit.life._gpu import PackedLife
+
+    with pytest.raises(ShaderError):
+        PackedLife(gpu, life.soup((32, 64), seed=1), kernel="wave", bands=4096)
+
+
 @pytest.mark.parametrize("variant", ["numpy", *GPU_VARIANTS])
 def test_oscillators(gpu, variant):
     for name, period, shape in (("blinker", 2, (9, 9)), ("pulsar", 3, (19, 21))):

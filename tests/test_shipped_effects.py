@@ -9,11 +9,12 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "src" / "glslkit"
 # #include'd pieces, and blocks.glsl, a declarations file for `glslkit layout` (tested there)
-FRAGMENTS = {"fullscreen_vertex.glsl", "lifeword.glsl", "blocks.glsl"}
+FRAGMENTS = {"fullscreen_vertex.glsl", "lifeword.glsl", "lifesum.glsl", "blocks.glsl"}
 EFFECTS = sorted(
-    [*ROOT.glob("examples/*.glsl"), *PACKAGE.glob("demos/*.glsl"), *PACKAGE.glob("life/*.glsl")],
+    [*ROOT.glob("examples/*.glsl"), *PACKAGE.glob("demos/*.glsl"), *PACKAGE.glob("life/*.glsl"),
+     *PACKAGE.glob("benchmarks/*.glsl")],
     key=lambda p: str(p),
-)
+)  # fmt: skip
 
 
 @pytest.mark.parametrize(

@@ -30,7 +30,10 @@ def test_four_attachments_of_different_formats_by_name(gpu):
     with gpu.effect(source=MRT) as fx, gpu.target((5, 3), color=color) as t:
         t.clear((0, 0, 0, 0))
         t.draw(fx, gk.meshes.fullscreen())
-        np.testing.assert_array_equal(t.read(0)[1, 2], [64, 128, 191, 255])
+        # GL converts f to unorm as f * 255 rounded to a neighbour: 0.5 may store as 127 or 128
+        # (llvmpipe 128, NVIDIA 127), so each channel is within half a step of the exact value
+        got = t.read(0)[1, 2].astype(np.float64)
+        assert np.all(np.abs(got - np.array([0.25, 0.5, 0.75, 1.0]) * 255) <= 0.5), got
         np.testing.assert_array_equal(
             t.read(1)[0, 0], np.array([-0.5, 0.125, 2.5, 1.0], np.float16)
         )

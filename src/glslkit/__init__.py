@@ -1,44 +1,109 @@
-"""glslkit: the OpenGL 4 programmable pipeline from Python, headless."""
+"""glslkit: the OpenGL 4 programmable pipeline from Python, headless.
+
+    import glslkit as gk
+
+    with gk.Context() as gpu:                          # llvmpipe, or an NVIDIA GPU
+        fx = gpu.effect("icosphere.glsl")              # every stage; mapped errors
+        fx["innerTess"] = fx["outerTess"] = 4.0
+        with gpu.target((512, 512)) as target:
+            stats = target.draw(fx, gk.meshes.icosahedron())
+            gk.save_png(target.read(), "sphere.png")
+
+Submodules: `gk.meshes` (built-in meshes, files, the orbit camera), `gk.life` (the Game of
+Life variants), `gk.layout` (std140/std430 layouts), `gk.pipeline` (multi-pass renders),
+`gk.worker` (GL work in a process that can be stopped), `gk.testing` (the pytest plugin).
+"""
+
+from typing import TYPE_CHECKING, Any
 
 from . import geometry as meshes
 from .errors import (
     Diagnostic,
     DriverError,
     EffectError,
+    GLError,
     GlslkitError,
+    GpuTimeout,
     InputError,
     LayoutError,
     ShaderError,
     UniformError,
+    UsageError,
 )
 from .geometry import Mesh, OrbitCamera
-from .gpu import Caps, Context, DrawStats, Effect, GlslkitWarning, Target
+from .gpu import (
+    Buffer,
+    Caps,
+    Context,
+    DrawPlan,
+    DrawStats,
+    Effect,
+    GlslkitWarning,
+    ReleasedError,
+    Target,
+    Texture,
+    TextureStack,
+)
 from .images import load_image, save_image, save_png
 from .source import load_effect, parse_effect
 
-__version__ = "0.1.0"
+if TYPE_CHECKING:
+    from . import layout, life, pipeline, testing, worker
+    from .gpu import BlockBuffer, Capture
+
+__version__ = "0.2.0"
+
+_SUBMODULES = ("life", "layout", "pipeline", "worker", "testing", "batch")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _SUBMODULES:
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
+    if name in ("BlockBuffer", "Capture"):
+        from . import gpu
+
+        return getattr(gpu, name)
+    raise AttributeError(f"module 'glslkit' has no attribute {name!r}")
+
 
 __all__ = [
+    "BlockBuffer",
+    "Buffer",
+    "Capture",
     "Caps",
     "Context",
     "Diagnostic",
+    "DrawPlan",
     "DrawStats",
     "DriverError",
     "Effect",
     "EffectError",
+    "GLError",
     "GlslkitError",
     "GlslkitWarning",
+    "GpuTimeout",
     "InputError",
     "LayoutError",
     "Mesh",
     "OrbitCamera",
+    "ReleasedError",
     "ShaderError",
     "Target",
+    "Texture",
+    "TextureStack",
     "UniformError",
+    "UsageError",
+    "layout",
+    "life",
     "load_effect",
     "load_image",
     "meshes",
     "parse_effect",
+    "pipeline",
     "save_image",
     "save_png",
+    "testing",
+    "worker",
 ]

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from . import life, tess
+from . import cold, draw, life, tess
 
-BENCHMARKS: dict[str, ModuleType] = {"life": life, "tess": tess}
+BENCHMARKS: dict[str, ModuleType] = {"cold": cold, "draw": draw, "life": life, "tess": tess}
 
 __all__ = ["BENCHMARKS"]

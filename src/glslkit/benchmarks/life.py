@@ -15,102 +15,136 @@ from .. import life
 from ..gpu import Context
 
 TITLE = "Game of Life: fetch / gather / compute / packed vs numpy (np.roll), cells per second"
-H100_BANDWIDTH = 3.35e12  # bytes/s, NVIDIA H100 SXM5 datasheet (HBM3)
-
-
-def _bytes_per_cell(sim: Any) -> float:
-    """Memory traffic per cell per step: reads the variant makes plus the write."""
-    variant = sim.variant
-    if variant in ("fetch", "gather", "gather4", "numpy"):
-        return 9.0 + 1.0  # 9 one-byte cells read (gathers fetch them in fewer calls), 1 written
-    if variant == "compute":
-        return 18 * 18 / 256 + 1.0
-    return sim.reads_per_cell + 4 / 32  # packed: words read per cell, plus one bit written
 
 
 def _sampling_calls(variant: str) -> int:
     return {"numpy": 0, "fetch": 9, "gather": 3, "gather4": 4, "compute": 0, "packed": 0}[variant]
 
 
-def host_bandwidth() -> float:
-    """A numpy copy of 256 MB, in bytes/s (read + write), the CPU's practical memory limit."""
-    a = np.ones(32 * 1024 * 1024, dtype=np.float64)
-    b = np.empty_like(a)
-    best = 0.0
-    for _ in range(3):
-        t = time.perf_counter()
-        np.copyto(b, a)
-        best = max(best, 2 * a.nbytes / (time.perf_counter() - t))
-    return best
+def _make(gpu: Context, variant: str, board: np.ndarray, options: dict[str, Any]) -> Any:
+    if variant == "packed" and options:
+        from ..life._gpu import PackedLife
+
+        return PackedLife(gpu, board, **options)
+    return life.make(variant, gpu, board)
 
 
-def time_variant(
-    gpu: Context, variant: str, board: np.ndarray, steps: int, min_seconds: float = 0.3
-) -> dict[str, Any]:
-    """Steps in chunks that double until `min_seconds` have passed or `steps` are done.
+def time_variant(gpu: Context, variant: str, board: np.ndarray, min_seconds: float = 0.5,
+                 options: dict[str, Any] | None = None) -> dict[str, Any]:  # fmt: skip
+    """Steps in chunks that double until `min_seconds` of wall clock (with finish()) passed.
 
-    GPU chunks are multiples of 16 so that `packed` runs its 16-generation dispatches.
+    GPU chunks are multiples of 16 so that `packed` runs whole multi-generation dispatches.
     """
-    with life.make(variant, gpu, board) as sim:
+    options = options or {}
+    with _make(gpu, variant, board, options) as sim:
         chunk = 1 if variant == "numpy" else 16
         sim.step(chunk)
         sim.finish()
         done, elapsed = 0, 0.0
-        while done < steps and (elapsed < min_seconds or done < 2):
-            n = min(chunk, steps - done)
+        while elapsed < min_seconds or done < 2:
             t = time.perf_counter()
-            sim.step(n)
+            sim.step(chunk)
             sim.finish()
             elapsed += time.perf_counter() - t
-            done += n
-            chunk *= 2
+            done += chunk
+            if variant != "numpy":
+                chunk *= 2
         cells = board.size * done / elapsed
-        return {"variant": variant, "steps": done, "seconds": elapsed, "cells_per_s": cells,
-                "bytes_per_cell": _bytes_per_cell(sim), "sampling_calls": _sampling_calls(variant)}  # fmt: skip
+        label = variant
+        if variant == "packed" and options:
+            label = f"packed g{options.get('gens', '-')} b{options.get('band', '-')}" + (
+                f" x{options['bands']}" if "bands" in options else ""
+            )
+        dram = getattr(sim, "dram_bytes_per_cell", 2.0)
+        onchip = getattr(sim, "onchip_bytes_per_cell", 9.0)
+        kernel = getattr(sim, "kernel", None)
+        if kernel == "wave":
+            kernel = (
+                f"wave, {sim.gens} gens, band {sim.band}, {'shuffle' if sim.shuffle else 'shared'}"
+            )
+        elif kernel == "multi":
+            kernel = f"multi, {sim.gens} gens, band {sim.band}"
+    return {"variant": label, "steps": done, "seconds": elapsed, "cells_per_s": cells,
+            "dram_bytes_per_cell": dram, "onchip_bytes_per_cell": onchip, "kernel": kernel,
+            "sampling_calls": _sampling_calls(variant), "options": options}  # fmt: skip
 
 
-def run(
-    gpu: Context, size: int = 1024, steps: int = 64, variants: tuple[str, ...] | None = None
-) -> dict[str, Any]:
+def check_variant(gpu: Context, variant: str, board: np.ndarray, steps: int, reference: np.ndarray,
+                  options: dict[str, Any] | None = None) -> bool:  # fmt: skip
+    """Whether `steps` generations from `board` equal the numpy reference, bit for bit."""
+    with _make(gpu, variant, board, options or {}) as sim:
+        sim.step(steps)
+        return bool(np.array_equal(sim.state, reference))
+
+
+def run(gpu: Context, size: int = 1024, steps: int = 64, variants: tuple[str, ...] | None = None,
+        packed: tuple[dict[str, Any], ...] = (), check: bool = True) -> dict[str, Any]:  # fmt: skip
+    """Every variant on one soup; bandwidth measured on this device; each variant's state after
+    `steps` generations compared with numpy's."""
+    from ._bandwidth import measure
+
     board = life.soup((size, size), seed=1)
-    names = variants or tuple(life.VARIANTS)
-    rows = [time_variant(gpu, v, board, steps) for v in names]
+    names = list(variants or life.VARIANTS)
+    bw = measure(gpu)
+    reference = life.advance(board, steps) if check else None
+    rows = []
+    for v in names:
+        if v == "numpy" and size > 4096:
+            row = time_variant(gpu, v, board[:4096, :4096], min_seconds=0.5)  # same rate per cell
+            row["note"] = (
+                "timed on a 4096^2 corner (np.roll's rate per cell does not depend on size)"
+            )
+        else:
+            row = time_variant(gpu, v, board)
+        if check and v != "numpy":
+            row["identical"] = check_variant(gpu, v, board, steps, reference)
+        rows.append(row)
+    for options in packed:
+        row = time_variant(gpu, "packed", board, options=options)
+        if check:
+            row["identical"] = check_variant(gpu, "packed", board, steps, reference, options)
+        rows.append(row)
     base = next((r["cells_per_s"] for r in rows if r["variant"] == "numpy"), None)
-    if gpu.caps.is_software:
-        bw, bw_source = host_bandwidth(), "numpy copy of 256 MB on this machine (read + write)"
-    elif "nvidia" in gpu.caps.vendor.lower() and "H100" in gpu.caps.renderer:
-        bw, bw_source = H100_BANDWIDTH, "NVIDIA H100 SXM5 datasheet, 3.35 TB/s"
-    else:
-        bw, bw_source = None, "unknown for this device"
     for r in rows:
         r["ratio_to_numpy"] = r["cells_per_s"] / base if base else None
+        r["dram_bytes_per_s"] = r["cells_per_s"] * r["dram_bytes_per_cell"]
         r["bandwidth_fraction"] = (
-            r["cells_per_s"] * r["bytes_per_cell"] / bw if bw and r["variant"] != "numpy" else None
+            r["dram_bytes_per_s"] / bw["bytes_per_s"] if r["variant"] != "numpy" else None
         )
     lecture = {"bytes_per_cell": 72, "fps": 30, "gb_per_s": size * size * 72 * 30 / 1e9}
     return {"benchmark": "life", "renderer": gpu.caps.renderer, "size": size, "steps": steps, "rows": rows,
-            "bandwidth": bw, "bandwidth_source": bw_source, "lecture_arithmetic": lecture}  # fmt: skip
+            "bandwidth": bw["bytes_per_s"], "bandwidth_method": bw["method"], "bandwidth_bytes": bw["bytes"],
+            "datasheet_bandwidth": bw["datasheet"], "datasheet_source": bw["datasheet_source"],
+            "lecture_arithmetic": lecture, "checked_against_numpy": check}  # fmt: skip
 
 
 def table(result: dict[str, Any]) -> list[str]:
-    lines = [
-        f"renderer: {result['renderer']}  ({result['size']}x{result['size']}, up to {result['steps']} steps)"
-    ]
+    lines = [f"renderer: {result['renderer']}  ({result['size']}x{result['size']}; "
+             f"state after {result['steps']} steps compared with numpy)"]  # fmt: skip
     lines.append(
-        f"{'variant':<8} {'cells/s':>10} {'x numpy':>8} {'calls':>6} {'B/cell':>7} {'of bandwidth':>13}"
+        f"{'variant':<26} {'cells/s':>10} {'x numpy':>8} {'calls':>5} {'DRAM B/cell':>11} "
+        f"{'on-chip B/cell':>14} {'DRAM GB/s':>9} {'of measured bw':>14} {'identical':>9}"
     )
     for r in result["rows"]:
         ratio = f"{r['ratio_to_numpy']:.2f}" if r["ratio_to_numpy"] else "-"
         frac = f"{r['bandwidth_fraction']:.1%}" if r["bandwidth_fraction"] is not None else "-"
+        same = {True: "yes", False: "NO"}.get(r.get("identical"), "-")
         lines.append(
-            f"{r['variant']:<8} {r['cells_per_s']:>10.3e} {ratio:>8} {r['sampling_calls']:>6} {r['bytes_per_cell']:>7.3f} {frac:>13}"
+            f"{r['variant']:<26} {r['cells_per_s']:>10.3e} {ratio:>8} {r['sampling_calls']:>5} "
+            f"{r['dram_bytes_per_cell']:>11.4f} {r['onchip_bytes_per_cell']:>14.3f} "
+            f"{r['dram_bytes_per_s'] / 1e9:>9.1f} {frac:>14} {same:>9}"
         )
+        if r.get("kernel"):
+            lines.append(f"{'':<26} kernel: {r['kernel']}")
+        if r.get("note"):
+            lines.append(f"{'':<26} {r['note']}")
     bw = result["bandwidth"]
-    lines.append(
-        f"bandwidth used for the fraction: {bw / 1e9:.1f} GB/s ({result['bandwidth_source']})"
-        if bw
-        else "bandwidth: unknown"
-    )
+    sheet = (f"; datasheet {result['datasheet_bandwidth'] / 1e9:.0f} GB/s ({result['datasheet_source']})"
+             if result.get("datasheet_bandwidth") else "")  # fmt: skip
+    lines.append(f"measured bandwidth: {bw / 1e9:.1f} GB/s (a {result['bandwidth_bytes'] >> 20} MiB buffer "
+                 f"copy in a compute shader, read + write, {result['bandwidth_method']}){sheet}")  # fmt: skip
+    lines.append("DRAM B/cell: device-memory traffic per cell per generation (board read and written once "
+                 "a dispatch, over the generations it advances); on-chip: cache, texture, shared or lane loads")  # fmt: skip
     lec = result["lecture_arithmetic"]
     lines.append(f"the lecture's arithmetic: 9 requests x 2 floats x 4 B = {lec['bytes_per_cell']} B/cell; "
                  f"{result['size']}^2 at {lec['fps']} fps = {lec['gb_per_s']:.2f} GB/s of texture requests")  # fmt: skip

@@ -14,19 +14,22 @@ from ..errors import GlslkitError, InputError, ShaderError, UsageError
 EXIT_OK, EXIT_INPUT, EXIT_USAGE, EXIT_DRIVER = 0, 1, 2, 3
 
 
-def _verbs() -> dict[str, ModuleType]:
-    from . import _bench, _capture, _check, _demo, _dispatch, _info, _layout, _render, _watch
-
-    return {
-        "info": _info, "check": _check, "render": _render, "capture": _capture,
-        "dispatch": _dispatch, "layout": _layout, "demo": _demo, "bench": _bench, "watch": _watch,
-    }  # fmt: skip
+VERBS = ("info", "check", "render", "capture", "dispatch", "layout", "demo", "bench", "watch")
 
 
-def create_parser() -> argparse.ArgumentParser:
+def _verbs(only: str | None = None) -> dict[str, ModuleType]:
+    import importlib
+
+    names = [only] if only in VERBS else list(VERBS)
+    return {n: importlib.import_module(f"._{n}", __name__) for n in names}
+
+
+def create_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The parser; with `only`, just that verb's subparser is built (the others' help text
+    imports the demo and benchmark registries, which a render does not need)."""
     from .. import __version__
 
-    verbs = _verbs()
+    verbs = _verbs(only)
     parser = argparse.ArgumentParser(
         prog="glslkit",
         description="The OpenGL 4 programmable pipeline, headless: compile, render, capture, "
@@ -87,9 +90,12 @@ def _run(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None, *, isolate: bool = False) -> int:
     """Parse and run a verb. With `isolate` (the console command), the work runs in a worker
     process that --timeout and Ctrl-C can stop (see glslkit.worker)."""
-    parser = create_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    verb = argv[0] if argv and argv[0] in VERBS else None
+    parser = create_parser(verb)
     try:
         args = parser.parse_args(argv)
+
     except SystemExit as exc:  # argparse: --help is 0, bad usage is 2
         return int(exc.code or 0)
     timeout = getattr(args, "timeout", 0.0) or 0.0
@@ -104,11 +110,18 @@ def main(argv: Sequence[str] | None = None, *, isolate: bool = False) -> int:
 
 
 def console() -> int:
-    """The `glslkit` command."""
+    """The `glslkit` command. It leaves with os._exit once its output is flushed: every file was
+    committed by then, and tearing down numpy and a GL driver costs a cold render 10-30 ms."""
     try:
-        return main(isolate=True)
+        code = main(isolate=True)
     except KeyboardInterrupt:
-        return 130
+        code = 130
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except (BrokenPipeError, OSError):
+        pass
+    os._exit(code)
 
 
 __all__ = [

@@ -44,6 +44,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--samples", type=_args.positive, action="append", default=None, metavar="N",
                    help="ssao: sample counts to time (repeatable)")  # fmt: skip
+    p.add_argument("--packed", type=_packed, action="append", default=None, metavar="GENS:BAND[:BANDS]",
+                   help="life: also time the packed wave kernel with these generations a dispatch and band rows")  # fmt: skip
     p.add_argument(
         "--plot",
         metavar="PNG",
@@ -51,6 +53,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     _flags.device(p)
     _flags.timeout(p, 3600.0)
+
+
+def _packed(text: str) -> dict:
+    try:
+        parts = [int(p) for p in text.split(":")]
+    except ValueError:
+        parts = []
+    if not 2 <= len(parts) <= 3 or min(parts) < 1 or parts[0] > 31:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: write GENS:BAND[:BANDS], GENS 1..31, e.g. 8:128:2"
+        )
+    out = {"kernel": "wave", "gens": parts[0], "band": parts[1]}
+    if len(parts) == 3:
+        out["bands"] = parts[2]
+    return out
 
 
 def run(args: argparse.Namespace) -> int:
@@ -83,6 +100,7 @@ def run(args: argparse.Namespace) -> int:
                 ("size", "size"),
                 ("steps", "steps"),
                 ("variant", "variants"),
+                ("packed", "packed"),
                 ("samples", "samples"),
             ):
                 value = getattr(args, flag)

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import json
-from importlib.resources import files
-
 import numpy as np
 
 from ._mesh import Mesh, make_mesh
@@ -124,6 +121,9 @@ def fullscreen() -> Mesh:
 
 def teapot() -> Mesh:
     """The Utah teapot: 32 bicubic Bezier patches of 16 control points, z up."""
+    import json
+    from importlib.resources import files
+
     data = json.loads(files("glslkit").joinpath("data/teapot.json").read_text())
     verts = np.array(data["vertices"], dtype=np.float64)
     patches = np.array(data["patches"], dtype=np.int64)

@@ -1,10 +1,9 @@
 """Everything that talks to OpenGL: context, programs, draw plans, targets, textures, buffers."""
 
+from typing import TYPE_CHECKING, Any
+
 from ._bind import MODES
-from ._buffer import BlockBuffer
-from ._capture import Capture
 from ._context import Caps, Context, describe_probe
-from ._introspect import compare_layout, verify_layouts
 from ._mesh import GpuMesh
 from ._plan import DrawPlan
 from ._program import AttributeInfo, Effect, GlslkitWarning, UniformInfo
@@ -12,6 +11,27 @@ from ._query import DrawStats
 from ._resource import ReleasedError
 from ._target import FORMATS, Target, TargetSpec
 from ._texture import Buffer, Texture, TextureStack
+
+if TYPE_CHECKING:
+    from ._buffer import BlockBuffer
+    from ._capture import Capture
+    from ._introspect import compare_layout, verify_layouts
+
+_LAZY = {  # imported on first use: they pull in the layout engine
+    "BlockBuffer": "._buffer",
+    "Capture": "._capture",
+    "compare_layout": "._introspect",
+    "verify_layouts": "._introspect",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name], __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "FORMATS",

@@ -222,6 +222,7 @@ class Context:
         self._plans: dict[tuple, DrawPlan] = {}
         # GL state as last set by glslkit (None: unknown, set it next time)
         self._bound_fbo: Any = None
+        self._token: object = None  # the plan whose state is set now (None: someone else's)
         self._flags: int | None = None
         self._patch: int | None = None
         self._wire: bool | None = None
@@ -405,6 +406,7 @@ class Context:
         # moderngl re-binds the last framebuffer it bound after a clear(): never leave it a dead one
         self._scratch.use()
         self._bound_fbo = self._scratch
+        self._token = None
 
     def _forget_mesh(self, gm: GpuMesh) -> None:
         for key in [k for k, p in self._plans.items() if p.mesh is gm]:
@@ -412,13 +414,15 @@ class Context:
 
     # -- GL state, set only where it differs ----------------------------------
     def _forget_state(self) -> None:
-        self._bound_fbo = self._flags = self._patch = self._wire = self._blend = None
+        self._bound_fbo = self._flags = self._patch = self._wire = self._blend = self._token = None
         self._units.clear()
 
-    def _state(
-        self, fbo: Any, flags: int, patch: int | None, wireframe: bool, blend: tuple | None
-    ) -> None:
+    def _state(self, fbo: Any, flags: int, patch: int | None, wireframe: bool, blend: tuple | None,
+               token: object = None) -> None:  # fmt: skip
+        """Bind and enable what a draw needs; `token` marks the state as that plan's."""
         mgl = self.mgl
+        self._token = token
+
         if self._bound_fbo is not fbo:
             fbo.use()
             self._bound_fbo = fbo

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 import glob
 from dataclasses import dataclass
 
@@ -67,10 +66,23 @@ def vendor_files() -> tuple[str, ...]:
     return tuple(found)
 
 
+def find(name: str) -> str | None:
+    """The soname of libNAME: loading libNAME.so.1 directly is a millisecond; find_library
+    runs ldconfig in a subprocess, so it is only the fallback."""
+    soname = f"lib{name}.so.1"
+    try:
+        ctypes.CDLL(soname)
+        return soname
+    except OSError:
+        from ctypes import util
+
+        return util.find_library(name)
+
+
 def probe() -> EglProbe:
     """Find libEGL and list its devices; never raises."""
-    lib = ctypes.util.find_library("EGL")
-    gl = ctypes.util.find_library("GL")
+    lib = find("EGL")
+    gl = find("GL")
     files = vendor_files()
     if lib is None:
         return EglProbe(None, gl, (), "libEGL.so.1 not found", files)

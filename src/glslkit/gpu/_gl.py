@@ -7,7 +7,6 @@ Only valid while a glslkit Context is current.
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 
 GL_COMPILE_STATUS = 0x8B81
 GL_INFO_LOG_LENGTH = 0x8B84
@@ -74,7 +73,10 @@ class GL:
     """Lazily resolved GL functions; each attribute is a ctypes function."""
 
     def __init__(self) -> None:
-        lib = ctypes.util.find_library("EGL")
+        from ._egl import find
+
+        lib = find("EGL")
+
         self._egl = ctypes.CDLL(lib or "libEGL.so.1")
         self._egl.eglGetProcAddress.restype = ctypes.c_void_p
         self._egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]

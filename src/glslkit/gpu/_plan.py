@@ -22,6 +22,7 @@ from ..errors import InputError, UniformError
 from ..geometry import Mesh, OrbitCamera
 from ..geometry._conventions import FrameInputs, fit, role_of, role_value
 from ._bind import MODES, assembled_primitive, match_attributes
+from ._context import Context
 from ._query import DrawStats, Queries
 
 if TYPE_CHECKING:
@@ -91,6 +92,7 @@ class DrawPlan:
         self.vao = self.mesh.vao(program, binding) if self.indexed or not self.mesh.indexed else (
             self._unindexed_vao(program, binding))  # fmt: skip
         self.max_instances = self.mesh.instances_available(binding)
+        self._render = self.vao.mglo.render
         self.flags = (
             (moderngl.DEPTH_TEST if depth_test and target.depth is not None else 0)
             | (moderngl.CULL_FACE if cull else 0)
@@ -102,6 +104,11 @@ class DrawPlan:
         self.camera = OrbitCamera.framing(*self.mesh.bounding_sphere)
         self.conventions, self.required = self._conventions(program)
         self._checked = -1
+        self._fast = False
+        self._epoch = -1
+        self._fbo = target.fbo
+        self._simple = not (self.conventions or program.blocks or program is not effect
+                            or self.patch_vertices is not None or self.blend is not None)  # fmt: skip
         self._overlay_key: tuple | None = None
         self._overlay_bytes: dict[str, bytes] = {}
         self._warn_unset_samplers(program)
@@ -231,7 +238,7 @@ class DrawPlan:
     def check(self) -> None:
         """Every uniform without a convention or a default has a value."""
         fx = self.user
-        if self._checked == fx.version:
+        if self._checked == fx.keys_version:
             return
         missing = [n for n in self.required if n not in fx.values]
         if missing:
@@ -245,7 +252,7 @@ class DrawPlan:
                 f"(--bind {first}=mvp|model|time|...), or a default in the shader "
                 "(uniform float x = 1.0;)"
             )
-        self._checked = fx.version
+        self._checked = fx.keys_version
 
     def inputs(self, camera: OrbitCamera | None = None, *, time: float = 0.0, frame: int = 0,
                fps: float = 30.0, mouse: Sequence[float] = (0, 0, 0, 0),
@@ -299,36 +306,64 @@ class DrawPlan:
              stats: bool = False) -> DrawStats | None:  # fmt: skip
         """Submit the draw; with `stats` the primitives generated and GPU time (a sync point)."""
         ctx = self.context
-        if ctx._current is not ctx:
-            ctx.activate()
-        if self.target._released or self.user._released:
-            self.target._alive()
-            self.user._alive()
         fx = self.user
+        # The common case - same context, nothing to fill or bind, the state as this plan left
+        # it, no new uniform since the last check - is a few comparisons and moderngl's render
+        if (
+            self._fast
+            and uniforms is None
+            and instances == 1
+            and not stats
+            and ctx._token is self
+            and self._epoch == fx._epoch
+            and Context._current is ctx
+        ):
+            self._render(self.mode_enum, self.count, 0, -1)
+            return None
+        return self._draw(uniforms, camera, instances, time, frame, fps, mouse, model, stats)
+
+    def _draw(self, uniforms: Mapping[str, Any] | None, camera: OrbitCamera | None, instances: int,
+              time: float, frame: int, fps: float, mouse: Sequence[float], model: np.ndarray | None,
+              stats: bool) -> DrawStats | None:  # fmt: skip
+        ctx = self.context
+        if Context._current is not ctx:
+            ctx.activate()
+        fx = self.user
+        if fx._released or self.target._released:
+            self.target._alive()
+            fx._alive()
         if uniforms:
             fx.set(uniforms)
         program = self.effect
-        if program is not fx:
+        if program is not fx and program._synced != fx.version:
             fx._share_state(program)
-        self.check()
-        if instances < 1:
-            raise InputError(f"instances must be at least 1, got {instances}")
-        if self.max_instances is not None and instances > self.max_instances:
-            raise InputError(
-                f"{instances} instances, but the per-instance attributes hold {self.max_instances} rows"
-            )
-        inputs = self.inputs(camera, time=time, frame=frame, fps=fps, mouse=mouse, model=model)
-        if self.conventions:
-            self._apply_overlay(program, inputs)
-        if program.blocks:
-            auto_blocks(program, inputs)
-        program.use_blocks()
-        ctx._state(self.target.fbo, self.flags, self.patch_vertices, self.wireframe, self.blend)
+        if self._checked != fx.keys_version:
+            self.check()
+        if instances != 1:
+            if instances < 1:
+                raise InputError(f"instances must be at least 1, got {instances}")
+            if self.max_instances is not None and instances > self.max_instances:
+                raise InputError(
+                    f"{instances} instances, but the per-instance attributes hold {self.max_instances} rows"
+                )
+        if self.conventions or program.blocks:
+            inputs = self.inputs(camera, time=time, frame=frame, fps=fps, mouse=mouse, model=model)
+            if self.conventions:
+                self._apply_overlay(program, inputs)
+            if program.blocks:
+                auto_blocks(program, inputs)
+        if program.blocks or program.textures:
+            program.use_blocks()
+        ctx._state(self._fbo, self.flags, self.patch_vertices, self.wireframe, self.blend, self)
+        self._fast = self._simple and not program.textures
+        self._epoch = fx._epoch
+        # moderngl's own object, past its Python wrapper; -1 instances: a plain (not instanced)
+        # draw, which llvmpipe runs faster for a single copy
         if not stats:
-            self.vao.render(self.mode_enum, vertices=self.count, instances=instances)
+            self._render(self.mode_enum, self.count, 0, instances if instances != 1 else -1)
             return None
         with Queries(ctx.gl) as q:
-            self.vao.render(self.mode_enum, vertices=self.count, instances=instances)
+            self._render(self.mode_enum, self.count, 0, instances if instances != 1 else -1)
         ctx.check_gl(f"drawing {fx.source.name}")
         return DrawStats(q.primitives, q.elapsed_ns, self.mode, self.count, instances,
                          self.patch_vertices, tuple(self.notes))  # fmt: skip

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import difflib
+import functools
 import math
 import re
+import struct
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -16,7 +18,6 @@ import numpy as np
 from ..errors import InputError, ShaderError, UniformError
 from ..glsltypes import GlslType, glsl_type
 from ..source import STAGE_TITLES, Declarations, EffectSource, Stage, parse_log, scan
-from ..source._log import parse_link_log
 from ._resource import Resource, release_all
 
 if TYPE_CHECKING:
@@ -93,7 +94,9 @@ class Effect(Resource):
         self._overlay: dict[str, object] = {}  # uniform -> the overlay bytes it holds now
         self._auto: dict[str, Any] = {}  # block -> the buffer glslkit made for it
         self._auto_key: dict[str, object] = {}
-        self.version = 0  # bumped on every user write: draw plans cache checks against it
+        self.version = 0  # bumped on every user write: relinked twins copy values when it moves
+        self.keys_version = 0  # bumped when a uniform gets its first value: draw plans re-check
+        self._epoch = 0  # bumped on anything a draw plan's fast path depends on
         self._own(context, source.name)
 
     # -- compiling ------------------------------------------------------------
@@ -136,6 +139,8 @@ class Effect(Resource):
             return ShaderError(
                 f"{where}: {n} error{'s' * (n != 1)} in the {', '.join(failed)}", diagnostics
             )
+        from ..source._log import parse_link_log
+
         log = message.split("GLSL Linker failed", 1)[-1]
         found = parse_link_log(log, self.source.stages, self.declarations)
         return ShaderError(f"{self.source.name}: linking failed", found)
@@ -268,16 +273,23 @@ class Effect(Resource):
         raise UniformError(self._unknown(name))
 
     def __setitem__(self, name: str, value: Any) -> None:
-        self._alive()
+        if self._released:
+            self._alive()
         setter = self._setters.get(name)
         if setter is None:
             setter = self._setter(name)
             if setter is None:
                 return
-        self.context.activate()
+        ctx = self.context
+        if ctx._current is not ctx:
+            ctx.activate()
         setter(value)
+        if name not in self.values:
+            self.keys_version += 1
+            self._epoch += 1
         self.values[name] = value
-        self._overlay.pop(name, None)
+        if self._overlay:
+            self._overlay.pop(name, None)
         self.version += 1
 
     def set(self, values: Mapping[str, Any]) -> None:
@@ -312,6 +324,7 @@ class Effect(Resource):
             if hasattr(value, "tex"):  # a Texture: it goes to this sampler's own unit
                 value._alive()
                 self.textures[info.name] = (value, unit, info.type.base)
+                self._epoch += 1
                 return
             if not isinstance(value, int | np.integer) or isinstance(value, bool):
                 raise UniformError(
@@ -325,6 +338,7 @@ class Effect(Resource):
                     "(GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS)"
                 )
             self.textures.pop(info.name, None)
+            self._epoch += 1
             self.units[info.name] = int(value)
             self.program[info.name].value = int(value)
 
@@ -447,6 +461,7 @@ class Effect(Resource):
         binding = self.context.binding_for(info.kind, key, explicit.get((info.kind, key)), taken)
         self.blocks[key].binding = binding
         self.bound_blocks[key] = (buffer, binding)
+        self._epoch += 1
 
     def explicit_bindings(self) -> dict[tuple[str, str], int]:
         """(kind, block name) -> N for every block the source declares with layout(binding = N)."""
@@ -467,6 +482,7 @@ class Effect(Resource):
 
     def unbind_block(self, name: str) -> None:
         self.bound_blocks.pop(name, None)
+        self._epoch += 1
 
     def _block_member(self, name: str) -> bool:
         head = re.split(r"[.\[]", name, maxsplit=1)[0]
@@ -595,6 +611,7 @@ class Effect(Resource):
 
     # -- lifetime -------------------------------------------------------------
     def _free(self) -> None:
+        self._epoch += 1
         release_all(*self._twins.values(), *self._auto.values())
         self._auto.clear()
         self._twins.clear()
@@ -609,9 +626,17 @@ def _value_setter(uniform: Any, info: UniformInfo, declared: int | None) -> Call
     lo, hi = _LIMITS.get(t.base, (None, None))
     if scalar and t.base in ("float", "int", "uint", "bool"):
         integer = t.base != "float"
+        # moderngl's own uniform writer, past the Python property that re-derives the format
+        pack = struct.Struct({"float": "f", "int": "i", "uint": "I", "bool": "i"}[t.base]).pack
+        write = functools.partial(uniform.ctx._write_uniform, uniform.program_obj, uniform.location,
+                                  uniform.gl_type, 1, uniform.element_size)  # fmt: skip
 
         def set_scalar(value: Any) -> None:
-            if type(value) in (float, int):
+            kind = type(value)
+            if kind is float and not integer and lo <= value <= hi:  # the hot path
+                write(pack(value))
+                return
+            if kind in (float, int):
                 v = value
             elif (
                 isinstance(value, np.generic) and value.size == 1 and not isinstance(value, np.str_)
@@ -627,13 +652,13 @@ def _value_setter(uniform: Any, info: UniformInfo, declared: int | None) -> Call
                     raise UniformError(
                         f"uniform '{info.name}' is {t.name}; {v!r} is outside {lo}..{hi}"
                     )
-                uniform.value = int(v)
+                write(pack(int(v)))
             else:
                 if not math.isnan(v) and not lo <= v <= hi:  # type: ignore[operator]
                     raise UniformError(
                         f"uniform '{info.name}' is {t.name}; {v!r} overflows a 32-bit float"
                     )
-                uniform.value = float(v)
+                write(pack(float(v)))
 
         return set_scalar
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import InputError
 from ._gpu import ComputeLife, FetchLife, Gather4Life, GatherLife, PackedLife, pack, unpack
-from ._numpy import NumpyLife, step_numpy
+from ._numpy import NumpyLife, advance, step_numpy
 from ._rle import PATTERNS, load_pattern, parse_rle, place, soup, to_rle
 
 VARIANTS: dict[str, type] = {
@@ -36,6 +36,7 @@ def make(variant: str, gpu: Any, state: np.ndarray, wrap: bool = True) -> Any:
 __all__ = [
     "PATTERNS",
     "VARIANTS",
+    "advance",
     "ComputeLife",
     "FetchLife",
     "Gather4Life",

@@ -26,6 +26,14 @@ class _GpuLife:
     def _owned(self) -> tuple:
         return ()
 
+    def _build(self, make) -> None:  # noqa: ANN001
+        """self.fx = make(), releasing what the constructor already made if it fails."""
+        try:
+            self.fx = make()
+        except BaseException:
+            self.release()
+            raise
+
     def finish(self) -> None:
         self.gpu.finish()
 
@@ -33,6 +41,16 @@ class _GpuLife:
         for obj in self._owned():
             if obj is not None:
                 obj.release()
+
+    @property
+    def dram_bytes_per_cell(self) -> float:
+        """Device-memory traffic per cell per generation: the board read and written once."""
+        return 2.0
+
+    @property
+    def onchip_bytes_per_cell(self) -> float:
+        """Loads served by caches, texture units or shared memory, per cell per generation."""
+        return 9.0
 
     def __enter__(self):  # noqa: ANN204
         return self
@@ -51,9 +69,15 @@ class _PingPong(_GpuLife):
         self.gpu, self.wrap = gpu, wrap
         self.shape = board.shape
         h, w = board.shape
-        self.tex = [gpu.texture((w, h), fmt, board.astype(np.uint8) * self._scale(), wrap="repeat" if wrap else "border")
-                    for _ in range(2)]  # fmt: skip
-        self.targets = [gpu.target_for(t) for t in self.tex]
+        self.tex, self.targets = [], []
+        try:
+            for _ in range(2):
+                self.tex.append(gpu.texture((w, h), fmt, board.astype(np.uint8) * self._scale(),
+                                            wrap="repeat" if wrap else "border"))  # fmt: skip
+            self.targets = [gpu.target_for(t) for t in self.tex]
+        except BaseException:
+            self.release()
+            raise
         self.current = 0
 
     def _scale(self) -> int:
@@ -75,7 +99,9 @@ class FetchLife(_PingPong):
 
     def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True):
         super().__init__(gpu, state, wrap, "r8ui")
-        self.fx = gpu.effect(load_shader("life/fetch.glsl"), defines={"WRAP": str(int(wrap))})
+        self._build(
+            lambda: gpu.effect(load_shader("life/fetch.glsl"), defines={"WRAP": str(int(wrap))})
+        )
 
     def step(self, n: int = 1) -> None:
         for _ in range(n):
@@ -90,10 +116,11 @@ class GatherLife(FetchLife):
 
     variant = "gather"
     sampling_calls = 3
+    onchip_bytes_per_cell = 9.0  # 2 x 4 texels gathered + 1 fetched, a byte each
 
     def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True):
         _PingPong.__init__(self, gpu, state, wrap, "r8")
-        self.fx = gpu.effect(load_shader("life/gather.glsl"))
+        self._build(lambda: gpu.effect(load_shader("life/gather.glsl")))
 
     def _scale(self) -> int:
         return 255  # r8 is normalised: 255 samples as 1.0
@@ -105,14 +132,16 @@ class Gather4Life(GatherLife):
 
     variant = "gather4"
     sampling_calls = 4
+    onchip_bytes_per_cell = 16.0  # 4 gathers of 4 texels
 
     def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True):
         _PingPong.__init__(self, gpu, state, wrap, "r8")
-        self.fx = gpu.effect(load_shader("life/gather4.glsl"))
+        self._build(lambda: gpu.effect(load_shader("life/gather4.glsl")))
 
 
-class ComputeLife(_PingPong):
-    """A compute shader, one byte per cell, an 18x18 shared-memory tile per 16x16 group."""
+class ComputeImageLife(_PingPong):
+    """A compute shader, one byte per cell in r8ui images, an 18x18 shared-memory tile per
+    16x16 group: the form for boards whose width is not a multiple of 16."""
 
     variant = "compute"
     sampling_calls = 0
@@ -120,10 +149,14 @@ class ComputeLife(_PingPong):
 
     def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True):
         super().__init__(gpu, state, wrap, "r8ui")
-        self.fx = gpu.effect(load_shader("life/compute.glsl"))
+        self._build(lambda: gpu.effect(load_shader("life/compute.glsl")))
         self.fx["wrap"] = int(wrap)
         h, w = self.shape
         self.groups = ((w + 15) // 16, (h + 15) // 16)
+
+    @property
+    def onchip_bytes_per_cell(self) -> float:
+        return self.reads_per_cell + 9.0  # the tile's loads, then 9 shared reads
 
     def step(self, n: int = 1) -> None:
         for _ in range(n):
@@ -132,6 +165,73 @@ class ComputeLife(_PingPong):
             self.tex[dst].bind_image(1, read=False, write=True)
             self.fx.dispatch(*self.groups)
             self.current = dst
+
+
+class ComputeLife(_GpuLife):
+    """A compute shader, one byte per cell in a storage buffer, 16 cells an invocation summed
+    byte-wise in 32-bit words, a sliding window of rows (compute_bytes.glsl). Boards whose
+    width is not a multiple of 16 use r8ui images and a shared tile (ComputeImageLife)."""
+
+    variant = "compute"
+    sampling_calls = 0
+    ROWS = 32
+
+    def __new__(cls, gpu: Context, state: np.ndarray, wrap: bool = True):  # noqa: ANN204
+        board = _board(state)
+        if board.shape[1] % 16:
+            return ComputeImageLife(gpu, board, wrap)
+        return super().__new__(cls)
+
+    def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True):
+        board = _board(state)
+        self.gpu, self.wrap, self.shape = gpu, wrap, board.shape
+        h, w = board.shape
+        data = np.ascontiguousarray(board, dtype=np.uint8)
+        self.buffers = []
+        try:
+            self.buffers = [gpu.buffer(data), gpu.buffer(size=data.nbytes)]
+            defines = {
+                "QUADS": str(w // 16),
+                "ROWS_ALL": str(h),
+                "ROWS": str(self.ROWS),
+                "WRAP": str(int(wrap)),
+            }
+            self.fx = gpu.effect(load_shader("life/compute_bytes.glsl"), defines=defines)
+            self.fx.bind_block("Src", self.buffers[0])
+            self.fx.bind_block("SrcWords", self.buffers[0])
+            self.fx.bind_block("Dst", self.buffers[1])
+        except BaseException:
+            self.release()
+            raise
+        self.groups = ((w // 16 + 63) // 64, (h + self.ROWS - 1) // self.ROWS)
+        self.current = 0
+
+    @property
+    def dram_bytes_per_cell(self) -> float:
+        return (
+            1.0 * (self.ROWS + 2) / self.ROWS + 1.0
+        )  # each row read once (+ halo rows), written once
+
+    @property
+    def onchip_bytes_per_cell(self) -> float:
+        return (16 + 8) / 16 * (self.ROWS + 2) / self.ROWS  # the quad and the two edge words
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            src, dst = self.current, 1 - self.current
+            self.fx.swap_block("Src", self.buffers[src])
+            self.fx.swap_block("SrcWords", self.buffers[src])
+            self.fx.swap_block("Dst", self.buffers[dst])
+            self.fx.dispatch(*self.groups)
+            self.current = dst
+
+    @property
+    def state(self) -> np.ndarray:
+        h, w = self.shape
+        return self.buffers[self.current].read(np.uint8)[: h * w].reshape(h, w) > 0
+
+    def _owned(self) -> tuple:
+        return (*self.buffers, getattr(self, "fx", None))
 
 
 def pack(board: np.ndarray) -> tuple[np.ndarray, int, int]:
@@ -150,66 +250,107 @@ def unpack(packed: np.ndarray, width: int) -> np.ndarray:
 
 
 class PackedLife(_GpuLife):
-    """32 cells per uint in a storage buffer, bit-sliced adders.
+    """32 cells per uint in a storage buffer, bit-sliced adders, several generations a dispatch.
 
-    Boards up to 32768 cells wide (1024 words) run several generations per dispatch in
-    shared memory (packed_multi4.glsl, four words an invocation, when the row has a multiple
-    of 4 words; else packed_multi.glsl); wider ones one generation per dispatch with a
-    sliding window of rows (packed.glsl).
+    Kernels, chosen by the renderer (or `kernel=`):
+    - "wave" (hardware GPUs): GENS generations in registers as each invocation walks down a
+      band of rows, neighbours by subgroup shuffle (packed_wave.glsl); the board crosses
+      device memory once per GENS generations.
+    - "multi" (llvmpipe): GENS generations on whole-row bands in shared memory
+      (packed_multi4.glsl, four words an invocation; packed_multi.glsl otherwise).
+    - "single": one generation a dispatch, a sliding window of rows (packed.glsl); also
+      for the remainder when a step count is not a multiple of GENS.
     """
 
     variant = "packed"
     sampling_calls = 0
+    KERNELS = ("wave", "multi", "single")
 
-    def __init__(
-        self,
-        gpu: Context,
-        state: np.ndarray,
-        wrap: bool = True,
-        *,
-        gens: int | None = None,
-        band: int | None = None,
-    ):
+    def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True, *,
+                 gens: int | None = None, band: int | None = None, kernel: str | None = None,
+                 bands: int | None = None, shuffle: bool | None = None):  # fmt: skip
         board = _board(state)
         self.gpu, self.wrap, self.shape = gpu, wrap, board.shape
         words_arr, self.words, tail = pack(board)
+        self.tail = tail
         flat = words_arr.reshape(-1)
         if flat.nbytes < 16:  # the driver reports a runtime-array block as at least 16 bytes
             flat = np.concatenate([flat, np.zeros(4 - len(flat), dtype=flat.dtype)])
-        self.buffers = [gpu.buffer(flat), gpu.buffer(size=flat.nbytes)]
-        self.gens, self.band = self._plan(gens, band)
-        if self.gens > 1:
-            defines = {"WORDS": str(self.words), "BAND": str(self.band), "GENS": str(self.gens)}
-            shader = "life/packed_multi.glsl"
-            if self.words % 4 == 0:  # four words per invocation: a third fewer shared loads
-                defines["QUADS"] = str(self.words // 4)
-                shader = "life/packed_multi4.glsl"
-            self.fx = gpu.effect(load_shader(shader), defines=defines)
-            self.fx.set({"rows": board.shape[0], "tail": tail, "wrap": int(wrap)})
-            self.groups = ((board.shape[0] + self.band - 1) // self.band, 1)
-            self.single = None
-        else:
-            self.fx = None
-        single = {"ROWS": "16", "GROUP_X": "32", "GROUP_Y": "2"}
-        self.single = gpu.effect(load_shader("life/packed.glsl"), defines=single)
-        self.single.set(
-            {"words": self.words, "rows": board.shape[0], "tail": tail, "wrap": int(wrap)}
-        )
-        self.single_groups = ((self.words + 31) // 32, (board.shape[0] + 31) // 32)
-        for fx in (self.fx, self.single):
-            if fx is not None:
-                fx.bind_block("Src", self.buffers[0])
-                fx.bind_block("Dst", self.buffers[1])
+        if kernel is not None and kernel not in self.KERNELS:
+            raise InputError(f"packed kernel {kernel!r}: use one of {', '.join(self.KERNELS)}")
+        self.buffers: list = []
+        self.fx = self.single = None
+        try:
+            self.buffers = [gpu.buffer(flat), gpu.buffer(size=flat.nbytes)]
+            self.kernel = kernel or ("multi" if gpu.caps.is_software else "wave")
+            if self.kernel == "wave" and wrap and tail != 32:
+                self.kernel = (
+                    "multi" if gpu.caps.is_software else "single"
+                )  # a partial last word wraps bit-wise
+            self.gens, self.band = 1, 0
+            if self.kernel == "wave":
+                self._wave(gens, band, bands, shuffle)
+            elif self.kernel == "multi":
+                self.gens, self.band = self._plan(gens, band)
+                if self.gens > 1:
+                    self._multi()
+                else:
+                    self.kernel = "single"
+            single = {"ROWS": "16", "GROUP_X": "32", "GROUP_Y": "2"}
+            self.single = gpu.effect(load_shader("life/packed.glsl"), defines=single)
+            self.single.set(
+                {"words": self.words, "rows": board.shape[0], "tail": tail, "wrap": int(wrap)}
+            )
+            self.single_groups = ((self.words + 31) // 32, (board.shape[0] + 31) // 32)
+            for fx in (self.fx, self.single):
+                if fx is not None:
+                    fx.bind_block("Src", self.buffers[0])
+                    fx.bind_block("Dst", self.buffers[1])
+        except BaseException:
+            self.release()
+            raise
         self.current = 0
+
+    def _wave(
+        self, gens: int | None, band: int | None, bands: int | None, shuffle: bool | None
+    ) -> None:
+        rows = self.shape[0]
+        self.gens = max(1, min(gens or 8, 31))
+        self.band = max(1, band or 128)
+        self.bands = max(1, bands or 2)
+        if shuffle is None:
+            ext = self.gpu.caps.extensions
+            shuffle = "nvidia" in self.gpu.caps.vendor.lower() and (
+                "GL_KHR_shader_subgroup" in ext or "GL_NV_shader_thread_shuffle" in ext
+            )
+        self.shuffle = shuffle
+        mask = (1 << self.tail) - 1 if self.tail < 32 else 0xFFFFFFFF
+        defines = {"WORDS": str(self.words), "ROWS": str(rows), "GENS": str(self.gens),
+                   "BAND": str(self.band), "BANDS": str(self.bands), "WRAP": str(int(self.wrap)),
+                   "TAILMASK": f"0x{mask:08X}u"}  # fmt: skip
+        if shuffle:
+            defines["USE_SHUFFLE"] = "1"
+        self.fx = self.gpu.effect(load_shader("life/packed_wave.glsl"), defines=defines)
+        strips = -(-self.words // 30)
+        bands = -(-rows // self.band)
+        self.groups = (strips, -(-bands // self.bands))
+
+    def _multi(self) -> None:
+        defines = {"WORDS": str(self.words), "BAND": str(self.band), "GENS": str(self.gens)}
+        shader = "life/packed_multi.glsl"
+        if self.words % 4 == 0:  # four words per invocation: a third fewer shared loads
+            defines["QUADS"] = str(self.words // 4)
+            shader = "life/packed_multi4.glsl"
+        self.fx = self.gpu.effect(load_shader(shader), defines=defines)
+        self.fx.set({"rows": self.shape[0], "tail": self.tail, "wrap": int(self.wrap)})
+        self.groups = ((self.shape[0] + self.band - 1) // self.band, 1)
 
     def _plan(self, gens: int | None, band: int | None) -> tuple[int, int]:
         """Generations per dispatch and band height that fit the shared memory and group size."""
-        caps = self.gpu.caps.limits
-        if gens is None and not self.gpu.caps.is_software:
-            return 1, 0  # dispatches are cheap on a GPU; blocking pays where each costs ~300 us
-        if self.words > min(1024, caps.get("GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS", 1024)):
+        caps = self.gpu.caps
+        if self.words > min(1024, caps.limit("GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS")):
             return 1, 0
-        shared = caps.get("GL_MAX_COMPUTE_SHARED_MEMORY_SIZE", 32768)
+        shared = caps.limit("GL_MAX_COMPUTE_SHARED_MEMORY_SIZE")
         max_h = shared // (2 * 4 * self.words)
         gens = gens or 16  # llvmpipe, 1024^2: 16 x 64 gave 3.4-4.9 G cells/s over runs
         band = band or 64
@@ -223,8 +364,27 @@ class PackedLife(_GpuLife):
 
     @property
     def reads_per_cell(self) -> float:
-        if self.gens > 1:
-            return 4 * (self.band + 2 * self.gens) / self.band / self.gens / 32
+        """Words a generation loads from device memory or shared memory, in bytes per cell."""
+        return self.onchip_bytes_per_cell
+
+    @property
+    def dram_bytes_per_cell(self) -> float:
+        """Device-memory bytes per cell per generation: the band with its halo read and the band
+        written once per dispatch, over the generations the dispatch advances."""
+        if self.kernel == "wave":
+            rows = (self.band + 2 * self.gens) / self.band * 32 / 30  # halo rows, edge lanes
+            return 4 * (rows + 1) / 32 / self.gens
+        if self.kernel == "multi":
+            return 4 * ((self.band + 2 * self.gens) / self.band + 1) / 32 / self.gens
+        return 4 * (18 / 16 + 1) / 32  # one generation: 18 rows read for 16 written
+
+    @property
+    def onchip_bytes_per_cell(self) -> float:
+        """Loads from shared memory, caches or other lanes, bytes per cell per generation."""
+        if self.kernel == "wave":
+            return 4 * 2 / 32 * (self.band + 2 * self.gens) / self.band  # two shuffled words a word
+        if self.kernel == "multi":
+            return 4 * 6 / 4 / 32 if self.words % 4 == 0 else 4 * 3 / 32  # shared loads
         return 3 * 4 * 18 / 16 / 32  # 3 words per row of a 16-row sliding window
 
     def _dispatch(self, fx, groups) -> None:  # noqa: ANN001
@@ -235,7 +395,7 @@ class PackedLife(_GpuLife):
         self.current = dst
 
     def step(self, n: int = 1) -> None:
-        if self.gens > 1:
+        if self.gens > 1 and self.fx is not None:
             for _ in range(n // self.gens):
                 self._dispatch(self.fx, self.groups)
             n %= self.gens

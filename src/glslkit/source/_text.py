@@ -41,35 +41,23 @@ def split_lines(text: str) -> list[str]:
     return lines
 
 
+_COMMENT = re.compile(r"//[^\n]*|/\*.*?(?:\*/|\Z)", re.S)
+
+
+def _blank(m: re.Match[str]) -> str:
+    text = m.group(0)
+    if text.startswith("//"):
+        return ""
+    # a block comment: its line breaks kept, one space where it ends (none if never closed)
+    return "\n" * text.count("\n") + (" " if text.endswith("*/") and len(text) >= 4 else "")
+
+
 def code_lines(lines: list[str]) -> list[str]:
     """The lines with // and /* */ comments replaced by one space each, so that directives and
     declarations inside comments are not read."""
-    out: list[str] = []
-    in_block = False
-    for line in lines:
-        result = []
-        i = 0
-        n = len(line)
-        while i < n:
-            if in_block:
-                end = line.find("*/", i)
-                if end < 0:
-                    i = n
-                else:
-                    in_block = False
-                    i = end + 2
-                    result.append(" ")
-                continue
-            if line.startswith("//", i):
-                break
-            if line.startswith("/*", i):
-                in_block = True
-                i += 2
-                continue
-            result.append(line[i])
-            i += 1
-        out.append("".join(result))
-    return out
+    if not lines:
+        return []
+    return _COMMENT.sub(_blank, "\n".join(lines)).split("\n")
 
 
 def block_comment_starts(lines: list[str]) -> list[bool]:
