@@ -203,11 +203,15 @@ def test_render_texture_and_animation(gpu, tmp_path, capsys):
         gif.seek(i)
         frames.append(np.asarray(gif.convert("RGB")))
     assert not np.array_equal(frames[0], frames[1])  # time advanced
-    assert (
-        main(["render", plasma, "--frames", "8", "--size", "34x22", "-o", str(tmp_path / "p.mp4")])
-        == 0
-    )
-    assert (tmp_path / "p.mp4").stat().st_size > 500
+    from glslkit.images import video_available
+
+    if video_available():  # imageio-ffmpeg is an optional extra
+        assert (
+            main(["render", plasma, "--frames", "8", "--size", "34x22", "-o", str(tmp_path / "p.mp4")])
+            == 0
+        )
+        assert (tmp_path / "p.mp4").stat().st_size > 500
+
     assert main(["render", plasma, "--frames", "3", "-o", str(tmp_path / "p.png")]) == 2
 
 
