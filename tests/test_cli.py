@@ -207,7 +207,18 @@ def test_render_texture_and_animation(gpu, tmp_path, capsys):
 
     if video_available():  # imageio-ffmpeg is an optional extra
         assert (
-            main(["render", plasma, "--frames", "8", "--size", "34x22", "-o", str(tmp_path / "p.mp4")])
+            main(
+                [
+                    "render",
+                    plasma,
+                    "--frames",
+                    "8",
+                    "--size",
+                    "34x22",
+                    "-o",
+                    str(tmp_path / "p.mp4"),
+                ]
+            )
             == 0
         )
         assert (tmp_path / "p.mp4").stat().st_size > 500

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from .. import life
+from ..errors import GlslkitError
 from ..gpu import Context
 
 TITLE = "Game of Life: fetch / gather / compute / packed vs numpy (np.roll), cells per second"
@@ -88,28 +89,33 @@ def run(gpu: Context, size: int = 1024, steps: int = 64, variants: tuple[str, ..
     bw = measure(gpu)
     reference = life.advance(board, steps) if check else None
     rows = []
-    for v in names:
-        if v == "numpy" and size > 4096:
-            row = time_variant(gpu, v, board[:4096, :4096], min_seconds=0.5)  # same rate per cell
-            row["note"] = (
-                "timed on a 4096^2 corner (np.roll's rate per cell does not depend on size)"
-            )
-        else:
-            row = time_variant(gpu, v, board)
-        if check and v != "numpy":
-            row["identical"] = check_variant(gpu, v, board, steps, reference)
-        rows.append(row)
-    for options in packed:
-        row = time_variant(gpu, "packed", board, options=options)
-        if check:
-            row["identical"] = check_variant(gpu, "packed", board, steps, reference, options)
+    jobs = [(v, None) for v in names] + [("packed", options) for options in packed]
+    for v, options in jobs:
+        try:
+            if v == "numpy" and size > 4096:
+                row = time_variant(
+                    gpu, v, board[:4096, :4096], min_seconds=0.5
+                )  # same rate per cell
+                row["note"] = (
+                    "timed on a 4096^2 corner (np.roll's rate per cell does not depend on size)"
+                )
+            else:
+                row = time_variant(gpu, v, board, options=options)
+            if check and v != "numpy":
+                row["identical"] = check_variant(gpu, v, board, steps, reference, options)
+        except GlslkitError as exc:  # one variant the driver refuses does not end the run
+            row = {"variant": v, "error": str(exc).splitlines()[-1], "cells_per_s": 0.0,
+                   "dram_bytes_per_cell": 0.0, "onchip_bytes_per_cell": 0.0, "sampling_calls": 0,
+                   "options": options or {}}  # fmt: skip
         rows.append(row)
     base = next((r["cells_per_s"] for r in rows if r["variant"] == "numpy"), None)
     for r in rows:
-        r["ratio_to_numpy"] = r["cells_per_s"] / base if base else None
+        r["ratio_to_numpy"] = r["cells_per_s"] / base if base and r["cells_per_s"] else None
         r["dram_bytes_per_s"] = r["cells_per_s"] * r["dram_bytes_per_cell"]
         r["bandwidth_fraction"] = (
-            r["dram_bytes_per_s"] / bw["bytes_per_s"] if r["variant"] != "numpy" else None
+            r["dram_bytes_per_s"] / bw["bytes_per_s"]
+            if r["variant"] != "numpy" and r["cells_per_s"]
+            else None
         )
     lecture = {"bytes_per_cell": 72, "fps": 30, "gb_per_s": size * size * 72 * 30 / 1e9}
     return {"benchmark": "life", "renderer": gpu.caps.renderer, "size": size, "steps": steps, "rows": rows,
@@ -134,6 +140,8 @@ def table(result: dict[str, Any]) -> list[str]:
             f"{r['dram_bytes_per_cell']:>11.4f} {r['onchip_bytes_per_cell']:>14.3f} "
             f"{r['dram_bytes_per_s'] / 1e9:>9.1f} {frac:>14} {same:>9}"
         )
+        if r.get("error"):
+            lines.append(f"{'':<26} failed: {r['error']}")
         if r.get("kernel"):
             lines.append(f"{'':<26} kernel: {r['kernel']}")
         if r.get("note"):

@@ -156,6 +156,16 @@ def named_path(text: str) -> tuple[str, str]:
     return name.strip(), path.strip()
 
 
+def channel(text: str) -> tuple[str, str]:
+    """N=PATH with N in 0..3 (--channel 0=noise.png)."""
+    n, sep, path = text.partition("=")
+    if not sep or n.strip() not in ("0", "1", "2", "3") or not path.strip():
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: write N=IMAGE with N 0..3, e.g. --channel 0=noise.png"
+        )
+    return n.strip(), path.strip()
+
+
 def file_stage(text: str) -> tuple[str, str]:
     """FILE=STAGE or FILE:STAGE (--stage shader.glsl=tesc)."""
     from ..source import STAGE_WORDS

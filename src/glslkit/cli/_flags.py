@@ -95,7 +95,7 @@ def draw(p: argparse.ArgumentParser) -> None:
                    help="multisample anti-aliasing with N samples, resolved before saving")  # fmt: skip
     p.add_argument("--shadertoy", action="store_true",
                    help="treat a fragment file as Shadertoy code even without mainImage() detection")  # fmt: skip
-    p.add_argument("--channel", type=_args.named_path, action="append", default=[], metavar="N=IMAGE",
+    p.add_argument("--channel", type=_args.channel, action="append", default=[], metavar="N=IMAGE",
                    help="Shadertoy: bind an image (or .npy) to iChannelN")  # fmt: skip
 
 

@@ -87,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def table(b) -> list[str]:  # noqa: ANN001 - BlockLayout
-    quals = " ".join(sorted(b.decl.memory))
+    quals = ", ".join(sorted(b.decl.memory))
     inst = (
         f" {b.decl.instance}{''.join(f'[{d}]' for d in b.decl.instance_dims)}"
         if b.decl.instance

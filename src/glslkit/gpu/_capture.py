@@ -169,7 +169,8 @@ def capture(
     fx = plan.effect
     if fx is not effect:
         effect._share_state(fx)
-    plan.check()
+    plan.check(rasterized=False)
+
     inputs = plan.inputs(camera, time=time, frame=frame)
     if plan.conventions:
         plan._apply_overlay(fx, inputs)

@@ -66,6 +66,8 @@ _SIGNATURES: dict[str, tuple[object, list[object]]] = {
     "glTexParameterf": (None, [_u, _u, ctypes.c_float]),
     "glDisable": (None, [_u]),
     "glClear": (None, [_u]),
+    "glUniformBlockBinding": (None, [_u, _u, _u]),
+    "glShaderStorageBlockBinding": (None, [_u, _u, _u]),
 }
 
 

@@ -41,6 +41,7 @@ class DriverBlock:
     size: int
     binding: int
     members: dict[str, DriverMember]
+    index: int = 0  # the block's index in its interface (for glUniformBlockBinding)
 
 
 def _name(gl: GL, prog: int, iface: int, index: int) -> str:
@@ -76,7 +77,8 @@ def driver_blocks(gl: GL, prog: int) -> dict[str, DriverBlock]:
                 gl, prog, block_iface, i, [GL_BUFFER_DATA_SIZE, GL_BUFFER_BINDING]
             )
             names.append(name)
-            out[name] = DriverBlock(kind, name, size, binding, {})
+            out[name] = DriverBlock(kind, name, size, binding, {}, i)
+
         props = [
             GL_TYPE,
             GL_ARRAY_SIZE,
@@ -185,7 +187,7 @@ def verify_layouts(context: Any, text: str, path: str = "<string>", *, std: str 
     import re
 
     from ..layout import block_layouts, parse_declarations
-    from ..source import read_declarations, split_lines
+    from ..source import split_lines
     from ..source._stage import INJECTED, EffectSource, StageSource
     from ._program import Effect
 
@@ -213,8 +215,7 @@ def verify_layouts(context: Any, text: str, path: str = "<string>", *, std: str 
     uses = " ".join(_probe_use(b) for b in layouts)
     tail = []
     if compute:
-        if not read_declarations(text, path).layout_in("local_size_x"):
-            tail.append("layout(local_size_x = 1) in;")
+        tail.append("layout(local_size_x = 1) in;")
         tail.append(f"void main() {{ float k = 0.0; {uses} }}")
     else:
         tail.append(f"void main() {{ float k = 0.0; {uses} gl_Position = vec4(k); }}")

@@ -235,12 +235,16 @@ class DrawPlan:
             )
 
     # -- drawing ----------------------------------------------------------------
-    def check(self) -> None:
-        """Every uniform without a convention or a default has a value."""
+    def check(self, *, rasterized: bool = True) -> None:
+        """Every uniform without a convention or a default has a value (for a capture, which
+        discards the rasterizer, only those the vertex-processing stages read)."""
         fx = self.user
-        if self._checked == fx.keys_version:
+        if rasterized and self._checked == fx.keys_version:
             return
         missing = [n for n in self.required if n not in fx.values]
+        if not rasterized:
+            missing = [n for n in missing if fx.uniform_stages(n) != {"fragment"}]
+
         if missing:
             infos = [fx.uniforms[n] for n in missing]
             listed = ", ".join(f"{u.type.name} {u.name}" for u in infos)
@@ -252,7 +256,8 @@ class DrawPlan:
                 f"(--bind {first}=mvp|model|time|...), or a default in the shader "
                 "(uniform float x = 1.0;)"
             )
-        self._checked = fx.keys_version
+        if rasterized:
+            self._checked = fx.keys_version
 
     def inputs(self, camera: OrbitCamera | None = None, *, time: float = 0.0, frame: int = 0,
                fps: float = 30.0, mouse: Sequence[float] = (0, 0, 0, 0),

@@ -75,6 +75,7 @@ class Effect(Resource):
         )
         self.varyings = tuple(varyings)
         self.program = self._link(fragment_outputs)
+        self._driver_blocks: dict[str, DriverBlock] | None = None
         try:
             self._introspect()
         except BaseException:
@@ -89,7 +90,6 @@ class Effect(Resource):
         self.bindings: dict[str, str] = {}  # uniform or member name -> convention role (--bind)
         self._warned: set[str] = set()
         self._twins: dict[tuple, Effect] = {}
-        self._driver_blocks: dict[str, DriverBlock] | None = None
         self._layouts: dict[str, BlockLayout] = {}
         self._overlay: dict[str, object] = {}  # uniform -> the overlay bytes it holds now
         self._auto: dict[str, Any] = {}  # block -> the buffer glslkit made for it
@@ -161,6 +161,8 @@ class Effect(Resource):
                 )
             elif isinstance(member, moderngl.UniformBlock | moderngl.StorageBlock):
                 self.blocks[name] = member
+        if self.blocks:  # moderngl lists an array of blocks once; the driver names each element
+            self.blocks = dict(self.driver_blocks())
         self._setters: dict[str, Callable[[Any], None]] = {}
         self.units: dict[str, int] = {}
         self._assign_units()
@@ -223,7 +225,13 @@ class Effect(Resource):
             out.update({n: u.glsl_type for n, u in d.uniforms.items()})
         return out
 
+    def uniform_stages(self, name: str) -> set[Stage]:
+        """The stages that declare uniform `name` (struct members by their struct's name)."""
+        base = re.split(r"[.\[]", name, maxsplit=1)[0]
+        return {s for s, d in self.declarations.items() if base in d.uniforms}
+
     def has_initializer(self, name: str) -> bool:
+
         return any(
             name in d.uniforms and d.uniforms[name].has_initializer
             for d in self.declarations.values()
@@ -459,7 +467,12 @@ class Effect(Resource):
             if n != key and self.driver_blocks()[n].kind == info.kind
         }
         binding = self.context.binding_for(info.kind, key, explicit.get((info.kind, key)), taken)
-        self.blocks[key].binding = binding
+        gl = self.context.gl
+        if info.kind == "uniform":
+            gl.glUniformBlockBinding(self.program.glo, info.index, binding)
+        else:
+            gl.glShaderStorageBlockBinding(self.program.glo, info.index, binding)
+
         self.bound_blocks[key] = (buffer, binding)
         self._epoch += 1
 
