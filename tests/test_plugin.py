@@ -68,8 +68,30 @@ def test_leak(gl):
     gl.target((8, 8))
 """
     result = _run(pytester, body)
-    result.assert_outcomes(passed=1, errors=1)
+    result.assert_outcomes(failed=1)  # one failure, not a pass and a teardown error
     assert "leaked 1 glslkit object(s): Target '8x8'" in result.stdout.str()
+
+
+def test_leaks_of_a_second_context_and_of_raw_moderngl_objects_fail(pytester):
+    body = """
+import glslkit as gk
+
+def test_second_context(gl):
+    other = gk.Context()
+    other.target((4, 4))
+
+def test_raw_moderngl(gl):
+    gl.mgl.buffer(reserve=64)
+
+def test_raw_released_is_fine(gl):
+    buf = gl.mgl.buffer(reserve=64)
+    buf.release()
+"""
+    result = _run(pytester, body)
+    result.assert_outcomes(failed=2, passed=1)
+    out = result.stdout.str()
+    assert "Target '4x4'" in out and "left 1 Context(s) open" in out
+    assert "1 moderngl object(s) unreleased: buffer" in out
 
 
 def test_a_gl_error_fails_the_test(pytester):
@@ -78,7 +100,7 @@ def test_error(gl):
     gl.gl.glEnable(0x1234)  # GL_INVALID_ENUM
 """
     result = _run(pytester, body)
-    result.assert_outcomes(passed=1, errors=1)
+    result.assert_outcomes(failed=1)
     assert "left a GL error: GL_INVALID_ENUM" in result.stdout.str()
 
 

@@ -84,7 +84,9 @@ def run(gpu: Context, size: int = 1024, steps: int = 64, variants: tuple[str, ..
     `steps` generations compared with numpy's."""
     from ._bandwidth import measure
 
+    life.check_size((size, size), 4.0, gpu)  # the board, numpy's reference and a readback
     board = life.soup((size, size), seed=1)
+
     names = list(variants or life.VARIANTS)
     bw = measure(gpu)
     reference = life.advance(board, steps) if check else None

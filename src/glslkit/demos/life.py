@@ -8,17 +8,24 @@ import numpy as np
 
 from .. import life
 from ..gpu import Context
-from ..images import save_gif, save_png, save_video, video_available
+from ..images import Animation, save_png, video_available
 from ._common import outdir
 
 TITLE = "Game of Life: any variant (default packed), a soup or an RLE pattern; PNG and GIF"
 CHECK = "compare"
+MAX_FRAMES = 40
 
 
-def board_for(pattern: str | None, size: int, seed: int = 7) -> np.ndarray:
+def board_for(pattern: str | None, size: int, seed: int = 7, steps: int = 0) -> np.ndarray:
+    """A soup of `size` cells a side, or the pattern centred on a board with room to grow for
+    `steps` generations (the frame then shows the pattern, not a vast empty board)."""
     if pattern in (None, "soup"):
         return life.soup((size, size), seed=seed)
-    return life.place(life.load_pattern(pattern), (size, size))
+    cells = life.load_pattern(pattern)
+    h, w = cells.shape
+    room = max(8, steps // 2 + 8)  # gliders travel a cell every 4 generations
+    side = max(32, h + 2 * room, w + 2 * room) if steps else max(size, h + 4, w + 4)
+    return life.place(cells, (side, side))
 
 
 def picture(board: np.ndarray, scale: int) -> np.ndarray:
@@ -28,24 +35,41 @@ def picture(board: np.ndarray, scale: int) -> np.ndarray:
     return np.repeat(np.repeat(img, scale, axis=0), scale, axis=1)
 
 
+def frame_steps(steps: int, frames: int = MAX_FRAMES) -> list[int]:
+    """Generations to show: 0, then evenly spaced up to exactly `steps` (the last is `steps`)."""
+    count = min(steps, frames)
+    return sorted({0, *(round(steps * k / count) for k in range(1, count + 1))})
+
+
 def run(gpu: Context, out: Path, size: int = 512, steps: int = 128, variant: str = "packed",
         pattern: str | None = None) -> list[Path]:  # fmt: skip
     out = outdir(out)
     cells = max(32, size // 2)
-    board = board_for(pattern, cells)
-    scale = max(1, size // cells)
-    frames = []
-    every = max(1, steps // 32)
-    with life.make(variant, gpu, board) as sim:
-        frames.append(picture(sim.state, scale))
-        for _ in range(steps // every):
-            sim.step(every)
-            frames.append(picture(sim.state, scale))
-        final = sim.state
-    written = [
-        save_png(picture(final, scale), out / "life.png"),
-        save_gif(frames, out / "life.gif", fps=12),
-    ]
-    if video_available():
-        written.append(save_video(frames, out / "life.mp4", fps=12))
-    return written
+    if pattern not in (None, "soup"):
+        cells = board_for(pattern, cells, steps=steps).shape[0]
+    life.check_size((cells, cells), 3.0, gpu)
+    board = board_for(pattern, cells, steps=steps)
+    scale = max(1, size // board.shape[0])
+    gif = Animation(out / "life.gif", 12)
+    mp4 = Animation(out / "life.mp4", 12) if video_available() else None
+    try:
+        with life.make(variant, gpu, board) as sim:
+            done = 0
+            for target in frame_steps(steps):
+                sim.step(target - done)
+                done = target
+                frame = picture(sim.state, scale)
+                for anim in (gif, mp4):
+                    if anim is not None:
+                        anim.add(frame)
+            final = sim.state
+        gif.close()
+        if mp4 is not None:
+            mp4.close()
+    except BaseException:
+        gif.abort()
+        if mp4 is not None:
+            mp4.abort()
+        raise
+    written = [save_png(picture(final, scale), out / "life.png"), out / "life.gif"]
+    return written + ([out / "life.mp4"] if mp4 is not None else [])

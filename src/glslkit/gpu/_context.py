@@ -606,14 +606,10 @@ def _hashable(value: Any) -> Any:
 def available_memory(ctx: Context) -> int | None:
     """Bytes an allocation may take: free RAM on a software renderer, GPU memory otherwise."""
     if ctx.caps.is_software:
-        try:
-            with open("/proc/meminfo") as f:
-                for line in f:
-                    if line.startswith("MemAvailable:"):
-                        return int(line.split()[1]) * 1024
-        except OSError:
-            return None
-        return None
+        from .._memory import available_host_memory
+
+        return available_host_memory()
+
     if "GL_NVX_gpu_memory_info" in ctx.caps.extensions:
         kb = ctx.gl.get_int(0x9049)  # GL_GPU_MEMORY_INFO_CURRENT_AVAILABLE_VIDMEM_NVX
         ctx.gl.glGetError()

@@ -77,6 +77,7 @@ class Effect(Resource):
         self.program = self._link(fragment_outputs)
         self._driver_blocks: dict[str, DriverBlock] | None = None
         try:
+            self._lint()
             self._introspect()
         except BaseException:
             self.program.release()
@@ -145,7 +146,17 @@ class Effect(Resource):
         found = parse_link_log(log, self.source.stages, self.declarations)
         return ShaderError(f"{self.source.name}: linking failed", found)
 
+    def _lint(self) -> None:
+        """What the driver accepts but cannot run: an endless loop (see source._lint)."""
+        from ..source._lint import endless_loops
+
+        found = [d for st in self.source.stages.values() for d in endless_loops(st)]
+        if found:
+            where = ", ".join(dict.fromkeys(d.path for d in found if d.path)) or self.source.name
+            raise ShaderError(f"{where}: {len(found)} endless loop{'s' * (len(found) > 1)}", found)
+
     def _introspect(self) -> None:
+
         self.uniforms: dict[str, UniformInfo] = {}
         self.attributes: dict[str, AttributeInfo] = {}
         self.blocks: dict[str, Any] = {}

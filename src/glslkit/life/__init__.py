@@ -26,6 +26,20 @@ VARIANTS: dict[str, type] = {
 }
 
 
+def check_size(shape: tuple[int, int], bytes_per_cell: float = 2.0, gpu: Any = None) -> None:
+    """Refuse a board that cannot fit before anything is allocated: host memory for its
+    numpy arrays (about `bytes_per_cell` each cell), the GPU's texture size for the texture
+    variants."""
+    from .._memory import check_host
+
+    h, w = (int(shape[0]), int(shape[1]))
+    if h < 1 or w < 1:
+        raise InputError(f"a {h}x{w} board: both sides must be at least 1")
+    check_host(int(h * w * bytes_per_cell), f"a {w}x{h} Life board")
+    if gpu is not None:
+        gpu.check_memory(int(h * w * 2), f"a {w}x{h} Life board on the GPU")
+
+
 def make(variant: str, gpu: Any, state: np.ndarray, wrap: bool = True) -> Any:
     """A simulator of `variant` over `state`; `wrap=False` keeps a dead border."""
     if variant not in VARIANTS:
@@ -37,6 +51,7 @@ __all__ = [
     "PATTERNS",
     "VARIANTS",
     "advance",
+    "check_size",
     "ComputeLife",
     "FetchLife",
     "Gather4Life",

@@ -7,6 +7,7 @@ Set GLSLKIT_BLESS=1 (or pass --glslkit-bless to pytest) to (re)write the goldens
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 from pathlib import Path
@@ -53,10 +54,14 @@ def assert_image_close(
             json.dumps({"renderer": renderer, "version": version}, indent=1) + "\n"
         )
         return
+    where = Path(output_dir) if output_dir else golden.parent / "_failures"
+    stem = golden.stem
     if not golden.exists():
+        where.mkdir(parents=True, exist_ok=True)
+        save_png(actual, where / f"{stem}.actual.png")
         raise ImageMismatch(
-            f"no golden image {golden}; review the output, then create it with "
-            f"{BLESS_ENV}=1 pytest ... (or pytest --glslkit-bless)"
+            f"no golden image {golden}; the picture to review is {where / (stem + '.actual.png')}. "
+            f"If it is right, create the golden with {BLESS_ENV}=1 pytest ... (or pytest --glslkit-bless)"
         )
     meta = json.loads(_sidecar(golden).read_text()) if _sidecar(golden).exists() else {}
     tol_diff, tol_frac = max_channel_diff, max_bad_fraction
@@ -73,10 +78,10 @@ def assert_image_close(
     bad = diff > tol_diff
     fraction = float(bad.mean())
     if fraction <= tol_frac:
+        _clean(where, stem)
         return
-    where = Path(output_dir) if output_dir else golden.parent / "_failures"
     where.mkdir(parents=True, exist_ok=True)
-    stem = golden.stem
+
     save_png(actual, where / f"{stem}.actual.png")
     save_png(expected, where / f"{stem}.golden.png")
     save_png(np.clip(diff * 8, 0, 255).astype(np.uint8), where / f"{stem}.diff.png")
@@ -86,3 +91,11 @@ def assert_image_close(
         f"(allowed {tol_frac:.2%}){other}; worst {int(diff.max())} at x={x}, y={y}. "
         f"Wrote {stem}.actual.png, .golden.png and .diff.png to {where}"
     )
+
+
+def _clean(where: Path, stem: str) -> None:
+    """A test that passes again leaves no stale failure pictures (nor an empty _failures/)."""
+    for suffix in (".actual.png", ".golden.png", ".diff.png"):
+        (where / f"{stem}{suffix}").unlink(missing_ok=True)
+    with contextlib.suppress(OSError):
+        where.rmdir()  # only if empty

@@ -83,28 +83,119 @@ def _glslkit_session(request: pytest.FixtureRequest):  # noqa: ANN202
     yield ctx
 
 
-@pytest.fixture
-def gl(_glslkit_session):  # noqa: ANN001, ANN201
-    """A real headless GL 4 context. The test fails if it leaves a GL error or a live object."""
-    ctx = _glslkit_session
-    ctx.activate()
-    stale = ctx.gl_error()
-    before = {id(obj) for _, _, obj in ctx.owned()}
-    yield ctx
+_RAW = ("buffer", "texture", "texture_array", "texture3d", "texture_cube", "depth_texture",
+        "framebuffer", "simple_framebuffer", "renderbuffer", "depth_renderbuffer", "program",
+        "compute_shader", "vertex_array", "simple_vertex_array", "query", "sampler")  # fmt: skip
+
+
+def _watch_raw(ctx) -> list:  # noqa: ANN001
+    """Track moderngl objects a test makes directly on the context (not through glslkit)."""
+    import sys
+
+    made: list = []  # strong references: a dropped, unreleased object still holds GL memory
+    mgl = ctx.mgl
+    if getattr(mgl, "_glslkit_watched", None) is not None:
+        return mgl._glslkit_watched
+    for name in _RAW:
+        original = getattr(mgl, name, None)
+        if original is None:
+            continue
+
+        def wrapper(*args, _original=original, _name=name, **kwargs):  # noqa: ANN002, ANN003, ANN202
+            obj = _original(*args, **kwargs)
+            caller = sys._getframe(1).f_globals.get("__name__", "")
+            if not caller.startswith("glslkit.") and not caller.startswith("moderngl"):
+                made.append((_name, obj))
+            return obj
+
+        setattr(mgl, name, wrapper)
+    mgl._glslkit_watched = made
+    return made
+
+
+def _snapshot(ctx) -> dict:  # noqa: ANN001
+    from ..gpu import Context
+
+    return {
+        "objects": {id(o) for c in Context._live for _, _, o in c.owned()},
+        "raw": len(_watch_raw(ctx)),
+        "contexts": set(map(id, Context._live)),
+    }
+
+
+def _problems(ctx, before: dict, *, release: bool) -> list[str]:  # noqa: ANN001
+    """GL errors, and glslkit objects (in any context) and raw moderngl objects the test left."""
+    from ..gpu import Context
+
+    out = []
     ctx.activate()
     err = ctx.gl_error()
-    leaked = [(kind, label, obj) for kind, label, obj in ctx.owned() if id(obj) not in before]
-    for _, _, obj in leaked:
-        obj.release()
-    problems = []
-    if stale:
-        problems.append(f"a GL error was pending before the test: {stale}")
+    if before.get("stale"):
+        out.append(f"a GL error was pending before the test: {before['stale']}")
     if err:
-        problems.append(f"the test left a GL error: {err}")
+        out.append(f"the test left a GL error: {err}")
+    leaked = [(kind, label, obj) for c in Context._live for kind, label, obj in c.owned()
+              if id(obj) not in before["objects"]]  # fmt: skip
     if leaked:
         listed = ", ".join(f"{kind} '{label}'" for kind, label, _ in leaked)
-        problems.append(
+        out.append(
             f"the test leaked {len(leaked)} glslkit object(s): {listed} (release them or use `with`)"
         )
-    if problems:
+    new_contexts = [c for c in Context._live if id(c) not in before["contexts"]]
+    if new_contexts:
+        out.append(
+            f"the test left {len(new_contexts)} Context(s) open (release them or use `with`)"
+        )
+    raw = _watch_raw(ctx)[before["raw"] :]
+    alive = [(name, obj) for name, obj in raw if type(obj.mglo).__name__ != "InvalidObject"]
+    if alive:
+        out.append(f"the test left {len(alive)} moderngl object(s) unreleased: "
+                   f"{', '.join(sorted({n for n, _ in alive}))}")  # fmt: skip
+    if release:
+        for _, _, obj in leaked:
+            obj.release()
+        for c in new_contexts:
+            c.release()
+        for _, obj in alive:
+            obj.release()
+        del raw[:]
+    return out
+
+
+@pytest.fixture
+def gl(_glslkit_session, request: pytest.FixtureRequest):  # noqa: ANN001, ANN201
+    """A real headless GL 4 context. The test fails if it leaves a GL error or an object it
+    made (a glslkit object in any context, a Context, or a raw moderngl object) unreleased."""
+    ctx = _glslkit_session
+    ctx.activate()
+    before = _snapshot(ctx) | {"stale": ctx.gl_error()}
+    request.node.stash[_SETUP] = before
+    yield ctx
+    # the check ran at the end of the test (one failure, not a pass and an error); here the
+    # leftovers are released quietly, and a leak made by another fixture's teardown is caught
+    problems = _problems(ctx, before, release=True)
+    if problems and not request.node.stash.get(_REPORTED, False):
         pytest.fail("; ".join(problems), pytrace=False)
+
+
+_REPORTED = pytest.StashKey[bool]()
+
+
+_SETUP = pytest.StashKey[dict]()
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_call(item: pytest.Item):  # noqa: ANN201
+    """The leak check at the end of the test body: objects other fixtures made in their setup
+    (and release in their teardown) are in the snapshot taken just before the body ran."""
+    ctx = _PROBE.get("ctx")
+    uses_gl = _SETUP in item.stash and ctx is not None and not isinstance(ctx, Exception)
+    before = _snapshot(ctx) | {"stale": item.stash[_SETUP].get("stale")} if uses_gl else None
+    outcome = yield
+    if before is None or outcome.excinfo is not None:
+        return
+    problems = _problems(ctx, before, release=False)
+
+    if problems:
+        item.stash[_REPORTED] = True
+        outcome.force_exception(pytest.fail.Exception("; ".join(problems), pytrace=False))
