@@ -26,11 +26,11 @@ def size(text: str) -> tuple[int, int]:
 
 
 def side(text: str) -> int:
-    """N, or NxN: one side of a square."""
-    w, h = size(text)
-    if w != h:
-        raise argparse.ArgumentTypeError(f"{text!r}: this takes a square, N or NxN")
-    return w
+    """N, or NxN: one side of a square (no cap here: what fits is checked against memory)."""
+    m = re.fullmatch(r"\s*(\d+)\s*(?:[xX]\s*(\d+))?\s*", text)
+    if not m or int(m.group(1)) < 1 or (m.group(2) and m.group(2) != m.group(1)):
+        raise argparse.ArgumentTypeError(f"{text!r}: this takes a square side, N or NxN")
+    return int(m.group(1))
 
 
 def _number(text: str) -> float | int:

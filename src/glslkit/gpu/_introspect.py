@@ -171,7 +171,9 @@ def _declare(decls: Any, layout: Any, std: str) -> str:
         dims = "".join(f"[{x}]" if x is not None else "[]" for x in m.dims)
         return f"{lay}{m.type_name} {m.name}{dims};"
 
-    quals = [std] + (["row_major"] if d.row_major else [])
+    quals = (
+        [std] + (["row_major"] if d.row_major else []) + ([f"align = {d.align}"] if d.align else [])
+    )
     memory = " ".join(sorted(d.memory))
     inst = ""
     if d.instance:

@@ -141,4 +141,13 @@ def place(
 
 
 def soup(shape: tuple[int, int], seed: int = 0, density: float = 0.35) -> np.ndarray:
-    return np.random.default_rng(seed).random(shape) < density
+    """A random board, each cell alive with probability `density` (in steps of 1/256);
+    made a band of rows at a time, so it needs little more memory than the board."""
+    rng = np.random.default_rng(seed)
+    h, w = (int(shape[0]), int(shape[1]))
+    out = np.empty((h, w), dtype=bool)
+    level = round(density * 256)
+    band = max(1, (1 << 24) // max(w, 1))
+    for y in range(0, h, band):
+        out[y : y + band] = rng.integers(0, 256, size=(min(band, h - y), w), dtype=np.uint8) < level
+    return out
