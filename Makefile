@@ -3,8 +3,9 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
+FUZZ_SECONDS ?= 60
 
-.PHONY: demo test lint bench setup driver clean
+.PHONY: demo test lint bench setup driver fuzz gpu-suite docs clean
 
 demo: $(STAMP) driver
 	$(PY) -m glslkit demo -o out
@@ -14,8 +15,8 @@ test: $(STAMP) driver
 	GLSLKIT_REQUIRE_GL=1 $(PY) -m pytest -q
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check src tests examples
-	$(VENV)/bin/ruff format --check src tests examples
+	$(VENV)/bin/ruff check src tests examples tools
+	$(VENV)/bin/ruff format --check src tests examples tools
 
 bench: $(STAMP) driver
 	$(PY) -m glslkit bench
@@ -24,6 +25,17 @@ setup: $(STAMP) driver
 
 driver:
 	@bash tools/ensure-driver.sh
+
+# Coverage-guided fuzzing of everything that reads user input (atheris), FUZZ_SECONDS each;
+# the bounded property tests of the same code run in `make test`.
+fuzz: $(STAMP)
+	$(PY) -m pip install -q atheris
+	cd tools/fuzz && for h in fuzz_*.py; do echo "== $$h"; \
+	  ../../$(PY) $$h -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=4096 || exit 1; done
+
+# The whole suite on the NVIDIA device machine: see tools/gpu-suite.sh (run it there).
+gpu-suite:
+	bash tools/gpu-suite.sh
 
 $(STAMP): pyproject.toml
 	@bash tools/ensure-driver.sh

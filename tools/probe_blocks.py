@@ -25,6 +25,17 @@ with gk.Context() as gpu:
             d = fx.driver_blocks()["B"]
         ours = {lf.name: lf for lf in block_layouts(case)[0].leaves(every_element=True)}
         got = {n: (m.offset, m.array_stride, m.matrix_stride) for n, m in d.members.items()}
-        mine = {n: (lf.offset, lf.array_stride, lf.matrix_stride) for n, lf in ours.items() if n in got}
+        mine = {
+            n: (lf.offset, lf.array_stride, lf.matrix_stride) for n, lf in ours.items() if n in got
+        }
         flag = "ok " if got == mine else "DIFF"
-        print(flag, case, "\n     driver", d.size, got, "\n     glslkit", block_layouts(case)[0].size, mine)
+        print(
+            flag,
+            case,
+            "\n     driver",
+            d.size,
+            got,
+            "\n     glslkit",
+            block_layouts(case)[0].size,
+            mine,
+        )

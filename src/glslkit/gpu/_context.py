@@ -212,7 +212,7 @@ class Context:
             raise _driver_error("context creation failed on every device", found, tried)
         if tried:
             self.notes.append("fell back after: " + "; ".join(tried))
-        self.gl = GL()
+        self.gl = _shared_gl()
         self._objects: dict[int, tuple[str, str, Any, bool]] = {}
         self._bindings: dict[tuple[str, str], int] = {}  # (kind, block name) -> binding point
         self._counter = 0
@@ -595,6 +595,17 @@ class Context:
 
     def __exit__(self, *exc: object) -> None:
         self.release()
+
+
+_GL: list[GL] = []
+
+
+def _shared_gl() -> GL:
+    """One table of GL entry points for the process: with GLVND they dispatch to whichever
+    context is current, so every Context shares it."""
+    if not _GL:
+        _GL.append(GL())
+    return _GL[0]
 
 
 def _hashable(value: Any) -> Any:

@@ -80,7 +80,20 @@ def find(name: str) -> str | None:
 
 
 def probe() -> EglProbe:
-    """Find libEGL and list its devices; never raises."""
+    """Find libEGL and list its devices; never raises. Asked once a process (devices do not
+    come and go under a running program, and each enumeration costs milliseconds and memory)."""
+    if _PROBED:
+        return _PROBED[0]
+    found = _probe()
+    if found.devices:
+        _PROBED.append(found)
+    return found
+
+
+_PROBED: list[EglProbe] = []
+
+
+def _probe() -> EglProbe:
     lib = find("EGL")
     gl = find("GL")
     files = vendor_files()

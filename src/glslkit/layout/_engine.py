@@ -326,7 +326,18 @@ def layout_block(decls: Declarations, block: BlockDecl, std: str | None = None) 
     # rounded up to 16 in both layouts; NVIDIA 580 agrees for std140 and reports a std430
     # block ending in a vec2[] at 24 where Mesa says 32.
     end = max((f.offset + f.content for f in fields), default=0)
+    if end > MAX_BLOCK_BYTES:
+        raise LayoutError(
+            f"block '{block.name}' would be {end:,} bytes; no driver allows a block over "
+            f"{MAX_BLOCK_BYTES:,} (GL_MAX_SHADER_STORAGE_BLOCK_SIZE is 2^27 or more, "
+            "GL_MAX_UNIFORM_BLOCK_SIZE about 64 KiB)",
+            path=block.path,
+            line=block.line,
+        )
     return BlockLayout(block, std, tuple(fields), _round(end, 16), end)
+
+
+MAX_BLOCK_BYTES = 1 << 31
 
 
 # -- packing helpers ----------------------------------------------------------------

@@ -11,6 +11,7 @@ from ..errors import InputError
 
 _HEADER = re.compile(r"^\s*x\s*=\s*(\d+)\s*,\s*y\s*=\s*(\d+)(?:\s*,\s*rule\s*=\s*(\S+))?\s*$", re.I)
 _TOKEN = re.compile(r"(\d*)([bo$!.*A-Za-z])")
+MAX_CELLS = 1 << 28
 
 PATTERNS = {
     "glider": "x = 3, y = 3\nbob$2bo$3o!",
@@ -32,7 +33,7 @@ def parse_rle(text: str, name: str = "<rle>") -> np.ndarray:
     """An RLE pattern as a (rows, columns) bool array; errors name the line."""
     width = height = None
     body: list[tuple[int, str]] = []
-    for lineno, raw in enumerate(text.splitlines(), start=1):
+    for lineno, raw in enumerate(re.split(r"\r\n|\r|\n", text), start=1):
         line = raw.strip()
         if not line or line.startswith("#"):
             continue
@@ -45,6 +46,13 @@ def parse_rle(text: str, name: str = "<rle>") -> np.ndarray:
                     line=lineno,
                 )
             width, height = int(m.group(1)), int(m.group(2))
+            if width < 1 or height < 1 or width * height > MAX_CELLS:
+                raise InputError(
+                    f"a {width}x{height} pattern: each side at least 1 and at most "
+                    f"{MAX_CELLS:,} cells in all",
+                    path=name,
+                    line=lineno,
+                )
             rule = (m.group(3) or "B3/S23").upper()
             if rule.replace(" ", "") not in ("B3/S23", "23/3"):
                 raise InputError(
@@ -122,7 +130,9 @@ def load_pattern(spec: str) -> np.ndarray:
     if path.suffix.lower() == ".rle" or path.exists():
         if not path.is_file():
             raise InputError("pattern file not found", path=spec)
-        return parse_rle(path.read_text(errors="replace"), spec)
+        from .._files import read_bytes
+
+        return parse_rle(read_bytes(path, "pattern").decode("utf-8", errors="replace"), spec)
     raise InputError(f"unknown pattern {spec!r}: use one of {', '.join(PATTERNS)}, or an .rle file")
 
 

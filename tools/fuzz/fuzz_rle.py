@@ -1,0 +1,17 @@
+"""Fuzz the RLE pattern parser."""
+
+from glslkit.errors import GlslkitError
+from glslkit.life import parse_rle
+
+
+def one_input(data: bytes) -> None:
+    try:
+        parse_rle(data.decode("utf-8", errors="replace"))
+    except GlslkitError:
+        pass
+
+
+if __name__ == "__main__":
+    from _harness import run
+
+    run(one_input)
