@@ -7,6 +7,7 @@ atheris harnesses in tools/fuzz/ for longer, coverage-guided."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 from pathlib import Path
 
 import pytest
@@ -61,10 +62,8 @@ def test_the_include_resolver_on_random_include_graphs(tmp_path_factory, graph, 
         (root / f"f{i}.glsl").write_text("".join(lines) + f"float v{i};\n")
     main = root / "main.glsl"
     main.write_text('#include "f0.glsl"\n-- Vertex\nvoid main() { gl_Position = vec4(0); }\n')
-    try:
+    with contextlib.suppress(GlslkitError):
         load_effect(main)
-    except GlslkitError:
-        pass
 
 
 log_line = st.one_of(
@@ -141,10 +140,8 @@ def test_the_set_parser(text):
 
     for parse in (_args.assignment, _args.size, _args.orbit, _args.sweep, _args.attribute, _args.up,
                   _args.groups, _args.image_spec, _args.binding, _args.file_stage, _args.fps):  # fmt: skip
-        try:
+        with contextlib.suppress(argparse.ArgumentTypeError):
             parse(text)
-        except argparse.ArgumentTypeError:
-            pass
 
 
 ROOT = Path(__file__).resolve().parent.parent

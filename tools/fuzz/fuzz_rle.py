@@ -1,14 +1,14 @@
 """Fuzz the RLE pattern parser."""
 
+import contextlib
+
 from glslkit.errors import GlslkitError
 from glslkit.life import parse_rle
 
 
 def one_input(data: bytes) -> None:
-    try:
+    with contextlib.suppress(GlslkitError):
         parse_rle(data.decode("utf-8", errors="replace"))
-    except GlslkitError:
-        pass
 
 
 if __name__ == "__main__":
