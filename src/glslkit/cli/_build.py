@@ -182,7 +182,7 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
     return buf
 
 
-_PLURALS = {"vertex": "vertices", "index": "indices"}
+_PLURALS = {"vertex": "vertices", "index": "indices", "pass": "passes"}
 
 
 def plural(n: int, word: str) -> str:

@@ -4,7 +4,19 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from . import bezier, cull, icosphere, isolines, life, life3d, lod, quad, sampling, tessellator
+from . import (
+    bezier,
+    cull,
+    icosphere,
+    isolines,
+    life,
+    life3d,
+    lod,
+    quad,
+    sampling,
+    ssao,
+    tessellator,
+)
 
 DEMOS: dict[str, ModuleType] = {
     "icosphere": icosphere,
@@ -17,6 +29,7 @@ DEMOS: dict[str, ModuleType] = {
     "life": life,
     "life3d": life3d,
     "sampling": sampling,
+    "ssao": ssao,
 }
 
 __all__ = ["DEMOS"]

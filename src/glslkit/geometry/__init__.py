@@ -9,6 +9,7 @@ from ..errors import InputError
 from ._camera import OrbitCamera, look_at, perspective, projected_radius_px
 from ._files import FILE_SUFFIXES, load_mesh_file
 from ._mesh import ATTRIBUTES, Mesh, Primitive, make_mesh
+from ._scene import Scene, ssao_scene
 from ._shapes import (
     bezier_patch,
     cube,
@@ -56,6 +57,7 @@ __all__ = [
     "Mesh",
     "OrbitCamera",
     "Primitive",
+    "Scene",
     "bezier_patch",
     "cube",
     "fullscreen",
@@ -69,6 +71,7 @@ __all__ = [
     "projected_radius_px",
     "quad_grid",
     "quad_patch",
+    "ssao_scene",
     "teapot",
     "uv_sphere",
     "write_mesh",

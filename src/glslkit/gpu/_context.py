@@ -24,7 +24,7 @@ if TYPE_CHECKING:
     from ._plan import DrawPlan
     from ._program import Effect
     from ._target import Target, TargetSpec
-    from ._texture import Buffer, Texture, TextureStack
+    from ._texture import Buffer, DepthTexture, Texture, TextureStack
 
 MIN_VERSION = 400
 INSTALL_HINT = "sudo apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri"
@@ -496,16 +496,16 @@ class Context:
         """A target that draws into existing Textures (passes, ping-pong); depth=True adds one."""
         from ._target import Target, TargetSpec
 
-        if not textures:
-            raise InputError("target_for() needs at least one texture")
-        sizes = {t.size for t in textures}
+        if not textures and not hasattr(depth, "tex"):
+            raise InputError("target_for() needs a texture or a depth texture")
+        sizes = {t.size for t in textures} or {depth.size}  # type: ignore[union-attr]
         if len(sizes) > 1:
             raise InputError(
                 f"target_for(): the textures differ in size ({', '.join(f'{w}x{h}' for w, h in sizes)})"
             )
         self.activate()
         labels = list(names) if names is not None else [None] * len(textures)
-        spec = TargetSpec.make(textures[0].size, [(n or "", t.format) for n, t in zip(labels, textures, strict=True)],
+        spec = TargetSpec.make(next(iter(sizes)), [(n or "", t.format) for n, t in zip(labels, textures, strict=True)],
                                bool(depth), 0)  # fmt: skip
         return Target(self, spec, list(textures), depth)
 
@@ -517,6 +517,13 @@ class Context:
 
         self.activate()
         return Texture(self, size, fmt, data, **sampling)
+
+    def depth_texture(self, size: tuple[int, int], **sampling: Any) -> DepthTexture:
+        """A depth buffer to draw into (target_for(..., depth=it)) and sample in later passes."""
+        from ._texture import DepthTexture
+
+        self.activate()
+        return DepthTexture(self, size, **sampling)
 
     def texture_stack(
         self, kind: str, data: Any, fmt: str = "rgba8", **sampling: Any

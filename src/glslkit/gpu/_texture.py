@@ -195,6 +195,40 @@ def texture_from_file(context: Context, path: str | os.PathLike, **sampling: obj
     return Texture(context, (img.shape[1], img.shape[0]), "rgba8", img, **sampling)  # type: ignore[arg-type]
 
 
+class DepthTexture(Texture):
+    """A depth buffer that later passes can sample (sampler2D: depth in .r, 0..1)."""
+
+    kind = "Texture"
+
+    def __init__(self, context: Context, size: tuple[int, int], *, filter: Filter = "nearest"):
+        _check_choice("filter", filter, _FILTER)
+        self.context = context
+        self.format = "depth"
+        w, h = self.size = (int(size[0]), int(size[1]))
+        limit = context.caps.limit("GL_MAX_TEXTURE_SIZE")
+        if w < 1 or h < 1 or max(w, h) > limit:
+            raise InputError(
+                f"a {w}x{h} depth texture: sides must be 1..{limit} (GL_MAX_TEXTURE_SIZE)"
+            )
+        context.check_memory(w * h * 4, f"a {w}x{h} depth texture")
+        self.tex = context.mgl.depth_texture(self.size)
+        self.tex.compare_func = ""  # sampled as values, not as shadow comparisons
+        f = _FILTER[filter]
+        self.tex.filter = (f, f)
+        self.tex.repeat_x = self.tex.repeat_y = False
+        self._own(context, f"depth {w}x{h}")
+
+    def write(self, data: np.ndarray, level: int = 0) -> None:  # noqa: ARG002
+        raise InputError("a depth texture is written by drawing into it")
+
+    def read(self) -> np.ndarray:
+        self._alive()
+        self.context.activate()
+        w, h = self.size
+        data = np.frombuffer(self.tex.read(alignment=1), dtype=np.float32).reshape(h, w, 1)
+        return data[::-1].copy()
+
+
 class TextureStack(Texture):
     """A 2D array, 3D or cube-map texture from a (layers, H, W[, C]) array, top row first.
 

@@ -1,5 +1,21 @@
 """Renders on top of gpu/: one-call single passes, and multi-pass pipelines (files in TOML)."""
 
+from ._build import build, check_spec
+from ._file import PipelineSpec, load_pipeline
+from ._passes import Pass, Pipeline, parse_ref
 from ._single import Frame, RenderSpec, attachments_for, render, render_all
 
-__all__ = ["Frame", "RenderSpec", "attachments_for", "render", "render_all"]
+__all__ = [
+    "Frame",
+    "Pass",
+    "Pipeline",
+    "PipelineSpec",
+    "RenderSpec",
+    "attachments_for",
+    "build",
+    "check_spec",
+    "load_pipeline",
+    "parse_ref",
+    "render",
+    "render_all",
+]

@@ -1,0 +1,141 @@
+"""`glslkit render PIPELINE.toml`: a multi-pass pipeline file to an image, and its intermediates."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from .. import worker
+from ..errors import UsageError
+from ..images import Animation, Outputs, contact_sheet, opaque, write_image, write_png
+from ._build import context, plural, require_files
+
+
+def _targets(args: argparse.Namespace, spec) -> list[str]:  # noqa: ANN001
+    return list(dict.fromkeys(args.show))
+
+
+def show_path(out: Path, ref: str, suffix: str = ".png") -> Path:
+    """Where --show writes PASS.OUTPUT: beside -o, named after both."""
+    return out.with_name(f"{out.stem}.{ref.replace('@', '-')}{suffix}")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..pipeline import build, load_pipeline
+
+    require_files(args.effect[:1])
+    if len(args.effect) > 1:
+        raise UsageError("a pipeline file is rendered alone (its passes name their own effects)")
+    spec = load_pipeline(args.effect[0])
+    out = Path(args.output)
+    animated = args.frames > 1
+    main = (".gif", ".mp4") if animated else (".png", ".npy")
+    if out.suffix.lower() not in main:
+        raise UsageError(f"-o {args.output}: use {' or '.join(main)}")
+    outputs = Outputs()
+    outputs.check(out, main, "image")
+    shows = _targets(args, spec)
+    for ref in shows:
+        ref, _, given = ref.partition("=")
+        path = Path(given) if given else show_path(out, "passes" if ref == "all" else ref)
+        outputs.check(path, (".png", ".npy") if given else (".png",), f"--show {ref}")
+    from ..pipeline import check_spec
+
+    check_spec(spec)
+    size = args.size if args.size != (512, 512) or spec.size is None else spec.size
+    try:
+        with context(args) as gpu:
+            worker.status("compiling the passes")
+            pipe, made = build(
+                gpu, spec, size=size, defines=dict(args.define), include_path=args.include_path
+            )
+            try:
+                final = spec.output or f"{pipe.passes[-1].name}"
+                final = pipe.key(final)
+                for ref in shows:
+                    if ref != "all":
+                        pipe.key(ref.partition("=")[0])
+                anim = Animation(out, args.fps, outputs) if animated else None
+                uniforms = dict(args.set)
+                for i in range(args.frames):
+                    worker.status(f"frame {i + 1} of {args.frames}")
+                    pipe.run(time=i / args.fps, frame=i, fps=args.fps, uniforms=uniforms)
+                    if anim is not None:
+                        anim.add(_picture(pipe.read(final)))
+                if anim is not None:
+                    anim.close()
+                else:
+                    image = pipe.read(final)
+                    suffix = out.suffix.lower()
+                    data = image if suffix == ".npy" else opaque(_picture(image))
+                    outputs.write(out, lambda tmp: write_image(data, tmp, suffix))
+                notes = _write_shows(pipe, shows, out, outputs)
+                renderer = gpu.caps.renderer
+            finally:
+                pipe.release()
+                for obj in reversed(made):
+                    obj.release()
+        outputs.commit()
+    except BaseException:
+        outputs.abort()
+        raise
+    for line in notes:
+        print(line)
+    what = f"{args.frames} frames" if animated else f"{pipe.size[0]}x{pipe.size[1]}"
+    print(f"wrote {out} ({what}, {plural(len(pipe.passes), 'pass')}, output {final}; {renderer})")
+    return 0
+
+
+def _picture(data: np.ndarray) -> np.ndarray:
+    """An output as an 8-bit picture: floats clamped to 0..1, one channel as grey."""
+    a = np.asarray(data)
+    if a.dtype == np.uint8:
+        return a if a.shape[-1] != 1 else np.repeat(a, 3, -1)
+    a = np.clip(np.nan_to_num(a.astype(np.float32)), 0, 1)
+    return np.repeat(a, 3, -1) if a.shape[-1] == 1 else a[..., :4]
+
+
+def _write_shows(pipe, shows: list[str], out: Path, outputs: Outputs) -> list[str]:  # noqa: ANN001
+    """--show: one output each (floats with one channel as a 16-bit PNG of 0..1), or 'all' as
+    a labelled contact sheet; the value mapping is printed for each."""
+    lines = []
+    if "all" in shows:
+        keys = list(pipe.textures)
+        h, w = pipe.size[1], pipe.size[0]
+        panels = []
+        for key in keys:
+            img = _picture(pipe.read(key))
+            from ..demos.ssao import _fit
+
+            panels.append((_fit(img[..., :3], (h // 2, w // 2)), key))
+        sheet = contact_sheet(
+            panels,
+            min(3, len(panels)),
+            title=f"{out.name}: every pass output (floats clamped to 0..1)",
+        )
+        path = show_path(out, "passes")
+        outputs.write(path, lambda tmp: write_png(sheet, tmp))
+        lines.append(f"wrote {path} ({len(panels)} outputs, floats shown clamped to 0..1)")
+    for show in shows:
+        if show == "all":
+            continue
+        ref, _, given = show.partition("=")
+        key = pipe.key(ref)
+        data = pipe.read(key)
+        path = Path(given) if given else show_path(out, key)
+        if path.suffix.lower() == ".npy":
+            outputs.write(path, lambda tmp, d=data: write_image(d, tmp, ".npy"))
+            lines.append(f"wrote {path} ({key}: the raw values, {data.dtype}, shape {data.shape})")
+        elif data.dtype != np.uint8 and data.shape[-1] == 1:
+            v = np.clip(np.nan_to_num(data[..., 0].astype(np.float64)), 0, 1)
+            outputs.write(path, lambda tmp, v=v: write_png(v, tmp, bits=16))
+            lines.append(f"wrote {path} ({key}: 16-bit grey, value 0..1 -> 0..65535, clamped)")
+        else:
+            pic = opaque(_picture(data))
+            outputs.write(path, lambda tmp, p=pic: write_png(p, tmp))
+            lines.append(
+                f"wrote {path} ({key}: {'8-bit' if data.dtype == np.uint8 else 'floats clamped to 0..1'})"
+            )
+    return lines

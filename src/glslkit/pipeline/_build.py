@@ -1,0 +1,189 @@
+"""A Pipeline from a pipeline file: checked without GL first, then effects, meshes and input
+textures made (and released together if any step fails)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ..errors import GlslkitError, InputError
+from ..geometry import OrbitCamera
+from ..gpu import FORMATS
+from ._file import PipelineSpec, line_of
+from ._passes import _SCALES, Pass, Pipeline, parse_ref
+
+if TYPE_CHECKING:
+    from ..gpu import Context
+
+
+def check_spec(spec: PipelineSpec) -> None:
+    """What can be checked with no GL at all: references, formats, sizes."""
+    made: dict[str, set[str] | None] = {}
+
+    def fail(p: str, key: str, message: str) -> InputError:
+        return InputError(message, path=str(spec.path), line=line_of(spec, p, key))
+
+    names = [p.name for p in spec.passes]
+    for p in spec.passes:
+        size = p.size
+        if not (
+            size in _SCALES
+            or (
+                isinstance(size, list)
+                and len(size) == 2
+                and all(isinstance(v, int) and v >= 1 for v in size)
+            )
+        ):
+            raise fail(
+                p.name, "size", f"pass {p.name!r}: size = {size!r}: full, half, quarter, or [W, H]"
+            )
+        for out, fmt in p.outputs.items():
+            if out == "depth" and fmt != "depth":
+                raise fail(
+                    p.name,
+                    "outputs",
+                    f"pass {p.name!r}: output 'depth' takes the format \"depth\", not {fmt!r}",
+                )
+            if out != "depth" and fmt not in FORMATS:
+                raise fail(p.name, "outputs", f"pass {p.name!r}: output {out!r}: unknown format {fmt!r} "
+                           f"(formats: {', '.join(FORMATS)})")  # fmt: skip
+        for sampler, ref in p.inputs.items():
+            if ref.startswith("noise:"):
+                if not re.fullmatch(r"noise:\d+x\d+(:\d+)?", ref):
+                    raise fail(
+                        p.name,
+                        "inputs",
+                        f"pass {p.name!r}: input {sampler} = {ref!r}: write noise:WxH[:SEED]",
+                    )
+                continue
+            if Path(ref).is_file():
+                continue
+            if Path(ref).suffix.lower() in (".png", ".jpg", ".jpeg", ".npy", ".bmp", ".tga"):
+                raise fail(
+                    p.name, "inputs", f"pass {p.name!r}: input {sampler}: no such file {ref}"
+                )
+            try:
+                src, out, previous = parse_ref(ref)
+            except InputError as exc:
+                raise fail(p.name, "inputs", f"pass {p.name!r}: {exc.message}") from None
+            if src not in names:
+                raise fail(p.name, "inputs", f"pass {p.name!r}: input {sampler} = {ref!r}: no pass {src!r} "
+                           f"(passes: {', '.join(names)})")  # fmt: skip
+            if not previous and src not in made:
+                raise fail(p.name, "inputs", f"pass {p.name!r}: input {sampler} = {ref!r} reads pass {src!r}, "
+                           f"which runs later (a cycle); read an earlier pass, or {src}.OUTPUT@previous for last frame's")  # fmt: skip
+            outs = (
+                made.get(src)
+                if not previous
+                else (set(next(q for q in spec.passes if q.name == src).outputs) or None)
+            )
+            if out is not None and outs is not None and out not in outs:
+                raise fail(p.name, "inputs", f"pass {p.name!r}: input {sampler} = {ref!r}: pass {src!r} writes "
+                           f"{', '.join(sorted(outs))}, not {out!r}")  # fmt: skip
+        made[p.name] = set(p.outputs) or None
+
+
+def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = None,
+          camera: OrbitCamera | None = None, defines: dict[str, str | None] | None = None,
+          include_path: list[str] | None = None) -> tuple[Pipeline, list[Any]]:  # fmt: skip
+    """The Pipeline and the objects made for it (effects, textures), to release after."""
+
+    check_spec(spec)
+    made: list[Any] = []
+    try:
+        pipe = Pipeline(gpu, size or spec.size or (512, 512))
+        meshes = {}
+        for p in spec.passes:
+            try:
+                fx = gpu.effect(p.effect if len(p.effect) > 1 else p.effect[0], defines={**p.defines, **(defines or {})},
+                                include_path=[*spec.include_path, *(include_path or [])])  # fmt: skip
+            except GlslkitError as exc:
+                if hasattr(exc, "diagnostics"):
+                    raise
+                raise InputError(
+                    f"pass {p.name!r}: {exc}",
+                    path=str(spec.path),
+                    line=line_of(spec, p.name, "effect"),
+                ) from None
+            made.append(fx)
+            mesh = None
+            if p.mesh:
+                if p.mesh not in meshes:
+                    meshes[p.mesh] = _mesh(spec, p.name, p.mesh)
+                mesh = meshes[p.mesh]
+            inputs: dict[str, Any] = {}
+            for sampler, ref in p.inputs.items():
+                if sampler not in fx.uniforms:
+                    raise InputError(f"pass {p.name!r}: input {sampler!r} is not an active sampler of "
+                                     f"{fx.source.name}", path=str(spec.path), line=line_of(spec, p.name, "inputs"))  # fmt: skip
+                if ref.startswith("noise:"):
+                    tex = noise(gpu, ref)
+                    made.append(tex)
+                    inputs[sampler] = tex
+                elif Path(ref).is_file():
+                    tex = gpu.texture_file(ref, filter="nearest", wrap="repeat")
+                    made.append(tex)
+                    inputs[sampler] = tex
+                else:
+                    inputs[sampler] = ref
+            pipe.add(Pass(p.name, fx, mesh, p.outputs, inputs, tuple(p.size) if isinstance(p.size, list) else p.size,
+                          {**spec.uniforms, **p.uniforms}, p.clear, p.depth_test, p.cull, p.instances, p.blend))  # fmt: skip
+        try:
+            pipe.validate()
+        except InputError as exc:
+            raise InputError(exc.message, path=str(spec.path)) from None
+        pipe.camera = camera or _camera(spec, pipe)
+        return pipe, made
+    except BaseException:
+        for obj in reversed(made):
+            obj.release()
+        raise
+
+
+def noise(gpu: Context, ref: str) -> Any:
+    """'noise:4x4[:SEED]': random unit vectors in xy (zw: uniform 0..1), rgba32f, repeat, nearest;
+    the tiled rotations SSAO spins its kernel by."""
+    import numpy as np
+
+    dims, _, seed = ref.removeprefix("noise:").partition(":")
+    w, h = (int(v) for v in dims.split("x"))
+    rng = np.random.default_rng(int(seed or 3))
+    a = rng.random((h, w)) * 2 * np.pi
+    data = np.stack([np.cos(a), np.sin(a), rng.random((h, w)), rng.random((h, w))], -1).astype(
+        np.float32
+    )
+    return gpu.texture((w, h), "rgba32f", data, filter="nearest", wrap="repeat")
+
+
+def _mesh(spec: PipelineSpec, pass_name: str, name: str) -> Any:
+    from .. import geometry
+
+    if name in geometry.BUILTIN or name in SCENES:
+        return SCENES[name]() if name in SCENES else geometry.BUILTIN[name]()
+    path = spec.path.parent / name
+    if not path.exists():
+        raise InputError(f"pass {pass_name!r}: mesh {name!r}: not a built-in mesh ({', '.join(geometry.BUILTIN)}) "
+                         "nor a file next to the pipeline", path=str(spec.path), line=line_of(spec, pass_name, "mesh"))  # fmt: skip
+    return geometry.mesh(path)
+
+
+def _scene() -> Any:
+    from ..geometry import ssao_scene
+
+    return ssao_scene().mesh()
+
+
+SCENES = {"ssao-scene": _scene}
+
+
+def _camera(spec: PipelineSpec, pipe: Pipeline) -> OrbitCamera:
+    cam = spec.camera
+    mesh = next((p.mesh for p in pipe.passes if p.mesh is not None), None)
+    centre, radius = mesh.bounding_sphere() if mesh is not None else ((0.0, 0.0, 0.0), 1.0)
+    az, el = cam.get("orbit", (30.0, 20.0))
+    up = {"x": (1, 0, 0), "y": (0, 1, 0), "z": (0, 0, 1)}.get(str(cam.get("up", "y")), (0, 1, 0))
+    target = cam.get("target")
+    return OrbitCamera.framing(target if target is not None else centre, float(cam.get("frame", radius)),
+                               azimuth=float(az), elevation=float(el), up=tuple(float(v) for v in up),
+                               fov_y=float(cam.get("fov", 45.0)))  # fmt: skip

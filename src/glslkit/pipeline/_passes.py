@@ -1,0 +1,341 @@
+"""Multi-pass rendering: passes run in order, each an effect drawing a mesh (or a full-screen
+triangle) into named outputs at its own size; later passes sample earlier outputs by name,
+a pass may read its own previous frame, and one camera serves the whole frame.
+
+    pipe = Pipeline(gpu, (960, 540))
+    pipe.add(Pass("gbuffer", gbuffer_fx, mesh, outputs={"normal": "rgba16f", "depth": "depth"}))
+    pipe.add(Pass("ao", ssao_fx, inputs={"gNormal": "gbuffer.normal", "gDepth": "gbuffer.depth"},
+                  outputs={"ao": "r16f"}, size="half"))
+    pipe.run()                        # textures and targets are made on the first run, reused
+    ao = pipe.read("ao.ao")           # (H, W, C) numpy, top row first
+
+Everything is checked before any GL work: names, references to outputs no earlier pass
+makes, formats, sizes.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..geometry import Mesh, OrbitCamera
+from ..gpu import FORMATS
+
+if TYPE_CHECKING:
+    from ..gpu import Context, Effect, Target
+
+Size = str | tuple[int, int]  # "full", "half", "quarter", or (w, h)
+_SCALES = {"full": 1, "half": 2, "quarter": 4}
+_REF = re.compile(r"^([A-Za-z_][\w-]*)(?:\.([A-Za-z_]\w*))?(@previous)?$")
+
+
+@dataclass
+class Pass:
+    """One pass: an effect, what it draws, where it writes and what it reads.
+
+    outputs: fragment output name -> format ("rgba16f", "r32f"...), or "depth" -> "depth"
+    for the depth buffer (sampleable by later passes); empty: every declared output.
+    inputs: sampler name -> "pass.output", "pass" (its first output), "pass.output@previous"
+    (last frame's, for feedback), or a Texture.
+    """
+
+    name: str
+    effect: Effect
+    mesh: Mesh | None = None  # None: a full-screen triangle
+    outputs: Mapping[str, str] = field(default_factory=dict)
+    inputs: Mapping[str, Any] = field(default_factory=dict)
+    size: Size = "full"
+    uniforms: Mapping[str, Any] = field(default_factory=dict)
+    clear: tuple[float, float, float, float] | None = (0.0, 0.0, 0.0, 0.0)
+    depth_test: bool = True
+    cull: bool = False
+    instances: int = 1
+    blend: str | None = None
+
+
+def parse_ref(ref: str) -> tuple[str, str | None, bool]:
+    """'gbuffer.normal@previous' -> ('gbuffer', 'normal', True)."""
+    m = _REF.match(ref.strip())
+    if not m:
+        raise InputError(f"input {ref!r}: write PASS.OUTPUT, PASS, or PASS.OUTPUT@previous")
+    return m.group(1), m.group(2), bool(m.group(3))
+
+
+class Pipeline:
+    """Passes in order, with their textures made once and reused frame after frame."""
+
+    def __init__(self, gpu: Context, size: tuple[int, int], *, camera: OrbitCamera | None = None):
+        self.gpu = gpu
+        self.size = (int(size[0]), int(size[1]))
+        if min(self.size) < 1:
+            raise InputError(f"pipeline size {self.size[0]}x{self.size[1]}: both sides at least 1")
+        self.camera = camera
+        self.passes: list[Pass] = []
+        self.textures: dict[str, Any] = {}  # "pass.output" -> Texture (current frame)
+        self._previous: dict[str, Any] = {}  # "pass.output" -> last frame's Texture
+        self._targets: dict[str, tuple[Target, Target | None]] = {}
+        self._made = False
+        self.frame = 0
+
+    # -- describing ---------------------------------------------------------
+    def add(self, p: Pass) -> Pass:
+        if any(q.name == p.name for q in self.passes):
+            raise InputError(f"a second pass named {p.name!r}")
+        if not re.fullmatch(r"[A-Za-z_][\w-]*", p.name):
+            raise InputError(f"pass name {p.name!r}: letters, digits, '_' and '-'")
+        self.passes.append(p)
+        return p
+
+    def pass_size(self, p: Pass) -> tuple[int, int]:
+        if isinstance(p.size, str):
+            if p.size not in _SCALES:
+                raise InputError(
+                    f"pass {p.name!r}: size {p.size!r}; use full, half, quarter or [W, H]"
+                )
+            k = _SCALES[p.size]
+            return max(1, self.size[0] // k), max(1, self.size[1] // k)
+        try:
+            w, h = (int(p.size[0]), int(p.size[1]))
+        except (TypeError, ValueError, IndexError):
+            raise InputError(
+                f"pass {p.name!r}: size {p.size!r}; use full, half, quarter or [W, H]"
+            ) from None
+        if w < 1 or h < 1:
+            raise InputError(f"pass {p.name!r}: size {w}x{h}: both sides at least 1")
+        return w, h
+
+    def outputs_of(self, p: Pass) -> dict[str, str]:
+        """The pass's outputs: as given, or every fragment output it declares (float formats)."""
+        if p.outputs:
+            return dict(p.outputs)
+        from ._single import attachments_for
+
+        return dict(attachments_for(p.effect))
+
+    def validate(self) -> None:
+        """Every name and reference resolves, formats exist, sizes are sizes: before any GL work."""
+        made: dict[str, set[str]] = {}
+        first: dict[str, str] = {}
+        for p in self.passes:
+            self.pass_size(p)
+            outs = self.outputs_of(p)
+            if not outs:
+                raise InputError(
+                    f"pass {p.name!r} writes nothing (its effect has no fragment output)"
+                )
+            for out, fmt in outs.items():
+                if out == "depth":
+                    if fmt != "depth":
+                        raise InputError(
+                            f"pass {p.name!r}: output 'depth' takes the format 'depth', not {fmt!r}"
+                        )
+                elif fmt not in FORMATS:
+                    raise InputError(
+                        f"pass {p.name!r}: output {out!r} has unknown format {fmt!r}; use one of "
+                        f"{', '.join(FORMATS)}"
+                    )
+            for sampler, ref in p.inputs.items():
+                if not isinstance(ref, str):
+                    continue
+                src, out, previous = parse_ref(ref)
+                if previous:
+                    later = [q.name for q in self.passes]
+                    if src not in later:
+                        raise InputError(
+                            f"pass {p.name!r}: input {sampler} = {ref!r}: no pass {src!r}"
+                        )
+                    continue
+                if src not in made:
+                    where = "a later" if any(q.name == src for q in self.passes) else "no"
+                    raise InputError(
+                        f"pass {p.name!r}: input {sampler} = {ref!r} reads {where} pass {src!r}; a pass "
+                        f"samples only what an earlier one wrote (or its last frame, {src}.OUTPUT@previous)"
+                    )
+                if out is not None and out not in made[src]:
+                    raise InputError(
+                        f"pass {p.name!r}: input {sampler} = {ref!r}: pass {src!r} writes "
+                        f"{', '.join(sorted(made[src]))}, not {out!r}"
+                    )
+            made[p.name] = set(outs)
+            first[p.name] = next(iter(outs))
+        for p in self.passes:  # a feedback input's output must exist
+            for sampler, ref in p.inputs.items():
+                if isinstance(ref, str):
+                    src, out, previous = parse_ref(ref)
+                    if previous and out is not None and out not in made[src]:
+                        raise InputError(
+                            f"pass {p.name!r}: input {sampler} = {ref!r}: pass {src!r} has no output {out!r}"
+                        )
+        self._first = first
+
+    def key(self, ref: str) -> str:
+        """'gbuffer' -> 'gbuffer.normal' (its first output)."""
+        src, out, _ = parse_ref(ref)
+        return f"{src}.{out or self._first[src]}"
+
+    # -- making and running -------------------------------------------------
+    def _make(self) -> None:
+        self.validate()
+        gpu = self.gpu
+        feedback = {self.key(ref.split("@")[0]) for p in self.passes for ref in p.inputs.values()
+                    if isinstance(ref, str) and ref.endswith("@previous")}  # fmt: skip
+        try:
+            for p in self.passes:
+                w, h = self.pass_size(p)
+                outs = self.outputs_of(p)
+                color = [(n, f) for n, f in outs.items() if n != "depth"]
+                if p.effect.is_compute:  # images the compute shader writes, no framebuffer
+                    texs = [gpu.texture((w, h), f, filter="linear", wrap="clamp") for _, f in color]
+                    self._targets[p.name] = [(texs, None, None)]  # type: ignore[assignment]
+                    for (n, _), t in zip(color, texs, strict=True):
+                        self.textures[f"{p.name}.{n}"] = t
+                    continue
+                wants_depth = "depth" in outs or p.mesh is not None
+                sets = []
+                for _ in range(2 if any(f"{p.name}.{n}" in feedback for n in outs) else 1):
+                    texs = [gpu.texture((w, h), f, filter="linear", wrap="clamp") for _, f in color]
+                    depth = gpu.depth_texture((w, h)) if wants_depth else None
+                    target = gpu.target_for(*texs, depth=depth if depth is not None else False,
+                                            names=[n for n, _ in color])  # fmt: skip
+                    sets.append((texs, depth, target))
+                self._targets[p.name] = sets  # type: ignore[assignment]
+                texs, depth, _ = sets[0]
+                for (n, _), t in zip(color, texs, strict=True):
+                    self.textures[f"{p.name}.{n}"] = t
+                if "depth" in outs:
+                    self.textures[f"{p.name}.depth"] = depth
+                if len(sets) > 1:
+                    for (n, _), t in zip(color, sets[1][0], strict=True):
+                        self._previous[f"{p.name}.{n}"] = t
+                    if "depth" in outs:
+                        self._previous[f"{p.name}.depth"] = sets[1][1]
+        except BaseException:
+            self.release()
+            raise
+        self._made = True
+
+    def run(self, *, time: float = 0.0, frame: int | None = None, fps: float = 30.0,
+            uniforms: Mapping[str, Any] | None = None) -> dict[str, Any]:  # fmt: skip
+        """Draw every pass once; the current textures by 'pass.output'."""
+        if not self._made:
+            self._make()
+        frame = self.frame if frame is None else frame
+        camera = self.camera or self._default_camera()
+        for p in self.passes:
+            sets = self._targets[p.name]
+            texs, depth, target = sets[frame % len(sets)] if len(sets) > 1 else sets[0]
+            self._current(p, sets, frame)
+            fx = p.effect
+            for sampler, ref in p.inputs.items():
+                fx[sampler] = self._input(ref)
+            for name, value in {**(uniforms or {}), **p.uniforms}.items():
+                if name in fx.uniforms or fx._block_member(name):
+                    fx[name] = value
+            if fx.is_compute:
+                self._dispatch(p, texs, camera, time, frame, fps)
+                continue
+            if p.clear is not None:
+                target.clear(p.clear)
+            mesh = p.mesh
+            if mesh is None:
+                from ..gpu._plan import FULLSCREEN
+
+                mesh = FULLSCREEN
+            plan = target.plan(fx, mesh, depth_test=p.depth_test and p.mesh is not None, cull=p.cull,
+                               blend=p.blend)  # fmt: skip
+            plan.draw(camera=camera, time=time, frame=frame, fps=fps, instances=p.instances)
+        self.frame = frame + 1
+        return dict(self.textures)
+
+    def _dispatch(
+        self, p: Pass, images: list, camera: OrbitCamera, time: float, frame: int, fps: float
+    ) -> None:
+        """A compute pass: its outputs bound as images by name, one invocation a texel."""
+        from ..geometry._conventions import FrameInputs, fit, role_of, role_value
+
+        fx = p.effect
+        outs = [n for n in self.outputs_of(p) if n != "depth"]
+        for name, tex in zip(outs, images, strict=True):
+            if name not in fx.uniforms:
+                raise InputError(
+                    f"pass {p.name!r}: output {name!r} is not an image uniform of {fx.source.name}"
+                )
+            fx[name] = tex
+        w, h = self.pass_size(p)
+        inputs = FrameInputs(camera, (w, h), time, frame, fps)
+        for (
+            name,
+            info,
+        ) in fx.uniforms.items():  # camera matrices and time, as a draw would fill them
+            role = fx.bindings.get(name) or role_of(name, info.type.name)
+            if (
+                role is not None
+                and name not in fx.values
+                and info.type.base not in ("sampler", "image")
+            ):
+                t = info.type
+                v = fit(role_value(role, inputs), t.name, t.rows, t.columns, t.components)
+                fx.program[name].write(
+                    np.ascontiguousarray(v.T if t.is_matrix else v, dtype=np.float32).tobytes()
+                )
+        lx, ly, _ = fx.local_size()
+        fx.dispatch(-(-w // lx), -(-h // ly))
+
+    def _current(self, p: Pass, sets: list, frame: int) -> None:
+        """With two sets (feedback), this frame writes one and 'previous' is the other."""
+        if len(sets) < 2:
+            return
+        now, before = sets[frame % 2], sets[(frame + 1) % 2]
+        outs = [n for n in self.outputs_of(p) if n != "depth"]
+        for n, t, b in zip(outs, now[0], before[0], strict=True):
+            self.textures[f"{p.name}.{n}"] = t
+            self._previous[f"{p.name}.{n}"] = b
+        if "depth" in self.outputs_of(p):
+            self.textures[f"{p.name}.depth"] = now[1]
+            self._previous[f"{p.name}.depth"] = before[1]
+
+    def _input(self, ref: Any) -> Any:
+        if not isinstance(ref, str):
+            return ref  # a Texture the caller made
+        src, _out, previous = parse_ref(ref)
+        key = self.key(ref.split("@")[0])
+        return (self._previous if previous else self.textures)[key]
+
+    def _default_camera(self) -> OrbitCamera:
+        mesh = next((p.mesh for p in self.passes if p.mesh is not None), None)
+        if mesh is None:
+            return OrbitCamera()
+        return OrbitCamera.framing(*mesh.bounding_sphere())
+
+    def read(self, ref: str) -> np.ndarray:
+        """An output of the last run, (H, W, C) top row first (depth: (H, W, 1) in 0..1)."""
+        key = self.key(ref)
+        tex = self.textures.get(key)
+        if tex is None:
+            raise InputError(f"no output {ref!r} (outputs: {', '.join(self.textures)})")
+        return tex.read()
+
+    def release(self) -> None:
+        for sets in self._targets.values():
+            for texs, depth, target in sets:  # type: ignore[misc]
+                if target is not None:
+                    target.release()
+                for t in texs:
+                    t.release()
+                if depth is not None:
+                    depth.release()
+        self._targets.clear()
+        self.textures.clear()
+        self._previous.clear()
+        self._made = False
+
+    def __enter__(self) -> Pipeline:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
