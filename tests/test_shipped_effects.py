@@ -9,9 +9,15 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "src" / "glslkit"
 # #include'd pieces, and blocks.glsl, a declarations file for `glslkit layout` (tested there)
-FRAGMENTS = {"fullscreen_vertex.glsl", "lifeword.glsl", "lifesum.glsl", "blocks.glsl"}
+FRAGMENTS = {
+    "fullscreen_vertex.glsl",
+    "lifeword.glsl",
+    "lifesum.glsl",
+    "blocks.glsl",
+    "ao_common.glsl",
+}
 EFFECTS = sorted(
-    [*ROOT.glob("examples/*.glsl"), *PACKAGE.glob("demos/*.glsl"), *PACKAGE.glob("life/*.glsl"),
+    [*ROOT.glob("examples/*.glsl"), *PACKAGE.glob("demos/*.glsl"), *PACKAGE.glob("demos/ssao/*.glsl"), *PACKAGE.glob("life/*.glsl"),
      *PACKAGE.glob("benchmarks/*.glsl")],
     key=lambda p: str(p),
 )  # fmt: skip

@@ -39,7 +39,8 @@ def noise_texture(gpu: Context, seed: int = 3) -> Any:
 
 def pipeline(gpu: Context, size: tuple[int, int], *, samples: int = 16, kernel: str = "hemisphere",
              radius: float = 0.5, half: bool = False, compute: bool = False,
-             scene: geometry.Mesh | None = None) -> tuple[Pipeline, list[Any]]:  # fmt: skip
+             scene: geometry.Mesh | None = None,
+             view: geometry.OrbitCamera | None = None) -> tuple[Pipeline, list[Any]]:  # fmt: skip
     """The SSAO passes over the demo scene (or any mesh); the pipeline and what to release."""
     if kernel not in ("sphere", "hemisphere"):
         from ..errors import InputError
@@ -57,7 +58,7 @@ def pipeline(gpu: Context, size: tuple[int, int], *, samples: int = 16, kernel: 
         made.append(blur_y)
         noise = noise_texture(gpu)
         made.append(noise)
-        pipe = Pipeline(gpu, size, camera=camera() if scene is None else None)
+        pipe = Pipeline(gpu, size, camera=view or (camera() if scene is None else None))
         ao_size = "half" if half else "full"
         settings = {"samples": samples, "radius": radius, "hemisphere": int(kernel == "hemisphere")}
         pipe.add(Pass("gbuffer", fx["gbuffer"], mesh, {"normal": "rgba16f", "albedo": "rgba8", "depth": "depth"},

@@ -1,0 +1,200 @@
+"""Multi-pass pipelines: files equal the same passes in Python, feedback across frames,
+Shadertoy buffers, and errors that name the line and the key before any GL work."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from glslkit.cli import main
+from glslkit.pipeline import Pass, Pipeline, load_pipeline
+
+GRADIENT = """#version 430 core
+-- Fragment
+in vec2 uv;
+uniform float gain;
+out vec4 value;
+void main() { value = vec4(uv * gain, 0.25, 1.0); }
+"""
+INVERT = """#version 430 core
+-- Fragment
+in vec2 uv;
+uniform sampler2D src;
+out float inverted;
+void main() { inverted = 1.0 - texture(src, uv).r * texture(src, uv).g; }
+"""
+ACCUMULATE = """#version 430 core
+-- Fragment
+in vec2 uv;
+uniform sampler2D last;
+out float total;
+void main() { total = texture(last, uv).r + 1.0; }
+"""
+
+TWO_PASS = """size = [40, 30]
+output = "invert.inverted"
+
+[[pass]]
+name = "gradient"
+effect = "gradient.glsl"
+outputs = { value = "rgba32f" }
+uniforms = { gain = 2.0 }
+
+[[pass]]
+name = "invert"
+effect = "invert.glsl"
+inputs = { src = "gradient.value" }
+outputs = { inverted = "r32f" }
+"""
+
+
+def _files(tmp_path: Path, toml: str) -> Path:
+    (tmp_path / "gradient.glsl").write_text(GRADIENT)
+    (tmp_path / "invert.glsl").write_text(INVERT)
+    (tmp_path / "accumulate.glsl").write_text(ACCUMULATE)
+    p = tmp_path / "two.toml"
+    p.write_text(toml)
+    return p
+
+
+def test_a_two_pass_file_equals_the_same_passes_in_python(gpu, tmp_path, capsys):
+    toml = _files(tmp_path, TWO_PASS)
+    out = tmp_path / "inv.npy"
+    assert main(["render", str(toml), "-o", str(out)]) == 0
+    from_file = np.load(out)
+    with gpu.effect(tmp_path / "gradient.glsl") as a, gpu.effect(tmp_path / "invert.glsl") as b, \
+            Pipeline(gpu, (40, 30)) as pipe:  # fmt: skip
+        pipe.add(Pass("gradient", a, outputs={"value": "rgba32f"}, uniforms={"gain": 2.0}))
+        pipe.add(Pass("invert", b, inputs={"src": "gradient.value"}, outputs={"inverted": "r32f"}))
+        pipe.run()
+        in_python = pipe.read("invert.inverted")
+    np.testing.assert_array_equal(from_file, in_python)  # bit-exact
+    yy, xx = np.mgrid[0:30, 0:40]
+    u, v = (xx + 0.5) / 40 * 2, (29 - yy + 0.5) / 30 * 2
+    np.testing.assert_allclose(from_file[..., 0], 1.0 - u * v, atol=1e-5)  # and right
+    assert "2 passes" in capsys.readouterr().out
+
+
+def test_show_writes_intermediates_and_a_contact_sheet(gpu, tmp_path, capsys):
+    toml = _files(tmp_path, TWO_PASS)
+    out = tmp_path / "final.png"
+    assert main(["render", str(toml), "-o", str(out), "--show", "invert", "--show", "all",
+                 "--show", f"gradient.value={tmp_path / 'g.npy'}"]) == 0  # fmt: skip
+    text = capsys.readouterr().out
+    assert (tmp_path / "final.invert.inverted.png").exists() and "0..1 -> 0..65535" in text
+    assert (tmp_path / "final.passes.png").exists()
+    assert np.load(tmp_path / "g.npy").shape == (30, 40, 4)
+
+
+def test_a_pass_reads_its_own_previous_frame(gpu, tmp_path):
+    toml = _files(
+        tmp_path,
+        """size = [8, 8]
+[[pass]]
+name = "acc"
+effect = "accumulate.glsl"
+inputs = { last = "acc.total@previous" }
+outputs = { total = "r32f" }
+""",
+    )
+    out = tmp_path / "acc.npy"
+    with gpu.effect(tmp_path / "accumulate.glsl") as fx, Pipeline(gpu, (8, 8)) as pipe:
+        pipe.add(Pass("acc", fx, inputs={"last": "acc.total@previous"}, outputs={"total": "r32f"}))
+        for _ in range(5):
+            pipe.run()
+        np.testing.assert_allclose(pipe.read("acc.total")[..., 0], 5.0)
+    assert main(["render", str(toml), "-o", str(tmp_path / "acc.gif"), "--frames", "3"]) == 0
+    del out
+
+
+def test_shadertoy_buffer_a_feeding_the_image(gpu, tmp_path):
+    (tmp_path / "bufa.glsl").write_text("""// Buffer A: a counter kept in its own last frame
+void mainImage(out vec4 o, in vec2 p) {
+    vec4 last = texture(iChannel0, p / iResolution.xy);
+    o = vec4(last.r + 0.125, 0.0, 0.0, 1.0);
+}
+""")
+    (tmp_path / "image.glsl").write_text("""void mainImage(out vec4 o, in vec2 p) {
+    o = vec4(texture(iChannel0, p / iResolution.xy).r, 0.5, 0.0, 1.0);
+}
+""")
+    (tmp_path / "toy.toml").write_text("""size = [16, 16]
+output = "image"
+[[pass]]
+name = "bufA"
+effect = "bufa.glsl"
+inputs = { iChannel0 = "bufA@previous" }
+outputs = { glslkit_FragColor = "rgba32f" }
+[[pass]]
+name = "image"
+effect = "image.glsl"
+inputs = { iChannel0 = "bufA" }
+""")
+    out = tmp_path / "toy.npy"
+    assert main(["render", str(tmp_path / "toy.toml"), "-o", str(out), "--frames", "1"]) == 0
+    np.testing.assert_allclose(np.load(out)[..., 0], 0.125, atol=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("body", "code", "message", "line"),
+    [
+        (
+            '[[pass]]\nname = "a"\neffect = "invert.glsl"\ninputs = { src = "b.value" }\n\n[[pass]]\nname = "b"\neffect = "gradient.glsl"\noutputs = { value = "rgba8" }\n',
+            1,
+            "runs later (a cycle)",
+            4,
+        ),
+        (
+            '[[pass]]\nname = "a"\neffect = "invert.glsl"\ninputs = { src = "nothere.x" }\n',
+            1,
+            "no pass 'nothere'",
+            4,
+        ),
+        (
+            '[[pass]]\nname = "a"\neffect = "gradient.glsl"\noutputs = { value = "rgb9e5" }\n',
+            1,
+            "unknown format 'rgb9e5'",
+            4,
+        ),
+        ('[[pass]]\nname = "a"\neffect = "gradient.glsl"\nsize = "huge"\n', 1, "size = 'huge'", 4),
+        ('[[pass]]\nname = "a"\neffect = "nope.glsl"\n', 1, "does not exist", 3),
+        (
+            '[[pass]]\nname = "a"\neffect = "gradient.glsl"\nshaders = 3\n',
+            1,
+            "unknown key 'shaders'",
+            4,
+        ),
+        ('size = [0, 4]\n[[pass]]\nname = "a"\neffect = "gradient.glsl"\n', 1, "size = [0, 4]", 1),
+        ("[[pass]\nname = ", 1, "not valid TOML", 1),
+    ],
+)
+def test_pipeline_file_errors_name_the_line_and_key(
+    gpu, tmp_path, capsys, body, code, message, line
+):
+    toml = _files(tmp_path, body)
+    out = tmp_path / "x.png"
+    out.write_bytes(b"earlier")
+    assert main(["render", str(toml), "-o", str(out), "--show", "all"]) == code
+    err = capsys.readouterr().err
+    assert message in err and f"{toml}:{line}:" in err, err
+    assert out.read_bytes() == b"earlier"
+    assert not list(tmp_path.glob(".x.png*")) and not (tmp_path / "x.passes.png").exists()
+
+
+def test_load_pipeline_reads_every_key(tmp_path):
+    toml = _files(tmp_path, TWO_PASS)
+    spec = load_pipeline(toml)
+    assert spec.size == (40, 30) and [p.name for p in spec.passes] == ["gradient", "invert"]
+    assert spec.passes[1].inputs == {"src": "gradient.value"}
+
+
+def test_the_ssao_example_pipeline_runs(gpu, tmp_path):
+    example = Path(__file__).resolve().parent.parent / "examples" / "ssao.toml"
+    out = tmp_path / "ssao.png"
+    assert main(["render", str(example), "--size", "96x72", "-o", str(out)]) == 0
+    from PIL import Image
+
+    img = np.asarray(Image.open(out))
+    assert img.shape == (72, 96, 4) and img[..., :3].std() > 10
