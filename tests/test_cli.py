@@ -327,3 +327,21 @@ def test_render_samples(gpu, tmp_path, capsys):
         )
         == 2
     )
+
+
+def test_bench_ssao_json(gpu, capsys):
+    assert (
+        main(["bench", "ssao", "--json", "--size", "36", "--samples", "4", "--samples", "8"]) == 0
+    )
+    data = json.loads(capsys.readouterr().out)
+    assert (data["width"], data["height"]) == (64, 36)
+    assert [(r["ao"], r["samples"]) for r in data["rows"]] == [
+        ("fragment", 4), ("fragment", 8), ("compute", 4), ("compute", 8)
+    ]  # fmt: skip
+    for row in data["rows"]:
+        ms = row["ms"]
+        assert set(ms) >= {"gbuffer", "ao", "blurX", "blurY", "composite", "floor", "total"}
+        assert all(v > 0 for v in ms.values())
+        parts = ms["gbuffer"] + ms["ao"] + ms["blurX"] + ms["blurY"] + ms["composite"]
+        assert abs(ms["total"] - parts) < 1e-9
+    assert main(["bench", "ssao", "--steps", "3"]) == 2  # a flag this bench does not take

@@ -4,8 +4,14 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from . import cold, draw, life, tess
+from . import cold, draw, life, ssao, tess
 
-BENCHMARKS: dict[str, ModuleType] = {"cold": cold, "draw": draw, "life": life, "tess": tess}
+BENCHMARKS: dict[str, ModuleType] = {
+    "cold": cold,
+    "draw": draw,
+    "life": life,
+    "ssao": ssao,
+    "tess": tess,
+}
 
 __all__ = ["BENCHMARKS"]

@@ -220,37 +220,58 @@ class Pipeline:
         self._made = True
 
     def run(self, *, time: float = 0.0, frame: int | None = None, fps: float = 30.0,
-            uniforms: Mapping[str, Any] | None = None) -> dict[str, Any]:  # fmt: skip
-        """Draw every pass once; the current textures by 'pass.output'."""
+            uniforms: Mapping[str, Any] | None = None, timed: bool = False) -> dict[str, Any]:  # fmt: skip
+        """Draw every pass once; the current textures by 'pass.output'. With `timed`, each
+        pass's seconds go to `self.timings` (GPU timer where trustworthy, else wall clock
+        with finish(): a sync per pass, for benchmarks)."""
         if not self._made:
             self._make()
         frame = self.frame if frame is None else frame
         camera = self.camera or self._default_camera()
+        self.timings: dict[str, float] = {}
         for p in self.passes:
-            sets = self._targets[p.name]
-            texs, depth, target = sets[frame % len(sets)] if len(sets) > 1 else sets[0]
-            self._current(p, sets, frame)
-            fx = p.effect
-            for sampler, ref in p.inputs.items():
-                fx[sampler] = self._input(ref)
-            for name, value in {**(uniforms or {}), **p.uniforms}.items():
-                if name in fx.uniforms or fx._block_member(name):
-                    fx[name] = value
-            if fx.is_compute:
-                self._dispatch(p, texs, camera, time, frame, fps)
-                continue
-            if p.clear is not None:
-                target.clear(p.clear)
-            mesh = p.mesh
-            if mesh is None:
-                from ..gpu._plan import FULLSCREEN
+            if timed:
+                import time as _clock
 
-                mesh = FULLSCREEN
-            plan = target.plan(fx, mesh, depth_test=p.depth_test and p.mesh is not None, cull=p.cull,
-                               blend=p.blend)  # fmt: skip
-            plan.draw(camera=camera, time=time, frame=frame, fps=fps, instances=p.instances)
+                from ..gpu._query import Queries
+
+                self.gpu.finish()
+                t0 = _clock.perf_counter()
+                with Queries(self.gpu.gl) as q:
+                    self._run_pass(p, frame, camera, time, fps, uniforms)
+                self.gpu.finish()
+                wall = _clock.perf_counter() - t0
+                trusted = self.gpu.caps.timer_trustworthy and q.elapsed_ns
+                self.timings[p.name] = q.elapsed_ns / 1e9 if trusted else wall
+            else:
+                self._run_pass(p, frame, camera, time, fps, uniforms)
         self.frame = frame + 1
         return dict(self.textures)
+
+    def _run_pass(self, p: Pass, frame: int, camera: OrbitCamera, time: float, fps: float,
+                  uniforms: Mapping[str, Any] | None) -> None:  # fmt: skip
+        sets = self._targets[p.name]
+        texs, _depth, target = sets[frame % len(sets)] if len(sets) > 1 else sets[0]
+        self._current(p, sets, frame)
+        fx = p.effect
+        for sampler, ref in p.inputs.items():
+            fx[sampler] = self._input(ref)
+        for name, value in {**(uniforms or {}), **p.uniforms}.items():
+            if name in fx.uniforms or fx._block_member(name):
+                fx[name] = value
+        if fx.is_compute:
+            self._dispatch(p, texs, camera, time, frame, fps)
+            return
+        if p.clear is not None:
+            target.clear(p.clear)
+        mesh = p.mesh
+        if mesh is None:
+            from ..gpu._plan import FULLSCREEN
+
+            mesh = FULLSCREEN
+        plan = target.plan(fx, mesh, depth_test=p.depth_test and p.mesh is not None, cull=p.cull,
+                           blend=p.blend)  # fmt: skip
+        plan.draw(camera=camera, time=time, frame=frame, fps=fps, instances=p.instances)
 
     def _dispatch(
         self, p: Pass, images: list, camera: OrbitCamera, time: float, frame: int, fps: float
