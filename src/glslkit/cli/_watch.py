@@ -20,9 +20,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     from ._render import add_arguments as render_arguments
 
     render_arguments(p)
-    p.add_argument(
-        "--interval", type=_args.seconds, default=0.25, help="seconds between checks (default 0.25)"
-    )
+    for action in p._actions:
+        if action.dest == "output":  # a page or a window needs no file
+            action.required = False
+            action.help = (
+                "the PNG rewritten on every good save (not needed with --serve or --window)"
+            )
+    p.add_argument("--interval", type=_args.seconds, default=0.05,
+                   help="seconds between looks at the files (default 0.05)")  # fmt: skip
     p.add_argument("--duration", type=_args.seconds, default=None, metavar="SECONDS",
                    help="stop after this many seconds (default: run until Ctrl-C)")  # fmt: skip
     p.add_argument("--serve", nargs="?", const="127.0.0.1:0", default=None, metavar="[HOST:]PORT",
@@ -65,14 +70,18 @@ def watched_files(args: argparse.Namespace, fx, failed_paths: set[Path]) -> list
 
 def run(args: argparse.Namespace) -> int:
     require_files(args.effect)
+    if args.serve is not None and args.window:
+        raise UsageError("--serve or --window: one at a time")
     if args.serve is not None:
-        from ..serve import serve
+        from ..live._server import serve
 
         return serve(args)
     if args.window:
-        from ..serve.window import window
+        from ..live._window import window
 
         return window(args)
+    if args.output is None:
+        raise UsageError("watch needs -o OUT.png, --serve [HOST:]PORT or --window")
     if Path(args.output).suffix.lower() != ".png":
         raise UsageError(f"-o {args.output}: watch writes a .png")
     deadline = time.monotonic() + args.duration if args.duration else None

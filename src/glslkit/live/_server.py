@@ -1,0 +1,339 @@
+"""`glslkit watch --serve`: the live page, served from the machine that renders.
+
+The GL thread (the caller's) owns the session and publishes each frame's state and PNGs to a
+`Hub`; HTTP threads only read the hub and queue the page's commands. The page gets updates by
+server-sent events and sends changes as JSON POSTs. Only the page's own files and the latest
+frames are served: no path reaches the file system.
+
+Security: bound to loopback unless --allow-remote; every request must name an expected Host
+(a DNS-rebinding page cannot reach the server by another name); a request that carries an
+Origin must carry this server's; Fetch metadata must say same-origin (a navigation to the page
+itself may come from anywhere); a command must be a same-origin JSON POST.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import ipaddress
+import json
+import queue
+import sys
+import threading
+import time
+from http import HTTPStatus
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from importlib import resources
+from typing import Any
+from urllib.parse import parse_qs, unquote, urlsplit
+
+from ..errors import UsageError
+
+_STATIC = {
+    "/": ("page.html", "text/html; charset=utf-8"),
+    "/page.js": ("page.js", "text/javascript; charset=utf-8"),
+    "/page.css": ("page.css", "text/css; charset=utf-8"),
+}
+_CSP = (
+    "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' blob:; "
+    "connect-src 'self'; form-action 'none'; frame-ancestors 'none'; base-uri 'none'"
+)
+MAX_BODY = 64 * 1024
+
+
+class Hub:
+    """The state and frames the GL thread published, and the commands waiting for it."""
+
+    def __init__(self) -> None:
+        self.cond = threading.Condition()
+        self.version = 0
+        self.state = b"{}"
+        self.pngs: dict[str, bytes] = {}
+        self.commands: queue.Queue[dict[str, Any]] = queue.Queue()
+        self.closed = False
+        self.viewers = 0
+
+    def publish(self, state: dict[str, Any], pngs: dict[str, bytes] | None = None) -> None:
+        data = json.dumps(state, separators=(",", ":"), allow_nan=False, default=str).encode()
+        with self.cond:
+            if pngs is not None:
+                self.pngs = pngs
+            self.state = data
+            self.version += 1
+            self.cond.notify_all()
+
+    def take(self, timeout: float) -> list[dict[str, Any]]:
+        """The commands queued now, waiting up to `timeout` for the first."""
+        try:
+            out = [self.commands.get(timeout=timeout)]
+        except queue.Empty:
+            return []
+        while True:
+            try:
+                out.append(self.commands.get_nowait())
+            except queue.Empty:
+                return out
+
+    def close(self) -> None:
+        with self.cond:
+            self.closed = True
+            self.cond.notify_all()
+
+
+def is_loopback(host: str) -> bool:
+    if host.lower() == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host.strip("[]")).is_loopback
+    except ValueError:
+        return False
+
+
+def bind_address(text: str, allow_remote: bool) -> tuple[str, int]:
+    """[HOST:]PORT as given to --serve; a non-loopback host needs --allow-remote."""
+    host, sep, port_text = text.rpartition(":")
+    if not sep:
+        host, port_text = "127.0.0.1", text
+    host = host.strip("[]") or "127.0.0.1"
+    try:
+        port = int(port_text)
+    except ValueError:
+        raise UsageError(
+            f"--serve {text}: write [HOST:]PORT, e.g. 8000 or 127.0.0.1:8000"
+        ) from None
+    if not 0 <= port <= 65535:
+        raise UsageError(f"--serve {text}: the port must be 0..65535 (0: any free port)")
+    if not is_loopback(host) and not allow_remote:
+        raise UsageError(
+            f"--serve {text}: binding to {host} lets other machines see your frames and change "
+            "uniforms. Keep it on this machine and tunnel (ssh -L 8000:localhost:8000 HOST, then "
+            "--serve 8000), or pass --allow-remote to bind there anyway"
+        )
+    return host, port
+
+
+class _Server(ThreadingHTTPServer):
+    daemon_threads = True
+    allow_reuse_address = True
+
+    def __init__(self, address: tuple[str, int], hub: Hub, remote: bool):
+        import socket
+
+        if ":" in address[0]:
+            self.address_family = socket.AF_INET6
+        super().__init__(address, _Handler)
+        self.hub = hub
+        self.remote = remote
+        port = self.server_address[1]
+        host = address[0]
+        names = {host, "localhost", "127.0.0.1", "[::1]"} if is_loopback(host) else {host}
+        if ":" in host and not host.startswith("["):
+            names.add(f"[{host}]")
+        self.hosts = {f"{n}:{port}".lower() for n in names}
+
+
+class _Handler(BaseHTTPRequestHandler):
+    server: _Server
+    protocol_version = "HTTP/1.1"
+    server_version = "glslkit"
+
+    def log_message(self, format: str, *args: Any) -> None:  # noqa: A002 - the base's name
+        pass  # the terminal shows what the session does, not every request
+
+    # -- checks
+    def _refuse(self, status: HTTPStatus, why: str) -> None:
+        body = f"{status.value} {status.phrase}: {why}\n".encode()
+        self.send_response(status)
+        self.send_header("Content-Type", "text/plain; charset=utf-8")
+        self.send_header("Content-Length", str(len(body)))
+        self.end_headers()
+        self.wfile.write(body)
+
+    def _allowed(self, navigation_ok: bool = False) -> bool:
+        host = (self.headers.get("Host") or "").lower()
+        if not self.server.remote and host not in self.server.hosts:
+            self._refuse(HTTPStatus.FORBIDDEN, f"unexpected Host {host!r}")
+            return False
+        origin = self.headers.get("Origin")
+        if origin is not None and origin.lower() != f"http://{host}":
+            self._refuse(HTTPStatus.FORBIDDEN, f"cross-origin request from {origin}")
+            return False
+        site = self.headers.get("Sec-Fetch-Site")
+        navigating = self.headers.get("Sec-Fetch-Mode") == "navigate"
+        if site not in (None, "same-origin", "none") and not (navigation_ok and navigating):
+            self._refuse(HTTPStatus.FORBIDDEN, f"cross-site request ({site})")
+            return False
+        return True
+
+    def _send(self, body: bytes, ctype: str, extra: dict[str, str] | None = None) -> None:
+        self.send_response(HTTPStatus.OK)
+        self.send_header("Content-Type", ctype)
+        self.send_header("Content-Length", str(len(body)))
+        self.send_header("Cache-Control", "no-store")
+        self.send_header("X-Content-Type-Options", "nosniff")
+        self.send_header("Content-Security-Policy", _CSP)
+        self.send_header("Referrer-Policy", "no-referrer")
+        for k, v in (extra or {}).items():
+            self.send_header(k, v)
+        self.end_headers()
+        self.wfile.write(body)
+
+    # -- routes
+    def do_GET(self) -> None:  # noqa: N802 - the base's name
+        url = urlsplit(self.path)
+        path = url.path
+        if path in _STATIC:
+            if not self._allowed(navigation_ok=path == "/"):
+                return
+            name, ctype = _STATIC[path]
+            self._send(resources.files(__package__).joinpath("static", name).read_bytes(), ctype)
+        elif path == "/events":
+            if self._allowed():
+                self._events()
+        elif path == "/state":
+            if self._allowed():
+                with self.server.hub.cond:
+                    data = self.server.hub.state
+                self._send(data, "application/json")
+        elif path.startswith("/frame/") and path.endswith(".png"):
+            if not self._allowed():
+                return
+            name = unquote(path[len("/frame/") : -len(".png")])
+            with self.server.hub.cond:
+                png = self.server.hub.pngs.get(name)
+            if png is None:
+                self._refuse(HTTPStatus.NOT_FOUND, f"no output {name!r}")
+                return
+            extra = {}
+            if "download" in parse_qs(url.query):
+                safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
+                extra["Content-Disposition"] = f'attachment; filename="glslkit-{safe}.png"'
+            self._send(png, "image/png", extra)
+        else:
+            self._refuse(HTTPStatus.NOT_FOUND, "not here")
+
+    def do_POST(self) -> None:  # noqa: N802
+        if urlsplit(self.path).path != "/command":
+            self._refuse(HTTPStatus.NOT_FOUND, "not here")
+            return
+        if not self._allowed():
+            return
+        ctype = (self.headers.get("Content-Type") or "").split(";")[0].strip().lower()
+        if ctype != "application/json":
+            self._refuse(HTTPStatus.UNSUPPORTED_MEDIA_TYPE, "commands are application/json")
+            return
+        try:
+            n = int(self.headers.get("Content-Length") or "0")
+        except ValueError:
+            n = -1
+        if not 0 < n <= MAX_BODY:
+            self._refuse(HTTPStatus.BAD_REQUEST, f"a command is 1..{MAX_BODY} bytes")
+            return
+        try:
+            command = json.loads(self.rfile.read(n))
+        except (ValueError, UnicodeDecodeError):
+            self._refuse(HTTPStatus.BAD_REQUEST, "not JSON")
+            return
+        if not isinstance(command, dict) or not isinstance(command.get("op"), str):
+            self._refuse(HTTPStatus.BAD_REQUEST, 'a command is {"op": ..., ...}')
+            return
+        self.server.hub.commands.put(command)
+        self.send_response(HTTPStatus.NO_CONTENT)
+        self.send_header("Content-Length", "0")
+        self.end_headers()
+
+    def do_OPTIONS(self) -> None:  # noqa: N802 - a CORS preflight: never granted
+        self._refuse(HTTPStatus.FORBIDDEN, "no cross-origin access")
+
+    def _events(self) -> None:
+        hub = self.server.hub
+        self.send_response(HTTPStatus.OK)
+        self.send_header("Content-Type", "text/event-stream")
+        self.send_header("Cache-Control", "no-store")
+        self.send_header("Connection", "close")
+        self.end_headers()
+        self.close_connection = True
+        last = -1
+        with hub.cond:
+            hub.viewers += 1
+        try:
+            while True:
+                with hub.cond:
+                    hub.cond.wait_for(lambda: hub.version != last or hub.closed, timeout=15)
+                    if hub.closed:
+                        return
+                    version, data = hub.version, hub.state
+                if version == last:
+                    self.wfile.write(b": still here\n\n")
+                else:
+                    self.wfile.write(b"event: state\ndata: " + data + b"\n\n")
+                self.wfile.flush()
+                last = version
+        except (BrokenPipeError, ConnectionResetError, OSError):
+            return
+        finally:
+            with hub.cond:
+                hub.viewers -= 1
+
+
+def encode_png(image: Any) -> bytes:
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(image).save(buf, "PNG", compress_level=1)
+    return buf.getvalue()
+
+
+def serve(args: argparse.Namespace) -> int:
+    from ..cli._build import context
+    from ._session import LiveSession
+
+    host, port = bind_address(args.serve, args.allow_remote)
+    if not is_loopback(host):
+        print(f"warning: serving on {host}: anyone who can reach it sees the frames and can "
+              "change uniforms (no password)", file=sys.stderr)  # fmt: skip
+    deadline = time.monotonic() + args.duration if args.duration else None
+    with context(args) as gpu:
+        session = LiveSession(gpu, args)
+        session.poll()  # the first load: a usage error ends here, a shader error is shown
+        hub = Hub()
+        try:
+            server = _Server((host, port), hub, remote=not is_loopback(host))
+        except OSError as exc:
+            session.close()
+            raise UsageError(
+                f"--serve {args.serve}: cannot listen there ({exc.strerror or exc})"
+            ) from None
+        shown = host if ":" not in host else f"[{host}]"
+        url = f"http://{shown}:{server.server_address[1]}/"
+        print(f"serving {url}  ({' '.join(args.effect)}, {gpu.caps.renderer}); Ctrl-C to stop",
+              flush=True)  # fmt: skip
+        thread = threading.Thread(target=server.serve_forever, name="glslkit-serve", daemon=True)
+        thread.start()
+        try:
+            _loop(session, hub, args, deadline)
+        except KeyboardInterrupt:
+            pass
+        finally:
+            hub.close()
+            server.shutdown()
+            server.server_close()
+            session.close()
+    return 0
+
+
+def _loop(session: Any, hub: Hub, args: argparse.Namespace, deadline: float | None) -> None:
+    published = -1
+    while deadline is None or time.monotonic() < deadline:
+        wait = 1.0 / args.fps if session.view.playing else args.interval
+        for command in hub.take(wait):
+            session.apply(command)
+        session.poll()
+        if session.dirty or session.view.playing:
+            frame = session.render()
+            pngs = None if frame is None else {k: encode_png(v) for k, v in frame.images.items()}
+            hub.publish(session.state(), pngs)
+            published = session.version
+        elif session.version != published:
+            hub.publish(session.state())
+            published = session.version

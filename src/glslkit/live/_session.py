@@ -1,0 +1,463 @@
+"""One live effect or pipeline file: reloaded on every save, the last good program kept, drawn
+with the page's (or the window's) uniform values, camera, wireframe and clock.
+
+All GL work happens here, on the thread that made the context; the server and the window only
+call `apply`, `poll` and `render` from that thread and read the results.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import GlslkitError, UsageError
+from ..gpu import Context
+from ._controls import Control, comment_of, control_for
+
+# Convention roles the page drives itself (camera, clock, mouse) rather than with a control.
+_DRIVEN = {
+    "projection", "view", "model", "modelview", "mvp", "viewprojection", "normal",
+    "projection_inverse", "view_inverse", "modelview_inverse", "mvp_inverse", "identity",
+    "camera_position", "time", "time_delta", "frame", "frame_rate", "resolution", "mouse",
+    "date", "sample_rate", "channel_time", "channel_resolution",
+}  # fmt: skip
+_CAMERA = {"projection", "view", "model", "modelview", "mvp", "viewprojection", "normal",
+           "camera_position", "view_inverse", "modelview_inverse", "mvp_inverse"}  # fmt: skip
+
+
+@dataclass
+class Frame:
+    """What one render produced: 8-bit RGBA pictures by output name, and its counts."""
+
+    id: int
+    images: dict[str, np.ndarray]
+    primitives: int
+    gpu_ms: float | None
+    render_ms: float
+    time: float
+
+
+@dataclass
+class View:
+    """What the viewer changes without a recompile."""
+
+    azimuth: float = 30.0
+    elevation: float = 20.0
+    zoom: float = 1.0
+    wireframe: bool = False
+    playing: bool = False
+    time: float = 0.0
+    mouse: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    values: dict[str, Any] = field(default_factory=dict)  # uniform name -> value
+
+
+def error_json(exc: BaseException) -> dict[str, Any]:
+    """A load or draw error for the page: the text as the terminal shows it, and each
+    diagnostic's file, line, column, message and source line."""
+    diags = getattr(exc, "diagnostics", None) or []
+    if diags:
+        text = str(exc)
+        items = [
+            {"path": d.path, "line": d.line, "column": d.column, "severity": d.severity,
+             "message": d.message, "source": d.source_line, "stage": d.stage}
+            for d in diags
+        ]  # fmt: skip
+    else:
+        text = exc.format() if hasattr(exc, "format") else str(exc)
+        items = [
+            {"path": getattr(exc, "path", None), "line": getattr(exc, "line", None),
+             "column": getattr(exc, "column", None), "severity": "error",
+             "message": getattr(exc, "message", None) or str(exc),
+             "source": getattr(exc, "source_line", None), "stage": None}
+        ]  # fmt: skip
+    return {"text": text, "diagnostics": items}
+
+
+class _Program:
+    """A loaded effect (or pipeline) and what draws it; released as a whole on reload."""
+
+    outputs: list[str]
+    controls: list[Control]
+    files: list[str]
+    camera_kind: str  # "orbit" | "mouse" | "none"
+
+    def release(self) -> None:
+        raise NotImplementedError
+
+
+class _EffectProgram(_Program):
+    def __init__(self, gpu: Context, args: argparse.Namespace, view: View):
+        from ..cli._build import apply_inputs, load, mesh_for
+        from ..cli._render import attachments
+        from ..geometry._conventions import role_of
+
+        self.gpu, self.args = gpu, args
+        self.made: list[Any] = []
+        self.fx = load(gpu, args)
+        self.made.append(self.fx)
+        try:
+            self.mesh = mesh_for(args, self.fx)
+            self.made += apply_inputs(gpu, self.fx, args)
+            for name, value in list(view.values.items()):  # the viewer's values outlive a reload
+                if name in self.fx.uniforms:
+                    try:
+                        self.fx[name] = value
+                    except GlslkitError:
+                        del view.values[name]
+            color = attachments(self.fx, args)
+            self.names = [c[0] if isinstance(c, tuple) else "color" for c in color]
+            self.target = gpu.target(args.size, color=color, depth=True, samples=args.samples)
+            self.made.append(self.target)
+            self.plans: dict[bool, Any] = {}
+            self.plan(view.wireframe)
+        except BaseException:
+            self.release()
+            raise
+        self.outputs = list(self.names) + ([] if args.samples else ["depth"])
+        self.files = [*args.effect, *self.fx.source.paths]
+        fx = self.fx
+        roles = {n: fx.bindings.get(n) or role_of(n, u.type.name) for n, u in fx.uniforms.items()}
+        used = {r for r in roles.values() if r}
+        self.camera_kind = "orbit" if used & _CAMERA else "mouse" if "mouse" in used else "none"
+        self.controls = []
+        for name, info in fx.uniforms.items():
+            if roles.get(name) in _DRIVEN or info.array_length > 1 or info.type.is_matrix:
+                continue
+            value = view.values.get(name, fx[name])
+            c = control_for(name, info.type.name, info.type.base, info.type.components, value,
+                            comment_of(_declaration_line(fx, name)))  # fmt: skip
+            if c is not None:
+                self.controls.append(c)
+        self.base_camera = self._camera()
+
+    def plan(self, wireframe: bool) -> Any:
+        if wireframe not in self.plans:
+            a = self.args
+            self.plans[wireframe] = self.target.plan(self.fx, self.mesh, mode=a.mode,
+                                                     patch_vertices=a.patch_vertices,
+                                                     wireframe=wireframe, cull=a.cull)  # fmt: skip
+        return self.plans[wireframe]
+
+    def _camera(self) -> Any:
+        from ..cli._build import camera_for
+        from ..geometry import OrbitCamera
+
+        cam = camera_for(self.args, self.mesh)
+        if cam is None:
+            centre, radius = self.mesh.bounding_sphere()
+            cam = OrbitCamera.framing(centre, radius)
+        return cam
+
+    def set(self, name: str, value: Any) -> None:
+        self.fx[name] = value
+
+    def draw(
+        self, view: View, frame: int, fps: float
+    ) -> tuple[dict[str, np.ndarray], int, float | None]:
+        from ..images import opaque, to_uint8
+
+        cam = dataclasses.replace(self.base_camera, azimuth=view.azimuth, elevation=view.elevation,
+                                  distance=self.base_camera.distance * view.zoom)  # fmt: skip
+        self.target.clear(self.args.background)
+        stats = self.plan(view.wireframe).draw(
+            camera=cam, instances=self.args.instances, time=view.time, frame=frame, fps=fps,
+            mouse=view.mouse, stats=True,
+        )  # fmt: skip
+        images = {}
+        for i, name in enumerate(self.names):
+            img = to_uint8(self.target.read(i))
+            images[name] = opaque(_rgba(img)) if self.args.alpha == "opaque" else _rgba(img)
+        if "depth" in self.outputs:
+            d = self.target.read_depth()
+            images["depth"] = _rgba(to_uint8(d[..., None]))
+        trusted = self.gpu.caps.timer_trustworthy
+        return images, stats.primitives, (stats.gpu_ms if trusted else None)
+
+    def release(self) -> None:
+        for obj in reversed(self.made):
+            obj.release()
+        self.made = []
+
+
+class _PipelineProgram(_Program):
+    def __init__(self, gpu: Context, args: argparse.Namespace, view: View):
+        from ..pipeline import build, check_spec, load_pipeline
+
+        self.gpu, self.args = gpu, args
+        self.spec = spec = load_pipeline(args.effect[0])
+        check_spec(spec)
+        size = args.size if args.size != (512, 512) or spec.size is None else spec.size
+        self.pipe, self.made = build(gpu, spec, size=size, defines=dict(args.define),
+                                     include_path=args.include_path)  # fmt: skip
+        self.made.insert(0, self.pipe)
+        try:
+            self.pipe.run(time=view.time, frame=0, uniforms=self._uniforms(view))
+        except BaseException:
+            self.release()
+            raise
+        final = self.pipe.key(spec.output or self.pipe.passes[-1].name)
+        self.outputs = [final] + [k for k in self.pipe.textures if k != final]
+        self.files = [str(spec.path)]
+        for p in self.pipe.passes:
+            self.files += list(p.effect.source.paths)
+        self.camera_kind = "orbit" if any(p.mesh is not None for p in self.pipe.passes) else "none"
+        self.base_camera = self.pipe.camera or self.pipe._default_camera()
+        self.controls, seen = [], set()
+        from ..geometry._conventions import role_of
+
+        for p in self.pipe.passes:
+            fx = p.effect
+            for name, info in fx.uniforms.items():
+                role = fx.bindings.get(name) or role_of(name, info.type.name)
+                if name in seen or name in p.inputs or role in _DRIVEN or info.type.is_matrix:
+                    continue
+                if info.array_length > 1:
+                    continue
+                seen.add(name)
+                value = view.values.get(name, p.uniforms.get(name, fx[name]))
+                c = control_for(name, info.type.name, info.type.base, info.type.components,
+                                value, comment_of(_declaration_line(fx, name)))  # fmt: skip
+                if c is not None:
+                    self.controls.append(c)
+
+    def _uniforms(self, view: View) -> dict[str, Any]:
+        return {**dict(self.args.set), **view.values}
+
+    def set(self, name: str, value: Any) -> None:
+        if not any(name in p.effect.uniforms for p in self.pipe.passes):
+            from ..errors import UniformError
+
+            raise UniformError(f"no pass of {self.spec.path} has a uniform {name!r}")
+
+    def draw(
+        self, view: View, frame: int, fps: float
+    ) -> tuple[dict[str, np.ndarray], int, float | None]:
+        from ..cli._pipeline import _picture
+        from ..images import opaque, to_uint8
+
+        self.pipe.camera = dataclasses.replace(
+            self.base_camera, azimuth=view.azimuth, elevation=view.elevation,
+            distance=self.base_camera.distance * view.zoom,
+        )  # fmt: skip
+        self.pipe.run(time=view.time, frame=frame, fps=fps, uniforms=self._uniforms(view),
+                      timed=self.gpu.caps.timer_trustworthy)  # fmt: skip
+        images = {k: opaque(_rgba(to_uint8(_picture(self.pipe.read(k))))) for k in self.outputs}
+        gpu_ms = sum(self.pipe.timings.values()) * 1e3 if self.gpu.caps.timer_trustworthy else None
+        return images, 0, gpu_ms
+
+    def release(self) -> None:
+        for obj in reversed(self.made):
+            obj.release()
+        self.made = []
+
+
+def _rgba(img: np.ndarray) -> np.ndarray:
+    """(H, W, 1..4) uint8 as (H, W, 4): grey spread to RGB, alpha full where absent."""
+    c = img.shape[-1] if img.ndim == 3 else 1
+    if img.ndim == 2:
+        img = img[..., None]
+    if c == 4:
+        return img
+    out = np.full((*img.shape[:2], 4), 255, np.uint8)
+    if c == 1:
+        out[..., :3] = img
+    else:
+        out[..., :c] = img[..., :c]
+    return out
+
+
+def _declaration_line(fx: Any, name: str) -> str | None:
+    """The source line that declares uniform `name`, from the first stage that declares it."""
+    for stage, decls in fx.declarations.items():
+        d = decls.uniforms.get(name)
+        if d is None:
+            continue
+        src = fx.source.stages[stage]
+        if d.path in src.files:
+            lines = src.file_lines[src.files.index(d.path)]
+            if 1 <= d.line <= len(lines):
+                return lines[d.line - 1]
+    return None
+
+
+class LiveSession:
+    """The effect (or pipeline file) named by `args`, live."""
+
+    def __init__(self, gpu: Context, args: argparse.Namespace):
+        self.gpu, self.args = gpu, args
+        self.is_pipeline = args.effect[0].lower().endswith(".toml")
+        az, el = args.orbit or (30.0, 20.0)
+        self.view = View(azimuth=az, elevation=el, wireframe=args.wireframe)
+        self.program: _Program | None = None
+        self.error: dict[str, Any] | None = None  # the last load error, over the last good frame
+        self.message: str | None = None  # the last control error
+        self.frame: Frame | None = None
+        self.frame_index = 0
+        self.version = 0  # bumps on anything a viewer shows
+        self.dirty = True
+        self.reloads = 0
+        self._seen: dict[Path, int] = {}
+        self._failed: set[Path] = set()
+        self._clock = time.monotonic()
+
+    # -- files
+    def files(self) -> list[Path]:
+        names = [p.split("#", 1)[0] for p in self.args.effect]
+        if self.program is not None:
+            names += self.program.files
+        return list(dict.fromkeys(Path(n) for n in [*names, *map(str, self._failed)]))
+
+    def _stamps(self) -> dict[Path, int]:
+        out = {}
+        for f in self.files():
+            try:
+                out[f] = f.stat().st_mtime_ns
+            except OSError:
+                out[f] = -1
+        return out
+
+    def poll(self) -> bool:
+        """Reload when any watched file changed since the last look; True when it did."""
+        now = self._stamps()
+        if now == self._seen:
+            return False
+        self.reload()
+        self._seen = self._stamps()
+        return True
+
+    def reload(self) -> None:
+        kind = _PipelineProgram if self.is_pipeline else _EffectProgram
+        stamp = time.strftime("%H:%M:%S")
+        try:
+            program = kind(self.gpu, self.args, self.view)
+        except (GlslkitError, OSError) as exc:
+            if isinstance(exc, UsageError) and self.program is None and self.reloads == 0:
+                raise
+            self.error = error_json(exc)
+            paths = [getattr(exc, "path", None)] + [
+                d.path for d in getattr(exc, "diagnostics", None) or []
+            ]
+            self._failed = {Path(p) for p in paths if p and Path(p).exists()}
+            print(f"[{stamp}] {self.error['text']}\n[{stamp}] kept the last good program",
+                  file=sys.stderr, flush=True)  # fmt: skip
+            self.version += 1
+            return
+        self._failed = set()
+        if self.program is not None:
+            self.program.release()
+        self.program = program
+        self.error = None
+        self.reloads += 1
+        self.dirty = True
+        self.version += 1
+
+    # -- the viewer's changes
+    def apply(self, command: dict[str, Any]) -> None:
+        """One change from a viewer: set, camera, mouse, wireframe, play, time, reset."""
+        op = command.get("op")
+        v = self.view
+        self.message = None
+        try:
+            if op == "set":
+                name, value = str(command["name"]), command["value"]
+                if self.program is not None:
+                    self.program.set(name, value)
+                v.values[name] = value
+            elif op == "camera":
+                v.azimuth = float(command.get("azimuth", v.azimuth))
+                v.elevation = max(-89.9, min(89.9, float(command.get("elevation", v.elevation))))
+                v.zoom = max(0.05, min(20.0, float(command.get("zoom", v.zoom))))
+            elif op == "mouse":
+                v.mouse = tuple(float(x) for x in command["value"])[:4]  # type: ignore[assignment]
+            elif op == "wireframe":
+                v.wireframe = bool(command.get("value", not v.wireframe))
+            elif op == "play":
+                v.playing = bool(command.get("value", not v.playing))
+                self._clock = time.monotonic() - v.time
+            elif op == "time":
+                v.time = max(0.0, float(command["value"]))
+                self._clock = time.monotonic() - v.time
+            elif op == "reset":
+                az, el = self.args.orbit or (30.0, 20.0)
+                v.azimuth, v.elevation, v.zoom = az, el, 1.0
+            else:
+                raise UsageError(f"unknown command {op!r}")
+        except (GlslkitError, KeyError, TypeError, ValueError) as exc:
+            self.message = f"{op}: {exc}"
+        self.dirty = True
+        self.version += 1
+
+    # -- drawing
+    def render(self) -> Frame | None:
+        """Draw with the current view; None while nothing good has loaded yet."""
+        if self.program is None:
+            self.dirty = False
+            return None
+        v = self.view
+        fps = self.args.fps
+        if v.playing:
+            v.time = time.monotonic() - self._clock
+            if self.args.frames > 1:
+                period = self.args.frames / fps
+                v.time %= period
+        frame = int(v.time * fps)
+        t0 = time.perf_counter()
+        try:
+            images, prims, gpu_ms = self.program.draw(v, frame, fps)
+        except GlslkitError as exc:
+            self.error = error_json(exc)
+            self.dirty = False
+            self.version += 1
+            return self.frame
+        self.frame_index += 1
+        self.frame = Frame(self.frame_index, images, prims, gpu_ms,
+                           (time.perf_counter() - t0) * 1e3, v.time)  # fmt: skip
+        self.dirty = False
+        self.version += 1
+        return self.frame
+
+    def state(self) -> dict[str, Any]:
+        """Everything a viewer shows, as JSON-ready values."""
+        p, f, v = self.program, self.frame, self.view
+        return {
+            "effect": " ".join(self.args.effect),
+            "renderer": self.gpu.caps.renderer,
+            "version": self.version,
+            "frame": None if f is None else {
+                "id": f.id, "primitives": f.primitives, "gpu_ms": f.gpu_ms,
+                "render_ms": round(f.render_ms, 3), "time": f.time,
+                "width": next(iter(f.images.values())).shape[1],
+                "height": next(iter(f.images.values())).shape[0],
+            },
+            "outputs": [] if p is None else p.outputs,
+            "controls": [] if p is None else [
+                c.as_json() | {"value": _jsonable(v.values.get(c.name, c.value))} for c in p.controls
+            ],
+            "camera": {"kind": "none" if p is None else p.camera_kind, "azimuth": v.azimuth,
+                       "elevation": v.elevation, "zoom": v.zoom},
+            "wireframe": v.wireframe, "playing": v.playing, "time": v.time,
+            "error": self.error, "message": self.message,
+            "files": [str(x) for x in self.files()],
+        }  # fmt: skip
+
+    def close(self) -> None:
+        if self.program is not None:
+            self.program.release()
+            self.program = None
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (tuple, list)):
+        return [_jsonable(x) for x in value]
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
+        return value.item()
+    return value
