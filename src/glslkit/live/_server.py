@@ -259,7 +259,7 @@ class _Handler(BaseHTTPRequestHandler):
         try:
             while True:
                 with hub.cond:
-                    hub.cond.wait_for(lambda: hub.version != last or hub.closed, timeout=15)
+                    hub.cond.wait_for(lambda v=last: hub.version != v or hub.closed, timeout=15)
                     if hub.closed:
                         return
                     version, data = hub.version, hub.state
