@@ -138,3 +138,14 @@ def control_for(name: str, glsl_type: str, base: str, components: int, value: An
         step = 1.0 if integer else _nice((hi - lo) / 1000)
     return Control(name, "slider", glsl_type, components, lo, hi, step,
                    [float(v) for v in values], integer, annotated)  # fmt: skip
+
+
+def starting_value(c: Control) -> list[float] | bool:
+    """A value for a uniform nobody set, so the first frame shows something: a light grey for
+    colours, 1 (within the range) for numbers, off for toggles."""
+    if c.kind == "toggle":
+        return False
+    if c.kind == "color":
+        return [0.8, 0.8, 0.8, 1.0][: c.components]
+    one = min(max(1.0, c.minimum), c.maximum)
+    return [one] * c.components

@@ -297,6 +297,7 @@ def serve(args: argparse.Namespace) -> int:
         session = LiveSession(gpu, args)
         session.poll()  # the first load: a usage error ends here, a shader error is shown
         hub = Hub()
+        _publish(session, hub)
         try:
             server = _Server((host, port), hub, remote=not is_loopback(host))
         except OSError as exc:
@@ -323,17 +324,22 @@ def serve(args: argparse.Namespace) -> int:
 
 
 def _loop(session: Any, hub: Hub, args: argparse.Namespace, deadline: float | None) -> None:
-    published = -1
+    published = session.version
     while deadline is None or time.monotonic() < deadline:
         wait = 1.0 / args.fps if session.view.playing else args.interval
         for command in hub.take(wait):
             session.apply(command)
         session.poll()
-        if session.dirty or session.view.playing:
-            frame = session.render()
-            pngs = None if frame is None else {k: encode_png(v) for k, v in frame.images.items()}
-            hub.publish(session.state(), pngs)
+        if session.dirty or session.view.playing or session.version != published:
+            _publish(session, hub)
             published = session.version
-        elif session.version != published:
-            hub.publish(session.state())
-            published = session.version
+
+
+def _publish(session: Any, hub: Hub) -> None:
+    """Render when something changed, then hand the state (and new frames) to the viewers."""
+    pngs = None
+    if session.dirty or session.view.playing:
+        frame = session.render()
+        if frame is not None:
+            pngs = {k: encode_png(v) for k, v in frame.images.items()}
+    hub.publish(session.state(), pngs)

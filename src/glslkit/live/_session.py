@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import GlslkitError, UsageError
 from ..gpu import Context
-from ._controls import Control, comment_of, control_for
+from ._controls import Control, comment_of, control_for, starting_value
 
 # Convention roles the page drives itself (camera, clock, mouse) rather than with a control.
 _DRIVEN = {
@@ -87,6 +87,7 @@ class _Program:
     controls: list[Control]
     files: list[str]
     camera_kind: str  # "orbit" | "mouse" | "none"
+    defaulted: list[str] = []  # uniforms nobody gave a value, started from starting_value()
 
     def release(self) -> None:
         raise NotImplementedError
@@ -111,7 +112,29 @@ class _EffectProgram(_Program):
                         self.fx[name] = value
                     except GlslkitError:
                         del view.values[name]
-            color = attachments(self.fx, args)
+            fx = self.fx
+            roles = {
+                n: fx.bindings.get(n) or role_of(n, u.type.name) for n, u in fx.uniforms.items()
+            }
+            used = {r for r in roles.values() if r}
+            self.camera_kind = "orbit" if used & _CAMERA else "mouse" if "mouse" in used else "none"
+            self.controls = []
+            self.defaulted: list[str] = []
+            unset = {u.name for u in fx.unset_uniforms()}
+            for name, info in fx.uniforms.items():
+                if roles.get(name) in _DRIVEN or info.array_length > 1 or info.type.is_matrix:
+                    continue
+                value = view.values.get(name, fx[name])
+                c = control_for(name, info.type.name, info.type.base, info.type.components, value,
+                                comment_of(_declaration_line(fx, name)))  # fmt: skip
+                if c is None:
+                    continue
+                if name in unset and name not in view.values:  # a value to start from, said so
+                    c = dataclasses.replace(c, value=starting_value(c))
+                    fx[name] = c.value if c.components > 1 or c.kind == "toggle" else c.value[0]
+                    self.defaulted.append(name)
+                self.controls.append(c)
+            color = attachments(fx, args)
             self.names = [c[0] if isinstance(c, tuple) else "color" for c in color]
             self.target = gpu.target(args.size, color=color, depth=True, samples=args.samples)
             self.made.append(self.target)
@@ -122,19 +145,6 @@ class _EffectProgram(_Program):
             raise
         self.outputs = list(self.names) + ([] if args.samples else ["depth"])
         self.files = [*args.effect, *self.fx.source.paths]
-        fx = self.fx
-        roles = {n: fx.bindings.get(n) or role_of(n, u.type.name) for n, u in fx.uniforms.items()}
-        used = {r for r in roles.values() if r}
-        self.camera_kind = "orbit" if used & _CAMERA else "mouse" if "mouse" in used else "none"
-        self.controls = []
-        for name, info in fx.uniforms.items():
-            if roles.get(name) in _DRIVEN or info.array_length > 1 or info.type.is_matrix:
-                continue
-            value = view.values.get(name, fx[name])
-            c = control_for(name, info.type.name, info.type.base, info.type.components, value,
-                            comment_of(_declaration_line(fx, name)))  # fmt: skip
-            if c is not None:
-                self.controls.append(c)
         self.base_camera = self._camera()
 
     def plan(self, wireframe: bool) -> Any:
@@ -411,7 +421,7 @@ class LiveSession:
         t0 = time.perf_counter()
         try:
             images, prims, gpu_ms = self.program.draw(v, frame, fps)
-        except GlslkitError as exc:
+        except Exception as exc:  # noqa: BLE001 - a driver error must not end the session
             self.error = error_json(exc)
             self.dirty = False
             self.version += 1
@@ -444,6 +454,7 @@ class LiveSession:
                        "elevation": v.elevation, "zoom": v.zoom},
             "wireframe": v.wireframe, "playing": v.playing, "time": v.time,
             "error": self.error, "message": self.message,
+            "defaulted": [] if p is None else p.defaulted,
             "files": [str(x) for x in self.files()],
         }  # fmt: skip
 

@@ -106,6 +106,8 @@ function update(s) {
     mouse: "drag the frame: the effect's mouse uniform follows",
     none: "",
   }[s.camera.kind];
+  $("defaulted").textContent = s.defaulted.length
+    ? `no value given for ${s.defaulted.join(", ")}: starting from the values shown (set them with --set)` : "";
   $("files").replaceChildren(...s.files.map((f) => { const li = document.createElement("li"); li.textContent = f; return li; }));
   controls(s.controls);
 }

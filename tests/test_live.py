@@ -1,0 +1,387 @@
+"""watch --serve in a real browser (the system's Chromium driven by Playwright) and its security.
+
+Each test starts `glslkit watch --serve 0` as a process, as a user would, on a copy of an effect
+in tmp_path, and looks at the page: the frame the browser shows (its pixels read back from the
+page), errors after a broken save, the fix, a slider, a drag.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import threading
+import time
+import urllib.error
+import urllib.request
+from http.server import BaseHTTPRequestHandler, HTTPServer
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from glslkit.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# LearnOpenGL's naming: aPos/aNormal, model/view/projection, FragColor
+CUBE = """\
+#version 410 core
+-- Vertex
+layout(location = 0) in vec3 aPos;
+layout(location = 1) in vec3 aNormal;
+uniform mat4 model;
+uniform mat4 view;
+uniform mat4 projection;
+out vec3 Normal;
+void main() {
+    Normal = mat3(model) * aNormal;
+    gl_Position = projection * view * model * vec4(aPos, 1.0);
+}
+-- Fragment
+in vec3 Normal;
+out vec4 FragColor;
+uniform vec3 objectColor; // color
+uniform float brightness; // [0, 2]
+void main() {
+    float d = max(dot(normalize(Normal), normalize(vec3(0.3, 1.0, 0.5))), 0.0);
+    FragColor = vec4(objectColor * (0.25 + 0.75 * d) * brightness, 1.0);
+}
+"""
+
+BROKEN_LINE = 20  # the line of the fragment's FragColor statement, which the broken save breaks
+
+
+def chromium() -> str | None:
+    for name in ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+@pytest.fixture(scope="module")
+def browser():
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        pytest.skip("playwright is not installed (pip install playwright; make test installs it)")
+    exe = chromium()
+    if exe is None:
+        pytest.skip(
+            "no Chromium on this machine (apt-get install chromium; make test installs it as root)"
+        )
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=exe, args=["--no-sandbox", "--disable-gpu"])
+        yield b
+        b.close()
+
+
+class Watch:
+    """A `glslkit watch --serve` process and its URL."""
+
+    def __init__(self, args: list[str], cwd: Path):
+        env = dict(os.environ, PYTHONUNBUFFERED="1", GLSLKIT_DEVICE="llvmpipe")
+        self.proc = subprocess.Popen([sys.executable, "-m", "glslkit", "watch", *args, "--duration", "300"],
+                                     cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)  # fmt: skip
+        self.lines: list[str] = []
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            line = self.proc.stdout.readline()
+            if not line:
+                break
+            self.lines.append(line)
+            m = re.search(r"serving (http://\S+)", line)
+            if m:
+                self.url = m.group(1)
+                return
+        self.proc.kill()
+        raise AssertionError(f"no URL printed: {self.lines} {self.proc.stderr.read()}")
+
+    def get(
+        self, path: str, headers: dict | None = None, method: str = "GET", data: bytes | None = None
+    ):
+        req = urllib.request.Request(
+            self.url.rstrip("/") + path, headers=headers or {}, method=method, data=data
+        )
+        try:
+            with urllib.request.urlopen(req, timeout=10) as r:
+                return r.status, r.read()
+        except urllib.error.HTTPError as e:
+            return e.code, e.read()
+
+    def state(self) -> dict:
+        return json.loads(self.get("/state")[1])
+
+    def close(self) -> None:
+        self.proc.terminate()
+        try:
+            self.proc.wait(10)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+
+
+@pytest.fixture
+def watch(tmp_path):
+    started = []
+
+    def start(*args: str) -> Watch:
+        w = Watch(list(args), tmp_path)
+        started.append(w)
+        return w
+
+    yield start
+    for w in started:
+        w.close()
+
+
+def shown_pixels(page) -> np.ndarray:
+    """The frame as the page shows it: the <img> drawn into a canvas and read back."""
+    data = page.evaluate("""() => {
+        const img = document.getElementById('frame');
+        const c = document.createElement('canvas');
+        c.width = img.naturalWidth; c.height = img.naturalHeight;
+        c.getContext('2d').drawImage(img, 0, 0);
+        return c.toDataURL('image/png');
+    }""")
+    return np.asarray(
+        Image.open(io.BytesIO(base64.b64decode(data.split(",", 1)[1]))).convert("RGB")
+    )
+
+
+def frame_id(page) -> int:
+    return int(page.get_attribute("#frame", "data-frame") or 0)
+
+
+def wait_new_frame(page, after: int, timeout: float = 30_000) -> int:
+    page.wait_for_function("n => Number(document.getElementById('frame').dataset.frame || 0) > n",
+                           arg=after, timeout=timeout)  # fmt: skip
+    return frame_id(page)
+
+
+def headless(effect: Path, out: Path, *args: str) -> np.ndarray:
+    assert main(["render", str(effect), "-o", str(out), "--device", "llvmpipe", *args]) == 0
+    return np.asarray(Image.open(out).convert("RGB"))
+
+
+def test_page_frame_error_fix_slider_drag(browser, watch, tmp_path):
+    fx = tmp_path / "cube.glsl"
+    fx.write_text(CUBE)
+    w = watch(str(fx), "--mesh", "cube", "--size", "160x120", "--set", "objectColor=1,0.5,0.25",
+              "--set", "brightness=1", "--serve", "0")  # fmt: skip
+    page = browser.new_page()
+    page.goto(w.url)
+    first = wait_new_frame(page, 0)
+    # the frame the browser shows is glslkit's headless render of the same effect
+    ref = headless(fx, tmp_path / "ref.png", "--mesh", "cube", "--size", "160x120",
+                   "--set", "objectColor=1,0.5,0.25", "--set", "brightness=1")  # fmt: skip
+    seen = shown_pixels(page)
+    assert seen.shape == ref.shape == (120, 160, 3)
+    assert np.abs(seen.astype(int) - ref.astype(int)).max() <= 1
+    assert "12 primitives" in page.inner_text("#stats")
+    names = page.eval_on_selector_all(
+        ".control", "els => els.map(e => [e.dataset.name, e.dataset.kind])"
+    )
+    assert ["objectColor", "color"] in names and ["brightness", "slider"] in names
+    assert page.get_attribute('.control[data-name="brightness"] input[type=range]', "max") == "2"
+
+    # a broken save: the error with file:line over the last good frame
+    fx.write_text(CUBE.replace("FragColor = vec4(", "FragColor = vec4(undefinedThing * "))
+    page.wait_for_selector("#error:not([hidden])", timeout=30_000)
+    text = page.inner_text("#error")
+    assert f"cube.glsl:{BROKEN_LINE}" in text and "undefinedThing" in text
+    assert frame_id(page) == first  # the last good frame stays
+    assert (shown_pixels(page) == seen).all()
+
+    # the fix: a new frame, the error gone; blue now
+    fx.write_text(CUBE.replace("objectColor * (", "objectColor.bgr * ("))
+    after_fix = wait_new_frame(page, first)
+    page.wait_for_selector("#error", state="hidden")
+    fixed = shown_pixels(page)
+    lit = ref.sum(-1) > 30
+    assert (
+        fixed[lit][:, 2].mean() > fixed[lit][:, 0].mean() + 40
+    )  # blue over red, was red over blue
+    assert ref[lit][:, 0].mean() > ref[lit][:, 2].mean() + 40
+
+    # a slider: brightness 1 -> 0.5 halves the picture, no recompile
+    page.fill('.control[data-name="brightness"] input[type=range]', "0.5")
+    dimmed_id = wait_new_frame(page, after_fix)
+    page.wait_for_function(
+        "() => window.glslkit.state.controls.find(c => c.name == 'brightness').value == 0.5"
+    )
+    dimmed_id = wait_new_frame(page, dimmed_id - 1)
+    dimmed = shown_pixels(page)
+    ratio = dimmed[lit].astype(float).sum() / fixed[lit].astype(float).sum()
+    assert 0.45 < ratio < 0.56
+    assert w.state()["controls"][1]["value"] in (0.5, [0.5]) or any(
+        c["name"] == "brightness" and c["value"] == 0.5 for c in w.state()["controls"]
+    )
+
+    # drag to orbit: the azimuth follows the mouse and the picture turns
+    box = page.locator("#frame").bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for i in range(1, 11):
+        page.mouse.move(x + 10 * i, y)
+    page.mouse.up()
+    page.wait_for_function("() => Math.abs(window.glslkit.state.camera.azimuth - (30 - 40)) < 0.01")
+    before = frame_id(page)
+    wait_new_frame(page, before - 1)
+    page.wait_for_function(
+        "n => Number(document.getElementById('frame').dataset.frame) >= n",
+        arg=w.state()["frame"]["id"],
+    )
+    turned = shown_pixels(page)
+    ref_turned = headless(tmp_path / "cube.glsl", tmp_path / "turned.png", "--mesh", "cube",
+                          "--size", "160x120", "--set", "objectColor=1,0.5,0.25", "--set",
+                          "brightness=0.5", "--orbit=-10,20")  # fmt: skip
+    assert np.abs(turned.astype(int) - ref_turned.astype(int)).max() <= 1
+    assert np.abs(turned.astype(int) - dimmed.astype(int)).max() > 20
+    page.close()
+
+
+def test_two_tabs_and_outputs(browser, watch, tmp_path):
+    fx = tmp_path / "cube.glsl"
+    fx.write_text(CUBE)
+    w = watch(
+        str(fx), "--mesh", "cube", "--size", "64", "--set", "objectColor=1,1,1", "--serve", "0"
+    )
+    a, b = browser.new_page(), browser.new_page()
+    a.goto(w.url)
+    b.goto(w.url)
+    fa, fb = wait_new_frame(a, 0), wait_new_frame(b, 0)
+    assert "brightness" in a.inner_text("#defaulted")  # no value given: said so, started from 1
+    fx.write_text(CUBE.replace("0.25 + 0.75 * d", "0.5 + 0.5 * d"))
+    wait_new_frame(a, fa)
+    wait_new_frame(b, fb)
+    assert a.eval_on_selector_all("#output option", "os => os.map(o => o.value)") == [
+        "color",
+        "depth",
+    ]
+    a.select_option("#output", "depth")
+    a.wait_for_function("() => document.getElementById('frame').dataset.output == 'depth'")
+    depth = shown_pixels(a)
+    assert depth[0, 0, 0] == 255 and depth[32, 32, 0] < 255  # the far plane, the cube nearer
+    a.close()
+    b.close()
+
+
+def test_cross_origin_refused_in_the_browser(browser, watch, tmp_path):
+    """A page from another origin can neither read the frames nor change a uniform."""
+    fx = tmp_path / "cube.glsl"
+    fx.write_text(CUBE)
+    w = watch(str(fx), "--mesh", "cube", "--size", "64", "--set", "objectColor=1,1,1", "--set",
+              "brightness=1", "--serve", "0")  # fmt: skip
+
+    class Evil(BaseHTTPRequestHandler):
+        def do_GET(self):  # noqa: N802
+            body = b"<!doctype html><title>elsewhere</title>"
+            self.send_response(200)
+            self.send_header("Content-Type", "text/html")
+            self.send_header("Content-Length", str(len(body)))
+            self.end_headers()
+            self.wfile.write(body)
+
+        def log_message(self, *a):
+            pass
+
+    evil = HTTPServer(("127.0.0.1", 0), Evil)
+    threading.Thread(target=evil.serve_forever, daemon=True).start()
+    try:
+        page = browser.new_page()
+        page.goto(f"http://localhost:{evil.server_address[1]}/")
+        result = page.evaluate(
+            """async (url) => {
+                const out = {};
+                try { const r = await fetch(url + 'state'); out.read = r.status; }
+                catch (e) { out.read = 'blocked'; }
+                // a 'simple' cross-origin POST needs no preflight: the server itself must refuse it
+                const r = await fetch(url + 'command', {method: 'POST', mode: 'no-cors',
+                    headers: {'Content-Type': 'text/plain'},
+                    body: JSON.stringify({op: 'set', name: 'brightness', value: 0})});
+                return out;
+            }""",
+            w.url,
+        )
+        assert result["read"] == "blocked"
+        time.sleep(0.5)
+        assert all(c["value"] != 0 for c in w.state()["controls"] if c["name"] == "brightness")
+        page.close()
+    finally:
+        evil.shutdown()
+
+
+def test_server_security(watch, tmp_path):
+    fx = tmp_path / "cube.glsl"
+    fx.write_text(CUBE)
+    (tmp_path / "secret.txt").write_text("not for the page")
+    w = watch(
+        str(fx), "--mesh", "cube", "--size", "32", "--set", "objectColor=1,1,1", "--serve", "0"
+    )
+    port = w.url.rsplit(":", 1)[1].strip("/")
+    assert w.get("/state")[0] == 200
+    assert w.get("/state", {"Origin": "http://evil.example"})[0] == 403
+    assert w.get("/state", {"Host": f"evil.example:{port}"})[0] == 403  # DNS rebinding
+    assert w.get("/state", {"Sec-Fetch-Site": "cross-site", "Sec-Fetch-Mode": "cors"})[0] == 403
+    ok = w.get("/", {"Sec-Fetch-Site": "cross-site", "Sec-Fetch-Mode": "navigate"})
+    assert ok[0] == 200  # following a link to the page is fine; reading it from elsewhere is not
+    post = {"Content-Type": "application/json"}
+    body = json.dumps({"op": "set", "name": "brightness", "value": 0.25}).encode()
+    assert w.get("/command", post | {"Origin": "http://evil.example"}, "POST", body)[0] == 403
+    assert w.get("/command", {"Content-Type": "text/plain"}, "POST", body)[0] == 415
+    assert w.get("/command", post, "OPTIONS")[0] == 403
+    # no path reaches the file system, however it is spelled
+    import http.client
+
+    for path in ("/../secret.txt", "/frame/../../secret.txt", "/%2e%2e/secret.txt",
+                 "/frame/..%2f..%2fsecret.txt.png", "/static/page.js", "/cube.glsl",
+                 "/frame/%2e%2e%2fcube.glsl.png", "//etc/passwd"):  # fmt: skip
+        conn = http.client.HTTPConnection("127.0.0.1", int(port), timeout=5)
+        conn.request("GET", path)  # sent as written, no client-side normalising
+        r = conn.getresponse()
+        text = r.read()
+        assert r.status == 404, (path, r.status)
+        assert b"not for the page" not in text and b"#version" not in text
+        conn.close()
+    # a command with a bad value is an error on the page, not a dead server
+    assert (
+        w.get(
+            "/command", post, "POST", json.dumps({"op": "set", "name": "nope", "value": 1}).encode()
+        )[0]
+        == 204
+    )
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and not w.state()["message"]:
+        time.sleep(0.05)
+    assert "nope" in w.state()["message"]
+    assert w.get("/command", post, "POST", b"{not json")[0] == 400
+
+
+def test_binding_elsewhere_needs_the_flag(tmp_path, capsys):
+    fx = tmp_path / "cube.glsl"
+    fx.write_text(CUBE)
+    assert main(["watch", str(fx), "--serve", "0.0.0.0:0"]) == 2
+    err = capsys.readouterr().err
+    assert "--allow-remote" in err and "ssh -L" in err
+    assert main(["watch", str(fx), "--serve", "nonsense:port"]) == 2
+    assert main(["watch", str(fx)]) == 2  # neither -o, --serve nor --window
+    assert main(["watch", str(fx), "--serve", "0", "--window"]) == 2
+
+
+def test_allow_remote_warns(tmp_path):
+    fx = tmp_path / "cube.glsl"
+    fx.write_text(CUBE)
+    r = subprocess.run([sys.executable, "-m", "glslkit", "watch", str(fx), "--mesh", "cube", "--set",
+                        "objectColor=1,1,1", "--serve", "0.0.0.0:0", "--allow-remote", "--duration", "0.5"],
+                       capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert "warning: serving on 0.0.0.0" in r.stderr
+    assert "serving http://0.0.0.0:" in r.stdout
