@@ -4,12 +4,13 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from . import cold, draw, life, ssao, tess
+from . import cold, draw, life, live, ssao, tess
 
 BENCHMARKS: dict[str, ModuleType] = {
     "cold": cold,
     "draw": draw,
     "life": life,
+    "live": live,
     "ssao": ssao,
     "tess": tess,
 }

@@ -26,8 +26,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
             action.help = (
                 "the PNG rewritten on every good save (not needed with --serve or --window)"
             )
-    p.add_argument("--interval", type=_args.seconds, default=0.05,
-                   help="seconds between looks at the files (default 0.05)")  # fmt: skip
+    p.add_argument("--interval", type=_args.seconds, default=0.02,
+                   help="seconds between looks at the files (default 0.02)")  # fmt: skip
     p.add_argument("--duration", type=_args.seconds, default=None, metavar="SECONDS",
                    help="stop after this many seconds (default: run until Ctrl-C)")  # fmt: skip
     p.add_argument("--serve", nargs="?", const="127.0.0.1:0", default=None, metavar="[HOST:]PORT",

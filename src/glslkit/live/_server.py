@@ -48,16 +48,34 @@ class Hub:
         self.cond = threading.Condition()
         self.version = 0
         self.state = b"{}"
-        self.pngs: dict[str, bytes] = {}
+        self.images: dict[str, Any] = {}  # the latest frame's pictures, by output
+        self.frame = 0
+        self._pngs: dict[str, tuple[int, bytes]] = {}  # encoded on first request, per frame
         self.commands: queue.Queue[dict[str, Any]] = queue.Queue()
         self.closed = False
         self.viewers = 0
 
-    def publish(self, state: dict[str, Any], pngs: dict[str, bytes] | None = None) -> None:
+    def png(self, name: str) -> bytes | None:
+        """The latest frame's output as PNG, encoded by the first viewer to ask (off the GL
+        thread: the outputs nobody looks at cost nothing)."""
+        with self.cond:
+            frame, image = self.frame, self.images.get(name)
+            cached = self._pngs.get(name)
+        if image is None:
+            return None
+        if cached is not None and cached[0] == frame:
+            return cached[1]
+        data = encode_png(image)
+        with self.cond:
+            if self.frame == frame:
+                self._pngs[name] = (frame, data)
+        return data
+
+    def publish(self, state: dict[str, Any], frame: Any = None) -> None:
         data = json.dumps(state, separators=(",", ":"), allow_nan=False, default=str).encode()
         with self.cond:
-            if pngs is not None:
-                self.pngs = pngs
+            if frame is not None:
+                self.images, self.frame = frame.images, frame.id
             self.state = data
             self.version += 1
             self.cond.notify_all()
@@ -199,8 +217,7 @@ class _Handler(BaseHTTPRequestHandler):
             if not self._allowed():
                 return
             name = unquote(path[len("/frame/") : -len(".png")])
-            with self.server.hub.cond:
-                png = self.server.hub.pngs.get(name)
+            png = self.server.hub.png(name)
             if png is None:
                 self._refuse(HTTPStatus.NOT_FOUND, f"no output {name!r}")
                 return
@@ -337,9 +354,7 @@ def _loop(session: Any, hub: Hub, args: argparse.Namespace, deadline: float | No
 
 def _publish(session: Any, hub: Hub) -> None:
     """Render when something changed, then hand the state (and new frames) to the viewers."""
-    pngs = None
+    frame = None
     if session.dirty or session.view.playing:
         frame = session.render()
-        if frame is not None:
-            pngs = {k: encode_png(v) for k, v in frame.images.items()}
-    hub.publish(session.state(), pngs)
+    hub.publish(session.state(), frame)
