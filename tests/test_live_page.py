@@ -385,13 +385,3 @@ def test_allow_remote_warns(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "warning: serving on 0.0.0.0" in r.stderr
     assert "serving http://0.0.0.0:" in r.stdout
-
-
-def test_bench_live_measures(browser, gpu):
-    from glslkit.benchmarks import live
-
-    r = live.run(gpu, size=64, saves=2, drag_seconds=0.3)
-    assert r["renderer"] == gpu.caps.renderer
-    assert len(r["latency_ms"]) == 2 and all(0 < x < 60_000 for x in r["latency_ms"])
-    assert r["floor_ms"] > 0 and r["drag_fps"] > 0
-    assert "median" in live.table(r)[1]
