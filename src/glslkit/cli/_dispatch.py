@@ -14,7 +14,7 @@ from . import _args, _flags
 from ._build import bind_buffer, context, load, require_files
 
 HELP = "run a compute shader: --groups X,Y,Z, storage buffers and images in, .npy/.png out"
-EXAMPLE = "glslkit dispatch scale.comp --groups 4 --buffer Data=in.npy -o Data=out.npy"
+EXAMPLE = "glslkit dispatch examples/mandelbrot.comp --groups 32,32 --image picture=512x512:rgba8 -o picture=mandelbrot.png"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -12,8 +12,8 @@ from ..images import Outputs
 from . import _args
 from ._build import context, load, require_files
 
-HELP = "re-render on every save (includes too); keeps the last good program and image, shows mapped errors"
-EXAMPLE = "glslkit watch examples/quad.glsl --set TessLevelInner=3 --set TessLevelOuter=2 --wireframe -o quad.png"
+HELP = "live preview on every save (includes too): a browser page (--serve), a window (--window) or a PNG; the last good frame kept, errors mapped"
+EXAMPLE = "glslkit watch examples/icosphere.glsl --set innerTess=4 --set outerTess=4 --serve 8000"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
