@@ -53,7 +53,13 @@ def test_render_icosphere(gpu, tmp_path, capsys):
     assert "480 primitives" in capsys.readouterr().out
     img = np.asarray(Image.open(out))
     assert img.shape == (64, 96, 4)
-    assert img[..., :3].max() > 0
+    # the default camera frames the mesh's bounding sphere at 0.8 of the image height: the
+    # sphere's disc is pi (0.8 * 32)^2 pixels (the level-4 polyhedron inside it a little less)
+    lit = (img[..., :3].max(-1) > 0).sum()
+    disc = np.pi * (0.8 * 32) ** 2
+    assert 0.85 * disc < lit < 1.02 * disc, (lit, disc)
+    ys, xs = np.nonzero(img[..., :3].max(-1) > 0)
+    assert abs(xs.mean() - 47.5) < 1.5 and abs(ys.mean() - 31.5) < 1.5  # centred
 
 
 def test_render_quad_without_version(gpu, tmp_path, capsys):
@@ -165,7 +171,9 @@ def test_render_mrt_outputs_and_depth(gpu, tmp_path, capsys):
         np.linalg.norm(inside[:3] * 2 - 1), 1.0, atol=1e-3
     )  # a unit normal, encoded
     depth = np.asarray(Image.open(tmp_path / "depth.png"))
-    assert depth.dtype == np.uint16 or depth.max() > 255
+    assert depth.dtype in (np.uint16, np.int32) and depth.max() > 255  # 16 bits, not 8
+    assert depth[0, 0] == 65535  # the cleared far plane
+    assert 0 < depth[20, 24] < 65535  # the sphere, nearer
     assert main([*args[:-4], "--out", f"nosuch={tmp_path / 'x.png'}"]) == 2
 
 

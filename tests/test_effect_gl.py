@@ -232,3 +232,8 @@ def test_release_is_safe_twice(gpu):
     t = gpu.target((4, 4))
     t.release()
     t.release()
+    assert fx.released and t.released
+    with pytest.raises(gk.ReleasedError, match="was released"):
+        fx["TessLevelInner"] = 1.0
+    with pytest.raises(gk.ReleasedError, match="was released"):
+        t.read()

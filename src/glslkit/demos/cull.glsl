@@ -12,9 +12,7 @@ uniform mat4 modelviewMatrix;
 uniform float level = 6.0;
 
 -- Vertex
-in vec3 in_Position;
-out vec3 vPosition;
-void main() { vPosition = in_Position; }
+#include "patch_vertex.glsl"
 
 -- TessControl
 layout(vertices = 4) out;

@@ -1,4 +1,6 @@
-// glslkit demo icosphere: the lecture's icosahedron -> sphere, lit facets + smooth wireframe.
+// The lecture's icosahedron -> sphere: guard style, one file, five stages.
+// glslkit render examples/icosphere.glsl --mesh icosahedron --set innerTess=4 --set outerTess=4 -o sphere.png
+// (glslkit demo icosphere defines FACET_SHADING: lit facets under the smooth wireframe.)
 #version 400 core
 
 uniform mat4 projMatrix;
@@ -98,10 +100,14 @@ float edge(float d, float scale, float offset) {
 }
 
 void main() {
+#ifdef FACET_SHADING
     // Facet shading, so the tessellation reads as a sphere, then the lecture's smooth wireframe.
     vec3 light = normalize(vec3(0.3, 0.8, 0.6));
     float lambert = max(dot(normalize(gFacetNormal), light), 0.0);
     vec3 base = vec3(0.15, 0.35, 0.75) * (0.35 + 0.65 * lambert);
+#else
+    vec3 base = vec3(0.5, 0.5, 0.5);  // the lecture's grey
+#endif
     float d1 = min(min(gTriDistance.x, gTriDistance.y), gTriDistance.z);
     float d2 = min(min(gPatchDistance.x, gPatchDistance.y), gPatchDistance.z);
     vec3 color = edge(d1, 40, -0.5) * edge(d2, 60, -0.5) * base;

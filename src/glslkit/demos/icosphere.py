@@ -18,7 +18,7 @@ LEVELS = (1, 2, 4, 8)
 def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
     out = outdir(out)
     mesh = geometry.icosahedron()
-    with load(gpu, "icosphere.glsl") as fx:
+    with load(gpu, "icosphere.glsl", FACET_SHADING="1") as fx:
         image, _ = render(
             gpu, fx, mesh, RenderSpec((size, size), {"innerTess": 4.0, "outerTess": 4.0})
         )

@@ -9,9 +9,7 @@ uniform float segments = 12.0;
 uniform float width = 0.012;
 
 -- Vertex
-in vec3 in_Position;
-out vec3 vPosition;
-void main() { vPosition = in_Position; }
+#include "patch_vertex.glsl"
 
 -- TessControl
 layout(vertices = 4) out;

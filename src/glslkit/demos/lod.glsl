@@ -16,9 +16,7 @@ float height(vec2 p) {
 }
 
 -- Vertex
-in vec3 in_Position;
-out vec3 vPosition;
-void main() { vPosition = in_Position; }
+#include "patch_vertex.glsl"
 
 -- TessControl
 layout(vertices = 4) out;

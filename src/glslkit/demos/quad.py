@@ -27,7 +27,7 @@ def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
     panel = max(64, size // 3)
     panels = []
     for spacing in SPACINGS:
-        with load(gpu, "quad.glsl", SPACING=spacing) as fx:
+        with load(gpu, "quad.glsl", SPACING=spacing, TESS_COORD_COLOUR="1") as fx:
             for level in LEVELS:
                 spec = RenderSpec(
                     (panel, panel),
@@ -50,7 +50,7 @@ def animate(gpu: Context, out: Path, size: int, cam: geometry.OrbitCamera) -> Pa
     """fractional_odd levels rising from 1 to 7: new vertices appear on old ones and slide out."""
     mesh = geometry.quad_patch()
     frames = []
-    with load(gpu, "quad.glsl", SPACING="fractional_odd_spacing") as fx:
+    with load(gpu, "quad.glsl", SPACING="fractional_odd_spacing", TESS_COORD_COLOUR="1") as fx:
         for level in np.linspace(1.0, 7.0, 61):
             spec = RenderSpec(
                 (size, size),

@@ -1,4 +1,5 @@
-// glslkit demo sampling: one panel per texture function of the lecture, on one test texture.
+// The lecture's texture functions, one per MODE (glslkit demo sampling draws every panel).
+// glslkit render examples/texture_functions.glsl --texture tex=image.png --set mode=4 -o gather.png
 // MODE: 0 texture, 1 textureLod, 2 textureOffset, 3 texelFetch, 4 textureGather (red of the
 // four texels as rgba), 5 textureGatherOffsets (red of four scattered texels).
 #version 400 core
