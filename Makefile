@@ -40,6 +40,10 @@ fuzz: $(STAMP)
 gpu-suite:
 	bash tools/gpu-suite.sh
 
+# The API reference (pdoc; any warning fails), with the recipes of docs/recipes.md.
+docs: $(STAMP)
+	$(PY) tools/build_docs.py build/docs
+
 $(STAMP): pyproject.toml
 	@bash tools/ensure-driver.sh
 	$(PYTHON) -m venv $(VENV)

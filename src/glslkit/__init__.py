@@ -9,9 +9,11 @@
             stats = target.draw(fx, gk.meshes.icosahedron())
             gk.save_png(target.read(), "sphere.png")
 
-Submodules: `gk.meshes` (built-in meshes, files, the orbit camera), `gk.life` (the Game of
+Submodules: `gk.meshes` (that is `glslkit.geometry`: built-in meshes, files, the orbit camera), `gk.life` (the Game of
 Life variants), `gk.layout` (std140/std430 layouts), `gk.pipeline` (multi-pass renders),
 `gk.worker` (GL work in a process that can be stopped), `gk.testing` (the pytest plugin).
+Worked examples: `glslkit.recipes` (compute + storage buffer readback, two passes into one
+target, geometry-shader normals, ping-pong, a shader test).
 """
 
 from typing import TYPE_CHECKING, Any
@@ -53,7 +55,7 @@ if TYPE_CHECKING:
 
 __version__ = "0.2.0"
 
-_SUBMODULES = ("life", "layout", "pipeline", "worker", "testing", "batch")
+_SUBMODULES = ("life", "layout", "pipeline", "worker", "testing")
 
 
 def __getattr__(name: str) -> Any:

@@ -23,6 +23,8 @@ from ._shapes import (
 )
 from ._write import MESH_SUFFIXES, write_mesh
 
+sphere = uv_sphere  # the CLI's name for it
+
 BUILTIN: dict[str, Callable[[], Mesh]] = {
     "icosahedron": icosahedron,
     "quad": quad_patch,
@@ -71,6 +73,7 @@ __all__ = [
     "projected_radius_px",
     "quad_grid",
     "quad_patch",
+    "sphere",
     "ssao_scene",
     "teapot",
     "uv_sphere",

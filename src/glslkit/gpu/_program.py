@@ -89,7 +89,7 @@ class Effect(Resource):
             str, tuple[Any, int, str]
         ] = {}  # sampler/image -> (Texture, unit, kind)
         self.bindings: dict[str, str] = {}  # uniform or member name -> convention role (--bind)
-        self._warned: set[str] = set()
+        self._warned = set()  # names warned about once (no annotation: `set` is a method here)
         self._twins: dict[tuple, Effect] = {}
         self._layouts: dict[str, BlockLayout] = {}
         self._overlay: dict[str, object] = {}  # uniform -> the overlay bytes it holds now
@@ -236,10 +236,10 @@ class Effect(Resource):
             out.update({n: u.glsl_type for n, u in d.uniforms.items()})
         return out
 
-    def uniform_stages(self, name: str) -> set[Stage]:
+    def uniform_stages(self, name: str) -> frozenset[Stage]:
         """The stages that declare uniform `name` (struct members by their struct's name)."""
         base = re.split(r"[.\[]", name, maxsplit=1)[0]
-        return {s for s, d in self.declarations.items() if base in d.uniforms}
+        return frozenset(s for s, d in self.declarations.items() if base in d.uniforms)
 
     def has_initializer(self, name: str) -> bool:
 
