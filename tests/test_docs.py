@@ -24,9 +24,9 @@ def test_api_reference_builds_without_warnings(tmp_path):
                        capture_output=True, text=True, timeout=300)  # fmt: skip
     assert r.returncode == 0, r.stderr[-3000:]
     index = (tmp_path / "glslkit.html").read_text()
-    import glslkit
-
     import types
+
+    import glslkit
 
     for name in glslkit.__all__:  # every public name has its entry (a module: its page)
         obj = getattr(glslkit, name)
