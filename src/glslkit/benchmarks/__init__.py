@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from . import cold, draw, life, live, ssao, tess
+from . import cold, draw, life, live, particles, ssao, tess
 
 BENCHMARKS: dict[str, ModuleType] = {
     "cold": cold,
     "draw": draw,
     "life": life,
     "live": live,
+    "particles": particles,
     "ssao": ssao,
     "tess": tess,
 }

@@ -12,6 +12,7 @@ from . import (
     life,
     life3d,
     lod,
+    particles,
     quad,
     sampling,
     ssao,
@@ -30,6 +31,7 @@ DEMOS: dict[str, ModuleType] = {
     "life3d": life3d,
     "sampling": sampling,
     "ssao": ssao,
+    "particles": particles,
 }
 
 __all__ = ["DEMOS"]

@@ -16,12 +16,14 @@ if TYPE_CHECKING:
     from ._buffer import BlockBuffer
     from ._capture import Capture
     from ._introspect import compare_layout, verify_layouts
+    from ._transform import Transform
 
 _LAZY = {  # imported on first use: they pull in the layout engine
     "BlockBuffer": "._buffer",
     "Capture": "._capture",
     "compare_layout": "._introspect",
     "verify_layouts": "._introspect",
+    "Transform": "._transform",
 }
 
 
@@ -52,6 +54,7 @@ __all__ = [
     "TargetSpec",
     "Texture",
     "TextureStack",
+    "Transform",
     "UniformInfo",
     "compare_layout",
     "describe_probe",

@@ -25,6 +25,7 @@ if TYPE_CHECKING:
     from ._program import Effect
     from ._target import Target, TargetSpec
     from ._texture import Buffer, DepthTexture, Texture, TextureStack
+    from ._transform import Transform
 
 MIN_VERSION = 400
 INSTALL_HINT = "sudo apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri"
@@ -547,6 +548,14 @@ class Context:
 
         self.activate()
         return Buffer(self, data, size=size)
+
+    def transform(self, effect: Effect, layout: str, attributes: Sequence[str]) -> Transform:
+        """Transform feedback buffer to buffer (see `Transform`): the effect's vertex stage over
+        records laid out as `layout` ("4f 4f") for vertex inputs `attributes`."""
+        from ._transform import Transform
+
+        self.activate()
+        return Transform(self, effect, layout, attributes)
 
     def block_buffer(
         self, layout: BlockLayout, values: Mapping[str, Any] | None = None
