@@ -13,7 +13,7 @@ from ._build import context
 
 HELP = "the lecture's case studies, rendered"
 EXAMPLE = "glslkit demo life --pattern gosper-glider-gun --steps 200 -o out"
-OPTIONS = ("size", "steps", "variant", "pattern", "samples", "kernel", "frames", "count")
+OPTIONS = ("size", "steps", "variant", "pattern", "samples", "kernel", "frames", "count", "mesh")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -59,6 +59,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--count", type=_args.positive, default=None, metavar="N", help="particles, hair: how many"
     )
+    p.add_argument("--mesh", default=None, metavar="NAME|PATH",
+                   help="smooth: the mesh to smooth (a built-in name or a mesh file)")  # fmt: skip
     _flags.device(p)
     _flags.timeout(p, 1800.0)
 

@@ -13,6 +13,7 @@ from . import (
     life3d,
     lod,
     particles,
+    smooth,
     quad,
     sampling,
     ssao,
@@ -32,6 +33,7 @@ DEMOS: dict[str, ModuleType] = {
     "sampling": sampling,
     "ssao": ssao,
     "particles": particles,
+    "smooth": smooth,
 }
 
 __all__ = ["DEMOS"]

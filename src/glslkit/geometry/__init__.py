@@ -8,7 +8,7 @@ from pathlib import Path
 from ..errors import InputError
 from ._camera import OrbitCamera, look_at, perspective, projected_radius_px
 from ._files import FILE_SUFFIXES, load_mesh_file
-from ._mesh import ATTRIBUTES, Mesh, Primitive, make_mesh
+from ._mesh import ATTRIBUTES, Mesh, Primitive, make_mesh, smooth_normals
 from ._scene import Scene, ssao_scene
 from ._shapes import (
     bezier_patch,
@@ -73,6 +73,7 @@ __all__ = [
     "projected_radius_px",
     "quad_grid",
     "quad_patch",
+    "smooth_normals",
     "sphere",
     "ssao_scene",
     "teapot",

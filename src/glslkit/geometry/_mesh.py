@@ -103,3 +103,37 @@ def make_mesh(
             attrs[key] = np.ascontiguousarray(arr, dtype=np.float32)
     idx = None if indices is None else np.ascontiguousarray(indices, dtype=np.uint32).reshape(-1)
     return Mesh(name, attrs, idx, primitive, patch_size)
+
+
+def smooth_normals(mesh: Mesh, *, tolerance: float = 1e-6) -> Mesh:
+    """The mesh welded (vertices at one position become one) with each vertex's normal the
+    angle-weighted average of its faces' normals: what PN triangles and smooth shading need.
+    A cube's 24 vertices become 8 with normals along its diagonals. Triangles only."""
+    if mesh.primitive not in ("triangles", "patches") or (
+        mesh.primitive == "patches" and mesh.patch_size != 3
+    ):
+        raise InputError(f"mesh {mesh.name!r}: smooth normals need triangles")
+    p = mesh.positions[:, :3].astype(np.float64)
+    idx = mesh.indices if mesh.indices is not None else np.arange(len(p))
+    tri = np.asarray(idx, dtype=np.int64).reshape(-1, 3)
+    keys = np.round(p / tolerance).astype(np.int64)
+    _, first, weld = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    weld = weld.ravel()
+    wp = p[first]
+    faces = weld[tri]
+    normals = np.zeros_like(wp)
+    a, b, c = wp[faces[:, 0]], wp[faces[:, 1]], wp[faces[:, 2]]
+    fn = np.cross(b - a, c - a)
+    length = np.linalg.norm(fn, axis=1, keepdims=True)
+    fn = fn / np.where(length == 0, 1, length)
+    for k, (u, v) in enumerate(((b - a, c - a), (c - b, a - b), (a - c, b - c))):
+        cos = np.einsum("ij,ij->i", u, v) / np.maximum(
+            np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1), 1e-30
+        )
+        angle = np.arccos(np.clip(cos, -1, 1))
+        np.add.at(normals, faces[:, k], fn * angle[:, None])
+    n = np.linalg.norm(normals, axis=1, keepdims=True)
+    normals = normals / np.where(n == 0, 1, n)
+    attrs = {"position": wp.astype(np.float32), "normal": normals.astype(np.float32)}
+    return Mesh(f"{mesh.name} (smooth normals)", attrs, faces.ravel().astype(np.uint32),
+                mesh.primitive, mesh.patch_size)  # fmt: skip
