@@ -13,9 +13,9 @@ from . import (
     life3d,
     lod,
     particles,
-    smooth,
     quad,
     sampling,
+    smooth,
     ssao,
     tessellator,
 )
