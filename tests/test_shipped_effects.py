@@ -16,6 +16,8 @@ FRAGMENTS = {
     "blocks.glsl",
     "ao_common.glsl",
     "patch_vertex.glsl",
+    "layered_shade.glsl",
+    "update.glsl",
 }
 EFFECTS = sorted(
     [*ROOT.glob("examples/*.glsl"), *ROOT.glob("examples/*.comp"), *ROOT.glob("examples/*.frag"), *PACKAGE.glob("demos/*.glsl"), *PACKAGE.glob("demos/ssao/*.glsl"), *PACKAGE.glob("life/*.glsl"),

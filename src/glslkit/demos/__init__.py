@@ -9,6 +9,7 @@ from . import (
     cull,
     icosphere,
     isolines,
+    layered,
     life,
     life3d,
     lod,
@@ -34,6 +35,7 @@ DEMOS: dict[str, ModuleType] = {
     "ssao": ssao,
     "particles": particles,
     "smooth": smooth,
+    "layered": layered,
 }
 
 __all__ = ["DEMOS"]

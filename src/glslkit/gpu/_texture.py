@@ -283,9 +283,18 @@ class TextureStack(Texture):
         raise InputError("create a new TextureStack to change its contents")
 
     def read(self) -> np.ndarray:
-        raise InputError(
-            f"reading back a {self.stack_kind} texture is not supported; sample it in a shader"
-        )
+        """Every layer (or face, or slice): (layers, H, W, C), each top row first."""
+        self._alive()
+        self.context.activate()
+        comps, mdtype, _ = FORMATS[self.format]
+        dtype = _NP_FOR[mdtype]
+        w, h = self.size
+        if self.stack_kind == "cube":
+            raw = b"".join(self.tex.read(face) for face in range(6))
+        else:
+            raw = self.tex.read()
+        arr = np.frombuffer(raw, dtype=dtype).reshape(self.layers, h, w, comps)
+        return arr[:, ::-1].copy()
 
 
 class Buffer(Resource):
