@@ -20,7 +20,7 @@ FRAGMENTS = {
     "update.glsl",
 }
 EFFECTS = sorted(
-    [*ROOT.glob("examples/*.glsl"), *ROOT.glob("examples/*.comp"), *ROOT.glob("examples/*.frag"), *PACKAGE.glob("demos/*.glsl"), *PACKAGE.glob("demos/ssao/*.glsl"), *PACKAGE.glob("life/*.glsl"),
+    [*ROOT.glob("examples/*.glsl"), *ROOT.glob("examples/*.comp"), *ROOT.glob("examples/*.frag"), *PACKAGE.glob("demos/*.glsl"), *PACKAGE.glob("demos/*/*.glsl"), *PACKAGE.glob("life/*.glsl"),
      *PACKAGE.glob("benchmarks/*.glsl")],
     key=lambda p: str(p),
 )  # fmt: skip

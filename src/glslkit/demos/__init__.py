@@ -7,6 +7,7 @@ from types import ModuleType
 from . import (
     bezier,
     cull,
+    hair,
     icosphere,
     isolines,
     layered,
@@ -36,6 +37,7 @@ DEMOS: dict[str, ModuleType] = {
     "particles": particles,
     "smooth": smooth,
     "layered": layered,
+    "hair": hair,
 }
 
 __all__ = ["DEMOS"]
