@@ -44,9 +44,9 @@ def camera(history: list[np.ndarray], *, top_down: bool = False) -> geometry.Orb
             fov_y=20.0,
             fill=0.98,
         )
-    centre = np.array([(x.min() + x.max()) / 2, height / 2, (z.min() + z.max()) / 2])
-    radius = 0.5 * float(np.hypot(np.ptp(x) + 1, np.ptp(z) + 1) + height)
-    return geometry.OrbitCamera.framing(centre, radius, elevation=30.0, azimuth=35.0, fill=0.9)
+    lo = np.array([x.min() - 0.5, 0.0, z.min() - 0.5])
+    hi = np.array([x.max() + 0.5, float(height), z.max() + 0.5])
+    return geometry.OrbitCamera.framing_box(lo, hi, elevation=30.0, azimuth=35.0, fill=0.92)
 
 
 def draw(

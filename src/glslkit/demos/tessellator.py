@@ -71,8 +71,8 @@ def draw(coords: np.ndarray, mode: str, size: int, label_points: bool) -> np.nda
 
     img = Image.new("RGB", (size, size), (14, 14, 18))
     d = ImageDraw.Draw(img)
-    font = ImageFont.load_default(size=max(9, size // 36))
-    pad = size * 0.08
+    font = ImageFont.load_default(size=max(9, size // 30))
+    pad = size * 0.1
 
     def px(p: np.ndarray) -> tuple[float, float]:
         return (pad + p[0] * (size - 2 * pad), size - pad - p[1] * (size - 2 * pad))
@@ -84,22 +84,52 @@ def draw(coords: np.ndarray, mode: str, size: int, label_points: bool) -> np.nda
             [px(p) for p in tri], fill=(shade, shade + 20, shade + 50), outline=(230, 230, 230)
         )
     seen: set[tuple[float, ...]] = set()
+    placed: list[tuple[float, float, float, float]] = []  # label boxes so far
+    vertices = []
     for tri, tc in zip(pts, coords, strict=True):
         for p, c in zip(tri, tc, strict=True):
             key = tuple(np.round(c, 4))
-            if key in seen:
-                continue
-            seen.add(key)
-            x, y = px(p)
-            d.ellipse((x - 2.5, y - 2.5, x + 2.5, y + 2.5), fill=(255, 170, 60))
-            if label_points:
-                text = (
-                    f"{c[0]:.2f},{c[1]:.2f}"
-                    if mode == "quads"
-                    else f"{c[0]:.2f},{c[1]:.2f},{c[2]:.2f}"
-                )
-                d.text((x + 3, y - 12), text, fill=(200, 200, 120), font=font)
+            if key not in seen:
+                seen.add(key)
+                vertices.append((px(p), c))
+    for (x, y), _ in vertices:
+        d.ellipse((x - 2.5, y - 2.5, x + 2.5, y + 2.5), fill=(255, 170, 60))
+    if label_points:
+        dots = [(x - 3, y - 3, x + 3, y + 3) for (x, y), _ in vertices]
+        for (x, y), c in vertices:
+            text = ",".join(_short(v) for v in (c[:2] if mode == "quads" else c))
+            box = _place(d, font, text, x, y, size, placed + dots)
+            if box is None:
+                continue  # no free spot beside this vertex: better no label than an overlap
+            placed.append(box)
+            d.rectangle(box, fill=(14, 14, 18))
+            d.text((box[0] + 2, box[1] + 1), text, fill=(235, 225, 140), font=font)
     return np.asarray(img)
+
+
+def _short(v: float) -> str:
+    """0, 1, or .33: a coordinate in as few characters as stay exact to two places."""
+    r = round(float(v), 2)
+    if r in (0.0, 1.0):
+        return str(int(r))
+    return f"{r:.2f}".lstrip("0").rstrip("0") or "0"
+
+
+def _place(d, font, text: str, x: float, y: float, size: int,  # noqa: ANN001
+           taken: list[tuple[float, float, float, float]]) -> tuple[float, float, float, float] | None:  # fmt: skip
+    """A box for `text` beside (x, y): the first of eight spots inside the panel that overlaps
+    no earlier label or vertex."""
+    left, top, right, bottom = d.textbbox((0, 0), text, font=font)
+    w, h = right - left + 4, bottom - top + 3
+    for dx, dy in ((5, -h - 3), (5, 3), (-w - 5, -h - 3), (-w - 5, 3), (-w / 2, -h - 6),
+                   (-w / 2, 6), (6, -h / 2), (-w - 6, -h / 2)):  # fmt: skip
+        box = (x + dx, y + dy, x + dx + w, y + dy + h)
+        if box[0] < 1 or box[1] < 1 or box[2] > size - 1 or box[3] > size - 1:
+            continue
+        if any(box[0] < o[2] and o[0] < box[2] and box[1] < o[3] and o[1] < box[3] for o in taken):
+            continue
+        return box
+    return None
 
 
 def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:

@@ -69,6 +69,28 @@ class OrbitCamera:
         distance = radius / math.sin(alpha)
         return cls(tuple(float(c) for c in center), distance, azimuth, elevation, fov_y, up)  # type: ignore[arg-type]
 
+    @classmethod
+    def framing_box(cls, lo: np.ndarray, hi: np.ndarray, *, fill: float = 0.9,
+                    azimuth: float = 30.0, elevation: float = 20.0, fov_y: float = 45.0,
+                    up: tuple[float, float, float] = (0.0, 1.0, 0.0)) -> OrbitCamera:  # fmt: skip
+        """A camera at the box's centre whose view of the box's 8 corners spans `fill` of the
+        square image: tighter than framing() its bounding sphere (a flat box is not a ball)."""
+        lo, hi = np.asarray(lo, np.float64), np.asarray(hi, np.float64)
+        centre = (lo + hi) / 2
+        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                            for z in (lo[2], hi[2])])  # fmt: skip
+        cam = cls.framing(centre, max(float(np.linalg.norm(hi - lo)) / 2, 1e-6), fill=fill,
+                          azimuth=azimuth, elevation=elevation, fov_y=fov_y, up=up)  # fmt: skip
+        for _ in range(8):  # NDC extent goes about as 1 / distance: a few steps converge
+            clip = corners @ (cam.projection(1.0) @ cam.view()).T
+            if (clip[:, 3] <= 0).any():
+                break
+            extent = float(np.abs(clip[:, :2] / clip[:, 3:4]).max())
+            if abs(extent - fill) < 1e-3:
+                break
+            cam = cls(cam.target, cam.distance * extent / fill, azimuth, elevation, fov_y, up)
+        return cam
+
     @property
     def eye(self) -> np.ndarray:
         az, el = math.radians(self.azimuth), math.radians(self.elevation)
