@@ -478,3 +478,47 @@ def video_available() -> bool:
     except ImportError:
         return False
     return True
+
+
+_HEAT = np.array([[0, 0, 0], [40, 40, 150], [30, 140, 200], [60, 190, 90], [230, 220, 60],
+                  [240, 130, 40], [220, 40, 40], [255, 255, 255]], np.float64)  # fmt: skip
+
+
+def heatmap(counts: np.ndarray, *, title: str = "fragments per pixel") -> np.ndarray:
+    """Integer counts per pixel as a picture with its scale: 0 black, then blue to red to white
+    at the maximum; a legend of swatches with their counts underneath. RGB uint8."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    c = np.asarray(counts)
+    top = max(1, int(c.max()))
+    t = np.clip(c / top, 0, 1) * (len(_HEAT) - 2) + 1  # 1..len-1 for counts 1..top
+    t = np.where(c == 0, 0, t)
+    lo = np.floor(t).astype(int)
+    hi = np.minimum(lo + 1, len(_HEAT) - 1)
+    f = (t - lo)[..., None]
+    rgb = (_HEAT[lo] * (1 - f) + _HEAT[hi] * f).astype(np.uint8)
+    h, w = c.shape
+    legend_h = 40
+    font = ImageFont.load_default(size=12)
+    covered = c[c > 0]
+    mean = float(covered.mean()) if covered.size else 0.0
+    caption = f"{title}: max {top}, mean {mean:.2f} over {covered.size} covered pixels"
+    sheet = Image.new(
+        "RGB", (max(w, int(font.getlength(caption)) + 10), h + legend_h), (24, 24, 28)
+    )
+    sheet.paste(Image.fromarray(rgb), (0, 0))
+    d = ImageDraw.Draw(sheet)
+    steps = sorted(
+        {0, 1, top}
+        | ({int(round(top * k / 4)) for k in range(1, 4)} if top > 4 else set(range(top + 1)))
+    )
+    x = 4
+    for v in steps:
+        tv = 0 if v == 0 else v / top * (len(_HEAT) - 2) + 1
+        a, b = int(np.floor(tv)), min(int(np.floor(tv)) + 1, len(_HEAT) - 1)
+        col = tuple(int(x) for x in _HEAT[a] * (1 - (tv - a)) + _HEAT[b] * (tv - a))
+        d.rectangle((x, h + 6, x + 14, h + 20), fill=col, outline=(120, 120, 120))
+        d.text((x + 18, h + 6), str(v), fill=(230, 230, 230), font=font)
+        x += 18 + 8 * len(str(v)) + 14
+    d.text((4, h + 24), caption, fill=(200, 200, 200), font=font)
+    return np.asarray(sheet)

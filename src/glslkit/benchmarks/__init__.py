@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from . import cold, draw, life, live, particles, ssao, tess
+from . import cold, debug, draw, life, live, particles, ssao, tess
 
 BENCHMARKS: dict[str, ModuleType] = {
     "cold": cold,
+    "debug": debug,
     "draw": draw,
     "life": life,
     "live": live,

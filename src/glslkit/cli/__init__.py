@@ -14,7 +14,18 @@ from ..errors import GlslkitError, InputError, ShaderError, UsageError
 EXIT_OK, EXIT_INPUT, EXIT_USAGE, EXIT_DRIVER = 0, 1, 2, 3
 
 
-VERBS = ("info", "check", "render", "capture", "dispatch", "layout", "demo", "bench", "watch")
+VERBS = (
+    "info",
+    "check",
+    "render",
+    "capture",
+    "dispatch",
+    "debug",
+    "layout",
+    "demo",
+    "bench",
+    "watch",
+)
 
 
 def _verbs(only: str | None = None) -> dict[str, ModuleType]:

@@ -310,3 +310,18 @@ def sweep(text: str) -> tuple[str, list[float]]:
         ) from None
     values = [int(v) if float(v).is_integer() else v for v in values]
     return name.strip(), values
+
+
+def ints(n: int, what: str):  # noqa: ANN201 - an argparse type
+    """N whole numbers >= 0, comma separated (a pixel, an invocation)."""
+
+    def parse(text: str) -> tuple[int, ...]:
+        try:
+            values = tuple(int(v) for v in text.split(","))
+        except ValueError:
+            values = ()
+        if len(values) != n or min(values) < 0:
+            raise argparse.ArgumentTypeError(f"{text!r}: write {what}, whole numbers >= 0")
+        return values
+
+    return parse

@@ -44,10 +44,20 @@ def load(gpu: Context, args: argparse.Namespace, paths: Sequence[str] | None = N
     sections = dict(getattr(args, "section", []) or [])
     if getattr(args, "shadertoy", False) and len(paths) == 1:
         stages.setdefault(paths[0], "fragment")
+    debugging = bool(getattr(args, "debug", False) or getattr(args, "probe", None))
     fx = gpu.effect(paths if len(paths) > 1 else paths[0], defines=dict(args.define),
-                    include_path=args.include_path, stages=stages or None, sections=sections or None)  # fmt: skip
+                    include_path=args.include_path, stages=stages or None, sections=sections or None,
+                    debug=debugging, probes=getattr(args, "probe", None) or (),
+                    debug_cap=getattr(args, "cap", 1000))  # fmt: skip
     for text in fx.source.notes:
         note(text)
+    if debugging:
+        fx.debug_select(pixel=args.pixel, vertex=args.vertex, patch=args.patch,
+                        invocation=args.invocation)  # fmt: skip
+        if not fx._debug.table.calls:
+            note(
+                f"{fx.source.name}: --debug, but no stage calls printf() (add one, or use --probe FILE:LINE:EXPR)"
+            )
     for name, role in getattr(args, "bind", []) or []:
         fx.bindings[name] = role
     return fx

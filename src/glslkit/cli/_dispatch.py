@@ -45,6 +45,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         default=None,
         help="numpy dtype for saved buffers (default: the input's, else float32)",
     )
+    _flags.debug(p)
     _flags.device(p)
     _flags.timeout(p)
 
@@ -103,6 +104,8 @@ def run(args: argparse.Namespace) -> int:
                 fx.dispatch(*groups)
             gpu.finish()
             gpu.check_gl(f"dispatching {fx.source.name}")
+            if fx._debug is not None:
+                print(fx.debug_records().text() or "printf: nothing printed")
             worker.status("reading back")
             for name, path in args.outputs:
                 suffix = Path(path).suffix.lower()

@@ -117,3 +117,22 @@ def frames(p: argparse.ArgumentParser) -> None:
         "--fps", type=_args.fps, default=30.0, help="frames per second of an animation (default 30)"
     )
     p.add_argument("--stats", action="store_true", help="print primitives generated and GPU time")
+
+
+def debug(p: argparse.ArgumentParser, *, implied: bool = False) -> None:
+    """printf and probes: which invocations print, and the cap."""
+    if not implied:
+        p.add_argument("--debug", action="store_true",
+                       help="compile printf() calls in the shaders and print what they wrote")  # fmt: skip
+    p.add_argument("--pixel", type=_args.ints(2, "X,Y"), default=None, metavar="X,Y",
+                   help="debug: only this pixel's fragments print (gl_FragCoord counting, from the bottom-left)")  # fmt: skip
+    p.add_argument("--vertex", type=_args.count, default=None, metavar="N",
+                   help="debug: only vertex gl_VertexID = N prints")  # fmt: skip
+    p.add_argument("--patch", type=_args.count, default=None, metavar="N",
+                   help="debug: only patch (primitive) gl_PrimitiveID = N prints in TCS/TES/GS")  # fmt: skip
+    p.add_argument("--invocation", type=_args.ints(3, "X,Y,Z"), default=None, metavar="X,Y,Z",
+                   help="debug: only this compute invocation (gl_GlobalInvocationID) prints")  # fmt: skip
+    p.add_argument("--probe", action="append", default=[], metavar="FILE:LINE:EXPR",
+                   help="print EXPR after that line, without editing the file (repeatable; implies --debug)")  # fmt: skip
+    p.add_argument("--cap", type=_args.positive, default=1000, metavar="N",
+                   help="debug: keep at most N records (default 1000); the rest are counted")  # fmt: skip

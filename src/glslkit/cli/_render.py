@@ -27,6 +27,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     _flags.frames(p)
     p.add_argument("--show", action="append", default=[], metavar="PASS.OUTPUT|all",
                    help="pipelines: also write an intermediate (repeatable; 'all' for a labelled contact sheet)")  # fmt: skip
+    _flags.debug(p)
     _flags.device(p)
     _flags.timeout(p)
 
@@ -76,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
             worker.status("compiling")
             fx = load(gpu, args)
             result = _draw_all(gpu, fx, args, outputs)
+            printed = fx.debug_records() if fx._debug is not None else None
             renderer = gpu.caps.renderer
             trusted = gpu.caps.timer_trustworthy
         written = outputs.commit()
@@ -84,6 +86,8 @@ def run(args: argparse.Namespace) -> int:
         raise
     stats, names = result
     wall = time.perf_counter() - t0
+    if printed is not None:
+        print(printed.text() or "printf: nothing printed (is the selection outside the picture?)")
     for name, path in args.outputs:
         print(f"wrote {path} ({name})")
     if stats.primitives == 0 and stats.mode == "patches":

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import moderngl
 
-from ..errors import DriverError, GLError, InputError, UsageError
+from ..errors import DriverError, GLError, InputError, ShaderError, UsageError
 from ._egl import EglDevice, EglProbe, probe
 from ._gl import GL
 
@@ -462,9 +462,18 @@ class Context:
         fragment_outputs: Mapping[str, int] | None = None,
         stages: Mapping[str, str] | None = None,
         sections: Mapping[str, str] | None = None,
+        debug: bool = False,
+        probes: Sequence[str] = (),
+        debug_cap: int = 1000,
+        overdraw: bool = False,
     ) -> Effect:
-        """Compile and link an effect file (or `source` text); mapped errors on failure."""
+        """Compile and link an effect file (or `source` text); mapped errors on failure.
+
+        With `debug`, printf calls in any stage write records (`fx.debug_select(...)`, then
+        `fx.debug_records()` after a draw or dispatch); `probes` ("FILE:LINE:EXPR") add one
+        each, and imply debug. Otherwise printf calls are removed before compiling."""
         from ..source import load_effect, parse_effect
+        from ..source._printf import Probe, instrument, strip
         from ._program import Effect
 
         self.activate()
@@ -477,7 +486,32 @@ class Context:
                               sections=sections)  # fmt: skip
         else:
             raise TypeError("effect() needs a path or source=")
-        return Effect(self, src, varyings=varyings, fragment_outputs=fragment_outputs)
+        table = None
+        if debug or probes:
+            src, table = instrument(
+                src, tuple(p if isinstance(p, Probe) else Probe.parse(p) for p in probes)
+            )
+        else:
+            src = strip(src)
+        if overdraw:  # fragments per pixel: see Target.overdraw()
+            from ..source._printf import count_fragments
+
+            src = count_fragments(src)
+        try:
+            fx = Effect(self, src, varyings=varyings, fragment_outputs=fragment_outputs)
+        except ShaderError as exc:
+            if table is None:
+                raise
+            raise _probe_errors(exc) from None
+        if table is not None:
+            from ._debug import DebugBuffer
+
+            try:
+                fx._debug = DebugBuffer(fx, table, debug_cap)
+            except BaseException:
+                fx.release()
+                raise
+        return fx
 
     def target(
         self,
@@ -548,6 +582,14 @@ class Context:
 
         self.activate()
         return Buffer(self, data, size=size)
+
+    def pipeline_statistics(self) -> Any:
+        """`with gpu.pipeline_statistics() as ps: ...` then `ps.counts`: vertex, tessellation,
+        geometry, fragment and compute invocations of the draws inside (the driver's query)."""
+        from ._query import PipelineStatistics
+
+        self.activate()
+        return PipelineStatistics(self)
 
     def transform(self, effect: Effect, layout: str, attributes: Sequence[str]) -> Transform:
         """Transform feedback buffer to buffer (see `Transform`): the effect's vertex stage over
@@ -653,3 +695,27 @@ def describe_probe() -> dict[str, Any]:
         "devices": [d.describe() for d in found.devices],
         "error": found.error,
     }
+
+
+def _probe_errors(exc: ShaderError) -> ShaderError:
+    """A probe that does not compile: the driver's own error first; the knock-on complaint
+    about glslkit's probe writer dropped, or said in the probe's terms."""
+    import dataclasses
+    import re
+
+    diags = exc.diagnostics
+    own = [d for d in diags if "_gk_probe" not in d.message]
+    if own and len(own) < len(diags):
+        diags = own
+    else:
+        out = []
+        for d in diags:
+            m = re.search(r"_gk_probe\(uint, (\w+)\)", d.message)
+            if m:
+                d = dataclasses.replace(d, detail=(), message=f"cannot probe a {m.group(1)}: probes "
+                                        "print float, int, uint, bool and their vectors")  # fmt: skip
+            out.append(d)
+        diags = out
+    n = sum(d.severity == "error" for d in diags)
+    summary = re.sub(r"\b\d+ errors?\b", f"{n} error{'s' * (n != 1)}", exc.summary, count=1)
+    return ShaderError(summary, diags)

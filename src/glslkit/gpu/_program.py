@@ -98,7 +98,35 @@ class Effect(Resource):
         self.version = 0  # bumped on every user write: relinked twins copy values when it moves
         self.keys_version = 0  # bumped when a uniform gets its first value: draw plans re-check
         self._epoch = 0  # bumped on anything a draw plan's fast path depends on
+        self._debug: Any = None  # a DebugBuffer when compiled with debug=True
         self._own(context, source.name)
+
+    # -- printf and probes ----------------------------------------------------
+    def debug_select(
+        self,
+        *,
+        pixel: Sequence[int] | None = None,
+        vertex: int | None = None,
+        patch: int | None = None,
+        invocation: Sequence[int] | None = None,
+    ) -> None:
+        """Which invocations write printf records (None: all): a pixel as gl_FragCoord counts
+        (x, y from the bottom-left), a vertex id, a patch (gl_PrimitiveID), a compute
+        invocation. No recompile: they are uniforms."""
+        if self._debug is None:
+            raise UniformError(f"{self.source.name} was not compiled with debug=True")
+        for name, value in (("_gk_pixel", pixel), ("_gk_vertex", vertex), ("_gk_patch", patch),
+                            ("_gk_invocation", invocation)):  # fmt: skip
+            if name in self.uniforms:
+                if value is None:
+                    value = {"_gk_pixel": (-1, -1), "_gk_invocation": (-1, -1, -1)}.get(name, -1)
+                self[name] = value
+
+    def debug_records(self) -> Any:
+        """What printf calls and probes wrote since the last call (a DebugOutput); clears them."""
+        if self._debug is None:
+            raise UniformError(f"{self.source.name} was not compiled with debug=True")
+        return self._debug.read()
 
     # -- compiling ------------------------------------------------------------
     def _link(
@@ -636,6 +664,8 @@ class Effect(Resource):
     # -- lifetime -------------------------------------------------------------
     def _free(self) -> None:
         self._epoch += 1
+        if self._debug is not None:
+            self._debug.release()
         release_all(*self._twins.values(), *self._auto.values())
         self._auto.clear()
         self._twins.clear()

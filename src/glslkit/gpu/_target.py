@@ -180,6 +180,22 @@ class Target(Resource):
         assert stats is not None
         return stats
 
+    def overdraw(self, effect: Effect, mesh: Mesh, **draw: Any) -> tuple[np.ndarray, DrawStats]:
+        """Fragments rasterized at each pixel by one draw ((H, W) uint32, top row first) and its
+        stats. The effect must come from `gpu.effect(..., overdraw=True)`; the target is not
+        cleared (draw into a cleared one to count this draw alone)."""
+        from ..source._printf import OVERDRAW
+
+        if OVERDRAW not in effect.uniforms:
+            raise InputError(
+                f"{effect.source.name}: compile it with gpu.effect(..., overdraw=True) to count fragments"
+            )
+        with self.context.texture(self.size, "r32ui") as counts:
+            effect[OVERDRAW] = counts
+            stats = self.draw(effect, mesh, **draw)
+            self.context.mgl.memory_barrier()
+            return counts.read()[..., 0].astype(np.uint32), stats
+
     def fullscreen(self, effect: Effect, uniforms: Mapping[str, Any] | None = None) -> None:
         """One pass over every pixel: a covering triangle (the effect's vertex shader or glslkit's)."""
         from ._plan import FULLSCREEN

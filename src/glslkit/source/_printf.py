@@ -1,0 +1,597 @@
+"""printf and value probes in any GLSL stage: the effect's text rewritten, no GL here.
+
+    printf("n=%v3f d=%.3f i=%d", n, d, i);
+
+Each call becomes, on the same line (line numbers do not move), a guarded write of one record
+to a storage buffer glslkit binds: the call's id, where it ran (the pixel, vertex, patch, ...)
+and the bits of its arguments; slots come from an atomic counter and a cap keeps a 1080p frame
+from writing two million records. `decode` turns the buffer back into records. A probe
+(`FILE:LINE:EXPR`) is a call added at the end of that line that writes EXPR whatever its type.
+Without debugging, `strip` removes the calls: the shader compiles as if they were not there.
+
+Formats: %d %i %u %x %X %c %f %F %e %E %g %G %% with flags, width and precision, and vector
+forms %v2f %v3d %v4u %v3.2f ... (a vecN, ivecN or uvecN argument, printed as (x, y, ...)).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import struct
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..errors import EffectError
+from ._stage import EffectSource, Stage, StageSource
+
+BLOCK = "_glslkit_debug"
+_SPEC = re.compile(r"%([-+ 0#]*)(v[234])?(\d*)(?:\.(\d+))?(v[234])?([diuxXcfFeEgG%])")
+_KIND = {"d": "i", "i": "i", "c": "i", "u": "u", "x": "u", "X": "u"}  # else "f"
+_TYPES = {("f", 1): "float", ("i", 1): "int", ("u", 1): "uint"}
+for _n in (2, 3, 4):
+    _TYPES |= {("f", _n): f"vec{_n}", ("i", _n): f"ivec{_n}", ("u", _n): f"uvec{_n}"}
+_BITS = {"f": "floatBitsToUint({})", "i": "uint({})", "u": "{}"}
+
+# where a record ran: (GLSL expressions written as uint words, names for the decoder)
+_WHERE: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    "vertex": (("uint(gl_VertexID)", "uint(gl_InstanceID)"), ("vertex", "instance")),
+    "tess_control": (("uint(gl_PrimitiveID)", "uint(gl_InvocationID)"), ("patch", "invocation")),
+    "tess_eval": (("uint(gl_PrimitiveID)", "floatBitsToUint(gl_TessCoord.x)",
+                   "floatBitsToUint(gl_TessCoord.y)", "floatBitsToUint(gl_TessCoord.z)"),
+                  ("patch", "u", "v", "w")),
+    "geometry": (("uint(gl_PrimitiveIDIn)", "uint(gl_InvocationID)"), ("primitive", "invocation")),
+    "fragment": (("floatBitsToUint(gl_FragCoord.x)", "floatBitsToUint(gl_FragCoord.y)",
+                  "uint(gl_PrimitiveID)"), ("x", "y", "primitive")),
+    "compute": (("gl_GlobalInvocationID.x", "gl_GlobalInvocationID.y", "gl_GlobalInvocationID.z"),
+                ("x", "y", "z")),
+}  # fmt: skip
+_FLOAT_WHERE = {"u", "v", "w", "x", "y"}  # fragment x/y and the tess coordinate are float bits
+_SELECT = {
+    "vertex": "(_gk_vertex < 0 || gl_VertexID == _gk_vertex)",
+    "tess_control": "(_gk_patch < 0 || gl_PrimitiveID == _gk_patch)",
+    "tess_eval": "(_gk_patch < 0 || gl_PrimitiveID == _gk_patch)",
+    "geometry": "(_gk_patch < 0 || gl_PrimitiveIDIn == _gk_patch)",
+    "fragment": "(_gk_pixel.x < 0 || ivec2(gl_FragCoord.xy) == _gk_pixel)",
+    "compute": "(_gk_invocation.x < 0 || uvec3(_gk_invocation) == gl_GlobalInvocationID)",
+}
+# probes: one overloaded writer per type, the value's type tag and component count in the record
+_PROBE_TYPES = [(f, "f", 1) for f in ("float",)] + [(f"vec{n}", "f", n) for n in (2, 3, 4)]
+_PROBE_TYPES += [("int", "i", 1)] + [(f"ivec{n}", "i", n) for n in (2, 3, 4)]
+_PROBE_TYPES += [("uint", "u", 1)] + [(f"uvec{n}", "u", n) for n in (2, 3, 4)]
+_PROBE_TYPES += [("bool", "b", 1)] + [(f"bvec{n}", "b", n) for n in (2, 3, 4)]
+_TAGS = {"f": 0, "i": 1, "u": 2, "b": 3}
+
+
+@dataclass(frozen=True)
+class Spec:
+    """One conversion of a format: %[flags][width][.precision][vN]conv."""
+
+    text: str  # as written, e.g. "%v3.2f"
+    kind: str  # "f" | "i" | "u"
+    count: int  # 1 for a scalar, N for %vN
+    python: str  # the same conversion for Python's % operator, e.g. "%.2f"
+
+
+@dataclass(frozen=True)
+class Call:
+    """A printf call (or a probe) as compiled: its id, stage and the line it came from."""
+
+    id: int
+    stage: Stage
+    path: str
+    line: int
+    format: str  # the literal; for a probe "EXPR = "
+    specs: tuple[Spec, ...]
+    probe: str | None = None  # the probed expression
+
+    @property
+    def words(self) -> int:
+        """uint words of one record: id, where, arguments (probes: tag, count, 4 values)."""
+        where = len(_WHERE[self.stage][0])
+        if self.probe is not None:
+            return 1 + where + 2 + 4
+        return 1 + where + sum(s.count for s in self.specs)
+
+
+@dataclass(frozen=True)
+class Probe:
+    """`--probe FILE:LINE:EXPR`: print EXPR after that line, in every stage that runs it."""
+
+    path: str
+    line: int
+    expr: str
+
+    @classmethod
+    def parse(cls, text: str) -> Probe:
+        m = re.fullmatch(r"(.+?):(\d+):(.+)", text.strip())
+        if not m or not m.group(3).strip():
+            raise EffectError(f"--probe {text!r}: write FILE:LINE:EXPR, e.g. shader.frag:12:normal")
+        return cls(m.group(1), int(m.group(2)), m.group(3).strip())
+
+
+@dataclass
+class DebugTable:
+    """Every call of an instrumented effect, by id."""
+
+    calls: dict[int, Call] = field(default_factory=dict)
+    probes_placed: dict[Probe, list[Stage]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Record:
+    """What one call printed: where it ran, its values and the formatted text."""
+
+    stage: Stage
+    path: str
+    line: int
+    where: dict[str, Any]
+    values: tuple[Any, ...]
+    text: str
+    probe: str | None = None
+
+    def location(self) -> str:
+        w = self.where
+        if self.stage == "fragment":
+            return f"pixel ({int(w['x'])}, {int(w['y'])})"
+        if self.stage == "vertex":
+            return f"vertex {w['vertex']}" + (f" instance {w['instance']}" if w["instance"] else "")
+        if self.stage == "tess_control":
+            return f"patch {w['patch']} invocation {w['invocation']}"
+        if self.stage == "tess_eval":
+            return f"patch {w['patch']} at ({w['u']:.4g}, {w['v']:.4g}, {w['w']:.4g})"
+        if self.stage == "geometry":
+            return f"primitive {w['primitive']} invocation {w['invocation']}"
+        return f"invocation ({w['x']}, {w['y']}, {w['z']})"
+
+
+def parse_format(fmt: str, path: str, line: int) -> tuple[Spec, ...]:
+    specs, pos = [], 0
+    for m in _SPEC.finditer(fmt):
+        if "%" in fmt[pos : m.start()]:
+            bad = fmt[pos : m.start()]
+            raise EffectError(f"printf format {fmt!r}: cannot read {bad[bad.index('%'):][:6]!r}",
+                              path=path, line=line)  # fmt: skip
+        pos = m.end()
+        flags, vec_first, width, prec, vec_last, conv = m.groups()
+        vec = vec_first or vec_last
+        if conv == "%":
+            continue
+        kind = _KIND.get(conv, "f")
+        python = f"%{flags}{width}{'.' + prec if prec else ''}{conv}"
+        specs.append(Spec(m.group(0), kind, int(vec[1]) if vec else 1, python))
+    if "%" in fmt[pos:]:
+        raise EffectError(f"printf format {fmt!r}: a '%' with no conversion after it",
+                          path=path, line=line)  # fmt: skip
+    return tuple(specs)
+
+
+# -- finding the calls ---------------------------------------------------------------------
+def _calls(text: str) -> list[tuple[int, int, str, list[str]]]:
+    """(start, end, format, argument texts) of every `printf(...)` outside comments; end is
+    after the closing parenthesis (and a `;` if one follows)."""
+    out = []
+    i, n = 0, len(text)
+    while i < n:
+        c = text[i]
+        if text.startswith("//", i):
+            j = text.find("\n", i)
+            i = n if j < 0 else j
+            continue
+        if text.startswith("/*", i):
+            j = text.find("*/", i + 2)
+            i = n if j < 0 else j + 2
+            continue
+        if (
+            c == "p"
+            and text.startswith("printf", i)
+            and (i == 0 or not (text[i - 1].isalnum() or text[i - 1] == "_"))
+        ):
+            j = i + 6
+            while j < n and text[j] in " \t\r\n":
+                j += 1
+            if (
+                j < n
+                and text[j] == "("
+                and not (text[i + 6 : i + 7].isalnum() or text[i + 6 : i + 7] == "_")
+            ):
+                parsed = _arguments(text, j)
+                if parsed is not None:
+                    end, args = parsed
+                    k = end
+                    while k < n and text[k] in " \t":
+                        k += 1
+                    if k < n and text[k] == ";":
+                        end = k + 1
+                    fmt = args[0].strip() if args else ""
+                    out.append((i, end, fmt, args[1:]))
+                    i = end
+                    continue
+        i += 1
+    return out
+
+
+def _arguments(text: str, open_at: int) -> tuple[int, list[str]] | None:
+    """Split `( a, f(b, c), "x,y" )` at top-level commas; (index after ')', parts)."""
+    depth, i, start, parts = 0, open_at, open_at + 1, []
+    in_string = False
+    while i < len(text):
+        c = text[i]
+        if in_string:
+            if c == "\\":
+                i += 2
+                continue
+            if c == '"':
+                in_string = False
+        elif c == '"':
+            in_string = True
+        elif c in "([{":
+            depth += 1
+        elif c in ")]}":
+            depth -= 1
+            if depth == 0:
+                parts.append(text[start:i])
+                return i + 1, [p for p in parts if p.strip() or len(parts) > 1]
+        elif c == "," and depth == 1:
+            parts.append(text[start:i])
+            start = i + 1
+        i += 1
+    return None
+
+
+def _literal(fmt: str, path: str, line: int) -> str:
+    if len(fmt) < 2 or fmt[0] != '"' or fmt[-1] != '"':
+        raise EffectError(f'printf needs a string literal first, got {fmt[:30]!r}; write printf("x=%f", x)',
+                          path=path, line=line)  # fmt: skip
+    return bytes(fmt[1:-1], "utf-8").decode("unicode_escape")
+
+
+# -- rewriting -------------------------------------------------------------------------------
+def _line_of(text: str, pos: int) -> int:
+    return text.count("\n", 0, pos) + 1
+
+
+def _keep_lines(original: str, code: str) -> str:
+    """`code` followed by the newlines `original` spanned: line numbers stay."""
+    return code + "\n" * original.count("\n")
+
+
+def _record_code(call: Call, args: list[str]) -> str:
+    where, _ = _WHERE[call.stage]
+    temps, writes = [], []
+    k = 1
+    for w in where:
+        writes.append(f"_gk_data[_gk_at + {k}u] = {w};")
+        k += 1
+    for a, (spec, arg) in enumerate(zip(call.specs, args, strict=True)):
+        t = _TYPES[(spec.kind, spec.count)]
+        temps.append(f"{t} _gk_a{a} = {t}({arg.strip()});")
+        for c in range(spec.count):
+            comp = f"_gk_a{a}" + (f"[{c}]" if spec.count > 1 else "")
+            writes.append(f"_gk_data[_gk_at + {k}u] = {_BITS[spec.kind].format(comp)};")
+            k += 1
+    body = " ".join(writes)
+    return (f"{{ {' '.join(temps)} if {_SELECT[call.stage]} {{ atomicAdd(_gk_calls, 1u); "
+            f"uint _gk_at = atomicAdd(_gk_used, {k}u); if (_gk_at + {k}u <= _gk_capacity) "
+            f"{{ _gk_data[_gk_at] = {call.id}u; {body} }} }} }}")  # fmt: skip
+
+
+def _preamble(stage: Stage) -> str:
+    """One line: the buffer, the selection uniforms and the probe writers of this stage."""
+    where, _ = _WHERE[stage]
+    parts = [
+        f"layout(std430) buffer {BLOCK} {{ uint _gk_calls; uint _gk_used; uint _gk_capacity; uint _gk_data[]; }};",
+        "uniform ivec2 _gk_pixel = ivec2(-1);", "uniform int _gk_vertex = -1;",
+        "uniform int _gk_patch = -1;", "uniform ivec3 _gk_invocation = ivec3(-1);",
+    ]  # fmt: skip
+    nw = len(where)
+    for glsl, kind, count in _PROBE_TYPES:
+        bits = {"f": "floatBitsToUint(v{})", "i": "uint(v{})", "u": "v{}", "b": "uint(v{})"}[kind]
+        vals = " ".join(
+            f"_gk_data[_gk_at + {nw + 3 + c}u] = {bits.format(f'[{c}]' if count > 1 else '')};"
+            for c in range(count)
+        )
+        whr = " ".join(f"_gk_data[_gk_at + {1 + i}u] = {w};" for i, w in enumerate(where))
+        total = 1 + nw + 2 + 4
+        parts.append(
+            f"void _gk_probe(uint id, {glsl} v) {{ if ({_SELECT[stage]}) {{ atomicAdd(_gk_calls, 1u); "
+            f"uint _gk_at = atomicAdd(_gk_used, {total}u); if (_gk_at + {total}u <= _gk_capacity) {{ "
+            f"_gk_data[_gk_at] = id; {whr} _gk_data[_gk_at + {nw + 1}u] = {_TAGS[kind]}u; "
+            f"_gk_data[_gk_at + {nw + 2}u] = {count}u; {vals} }} }} }}"
+        )
+    return " ".join(parts)
+
+
+def _insert_at(stage: StageSource) -> int:
+    """The 0-based line index after #version and the #extension lines at the top."""
+    lines = stage.text.split("\n")
+    at = 1 if lines and lines[0].startswith("#version") else 0
+    last_ext = max(
+        (i for i, ln in enumerate(lines) if ln.lstrip().startswith("#extension")), default=-1
+    )
+    return max(at, last_ext + 1)
+
+
+def _depth_at_end(text: str) -> list[int]:
+    """Brace depth at the end of each line, comments skipped: > 0 inside a function."""
+    depth, out, i = 0, [], 0
+    in_block = False
+    for line in text.split("\n"):
+        j = 0
+        while j < len(line):
+            if in_block:
+                e = line.find("*/", j)
+                if e < 0:
+                    j = len(line)
+                    continue
+                in_block, j = False, e + 2
+                continue
+            if line.startswith("//", j):
+                break
+            if line.startswith("/*", j):
+                in_block, j = True, j + 2
+                continue
+            if line[j] == "{":
+                depth += 1
+            elif line[j] == "}":
+                depth -= 1
+            j += 1
+        out.append(depth)
+        i += 1
+    return out
+
+
+def instrument(
+    source: EffectSource, probes: tuple[Probe, ...] = ()
+) -> tuple[EffectSource, DebugTable]:
+    """Every stage with printf calls (or probes) rewritten to write records; the table of calls."""
+    table = DebugTable()
+    next_id = 1
+    stages: dict[Stage, StageSource] = {}
+    for probe in probes:
+        table.probes_placed[probe] = []
+    for name, st in source.stages.items():
+        text = st.text
+        found = _calls(text)
+        line_probes: dict[int, list[Probe]] = {}
+        depth = None
+        for probe in probes:
+            for n in _compiled_lines(st, probe.path, probe.line):
+                depth = depth or _depth_at_end(text)
+                if depth[n - 1] > 0:
+                    line_probes.setdefault(n, []).append(probe)
+                    table.probes_placed[probe].append(name)
+        if not found and not line_probes:
+            stages[name] = st
+            continue
+        pieces, pos = [], 0
+        for start, end, fmt, args in found:
+            line = _line_of(text, start)
+            path, origin, _ = st.locate(line)
+            literal = _literal(fmt, path, origin or line)
+            specs = parse_format(literal, path, origin or line)
+            if len(specs) != len(args):
+                raise EffectError(f"printf {fmt}: {len(specs)} conversion(s) but {len(args)} argument(s)",
+                                  path=path, line=origin or line)  # fmt: skip
+            call = Call(next_id, name, path, origin or line, literal, specs)
+            table.calls[next_id] = call
+            next_id += 1
+            pieces += [text[pos:start], _keep_lines(text[start:end], _record_code(call, args))]
+            pos = end
+        pieces.append(text[pos:])
+        lines = "".join(pieces).split("\n")
+        for n, ps in line_probes.items():
+            for probe in ps:
+                path, origin, _ = st.locate(n)
+                call = Call(next_id, name, path, origin or n, f"{probe.expr} = ", (), probe.expr)
+                table.calls[next_id] = call
+                lines[n - 1] += f" _gk_probe({next_id}u, {probe.expr});"
+                next_id += 1
+        at = _insert_at(st)
+        added = [_preamble(name)]
+        if _version_number(lines) < 430:  # storage buffers and their atomics came in 4.30
+            added.insert(0, "#extension GL_ARB_shader_storage_buffer_object : require")
+        lines[at:at] = added
+        line_map = st.line_map[:at] + ((0, 0),) * len(added) + st.line_map[at:]
+        stages[name] = dataclasses.replace(st, text="\n".join(lines), line_map=line_map)
+    for probe, placed in table.probes_placed.items():
+        if not placed:
+            raise EffectError(
+                f"--probe {probe.path}:{probe.line}: no stage runs that line inside a function "
+                "(give a line that ends a statement in a function body)",
+                path=probe.path, line=probe.line,
+            )  # fmt: skip
+    return dataclasses.replace(source, stages=stages), table
+
+
+def _compiled_lines(st: StageSource, path: str, line: int) -> list[int]:
+    """Compiled line numbers of `path`:`line` in this stage (matched by path or file name)."""
+    out = []
+    for i, (f, n) in enumerate(st.line_map):
+        if n != line:
+            continue
+        shown = st.files[f]
+        if shown == path or shown.endswith("/" + path) or path.endswith("/" + shown) or \
+                shown.rsplit("/", 1)[-1] == path:  # fmt: skip
+            out.append(i + 1)
+    return out
+
+
+def strip(source: EffectSource) -> EffectSource:
+    """printf calls removed (the lines kept): what compiles when not debugging."""
+    stages = {}
+    changed = False
+    for name, st in source.stages.items():
+        if "printf" not in st.text:
+            stages[name] = st
+            continue
+        found = _calls(st.text)
+        if not found:
+            stages[name] = st
+            continue
+        pieces, pos = [], 0
+        for start, end, _fmt, _args in found:
+            pieces += [st.text[pos:start], _keep_lines(st.text[start:end], "")]
+            pos = end
+        pieces.append(st.text[pos:])
+        stages[name] = dataclasses.replace(st, text="".join(pieces))
+        changed = True
+    return dataclasses.replace(source, stages=stages) if changed else source
+
+
+# -- reading the records back ----------------------------------------------------------------
+_F = struct.Struct("<f")
+
+
+def _float(word: int) -> float:
+    return _F.unpack(struct.pack("<I", word & 0xFFFFFFFF))[0]
+
+
+def _signed(word: int) -> int:
+    return word - (1 << 32) if word & 0x80000000 else word
+
+
+def _value(kind: str, word: int) -> Any:
+    if kind == "f":
+        return _float(word)
+    if kind == "i":
+        return _signed(word)
+    if kind == "b":
+        return bool(word)
+    return word
+
+
+def _fmt_value(python: str, v: Any) -> str:
+    try:
+        return python % v
+    except (TypeError, ValueError):
+        return str(v)
+
+
+def decode(words: Any, table: DebugTable) -> tuple[list[Record], int]:
+    """(records in a stable order, calls dropped by the cap) from the debug buffer's words."""
+    data = [int(w) for w in words]
+    calls, used, capacity = data[0], data[1], data[2]
+    body = data[3 : 3 + min(used, capacity)]
+    records = []
+    i = 0
+    while i < len(body):
+        call = table.calls.get(body[i])
+        if call is None or i + call.words > len(body):
+            break  # a torn tail: the cap cut it
+        where_names = _WHERE[call.stage][1]
+        raw_where = body[i + 1 : i + 1 + len(where_names)]
+        where = {
+            k: (_float(w) if (k in _FLOAT_WHERE and call.stage in ("fragment", "tess_eval")) else w)
+            for k, w in zip(where_names, raw_where, strict=True)
+        }
+        j = i + 1 + len(where_names)
+        if call.probe is not None:
+            tag, count = body[j], body[j + 1]
+            kind = {v: k for k, v in _TAGS.items()}.get(tag, "u")
+            vals = [_value(kind, w) for w in body[j + 2 : j + 2 + count]]
+            value = vals[0] if count == 1 else tuple(vals)
+            shown = (
+                _fmt_value("%g", value)
+                if count == 1
+                else "(" + ", ".join(_fmt_value("%g", v) for v in vals) + ")"
+            )
+            records.append(
+                Record(
+                    call.stage,
+                    call.path,
+                    call.line,
+                    where,
+                    (value,),
+                    f"{call.probe} = {shown}",
+                    call.probe,
+                )
+            )
+        else:
+            values = []
+            for spec in call.specs:
+                ws = body[j : j + spec.count]
+                j += spec.count
+                vals = [_value(spec.kind, w) for w in ws]
+                values.append(vals[0] if spec.count == 1 else tuple(vals))
+            pairs = iter(zip(call.specs, values, strict=True))
+            text = _SPEC.sub(lambda m, it=pairs: _sub(m, it), call.format)
+            records.append(Record(call.stage, call.path, call.line, where, tuple(values), text))
+        i += call.words
+    order = {
+        s: k
+        for k, s in enumerate(
+            ("vertex", "tess_control", "tess_eval", "geometry", "fragment", "compute")
+        )
+    }
+    records.sort(key=lambda r: (order[r.stage], tuple(r.where.values()), r.line))
+    return records, max(0, calls - len(records))
+
+
+def _sub(m: re.Match[str], it: Any) -> str:
+    if m.group(6) == "%":
+        return "%"
+    spec, value = next(it)
+    if spec.count == 1:
+        return _fmt_value(spec.python, value)
+    return "(" + ", ".join(_fmt_value(spec.python, v) for v in value) + ")"
+
+
+def _version_number(lines: list[str]) -> int:
+    m = re.match(r"#version\s+(\d+)", lines[0]) if lines else None
+    return int(m.group(1)) if m else 110
+
+
+# -- overdraw: fragments per pixel -------------------------------------------------------------
+OVERDRAW = "_gk_overdraw"
+_MAIN = re.compile(r"\bvoid\s+main\s*\(\s*(?:void\s*)?\)\s*\{")
+
+
+def count_fragments(source: EffectSource) -> EffectSource:
+    """The fragment stage adds one to an r32ui image at its pixel first thing in main(): the
+    count of fragments rasterized per pixel (an image write turns early depth testing off, so
+    the shader runs for every fragment, hidden or not)."""
+    st = source.stages.get("fragment")
+    if st is None:
+        raise EffectError(f"{source.name}: no fragment stage to count fragments of")
+    lines = st.text.split("\n")
+    masked = _mask_comments(st.text)
+    mains = list(_MAIN.finditer(masked))
+    m = mains[-1] if mains else None  # the last main(): the stage's own, after included helpers
+    if m is None:
+        raise EffectError(f"{source.name}: no main() in the fragment stage")
+    line = _line_of(masked, m.end())
+    col = m.end() - (masked.rfind("\n", 0, m.end()) + 1)
+    text_line = lines[line - 1]
+    lines[line - 1] = (
+        text_line[:col]
+        + f" imageAtomicAdd({OVERDRAW}, ivec2(gl_FragCoord.xy), 1u);"
+        + text_line[col:]
+    )
+    at = _insert_at(st)
+    added = [f"layout(r32ui) uniform coherent uimage2D {OVERDRAW};"]
+    if _version_number(lines) < 420:
+        added.insert(0, "#extension GL_ARB_shader_image_load_store : require")
+    lines[at:at] = added
+    line_map = st.line_map[:at] + ((0, 0),) * len(added) + st.line_map[at:]
+    fragment = dataclasses.replace(st, text="\n".join(lines), line_map=line_map)
+    return dataclasses.replace(source, stages={**source.stages, "fragment": fragment})
+
+
+def _mask_comments(text: str) -> str:
+    """The text with comments replaced by spaces (newlines kept): positions line up."""
+    out = list(text)
+    i, n = 0, len(text)
+    while i < n:
+        if text.startswith("//", i):
+            j = text.find("\n", i)
+            j = n if j < 0 else j
+            out[i:j] = " " * (j - i)
+            i = j
+        elif text.startswith("/*", i):
+            j = text.find("*/", i + 2)
+            j = n if j < 0 else j + 2
+            out[i:j] = [c if c == "\n" else " " for c in text[i:j]]
+            i = j
+        else:
+            i += 1
+    return "".join(out)

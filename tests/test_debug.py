@@ -1,0 +1,304 @@
+"""printf, probes, overdraw and invocation counts (glslkit debug), against numpy and the mesh."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import glslkit as gk
+from glslkit.cli import main
+
+FRAG = """
+#version 430
+-- Vertex
+in vec3 in_Position;
+void main() { gl_Position = vec4(in_Position.xy, 0.0, 1.0); }
+-- Fragment
+uniform float k = 0.37;
+out vec4 colour;
+void main() {
+    float v = sin(gl_FragCoord.x * k) + 0.25 * gl_FragCoord.y;
+    printf("v=%f at %v2.1f i=%d", v, gl_FragCoord.xy, int(gl_FragCoord.x) * 3);
+    colour = vec4(fract(v), 0.0, 0.0, 1.0);
+}
+"""
+
+
+def test_printf_at_pixels_equals_numpy(gpu):
+    with gpu.effect(source=FRAG, debug=True) as fx, gpu.target((16, 12)) as t:
+        for x, y in ((3, 5), (0, 0), (15, 11)):
+            fx.debug_select(pixel=(x, y))
+            t.draw(fx, gk.meshes.fullscreen())
+            out = fx.debug_records()
+            assert len(out) == 1 and out.dropped == 0
+            r = out.records[0]
+            assert r.stage == "fragment" and r.where["x"] == x + 0.5 and r.where["y"] == y + 0.5
+            v, xy, i = r.values
+            assert v == pytest.approx(
+                np.sin(np.float32(x + 0.5) * np.float32(0.37)) + 0.25 * (y + 0.5), abs=1e-5
+            )
+            assert xy == (x + 0.5, y + 0.5) and i == 3 * x
+            assert r.text == f"v={v:f} at ({x + 0.5:.1f}, {y + 0.5:.1f}) i={3 * x}"
+            assert (r.path, r.line) == ("<string>", 11)
+
+
+def test_printf_at_vertices_and_instances(gpu):
+    src = """
+-- Vertex
+in vec3 in_Position;
+uniform float scale = 2.5;
+void main() {
+    vec3 p = in_Position * scale;
+    printf("p=%v3f", p);
+    gl_Position = vec4(p, 1.0);
+}
+-- Fragment
+out vec4 c;
+void main() { c = vec4(1.0); }
+"""
+    mesh = gk.meshes.cube()
+    with gpu.effect(source=src, debug=True) as fx, gpu.target((8, 8)) as t:
+        fx.debug_select(vertex=5)
+        t.draw(fx, mesh, instances=3)
+        out = fx.debug_records()
+    # vertex 5 runs once per instance (a vertex cache may not share across instances)
+    instances = sorted({r.where["instance"] for r in out.records})
+    assert instances == [0, 1, 2]
+    for r in out.records:
+        assert r.where["vertex"] == 5
+        np.testing.assert_allclose(r.values[0], mesh.positions[5] * 2.5, rtol=1e-6)
+
+
+def test_printf_in_tessellation_evaluation(gpu):
+    src = """
+#version 410 core
+-- Vertex
+in vec3 in_Position;
+out vec3 vp;
+void main() { vp = in_Position; }
+-- TessControl
+layout(vertices = 4) out;
+in vec3 vp[];
+out vec3 tp[];
+void main() {
+    tp[gl_InvocationID] = vp[gl_InvocationID];
+    gl_TessLevelInner[0] = gl_TessLevelInner[1] = 3.0;
+    gl_TessLevelOuter[0] = gl_TessLevelOuter[1] = gl_TessLevelOuter[2] = gl_TessLevelOuter[3] = 2.0;
+}
+-- TessEval
+layout(quads, equal_spacing, ccw) in;
+in vec3 tp[];
+void main() {
+    vec3 a = mix(tp[0], tp[1], gl_TessCoord.x), b = mix(tp[3], tp[2], gl_TessCoord.x);
+    vec3 p = mix(a, b, gl_TessCoord.y);
+    printf("uv=%v2f p=%v3f", gl_TessCoord.xy, p);
+    gl_Position = vec4(p, 1.0);
+}
+-- Fragment
+out vec4 c;
+void main() { c = vec4(1.0); }
+"""
+    mesh = gk.meshes.quad_patch()
+    corners = mesh.positions[mesh.indices[:4]] if mesh.indices is not None else mesh.positions[:4]
+    with gpu.effect(source=src, debug=True) as fx, gpu.target((8, 8)) as t:
+        fx.debug_select(patch=0)
+        t.draw(fx, mesh)
+        out = fx.debug_records()
+    # outer 2, inner 3: a ring of 8 vertices and 2x2 inside (the tessellator may repeat some)
+    assert len({r.values[0] for r in out.records}) == 12
+    for r in out.records:
+        assert r.stage == "tess_eval" and r.where["patch"] == 0
+        u, v = r.values[0]
+        assert (u, v) == (r.where["u"], r.where["v"])
+        a = corners[0] + (corners[1] - corners[0]) * u
+        b = corners[3] + (corners[2] - corners[3]) * u
+        np.testing.assert_allclose(r.values[1], a + (b - a) * v, atol=1e-6)
+
+
+def test_printf_in_compute_and_through_includes(gpu, tmp_path):
+    (tmp_path / "helpers.glsl").write_text(
+        '// helpers\nuint twice(uint x) {\n    printf("twice(%u)", x);\n    return 2u * x;\n}\n'
+    )
+    (tmp_path / "main.comp").write_text(
+        '#version 430\nlayout(local_size_x = 8, local_size_y = 4) in;\n#include "helpers.glsl"\n'
+        "layout(std430) buffer Out { uint v[]; };\n"
+        "void main() {\n    uvec3 g = gl_GlobalInvocationID;\n"
+        '    uint r = twice(g.x + 100u * g.y);\n    printf("g=%v3u r=%u", g, r);\n'
+        "    v[g.y * 16u + g.x] = r;\n}\n"
+    )
+    with gpu.effect(tmp_path / "main.comp", debug=True) as fx, gpu.buffer(size=4 * 16 * 8) as buf:
+        fx.bind_block("Out", buf)
+        fx.debug_select(invocation=(11, 6, 0))
+        fx.dispatch(2, 2)
+        out = fx.debug_records()
+    assert [(r.path.rsplit("/", 1)[-1], r.line) for r in out.records] in (
+        [("helpers.glsl", 3), ("main.comp", 8)],
+        [("main.comp", 8), ("helpers.glsl", 3)],
+    )
+    by_line = {r.line: r for r in out.records}
+    assert by_line[3].values == (611,)
+    assert by_line[8].values == ((11, 6, 0), 1222)
+    assert by_line[8].where == {"x": 11, "y": 6, "z": 0}
+
+
+def test_cap_reports_what_it_dropped(gpu):
+    with gpu.effect(source=FRAG, debug=True, debug_cap=10) as fx, gpu.target((16, 16)) as t:
+        t.draw(fx, gk.meshes.fullscreen())
+        out = fx.debug_records()
+    assert len(out) == 10 and out.dropped == 16 * 16 - 10
+    assert "246 more dropped" in out.text()
+
+
+def test_without_debug_the_same_picture(gpu):
+    plain = FRAG.replace(
+        '    printf("v=%f at %v2.1f i=%d", v, gl_FragCoord.xy, int(gl_FragCoord.x) * 3);\n', ""
+    )
+    assert plain != FRAG
+    pictures = []
+    for text, debug in ((FRAG, False), (plain, False), (FRAG, True)):
+        with gpu.effect(source=text, debug=debug, debug_cap=2000) as fx, gpu.target((32, 32)) as t:
+            t.draw(fx, gk.meshes.fullscreen())
+            pictures.append(t.read())
+            if debug:
+                assert len(fx.debug_records()) == 32 * 32
+    assert (pictures[0] == pictures[1]).all() and (pictures[0] == pictures[2]).all()
+
+
+def test_bad_printf_is_a_mapped_error(gpu):
+    bad = FRAG.replace(
+        '"v=%f at %v2.1f i=%d", v, gl_FragCoord.xy, int(gl_FragCoord.x) * 3', '"%d %d", 1'
+    )
+    with pytest.raises(gk.EffectError, match=r"<string>:11: printf .* 2 conversion\(s\) but 1"):
+        gpu.effect(source=bad, debug=True)
+    with pytest.raises(gk.EffectError, match="string literal"):
+        gpu.effect(source=FRAG.replace('"v=%f at %v2.1f i=%d"', "v"), debug=True)
+
+
+def test_probe_of_frag_coord_at_a_pixel(gpu, tmp_path, capsys):
+    fx = tmp_path / "flat.frag"
+    fx.write_text(
+        "#version 400 core\nout vec4 colour;\nvoid main() {\n    colour = vec4(1.0);\n}\n"
+    )
+    assert (
+        main(
+            [
+                "debug",
+                str(fx),
+                "--size",
+                "16",
+                "--pixel",
+                "3,5",
+                "--probe",
+                f"{fx.name}:4:gl_FragCoord.xy",
+            ]
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "fragment pixel (3, 5)" in out
+    assert (
+        f"{fx}:4: gl_FragCoord.xy = (3.5, 5.5)" in out
+    )  # counted from the bottom-left, as GL does
+    assert main(["debug", str(fx), "--pixel", "3,5", "--probe", f"{fx.name}:4:nothingHere"]) == 1
+    err = capsys.readouterr().err
+    assert f"{fx}:4: error:" in err and "nothingHere" in err
+    assert (
+        main(["debug", str(fx), "--probe", f"{fx.name}:2:gl_FragCoord"]) == 1
+    )  # outside a function
+    assert "inside a function" in capsys.readouterr().err
+
+
+def test_overdraw_of_stacked_quads(gpu):
+    src = "-- Fragment\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
+    with gpu.effect(source=src, overdraw=True) as fx, gpu.target((24, 16)) as t:
+        for n in (1, 3, 7):
+            t.clear()
+            counts, _ = t.overdraw(fx, gk.meshes.fullscreen(), instances=n, depth_test=False)
+            assert (counts == n).all()
+
+
+def test_overdraw_of_the_icosahedron_equals_its_triangles(gpu):
+    """Each pixel counts the triangles whose projection covers its centre, front and back."""
+    src = """
+-- Vertex
+uniform mat4 mvp;
+in vec3 in_Position;
+void main() { gl_Position = mvp * vec4(in_Position, 1.0); }
+-- Fragment
+out vec4 c;
+void main() { c = vec4(1.0); }
+"""
+    mesh = gk.meshes.icosahedron()
+    size = 48
+    cam = gk.OrbitCamera.framing(np.zeros(3), 1.0, azimuth=20, elevation=15)
+    with gpu.effect(source=src, overdraw=True) as fx, gpu.target((size, size)) as t:
+        counts = {}
+        for cull in (False, True):
+            t.clear()
+            counts[cull], _ = t.overdraw(fx, mesh, camera=cam, cull=cull)
+    # the reference: project the triangles with the same matrix, count those covering each centre
+    mvp = cam.uniforms(1.0)["mvp"]
+    p = np.c_[mesh.positions, np.ones(len(mesh.positions))] @ mvp.T
+    ndc = p[:, :2] / p[:, 3:4]
+    px = (ndc + 1) / 2 * size  # window coordinates, y up
+    tri = px[mesh.indices.reshape(-1, 3)]
+    ys, xs = np.mgrid[0:size, 0:size] + 0.5
+    ref = {False: np.zeros((size, size), int), True: np.zeros((size, size), int)}
+    for a, b, c in tri:
+        area = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
+        w0 = (b[0] - xs) * (c[1] - ys) - (c[0] - xs) * (b[1] - ys)
+        w1 = (c[0] - xs) * (a[1] - ys) - (a[0] - xs) * (c[1] - ys)
+        w2 = (a[0] - xs) * (b[1] - ys) - (b[0] - xs) * (a[1] - ys)
+        inside = ((w0 >= 0) & (w1 >= 0) & (w2 >= 0)) | ((w0 <= 0) & (w1 <= 0) & (w2 <= 0))
+        ref[False] += inside
+        if area > 0:  # counter-clockwise in window space: front-facing
+            ref[True] += inside
+    for cull in (False, True):
+        got = counts[cull][::-1]  # read() is top row first; the reference is GL's bottom-up
+        agree = (got == ref[cull]).mean()
+        assert agree > 0.97, (cull, agree)  # edge pixels: the rasterizer's tie-breaking rule
+    assert set(np.unique(counts[False])) == {0, 2} and set(np.unique(counts[True])) == {0, 1}
+
+
+def test_debug_verb_overdraw_png_and_invocations(gpu, tmp_path, capsys):
+    from glslkit.demos._common import shader_path
+
+    ico = str(shader_path("icosphere.glsl"))
+    png = tmp_path / "od.png"
+    assert main(["debug", ico, "--set", "innerTess=2", "--set", "outerTess=2", "--size", "64",
+                 "--overdraw", str(png), "-o", str(tmp_path / "f.png")]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    assert "printf: nothing printed" in out  # no printf, no probe: said so
+    assert "tess control (patches) 20" in out  # the icosahedron's 20 patches, from the driver
+    assert "primitives emitted 120" in out  # 20 * floor(3 * 2^2 / 2)
+    assert "overdraw: max 2 fragments per pixel" in out
+    heat = np.asarray(Image.open(png).convert("RGB"))
+    assert heat.shape[0] > 64 and (tmp_path / "f.png").exists()
+    assert main(["debug", ico, "--overdraw", str(tmp_path / "x.jpg")]) == 2
+
+
+def test_render_debug_prints_and_still_writes(gpu, tmp_path, capsys):
+    fx = tmp_path / "v.glsl"
+    fx.write_text(FRAG)
+    out = tmp_path / "v.png"
+    assert (
+        main(
+            [
+                "render",
+                str(fx),
+                "--mesh",
+                "fullscreen",
+                "--size",
+                "16",
+                "--debug",
+                "--pixel",
+                "2,2",
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    text = capsys.readouterr().out
+    assert "fragment pixel (2, 2)" in text and f"{fx}:11: v=" in text and out.exists()
