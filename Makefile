@@ -5,13 +5,13 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 FUZZ_SECONDS ?= 60
 
-.PHONY: demo test lint bench setup driver live-tools fuzz gpu-suite docs clean
+.PHONY: demo test lint bench setup driver test-tools fuzz gpu-suite docs clean
 
 demo: $(STAMP) driver
 	$(PY) -m glslkit demo -o out
 	@echo "pictures are in $(CURDIR)/out"
 
-test: $(STAMP) driver live-tools
+test: $(STAMP) driver test-tools
 	GLSLKIT_REQUIRE_GL=1 $(PY) -m pytest -q
 
 lint: $(STAMP)
@@ -26,8 +26,8 @@ setup: $(STAMP) driver
 driver:
 	@bash tools/ensure-driver.sh
 
-live-tools:
-	@bash tools/ensure-live-tools.sh
+test-tools:
+	@bash tools/ensure-test-tools.sh
 
 # Coverage-guided fuzzing of everything that reads user input (atheris), FUZZ_SECONDS each;
 # the bounded property tests of the same code run in `make test`.

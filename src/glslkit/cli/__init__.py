@@ -17,6 +17,7 @@ EXIT_OK, EXIT_INPUT, EXIT_USAGE, EXIT_DRIVER = 0, 1, 2, 3
 VERBS = (
     "info",
     "check",
+    "compile",
     "render",
     "capture",
     "dispatch",

@@ -16,6 +16,9 @@ EXAMPLE = "glslkit check examples/icosphere.glsl examples/quad.glsl"
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     _flags.effect(p)
+    p.add_argument("--reference", action="store_true",
+                   help="also run the Khronos reference compiler (glslang) on every stage as glslkit "
+                        "assembles it, and report where it and the driver disagree")  # fmt: skip
     _flags.device(p)
     _flags.timeout(p)
 
@@ -39,9 +42,16 @@ def groups(paths: list[str], forced: dict[str, str]) -> list[list[str]]:
 def run(args: argparse.Namespace) -> int:
     require_files(args.effect)
     failed = 0
+    if args.reference:
+        from ..source._reference import glslang
+
+        glslang()  # not installed: exit 3 with the install line, before any work
     with context(args) as gpu:
         for group in groups(args.effect, dict(args.stage)):
             label = " + ".join(group)
+            if args.reference:
+                failed += _reference(gpu, args, group, label)
+                continue
             try:
                 fx = load(gpu, args, group)
             except ShaderError as exc:
@@ -63,3 +73,74 @@ def run(args: argparse.Namespace) -> int:
                   f"{plural(len(fx.attributes), 'input')})")  # fmt: skip
             fx.release()
     return 1 if failed else 0
+
+
+def _reference(gpu, args: argparse.Namespace, group: list[str], label: str) -> int:  # noqa: ANN001
+    """The driver and glslang on the same stages; 1 when either rejects or they disagree."""
+    from ..source import load_effect
+    from ..source._printf import strip
+    from ..source._reference import check_link, check_stage
+
+    try:
+        src = strip(load_effect(group if len(group) > 1 else group[0], defines=dict(args.define),
+                                include_path=args.include_path, stages=dict(args.stage) or None,
+                                sections=dict(args.section) or None))  # fmt: skip
+    except GlslkitError as exc:
+        if exc.exit_code == 2:
+            raise
+        print(exc.format() if hasattr(exc, "format") else f"error: {exc}", file=sys.stderr)
+        return 1
+    from ..source import parse_log
+
+    findings: list[str] = []
+    driver_all, ref_all = True, True
+    for stage, st in src.stages.items():
+        title = STAGE_TITLES[stage]
+        ok, log = gpu.gl.compile_log(stage, st.text)
+        driver = [d for d in parse_log(log, st) if d.severity == "error"] if not ok else []
+        ref = check_stage(st)
+        driver_all &= ok
+        ref_all &= ref.ok
+        if ok and not ref.ok:
+            kind = ("glslang does not implement it (not a portability problem)" if ref.unimplemented
+                    else "the driver accepts what the spec forbids: other drivers may reject it")  # fmt: skip
+            findings.append(f"{title}: the driver accepts it, glslang rejects it; {kind}")
+            findings += [d.format() for d in ref.diagnostics if d.severity == "error"]
+        elif not ok and ref.ok:
+            findings.append(f"{title}: glslang accepts it, the driver rejects it (a driver limit or a "
+                            "driver bug; the spec allows it)")  # fmt: skip
+            findings += [d.format() for d in driver]
+        elif not ok:
+            findings.append(f"{title}: both reject it")
+            findings += [d.format() for d in driver]
+    if driver_all and ref_all:
+        link = check_link(src)
+        try:
+            fx = gpu.effect(group if len(group) > 1 else group[0], defines=dict(args.define),
+                            include_path=args.include_path, stages=dict(args.stage) or None,
+                            sections=dict(args.section) or None)  # fmt: skip
+            fx.release()
+            driver_link, driver_msg = True, ""
+        except ShaderError as exc:
+            driver_link, driver_msg = False, str(exc)
+        if driver_link and not link.ok:
+            findings.append("link: the driver links the stages, glslang does not")
+            findings += [d.format() for d in link.diagnostics]
+        elif link.ok and not driver_link:
+            findings.append("link: glslang links the stages, the driver does not (a driver limit: "
+                            "uniform storage, varyings, ...)")  # fmt: skip
+            findings.append(driver_msg)
+        elif not link.ok:
+            findings.append("link: both fail")
+            findings.append(driver_msg)
+    if not findings:
+        print(f"ok  {label}  (the driver and glslang, the Khronos reference front end, agree: "
+              f"{', '.join(STAGE_TITLES[s].removesuffix(' shader') for s in src.stages)})")  # fmt: skip
+        return 0
+    print(
+        f"{label}: the driver ({gpu.caps.renderer}) and glslang disagree or reject it:",
+        file=sys.stderr,
+    )
+    for f in findings:
+        print("  " + f.replace("\n", "\n  "), file=sys.stderr)
+    return 1

@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
-# What the live-preview tests drive: Chromium (the page, through Playwright), Xvfb and xdotool
-# (the native window). Installed with apt-get when root (or passwordless sudo); never fatal:
-# without them those tests are skipped and say why.
+# What some tests drive beyond the GL driver: Chromium (the live page, through Playwright),
+# Xvfb and xdotool (the native window), glslang-tools (check --reference, compile --spirv).
+# Installed with apt-get when root (or passwordless sudo); never fatal: without them those
+# tests are skipped and say why.
 set -u
 need=()
 command -v chromium >/dev/null || command -v chromium-browser >/dev/null || command -v google-chrome >/dev/null || need+=(chromium)
 command -v Xvfb >/dev/null || need+=(xvfb)
 command -v xdotool >/dev/null || need+=(xdotool)
+command -v glslangValidator >/dev/null || need+=(glslang-tools)
 if [ ${#need[@]} -eq 0 ]; then
   exit 0
 fi
-echo "the live-preview tests use: ${need[*]}"
+echo "some tests use: ${need[*]}"
 export DEBIAN_FRONTEND=noninteractive
 if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null; then
   { apt-get install -y -q --no-install-recommends "${need[@]}" || { apt-get update -q && apt-get install -y -q --no-install-recommends "${need[@]}"; }; } >/dev/null \

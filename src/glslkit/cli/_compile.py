@@ -1,0 +1,62 @@
+"""`glslkit compile --spirv`: SPIR-V per stage from glslang, the Khronos reference compiler."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..errors import GlslkitError, UsageError
+from . import _flags
+from ._build import require_files
+
+HELP = "SPIR-V for each stage (glslang), for GL_ARB_gl_spirv or Vulkan; errors mapped to your files"
+EXAMPLE = "glslkit compile examples/mandelbrot.comp --spirv spv/"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    _flags.effect(p)
+    p.add_argument(
+        "--spirv", required=True, metavar="OUT_DIR", help="folder for NAME.STAGE.spv files"
+    )
+    p.add_argument(
+        "--vulkan", action="store_true", help="Vulkan SPIR-V (-V) instead of OpenGL's (-G)"
+    )
+    p.add_argument("--auto-map", action="store_true",
+                   help="let glslang assign the locations and bindings SPIR-V needs and the source lacks")  # fmt: skip
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..source import load_effect
+    from ..source._printf import strip
+    from ..source._reference import glslang, spirv
+
+    require_files(args.effect)
+    glslang()
+    out = Path(args.spirv)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--spirv {args.spirv}: is a file; SPIR-V goes into a folder")
+    paths = list(args.effect)
+    try:
+        src = strip(load_effect(paths if len(paths) > 1 else paths[0], defines=dict(args.define),
+                                include_path=args.include_path, stages=dict(args.stage) or None,
+                                sections=dict(args.section) or None))  # fmt: skip
+    except GlslkitError:
+        raise
+    stem = Path(paths[0].split("#", 1)[0]).name.split(".", 1)[0]
+    written, diags = spirv(src, out, stem, vulkan=args.vulkan, auto_map=args.auto_map)
+    for d in diags:
+        print(d.format(), file=sys.stderr)
+    errors = [d for d in diags if d.severity == "error"]
+    if errors:
+        if (
+            any("location" in d.message or "binding" in d.message for d in errors)
+            and not args.auto_map
+        ):
+            print("note: SPIR-V needs layout(location = N) on every stage input and output and "
+                  "layout(binding = N) on uniforms and blocks; add them, or pass --auto-map",
+                  file=sys.stderr)  # fmt: skip
+        return 1
+    for f in written:
+        print(f"wrote {f} ({f.stat().st_size} bytes)")
+    return 0
