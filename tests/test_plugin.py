@@ -152,3 +152,25 @@ def test_rendering_is_deterministic_in_one_session_and_across_processes(gl):
     import hashlib
 
     assert runs[0] == runs[1] == hashlib.sha256(first.tobytes()).hexdigest() + "\n"
+
+
+def test_under_xdist_one_context_a_worker_and_bless_in_parallel(pytester):
+    """pytest -n 2: each worker opens its own context; goldens blessed by both land whole."""
+    pytest.importorskip("xdist", reason="pytest-xdist is not installed (make test installs it)")
+    body = "".join(
+        f"""
+def test_tint_{i}(gl):
+    img = render(gl, SRC, "fullscreen", (24, 24), {{"tint": ({i / 8}, 0.5, {1 - i / 8}, 1)}})
+    assert_image_close(img, "golden/tint_{i}.png", context=gl)
+    assert_image_close(img, "golden/shared.png" if {i} == 0 else "golden/tint_{i}.png", context=gl)
+"""
+        for i in range(8)
+    )
+    pytester.makepyfile(test_user=HEADER + body)
+    blessed = pytester.runpytest_subprocess("-p", "no:cacheprovider", "-n", "2", "--glslkit-bless")
+    blessed.assert_outcomes(passed=8)
+    assert len(list((pytester.path / "golden").glob("tint_*.png"))) == 8
+    assert not list((pytester.path / "golden").glob("*.tmp*"))  # no temporary files left
+    again = pytester.runpytest_subprocess("-p", "no:cacheprovider", "-n", "2")
+    again.assert_outcomes(passed=8)
+    assert "gw0" in again.stdout.str() or "2 workers" in again.stdout.str()

@@ -25,16 +25,23 @@ def display():
     if xvfb is None:
         pytest.skip("no Xvfb on this machine (apt-get install xvfb; make test installs it as root)")
     pytest.importorskip("glfw", reason="glfw is not installed (pip install glfw)")
-    for n in range(91, 120):
-        if not Path(f"/tmp/.X11-unix/X{n}").exists() and not Path(f"/tmp/.X{n}-lock").exists():
-            break
-    proc = subprocess.Popen([xvfb, f":{n}", "-screen", "0", "800x600x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    # -displayfd: the server picks a free display and says which (parallel test workers
+    # each get their own)
+    read, write = os.pipe()
+    proc = subprocess.Popen([xvfb, "-displayfd", str(write), "-screen", "0", "800x600x24", "-nolisten", "tcp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, pass_fds=(write,))  # fmt: skip
+    os.close(write)
+    text = b""
     deadline = time.monotonic() + 20
-    while not Path(f"/tmp/.X11-unix/X{n}").exists():
+    while not text.endswith(b"\n"):
         if proc.poll() is not None or time.monotonic() > deadline:
-            pytest.fail(f"Xvfb :{n} did not start")
-        time.sleep(0.05)
+            pytest.fail("Xvfb did not start")
+        chunk = os.read(read, 16)
+        if not chunk:
+            break
+        text += chunk
+    os.close(read)
+    n = int(text.strip())
     old = os.environ.get("DISPLAY")
     os.environ["DISPLAY"] = f":{n}"
     yield f":{n}"

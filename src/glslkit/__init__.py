@@ -50,12 +50,12 @@ from .images import load_image, save_image, save_png
 from .source import load_effect, parse_effect
 
 if TYPE_CHECKING:
-    from . import layout, life, pipeline, testing, worker
+    from . import batch, layout, life, pipeline, testing, worker
     from .gpu import BlockBuffer, Capture
 
 __version__ = "0.2.0"
 
-_SUBMODULES = ("life", "layout", "pipeline", "worker", "testing")
+_SUBMODULES = ("life", "layout", "pipeline", "worker", "testing", "batch")
 
 
 def __getattr__(name: str) -> Any:
@@ -95,6 +95,7 @@ __all__ = [
     "Target",
     "Texture",
     "TextureStack",
+    "batch",
     "UniformError",
     "UsageError",
     "layout",

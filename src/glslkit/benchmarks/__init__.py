@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from . import cold, debug, draw, life, live, particles, ssao, tess
+from . import batch, cold, debug, draw, life, live, particles, ssao, tess
 
 BENCHMARKS: dict[str, ModuleType] = {
+    "batch": batch,
     "cold": cold,
     "debug": debug,
     "draw": draw,

@@ -10,7 +10,7 @@ from pathlib import Path
 from .. import worker
 from ..errors import UsageError
 from ..images import Animation, Outputs, opaque, write_depth_png, write_image
-from . import _flags
+from . import _args, _flags
 from ._build import apply_inputs, camera_for, context, load, mesh_for, plural, require_files
 
 HELP = "draw an effect (or a pipeline .toml) to a PNG, .npy, GIF or MP4"
@@ -27,6 +27,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     _flags.frames(p)
     p.add_argument("--show", action="append", default=[], metavar="PASS.OUTPUT|all",
                    help="pipelines: also write an intermediate (repeatable; 'all' for a labelled contact sheet)")  # fmt: skip
+    p.add_argument("--sweep", type=_args.sweep, action="append", default=[], metavar="NAME=A..B[:STEP]",
+                   help="render once per value (NAME=V1,V2,... also); repeat for the cross product. "
+                        "-o is the labelled contact sheet; each point is also written beside it, "
+                        "with a JSON index")  # fmt: skip
+    p.add_argument("--sweep-list", default=None, metavar="FILE",
+                   help="sweep points from a .json list of {name: value} or a .csv with a header of names")  # fmt: skip
+    p.add_argument("--workers", type=_args.positive, default=1, metavar="K",
+                   help="render frames or sweep points in K processes, each with its own context")  # fmt: skip
+    p.add_argument("--cluster", default=None, metavar="ray://HOST:PORT|auto|local",
+                   help="render frames or sweep points as Ray tasks (pip install 'glslkit[cluster]')")  # fmt: skip
     _flags.debug(p)
     _flags.device(p)
     _flags.timeout(p)
@@ -69,6 +79,10 @@ def run(args: argparse.Namespace) -> int:
 
         return run_pipeline(args)
     require_files(args.effect + [p for _, p in args.texture] + [p for _, p in args.channel])
+    if args.sweep or args.sweep_list or args.workers > 1 or args.cluster:
+        from ._batch import run as run_batch
+
+        return run_batch(args)
     outputs = Outputs()
     check_outputs(args, outputs)
     t0 = time.perf_counter()

@@ -49,10 +49,11 @@ def assert_image_close(
         version = context.caps.version_string  # type: ignore[attr-defined]
     actual = to_uint8(np.asarray(actual))[..., :3]
     if os.environ.get(BLESS_ENV):
-        save_png(actual, golden)
-        _sidecar(golden).write_text(
-            json.dumps({"renderer": renderer, "version": version}, indent=1) + "\n"
-        )
+        from ..images import atomic_path
+
+        save_png(actual, golden)  # each written to a temporary file and renamed: parallel
+        with atomic_path(_sidecar(golden)) as tmp:  # test workers never see half a file
+            tmp.write_text(json.dumps({"renderer": renderer, "version": version}, indent=1) + "\n")
         return
     where = Path(output_dir) if output_dir else golden.parent / "_failures"
     stem = golden.stem
