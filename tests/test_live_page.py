@@ -385,3 +385,22 @@ def test_allow_remote_warns(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "warning: serving on 0.0.0.0" in r.stderr
     assert "serving http://0.0.0.0:" in r.stdout
+
+
+def test_pipeline_file_is_served_with_every_pass(watch, tmp_path):
+    toml = ROOT / "examples" / "ssao.toml"
+    w = watch(str(toml), "--size", "96x72", "--serve", "0")
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not (w.state().get("frame") or {}).get("id"):
+        time.sleep(0.1)
+    s = w.state()
+    assert (
+        s["outputs"][0] == "composite.color"
+        and "ao.ao" in s["outputs"]
+        and "gbuffer.depth" in s["outputs"]
+    )
+    names = [c["name"] for c in s["controls"]]
+    assert "samples" in names and "radius" in names
+    assert "direction" not in names  # set per pass by the file (blurX, blurY): not one control
+    status, png = w.get("/frame/ao.ao.png")
+    assert status == 200 and png[:8] == b"\x89PNG\r\n\x1a\n"

@@ -222,6 +222,11 @@ class _PipelineProgram(_Program):
         self.controls, seen = [], set()
         from ..geometry._conventions import role_of
 
+        given: dict[str, set[str]] = {}  # a uniform the file sets per pass, to different values,
+        for p in self.pipe.passes:  # is that pass's own (a blur's direction): no page control
+            for name, value in p.uniforms.items():
+                given.setdefault(name, set()).add(repr(value))
+        seen |= {n for n, values in given.items() if len(values) > 1}
         for p in self.pipe.passes:
             fx = p.effect
             for name, info in fx.uniforms.items():
