@@ -1,7 +1,15 @@
-"""Print the driver's offsets for small blocks next to glslkit's: `python tools/probe_blocks.py`."""
+"""glslkit's block layouts against the driver's for the cases drivers get wrong most (doubles,
+dmat3 arrays, vec3 arrays): `python tools/probe_blocks.py [FILE.glsl ...]`.
+
+Uses the library's one verification (`glslkit.gpu.verify_layouts`, as `glslkit layout
+--verify` and the property tests do); with files, checks their blocks instead.
+"""
+
+import sys
+from pathlib import Path
 
 import glslkit as gk
-from glslkit.layout import block_layouts
+from glslkit.gpu import verify_layouts
 
 CASES = [
     "layout(std140) uniform B { float a; dmat3 m[1]; float b; };",
@@ -14,28 +22,22 @@ CASES = [
     "layout(std140) uniform B { float a; mat3 m[1]; float b; };",
 ]
 
-with gk.Context() as gpu:
-    print(gpu.caps.renderer)
-    for case in CASES:
-        use = "if (a != 0.0) k = 1.0;"
-        if "buffer" in case:
-            use = "if (a != b) k = 1.0; if (m[0] != dmat3(0)) k = 2.0;"
-        src = f"#version 430 core\n-- Vertex\n{case}\nvoid main() {{ float k = 0.0; {use} gl_Position = vec4(k); }}\n"
-        with gpu.effect(source=src) as fx:
-            d = fx.driver_blocks()["B"]
-        ours = {lf.name: lf for lf in block_layouts(case)[0].leaves(every_element=True)}
-        got = {n: (m.offset, m.array_stride, m.matrix_stride) for n, m in d.members.items()}
-        mine = {
-            n: (lf.offset, lf.array_stride, lf.matrix_stride) for n, lf in ours.items() if n in got
-        }
-        flag = "ok " if got == mine else "DIFF"
-        print(
-            flag,
-            case,
-            "\n     driver",
-            d.size,
-            got,
-            "\n     glslkit",
-            block_layouts(case)[0].size,
-            mine,
-        )
+
+def main() -> int:
+    texts = [(p, Path(p).read_text()) for p in sys.argv[1:]] or [("<case>", f"#version 430\n{c}\n") for c in CASES]
+    bad = 0
+    with gk.Context() as gpu:
+        print(gpu.caps.renderer)
+        for name, text in texts:
+            layouts, diffs = verify_layouts(gpu, text, name)
+            for layout in layouts:
+                mine = [d for d in diffs if d.startswith(f"{layout.name}:") or d.startswith(f"{layout.name}.")]
+                print(f"{'DIFF' if mine else 'ok  '} {name if name != '<case>' else text.splitlines()[1]}")
+                for d in mine:
+                    print(f"       {d}")
+                bad += bool(mine)
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
