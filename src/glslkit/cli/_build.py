@@ -197,3 +197,16 @@ _PLURALS = {"vertex": "vertices", "index": "indices", "pass": "passes"}
 
 def plural(n: int, word: str) -> str:
     return f"{n} {word}" if n == 1 else f"{n} {_PLURALS.get(word, word + 's')}"
+
+
+def new_images(
+    gpu: Context, fx: Effect, specs: Sequence[tuple[str, tuple[int, int], str]]
+) -> dict[str, Any]:
+    """--image NAME=WxH:FORMAT: a zeroed texture bound to each image uniform, by name."""
+    images = {}
+    for name, size, fmt in specs:
+        if name not in fx.uniforms or fx.uniforms[name].type.base != "image":
+            raise UsageError(f"--image {name}=...: the shader has no active image uniform '{name}'")
+        images[name] = gpu.texture(size, fmt)
+        fx[name] = images[name]
+    return images

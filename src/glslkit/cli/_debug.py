@@ -10,7 +10,7 @@ from .. import worker
 from ..errors import UsageError
 from ..images import Outputs, heatmap, opaque, write_image, write_png
 from . import _args, _flags
-from ._build import apply_inputs, camera_for, context, load, mesh_for, require_files
+from ._build import apply_inputs, camera_for, context, load, mesh_for, new_images, require_files
 
 HELP = "printf() and probes from any stage, fragments per pixel, invocation counts of one draw"
 EXAMPLE = 'glslkit debug examples/icosphere.glsl --set innerTess=2 --set outerTess=2 --patch 3 --probe "icosphere.glsl:52:tePosition"'
@@ -67,14 +67,7 @@ def run(args: argparse.Namespace) -> int:
             try:
                 if fx.is_compute:
                     made = apply_inputs(gpu, fx, args)
-                    for name, size, fmt in args.image:
-                        if name not in fx.uniforms or fx.uniforms[name].type.base != "image":
-                            raise UsageError(
-                                f"--image {name}=...: the shader has no active image uniform '{name}'"
-                            )
-                        tex = gpu.texture(size, fmt)
-                        made.append(tex)
-                        fx[name] = tex
+                    made += new_images(gpu, fx, args.image).values()
                     groups = args.groups or (1, 1, 1)
                     with gpu.pipeline_statistics() as ps:
                         fx.dispatch(*groups)

@@ -11,7 +11,7 @@ from .. import worker
 from ..errors import UsageError
 from ..images import Outputs, opaque, write_image
 from . import _args, _flags
-from ._build import bind_buffer, context, load, require_files
+from ._build import bind_buffer, context, load, new_images, require_files
 
 HELP = "run a compute shader: --groups X,Y,Z, storage buffers and images in, .npy/.png out"
 EXAMPLE = "glslkit dispatch examples/mandelbrot.comp --groups 32,32 --image picture=512x512:rgba8 -o picture=mandelbrot.png"
@@ -76,15 +76,9 @@ def run(args: argparse.Namespace) -> int:
                     from ..images import load_array
 
                     dtypes[fx.block_name(name)] = load_array(spec).dtype
-            for name, size, fmt in args.image:
-                if name not in fx.uniforms or fx.uniforms[name].type.base != "image":
-                    raise UsageError(
-                        f"--image {name}=...: the shader has no active image uniform '{name}'"
-                    )
-                tex = gpu.texture(size, fmt)
-                made.append(tex)
-                fx[name] = tex
-                images[name] = tex
+            made_images = new_images(gpu, fx, args.image)
+            made += made_images.values()
+            images.update(made_images)
             for name, path in args.texture:
                 if name not in fx.uniforms:
                     raise UsageError(
