@@ -24,15 +24,23 @@ CASES = [
 
 
 def main() -> int:
-    texts = [(p, Path(p).read_text()) for p in sys.argv[1:]] or [("<case>", f"#version 430\n{c}\n") for c in CASES]
+    texts = [(p, Path(p).read_text()) for p in sys.argv[1:]] or [
+        ("<case>", f"#version 430\n{c}\n") for c in CASES
+    ]
     bad = 0
     with gk.Context() as gpu:
         print(gpu.caps.renderer)
         for name, text in texts:
             layouts, diffs = verify_layouts(gpu, text, name)
             for layout in layouts:
-                mine = [d for d in diffs if d.startswith(f"{layout.name}:") or d.startswith(f"{layout.name}.")]
-                print(f"{'DIFF' if mine else 'ok  '} {name if name != '<case>' else text.splitlines()[1]}")
+                mine = [
+                    d
+                    for d in diffs
+                    if d.startswith(f"{layout.name}:") or d.startswith(f"{layout.name}.")
+                ]
+                print(
+                    f"{'DIFF' if mine else 'ok  '} {name if name != '<case>' else text.splitlines()[1]}"
+                )
                 for d in mine:
                     print(f"       {d}")
                 bad += bool(mine)
