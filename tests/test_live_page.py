@@ -404,3 +404,19 @@ def test_pipeline_file_is_served_with_every_pass(watch, tmp_path):
     assert "direction" not in names  # set per pass by the file (blurX, blurY): not one control
     status, png = w.get("/frame/ao.ao.png")
     assert status == 200 and png[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_debug_records_reach_the_page_state(watch, tmp_path):
+    fx = tmp_path / "p.glsl"
+    fx.write_text(
+        CUBE.replace("    FragColor = vec4(", '    printf("d=%.3f", d);\n    FragColor = vec4(', 1)
+    )
+    w = watch(str(fx), "--mesh", "cube", "--size", "32", "--set", "objectColor=1,1,1", "--set", "brightness=1",
+              "--debug", "--pixel", "16,16", "--serve", "0")  # fmt: skip
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not (w.state().get("frame") or {}).get("id"):
+        time.sleep(0.1)
+    printed = w.state()["printed"]
+    assert (
+        "fragment pixel (16, 16)" in printed and "p.glsl:20: d=" in printed
+    )  # front and back faces both shade it

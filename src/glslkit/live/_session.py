@@ -87,6 +87,7 @@ class _Program:
     controls: list[Control]
     files: list[str]
     camera_kind: str  # "orbit" | "mouse" | "none"
+    printed: str | None = None  # with --debug: what printf wrote in the last frame
     defaulted: list[str] = []  # uniforms nobody gave a value, started from starting_value()
 
     def release(self) -> None:
@@ -188,6 +189,7 @@ class _EffectProgram(_Program):
             d = self.target.read_depth()
             images["depth"] = _rgba(to_uint8(d[..., None]))
         trusted = self.gpu.caps.timer_trustworthy
+        self.printed = self.fx.debug_records().text() if self.fx._debug is not None else None
         return images, stats.primitives, (stats.gpu_ms if trusted else None)
 
     def release(self) -> None:
@@ -460,6 +462,7 @@ class LiveSession:
             "wireframe": v.wireframe, "playing": v.playing, "time": v.time,
             "error": self.error, "message": self.message,
             "defaulted": [] if p is None else p.defaulted,
+            "printed": None if p is None else p.printed,
             "files": [str(x) for x in self.files()],
         }  # fmt: skip
 

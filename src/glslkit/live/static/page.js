@@ -88,6 +88,9 @@ function update(s) {
   const err = $("error");
   err.hidden = !s.error;
   err.textContent = s.error ? s.error.text : "";
+  const printed = $("printed");
+  printed.hidden = s.printed === null || s.printed === undefined;
+  printed.textContent = s.printed || "printf: nothing printed for the selection";
   const msg = $("message");
   msg.hidden = !s.message;
   msg.textContent = s.message || "";
