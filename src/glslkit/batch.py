@@ -431,9 +431,5 @@ def render_sweep(effect: str | os.PathLike | Sequence[str | os.PathLike], sweep:
     return results
 
 
-def default_workers() -> int:
-    return max(1, (os.cpu_count() or 1))
-
-
 __all__ = ["Result", "Summary", "Unit", "point_name", "read_points", "render_frames", "render_sweep",
            "run", "sweep_units"]  # fmt: skip

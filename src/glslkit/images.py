@@ -187,6 +187,15 @@ def to_uint8(image: np.ndarray) -> np.ndarray:
     return np.clip(image, 0, 255).astype(np.uint8)
 
 
+def picture(data: np.ndarray) -> np.ndarray:
+    """Any output as a picture: 8-bit kept, floats clamped to 0..1, one channel as grey RGB."""
+    a = np.asarray(data)
+    if a.dtype == np.uint8:
+        return a if a.shape[-1] != 1 else np.repeat(a, 3, -1)
+    a = np.clip(np.nan_to_num(a.astype(np.float32)), 0, 1)
+    return np.repeat(a, 3, -1) if a.shape[-1] == 1 else a[..., :4]
+
+
 def opaque(image: np.ndarray) -> np.ndarray:
     """The picture as a screen shows it: alpha set to full (RGB kept)."""
     arr = np.asarray(image)

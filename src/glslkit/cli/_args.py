@@ -78,25 +78,26 @@ def define(text: str) -> tuple[str, str | None]:
     return name.strip(), (value if sep else None)
 
 
-def positive(text: str) -> int:
+def _whole(text: str, least: int) -> int:
     try:
         n = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"{n}: must be at least 1")
+    if n < least:
+        raise argparse.ArgumentTypeError(
+            f"{n}: must be {'at least 1' if least == 1 else '0 or more'}"
+        )
     return n
+
+
+def positive(text: str) -> int:
+    """A whole number, 1 or more."""
+    return _whole(text, 1)
 
 
 def count(text: str) -> int:
     """A whole number, 0 or more."""
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if n < 0:
-        raise argparse.ArgumentTypeError(f"{n}: must be 0 or more")
-    return n
+    return _whole(text, 0)
 
 
 def samples(text: str) -> int:

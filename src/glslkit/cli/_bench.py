@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import inspect
 import json
+import sys
 
 from ..errors import UsageError
 from . import _args, _flags
@@ -113,7 +114,15 @@ def run(args: argparse.Namespace) -> int:
                 kwargs[key] = tuple(value) if isinstance(value, list) else value
             if not args.json:
                 print(f"== {name}: {mod.TITLE}", flush=True)
-            result = mod.run(gpu, **kwargs)
+            try:
+                result = mod.run(gpu, **kwargs)
+            except UsageError as exc:
+                if args.name:
+                    raise
+                print(
+                    f"   skipped: {exc}", file=sys.stderr, flush=True
+                )  # e.g. no Chromium for live
+                continue
             results.append(result)
             if not args.json:
                 print("\n".join(mod.table(result)), flush=True)

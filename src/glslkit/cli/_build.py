@@ -36,19 +36,42 @@ def effect_paths(args: argparse.Namespace) -> list[str]:
     return list(args.effect)
 
 
-def load(gpu: Context, args: argparse.Namespace, paths: Sequence[str] | None = None) -> Effect:
-    """The effect the flags name, with its notes printed."""
+def effect_files(
+    args: argparse.Namespace, paths: Sequence[str] | None
+) -> tuple[Any, dict[str, Any]]:
+    """The file (or files) and the source options the flags give: -D, -I, --stage, --section."""
     paths = list(paths if paths is not None else args.effect)
     require_files(paths)
     stages = dict(getattr(args, "stage", []) or [])
     sections = dict(getattr(args, "section", []) or [])
     if getattr(args, "shadertoy", False) and len(paths) == 1:
         stages.setdefault(paths[0], "fragment")
+    options = {"defines": dict(args.define), "include_path": args.include_path,
+               "stages": stages or None, "sections": sections or None}  # fmt: skip
+    return (paths if len(paths) > 1 else paths[0]), options
+
+
+def effect_source(args: argparse.Namespace, paths: Sequence[str] | None = None) -> Any:
+    """The effect's stages as glslkit assembles them for the driver (printf calls removed),
+    without compiling: for other compilers (glslang)."""
+    from ..source import load_effect
+    from ..source._printf import strip
+
+    files, options = effect_files(args, paths)
+    return strip(load_effect(files, **options))
+
+
+def load(gpu: Context, args: argparse.Namespace, paths: Sequence[str] | None = None,
+         **overrides: Any) -> Effect:  # fmt: skip
+    """The effect the flags name, with its notes printed; `overrides` go to gpu.effect()
+    (overdraw=True, debug=False, ...)."""
+    files, options = effect_files(args, paths)
     debugging = bool(getattr(args, "debug", False) or getattr(args, "probe", None))
-    fx = gpu.effect(paths if len(paths) > 1 else paths[0], defines=dict(args.define),
-                    include_path=args.include_path, stages=stages or None, sections=sections or None,
-                    debug=debugging, probes=getattr(args, "probe", None) or (),
-                    debug_cap=getattr(args, "cap", 1000))  # fmt: skip
+    options |= {"debug": debugging, "probes": getattr(args, "probe", None) or (),
+                "debug_cap": getattr(args, "cap", 1000)}  # fmt: skip
+    options |= overrides
+    debugging = bool(options["debug"] or options["probes"])
+    fx = gpu.effect(files, **options)
     for text in fx.source.notes:
         note(text)
     if debugging:

@@ -8,7 +8,7 @@ import sys
 from ..errors import GlslkitError, ShaderError
 from ..source import STAGE_TITLES, stage_of_file, stage_stem
 from . import _flags
-from ._build import context, load, plural, require_files
+from ._build import context, effect_files, effect_source, load, plural, require_files
 
 HELP = "compile and link every stage; errors mapped to your files"
 EXAMPLE = "glslkit check examples/icosphere.glsl examples/quad.glsl"
@@ -77,14 +77,10 @@ def run(args: argparse.Namespace) -> int:
 
 def _reference(gpu, args: argparse.Namespace, group: list[str], label: str) -> int:  # noqa: ANN001
     """The driver and glslang on the same stages; 1 when either rejects or they disagree."""
-    from ..source import load_effect
-    from ..source._printf import strip
     from ..source._reference import check_link, check_stage
 
     try:
-        src = strip(load_effect(group if len(group) > 1 else group[0], defines=dict(args.define),
-                                include_path=args.include_path, stages=dict(args.stage) or None,
-                                sections=dict(args.section) or None))  # fmt: skip
+        src = effect_source(args, group)
     except GlslkitError as exc:
         if exc.exit_code == 2:
             raise
@@ -116,10 +112,8 @@ def _reference(gpu, args: argparse.Namespace, group: list[str], label: str) -> i
     if driver_all and ref_all:
         link = check_link(src)
         try:
-            fx = gpu.effect(group if len(group) > 1 else group[0], defines=dict(args.define),
-                            include_path=args.include_path, stages=dict(args.stage) or None,
-                            sections=dict(args.section) or None)  # fmt: skip
-            fx.release()
+            files, options = effect_files(args, group)
+            gpu.effect(files, **options).release()
             driver_link, driver_msg = True, ""
         except ShaderError as exc:
             driver_link, driver_msg = False, str(exc)

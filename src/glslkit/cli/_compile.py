@@ -6,9 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..errors import GlslkitError, UsageError
+from ..errors import UsageError
 from . import _flags
-from ._build import require_files
+from ._build import effect_source, require_files
 
 HELP = "SPIR-V for each stage (glslang), for GL_ARB_gl_spirv or Vulkan; errors mapped to your files"
 EXAMPLE = "glslkit compile examples/mandelbrot.comp --spirv spv/"
@@ -27,8 +27,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..source import load_effect
-    from ..source._printf import strip
     from ..source._reference import glslang, spirv
 
     require_files(args.effect)
@@ -36,14 +34,8 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.spirv)
     if out.exists() and not out.is_dir():
         raise UsageError(f"--spirv {args.spirv}: is a file; SPIR-V goes into a folder")
-    paths = list(args.effect)
-    try:
-        src = strip(load_effect(paths if len(paths) > 1 else paths[0], defines=dict(args.define),
-                                include_path=args.include_path, stages=dict(args.stage) or None,
-                                sections=dict(args.section) or None))  # fmt: skip
-    except GlslkitError:
-        raise
-    stem = Path(paths[0].split("#", 1)[0]).name.split(".", 1)[0]
+    src = effect_source(args)
+    stem = Path(args.effect[0].split("#", 1)[0]).name.split(".", 1)[0]
     written, diags = spirv(src, out, stem, vulkan=args.vulkan, auto_map=args.auto_map)
     for d in diags:
         print(d.format(), file=sys.stderr)

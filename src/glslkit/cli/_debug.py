@@ -10,7 +10,16 @@ from .. import worker
 from ..errors import UsageError
 from ..images import Outputs, heatmap, opaque, write_image, write_png
 from . import _args, _flags
-from ._build import apply_inputs, camera_for, context, load, mesh_for, new_images, require_files
+from ._build import (
+    apply_inputs,
+    camera_for,
+    context,
+    effect_files,
+    load,
+    mesh_for,
+    new_images,
+    require_files,
+)
 
 HELP = "printf() and probes from any stage, fragments per pixel, invocation counts of one draw"
 EXAMPLE = 'glslkit debug examples/icosphere.glsl --set innerTess=2 --set outerTess=2 --patch 3 --probe "icosphere.glsl:52:tePosition"'
@@ -33,7 +42,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--alpha", choices=("opaque", "keep"), default="opaque", help="PNG alpha (as render)"
     )
-    p.add_argument("--outputs", dest="outputs", default=[], help=argparse.SUPPRESS)
     p.add_argument("--overdraw", default=None, metavar="PNG",
                    help="write a heatmap of fragments rasterized per pixel, with its scale")  # fmt: skip
     p.add_argument("--groups", type=_args.groups, default=None, metavar="X[,Y,Z]",
@@ -51,7 +59,7 @@ def output_paths(args: argparse.Namespace) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     args.debug = True
-    args.frames, args.fps, args.instances = 1, 30.0, getattr(args, "instances", 1)
+    args.frames, args.fps, args.outputs = 1, 30.0, []  # one picture, as render's helpers expect
     require_files(args.effect + [p for _, p in args.texture] + [p for _, p in args.channel])
     outputs = Outputs()
     for path, what in ((args.output, "image"), (args.overdraw, "--overdraw")):
@@ -129,11 +137,8 @@ def _draw(gpu, fx, args: argparse.Namespace, outputs: Outputs, lines: list[str])
 def _overdraw(gpu, args: argparse.Namespace, outputs: Outputs, lines: list[str]) -> None:  # noqa: ANN001
     from ._render import attachments
 
-    paths = list(args.effect)
-    stages = dict(getattr(args, "stage", []) or [])
-    fx = gpu.effect(paths if len(paths) > 1 else paths[0], defines=dict(args.define),
-                    include_path=args.include_path, stages=stages or None,
-                    sections=dict(args.section) or None, overdraw=True)  # fmt: skip
+    files, options = effect_files(args, None)
+    fx = gpu.effect(files, **options, overdraw=True)  # no printf: it counts fragments only
     try:
         mesh = mesh_for(args, fx)
         made = apply_inputs(gpu, fx, args)

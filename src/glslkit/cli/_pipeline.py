@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import worker
 from ..errors import UsageError
-from ..images import Animation, Outputs, contact_sheet, opaque, write_image, write_png
+from ..images import Animation, Outputs, contact_sheet, opaque, picture, write_image, write_png
 from ._build import context, plural, require_files
 
 
@@ -63,13 +63,13 @@ def run(args: argparse.Namespace) -> int:
                     worker.status(f"frame {i + 1} of {args.frames}")
                     pipe.run(time=i / args.fps, frame=i, fps=args.fps, uniforms=uniforms)
                     if anim is not None:
-                        anim.add(_picture(pipe.read(final)))
+                        anim.add(picture(pipe.read(final)))
                 if anim is not None:
                     anim.close()
                 else:
                     image = pipe.read(final)
                     suffix = out.suffix.lower()
-                    data = image if suffix == ".npy" else opaque(_picture(image))
+                    data = image if suffix == ".npy" else opaque(picture(image))
                     outputs.write(out, lambda tmp: write_image(data, tmp, suffix))
                 notes = _write_shows(pipe, shows, out, outputs)
                 renderer = gpu.caps.renderer
@@ -88,15 +88,6 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _picture(data: np.ndarray) -> np.ndarray:
-    """An output as an 8-bit picture: floats clamped to 0..1, one channel as grey."""
-    a = np.asarray(data)
-    if a.dtype == np.uint8:
-        return a if a.shape[-1] != 1 else np.repeat(a, 3, -1)
-    a = np.clip(np.nan_to_num(a.astype(np.float32)), 0, 1)
-    return np.repeat(a, 3, -1) if a.shape[-1] == 1 else a[..., :4]
-
-
 def _write_shows(pipe, shows: list[str], out: Path, outputs: Outputs) -> list[str]:  # noqa: ANN001
     """--show: one output each (floats with one channel as a 16-bit PNG of 0..1), or 'all' as
     a labelled contact sheet; the value mapping is printed for each."""
@@ -106,7 +97,7 @@ def _write_shows(pipe, shows: list[str], out: Path, outputs: Outputs) -> list[st
         h, w = pipe.size[1], pipe.size[0]
         panels = []
         for key in keys:
-            img = _picture(pipe.read(key))
+            img = picture(pipe.read(key))
             from ..demos.ssao import _fit
 
             panels.append((_fit(img[..., :3], (h // 2, w // 2)), key))
@@ -133,7 +124,7 @@ def _write_shows(pipe, shows: list[str], out: Path, outputs: Outputs) -> list[st
             outputs.write(path, lambda tmp, v=v: write_png(v, tmp, bits=16))
             lines.append(f"wrote {path} ({key}: 16-bit grey, value 0..1 -> 0..65535, clamped)")
         else:
-            pic = opaque(_picture(data))
+            pic = opaque(picture(data))
             outputs.write(path, lambda tmp, p=pic: write_png(p, tmp))
             lines.append(
                 f"wrote {path} ({key}: {'8-bit' if data.dtype == np.uint8 else 'floats clamped to 0..1'})"

@@ -49,17 +49,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
             )
 
 
-def stamps(paths: list[Path]) -> dict[Path, int]:
-    """Modification times of the files that exist now (an editor may delete and recreate one)."""
-    out: dict[Path, int] = {}
-    for f in paths:
-        try:
-            out[f] = f.stat().st_mtime_ns
-        except OSError:
-            out[f] = -1
-    return out
-
-
 def watched_files(args: argparse.Namespace, fx, failed_paths: set[Path]) -> list[Path]:  # noqa: ANN001
     files = [Path(p.split("#", 1)[0]) for p in args.effect]
     if fx is not None:
@@ -84,6 +73,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("watch needs -o OUT.png, --serve [HOST:]PORT or --window")
     if Path(args.output).suffix.lower() != ".png":
         raise UsageError(f"-o {args.output}: watch writes a .png")
+    from ..live._session import stamps
+
     deadline = time.monotonic() + args.duration if args.duration else None
     with context(args) as gpu:
         state = {"fx": None, "include_errors": set()}

@@ -80,19 +80,24 @@ def scene() -> list[dict[str, Any]]:
     ]
 
 
+def _draw_scene(target: Any, fx: Any) -> int:
+    """The room, then the objects (painter's order, no depth buffer); the triangles emitted."""
+    target.clear((0.0, 0.0, 0.0, 1.0))
+    total = 0
+    for item in scene():
+        stats = target.draw(fx, item["mesh"], cull=item["cull"], depth_test=False,
+                            uniforms={"model": item["model"], "colour": item["colour"], "room": item["room"]})  # fmt: skip
+        total += stats.primitives
+    return total
+
+
 def render_layered(gpu: Context, size: int) -> tuple[np.ndarray, int]:
     """All six faces in one draw per object: (6, size, size, 4) and the triangles emitted."""
     stack = gpu.texture_stack("2d_array", np.zeros((6, size, size, 4), np.uint8))
-    total = 0
     try:
         with load(gpu, "layered.glsl") as fx, gpu.target_for(stack) as target:
             fx["faceViewProj"] = face_matrices()
-            target.clear((0.0, 0.0, 0.0, 1.0))
-            for item in scene():
-                stats = target.draw(fx, item["mesh"], cull=item["cull"], depth_test=False,
-                                    uniforms={"model": item["model"], "colour": item["colour"],
-                                              "room": item["room"]})  # fmt: skip
-                total += stats.primitives
+            total = _draw_scene(target, fx)
             return stack.read(), total
     finally:
         stack.release()
@@ -102,11 +107,7 @@ def render_face(gpu: Context, size: int, face: int) -> np.ndarray:
     """One face, drawn on its own through that face's camera (the reference)."""
     with load(gpu, "layered_face.glsl") as fx, gpu.target((size, size), depth=False) as target:
         fx["viewProj"] = face_matrices()[face]
-        target.clear((0.0, 0.0, 0.0, 1.0))
-        for item in scene():
-            target.draw(fx, item["mesh"], cull=item["cull"], depth_test=False,
-                        uniforms={"model": item["model"], "colour": item["colour"],
-                                  "room": item["room"]})  # fmt: skip
+        _draw_scene(target, fx)
         return target.read()
 
 

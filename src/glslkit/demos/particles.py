@@ -18,7 +18,7 @@ import numpy as np
 from .. import geometry
 from ..gpu import Context
 from ..images import Animation, contact_sheet, save_png, video_available
-from ._common import load, outdir
+from ._common import load, outdir, shader_path
 
 TITLE = (
     "particles: compute or transform-feedback simulation, drawn as geometry-shader quads, additive"
@@ -119,7 +119,7 @@ class Simulation:
                 self.made.append(self.fx)
                 self.fx["count"] = count
             else:
-                self.fx = gpu.effect(load_path("particles/feedback.glsl"),
+                self.fx = gpu.effect(shader_path("particles/feedback.glsl"),
                                      varyings=["outPosition", "outVelocity"])  # fmt: skip
                 self.made.append(self.fx)
                 self.transform = gpu.transform(self.fx, LAYOUT, ["inPosition", "inVelocity"])
@@ -151,12 +151,6 @@ class Simulation:
         for obj in reversed(self.made):
             obj.release()
         self.made = []
-
-
-def load_path(name: str) -> Path:
-    from ._common import shader_path
-
-    return shader_path(name)
 
 
 class Renderer:

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from .. import geometry
 from ..gpu import Context
 from ..images import Animation, contact_sheet, save_png, video_available
@@ -40,19 +42,23 @@ def camera(mesh: geometry.Mesh) -> geometry.OrbitCamera:
     return geometry.OrbitCamera.framing(centre, radius, azimuth=35.0, elevation=25.0, fill=0.9)
 
 
+def _spec(size: int, level: float, pn: int, cam: geometry.OrbitCamera) -> RenderSpec:
+    return RenderSpec((size // 2, size // 2), {"level": level, "pn": pn}, camera=cam,
+                      background=(0.1, 0.1, 0.13, 1), mode="patches")  # fmt: skip
+
+
 def run(gpu: Context, out: Path, size: int = 512, mesh: str | None = None,
         frames: int | None = None) -> list[Path]:  # fmt: skip
     out = outdir(out)
     level = 5
     panels = []
     written = []
+    chosen = meshes(mesh)
     with load(gpu, "smooth.glsl") as fx:
-        for label, m in meshes(mesh):
+        for label, m in chosen:
             cam = camera(m)
             for pn in (0, 1):
-                spec = RenderSpec((size // 2, size // 2), {"level": float(level), "pn": pn},
-                                  camera=cam, background=(0.1, 0.1, 0.13, 1), mode="patches")  # fmt: skip
-                img, stats = render(gpu, fx, m, spec)
+                img, stats = render(gpu, fx, m, _spec(size, float(level), pn, cam))
                 what = "PN triangles" if pn else "flat"
                 panels.append(
                     (img, f"{label}: {what}, level {level}, {stats.primitives} triangles")
@@ -64,7 +70,7 @@ def run(gpu: Context, out: Path, size: int = 512, mesh: str | None = None,
         )
         written.append(save_png(sheet, out / "smooth.png"))
         if frames:
-            label, m = meshes(mesh)[0]
+            label, m = chosen[0]
             cam = camera(m)
             suffix = ".mp4" if video_available() else ".gif"
             anim = Animation(out / f"smooth{suffix}", 12.0)
@@ -73,11 +79,7 @@ def run(gpu: Context, out: Path, size: int = 512, mesh: str | None = None,
                     lv = 1.0 + 11.0 * i / max(frames - 1, 1)
                     pair = []
                     for pn in (0, 1):
-                        spec = RenderSpec((size // 2, size // 2), {"level": lv, "pn": pn}, camera=cam,
-                                          background=(0.1, 0.1, 0.13, 1), mode="patches")  # fmt: skip
-                        pair.append(render(gpu, fx, m, spec)[0])
-                    import numpy as np
-
+                        pair.append(render(gpu, fx, m, _spec(size, lv, pn, cam))[0])
                     anim.add(np.concatenate(pair, axis=1))
                 anim.close()
             except BaseException:

@@ -473,7 +473,6 @@ class Context:
         `fx.debug_records()` after a draw or dispatch); `probes` ("FILE:LINE:EXPR") add one
         each, and imply debug. Otherwise printf calls are removed before compiling."""
         from ..source import load_effect, parse_effect
-        from ..source._printf import Probe, instrument, strip
         from ._program import Effect
 
         self.activate()
@@ -487,16 +486,18 @@ class Context:
         else:
             raise TypeError("effect() needs a path or source=")
         table = None
-        if debug or probes:
-            src, table = instrument(
-                src, tuple(p if isinstance(p, Probe) else Probe.parse(p) for p in probes)
-            )
-        else:
-            src = strip(src)
-        if overdraw:  # fragments per pixel: see Target.overdraw()
-            from ..source._printf import count_fragments
+        if debug or probes or overdraw or any("printf" in st.text for st in src.stages.values()):
+            # printf and probes: the text rewritten (imported here: off the cold-start path)
+            from ..source._printf import Probe, count_fragments, instrument, strip
 
-            src = count_fragments(src)
+            if debug or probes:
+                src, table = instrument(
+                    src, tuple(p if isinstance(p, Probe) else Probe.parse(p) for p in probes)
+                )
+            else:
+                src = strip(src)
+            if overdraw:  # fragments per pixel: see Target.overdraw()
+                src = count_fragments(src)
         try:
             fx = Effect(self, src, varyings=varyings, fragment_outputs=fragment_outputs)
         except ShaderError as exc:

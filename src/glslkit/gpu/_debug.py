@@ -64,10 +64,7 @@ class DebugBuffer:
         self.buffer.write(np.array([0, 0, self.capacity], np.uint32))
 
     def read(self) -> DebugOutput:
-        used = self.buffer.read(np.uint32)
-        n = 3 + min(int(used[1]), self.capacity)
-        records, dropped = decode(used[:n], self.table)
-        # the cap is in records: a call whose record would pass the capacity is dropped whole
+        records, dropped = decode(self.buffer.read(np.uint32), self.table)
         self.reset()
         return DebugOutput(records, dropped, self.cap)
 

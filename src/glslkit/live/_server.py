@@ -53,7 +53,6 @@ class Hub:
         self._pngs: dict[str, tuple[int, bytes]] = {}  # encoded on first request, per frame
         self.commands: queue.Queue[dict[str, Any]] = queue.Queue()
         self.closed = False
-        self.viewers = 0
 
     def png(self, name: str) -> bytes | None:
         """The latest frame's output as PNG, encoded by the first viewer to ask (off the GL
@@ -271,8 +270,6 @@ class _Handler(BaseHTTPRequestHandler):
         self.end_headers()
         self.close_connection = True
         last = -1
-        with hub.cond:
-            hub.viewers += 1
         try:
             while True:
                 with hub.cond:
@@ -288,9 +285,6 @@ class _Handler(BaseHTTPRequestHandler):
                 last = version
         except (BrokenPipeError, ConnectionResetError, OSError):
             return
-        finally:
-            with hub.cond:
-                hub.viewers -= 1
 
 
 def encode_png(image: Any) -> bytes:

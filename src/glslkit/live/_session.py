@@ -88,7 +88,7 @@ class _Program:
     files: list[str]
     camera_kind: str  # "orbit" | "mouse" | "none"
     printed: str | None = None  # with --debug: what printf wrote in the last frame
-    defaulted: list[str] = []  # uniforms nobody gave a value, started from starting_value()
+    defaulted: list[str]  # uniforms nobody gave a value, started from starting_value()
 
     def release(self) -> None:
         raise NotImplementedError
@@ -209,6 +209,7 @@ class _PipelineProgram(_Program):
         self.pipe, self.made = build(gpu, spec, size=size, defines=dict(args.define),
                                      include_path=args.include_path)  # fmt: skip
         self.made.insert(0, self.pipe)
+        self.defaulted = []
         try:
             self.pipe.run(time=view.time, frame=0, uniforms=self._uniforms(view))
         except BaseException:
@@ -256,8 +257,7 @@ class _PipelineProgram(_Program):
     def draw(
         self, view: View, frame: int, fps: float
     ) -> tuple[dict[str, np.ndarray], int, float | None]:
-        from ..cli._pipeline import _picture
-        from ..images import opaque, to_uint8
+        from ..images import opaque, picture, to_uint8
 
         self.pipe.camera = dataclasses.replace(
             self.base_camera, azimuth=view.azimuth, elevation=view.elevation,
@@ -265,7 +265,7 @@ class _PipelineProgram(_Program):
         )  # fmt: skip
         self.pipe.run(time=view.time, frame=frame, fps=fps, uniforms=self._uniforms(view),
                       timed=self.gpu.caps.timer_trustworthy)  # fmt: skip
-        images = {k: opaque(_rgba(to_uint8(_picture(self.pipe.read(k))))) for k in self.outputs}
+        images = {k: opaque(_rgba(to_uint8(picture(self.pipe.read(k))))) for k in self.outputs}
         gpu_ms = sum(self.pipe.timings.values()) * 1e3 if self.gpu.caps.timer_trustworthy else None
         return images, 0, gpu_ms
 
@@ -304,6 +304,17 @@ def _declaration_line(fx: Any, name: str) -> str | None:
     return None
 
 
+def stamps(paths: list[Path]) -> dict[Path, int]:
+    """Modification times of the files that exist now (an editor may delete and recreate one)."""
+    out: dict[Path, int] = {}
+    for f in paths:
+        try:
+            out[f] = f.stat().st_mtime_ns
+        except OSError:
+            out[f] = -1
+    return out
+
+
 class LiveSession:
     """The effect (or pipeline file) named by `args`, live."""
 
@@ -332,13 +343,7 @@ class LiveSession:
         return list(dict.fromkeys(Path(n) for n in [*names, *map(str, self._failed)]))
 
     def _stamps(self) -> dict[Path, int]:
-        out = {}
-        for f in self.files():
-            try:
-                out[f] = f.stat().st_mtime_ns
-            except OSError:
-                out[f] = -1
-        return out
+        return stamps(self.files())
 
     def poll(self) -> bool:
         """Reload when any watched file changed since the last look; True when it did."""

@@ -45,7 +45,7 @@ _WHERE: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "compute": (("gl_GlobalInvocationID.x", "gl_GlobalInvocationID.y", "gl_GlobalInvocationID.z"),
                 ("x", "y", "z")),
 }  # fmt: skip
-_FLOAT_WHERE = {"u", "v", "w", "x", "y"}  # fragment x/y and the tess coordinate are float bits
+_FLOAT_WHERE = {"fragment": {"x", "y"}, "tess_eval": {"u", "v", "w"}}  # written as float bits
 _SELECT = {
     "vertex": "(_gk_vertex < 0 || gl_VertexID == _gk_vertex)",
     "tess_control": "(_gk_patch < 0 || gl_PrimitiveID == _gk_patch)",
@@ -313,7 +313,7 @@ def _insert_at(stage: StageSource) -> int:
 
 def _depth_at_end(text: str) -> list[int]:
     """Brace depth at the end of each line, comments skipped: > 0 inside a function."""
-    depth, out, i = 0, [], 0
+    depth, out = 0, []
     in_block = False
     for line in text.split("\n"):
         j = 0
@@ -336,7 +336,6 @@ def _depth_at_end(text: str) -> list[int]:
                 depth -= 1
             j += 1
         out.append(depth)
-        i += 1
     return out
 
 
@@ -469,9 +468,8 @@ def _fmt_value(python: str, v: Any) -> str:
 
 def decode(words: Any, table: DebugTable) -> tuple[list[Record], int]:
     """(records in a stable order, calls dropped by the cap) from the debug buffer's words."""
-    data = [int(w) for w in words]
-    calls, used, capacity = data[0], data[1], data[2]
-    body = data[3 : 3 + min(used, capacity)]
+    calls, used, capacity = (int(w) for w in words[:3])
+    body = [int(w) for w in words[3 : 3 + min(used, capacity)]]
     records = []
     i = 0
     while i < len(body):
@@ -481,7 +479,7 @@ def decode(words: Any, table: DebugTable) -> tuple[list[Record], int]:
         where_names = _WHERE[call.stage][1]
         raw_where = body[i + 1 : i + 1 + len(where_names)]
         where = {
-            k: (_float(w) if (k in _FLOAT_WHERE and call.stage in ("fragment", "tess_eval")) else w)
+            k: (_float(w) if k in _FLOAT_WHERE.get(call.stage, ()) else w)
             for k, w in zip(where_names, raw_where, strict=True)
         }
         j = i + 1 + len(where_names)
