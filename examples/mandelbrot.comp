@@ -1,6 +1,6 @@
 #version 430
 // A compute shader that writes an image: one invocation per pixel, 16x16 per work group.
-// glslkit dispatch examples/mandelbrot.comp --groups 32,32 --image picture=512x512:rgba8 -o picture=mandelbrot.png
+// glslkit dispatch examples/mandelbrot.comp --groups 32,32 --image picture=512x512:rgba8 --out picture=mandelbrot.png
 layout(local_size_x = 16, local_size_y = 16) in;
 layout(rgba8) uniform writeonly image2D picture;
 uniform int maxIterations = 200; // [10, 1000]

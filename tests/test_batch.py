@@ -117,8 +117,20 @@ def test_sweep_list_file(gpu, tmp_path):
         {"innerTess": 1, "outerTess": 1},
         {"innerTess": 3, "outerTess": 2},
     ]
-    results = gk.batch.render_sweep(ICO, {"innerTess": [2]}, points=[{"outerTess": 3}], size=32)
+    results = gk.batch.render_sweep(ICO, {"innerTess": [2]}, points=[{"outerTess": 3}], size=32,
+                                    errors="keep")  # fmt: skip
     assert [r.values for r in results] == [{"innerTess": 2}, {"outerTess": 3}]
+    assert all(r.image is None and "not set" in r.error for r in results)  # the other level unset
+
+
+def test_a_sweep_whose_points_fail_raises_with_the_reason(gpu):
+    with pytest.raises(gk.InputError) as err:
+        gk.batch.render_sweep(ICO, {"innerTess": [1, 2, 4]}, size=16)  # outerTess never set
+    text = str(err.value)
+    assert "innerTess=1" in text and "3 of 3 failed" in text and "outerTess" in text
+    good = gk.batch.render_sweep(ICO, {"innerTess": [1, 4]}, size=16, set={"outerTess": 2})
+    assert all(r.error is None and r.image is not None for r in good)
+    assert good[1].primitives > good[0].primitives > 0  # a finer inner level, more triangles
 
 
 def test_batch_usage_errors(gpu, tmp_path):

@@ -291,7 +291,7 @@ def test_orbit_and_frame_flags_move_the_camera(gpu, tmp_path):
         "64x64",
     ]
     assert main([*base, "-o", str(tmp_path / "a.png")]) == 0
-    assert main([*base, "--frame", "3", "-o", str(tmp_path / "b.png")]) == 0
+    assert main([*base, "--radius", "3", "-o", str(tmp_path / "b.png")]) == 0
     assert main([*base, "--orbit", "120,-30", "-o", str(tmp_path / "c.png")]) == 0
     lit = [
         (np.asarray(Image.open(tmp_path / f"{k}.png"))[..., :3].max(axis=-1) > 0).sum()

@@ -383,13 +383,20 @@ void main() {
     np.save(tmp_path / "xs.npy", xs)
     out = tmp_path / "ys.npy"
     assert main(["dispatch", str(comp), "--groups", "4", "--buffer", f"Input={tmp_path / 'xs.npy'}",
-                 "--buffer", "Output=1024", "--set", "a=2.5", "--set", "b=-1", "-o", f"Output={out}"]) == 0  # fmt: skip
+                 "--buffer", "Output=1024", "--set", "a=2.5", "--set", "b=-1", "--out", f"Output={out}"]) == 0  # fmt: skip
     np.testing.assert_allclose(np.load(out)[:256], 2.5 * xs - 1, rtol=1e-6)
     assert "dispatched 4x1x1 groups of 64x1x1" in capsys.readouterr().out
     # a draw effect is not dispatched; an unknown block is named
     assert (
         main(
-            ["dispatch", str(tmp_path / "saxpy.comp"), "--buffer", "Nope=16", "-o", f"Output={out}"]
+            [
+                "dispatch",
+                str(tmp_path / "saxpy.comp"),
+                "--buffer",
+                "Nope=16",
+                "--out",
+                f"Output={out}",
+            ]
         )
         == 1
     )
@@ -405,7 +412,7 @@ void main() {
 }
 """)  # fmt: skip
     out = tmp_path / "uv.npy"
-    assert main(["dispatch", str(comp), "--image", "dst=32x16:rgba32f", "-o", f"dst={out}"]) == 0
+    assert main(["dispatch", str(comp), "--image", "dst=32x16:rgba32f", "--out", f"dst={out}"]) == 0
     img = np.load(out)  # top row first, as every glslkit image
     assert img.shape == (16, 32, 4)
     np.testing.assert_allclose(img[-1, 5, :2], [5 / 32, 0.0])

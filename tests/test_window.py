@@ -66,9 +66,11 @@ def window(display):
     made = []
 
     def open_window(*argv: str) -> LiveWindow:
+        from glslkit.cli._job import job_from_args
+
         args = create_parser("watch").parse_args(["watch", *argv, "--window"])
         gpu = gk.Context(device="llvmpipe")
-        win = LiveWindow(gpu, args)
+        win = LiveWindow(gpu, job_from_args(args))
         made.append((win, gpu))
         for _ in range(3):
             win.step()

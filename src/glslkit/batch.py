@@ -16,7 +16,7 @@ bytes on llvmpipe, so the result does not depend on how the work was split. Work
 
 from __future__ import annotations
 
-import argparse
+import dataclasses
 import itertools
 import math
 import os
@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from .errors import GlslkitError, InputError, UsageError
+from .scene import Job
 
 
 @dataclass(frozen=True)
@@ -72,63 +73,15 @@ class Summary:
         return self.units / self.seconds if self.seconds > 0 else math.inf
 
 
-# -- the job: render's own arguments, without the parts that do not pickle ------------------
-def job_from_args(args: argparse.Namespace) -> dict[str, Any]:
-    """What a worker needs of the render flags (the argparse namespace, minus the module)."""
-    skip = {"module", "workers", "cluster", "sweep", "sweep_list"}
-    return {k: v for k, v in vars(args).items() if k not in skip}
+# -- the job's files, to travel with a remote task -----------------------------------------
+def bundle(job: Job) -> dict[str, bytes]:
+    """Every file the job reads (Job.files: effects, includes, textures, buffers, attribute
+    arrays, a mesh file) by absolute path, to travel with a remote task."""
+    paths = dict.fromkeys(os.path.abspath(f) for f in job.files() if os.path.isfile(f))
+    return {f: Path(f).read_bytes() for f in paths}
 
 
-def job(effect: str | os.PathLike | Sequence[str | os.PathLike], **options: Any) -> dict[str, Any]:
-    """A job from Python: `render`'s defaults, then `options` by flag name (mesh="quad",
-    size=(256, 256), set={"innerTess": 4}, texture={"tex": "a.png"}, wireframe=True, ...)."""
-    from .cli import create_parser
-
-    effects = (
-        [os.fspath(effect)]
-        if isinstance(effect, str | os.PathLike)
-        else [os.fspath(e) for e in effect]
-    )
-    args = create_parser("render").parse_args(["render", *effects, "-o", "unused.png"])
-    out = job_from_args(args)
-    for key, value in options.items():
-        key = key.replace("-", "_")
-        if key not in out:
-            raise UsageError(f"batch: no render option {key!r} (options: {', '.join(sorted(out))})")
-        if key in ("set", "texture", "bind", "channel", "buffer", "define") and isinstance(
-            value, Mapping
-        ):
-            value = list(value.items())
-        if key == "size" and isinstance(value, int):
-            value = (value, value)
-        out[key] = value
-    return out
-
-
-def _files_of(job: dict[str, Any]) -> list[str]:
-    """Every file the job reads: effects, their includes, textures, channels, a mesh file."""
-    from .source import load_effect
-
-    files = [p.split("#", 1)[0] for p in job["effect"]]
-    try:
-        src = load_effect(files if len(files) > 1 else files[0], defines=dict(job["define"]),
-                          include_path=job["include_path"], stages=dict(job.get("stage") or []) or None)  # fmt: skip
-        files += list(src.paths)
-    except GlslkitError:
-        pass  # the worker reports the error itself
-    files += [p for _, p in job.get("texture") or []] + [p for _, p in job.get("channel") or []]
-    mesh = job.get("mesh")
-    if mesh and Path(mesh).suffix:
-        files.append(mesh)
-    return list(dict.fromkeys(os.path.abspath(f) for f in files if os.path.exists(f)))
-
-
-def bundle(job: dict[str, Any]) -> dict[str, bytes]:
-    """The job's files by absolute path, to travel with a remote task."""
-    return {f: Path(f).read_bytes() for f in _files_of(job)}
-
-
-def _unpack(job: dict[str, Any], files: dict[str, bytes], into: Path) -> dict[str, Any]:
+def _unpack(job: Job, files: dict[str, bytes], into: Path) -> Job:
     """The job with its files written under `into` (same layout) and its paths pointing there."""
     if not files:
         return job
@@ -141,112 +94,75 @@ def _unpack(job: dict[str, Any], files: dict[str, bytes], into: Path) -> dict[st
         moved[f] = str(dest)
 
     def where(p: str) -> str:
+        if p.strip().isdigit():  # a buffer given by its size
+            return p
         base, hash_, rest = p.partition("#")
+        if os.path.abspath(p) in moved:
+            return moved[os.path.abspath(p)]
         return moved.get(os.path.abspath(base), base) + (hash_ + rest if hash_ else "")
 
-    out = dict(job)
-    out["effect"] = [where(p) for p in job["effect"]]
-    out["texture"] = [(n, where(p)) for n, p in job.get("texture") or []]
-    out["channel"] = [(n, where(p)) for n, p in job.get("channel") or []]
-    if job.get("mesh") and Path(job["mesh"]).suffix:
-        out["mesh"] = where(job["mesh"])
-    out["include_path"] = [str(into / os.path.relpath(os.path.abspath(d), root)) if os.path.abspath(d).startswith(root)
-                           else d for d in job.get("include_path") or []]  # fmt: skip
-    return out
+    def inside(d: str) -> str:
+        a = os.path.abspath(d)
+        return str(into / os.path.relpath(a, root)) if a.startswith(root) else d
+
+    ref = dataclasses.replace(job.effect, files=tuple(where(p) for p in job.effect.files),
+                              include_path=tuple(inside(d) for d in job.effect.include_path),
+                              stages=tuple((where(f), s) for f, s in job.effect.stages))  # fmt: skip
+    inputs = dataclasses.replace(
+        job.inputs,
+        textures=tuple((n, where(p)) for n, p in job.inputs.textures),
+        buffers=tuple((n, where(p)) for n, p in job.inputs.buffers),
+        attributes=tuple((n, where(p), d) for n, p, d in job.inputs.attributes),
+    )
+    mesh = where(job.mesh) if job.mesh and Path(job.mesh).suffix else job.mesh
+    return dataclasses.replace(job, effect=ref, inputs=inputs, mesh=mesh)
 
 
 # -- a worker's share --------------------------------------------------------------------------
 def render_units(
-    job: dict[str, Any], units: Sequence[Unit], files: dict[str, bytes] | None = None
+    job: Job, units: Sequence[Unit], files: dict[str, bytes] | None = None
 ) -> list[Result]:
     """Render `units` in one context: compile once, draw each. Runs in a worker process or a
     Ray task; an error in one unit is its result, not the end of the others."""
-    import contextlib
-    import io
     import socket
 
     with tempfile.TemporaryDirectory(prefix="glslkit-batch-") as tmp:
         if files:
             job = _unpack(job, files, Path(tmp))
-        said = io.StringIO()
-        with contextlib.redirect_stderr(said):  # notes once, from the caller, not from every worker
-            results = _render_units(job, units, f"{socket.gethostname()}:{os.getpid()}")
-        if results:
-            results[0].notes = said.getvalue()
-        return results
+        return _render_units(job, units, f"{socket.gethostname()}:{os.getpid()}")
 
 
-def _render_units(job: dict[str, Any], units: Sequence[Unit], who: str) -> list[Result]:
-    from .cli._build import apply_inputs, camera_for, load, mesh_for
-    from .cli._render import attachments
+def _render_units(job: Job, units: Sequence[Unit], who: str) -> list[Result]:
     from .gpu import Context
-    from .images import opaque
+    from .images import opaque, to_uint8
+    from .scene import Scene
 
-    args = argparse.Namespace(**job)
     out: list[Result] = []
     try:
-        gpu = Context(device=args.device)
+        gpu = Context(device=job.device)
     except GlslkitError as exc:
-        return [
-            Result(u, None, error=exc.format() if hasattr(exc, "format") else str(exc), worker=who)
-            for u in units
-        ]
+        return [Result(u, None, error=exc.format(), worker=who) for u in units]
     with gpu:
         try:
-            fx = load(gpu, args)
+            scene = Scene(gpu, job)
         except GlslkitError as exc:
-            msg = (
-                str(exc)
-                if getattr(exc, "diagnostics", None)
-                else (exc.format() if hasattr(exc, "format") else str(exc))
-            )
-            return [Result(u, None, error=msg, worker=who) for u in units]
-        made: list[Any] = []
-        try:
-            mesh = mesh_for(args, fx)
-            made += apply_inputs(gpu, fx, args)
-            base = dict(fx.values)
-            with gpu.target(
-                args.size, color=attachments(fx, args), depth=True, samples=args.samples
-            ) as target:
-                camera = camera_for(args, mesh)
-                plan = None
-                for u in units:
-                    t0 = time.perf_counter()
-                    try:
-                        for name, value in u.values:
-                            fx[name] = value
-                        if plan is None:
-                            plan = target.plan(fx, mesh, mode=args.mode, patch_vertices=args.patch_vertices,
-                                               wireframe=args.wireframe, cull=args.cull)  # fmt: skip
-                        target.clear(args.background)
-                        stats = plan.draw(camera=camera, instances=args.instances, time=u.frame / args.fps,
-                                          frame=u.frame, fps=args.fps, stats=True)  # fmt: skip
-                        image = target.read(0)
-                        if image.dtype != np.uint8:
-                            from .images import to_uint8
-
-                            image = to_uint8(image)
-                        if args.alpha == "opaque":
-                            image = opaque(image)
-                        out.append(
-                            Result(u, image, stats.primitives, None, who, time.perf_counter() - t0)
-                        )
-                    except GlslkitError as exc:
-                        text = exc.format() if hasattr(exc, "format") else str(exc)
-                        out.append(Result(u, None, 0, text, who, time.perf_counter() - t0))
-                    finally:
-                        for name, _ in u.values:  # the next point starts from the job's own values
-                            if name in base:
-                                fx[name] = base[name]
-        except GlslkitError as exc:
-            done = {r.unit.index for r in out}
-            text = exc.format() if hasattr(exc, "format") else str(exc)
-            out += [Result(u, None, error=text, worker=who) for u in units if u.index not in done]
-        finally:
-            for obj in made:
-                obj.release()
-            fx.release()
+            return [Result(u, None, error=exc.format(), worker=who) for u in units]
+        with scene:
+            for u in units:
+                t0 = time.perf_counter()
+                try:
+                    frame = scene.render(time=u.frame / job.draw.fps, frame=u.frame,
+                                         values=dict(u.values))  # fmt: skip
+                    image = to_uint8(frame.color)
+                    if job.draw.alpha == "opaque":
+                        image = opaque(image)
+                    assert frame.stats is not None
+                    out.append(Result(u, image, frame.stats.primitives, None, who,
+                                      time.perf_counter() - t0))  # fmt: skip
+                except GlslkitError as exc:
+                    out.append(Result(u, None, 0, exc.format(), who, time.perf_counter() - t0))
+            if out:
+                out[0].notes = "".join(f"note: {n}\n" for n in scene.notes)
     return out
 
 
@@ -258,7 +174,7 @@ def _chunks(units: Sequence[Unit], parts: int) -> list[list[Unit]]:
     return [list(units[i : i + size]) for i in range(0, len(units), size)]
 
 
-def run(job: dict[str, Any], units: Sequence[Unit], *, workers: int = 1, cluster: str | None = None,
+def run(job: Job, units: Sequence[Unit], *, workers: int = 1, cluster: str | None = None,
         progress: Callable[[], None] | None = None) -> tuple[list[Result], Summary]:  # fmt: skip
     """Every unit rendered; results in unit order, and how it went."""
     t0 = time.perf_counter()
@@ -281,7 +197,7 @@ def run(job: dict[str, Any], units: Sequence[Unit], *, workers: int = 1, cluster
     )
 
 
-def _run_pool(job: dict[str, Any], units: Sequence[Unit], workers: int,
+def _run_pool(job: Job, units: Sequence[Unit], workers: int,
               progress: Callable[[], None] | None) -> list[Result]:  # fmt: skip
     import concurrent.futures
     import multiprocessing
@@ -299,7 +215,7 @@ def _run_pool(job: dict[str, Any], units: Sequence[Unit], workers: int,
     return results
 
 
-def _run_ray(job: dict[str, Any], units: Sequence[Unit], address: str, workers: int,
+def _run_ray(job: Job, units: Sequence[Unit], address: str, workers: int,
              progress: Callable[[], None] | None) -> list[Result]:  # fmt: skip
     try:
         import ray
@@ -409,27 +325,49 @@ def point_name(values: Mapping[str, Any]) -> str:
 
 
 # -- the Python API ------------------------------------------------------------------------------
-def render_frames(effect: str | os.PathLike | Sequence[str | os.PathLike], frames: int, *, fps: float = 30.0,
-                  workers: int = 1, cluster: str | None = None, **options: Any) -> list[np.ndarray]:  # fmt: skip
-    """Frames 0..frames-1 (time = i / fps) as RGBA arrays, rendered by `workers` processes or
-    on a Ray cluster ("local", "auto" or "ray://host:port")."""
-    j = job(effect, fps=fps, **options)
+def _job(effect: str | os.PathLike | Sequence[str | os.PathLike] | Job, **options: Any) -> Job:
+    if isinstance(effect, Job):
+        return effect.replace(**options) if options else effect
+    return Job.make(effect, **options)
+
+
+def render_frames(effect: str | os.PathLike | Sequence[str | os.PathLike] | Job, frames: int, *,
+                  fps: float = 30.0, workers: int = 1, cluster: str | None = None,
+                  **options: Any) -> list[np.ndarray]:  # fmt: skip
+    """Frames 0..frames-1 (time = i / fps) as RGBA uint8 arrays (top row first), rendered by
+    `workers` processes or on a Ray cluster ("local", "auto" or "ray://host:port"). `options`
+    are render's (Job.make). InputError naming the first frame that failed, with its reason."""
+    j = (
+        _job(effect, fps=fps, **options)
+        if not isinstance(effect, Job)
+        else effect.with_draw(fps=fps)
+    )
     results, _ = run(j, [Unit(i, i) for i in range(frames)], workers=workers, cluster=cluster)
     bad = [r for r in results if r.error]
     if bad:
-        raise InputError(f"frame {bad[0].unit.frame}: {bad[0].error}")
+        raise InputError(
+            f"frame {bad[0].unit.frame} ({len(bad)} of {frames} failed): {bad[0].error}"
+        )
     return [r.image for r in results]  # type: ignore[misc]
 
 
-def render_sweep(effect: str | os.PathLike | Sequence[str | os.PathLike], sweep: Mapping[str, Sequence[Any]], *,
-                 points: Sequence[Mapping[str, Any]] = (), workers: int = 1, cluster: str | None = None,
+def render_sweep(effect: str | os.PathLike | Sequence[str | os.PathLike] | Job,
+                 sweep: Mapping[str, Sequence[Any]], *, points: Sequence[Mapping[str, Any]] = (),
+                 workers: int = 1, cluster: str | None = None, errors: str = "raise",
                  **options: Any) -> list[Result]:  # fmt: skip
     """One render per point of the cross product of `sweep` (and of `points`): Results with
-    their values, image (None where it failed) and error."""
-    j = job(effect, **options)
+    their values, image and primitives. A point that fails raises InputError with its values
+    and reason (errors="keep": it is returned with image None and its error instead)."""
+    if errors not in ("raise", "keep"):
+        raise UsageError(f"errors={errors!r}: use 'raise' or 'keep'")
+    j = _job(effect, **options)
     results, _ = run(j, sweep_units(list(sweep.items()), points), workers=workers, cluster=cluster)
+    bad = [r for r in results if r.error]
+    if bad and errors == "raise":
+        raise InputError(f"sweep point {point_name(bad[0].values)} ({len(bad)} of {len(results)} "
+                         f"failed): {bad[0].error}")  # fmt: skip
     return results
 
 
-__all__ = ["Result", "Summary", "Unit", "point_name", "read_points", "render_frames", "render_sweep",
-           "run", "sweep_units"]  # fmt: skip
+__all__ = ["Result", "Summary", "Unit", "bundle", "point_name", "read_points", "render_frames",
+           "render_sweep", "run", "sweep_units"]  # fmt: skip

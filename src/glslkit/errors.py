@@ -57,9 +57,40 @@ class Diagnostic:
 
 
 class GlslkitError(Exception):
-    """Base of every error glslkit raises on purpose; the CLI prints it without a traceback."""
+    """Base of every error glslkit raises on purpose; the CLI prints it without a traceback.
+
+    Every one renders the same three ways: `format()` for a terminal, `diagnostics` (each
+    message with its file, line, column and source line) and `to_json()` for a page or a
+    batch index."""
 
     exit_code = 1
+    path: str | None = None
+    line: int | None = None
+    column: int | None = None
+
+    @property
+    def message(self) -> str:
+        """The message without its location."""
+        return str(self)
+
+    def format(self, prog: str | None = None) -> str:
+        """As the terminal shows it: `path:line:col: error: message` where a place is known,
+        else `PROG: error: message` (or `error: message`)."""
+        return f"{prog}: error: {self}" if prog else f"error: {self}"
+
+    @property
+    def diagnostics(self) -> list[Diagnostic]:
+        """Every message, each with its place as far as known (one for most errors)."""
+        return [Diagnostic("error", self.message, self.path, self.line, self.column)]
+
+    def to_json(self) -> dict[str, object]:
+        """{"text": format(), "diagnostics": [{path, line, column, severity, message, source,
+        stage}, ...]}: JSON-ready."""
+        return {"text": self.format(), "kind": type(self).__name__, "diagnostics": [
+            {"path": d.path, "line": d.line, "column": d.column, "severity": d.severity,
+             "message": d.message, "source": d.source_line, "stage": d.stage}
+            for d in self.diagnostics
+        ]}  # fmt: skip
 
 
 class InputError(GlslkitError):
@@ -67,7 +98,7 @@ class InputError(GlslkitError):
 
     def __init__(self, message: str, *, path: str | None = None, line: int | None = None,
                  column: int | None = None):  # fmt: skip
-        self.message = message
+        self._message = message
         self.path = path
         self.line = line
         self.column = column
@@ -85,9 +116,19 @@ class InputError(GlslkitError):
                 out += f":{self.column}"
         return out
 
-    def format(self) -> str:
+    @property
+    def message(self) -> str:
+        return self._message
+
+    def __reduce__(self) -> tuple:  # pickles whole (worker processes send errors back)
+        return (_rebuild, (type(self), (self._message,), {"path": self.path, "line": self.line,
+                                                          "column": self.column}))  # fmt: skip
+
+    def format(self, prog: str | None = None) -> str:
         """One line in the compiler's shape: `path:line:col: error: message`."""
-        return f"{self.where}: error: {self.message}" if self.where else f"error: {self.message}"
+        if self.where:
+            return f"{self.where}: error: {self.message}"
+        return f"{prog}: error: {self.message}" if prog else f"error: {self.message}"
 
 
 class EffectError(InputError):
@@ -99,9 +140,24 @@ class ShaderError(GlslkitError):
 
     def __init__(self, summary: str, diagnostics: list[Diagnostic]):
         self.summary = summary
-        self.diagnostics = diagnostics
+        self._diagnostics = list(diagnostics)
         body = "\n".join(d.format() for d in diagnostics)
         super().__init__(f"{body}\n{summary}" if body else summary)
+
+    @property
+    def message(self) -> str:
+        return self.summary
+
+    def __reduce__(self) -> tuple:
+        return (_rebuild, (type(self), (self.summary, self._diagnostics), {}))
+
+    @property
+    def diagnostics(self) -> list[Diagnostic]:
+        return self._diagnostics or [Diagnostic("error", self.summary)]
+
+    def format(self, prog: str | None = None) -> str:
+        """Every mapped message (with its source line and caret), then the summary."""
+        return str(self)
 
     @property
     def errors(self) -> list[Diagnostic]:
@@ -134,3 +190,7 @@ class DriverError(GlslkitError):
     """No usable OpenGL 4 driver: says what was tried and how to fix it."""
 
     exit_code = 3
+
+
+def _rebuild(cls: type, args: tuple, kwargs: dict) -> GlslkitError:
+    return cls(*args, **kwargs)

@@ -9,7 +9,7 @@ import warnings
 from collections.abc import Sequence
 from types import ModuleType
 
-from ..errors import GlslkitError, InputError, ShaderError, UsageError
+from ..errors import GlslkitError, UsageError
 
 EXIT_OK, EXIT_INPUT, EXIT_USAGE, EXIT_DRIVER = 0, 1, 2, 3
 
@@ -59,20 +59,57 @@ def create_parser(only: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+def verb_parser(parser: argparse.ArgumentParser, verb: str) -> argparse.ArgumentParser:
+    """The subparser of `verb`."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return action.choices[verb]
+    raise KeyError(verb)
+
+
+def given_flags(sub: argparse.ArgumentParser, args: argparse.Namespace) -> frozenset[str]:
+    """The options whose value differs from the verb's default: the flags the user gave."""
+    return frozenset(a.dest for a in sub._actions if a.option_strings and a.dest != "help"
+                     and getattr(args, a.dest, a.default) != a.default)  # fmt: skip
+
+
+def takers(flag: str) -> list[str]:
+    """The verbs whose parser has `flag` (e.g. '--sweep' -> ['render'])."""
+    parser = create_parser()
+    return [v for v in VERBS if flag in verb_parser(parser, v)._option_string_actions]
+
+
+def _unknown_flag(verb: str, argv: list[str]) -> str | None:
+    """'--stats is not a watch flag; render takes it' for the first flag `verb` lacks."""
+    sub = verb_parser(create_parser(verb), verb)
+    for arg in argv[1:]:
+        if not arg.startswith("--") or arg == "--":
+            continue
+        flag = arg.split("=", 1)[0]
+        known = sub._option_string_actions
+        if flag in known or any(k.startswith(flag) for k in known):  # argparse takes prefixes
+            continue
+        others = [v for v in takers(flag) if v != verb]
+        if others:
+            return f"glslkit {verb}: error: {flag} is not a {verb} flag; {', '.join(others)} take{'s' * (len(others) == 1)} it"
+        import difflib
+
+        close = difflib.get_close_matches(flag, list(known), n=1)
+        hint = f"; did you mean {close[0]}?" if close else ""
+        return (
+            f"glslkit {verb}: error: unknown flag {flag}{hint} (glslkit {verb} --help lists them)"
+        )
+    return None
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:  # noqa: ANN001
     print(f"warning: {message}", file=sys.stderr)
 
 
 def report(verb: str, exc: BaseException) -> int:
-    """Print an error the way the CLI contract says; its exit code."""
-    if isinstance(exc, ShaderError):
-        print(str(exc), file=sys.stderr)
-        return EXIT_INPUT
-    if isinstance(exc, InputError) and exc.where:
-        print(exc.format(), file=sys.stderr)
-        return exc.exit_code
+    """Print an error the way the CLI contract says (GlslkitError.format); its exit code."""
     if isinstance(exc, GlslkitError):
-        print(f"glslkit {verb}: error: {exc}", file=sys.stderr)
+        print(exc.format(f"glslkit {verb}"), file=sys.stderr)
         return exc.exit_code
     raise exc
 
@@ -104,12 +141,17 @@ def main(argv: Sequence[str] | None = None, *, isolate: bool = False) -> int:
     process that --timeout and Ctrl-C can stop (see glslkit.worker)."""
     argv = list(sys.argv[1:] if argv is None else argv)
     verb = argv[0] if argv and argv[0] in VERBS else None
+    if verb is not None:
+        wrong = _unknown_flag(verb, argv)
+        if wrong is not None:
+            print(wrong, file=sys.stderr)
+            return EXIT_USAGE
     parser = create_parser(verb)
     try:
         args = parser.parse_args(argv)
-
     except SystemExit as exc:  # argparse: --help is 0, bad usage is 2
         return int(exc.code or 0)
+    args.given = given_flags(verb_parser(parser, args.verb), args)
     timeout = getattr(args, "timeout", 0.0) or 0.0
     if isolate and timeout and args.verb not in ("info", "watch"):
         from ..worker import isolate as run_isolated

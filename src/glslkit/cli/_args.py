@@ -235,6 +235,21 @@ def image_spec(text: str) -> tuple[str, tuple[int, int], str]:
     return name.strip(), size(dims), fmt
 
 
+def dtype(text: str) -> str:
+    """A numeric numpy dtype name (float32, uint32, int16, ...)."""
+    import numpy as np
+
+    try:
+        dt = np.dtype(text.strip())
+    except TypeError:
+        dt = None
+    if dt is None or dt.kind not in "biuf" or not re.fullmatch(r"[a-z]+\d*", text.strip()):
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: a numeric dtype such as float32, float64, int32, uint32, uint8"
+        )
+    return dt.name
+
+
 def groups(text: str) -> tuple[int, int, int]:
     parts = [p for p in re.split(r"[,x\s]+", text.strip()) if p]
     try:

@@ -11,28 +11,28 @@ import numpy as np
 
 from ..errors import UsageError
 from ..images import Animation, Outputs, contact_sheet, write_image, write_png
+from ..scene import Job
 from ._common import progress
 
 
-def run(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace, job: Job) -> int:
     from .. import batch
 
-    if args.debug or args.probe:
+    if job.debug.active:
         raise UsageError(
             "--debug and --probe print from one process: drop --workers/--cluster/--sweep"
         )
-    if args.outputs:
+    if job.outputs:
         raise UsageError(
             "--out NAME=... is for a single render; with --workers/--sweep only -o is written"
         )
     sweeping = bool(args.sweep or args.sweep_list)
-    if sweeping and args.frames > 1:
+    if sweeping and job.draw.frames > 1:
         raise UsageError("--sweep renders one picture per point: drop --frames")
-    if not sweeping and args.frames == 1:
+    if not sweeping and job.draw.frames == 1:
         raise UsageError(
             "--workers/--cluster share out --frames N or --sweep points; there is one frame here"
         )
-    job = batch.job_from_args(args)
     if sweeping:
         names = [n for n, _ in args.sweep]
         if len(set(names)) != len(names):
@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
         points = batch.read_points(args.sweep_list) if args.sweep_list else []
         units = batch.sweep_units(args.sweep, points)
         return _sweep(args, job, units)
-    units = [batch.Unit(i, i) for i in range(args.frames)]
+    units = [batch.Unit(i, i) for i in range(job.draw.frames)]
     return _frames(args, job, units)
 
 
@@ -68,7 +68,7 @@ def _report(summary, what: str, args: argparse.Namespace) -> None:  # noqa: ANN0
           + (f": {per}" if per else ""))  # fmt: skip
 
 
-def _frames(args: argparse.Namespace, job: dict, units: list) -> int:
+def _frames(args: argparse.Namespace, job: Job, units: list) -> int:
     from .. import batch
 
     out = Path(args.output)
@@ -88,7 +88,7 @@ def _frames(args: argparse.Namespace, job: dict, units: list) -> int:
         print(f"frame {r.unit.frame}: {r.error}", file=sys.stderr)
         print(f"{len(bad)} of {len(units)} frames failed; {out} is unchanged", file=sys.stderr)
         return 1
-    anim = Animation(out, args.fps, outputs)
+    anim = Animation(out, job.draw.fps, outputs)
     try:
         for r in results:
             anim.add(r.image)
@@ -100,12 +100,12 @@ def _frames(args: argparse.Namespace, job: dict, units: list) -> int:
         raise
     _report(summary, "frames", args)
     print(
-        f"wrote {out} ({len(units)} frames at {args.fps:g} fps, {results[0].primitives} primitives a frame)"
+        f"wrote {out} ({len(units)} frames at {job.draw.fps:g} fps, {results[0].primitives} primitives a frame)"
     )
     return 0
 
 
-def _sweep(args: argparse.Namespace, job: dict, units: list) -> int:
+def _sweep(args: argparse.Namespace, job: Job, units: list) -> int:
     from .. import batch
 
     out = Path(args.output)
@@ -127,7 +127,8 @@ def _sweep(args: argparse.Namespace, job: dict, units: list) -> int:
     _notes(results)
     panels, index = [], []
     shape = next(
-        (r.image.shape for r in results if r.image is not None), (args.size[1], args.size[0], 4)
+        (r.image.shape for r in results if r.image is not None),
+        (job.draw.pixels[1], job.draw.pixels[0], 4),
     )
     for r in results:
         label = batch.point_name(r.values).replace(",", ", ")

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
 from .. import geometry, worker
+from ..errors import UsageError
 from ..images import Outputs
+from ..scene import Scene
 from . import _flags
-from ._build import apply_inputs, camera_for, context, load, mesh_for, plural
+from ._build import context, note, plural
+from ._job import job_from_args
 
 HELP = "transform-feedback capture of the last vertex stage to .ply/.obj/.npz"
 EXAMPLE = (
@@ -21,10 +23,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     _flags.mesh(p)
     _flags.camera(p)
     _flags.inputs(p)
-    p.add_argument("--size", type=_flags._args.size, default=(512, 512), metavar="WxH",
-                   help="the viewport the camera's aspect comes from (default 512x512)")  # fmt: skip
-    p.add_argument("-o", "--output", required=True, metavar="OUT",
-                   help="output mesh (.ply, .obj, or .npz with every varying)")  # fmt: skip
+    _flags.size(p, help="the viewport the camera's aspect comes from")
+    _flags.output(p, help="output mesh (.ply, .obj, or .npz with every varying)")
     p.add_argument("--varying", action="append", default=None, metavar="NAME",
                    help="capture only these outputs (gl_Position is always kept; default: all)")  # fmt: skip
     _flags.device(p)
@@ -36,31 +36,37 @@ def output_paths(args: argparse.Namespace) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    outputs = Outputs()
-    outputs.check(args.output, geometry.MESH_SUFFIXES, "mesh")
-    with context(args) as gpu:
-        worker.status("compiling")
-        fx = load(gpu, args)
-        mesh = mesh_for(args, fx)
-        made = apply_inputs(gpu, fx, args)
-        try:
-            with gpu.target(args.size) as target:
+    job = job_from_args(args)
+    if job.effect.is_pipeline:
+        raise UsageError(f"{job.effect.files[0]} is a pipeline file: capture one pass's effect "
+                         "(glslkit capture PASS.glsl --mesh MESH with the pass's --set values)")  # fmt: skip
+    job.require_files()
+    with Outputs() as outputs:
+        outputs.check(job.output, geometry.MESH_SUFFIXES, "mesh")
+        with context(args) as gpu:
+            worker.status("compiling")
+            with Scene(gpu, job) as scene:
+                if scene.target is None or scene.mesh is None:
+                    raise UsageError(f"{job.effect.name} is a compute shader: nothing to capture "
+                                     "(save its buffers with glslkit dispatch --out)")  # fmt: skip
+                for text in scene.notes:
+                    note(text)
+                d = job.draw
                 worker.status("capturing")
-                cap = target.capture(fx, mesh, mode=args.mode, instances=args.instances,
-                                     patch_vertices=args.patch_vertices, varyings=args.varying,
-                                     camera=camera_for(args, mesh))  # fmt: skip
-        finally:
-            for obj in made:
-                obj.release()
-        renderer = gpu.caps.renderer
-    for note in cap.notes:
-        print(f"note: {note}", file=sys.stderr)
+                cap = scene.target.capture(scene.effect, scene.mesh, mode=d.mode,
+                                           instances=d.instances, patch_vertices=d.patch_vertices,
+                                           varyings=args.varying, camera=scene.camera)  # fmt: skip
+            renderer = gpu.caps.renderer
+        for text in cap.notes:
+            note(text)
+        notes: list[str] = []
+        positions, faces = cap.positions(), cap.faces()
+        outputs.write(job.output, lambda tmp: geometry.write_mesh(tmp, positions, faces,
+                                                                  extra=cap.varyings, notes=notes))  # fmt: skip
+    for text in notes:
+        note(text)
     name = cap.position_name()
-    notes: list[str] = []
-    geometry.write_mesh(args.output, cap.positions(), cap.faces(), extra=cap.varyings, notes=notes)
-    for note in notes:
-        print(f"note: {note}", file=sys.stderr)
-    print(f"wrote {args.output}: {plural(cap.primitives, cap.primitive.rstrip('s'))}, "
+    print(f"wrote {job.output}: {plural(cap.primitives, cap.primitive.rstrip('s'))}, "
           f"{plural(cap.vertex_count, 'vertex')} ({name}, {cap.position_space}; {renderer})")  # fmt: skip
     print(f"  varyings: {', '.join(f'{k} ({v.shape[1]})' for k, v in cap.varyings.items())}")
     return 0

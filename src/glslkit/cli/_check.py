@@ -4,11 +4,17 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING
 
-from ..errors import GlslkitError, ShaderError
+from ..errors import GlslkitError, InputError, ShaderError
+from ..scene import EffectRef, Job, load_effect
 from ..source import STAGE_TITLES, stage_of_file, stage_stem
 from . import _flags
-from ._build import context, effect_files, effect_source, load, plural, require_files
+from ._build import context, note, plural, require_files
+from ._job import effect_ref
+
+if TYPE_CHECKING:
+    from ..gpu import Context
 
 HELP = "compile and link every stage; errors mapped to your files"
 EXAMPLE = "glslkit check examples/icosphere.glsl examples/quad.glsl"
@@ -49,42 +55,94 @@ def run(args: argparse.Namespace) -> int:
     with context(args) as gpu:
         for group in groups(args.effect, dict(args.stage)):
             label = " + ".join(group)
+            if label.lower().endswith(".toml"):
+                failed += _pipeline(gpu, args, group[0])
+                continue
+            ref = effect_ref(args, group)
             if args.reference:
-                failed += _reference(gpu, args, group, label)
+                failed += _reference(gpu, ref, label)
                 continue
-            try:
-                fx = load(gpu, args, group)
-            except ShaderError as exc:
-                failed += 1
-                print(str(exc), file=sys.stderr)
-                continue
-            except GlslkitError as exc:
-                if exc.exit_code == 2:
-                    raise
-                failed += 1
-                print(exc.format() if hasattr(exc, "format") else f"error: {exc}", file=sys.stderr)
-                continue
-            stages = ", ".join(
-                STAGE_TITLES[s].removesuffix(" shader")
-                + (" (supplied)" if s in fx.source.supplied else "")
-                for s in fx.stages
-            )
-            print(f"ok  {label}  ({stages}; {plural(len(fx.uniforms), 'uniform')}, "
-                  f"{plural(len(fx.attributes), 'input')})")  # fmt: skip
-            fx.release()
+            failed += _check(gpu, ref, label)
     return 1 if failed else 0
 
 
-def _reference(gpu, args: argparse.Namespace, group: list[str], label: str) -> int:  # noqa: ANN001
+def _check(gpu: Context, ref: EffectRef, label: str, prefix: str = "") -> int:
+    """Compile and link one effect; 1 when it fails (printed)."""
+    notes: list[str] = []
+    try:
+        only_declarations(ref)
+        fx = load_effect(gpu, Job(ref), notes)
+    except ShaderError as exc:
+        print(str(exc), file=sys.stderr)
+        return 1
+    except GlslkitError as exc:
+        if exc.exit_code == 2:
+            raise
+        print(exc.format(), file=sys.stderr)
+        return 1
+    for text in notes:
+        note(text)
+    stages = ", ".join(
+        STAGE_TITLES[s].removesuffix(" shader") + (" (supplied)" if s in fx.source.supplied else "")
+        for s in fx.stages
+    )
+    print(f"ok  {prefix}{label}  ({stages}; {plural(len(fx.uniforms), 'uniform')}, "
+          f"{plural(len(fx.attributes), 'input')})")  # fmt: skip
+    fx.release()
+    return 0
+
+
+def only_declarations(ref: EffectRef) -> None:
+    """InputError for a file with block or uniform declarations and no main() in any stage:
+    a layout file, not an effect (glslkit layout reads it)."""
+    import re
+
+    from ..source import load_effect
+
+    src = load_effect(ref.target(), **ref.options())
+    if any(re.search(r"\bmain\s*\(", st.text) for st in src.stages.values()):
+        return
+    first = ref.paths[0]
+    if re.search(r"\b(uniform|buffer)\b", "\n".join(st.text for st in src.stages.values())):
+        raise InputError("only declarations, no main(): a layout file, not an effect; see its "
+                         f"blocks with glslkit layout {first}", path=first)  # fmt: skip
+    raise InputError("no main() in any stage: nothing to compile (an effect needs at least a "
+                     "fragment or compute main())", path=first)  # fmt: skip
+
+
+def _pipeline(gpu: Context, args: argparse.Namespace, path: str) -> int:
+    """Every pass of a pipeline file, with the pass's own defines and the file's include path."""
+    from ..pipeline import check_spec, load_pipeline
+
+    try:
+        spec = load_pipeline(path)
+        check_spec(spec)
+    except GlslkitError as exc:
+        if exc.exit_code == 2:
+            raise
+        print(exc.format(), file=sys.stderr)
+        return 1
+    failed = 0
+    for p in spec.passes:
+        ref = EffectRef(tuple(str(f) for f in p.effect),
+                        defines=tuple({**p.defines, **dict(args.define)}.items()),
+                        include_path=(*map(str, spec.include_path), *args.include_path))  # fmt: skip
+        label = " + ".join(str(f) for f in p.effect)
+        failed += (_reference(gpu, ref, label) if args.reference
+                   else _check(gpu, ref, label, prefix=f"{path} pass {p.name}: "))  # fmt: skip
+    return min(failed, 1)
+
+
+def _reference(gpu: Context, effect: EffectRef, label: str) -> int:
     """The driver and glslang on the same stages; 1 when either rejects or they disagree."""
     from ..source._reference import check_link, check_stage
 
     try:
-        src = effect_source(args, group)
+        src = effect.source()
     except GlslkitError as exc:
         if exc.exit_code == 2:
             raise
-        print(exc.format() if hasattr(exc, "format") else f"error: {exc}", file=sys.stderr)
+        print(exc.format(), file=sys.stderr)
         return 1
     from ..source import parse_log
 
@@ -112,8 +170,7 @@ def _reference(gpu, args: argparse.Namespace, group: list[str], label: str) -> i
     if driver_all and ref_all:
         link = check_link(src)
         try:
-            files, options = effect_files(args, group)
-            gpu.effect(files, **options).release()
+            gpu.effect(effect.target(), **effect.options()).release()
             driver_link, driver_msg = True, ""
         except ShaderError as exc:
             driver_link, driver_msg = False, str(exc)

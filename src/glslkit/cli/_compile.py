@@ -7,8 +7,10 @@ import sys
 from pathlib import Path
 
 from ..errors import UsageError
+from ..scene import EffectRef
 from . import _flags
-from ._build import effect_source, require_files
+from ._build import require_files
+from ._job import effect_ref
 
 HELP = "SPIR-V for each stage (glslang), for GL_ARB_gl_spirv or Vulkan; errors mapped to your files"
 EXAMPLE = "glslkit compile examples/mandelbrot.comp --spirv spv/"
@@ -34,9 +36,12 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.spirv)
     if out.exists() and not out.is_dir():
         raise UsageError(f"--spirv {args.spirv}: is a file; SPIR-V goes into a folder")
-    src = effect_source(args)
-    stem = Path(args.effect[0].split("#", 1)[0]).name.split(".", 1)[0]
-    written, diags = spirv(src, out, stem, vulkan=args.vulkan, auto_map=args.auto_map)
+    ref = effect_ref(args)
+    written, diags = [], []
+    for stem, each in _effects(ref, args):
+        files, found = spirv(each.source(), out, stem, vulkan=args.vulkan, auto_map=args.auto_map)
+        written += files
+        diags += found
     for d in diags:
         print(d.format(), file=sys.stderr)
     errors = [d for d in diags if d.severity == "error"]
@@ -52,3 +57,21 @@ def run(args: argparse.Namespace) -> int:
     for f in written:
         print(f"wrote {f} ({f.stat().st_size} bytes)")
     return 0
+
+
+def _effects(ref: EffectRef, args: argparse.Namespace) -> list[tuple[str, EffectRef]]:
+    """(file stem, effect) to compile: the effect, or every pass of a pipeline file (named
+    PIPELINE.PASS), with the pass's defines and the file's include path."""
+    stem = Path(ref.paths[0]).name.split(".", 1)[0]
+    if not ref.is_pipeline:
+        return [(stem, ref)]
+    from ..pipeline import check_spec, load_pipeline
+
+    spec = load_pipeline(ref.paths[0])
+    check_spec(spec)
+    return [
+        (f"{stem}.{p.name}",
+         EffectRef(tuple(str(f) for f in p.effect), defines=tuple({**p.defines, **dict(args.define)}.items()),
+                   include_path=(*map(str, spec.include_path), *args.include_path)))
+        for p in spec.passes
+    ]  # fmt: skip

@@ -61,14 +61,14 @@ def mesh(p: argparse.ArgumentParser) -> None:
 def camera(p: argparse.ArgumentParser) -> None:
     p.add_argument("--orbit", type=_args.orbit, default=None, metavar="AZ,EL",
                    help="camera azimuth and elevation in degrees (default 30,20)")  # fmt: skip
-    p.add_argument("--frame", type=_args.radius, default=None, metavar="RADIUS",
+    p.add_argument("--radius", type=_args.radius, default=None, metavar="R",
                    help="frame a sphere of this radius around the mesh centre (default: the mesh's own)")  # fmt: skip
     p.add_argument("--up", type=_args.up, default=None, metavar="AXIS",
                    help="the world's up axis: y (default), z (Z-up models), -y, or X,Y,Z")  # fmt: skip
 
 
 def inputs(p: argparse.ArgumentParser) -> None:
-    """Values for the effect: uniforms, block members, roles, textures, buffers."""
+    """Values for the effect: uniforms, block members, roles, textures, channels, buffers, images."""
     from ..geometry._conventions import ROLES
 
     p.add_argument("--set", type=_args.assignment, action="append", default=[], metavar="NAME=VALUE",
@@ -80,11 +80,19 @@ def inputs(p: argparse.ArgumentParser) -> None:
                    help="bind an image file (or a .npy array, float kept) to sampler NAME")  # fmt: skip
     p.add_argument("--buffer", type=_args.buffer_spec, action="append", default=[], metavar="NAME=FILE.npy|BYTES",
                    help="a storage buffer for block NAME: its contents from a .npy file, or a size in bytes")  # fmt: skip
+    p.add_argument("--image", type=_args.image_spec, action="append", default=[], metavar="NAME=WxH:FORMAT",
+                   help="an image uniform NAME (image2D ...) backed by a new texture of zeros")  # fmt: skip
+    p.add_argument("--channel", type=_args.channel, action="append", default=[], metavar="N=IMAGE",
+                   help="Shadertoy: bind an image (or .npy) to iChannelN")  # fmt: skip
+
+
+def size(p: argparse.ArgumentParser, help: str = "image size") -> None:
+    p.add_argument("--size", type=_args.size, default=None, metavar="WxH",
+                   help=f"{help} (default 512x512, or a pipeline file's own; N for a square)")  # fmt: skip
 
 
 def draw(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--size", type=_args.size, default=(512, 512), metavar="WxH",
-                   help="image size (default 512x512; N for a square)")  # fmt: skip
+    size(p)
     p.add_argument(
         "--wireframe", action="store_true", help="draw polygon edges only, to see the tessellation"
     )
@@ -95,28 +103,64 @@ def draw(p: argparse.ArgumentParser) -> None:
                    help="multisample anti-aliasing with N samples, resolved before saving")  # fmt: skip
     p.add_argument("--shadertoy", action="store_true",
                    help="treat a fragment file as Shadertoy code even without mainImage() detection")  # fmt: skip
-    p.add_argument("--channel", type=_args.channel, action="append", default=[], metavar="N=IMAGE",
-                   help="Shadertoy: bind an image (or .npy) to iChannelN")  # fmt: skip
 
 
-def outputs(p: argparse.ArgumentParser) -> None:
-    p.add_argument("-o", "--output", required=True, metavar="OUT",
-                   help="output image (.png, .npy for raw values; .gif/.mp4 with --frames)")  # fmt: skip
+def output(p: argparse.ArgumentParser, *, required: bool = True,
+           help: str = "output image (.png, .npy for raw values; .gif/.mp4 with --frames)") -> None:  # fmt: skip
+    """-o: the verb's one main output."""
+    p.add_argument("-o", "--output", required=required, metavar="OUT", help=help)
+
+
+def named_outputs(p: argparse.ArgumentParser, help: str | None = None) -> None:
+    """--out NAME=PATH: the named outputs beside -o (attachments, images, buffers)."""
     p.add_argument("--out", dest="outputs", type=_args.named_path, action="append", default=[],
                    metavar="NAME=PATH",
-                   help="also save the attachment of fragment output NAME (MRT, .png/.npy), or 'depth' as a 16-bit PNG")  # fmt: skip
+                   help=help or "also save the attachment of fragment output NAME (MRT, .png/.npy), "
+                                "or 'depth' as a 16-bit PNG")  # fmt: skip
+
+
+def alpha(p: argparse.ArgumentParser) -> None:
     p.add_argument("--alpha", choices=("opaque", "keep"), default="opaque",
                    help="PNG alpha: opaque (default: what the screen shows; a vec3 colour or alpha 0 "
                         "is not invisible) or keep the shader's alpha")  # fmt: skip
 
 
-def frames(p: argparse.ArgumentParser) -> None:
+def outputs(p: argparse.ArgumentParser) -> None:
+    output(p)
+    named_outputs(p)
+    alpha(p)
+
+
+def frames(p: argparse.ArgumentParser, help: str | None = None) -> None:
     p.add_argument("--frames", type=_args.positive, default=1, metavar="N",
-                   help="render N frames with time = i / fps and frame = i (a .gif or .mp4)")  # fmt: skip
+                   help=help or "render N frames with time = i / fps and frame = i (a .gif or .mp4)")  # fmt: skip
     p.add_argument(
         "--fps", type=_args.fps, default=30.0, help="frames per second of an animation (default 30)"
     )
+
+
+def stats(p: argparse.ArgumentParser) -> None:
     p.add_argument("--stats", action="store_true", help="print primitives generated and GPU time")
+
+
+def groups(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--groups", type=_args.groups, default=None, metavar="X[,Y,Z]",
+                   help="compute: work groups to dispatch (default: one invocation a texel of the "
+                        "first --image, else 1)")  # fmt: skip
+
+
+def batch(p: argparse.ArgumentParser) -> None:
+    """Frames and sweep points over many contexts (glslkit.batch)."""
+    p.add_argument("--sweep", type=_args.sweep, action="append", default=[], metavar="NAME=A..B[:STEP]",
+                   help="render once per value (NAME=V1,V2,... also); repeat for the cross product. "
+                        "-o is the labelled contact sheet; each point is also written beside it, "
+                        "with a JSON index")  # fmt: skip
+    p.add_argument("--sweep-list", default=None, metavar="FILE",
+                   help="sweep points from a .json list of {name: value} or a .csv with a header of names")  # fmt: skip
+    p.add_argument("--workers", type=_args.positive, default=1, metavar="K",
+                   help="render frames or sweep points in K processes, each with its own context")  # fmt: skip
+    p.add_argument("--cluster", default=None, metavar="ray://HOST:PORT|auto|local",
+                   help="render frames or sweep points as Ray tasks (pip install 'glslkit[cluster]')")  # fmt: skip
 
 
 def debug(p: argparse.ArgumentParser, *, implied: bool = False) -> None:

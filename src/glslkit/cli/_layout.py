@@ -15,7 +15,8 @@ EXAMPLE = "glslkit layout examples/blocks.glsl --verify"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", metavar="FILE", help="a GLSL or effect file with uniform/buffer blocks")
+    p.add_argument("file", metavar="FILE",
+                   help="a GLSL or effect file with uniform/buffer blocks, or a pipeline .toml (every pass)")  # fmt: skip
     p.add_argument("--block", metavar="NAME", help="only this block")
     std = p.add_mutually_exclusive_group()
     std.add_argument(
@@ -42,22 +43,50 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     _flags.timeout(p)
 
 
+def _files(path: str) -> list[str]:
+    """The file, or every effect file of a pipeline's passes (each once)."""
+    if not path.lower().endswith(".toml"):
+        return [path]
+    from ..pipeline import load_pipeline
+
+    spec = load_pipeline(path)
+    return list(dict.fromkeys(str(f) for p in spec.passes for f in p.effect))
+
+
 def run(args: argparse.Namespace) -> int:
+    require_files([args.file])
+    files = _files(args.file)
+    found = {f: _blocks(args, f) for f in files}
+    if args.block and not any(found.values()):
+        names = ", ".join(b.name for f in files for b in _blocks(args, f, every=True)) or "none"
+        raise UsageError(f"no block {args.block!r} in {args.file} (blocks: {names})")
+    if not any(found.values()):
+        print(f"{args.file}: no uniform or buffer blocks")
+        return 0
+    code = 0
+    for f, blocks in found.items():
+        if blocks:
+            if len(files) > 1 and not args.json:
+                print(f"== {f}")
+            code |= _report(args, f, blocks)
+    return code
+
+
+def _blocks(args: argparse.Namespace, path: str, every: bool = False) -> list:
     from ..layout import block_layouts
     from ..source import read_text
 
-    require_files([args.file])
-    text = read_text(Path(args.file), args.file)
-    blocks = block_layouts(text, args.file, std=args.std)
-    if args.block:
-        chosen = [b for b in blocks if args.block in (b.name, b.decl.instance)]
-        if not chosen:
-            names = ", ".join(b.name for b in blocks) or "none"
-            raise UsageError(f"no block {args.block!r} in {args.file} (blocks: {names})")
-        blocks = chosen
-    if not blocks:
-        print(f"{args.file}: no uniform or buffer blocks")
-        return 0
+    text = read_text(Path(path), path)
+    blocks = block_layouts(text, path, std=args.std)
+    if args.block and not every:
+        blocks = [b for b in blocks if args.block in (b.name, b.decl.instance)]
+    return blocks
+
+
+def _report(args: argparse.Namespace, path: str, blocks: list) -> int:
+    from ..source import read_text
+
+    text = read_text(Path(path), path)
     mismatches = None
     renderer = ""
     if args.verify:
@@ -65,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
 
         with context(args) as gpu:
             renderer = gpu.caps.renderer
-            _, mismatches = verify_layouts(gpu, text, args.file, std=args.std, blocks=blocks)
+            _, mismatches = verify_layouts(gpu, text, path, std=args.std, blocks=blocks)
     if args.json:
         out = [
             {"block": b.name, "kind": b.decl.kind, "layout": b.std, "size": b.size,

@@ -10,11 +10,8 @@ import numpy as np
 from .. import worker
 from ..errors import UsageError
 from ..images import Animation, Outputs, contact_sheet, opaque, picture, write_image, write_png
-from ._build import context, plural, require_files
-
-
-def _targets(args: argparse.Namespace, spec) -> list[str]:  # noqa: ANN001
-    return list(dict.fromkeys(args.show))
+from ..scene import Job
+from ._build import context, plural
 
 
 def show_path(out: Path, ref: str, suffix: str = ".png") -> Path:
@@ -22,21 +19,23 @@ def show_path(out: Path, ref: str, suffix: str = ".png") -> Path:
     return out.with_name(f"{out.stem}.{ref.replace('@', '-')}{suffix}")
 
 
-def run(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace, job: Job) -> int:
     from ..pipeline import build, load_pipeline
 
-    require_files(args.effect[:1])
-    if len(args.effect) > 1:
+    job.effect.require()
+    if len(job.effect.files) > 1:
         raise UsageError("a pipeline file is rendered alone (its passes name their own effects)")
-    spec = load_pipeline(args.effect[0])
-    out = Path(args.output)
-    animated = args.frames > 1
+    spec = load_pipeline(job.effect.files[0])
+    assert job.output is not None
+    out = Path(job.output)
+    d = job.draw
+    animated = d.frames > 1
     main = (".gif", ".mp4") if animated else (".png", ".npy")
     if out.suffix.lower() not in main:
-        raise UsageError(f"-o {args.output}: use {' or '.join(main)}")
+        raise UsageError(f"-o {job.output}: use {' or '.join(main)}")
     outputs = Outputs()
     outputs.check(out, main, "image")
-    shows = _targets(args, spec)
+    shows = list(dict.fromkeys(args.show))
     for ref in shows:
         ref, _, given = ref.partition("=")
         path = Path(given) if given else show_path(out, "passes" if ref == "all" else ref)
@@ -44,24 +43,23 @@ def run(args: argparse.Namespace) -> int:
     from ..pipeline import check_spec
 
     check_spec(spec)
-    size = args.size if args.size != (512, 512) or spec.size is None else spec.size
+    size = d.size or spec.size
     try:
         with context(args) as gpu:
             worker.status("compiling the passes")
-            pipe, made = build(
-                gpu, spec, size=size, defines=dict(args.define), include_path=args.include_path
-            )
+            pipe, made = build(gpu, spec, size=size, defines=dict(job.effect.defines),
+                               include_path=list(job.effect.include_path), camera_spec=job.camera)  # fmt: skip
             try:
                 final = spec.output or f"{pipe.passes[-1].name}"
                 final = pipe.key(final)
                 for ref in shows:
                     if ref != "all":
                         pipe.key(ref.partition("=")[0])
-                anim = Animation(out, args.fps, outputs) if animated else None
-                uniforms = dict(args.set)
-                for i in range(args.frames):
-                    worker.status(f"frame {i + 1} of {args.frames}")
-                    pipe.run(time=i / args.fps, frame=i, fps=args.fps, uniforms=uniforms)
+                anim = Animation(out, d.fps, outputs) if animated else None
+                uniforms = dict(job.inputs.values)
+                for i in range(d.frames):
+                    worker.status(f"frame {i + 1} of {d.frames}")
+                    pipe.run(time=i / d.fps, frame=i, fps=d.fps, uniforms=uniforms)
                     if anim is not None:
                         anim.add(picture(pipe.read(final)))
                 if anim is not None:
@@ -83,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
         raise
     for line in notes:
         print(line)
-    what = f"{args.frames} frames" if animated else f"{pipe.size[0]}x{pipe.size[1]}"
+    what = f"{d.frames} frames" if animated else f"{pipe.size[0]}x{pipe.size[1]}"
     print(f"wrote {out} ({what}, {plural(len(pipe.passes), 'pass')}, output {final}; {renderer})")
     return 0
 

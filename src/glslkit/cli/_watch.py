@@ -5,131 +5,104 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-from ..errors import GlslkitError, UsageError
-from ..images import Outputs
-from . import _args
-from ._build import context, load, require_files
+from ..errors import UsageError
+from ..images import Outputs, write_png
+from . import _args, _flags
+from ._build import note
+from ._job import job_from_args
+
+if TYPE_CHECKING:
+    from ..live import LiveOptions
+    from ..scene import Job
 
 HELP = "live preview on every save (includes too): a browser page (--serve), a window (--window) or a PNG; the last good frame kept, errors mapped"
 EXAMPLE = "glslkit watch examples/icosphere.glsl --set innerTess=4 --set outerTess=4 --serve 8000"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    from ._render import add_arguments as render_arguments
-
-    render_arguments(p)
-    for action in p._actions:
-        if action.dest == "output":  # a page or a window needs no file
-            action.required = False
-            action.help = (
-                "the PNG rewritten on every good save (not needed with --serve or --window)"
-            )
+    _flags.effect(p)
+    _flags.mesh(p)
+    _flags.camera(p)
+    _flags.inputs(p)
+    _flags.draw(p)
+    _flags.output(p, required=False,
+                  help="the PNG rewritten on every good save (with --window: where S saves)")  # fmt: skip
+    _flags.alpha(p)
+    _flags.frames(p, help="with playback: loop time over N frames at --fps (default: no loop)")
+    _flags.debug(p)
     p.add_argument("--interval", type=_args.seconds, default=0.02,
                    help="seconds between looks at the files (default 0.02)")  # fmt: skip
     p.add_argument("--duration", type=_args.seconds, default=None, metavar="SECONDS",
                    help="stop after this many seconds (default: run until Ctrl-C)")  # fmt: skip
     p.add_argument("--serve", nargs="?", const="127.0.0.1:0", default=None, metavar="[HOST:]PORT",
                    help="serve a live page of the frame, errors and uniform controls (default 127.0.0.1, a free port)")  # fmt: skip
-    p.add_argument(
-        "--allow-remote",
-        action="store_true",
-        help="--serve: allow binding to an address other than localhost",
-    )
-    p.add_argument(
-        "--window",
-        action="store_true",
-        help="show the frame in a native window (needs glfw and a display)",
-    )
-    for action in p._actions:
-        if action.dest == "timeout":
-            action.default = (
-                0.0  # a watch runs until stopped; each render is bounded by the page instead
-            )
-
-
-def watched_files(args: argparse.Namespace, fx, failed_paths: set[Path]) -> list[Path]:  # noqa: ANN001
-    files = [Path(p.split("#", 1)[0]) for p in args.effect]
-    if fx is not None:
-        files += [Path(f) for f in fx.source.paths]
-    files += sorted(failed_paths)
-    return list(dict.fromkeys(files))
+    p.add_argument("--allow-remote", action="store_true",
+                   help="--serve: allow binding to an address other than localhost")  # fmt: skip
+    p.add_argument("--window", action="store_true",
+                   help="show the frame in a native window (needs glfw and a display)")  # fmt: skip
+    _flags.device(p)
 
 
 def run(args: argparse.Namespace) -> int:
-    require_files(args.effect)
+    from ..live import LiveOptions
+
+    job = job_from_args(args)
+    job.effect.require()
+    options = LiveOptions(interval=args.interval, duration=args.duration, serve=args.serve,
+                          allow_remote=args.allow_remote, save=args.output)  # fmt: skip
     if args.serve is not None and args.window:
         raise UsageError("--serve or --window: one at a time")
     if args.serve is not None:
         from ..live._server import serve
 
-        return serve(args)
+        return serve(job, options, on_note=note)
     if args.window:
         from ..live._window import window
 
-        return window(args)
+        return window(job, options, on_note=note)
     if args.output is None:
         raise UsageError("watch needs -o OUT.png, --serve [HOST:]PORT or --window")
-    if Path(args.output).suffix.lower() != ".png":
-        raise UsageError(f"-o {args.output}: watch writes a .png")
-    from ..live._session import stamps
+    return _to_file(job, options)
 
-    deadline = time.monotonic() + args.duration if args.duration else None
-    with context(args) as gpu:
-        state = {"fx": None, "include_errors": set()}
-        seen: dict[Path, int] = {}
-        print(f"watching {', '.join(args.effect)} -> {args.output} ({gpu.caps.renderer}); Ctrl-C to stop",
+
+def _to_file(job: Job, options: LiveOptions) -> int:
+    """-o: the live session's frame written to the PNG after every good save."""
+    from ..gpu import Context
+    from ..live import LiveSession
+
+    out = options.save
+    assert out is not None
+    with Outputs() as check:
+        check.check(out, (".png",), "image")
+    deadline = time.monotonic() + options.duration if options.duration else None
+    with Context(device=job.device) as gpu:
+        session = LiveSession(gpu, job, on_note=note)
+        print(f"watching {job.effect.name} -> {out} ({gpu.caps.renderer}); Ctrl-C to stop",
               flush=True)  # fmt: skip
         try:
             while deadline is None or time.monotonic() < deadline:
-                files = watched_files(args, state["fx"], state["include_errors"])
-                now = stamps(files)
-                if now != seen:
-                    _once(gpu, args, state)
-                    seen = stamps(watched_files(args, state["fx"], state["include_errors"]))
-                time.sleep(args.interval)
+                if session.poll() and session.error is None:
+                    _write(session, out)
+                time.sleep(options.interval)
         except KeyboardInterrupt:
             pass
-        if state["fx"] is not None:
-            state["fx"].release()
+        finally:
+            session.close()
     return 0
 
 
-def _once(gpu, args: argparse.Namespace, state: dict) -> None:  # noqa: ANN001
-    from ._render import _draw_all
-
+def _write(session: Any, out: str) -> None:
+    before = session.frame.id if session.frame is not None else 0
+    frame = session.render()
     stamp = time.strftime("%H:%M:%S")
-    good = state["fx"]
-    try:
-        fx = load(gpu, args)
-    except GlslkitError as exc:
-        path = getattr(exc, "path", None)
-        diags = getattr(exc, "diagnostics", [])
-        state["include_errors"] = {
-            Path(p) for p in [path, *(d.path for d in diags)] if p and Path(p).exists()
-        }
-        text = str(exc) if diags else (exc.format() if hasattr(exc, "format") else str(exc))
-        print(f"[{stamp}] {text}\n[{stamp}] kept the last good program; {args.output} is unchanged",
-              file=sys.stderr, flush=True)  # fmt: skip
+    if frame is None or frame.id == before:  # the draw failed: the session printed why
+        print(f"[{stamp}] {session.error['text'] if session.error else 'nothing drawn'}\n"
+              f"[{stamp}] {out} is unchanged", file=sys.stderr, flush=True)  # fmt: skip
         return
-    state["include_errors"] = set()
-    outputs = Outputs()
-    try:
-        outputs.check(args.output, (".png",), "image")
-        stats, _ = _draw_all(gpu, fx, args, outputs)
-        outputs.commit()
-    except GlslkitError as exc:
-        outputs.abort()
-        print(
-            f"[{stamp}] {exc.format() if hasattr(exc, 'format') else exc}",
-            file=sys.stderr,
-            flush=True,
-        )
-        fx.release()
-        return
-    if good is not None:
-        good.release()
-    state["fx"] = fx
-    n = stats.primitives
-    print(f"[{stamp}] rendered {args.output} ({n} primitive{'s' * (n != 1)})", flush=True)
+    image = next(iter(frame.images.values()))
+    with Outputs() as outputs:
+        outputs.write(out, lambda tmp: write_png(image, tmp))
+    n = frame.primitives
+    print(f"[{stamp}] rendered {out} ({n} primitive{'s' * (n != 1)})", flush=True)

@@ -340,8 +340,18 @@ class Effect(Resource):
         self.version += 1
 
     def set(self, values: Mapping[str, Any]) -> None:
+        """Several uniforms (or block members) at once: fx[name] = value for each."""
         for k, v in values.items():
             self[k] = v
+
+    def unset(self, name: str) -> None:
+        """Forget the value given for `name`: a draw needs it set again (or filled by a
+        convention). The GL uniform keeps its bits until then; a no-op for a name never set."""
+        if self.values.pop(name, None) is not None or name in self._overlay:
+            self._overlay.pop(name, None)
+            self.keys_version += 1
+            self._epoch += 1
+            self.version += 1
 
     def _setter(self, name: str) -> Callable[[Any], None] | None:
         info = self.uniforms.get(name)

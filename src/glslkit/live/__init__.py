@@ -3,6 +3,6 @@
 Both draw through one `LiveSession`: the effect or pipeline file reloaded on every save, the
 last good program kept, with the viewer's uniforms, camera, wireframe and clock."""
 
-from ._session import Frame, LiveSession, View
+from ._session import Frame, LiveOptions, LiveSession, View
 
-__all__ = ["Frame", "LiveSession", "View"]
+__all__ = ["Frame", "LiveOptions", "LiveSession", "View"]

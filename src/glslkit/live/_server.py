@@ -13,7 +13,6 @@ itself may come from anywhere); a command must be a same-origin JSON POST.
 
 from __future__ import annotations
 
-import argparse
 import io
 import ipaddress
 import json
@@ -21,13 +20,18 @@ import queue
 import sys
 import threading
 import time
+from collections.abc import Callable
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
-from typing import Any
+from typing import TYPE_CHECKING, Any
 from urllib.parse import parse_qs, unquote, urlsplit
 
 from ..errors import UsageError
+from ._session import LiveOptions
+
+if TYPE_CHECKING:
+    from ..scene import Job
 
 _STATIC = {
     "/": ("page.html", "text/html; charset=utf-8"),
@@ -295,17 +299,19 @@ def encode_png(image: Any) -> bytes:
     return buf.getvalue()
 
 
-def serve(args: argparse.Namespace) -> int:
-    from ..cli._build import context
+def serve(job: Job, options: LiveOptions, *, on_note: Callable[[str], None] | None = None) -> int:
+    """Serve the live page of `job` until Ctrl-C or `options.duration`; the exit code."""
+    from ..gpu import Context
     from ._session import LiveSession
 
-    host, port = bind_address(args.serve, args.allow_remote)
+    assert options.serve is not None
+    host, port = bind_address(options.serve, options.allow_remote)
     if not is_loopback(host):
         print(f"warning: serving on {host}: anyone who can reach it sees the frames and can "
               "change uniforms (no password)", file=sys.stderr)  # fmt: skip
-    deadline = time.monotonic() + args.duration if args.duration else None
-    with context(args) as gpu:
-        session = LiveSession(gpu, args)
+    deadline = time.monotonic() + options.duration if options.duration else None
+    with Context(device=job.device) as gpu:
+        session = LiveSession(gpu, job, on_note=on_note)
         session.poll()  # the first load: a usage error ends here, a shader error is shown
         hub = Hub()
         _publish(session, hub)
@@ -314,16 +320,16 @@ def serve(args: argparse.Namespace) -> int:
         except OSError as exc:
             session.close()
             raise UsageError(
-                f"--serve {args.serve}: cannot listen there ({exc.strerror or exc})"
+                f"--serve {options.serve}: cannot listen there ({exc.strerror or exc})"
             ) from None
         shown = host if ":" not in host else f"[{host}]"
         url = f"http://{shown}:{server.server_address[1]}/"
-        print(f"serving {url}  ({' '.join(args.effect)}, {gpu.caps.renderer}); Ctrl-C to stop",
+        print(f"serving {url}  ({job.effect.name}, {gpu.caps.renderer}); Ctrl-C to stop",
               flush=True)  # fmt: skip
         thread = threading.Thread(target=server.serve_forever, name="glslkit-serve", daemon=True)
         thread.start()
         try:
-            _loop(session, hub, args, deadline)
+            _loop(session, hub, options, deadline)
         except KeyboardInterrupt:
             pass
         finally:
@@ -334,10 +340,10 @@ def serve(args: argparse.Namespace) -> int:
     return 0
 
 
-def _loop(session: Any, hub: Hub, args: argparse.Namespace, deadline: float | None) -> None:
+def _loop(session: Any, hub: Hub, options: LiveOptions, deadline: float | None) -> None:
     published = session.version
     while deadline is None or time.monotonic() < deadline:
-        wait = 1.0 / args.fps if session.view.playing else args.interval
+        wait = 1.0 / session.job.draw.fps if session.view.playing else options.interval
         for command in hub.take(wait):
             session.apply(command)
         session.poll()

@@ -7,10 +7,10 @@ call `apply`, `poll` and `render` from that thread and read the results.
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,6 +19,7 @@ import numpy as np
 
 from ..errors import GlslkitError, UsageError
 from ..gpu import Context
+from ..scene import Job, Scene, orbit_camera
 from ._controls import Control, comment_of, control_for, starting_value
 
 # Convention roles the page drives itself (camera, clock, mouse) rather than with a control.
@@ -30,6 +31,19 @@ _DRIVEN = {
 }  # fmt: skip
 _CAMERA = {"projection", "view", "model", "modelview", "mvp", "viewprojection", "normal",
            "camera_position", "view_inverse", "modelview_inverse", "mvp_inverse"}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class LiveOptions:
+    """How a live view runs: seconds between looks at the files, when to stop (None: at
+    Ctrl-C), where to serve ("[HOST:]PORT") and whether a non-loopback address is allowed,
+    and the PNG a window's S key writes (None: a name per frame)."""
+
+    interval: float = 0.02
+    duration: float | None = None
+    serve: str | None = None
+    allow_remote: bool = False
+    save: str | None = None
 
 
 @dataclass
@@ -59,25 +73,11 @@ class View:
 
 
 def error_json(exc: BaseException) -> dict[str, Any]:
-    """A load or draw error for the page: the text as the terminal shows it, and each
-    diagnostic's file, line, column, message and source line."""
-    diags = getattr(exc, "diagnostics", None) or []
-    if diags:
-        text = str(exc)
-        items = [
-            {"path": d.path, "line": d.line, "column": d.column, "severity": d.severity,
-             "message": d.message, "source": d.source_line, "stage": d.stage}
-            for d in diags
-        ]  # fmt: skip
-    else:
-        text = exc.format() if hasattr(exc, "format") else str(exc)
-        items = [
-            {"path": getattr(exc, "path", None), "line": getattr(exc, "line", None),
-             "column": getattr(exc, "column", None), "severity": "error",
-             "message": getattr(exc, "message", None) or str(exc),
-             "source": getattr(exc, "source_line", None), "stage": None}
-        ]  # fmt: skip
-    return {"text": text, "diagnostics": items}
+    """A load or draw error for the page: GlslkitError.to_json(), or the same shape for an
+    error glslkit did not raise itself (a driver's OSError, a GL failure)."""
+    if isinstance(exc, GlslkitError):
+        return exc.to_json()
+    return GlslkitError(f"{type(exc).__name__}: {exc}").to_json()
 
 
 class _Program:
@@ -87,6 +87,7 @@ class _Program:
     controls: list[Control]
     files: list[str]
     camera_kind: str  # "orbit" | "mouse" | "none"
+    notes: list[str]
     printed: str | None = None  # with --debug: what printf wrote in the last frame
     defaulted: list[str]  # uniforms nobody gave a value, started from starting_value()
 
@@ -95,25 +96,19 @@ class _Program:
 
 
 class _EffectProgram(_Program):
-    def __init__(self, gpu: Context, args: argparse.Namespace, view: View):
-        from ..cli._build import apply_inputs, load, mesh_for
-        from ..cli._render import attachments
+    def __init__(self, gpu: Context, job: Job, view: View):
         from ..geometry._conventions import role_of
 
-        self.gpu, self.args = gpu, args
-        self.made: list[Any] = []
-        self.fx = load(gpu, args)
-        self.made.append(self.fx)
+        self.gpu, self.job = gpu, job
+        self.scene = scene = Scene(gpu, job)
         try:
-            self.mesh = mesh_for(args, self.fx)
-            self.made += apply_inputs(gpu, self.fx, args)
+            fx = self.effect = scene.effect
             for name, value in list(view.values.items()):  # the viewer's values outlive a reload
-                if name in self.fx.uniforms:
+                if name in fx.uniforms:
                     try:
-                        self.fx[name] = value
+                        fx[name] = value
                     except GlslkitError:
                         del view.values[name]
-            fx = self.fx
             roles = {
                 n: fx.bindings.get(n) or role_of(n, u.type.name) for n, u in fx.uniforms.items()
             }
@@ -125,6 +120,8 @@ class _EffectProgram(_Program):
             for name, info in fx.uniforms.items():
                 if roles.get(name) in _DRIVEN or info.array_length > 1 or info.type.is_matrix:
                     continue
+                if info.type.base in ("sampler", "image"):
+                    continue
                 value = view.values.get(name, fx[name])
                 c = control_for(name, info.type.name, info.type.base, info.type.components, value,
                                 comment_of(_declaration_line(fx, name)))  # fmt: skip
@@ -135,39 +132,17 @@ class _EffectProgram(_Program):
                     fx[name] = c.value if c.components > 1 or c.kind == "toggle" else c.value[0]
                     self.defaulted.append(name)
                 self.controls.append(c)
-            color = attachments(fx, args)
-            self.names = [c[0] if isinstance(c, tuple) else "color" for c in color]
-            self.target = gpu.target(args.size, color=color, depth=True, samples=args.samples)
-            self.made.append(self.target)
-            self.plans: dict[bool, Any] = {}
-            self.plan(view.wireframe)
+            scene.plan(view.wireframe)
         except BaseException:
             self.release()
             raise
-        self.outputs = list(self.names) + ([] if args.samples else ["depth"])
-        self.files = [*args.effect, *self.fx.source.paths]
-        self.base_camera = self._camera()
-
-    def plan(self, wireframe: bool) -> Any:
-        if wireframe not in self.plans:
-            a = self.args
-            self.plans[wireframe] = self.target.plan(self.fx, self.mesh, mode=a.mode,
-                                                     patch_vertices=a.patch_vertices,
-                                                     wireframe=wireframe, cull=a.cull)  # fmt: skip
-        return self.plans[wireframe]
-
-    def _camera(self) -> Any:
-        from ..cli._build import camera_for
-        from ..geometry import OrbitCamera
-
-        cam = camera_for(self.args, self.mesh)
-        if cam is None:
-            centre, radius = self.mesh.bounding_sphere()
-            cam = OrbitCamera.framing(centre, radius)
-        return cam
+        self.notes = list(scene.notes)
+        self.outputs = list(scene.names) + ([] if job.draw.samples else ["depth"])
+        self.files = [*job.effect.paths, *fx.source.paths]
+        self.base_camera = orbit_camera(job.camera, scene.mesh)
 
     def set(self, name: str, value: Any) -> None:
-        self.fx[name] = value
+        self.effect[name] = value
 
     def draw(
         self, view: View, frame: int, fps: float
@@ -176,40 +151,40 @@ class _EffectProgram(_Program):
 
         cam = dataclasses.replace(self.base_camera, azimuth=view.azimuth, elevation=view.elevation,
                                   distance=self.base_camera.distance * view.zoom)  # fmt: skip
-        self.target.clear(self.args.background)
-        stats = self.plan(view.wireframe).draw(
-            camera=cam, instances=self.args.instances, time=view.time, frame=frame, fps=fps,
-            mouse=view.mouse, stats=True,
-        )  # fmt: skip
+        result = self.scene.render(time=view.time, frame=frame, camera=cam,
+                                   wireframe=view.wireframe, mouse=view.mouse,
+                                   depth="depth" in self.outputs)  # fmt: skip
         images = {}
-        for i, name in enumerate(self.names):
-            img = to_uint8(self.target.read(i))
-            images[name] = opaque(_rgba(img)) if self.args.alpha == "opaque" else _rgba(img)
-        if "depth" in self.outputs:
-            d = self.target.read_depth()
-            images["depth"] = _rgba(to_uint8(d[..., None]))
+        keep = self.job.draw.alpha != "opaque"
+        for name, img in result.images.items():
+            rgba = _rgba(to_uint8(img))
+            images[name] = rgba if keep else opaque(rgba)
+        if result.depth is not None:
+            images["depth"] = _rgba(to_uint8(result.depth[..., None]))
         trusted = self.gpu.caps.timer_trustworthy
-        self.printed = self.fx.debug_records().text() if self.fx._debug is not None else None
+        self.printed = result.printed.text() if result.printed is not None else None
+        stats = result.stats
+        assert stats is not None
         return images, stats.primitives, (stats.gpu_ms if trusted else None)
 
     def release(self) -> None:
-        for obj in reversed(self.made):
-            obj.release()
-        self.made = []
+        self.scene.release()
 
 
 class _PipelineProgram(_Program):
-    def __init__(self, gpu: Context, args: argparse.Namespace, view: View):
+    def __init__(self, gpu: Context, job: Job, view: View):
         from ..pipeline import build, check_spec, load_pipeline
 
-        self.gpu, self.args = gpu, args
-        self.spec = spec = load_pipeline(args.effect[0])
+        self.gpu, self.job = gpu, job
+        self.spec = spec = load_pipeline(job.effect.files[0])
         check_spec(spec)
-        size = args.size if args.size != (512, 512) or spec.size is None else spec.size
-        self.pipe, self.made = build(gpu, spec, size=size, defines=dict(args.define),
-                                     include_path=args.include_path)  # fmt: skip
+        self.pipe, self.made = build(gpu, spec, size=job.draw.size or spec.size,
+                                     defines=dict(job.effect.defines),
+                                     include_path=list(job.effect.include_path),
+                                     camera_spec=job.camera)  # fmt: skip
         self.made.insert(0, self.pipe)
         self.defaulted = []
+        self.notes = []
         try:
             self.pipe.run(time=view.time, frame=0, uniforms=self._uniforms(view))
         except BaseException:
@@ -236,7 +211,7 @@ class _PipelineProgram(_Program):
                 role = fx.bindings.get(name) or role_of(name, info.type.name)
                 if name in seen or name in p.inputs or role in _DRIVEN or info.type.is_matrix:
                     continue
-                if info.array_length > 1:
+                if info.array_length > 1 or info.type.base in ("sampler", "image"):
                     continue
                 seen.add(name)
                 value = view.values.get(name, p.uniforms.get(name, fx[name]))
@@ -246,7 +221,7 @@ class _PipelineProgram(_Program):
                     self.controls.append(c)
 
     def _uniforms(self, view: View) -> dict[str, Any]:
-        return {**dict(self.args.set), **view.values}
+        return {**dict(self.job.inputs.values), **view.values}
 
     def set(self, name: str, value: Any) -> None:
         if not any(name in p.effect.uniforms for p in self.pipe.passes):
@@ -316,13 +291,16 @@ def stamps(paths: list[Path]) -> dict[Path, int]:
 
 
 class LiveSession:
-    """The effect (or pipeline file) named by `args`, live."""
+    """The job's effect (or pipeline file), live: reloaded when a file changes (`poll`),
+    changed by viewers' commands (`apply`), drawn on demand (`render`). `on_note` receives
+    each note of a (re)load: the terminal prints it, a page could show it."""
 
-    def __init__(self, gpu: Context, args: argparse.Namespace):
-        self.gpu, self.args = gpu, args
-        self.is_pipeline = args.effect[0].lower().endswith(".toml")
-        az, el = args.orbit or (30.0, 20.0)
-        self.view = View(azimuth=az, elevation=el, wireframe=args.wireframe)
+    def __init__(self, gpu: Context, job: Job, *, on_note: Callable[[str], None] | None = None):
+        self.gpu, self.job = gpu, job
+        self.on_note = on_note
+        self.is_pipeline = job.effect.is_pipeline
+        az, el = job.camera.orbit or (30.0, 20.0)
+        self.view = View(azimuth=az, elevation=el, wireframe=job.draw.wireframe)
         self.program: _Program | None = None
         self.error: dict[str, Any] | None = None  # the last load error, over the last good frame
         self.message: str | None = None  # the last control error
@@ -333,11 +311,12 @@ class LiveSession:
         self.reloads = 0
         self._seen: dict[Path, int] = {}
         self._failed: set[Path] = set()
+        self._said: set[str] = set()
         self._clock = time.monotonic()
 
     # -- files
     def files(self) -> list[Path]:
-        names = [p.split("#", 1)[0] for p in self.args.effect]
+        names = list(self.job.effect.paths)
         if self.program is not None:
             names += self.program.files
         return list(dict.fromkeys(Path(n) for n in [*names, *map(str, self._failed)]))
@@ -358,20 +337,24 @@ class LiveSession:
         kind = _PipelineProgram if self.is_pipeline else _EffectProgram
         stamp = time.strftime("%H:%M:%S")
         try:
-            program = kind(self.gpu, self.args, self.view)
+            program = kind(self.gpu, self.job, self.view)
         except (GlslkitError, OSError) as exc:
             if isinstance(exc, UsageError) and self.program is None and self.reloads == 0:
                 raise
             self.error = error_json(exc)
-            paths = [getattr(exc, "path", None)] + [
-                d.path for d in getattr(exc, "diagnostics", None) or []
-            ]
+            paths = [d["path"] for d in self.error["diagnostics"]]
             self._failed = {Path(p) for p in paths if p and Path(p).exists()}
-            print(f"[{stamp}] {self.error['text']}\n[{stamp}] kept the last good program",
-                  file=sys.stderr, flush=True)  # fmt: skip
+            kept = ("kept the last good program" if self.program is not None
+                    else "nothing good has loaded yet; waiting for the next save")  # fmt: skip
+            print(f"[{stamp}] {self.error['text']}\n[{stamp}] {kept}", file=sys.stderr,
+                  flush=True)  # fmt: skip
             self.version += 1
             return
         self._failed = set()
+        for text in program.notes:  # each note once a session, not on every save
+            if self.on_note is not None and text not in self._said:
+                self.on_note(text)
+            self._said.add(text)
         if self.program is not None:
             self.program.release()
         self.program = program
@@ -407,7 +390,7 @@ class LiveSession:
                 v.time = max(0.0, float(command["value"]))
                 self._clock = time.monotonic() - v.time
             elif op == "reset":
-                az, el = self.args.orbit or (30.0, 20.0)
+                az, el = self.job.camera.orbit or (30.0, 20.0)
                 v.azimuth, v.elevation, v.zoom = az, el, 1.0
             else:
                 raise UsageError(f"unknown command {op!r}")
@@ -423,11 +406,11 @@ class LiveSession:
             self.dirty = False
             return None
         v = self.view
-        fps = self.args.fps
+        fps = self.job.draw.fps
         if v.playing:
             v.time = time.monotonic() - self._clock
-            if self.args.frames > 1:
-                period = self.args.frames / fps
+            if self.job.draw.frames > 1:
+                period = self.job.draw.frames / fps
                 v.time %= period
         frame = int(v.time * fps)
         t0 = time.perf_counter()
@@ -449,7 +432,7 @@ class LiveSession:
         """Everything a viewer shows, as JSON-ready values."""
         p, f, v = self.program, self.frame, self.view
         return {
-            "effect": " ".join(self.args.effect),
+            "effect": " ".join(self.job.effect.files),
             "renderer": self.gpu.caps.renderer,
             "version": self.version,
             "frame": None if f is None else {

@@ -10,18 +10,22 @@ Keys:  Tab / Shift-Tab pick a uniform, Up/Down (or ] and [) change it, W wirefra
 
 from __future__ import annotations
 
-import argparse
 import ctypes
 import math
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import DriverError
+from ._session import LiveOptions
+
+if TYPE_CHECKING:
+    from ..scene import Job
 
 KEYS_HELP = ("Tab/Shift-Tab pick a uniform, Up/Down change it, W wireframe, Space play, "
              "R reset view, O next output, S save PNG, Q quit")  # fmt: skip
@@ -130,15 +134,16 @@ def _glfw() -> Any:
 class LiveWindow:
     """A glfw window showing a LiveSession; `step()` handles events and redraws once."""
 
-    def __init__(self, gpu: Any, args: argparse.Namespace):
+    def __init__(self, gpu: Any, job: Job, options: LiveOptions | None = None,
+                 on_note: Callable[[str], None] | None = None):  # fmt: skip
         from ..gpu import Context
         from ._session import LiveSession
 
         self.glfw = glfw = _glfw()
-        self.gpu, self.args = gpu, args
-        self.session = LiveSession(gpu, args)
+        self.gpu, self.job, self.options = gpu, job, options or LiveOptions()
+        self.session = LiveSession(gpu, job, on_note=on_note)
         self.session.poll()
-        w, h = args.size
+        w, h = job.draw.pixels
         glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, 3)
         glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, 3)
         glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
@@ -224,7 +229,7 @@ class LiveWindow:
 
     def _pixel(self, x: float, y: float) -> tuple[float, float]:
         w, h = self.glfw.get_window_size(self.window)
-        fw, fh = self.args.size
+        fw, fh = self.job.draw.pixels
         return x * fw / max(w, 1), (h - y) * fh / max(h, 1)
 
     def _button(self, win: Any, button: int, action: int, mods: int) -> None:
@@ -307,7 +312,7 @@ class LiveWindow:
 
     def title(self) -> str:
         s = self.session
-        parts = ["glslkit", " ".join(self.args.effect)]
+        parts = ["glslkit", self.job.effect.name]
         controls = self._controls()
         if controls:
             c = controls[self.selected % len(controls)]
@@ -343,7 +348,7 @@ class LiveWindow:
         if s.frame is None or s.program is None:
             return None
         name = s.program.outputs[self.output % len(s.program.outputs)]
-        path = Path(self.args.output or f"glslkit-{name}-{s.frame.id}.png")
+        path = Path(self.options.save or f"glslkit-{name}-{s.frame.id}.png")
         save_png(s.frame.images[name], path)
         print(f"wrote {path} ({name}, frame {s.frame.id})", flush=True)
         return path
@@ -368,17 +373,18 @@ def _short(v: Any) -> str:
     return str(v)
 
 
-def window(args: argparse.Namespace) -> int:
-    from ..cli._build import context
+def window(job: Job, options: LiveOptions, *, on_note: Callable[[str], None] | None = None) -> int:
+    """Show `job` live in a window until it is closed, Ctrl-C or `options.duration`."""
+    from ..gpu import Context
 
     _glfw()  # no display: exit 3 before any GL work
-    deadline = time.monotonic() + args.duration if args.duration else None
-    with context(args) as gpu:
-        win = LiveWindow(gpu, args)
-        print(f"window: {' '.join(args.effect)} ({gpu.caps.renderer}); {KEYS_HELP}", flush=True)
+    deadline = time.monotonic() + options.duration if options.duration else None
+    with Context(device=job.device) as gpu:
+        win = LiveWindow(gpu, job, options, on_note)
+        print(f"window: {job.effect.name} ({gpu.caps.renderer}); {KEYS_HELP}", flush=True)
         try:
             while deadline is None or time.monotonic() < deadline:
-                if not win.step(timeout=args.interval):
+                if not win.step(timeout=options.interval):
                     break
         except KeyboardInterrupt:
             pass

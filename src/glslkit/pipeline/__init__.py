@@ -1,12 +1,12 @@
 """Renders on top of gpu/: one-call single passes, and multi-pass pipelines (files in TOML)."""
 
+from ..scene._draw import RenderResult, RenderSpec, attachments_for, render, render_all
 from ._build import build, check_spec
 from ._file import PipelineSpec, load_pipeline
 from ._passes import Pass, Pipeline, parse_ref
-from ._single import Frame, RenderSpec, attachments_for, render, render_all
 
 __all__ = [
-    "Frame",
+    "RenderResult",
     "Pass",
     "Pipeline",
     "PipelineSpec",

@@ -3,13 +3,15 @@ textures made (and released together if any step fails)."""
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import GlslkitError, InputError
+from ..errors import GlslkitError, InputError, ShaderError
 from ..geometry import OrbitCamera
 from ..gpu import FORMATS
+from ..scene import CameraSpec
 from ._file import PipelineSpec, line_of
 from ._passes import _SCALES, Pass, Pipeline, parse_ref
 
@@ -86,8 +88,10 @@ def check_spec(spec: PipelineSpec) -> None:
 
 def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = None,
           camera: OrbitCamera | None = None, defines: dict[str, str | None] | None = None,
-          include_path: list[str] | None = None) -> tuple[Pipeline, list[Any]]:  # fmt: skip
-    """The Pipeline and the objects made for it (effects, textures), to release after."""
+          include_path: list[str] | None = None,
+          camera_spec: CameraSpec | None = None) -> tuple[Pipeline, list[Any]]:  # fmt: skip
+    """The Pipeline and the objects made for it (effects, textures), to release after.
+    `camera_spec` (the --orbit/--radius/--up flags) overrides the file's [camera] where given."""
 
     check_spec(spec)
     made: list[Any] = []
@@ -99,7 +103,7 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                 fx = gpu.effect(p.effect if len(p.effect) > 1 else p.effect[0], defines={**p.defines, **(defines or {})},
                                 include_path=[*spec.include_path, *(include_path or [])])  # fmt: skip
             except GlslkitError as exc:
-                if hasattr(exc, "diagnostics"):
+                if isinstance(exc, ShaderError) or exc.exit_code == 2:
                     raise
                 raise InputError(
                     f"pass {p.name!r}: {exc}",
@@ -133,7 +137,7 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
             pipe.validate()
         except InputError as exc:
             raise InputError(exc.message, path=str(spec.path)) from None
-        pipe.camera = camera or _camera(spec, pipe)
+        pipe.camera = camera or _camera(spec, pipe, camera_spec or CameraSpec())
         return pipe, made
     except BaseException:
         for obj in reversed(made):
@@ -177,13 +181,32 @@ def _scene() -> Any:
 SCENES = {"ssao-scene": _scene}
 
 
-def _camera(spec: PipelineSpec, pipe: Pipeline) -> OrbitCamera:
+_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0),
+         "-x": (-1.0, 0.0, 0.0), "-y": (0.0, -1.0, 0.0), "-z": (0.0, 0.0, -1.0)}  # fmt: skip
+
+
+def up_axis(value: Any) -> tuple[float, float, float] | None:
+    """'y', '-z' ... or [X, Y, Z] (not all zero) as a vector; None when it is neither."""
+    if isinstance(value, str):
+        return _AXES.get(value.strip().lower())
+    if (
+        isinstance(value, list)
+        and len(value) == 3
+        and all(isinstance(v, int | float) for v in value)
+    ):
+        v = tuple(float(c) for c in value)
+        return v if any(v) and all(map(math.isfinite, v)) else None  # type: ignore[return-value]
+    return None
+
+
+def _camera(spec: PipelineSpec, pipe: Pipeline, flags: CameraSpec) -> OrbitCamera:
     cam = spec.camera
     mesh = next((p.mesh for p in pipe.passes if p.mesh is not None), None)
     centre, radius = mesh.bounding_sphere() if mesh is not None else ((0.0, 0.0, 0.0), 1.0)
-    az, el = cam.get("orbit", (30.0, 20.0))
-    up = {"x": (1, 0, 0), "y": (0, 1, 0), "z": (0, 0, 1)}.get(str(cam.get("up", "y")), (0, 1, 0))
+    az, el = flags.orbit or cam.get("orbit", (30.0, 20.0))
+    up = flags.up or up_axis(cam.get("up", "y")) or (0.0, 1.0, 0.0)
     target = cam.get("target")
-    return OrbitCamera.framing(target if target is not None else centre, float(cam.get("frame", radius)),
-                               azimuth=float(az), elevation=float(el), up=tuple(float(v) for v in up),
+    return OrbitCamera.framing(target if target is not None else centre,
+                               float(flags.radius or cam.get("frame", radius)),
+                               azimuth=float(az), elevation=float(el), up=up,
                                fov_y=float(cam.get("fov", 45.0)))  # fmt: skip

@@ -113,7 +113,7 @@ class Pipeline:
         """The pass's outputs: as given, or every fragment output it declares (float formats)."""
         if p.outputs:
             return dict(p.outputs)
-        from ._single import attachments_for
+        from ..scene._draw import attachments_for
 
         return dict(attachments_for(p.effect))
 

@@ -1,4 +1,5 @@
-"""One-call rendering on top of gpu/: effect + mesh + uniforms -> image and draw stats."""
+"""One-call rendering of an effect already made: effect + mesh + RenderSpec -> image and counts
+(the demos and tests draw this way; a Scene does the same from a Job)."""
 
 from __future__ import annotations
 
@@ -50,8 +51,8 @@ def render(
 
 
 @dataclass
-class Frame:
-    """Everything one render produced: each attachment, the depth buffer, the draw's stats."""
+class RenderResult:
+    """Everything render_all() produced: each attachment, the depth buffer, the draw's stats."""
 
     color: list[np.ndarray]
     depth: np.ndarray | None  # None for a multisampled render
@@ -60,12 +61,12 @@ class Frame:
 
 def render_all(
     gpu: Context, effect: Effect, mesh: Mesh, spec: RenderSpec = RenderSpec(), *, depth: bool = True
-) -> Frame:
+) -> RenderResult:
     """Like render(), keeping every attachment and (unless multisampled or not asked) the depth."""
     with gpu.target(spec.size, color=spec.color, depth=True, samples=spec.samples) as target:
         stats = _draw(target, effect, mesh, spec)
         z = target.read_depth() if depth and not spec.samples else None
-        return Frame([target.read(i) for i in range(len(spec.color))], z, stats)
+        return RenderResult([target.read(i) for i in range(len(spec.color))], z, stats)
 
 
 def attachments_for(effect: Effect) -> list[tuple[str, str]]:

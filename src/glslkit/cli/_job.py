@@ -1,0 +1,101 @@
+"""Flags -> a Job: the only code below argparse that reads draw flags, and the one place that
+refuses a flag the input cannot honour (a pipeline file names its own meshes and textures)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from ..errors import UsageError
+from ..scene import CameraSpec, DebugSpec, DrawSpec, EffectRef, Inputs, Job
+
+# Flags a pipeline file cannot take (its passes name their meshes, textures and states), with
+# what to do instead. Every other job flag is honoured for pipelines.
+PIPELINE_REFUSES = {
+    "mesh": 'each [[pass]] names its mesh (mesh = "teapot")',
+    "mode": "a pass's mode comes from its effect and mesh",
+    "patch_vertices": "a pass's patch size comes from its effect (layout(vertices = N))",
+    "instances": "set instances = N in the [[pass]]",
+    "attr": "a pass's vertex inputs come from its mesh",
+    "bind": "a pass's uniforms are filled by their names",
+    "texture": 'name textures in a pass\'s inputs = { sampler = "file.png" }',
+    "channel": 'name textures in a pass\'s inputs = { iChannel0 = "file.png" }',
+    "buffer": "storage buffers are not part of pipeline files yet",
+    "image": "a compute pass writes its outputs as images",
+    "wireframe": "pipeline passes draw filled",
+    "cull": "set cull = true in the [[pass]]",
+    "samples": "pipeline passes are single-sampled",
+    "background": "set clear = [R, G, B, A] in the [[pass]]",
+    "shadertoy": "a pass's effect is read as it is",
+    "stage": 'give a pass its stage files as a list: effect = ["a.vert", "a.frag"]',
+    "section": 'pick a section per pass: effect = "file.glsl#Variant"',
+    "outputs": "name what to write with --show PASS.OUTPUT=PATH",
+    "alpha": "a pipeline's -o is written opaque",
+    "debug": "debug a pass's effect on its own: glslkit debug PASS.glsl",
+    "probe": "debug a pass's effect on its own: glslkit debug PASS.glsl",
+    "workers": "a pipeline renders in one process",
+    "cluster": "a pipeline renders in one process",
+    "sweep": "a pipeline renders in one process; sweep a pass's effect on its own",
+    "sweep_list": "a pipeline renders in one process; sweep a pass's effect on its own",
+    "stats": "pipeline passes are timed with glslkit bench",
+}
+EFFECT_REFUSES = {"show": "--show PASS.OUTPUT is for pipeline files; use --out NAME=PATH"}
+
+
+def flag_name(dest: str) -> str:
+    return "--" + dest.replace("_", "-")
+
+
+def given(args: argparse.Namespace) -> frozenset[str]:
+    """The flags given on the command line (set by cli.main; empty when called otherwise)."""
+    return getattr(args, "given", frozenset())
+
+
+def refuse(args: argparse.Namespace, refused: dict[str, str], why: str) -> None:
+    """UsageError for the first given flag in `refused`, with the reason and what to do."""
+    for dest in given(args):
+        if dest in refused:
+            raise UsageError(f"{flag_name(dest)}: {why}; {refused[dest]}")
+
+
+def effect_ref(args: argparse.Namespace, paths: list[str] | None = None) -> EffectRef:
+    """The effect the flags name (-D, -I, --stage, --section, --shadertoy)."""
+    files = tuple(paths if paths is not None else args.effect)
+    return EffectRef(files, defines=tuple(getattr(args, "define", ()) or ()),
+                     include_path=tuple(getattr(args, "include_path", ()) or ()),
+                     stages=tuple(getattr(args, "stage", ()) or ()),
+                     sections=tuple(getattr(args, "section", ()) or ()),
+                     shadertoy=bool(getattr(args, "shadertoy", False)))  # fmt: skip
+
+
+def job_from_args(args: argparse.Namespace, paths: list[str] | None = None) -> Job:
+    """The Job the flags describe; a verb that lacks a flag gets its default."""
+    ref = effect_ref(args, paths)
+    if ref.is_pipeline:
+        refuse(args, PIPELINE_REFUSES, f"{ref.files[0]} is a pipeline file")
+    else:
+        refuse(args, EFFECT_REFUSES, f"{ref.files[0]} is not a pipeline file")
+
+    def get(name: str, default: Any = None) -> Any:
+        value = getattr(args, name, default)
+        return default if value is None else value
+
+    textures = [*get("texture", []), *((f"iChannel{n}", p) for n, p in get("channel", []))]
+    inputs = Inputs(values=tuple(get("set", [])), bind=tuple(get("bind", [])),
+                    textures=tuple(textures), buffers=tuple(get("buffer", [])),
+                    attributes=tuple(get("attr", [])), images=tuple(get("image", [])))  # fmt: skip
+    camera = CameraSpec(get("orbit"), get("radius"), get("up"))
+    size = get("size")
+    draw = DrawSpec(size=tuple(size) if size else None, mode=get("mode"),  # type: ignore[arg-type]
+                    patch_vertices=get("patch_vertices"), instances=get("instances", 1),
+                    wireframe=bool(get("wireframe", False)), cull=bool(get("cull", False)),
+                    background=tuple(get("background", (0.0, 0.0, 0.0, 1.0))),  # type: ignore[arg-type]
+                    samples=get("samples", 0), alpha=get("alpha", "opaque"),
+                    frames=get("frames", 1), fps=get("fps", 30.0))  # fmt: skip
+    probes = tuple(get("probe", []))
+    debug = DebugSpec(enabled=bool(get("debug", False)) or bool(probes), probes=probes,
+                      pixel=get("pixel"), vertex=get("vertex"), patch=get("patch"),
+                      invocation=get("invocation"), cap=get("cap", 1000))  # fmt: skip
+    return Job(ref, mesh=get("mesh"), inputs=inputs, camera=camera, draw=draw, debug=debug,
+               output=get("output"), outputs=tuple(get("outputs", [])),
+               device=get("device"))  # fmt: skip

@@ -1,0 +1,291 @@
+"""A job: a frozen, picklable description of one render, the same for every front end.
+
+The CLI turns flags into a Job in one place (`cli/_job.py`), Python callers build one with
+`Job.make(effect, **options)` (option names as the flags, `set={"innerTess": 4}`), and batch
+workers, the live session, the window and pipeline passes run jobs. Nothing here touches GL.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+from ..errors import GlslkitError, UsageError
+
+Pairs = tuple[tuple[str, Any], ...]
+Alpha = Literal["opaque", "keep"]
+DEFAULT_SIZE = (512, 512)
+
+
+def _pairs(
+    value: Mapping[str, Any] | Sequence[Sequence[Any]] | None,
+) -> tuple[tuple[Any, ...], ...]:
+    if value is None:
+        return ()
+    if isinstance(value, Mapping):
+        return tuple(value.items())
+    return tuple(tuple(v) for v in value)
+
+
+def _base(path: str) -> str:
+    """A path without its '#Variant' section pick (kept when the file name has a '#')."""
+    if "#" in path and not Path(path).exists():
+        return path.split("#", 1)[0]
+    return path
+
+
+@dataclass(frozen=True)
+class EffectRef:
+    """Which effect and how its source is assembled: the files (one effect file, one file per
+    stage, or one pipeline .toml), -D macros, -I folders, --stage and --section picks, and
+    whether a lone fragment file is Shadertoy code."""
+
+    files: tuple[str, ...]
+    defines: tuple[tuple[str, str | None], ...] = ()
+    include_path: tuple[str, ...] = ()
+    stages: tuple[tuple[str, str], ...] = ()  # file -> stage word (vert, frag, ...)
+    sections: tuple[tuple[str, str], ...] = ()  # stage -> section name
+    shadertoy: bool = False
+
+    @property
+    def is_pipeline(self) -> bool:
+        """True for a pipeline file (.toml): its passes name their own effects."""
+        return bool(self.files) and self.files[0].lower().endswith(".toml")
+
+    @property
+    def paths(self) -> list[str]:
+        """The files as they are on disk (a '#Variant' suffix removed)."""
+        return [_base(f) for f in self.files]
+
+    @property
+    def name(self) -> str:
+        """What messages call the effect: its file names."""
+        return " + ".join(self.files)
+
+    def target(self) -> str | list[str]:
+        """What `load_effect` / `Context.effect` take: one path, or the stage files."""
+        return list(self.files) if len(self.files) > 1 else self.files[0]
+
+    def options(self) -> dict[str, Any]:
+        """The source options for `Context.effect` / `source.load_effect`."""
+        stages = dict(self.stages)
+        if self.shadertoy and len(self.files) == 1:
+            stages.setdefault(self.files[0], "fragment")
+        return {"defines": dict(self.defines), "include_path": list(self.include_path),
+                "stages": stages or None, "sections": dict(self.sections) or None}  # fmt: skip
+
+    def require(self) -> None:
+        """UsageError (exit 2) for a file that does not exist."""
+        require_files(self.files)
+
+    def source(self) -> Any:
+        """The stages as glslkit assembles them for the driver (printf calls removed), without
+        compiling: for other compilers (glslang). EffectError on a bad file."""
+        from ..source import load_effect
+        from ..source._printf import strip
+
+        self.require()
+        return strip(load_effect(self.target(), **self.options()))
+
+    def included(self) -> list[str]:
+        """Every file the effect reads (its own files, then its includes); [] where the source
+        cannot be assembled (the error is reported where the effect is loaded)."""
+        if self.is_pipeline:
+            return self.paths
+        from ..source import load_effect
+
+        try:
+            src = load_effect(self.target(), **self.options())
+        except (GlslkitError, OSError):
+            return self.paths
+        return [*self.paths, *src.paths]
+
+
+@dataclass(frozen=True)
+class Inputs:
+    """Values for the effect: uniforms and block members (`values`, in the order given),
+    convention roles (`bind`), sampler files (`textures`, Shadertoy channels as iChannelN),
+    storage buffers (a .npy file or a byte count), extra vertex attributes (.npy, divisor)
+    and image uniforms backed by new textures (WxH, format)."""
+
+    values: Pairs = ()
+    bind: tuple[tuple[str, str], ...] = ()
+    textures: tuple[tuple[str, str], ...] = ()
+    buffers: tuple[tuple[str, str], ...] = ()
+    attributes: tuple[tuple[str, str, int], ...] = ()
+    images: tuple[tuple[str, tuple[int, int], str], ...] = ()
+
+    def files(self) -> list[str]:
+        """Every file these inputs read."""
+        out = [p for _, p in self.textures] + [p for _, p, _ in self.attributes]
+        out += [s for _, s in self.buffers if not s.strip().isdigit()]
+        return out
+
+
+@dataclass(frozen=True)
+class CameraSpec:
+    """The orbit camera: azimuth/elevation in degrees, the radius to frame around the mesh's
+    centre (default: the mesh's bounding sphere), and the world's up axis (default +Y)."""
+
+    orbit: tuple[float, float] | None = None
+    radius: float | None = None
+    up: tuple[float, float, float] | None = None
+
+    @property
+    def given(self) -> bool:
+        return self.orbit is not None or self.radius is not None or self.up is not None
+
+
+@dataclass(frozen=True)
+class DrawSpec:
+    """How the draw is made: the target size in pixels (None: 512x512, or a pipeline file's own),
+    mode, patch size, instances, state, clear colour, MSAA samples, PNG alpha, and the clock of
+    an animation (frames at fps)."""
+
+    size: tuple[int, int] | None = None
+    mode: str | None = None
+    patch_vertices: int | None = None
+    instances: int = 1
+    wireframe: bool = False
+    cull: bool = False
+    background: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    samples: int = 0
+    alpha: Alpha = "opaque"
+    frames: int = 1
+    fps: float = 30.0
+
+    @property
+    def pixels(self) -> tuple[int, int]:
+        """The size, or the default 512x512."""
+        return self.size or DEFAULT_SIZE
+
+
+@dataclass(frozen=True)
+class DebugSpec:
+    """printf and probes: on or off, "FILE:LINE:EXPR" probes, which invocation prints (a pixel
+    from the bottom-left, gl_VertexID, gl_PrimitiveID, a compute invocation), the record cap."""
+
+    enabled: bool = False
+    probes: tuple[str, ...] = ()
+    pixel: tuple[int, int] | None = None
+    vertex: int | None = None
+    patch: int | None = None
+    invocation: tuple[int, int, int] | None = None
+    cap: int = 1000
+
+    @property
+    def active(self) -> bool:
+        return self.enabled or bool(self.probes)
+
+
+@dataclass(frozen=True)
+class Job:
+    """One render: the effect, the mesh (a built-in name, a mesh file, or None for one that
+    suits the effect), its inputs, the camera, the draw, printf debugging, the outputs wanted
+    (fragment output name or "depth" -> path; `output` is the main picture), and the device."""
+
+    effect: EffectRef
+    mesh: str | None = None
+    inputs: Inputs = field(default_factory=Inputs)
+    camera: CameraSpec = field(default_factory=CameraSpec)
+    draw: DrawSpec = field(default_factory=DrawSpec)
+    debug: DebugSpec = field(default_factory=DebugSpec)
+    output: str | None = None
+    outputs: tuple[tuple[str, str], ...] = ()
+    device: str | None = None
+
+    def files(self) -> list[str]:
+        """Every file the job reads: effects and their includes, textures, buffers, attribute
+        arrays, a mesh file; each once, as given."""
+        out = [*self.effect.included(), *self.inputs.files()]
+        if self.mesh and Path(self.mesh).suffix:
+            out.append(self.mesh)
+        return list(dict.fromkeys(out))
+
+    def require_files(self) -> None:
+        """UsageError (exit 2) naming the first file of the job that does not exist."""
+        require_files([*self.effect.files, *self.inputs.files()])
+
+    def replace(self, **changes: Any) -> Job:
+        """A copy with top-level fields changed (dataclasses.replace)."""
+        return dataclasses.replace(self, **changes)
+
+    def with_draw(self, **changes: Any) -> Job:
+        """A copy with DrawSpec fields changed."""
+        return dataclasses.replace(self, draw=dataclasses.replace(self.draw, **changes))
+
+    @classmethod
+    def make(cls, effect: str | os.PathLike | Sequence[str | os.PathLike], **options: Any) -> Job:
+        """A job from Python, with the CLI's option names and defaults: mesh="quad",
+        size=(256, 256) or 256, set={"innerTess": 4}, texture={"tex": "a.png"},
+        channel={0: "noise.png"}, wireframe=True, orbit=(30, 20), define={"N": "4"}, ...
+        UsageError for an unknown option (the message lists them)."""
+        files = ((os.fspath(effect),) if isinstance(effect, str | os.PathLike)
+                 else tuple(os.fspath(e) for e in effect))  # fmt: skip
+        sections: dict[str, dict[str, Any]] = {"effect": {}, "inputs": {}, "camera": {},
+                                               "draw": {}, "debug": {}, "job": {}}  # fmt: skip
+        textures: list[tuple[str, str]] = []
+        for key, value in options.items():
+            key = key.replace("-", "_")
+            where = _OPTION.get(key)
+            if where is None:
+                raise UsageError(
+                    f"no render option {key!r} (options: {', '.join(sorted(_OPTION))})"
+                )
+            section, name = where
+            if key == "size" and isinstance(value, int):
+                value = (value, value)
+            if key in ("texture", "channel"):
+                pairs = _pairs(value)
+                textures += [
+                    (f"iChannel{n}" if key == "channel" else str(n), os.fspath(p)) for n, p in pairs
+                ]
+                continue
+            if key in _PAIRED:
+                value = _pairs(value)
+            if key in ("include_path", "probe"):
+                value = tuple(os.fspath(v) for v in value)
+            sections[section][name] = value
+        if textures:
+            sections["inputs"]["textures"] = tuple(textures)
+        return cls(
+            EffectRef(files, **sections["effect"]),
+            inputs=Inputs(**sections["inputs"]),
+            camera=CameraSpec(**sections["camera"]),
+            draw=DrawSpec(**sections["draw"]),
+            debug=DebugSpec(**sections["debug"]),
+            **sections["job"],
+        )
+
+
+# option (flag) name -> (part of the job, field)
+_OPTION: dict[str, tuple[str, str]] = {
+    "define": ("effect", "defines"), "include_path": ("effect", "include_path"),
+    "stage": ("effect", "stages"), "section": ("effect", "sections"),
+    "shadertoy": ("effect", "shadertoy"),
+    "set": ("inputs", "values"), "bind": ("inputs", "bind"), "texture": ("inputs", "textures"),
+    "channel": ("inputs", "textures"), "buffer": ("inputs", "buffers"),
+    "attr": ("inputs", "attributes"), "image": ("inputs", "images"),
+    "orbit": ("camera", "orbit"), "radius": ("camera", "radius"), "up": ("camera", "up"),
+    "size": ("draw", "size"), "mode": ("draw", "mode"), "patch_vertices": ("draw", "patch_vertices"),
+    "instances": ("draw", "instances"), "wireframe": ("draw", "wireframe"), "cull": ("draw", "cull"),
+    "background": ("draw", "background"), "samples": ("draw", "samples"), "alpha": ("draw", "alpha"),
+    "frames": ("draw", "frames"), "fps": ("draw", "fps"),
+    "debug": ("debug", "enabled"), "probe": ("debug", "probes"), "pixel": ("debug", "pixel"),
+    "vertex": ("debug", "vertex"), "patch": ("debug", "patch"), "invocation": ("debug", "invocation"),
+    "cap": ("debug", "cap"),
+    "mesh": ("job", "mesh"), "output": ("job", "output"), "outputs": ("job", "outputs"),
+    "device": ("job", "device"),
+}  # fmt: skip
+_PAIRED = {"define", "stage", "section", "set", "bind", "buffer", "attr", "image", "outputs"}
+
+
+def require_files(paths: Sequence[str]) -> None:
+    """UsageError (exit 2) naming the first path that does not exist ('#Variant' ignored)."""
+    for p in paths:
+        if not Path(_base(p)).exists():
+            raise UsageError(f"no such file: {p}")

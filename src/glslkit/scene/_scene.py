@@ -1,0 +1,409 @@
+"""The Scene: what a Job needs on one context (effect, mesh, inputs, target, draw plans),
+made once and owned together, and the frames it renders.
+
+    with gk.Context() as gpu, Scene(gpu, Job.make("examples/icosphere.glsl",
+                                              set={"innerTess": 4, "outerTess": 4})) as scene:
+        frame = scene.render()
+        frame.color            # (H, W, 4) uint8, top row first
+
+Everything a render says (notes on conventions, meshes, unsaved outputs) is collected in
+`scene.notes` and returned with each frame; nothing here prints.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import re
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .. import geometry
+from ..errors import InputError, UsageError
+from ._job import CameraSpec, Inputs, Job, require_files
+
+if TYPE_CHECKING:
+    from ..gpu import Context, DrawStats, Effect, Target
+
+FLAG_OF = {"values": "--set", "textures": "--texture", "buffers": "--buffer", "images": "--image"}
+
+
+@dataclass
+class Frame:
+    """What one render produced: every colour attachment by fragment output name ((H, W, C)
+    as the attachment's format reads, top row first), the depth buffer ((H, W) in 0..1, when
+    asked), the draw's counts, what printf wrote (with --debug), and the scene's notes."""
+
+    images: dict[str, np.ndarray]
+    depth: np.ndarray | None
+    stats: DrawStats | None
+    printed: Any = None
+    notes: tuple[str, ...] = ()
+
+    @property
+    def color(self) -> np.ndarray:
+        """The first attachment: what -o writes."""
+        return next(iter(self.images.values()))
+
+
+def load_effect(gpu: Context, job: Job, notes: list[str], **overrides: Any) -> Effect:
+    """The job's effect compiled, printf selection and --bind roles applied; its source notes
+    appended to `notes`. `overrides` go to Context.effect (overdraw=True, debug=False)."""
+    ref, dbg = job.effect, job.debug
+    if ref.is_pipeline:
+        raise UsageError(f"{ref.files[0]} is a pipeline file; this takes an effect")
+    ref.require()
+    options = ref.options() | {"debug": dbg.active, "probes": dbg.probes, "debug_cap": dbg.cap}
+    options |= overrides
+    fx = gpu.effect(ref.target(), **options)
+    try:
+        notes += fx.source.notes
+        if options["debug"] or options["probes"]:
+            fx.debug_select(pixel=dbg.pixel, vertex=dbg.vertex, patch=dbg.patch,
+                            invocation=dbg.invocation)  # fmt: skip
+            if not fx._debug.table.calls:
+                notes.append(f"{fx.source.name}: --debug, but no stage calls printf() (add one, "
+                             "or use --probe FILE:LINE:EXPR)")  # fmt: skip
+        for name, role in job.inputs.bind:
+            fx.bindings[name] = role
+    except BaseException:
+        fx.release()
+        raise
+    return fx
+
+
+def mesh_for(job: Job, fx: Effect, notes: list[str]) -> geometry.Mesh:
+    """The job's mesh (an unknown built-in name is a usage error), else one that suits the
+    effect; --attr arrays join it."""
+    name = job.mesh
+    if name:
+        if name not in geometry.BUILTIN and Path(name).suffix.lower() not in geometry.FILE_SUFFIXES:
+            raise UsageError(
+                f"unknown mesh {name!r}: use one of {', '.join(geometry.BUILTIN)}, or a path to a "
+                f"{'/'.join(geometry.FILE_SUFFIXES)} file"
+            )
+        if name not in geometry.BUILTIN and not Path(name).exists():
+            raise UsageError(f"no such file: {name}")
+        mesh = geometry.mesh(name)
+    else:
+        mesh = default_mesh(fx)
+        if mesh.name != "fullscreen" or "vertex" not in fx.source.supplied:
+            notes.append(f"drawing the '{mesh.name}' mesh (choose another with --mesh)")
+    if job.inputs.attributes:
+        mesh = with_attributes(mesh, job.inputs.attributes)
+    return mesh
+
+
+def with_attributes(mesh: geometry.Mesh, attrs: Sequence[tuple[str, str, int]]) -> geometry.Mesh:
+    """The mesh with extra vertex attributes from (N, k) .npy arrays (divisor 1: per instance;
+    (N, 4, 4) matrices become 16 columns, column-major as GLSL reads them)."""
+    from ..images import load_array
+
+    arrays = dict(mesh.attributes)
+    divisors = dict(mesh.divisors)
+    for name, path, divisor in attrs:
+        require_files([path])
+        arr = load_array(path)
+        if arr.ndim == 1:
+            arr = arr[:, None]
+        elif arr.ndim == 3:
+            arr = np.swapaxes(arr, 1, 2).reshape(len(arr), -1)
+        if arr.ndim != 2:
+            raise InputError(f"--attr {name}: an (N, k) array, got shape {arr.shape}", path=path)
+        kind = arr.dtype.kind
+        arr = arr.astype(np.float32 if kind == "f" else np.uint32 if kind == "u" else np.int32)
+        if not divisor and len(arr) != mesh.vertex_count:
+            raise InputError(
+                f"--attr {name}: {len(arr)} rows, but mesh '{mesh.name}' has {mesh.vertex_count} "
+                "vertices; per-instance data takes a divisor (NAME=FILE.npy:1)",
+                path=path,
+            )
+        arrays[name] = arr
+        divisors[name] = divisor
+    return geometry.Mesh(mesh.name, arrays, mesh.indices, mesh.primitive, mesh.patch_size, divisors)
+
+
+def default_mesh(fx: Effect) -> geometry.Mesh:
+    """A mesh that suits the effect: a patch of the TCS's size, a sphere for a camera-using
+    vertex stage, else a full-screen triangle."""
+    if fx.has_tessellation:
+        n = fx.tcs_vertices()
+        return {4: geometry.quad_patch, 16: geometry.bezier_patch}.get(
+            n or 3, geometry.icosahedron
+        )()
+    from ..geometry._conventions import role_of
+
+    if not fx.attributes:
+        return geometry.fullscreen()
+    if any(role_of(n, u.type.name) in ("projection", "mvp", "modelview", "view", "viewprojection")
+           for n, u in fx.uniforms.items()):  # fmt: skip
+        return geometry.uv_sphere()
+    return geometry.fullscreen()
+
+
+def camera_for(spec: CameraSpec, mesh: geometry.Mesh | None) -> geometry.OrbitCamera | None:
+    """The orbit camera the spec asks for, or None for glslkit's default framing."""
+    if not spec.given or mesh is None:
+        return None
+    centre, radius = mesh.bounding_sphere()
+    az, el = spec.orbit or (30.0, 20.0)
+    return geometry.OrbitCamera.framing(centre, spec.radius or radius, azimuth=az, elevation=el,
+                                        up=spec.up or (0.0, 1.0, 0.0))  # fmt: skip
+
+
+def orbit_camera(spec: CameraSpec, mesh: geometry.Mesh | None) -> geometry.OrbitCamera:
+    """The spec's camera, or the default framing of the mesh (a unit sphere without one)."""
+    cam = camera_for(spec, mesh)
+    if cam is not None:
+        return cam
+    if mesh is None:
+        return geometry.OrbitCamera()
+    return geometry.OrbitCamera.framing(*mesh.bounding_sphere())
+
+
+def _flag(kind: str, name: str) -> str:
+    if kind == "textures" and re.fullmatch(r"iChannel\d", name):
+        return f"--channel {name[-1]}"
+    return f"{FLAG_OF[kind]} {name}"
+
+
+def apply_inputs(
+    gpu: Context, fx: Effect, inputs: Inputs, own: contextlib.ExitStack
+) -> dict[str, Any]:
+    """Textures, buffers, images and values onto the effect, each GL object made pushed onto
+    `own`; the textures and images bound, by uniform name."""
+    images: dict[str, Any] = {}
+    for name, path in inputs.textures:
+        info = fx.uniforms.get(name)
+        if info is None or info.type.base not in ("sampler", "image"):
+            samplers = [n for n, u in fx.uniforms.items() if u.type.base == "sampler"]
+            raise UsageError(
+                f"{_flag('textures', name)}=...: the effect has no active sampler '{name}' "
+                f"(samplers: {', '.join(samplers) or 'none'})"
+            )
+        require_files([path])
+        sampler = info.type.base == "sampler"
+        tex = gpu.texture_file(path, **({"filter": "linear", "wrap": "repeat"} if sampler else {}))
+        own.callback(tex.release)
+        fx[name] = tex
+        images[name] = tex
+    for name, spec in inputs.buffers:
+        buf = bind_buffer(gpu, fx, name, spec)
+        own.callback(buf.release)
+    for name, size, fmt in inputs.images:
+        if name not in fx.uniforms or fx.uniforms[name].type.base != "image":
+            raise UsageError(f"--image {name}=...: the shader has no active image uniform '{name}'")
+        tex = gpu.texture(size, fmt)
+        own.callback(tex.release)
+        fx[name] = tex
+        images[name] = tex
+    for name, value in inputs.values:
+        fx[name] = value
+    return images
+
+
+def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
+    """A storage buffer for block `name`: a .npy file's values (converted to the block's
+    element type where it is one array: see scene/_buffers.py; zero-padded to the block's
+    size), or `spec` bytes of zeros; bound, and returned (the caller owns it)."""
+    from ._buffers import array_format, to_bytes
+
+    key = fx.block_name(name)
+    need = fx.driver_blocks()[key].size
+    if re.fullmatch(r"\s*\d+\s*", spec):
+        buf = gpu.buffer(size=max(int(spec), need, 4))
+    else:
+        from ..images import load_array
+
+        require_files([spec])
+        data = to_bytes(load_array(spec), array_format(fx, key), f"--buffer {name}", spec)
+        if len(data) < need:
+            data += bytes(need - len(data))
+        buf = gpu.buffer(data)
+    try:
+        fx.bind_block(key, buf)
+    except BaseException:
+        buf.release()
+        raise
+    return buf
+
+
+def attachments(fx: Effect, wanted: set[str], notes: list[str]) -> list[Any]:
+    """rgba8 for one output (what a screen shows); every declared output by name for MRT.
+    `wanted`: the fragment outputs asked for by name (UsageError for one not declared)."""
+    from ._draw import attachments_for
+
+    declared = fx.declarations.get("fragment")
+    outs = declared.outputs if declared else {}
+    if not wanted and len(outs) <= 1:
+        return ["rgba8"]
+    color = attachments_for(fx)
+    names = {n for n, _ in color}
+    if wanted - names:
+        raise UsageError(
+            f"--out {sorted(wanted - names)[0]}=...: no fragment output of that name "
+            f"(outputs: {', '.join(sorted(names))})"
+        )
+    unsaved = sorted(names - wanted - {color[0][0]})
+    if unsaved:
+        notes.append(f"-o saves output '{color[0][0]}'; {', '.join(unsaved)} not saved "
+                     f"(save them with --out {unsaved[0]}=PATH)")  # fmt: skip
+    return color
+
+
+class Scene:
+    """A Job made on one context: its effect, mesh, inputs and target, owned together (one
+    ExitStack) and released by `release()` or `with`. A compute job has no mesh or target:
+    `dispatch()` runs it. Errors: UsageError for a wrong invocation (a missing file, a flag
+    the effect cannot take), ShaderError / InputError / UniformError for the effect and its
+    inputs; nothing is left allocated when the constructor raises."""
+
+    def __init__(self, gpu: Context, job: Job, *, overdraw: bool = False):
+        self.gpu, self.job = gpu, job
+        self.notes: list[str] = []
+        self._own = contextlib.ExitStack()
+        self.mesh: geometry.Mesh | None = None
+        self.target: Target | None = None
+        self.names: list[str] = []
+        try:
+            overrides = {"overdraw": True, "debug": False, "probes": ()} if overdraw else {}
+            self.effect = fx = self._own.enter_context(
+                load_effect(gpu, job, self.notes, **overrides)
+            )
+            if not fx.is_compute:
+                self.mesh = mesh_for(job, fx, self.notes)
+            self.images = apply_inputs(gpu, fx, job.inputs, self._own)
+            if not fx.is_compute:
+                wanted = {n for n, _ in job.outputs if n != "depth"}
+                color = attachments(fx, wanted, self.notes)
+                self.names = [c[0] if isinstance(c, tuple) else "color" for c in color]
+                d = job.draw
+                self.target = self._own.enter_context(
+                    gpu.target(d.pixels, color=color, depth=True, samples=d.samples)
+                )
+            self.camera = camera_for(job.camera, self.mesh)
+            self._plans: dict[bool, Any] = {}
+        except BaseException:
+            self._own.close()
+            raise
+
+    # -- drawing ------------------------------------------------------------
+    def plan(self, wireframe: bool | None = None) -> Any:
+        """The draw plan (made once per wireframe setting); its notes join the scene's."""
+        if self.target is None or self.mesh is None:
+            raise UsageError(f"{self.job.effect.name} is a compute shader; dispatch it")
+        wire = self.job.draw.wireframe if wireframe is None else wireframe
+        if wire not in self._plans:
+            d = self.job.draw
+            plan = self.target.plan(self.effect, self.mesh, mode=d.mode, patch_vertices=d.patch_vertices,
+                                    wireframe=wire, cull=d.cull)  # fmt: skip
+            self._plans[wire] = plan
+            self.notes += [n for n in plan.notes if n not in self.notes]
+        return self._plans[wire]
+
+    @property
+    def reads_clock(self) -> bool:
+        """Whether frames differ in time: the effect reads a time or frame uniform (a
+        convention role, or one the job sets)."""
+        roles = {r for _, r, _ in self.plan().conventions}
+        given = {n for n, _ in self.job.inputs.values}
+        return bool({"time", "frame", "time_delta"} & roles or {"time", "frame"} & given)
+
+    @contextlib.contextmanager
+    def values(self, values: Mapping[str, Any] | None) -> Iterator[None]:
+        """Uniform values for the frames drawn inside; the job's own restored after."""
+        fx = self.effect
+        if not values:
+            yield
+            return
+        base = dict(fx.values)
+        try:
+            for name, value in values.items():
+                fx[name] = value
+            yield
+        finally:
+            for name in values:
+                if name in base:
+                    fx[name] = base[name]
+                else:
+                    fx.unset(name)
+
+    def render(self, *, time: float = 0.0, frame: int = 0, camera: geometry.OrbitCamera | None = None,
+               wireframe: bool | None = None, mouse: Sequence[float] = (0.0, 0.0, 0.0, 0.0),
+               values: Mapping[str, Any] | None = None, depth: bool = False,
+               read: bool = True) -> Frame:  # fmt: skip
+        """Clear, draw and read one frame at `time` seconds / `frame` (the job's fps), from
+        `camera` (default: the job's, else the mesh framed); `values` override uniforms for
+        this frame only. `read=False` skips the readback (animations read themselves)."""
+        plan = self.plan(wireframe)
+        assert self.target is not None
+        d = self.job.draw
+        with self.values(values):
+            self.target.clear(d.background)
+            stats = plan.draw(camera=camera or self.camera, instances=d.instances, time=time,
+                              frame=frame, fps=d.fps, mouse=mouse, stats=True)  # fmt: skip
+            images = {n: self.target.read(i) for i, n in enumerate(self.names)} if read else {}
+            z = self.target.read_depth() if depth else None
+        printed = self.effect.debug_records() if self.effect._debug is not None else None
+        return Frame(images, z, stats, printed, tuple(self.notes))
+
+    def dispatch(
+        self, groups: tuple[int, int, int] | None = None, repeat: int = 1
+    ) -> tuple[int, int, int]:
+        """Run a compute job `repeat` times over `groups` (default: one invocation a texel of
+        the first image, else one group); the groups used."""
+        fx = self.effect
+        if not fx.is_compute:
+            raise UsageError(f"{self.job.effect.name} has no compute shader; render it")
+        groups = groups or self._cover()
+        for _ in range(repeat):
+            fx.dispatch(*groups)
+        self.gpu.finish()
+        self.gpu.check_gl(f"dispatching {fx.source.name}")
+        return groups
+
+    def read_block(self, name: str, dtype: Any = None) -> np.ndarray:
+        """A storage block's contents now: in its element type, one row per element, where it
+        is one array of a basic type; else (or with `dtype`) the raw bytes viewed as `dtype`
+        (default uint8). UsageError where the block has no buffer."""
+        from ._buffers import array_format, from_bytes
+
+        fx = self.effect
+        key = fx.block_name(name)
+        bound = fx.bound_blocks.get(key)
+        if bound is None:
+            raise UsageError(f"--out {name}=...: block '{key}' has no buffer; give it one with "
+                             f"--buffer {name}=FILE.npy|BYTES")  # fmt: skip
+        obj = bound[0]
+        raw = (obj.buffer if hasattr(obj, "buffer") else obj.buf).read()
+        fmt = array_format(fx, key)
+        if dtype is None and fmt is not None:
+            return from_bytes(raw, fmt)
+        dt = np.dtype(dtype or np.uint8)
+        return np.frombuffer(raw[: len(raw) // dt.itemsize * dt.itemsize], dt).copy()
+
+    def _cover(self) -> tuple[int, int, int]:
+        if not self.images:
+            return (1, 1, 1)
+        w, h = next(iter(self.images.values())).size
+        lx, ly, _ = self.effect.local_size()
+        return (-(-w // lx), -(-h // ly), 1)
+
+    # -- owning -------------------------------------------------------------
+    def own(self, obj: Any) -> Any:
+        """Release `obj` with the scene (anything with release()); returns it."""
+        self._own.callback(obj.release)
+        return obj
+
+    def release(self) -> None:
+        """Free everything the scene made; safe to call twice."""
+        self._own.close()
+
+    def __enter__(self) -> Scene:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
