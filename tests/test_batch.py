@@ -173,3 +173,75 @@ def test_frames_on_a_local_ray_cluster(gpu, tmp_path):
         main([*args, "--cluster", "local", "-o", str(tmp_path / "ray.gif")]) == 0
     )  # files travel with the tasks
     assert (tmp_path / "serial.gif").read_bytes() == (tmp_path / "ray.gif").read_bytes()
+
+
+def _die_once(marker: str) -> int:
+    """Killed by SIGKILL the first time (no marker yet), 42 the second."""
+    import os
+    import pathlib
+    import signal
+
+    if not pathlib.Path(marker).exists():
+        pathlib.Path(marker).write_text("died")
+        os.kill(os.getpid(), signal.SIGKILL)
+    return 42
+
+
+def _die_always(_: object) -> int:
+    import os
+    import signal
+
+    os.kill(os.getpid(), signal.SIGKILL)
+    return 0
+
+
+def _children(pid: int) -> list[int]:
+    import os
+
+    out = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as f:
+                    fields = f.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid and fields[0] != "Z":
+                out.append(int(entry))
+    return out
+
+
+def test_a_worker_that_dies_is_replaced_and_its_share_tried_once_more(tmp_path, monkeypatch):
+    import os
+    from pathlib import Path
+
+    from glslkit.worker import Pool, WorkerDied
+
+    root = str(Path(__file__).resolve().parents[1])  # the workers import this module by name
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([root, os.environ.get("PYTHONPATH", "")]))
+    before = set(_children(os.getpid()))
+    with Pool(2) as pool:
+        assert pool.map(_die_once, [str(tmp_path / "a"), str(tmp_path / "b")]) == [42, 42]
+        lost = pool.map(_die_always, [1])
+    assert (
+        isinstance(lost[0], WorkerDied) and "signal 9" in str(lost[0]) and "2 times" in str(lost[0])
+    )
+    assert set(_children(os.getpid())) <= before  # every worker ended with the pool
+
+
+def test_batch_runs_from_a_script_without_the_main_guard(gpu, tmp_path):
+    import subprocess
+    import sys
+
+    script = tmp_path / "noguard.py"
+    script.write_text(
+        "import glslkit as gk\n"
+        f"frames = gk.batch.render_frames({str(ICO)!r}, 3, workers=2, size=16,"
+        " set={'innerTess': 2, 'outerTess': 2})\n"
+        "print(len(frames), frames[0].shape)\n"
+    )
+    for run in ([sys.executable, str(script)], [sys.executable, "-"]):
+        r = subprocess.run(run, input=script.read_text() if run[-1] == "-" else None,
+                           capture_output=True, text=True, timeout=120)  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        assert r.stdout.strip() == "3 (16, 16, 4)"

@@ -197,21 +197,35 @@ def run(job: Job, units: Sequence[Unit], *, workers: int = 1, cluster: str | Non
     )
 
 
+def _share(args: tuple[Job, list[Unit]]) -> list[Result]:
+    return render_units(*args)
+
+
 def _run_pool(job: Job, units: Sequence[Unit], workers: int,
               progress: Callable[[], None] | None) -> list[Result]:  # fmt: skip
-    import concurrent.futures
-    import multiprocessing
+    """Chunks of units on K worker processes (glslkit.worker.Pool: started fresh, so this
+    works from a REPL, a notebook or a script without the __main__ guard). A chunk whose
+    worker dies is tried once more in a fresh one; lost twice, its units say so."""
+    from .worker import Pool
 
-    ctx = multiprocessing.get_context("spawn")  # a forked GL driver is not safe
     chunks = _chunks(units, workers * 4)
+
+    def arrived(item: tuple[Job, list[Unit]], part: Any) -> None:
+        for _ in item[1]:
+            progress and progress()
+
+    with Pool(workers) as pool:
+        parts = pool.map(_share, [(job, c) for c in chunks], done=arrived)
     results: list[Result] = []
-    with concurrent.futures.ProcessPoolExecutor(workers, mp_context=ctx) as pool:
-        futures = [pool.submit(render_units, job, c) for c in chunks]
-        for f in concurrent.futures.as_completed(futures):
-            part = f.result()
+    for chunk, part in zip(chunks, parts, strict=True):
+        if isinstance(part, BaseException):
+            what = "frames" if any(u.frame for u in chunk) or not chunk[0].values else "points"
+            lost = ", ".join(str(u.frame if what == "frames" else point_name(dict(u.values)))
+                             for u in chunk)  # fmt: skip
+            text = f"{part} while rendering {what} {lost}"
+            results += [Result(u, None, error=text) for u in chunk]
+        else:
             results += part
-            for _ in part:
-                progress and progress()
     return results
 
 

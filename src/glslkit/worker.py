@@ -153,44 +153,192 @@ def isolate(work: Callable[[], int], *, timeout: float | None, outputs: Sequence
     return code
 
 
-def _spawned(fn: Callable[..., Any], args: tuple, kwargs: dict, conn: Any) -> None:
-    try:
-        conn.send(("ok", fn(*args, **kwargs)))
-    except GlslkitError as exc:
-        conn.send(("error", exc))
-    except BaseException as exc:  # noqa: BLE001 - sent back to the caller
-        conn.send(("error", GlslkitError(f"{type(exc).__name__}: {exc}")))
-    finally:
-        conn.close()
+# -- worker processes serving pickled calls ---------------------------------------------------
+# Started as `python -m glslkit.worker`, so a worker never re-runs the caller's __main__ (a REPL,
+# a notebook, stdin, a script without the `if __name__ == "__main__"` guard all work), ignores
+# Ctrl-C (the caller decides), and dies with the process that started it.
+
+
+class WorkerDied(GlslkitError):
+    """A worker process ended while it held a call (a crash, the OOM killer, a signal)."""
+
+
+def _send(stream: Any, obj: Any) -> None:
+    import pickle
+    import struct
+
+    data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+    stream.write(struct.pack("<Q", len(data)) + data)
+    stream.flush()
+
+
+def _receive(stream: Any) -> Any:
+    """The next object, or EOFError where the stream ended (mid-object too)."""
+    import pickle
+    import struct
+
+    head = stream.read(8)
+    if len(head) < 8:
+        raise EOFError
+    (n,) = struct.unpack("<Q", head)
+    data = stream.read(n)
+    if len(data) < n:
+        raise EOFError
+    return pickle.loads(data)
+
+
+def _serve() -> None:
+    """A worker's loop: (function, args) in on stdin, ("ok", result) or ("error", exc) out."""
+    inp = sys.stdin.buffer
+    out = os.fdopen(os.dup(1), "wb")
+    os.dup2(2, 1)  # a stray print goes to stderr, not into the results
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent()
+    while True:
+        try:
+            fn, args, kwargs = _receive(inp)
+        except EOFError:
+            return
+        try:
+            reply: tuple[str, Any] = ("ok", fn(*args, **kwargs))
+        except GlslkitError as exc:
+            reply = ("error", exc)
+        except BaseException as exc:  # noqa: BLE001 - sent back to the caller
+            reply = ("error", GlslkitError(f"{type(exc).__name__}: {exc}"))
+        try:
+            _send(out, reply)
+        except Exception as exc:  # noqa: BLE001 - an unpicklable result
+            _send(out, ("error", GlslkitError(f"the worker's result cannot be sent back: {exc}")))
+
+
+class _Proc:
+    def __init__(self) -> None:
+        import subprocess
+
+        env = dict(os.environ)
+        here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+        env["PYTHONPATH"] = os.pathsep.join([here, *filter(None, [env.get("PYTHONPATH")])])
+        self.popen = subprocess.Popen([sys.executable, "-m", "glslkit.worker"],
+                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)  # fmt: skip
+        self.task: Any = None
+
+    def died(self) -> str:
+        code = self.popen.wait()
+        return f"signal {-code}" if code < 0 else f"exit code {code}"
+
+    def kill(self) -> None:
+        with contextlib.suppress(Exception):
+            self.popen.kill()
+        with contextlib.suppress(Exception):
+            self.popen.wait(5)
+        for f in (self.popen.stdin, self.popen.stdout):
+            with contextlib.suppress(Exception):
+                f.close()  # type: ignore[union-attr]
+
+
+class Pool:
+    """K worker processes, each serving calls one at a time; `map()` runs a function over
+    items on whichever worker is free. A worker that dies is replaced and its item tried once
+    more in the fresh one; an item that loses its worker twice comes back as WorkerDied.
+    `close()` (or `with`) ends every worker; none outlives the caller."""
+
+    def __init__(self, workers: int):
+        self.size = max(1, int(workers))
+        self.procs: list[_Proc] = []
+
+    def map(self, fn: Callable[..., Any], items: Sequence[Any], *, retries: int = 1,
+            done: Callable[[Any, Any], None] | None = None) -> list[Any]:  # fmt: skip
+        """fn(item) for every item, results (or the exception each raised) in item order;
+        `done(item, result)` is called as each arrives."""
+        import selectors
+
+        results: list[Any] = [None] * len(items)
+        pending = list(range(len(items)))[::-1]
+        tries = [0] * len(items)
+        sel = selectors.DefaultSelector()
+        for proc in self.procs:  # workers kept from an earlier map()
+            sel.register(proc.popen.stdout, selectors.EVENT_READ, proc)  # type: ignore[arg-type]
+        try:
+            while pending or any(p.task is not None for p in self.procs):
+                while pending and (
+                    len(self.procs) < self.size or any(p.task is None for p in self.procs)
+                ):
+                    proc = next((p for p in self.procs if p.task is None), None)
+                    if proc is None:
+                        proc = _Proc()
+                        self.procs.append(proc)
+                        sel.register(proc.popen.stdout, selectors.EVENT_READ, proc)  # type: ignore[arg-type]
+                    i = pending.pop()
+                    proc.task = i
+                    with contextlib.suppress(OSError):  # it died already: its stdout says so below
+                        _send(proc.popen.stdin, (fn, (items[i],), {}))
+                for key, _ in sel.select(timeout=1.0):
+                    proc = key.data
+                    i = proc.task
+                    try:
+                        _, value = _receive(proc.popen.stdout)  # ("ok" | "error", value)
+                    except EOFError:
+                        why = proc.died()
+                        sel.unregister(proc.popen.stdout)  # type: ignore[arg-type]
+                        proc.kill()
+                        self.procs.remove(proc)
+                        if i is None:
+                            continue
+                        tries[i] += 1
+                        if tries[i] <= retries:
+                            pending.append(i)
+                            continue
+                        value = WorkerDied(f"the worker died ({why}) {tries[i]} times")
+                    proc.task = None
+                    results[i] = value
+                    if done is not None:
+                        done(items[i], value)
+        except BaseException:
+            self.close()
+            raise
+        finally:
+            sel.close()
+        return results
+
+    def close(self) -> None:
+        for p in self.procs:
+            p.kill()
+        self.procs.clear()
+
+    def __enter__(self) -> Pool:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 def call(fn: Callable[..., Any], *args: Any, timeout: float | None = None, **kwargs: Any) -> Any:
-    """fn(*args, **kwargs) in a fresh process with its own GL context; its result, or
-    GpuTimeout if it does not return in `timeout` seconds (the process is then killed)."""
-    import multiprocessing as mp
+    """fn(*args, **kwargs) in a fresh worker process (its own GL context, the caller's
+    __main__ never re-run); its result, the GlslkitError it raised, or GpuTimeout if it does
+    not return in `timeout` seconds (the process is then killed)."""
+    import selectors
 
-    ctx = mp.get_context("spawn")
-    parent, child = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_spawned, args=(fn, args, kwargs, child), daemon=True)
-    proc.start()
-    child.close()
+    proc = _Proc()
     try:
-        if not parent.poll(timeout):
-            proc.kill()
-            proc.join()
-            raise GpuTimeout(f"GPU work did not finish in {timeout:g} s; the worker was stopped")
-        kind, value = parent.recv()
-    except EOFError:
-        proc.join()
-        raise GlslkitError(
-            f"the worker exited with code {proc.exitcode} before answering"
-        ) from None
+        _send(proc.popen.stdin, (fn, args, kwargs))
+        with selectors.DefaultSelector() as sel:
+            sel.register(proc.popen.stdout, selectors.EVENT_READ)  # type: ignore[arg-type]
+            if not sel.select(timeout):
+                raise GpuTimeout(
+                    f"GPU work did not finish in {timeout:g} s; the worker was stopped"
+                )
+        try:
+            kind, value = _receive(proc.popen.stdout)
+        except EOFError:
+            raise WorkerDied(f"the worker died ({proc.died()}) before answering") from None
     finally:
-        parent.close()
-    proc.join()
+        proc.kill()
     if kind == "error":
         raise value
     return value
 
 
-__all__ = ["call", "isolate", "status"]
+__all__ = ["Pool", "WorkerDied", "call", "isolate", "status"]
+
+if __name__ == "__main__":
+    _serve()

@@ -100,10 +100,11 @@ def only_declarations(ref: EffectRef) -> None:
     from ..source import load_effect
 
     src = load_effect(ref.target(), **ref.options())
-    if any(re.search(r"\bmain\s*\(", st.text) for st in src.stages.values()):
+    own = [st for stage, st in src.stages.items() if stage not in src.supplied]
+    if any(re.search(r"\bmain\s*\(", st.text) for st in own):
         return
     first = ref.paths[0]
-    if re.search(r"\b(uniform|buffer)\b", "\n".join(st.text for st in src.stages.values())):
+    if re.search(r"\b(uniform|buffer)\b", "\n".join(st.text for st in own)):
         raise InputError("only declarations, no main(): a layout file, not an effect; see its "
                          f"blocks with glslkit layout {first}", path=first)  # fmt: skip
     raise InputError("no main() in any stage: nothing to compile (an effect needs at least a "

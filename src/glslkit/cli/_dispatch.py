@@ -65,6 +65,10 @@ def run(args: argparse.Namespace) -> int:
                     raise UsageError(
                         f"{fx.source.name} has no compute shader; render it with glslkit render"
                     )
+                blocks = [n for n, _ in job.outputs if n not in scene.images]
+                if args.dtype and not blocks:
+                    raise UsageError(f"--dtype {args.dtype}: for storage-buffer outputs; every "
+                                     "--out here is an image")  # fmt: skip
                 for name, path in job.outputs:  # every output named before any work
                     if name not in scene.images:
                         scene.read_block(name, args.dtype)

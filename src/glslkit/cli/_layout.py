@@ -54,6 +54,10 @@ def _files(path: str) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.device and not args.verify:
+        raise UsageError(
+            "--device: layout uses a GPU only to --verify; add --verify, or drop --device"
+        )
     require_files([args.file])
     files = _files(args.file)
     found = {f: _blocks(args, f) for f in files}
