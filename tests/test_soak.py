@@ -59,7 +59,7 @@ def test_two_hundred_context_cycles(gpu, capsys):
         cycle()
     gc.collect()
     growth = _rss_kib() - start
-    gpu.activate()
+    gpu._activate()
     assert len(gk.Context._live) == 1  # the session's own
     with capsys.disabled():
         print(

@@ -19,6 +19,7 @@ target, geometry-shader normals, ping-pong, a shader test).
 from typing import TYPE_CHECKING, Any
 
 from . import geometry as meshes
+from ._version import __version__ as __version__
 from .errors import (
     Diagnostic,
     DriverError,
@@ -53,7 +54,6 @@ if TYPE_CHECKING:
     from . import batch, layout, life, pipeline, testing, worker
     from .gpu import BlockBuffer, Capture
 
-__version__ = "0.2.0"
 
 _SUBMODULES = ("life", "layout", "pipeline", "worker", "testing", "batch")
 

@@ -466,13 +466,6 @@ def save_animation(frames, path: str | os.PathLike, fps: float = 30.0) -> Path: 
     return Path(path)
 
 
-def depth_png(depth: np.ndarray, path: str | os.PathLike) -> Path:
-    """Depth normalised to its own range (the far plane, 1.0, left white) as a 16-bit PNG."""
-    with atomic_path(path) as tmp:
-        write_depth_png(depth, tmp)
-    return Path(path)
-
-
 def write_depth_png(depth: np.ndarray, tmp: Path) -> None:
     d = np.asarray(depth, dtype=np.float64)
     near = d[d < 1.0]

@@ -39,7 +39,7 @@ def _verbs(only: str | None = None) -> dict[str, ModuleType]:
 def create_parser(only: str | None = None) -> argparse.ArgumentParser:
     """The parser; with `only`, just that verb's subparser is built (the others' help text
     imports the demo and benchmark registries, which a render does not need)."""
-    from .. import __version__
+    from .._version import __version__
 
     verbs = _verbs(only)
     parser = argparse.ArgumentParser(

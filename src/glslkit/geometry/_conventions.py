@@ -109,14 +109,6 @@ def role_of(name: str, glsl_type: str) -> str | None:
     return None
 
 
-def roles_table() -> list[tuple[str, str, str]]:
-    """(role, GLSL types, recognised names) for the README and `--bind` help."""
-    return [
-        (role, "/".join(_TYPES.get(role, ("mat4",))), ", ".join(names))
-        for role, names in _TABLE.items()
-    ]
-
-
 @dataclass(frozen=True)
 class FrameInputs:
     """What the conventional uniforms of one draw are computed from."""

@@ -36,14 +36,14 @@ class BlockBuffer(Resource):
     def update(self, values: Mapping[str, Any], *, partial: bool = False) -> None:
         self._alive()
         data = self.layout.pack(values, partial=partial)
-        self.context.activate()
+        self.context._activate()
         if len(data) > self.buffer.size:
             self.buffer.orphan(len(data))
         self.buffer.write(data)
 
     def read(self) -> dict[str, Any]:
         self._alive()
-        self.context.activate()
+        self.context._activate()
         return self.layout.unpack(self.buffer.read())
 
     def bind(self, binding: int) -> None:

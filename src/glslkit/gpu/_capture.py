@@ -175,7 +175,7 @@ def capture(
     if plan.conventions:
         plan._apply_overlay(fx, inputs)
     auto_blocks(fx, inputs)
-    fx.use_blocks()
+    fx._use_blocks()
     prim = feedback_primitive(fx, plan.mode)
     result = _run(target, plan, instances, prim, wanted)
     filled = {role for name, role, _ in plan.conventions if name not in effect.values}

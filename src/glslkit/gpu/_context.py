@@ -236,7 +236,7 @@ class Context:
         Context._live.append(self)
         Context._current = self
 
-    def activate(self) -> None:
+    def _activate(self) -> None:
         """Make this context current (several may exist; each call site that draws uses this)."""
         if Context._current is not self:
             if self.mgl is None:
@@ -251,7 +251,7 @@ class Context:
     @property
     def caps(self) -> Caps:
         if self._caps is None:
-            self.activate()
+            self._activate()
             limits = {name: self.gl.get_int(enum) for name, enum in LIMITS.items()}
             self.gl.glGetError()  # a limit this driver does not know leaves GL_INVALID_ENUM
             code = self.mgl.version_code
@@ -337,16 +337,16 @@ class Context:
 
     def finish(self) -> None:
         """Wait until the GPU has done everything submitted (for wall-clock timing)."""
-        self.activate()
+        self._activate()
         self.mgl.finish()
 
     def gl_error(self) -> str | None:
-        self.activate()
+        self._activate()
         code = self.gl.glGetError()
         return GL_ERRORS.get(code, hex(code)) if code else None
 
     # -- GPU-resident meshes and draw plans -----------------------------------
-    def resident(self, mesh: Mesh) -> GpuMesh:
+    def _resident(self, mesh: Mesh) -> GpuMesh:
         """The mesh's buffers on the GPU, uploaded on first use and kept while the Mesh lives."""
         from ._mesh import GpuMesh
 
@@ -354,13 +354,13 @@ class Context:
         entry = self._meshes.get(id(mesh))
         if entry is not None and entry[0]() is mesh and not entry[1].released:
             return entry[1]
-        self.activate()
+        self._activate()
         gm = GpuMesh(self, mesh)
         self._meshes[id(mesh)] = (weakref.ref(mesh), gm)
         weakref.finalize(mesh, self._stale.append, gm)
         return gm
 
-    def forget(self, mesh: Mesh) -> None:
+    def _forget(self, mesh: Mesh) -> None:
         """Release a mesh's GPU copy now (after changing its arrays in place)."""
         entry = self._meshes.pop(id(mesh), None)
         if entry is not None:
@@ -380,7 +380,7 @@ class Context:
         """The cached DrawPlan for this target, effect, mesh and options (see Target.plan)."""
         from ._plan import DrawPlan
 
-        gm = self.resident(mesh)
+        gm = self._resident(mesh)
         key = (
             id(target),
             id(effect),
@@ -390,7 +390,7 @@ class Context:
         plan = self._plans.get(key)
         if plan is not None and plan.target is target and plan.user is effect and plan.mesh is gm:
             return plan
-        self.activate()
+        self._activate()
         plan = DrawPlan(target, effect, mesh, **options)
         self._plans[key] = plan
         return plan
@@ -399,7 +399,7 @@ class Context:
         for key in [k for k, p in self._plans.items() if p.user is effect or p.effect is effect]:
             del self._plans[key]
         for _ref, gm in self._meshes.values():
-            gm.forget(effect)
+            gm._forget(effect)
 
     def _forget_target(self, target: Target) -> None:
         for key in [k for k, p in self._plans.items() if p.target is target]:
@@ -475,7 +475,7 @@ class Context:
         from ..source import load_effect, parse_effect
         from ._program import Effect
 
-        self.activate()
+        self._activate()
         if source is not None:
             src = parse_effect(
                 source, defines=defines, include_path=include_path, sections=sections
@@ -524,7 +524,7 @@ class Context:
         """An offscreen framebuffer: color attachments by format name, optional depth."""
         from ._target import Target, TargetSpec
 
-        self.activate()
+        self._activate()
         return Target(self, TargetSpec.make(size, color, depth, samples))
 
     def target_for(self, *textures: Texture, depth: bool | Texture = False,
@@ -539,7 +539,7 @@ class Context:
             raise InputError(
                 f"target_for(): the textures differ in size ({', '.join(f'{w}x{h}' for w, h in sizes)})"
             )
-        self.activate()
+        self._activate()
         labels = list(names) if names is not None else [None] * len(textures)
         spec = TargetSpec.make(next(iter(sizes)), [(n or "", t.format) for n, t in zip(labels, textures, strict=True)],
                                bool(depth), 0)  # fmt: skip
@@ -551,14 +551,14 @@ class Context:
         """A 2D texture (formats as for targets), optionally filled from an (H, W[, C]) array."""
         from ._texture import Texture
 
-        self.activate()
+        self._activate()
         return Texture(self, size, fmt, data, **sampling)
 
     def depth_texture(self, size: tuple[int, int], **sampling: Any) -> DepthTexture:
         """A depth buffer to draw into (target_for(..., depth=it)) and sample in later passes."""
         from ._texture import DepthTexture
 
-        self.activate()
+        self._activate()
         return DepthTexture(self, size, **sampling)
 
     def texture_stack(
@@ -567,21 +567,21 @@ class Context:
         """A 2D array ("2d_array"), 3D ("3d") or cube-map ("cube") texture from (layers, H, W, C)."""
         from ._texture import TextureStack
 
-        self.activate()
+        self._activate()
         return TextureStack(self, kind, data, fmt, **sampling)
 
     def texture_file(self, path: str | os.PathLike, **sampling: Any) -> Texture:
         """A texture from an image file (RGBA8) or a .npy array (its own format)."""
         from ._texture import texture_from_file
 
-        self.activate()
+        self._activate()
         return texture_from_file(self, path, **sampling)
 
     def buffer(self, data: Any = None, *, size: int | None = None) -> Buffer:
         """Raw GPU memory for storage buffers, from bytes/an array or of `size` bytes."""
         from ._texture import Buffer
 
-        self.activate()
+        self._activate()
         return Buffer(self, data, size=size)
 
     def pipeline_statistics(self) -> Any:
@@ -589,7 +589,7 @@ class Context:
         geometry, fragment and compute invocations of the draws inside (the driver's query)."""
         from ._query import PipelineStatistics
 
-        self.activate()
+        self._activate()
         return PipelineStatistics(self)
 
     def transform(self, effect: Effect, layout: str, attributes: Sequence[str]) -> Transform:
@@ -597,7 +597,7 @@ class Context:
         records laid out as `layout` ("4f 4f") for vertex inputs `attributes`."""
         from ._transform import Transform
 
-        self.activate()
+        self._activate()
         return Transform(self, effect, layout, attributes)
 
     def block_buffer(
@@ -606,10 +606,10 @@ class Context:
         """A buffer for one block (a layout.BlockLayout), optionally packed with `values`."""
         from ._buffer import BlockBuffer
 
-        self.activate()
+        self._activate()
         return BlockBuffer(self, layout, values)
 
-    def binding_for(
+    def _binding_for(
         self,
         kind: str,
         name: str,
@@ -632,7 +632,7 @@ class Context:
     def release(self) -> None:
         if self.mgl is None:
             return
-        self.activate()
+        self._activate()
         self._plans.clear()
         for _, _, obj, _ in reversed(list(self._objects.values())):
             with contextlib.suppress(Exception):  # release everything we can
@@ -647,7 +647,7 @@ class Context:
             Context._live.remove(self)
         Context._current = None
         if Context._live:
-            Context._live[-1].activate()
+            Context._live[-1]._activate()
 
     def __enter__(self) -> Context:
         return self

@@ -113,7 +113,7 @@ class GpuMesh(Resource):
         counts = [self.shapes[a][0] for a in binding.values() if self.divisors.get(a, 0) > 0]
         return min(counts) if counts else None
 
-    def forget(self, effect: Effect) -> None:
+    def _forget(self, effect: Effect) -> None:
         for key in [k for k in self.vaos if k[0] == id(effect)]:
             self.vaos.pop(key).release()
 

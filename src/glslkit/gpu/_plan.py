@@ -62,7 +62,7 @@ class DrawPlan:
             )
         if blend not in BLENDS:
             raise InputError(f"blend {blend!r}: use one of {', '.join(b for b in BLENDS if b)}")
-        self.mesh = ctx.resident(mesh)
+        self.mesh = ctx._resident(mesh)
         self.mode = self._resolve_mode(effect, mesh, mode)
         self.patch_vertices = self._resolve_patch(effect, mesh, self.mode, patch_vertices)
         self._check_geometry_input(effect, self.mode)
@@ -70,14 +70,14 @@ class DrawPlan:
         program = target.bind_outputs(effect)
         if varyings is not None:
             program = (
-                program.twin(varyings=varyings)
+                program._twin(varyings=varyings)
                 if list(program.varyings) != list(varyings)
                 else program
             )
         if wireframe and effect.has_tessellation and ctx.caps.is_software:
-            program = program.twin(
+            program = program._twin(
                 tag="wireframe"
-            )  # see Effect.wireframe_twin: an llvmpipe heap bug
+            )  # llvmpipe (Mesa 22.3) corrupts its heap when one tessellation program is drawn with LINE after FILL: a program kept for line mode alone is stable
         self.effect = program
         binding, notes = match_attributes(
             {n: a.location for n, a in program.attributes.items()}, mesh, effect.source.name
@@ -332,7 +332,7 @@ class DrawPlan:
               stats: bool) -> DrawStats | None:  # fmt: skip
         ctx = self.context
         if Context._current is not ctx:
-            ctx.activate()
+            ctx._activate()
         fx = self.user
         if fx._released or self.target._released:
             self.target._alive()
@@ -358,7 +358,7 @@ class DrawPlan:
             if program.blocks:
                 auto_blocks(program, inputs)
         if program.blocks or program.textures:
-            program.use_blocks()
+            program._use_blocks()
         ctx._state(self._fbo, self.flags, self.patch_vertices, self.wireframe, self.blend, self)
         self._fast = self._simple and not program.textures
         self._epoch = fx._epoch

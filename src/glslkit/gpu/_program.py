@@ -134,7 +134,7 @@ class Effect(Resource):
     ) -> moderngl.Program | moderngl.ComputeShader:
         mgl = self.context.mgl
         stages = self.source.stages
-        self.context.activate()
+        self.context._activate()
         try:
             if "compute" in stages:
                 return mgl.compute_shader(stages["compute"].text)
@@ -329,7 +329,7 @@ class Effect(Resource):
                 return
         ctx = self.context
         if ctx._current is not ctx:
-            ctx.activate()
+            ctx._activate()
         setter(value)
         if name not in self.values:
             self.keys_version += 1
@@ -501,21 +501,21 @@ class Effect(Resource):
     def bind_block(self, name: str, buffer: Any) -> None:
         """Attach a BlockBuffer (or a raw Buffer) to the block `name` at its binding point."""
         self._alive()
-        self.context.activate()
+        self.context._activate()
         key = self.block_name(name)
         info = self.driver_blocks()[key]
         if buffer.size < info.size:
             raise UniformError(
                 f"block '{key}' needs {info.size} bytes; the buffer has {buffer.size}"
             )
-        explicit = self.explicit_bindings()
+        explicit = self._explicit_bindings()
         taken = {b for (k, n), b in explicit.items() if k == info.kind and n != key}
         taken |= {
             b
             for n, (_, b) in self.bound_blocks.items()
             if n != key and self.driver_blocks()[n].kind == info.kind
         }
-        binding = self.context.binding_for(info.kind, key, explicit.get((info.kind, key)), taken)
+        binding = self.context._binding_for(info.kind, key, explicit.get((info.kind, key)), taken)
         gl = self.context.gl
         if info.kind == "uniform":
             gl.glUniformBlockBinding(self.program.glo, info.index, binding)
@@ -525,7 +525,7 @@ class Effect(Resource):
         self.bound_blocks[key] = (buffer, binding)
         self._epoch += 1
 
-    def explicit_bindings(self) -> dict[tuple[str, str], int]:
+    def _explicit_bindings(self) -> dict[tuple[str, str], int]:
         """(kind, block name) -> N for every block the source declares with layout(binding = N)."""
         out: dict[tuple[str, str], int] = {}
         for d in self.declarations.values():
@@ -563,7 +563,7 @@ class Effect(Resource):
 
         return set_member
 
-    def use_blocks(self) -> None:
+    def _use_blocks(self) -> None:
         """Before a draw or dispatch: every active block has a buffer at its binding, every
         texture is on its unit."""
         missing = [n for n in self.blocks if n not in self.bound_blocks]
@@ -594,11 +594,11 @@ class Effect(Resource):
         groups = (int(x), int(y), int(z))
         if min(groups) < 1:
             raise InputError(f"dispatch {x}x{y}x{z}: every work-group count must be at least 1")
-        self.context.activate()
+        self.context._activate()
         from ._plan import auto_blocks
 
         auto_blocks(self)
-        self.use_blocks()
+        self._use_blocks()
         self.program.run(*groups)
         if barrier:
             self.context.gl.glMemoryBarrier(0xFFFFFFFF)  # GL_ALL_BARRIER_BITS
@@ -608,7 +608,7 @@ class Effect(Resource):
         from ._introspect import driver_blocks
 
         if self._driver_blocks is None:
-            self.context.activate()
+            self.context._activate()
             self._driver_blocks = driver_blocks(self.context.gl, self.program.glo)
         return self._driver_blocks
 
@@ -623,7 +623,7 @@ class Effect(Resource):
         }
 
     # -- relinked twins -------------------------------------------------------
-    def twin(self, *, fragment_outputs: Mapping[str, int] | None = None,
+    def _twin(self, *, fragment_outputs: Mapping[str, int] | None = None,
              varyings: Sequence[str] | None = None, tag: str = "") -> Effect:  # fmt: skip
         """This effect linked again (outputs bound by name, other varyings, or a tag of its own),
         cached, with this one's uniforms, textures and blocks."""
@@ -638,19 +638,9 @@ class Effect(Resource):
             self._twins[key] = twin
         return self._share_state(twin)
 
-    def with_outputs(self, mapping: Mapping[str, int]) -> Effect:
+    def _with_outputs(self, mapping: Mapping[str, int]) -> Effect:
         """This effect linked with fragment outputs bound by name (setFragDataLocation), cached."""
-        return self.twin(fragment_outputs=mapping)
-
-    def wireframe_twin(self) -> Effect:
-        """The same effect linked a second time, with this one's uniforms and blocks.
-
-        llvmpipe (Mesa 22.3) corrupts its heap when one tessellation program is drawn with
-        polygon mode LINE after FILL (or the reverse): "realloc(): invalid next size", or a
-        blank image. A program kept for line mode alone is stable, so software renderers draw
-        wireframes with this twin.
-        """
-        return self.twin(tag="wireframe")
+        return self._twin(fragment_outputs=mapping)
 
     def _share_state(self, twin: Effect) -> Effect:
         """Give a relinked twin this effect's uniforms, textures and blocks (when changed)."""

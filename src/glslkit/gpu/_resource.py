@@ -62,7 +62,7 @@ class Resource:
         self._released = True
         ctx = getattr(self, "context", None)
         if ctx is not None and ctx.mgl is not None:
-            ctx.activate()
+            ctx._activate()
             self._free()
         if ctx is not None and self._key is not None:
             ctx._untrack(self._key)

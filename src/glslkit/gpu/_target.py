@@ -153,7 +153,7 @@ class Target(Resource):
 
     def clear(self, color: Sequence[float] = (0.0, 0.0, 0.0, 1.0), depth: float = 1.0) -> None:
         self._alive()
-        self.context.activate()
+        self.context._activate()
         self.fbo.clear(*color, depth=depth)
 
     # -- drawing ----------------------------------------------------------------
@@ -227,7 +227,7 @@ class Target(Resource):
                         f"'{n}' at attachment {wanted[n]}; drop one of the two"
                     )
             if any(locations.get(n) != i for n, i in wanted.items()):
-                effect = effect.with_outputs(wanted)
+                effect = effect._with_outputs(wanted)
                 locations = effect.fragment_locations()
         active = {n: loc for n, loc in locations.items() if loc >= 0}
         for n, loc in active.items():
@@ -260,7 +260,7 @@ class Target(Resource):
     def read(self, attachment: int | str = 0) -> np.ndarray:
         """Pixels of one attachment (by index or output name), (H, W, C), top row first."""
         self._alive()
-        self.context.activate()
+        self.context._activate()
         if isinstance(attachment, str):
             names = [n for n, _ in self.spec.color]
             if attachment not in names:
@@ -298,7 +298,7 @@ class Target(Resource):
             raise InputError(
                 "the depth of a multisampled target cannot be read; render with samples=0 for depth"
             )
-        self.context.activate()
+        self.context._activate()
         w, h = self.size
         data = self.depth.read(alignment=1)
         return np.frombuffer(data, dtype=np.float32).reshape(h, w)[::-1].copy()

@@ -126,14 +126,14 @@ class Texture(Resource):
             raise InputError(
                 f"texture level {level} ({w}x{h}, {self.format}) takes an array of shape {want}, got {arr.shape}"
             )
-        self.context.activate()
+        self.context._activate()
         self.tex.write(
             np.ascontiguousarray(arr[::-1], dtype=_NP_FOR[mdtype]).tobytes(), level=level
         )
 
     def read(self) -> np.ndarray:
         self._alive()
-        self.context.activate()
+        self.context._activate()
         comps, mdtype, ndtype = FORMATS[self.format]
         w, h = self.size
         data = np.frombuffer(self.tex.read(alignment=1), dtype=ndtype).reshape(h, w, comps)
@@ -223,7 +223,7 @@ class DepthTexture(Texture):
 
     def read(self) -> np.ndarray:
         self._alive()
-        self.context.activate()
+        self.context._activate()
         w, h = self.size
         data = np.frombuffer(self.tex.read(alignment=1), dtype=np.float32).reshape(h, w, 1)
         return data[::-1].copy()
@@ -285,7 +285,7 @@ class TextureStack(Texture):
     def read(self) -> np.ndarray:
         """Every layer (or face, or slice): (layers, H, W, C), each top row first."""
         self._alive()
-        self.context.activate()
+        self.context._activate()
         comps, mdtype, _ = FORMATS[self.format]
         dtype = _NP_FOR[mdtype]
         w, h = self.size
@@ -332,12 +332,12 @@ class Buffer(Resource):
         raw = np.ascontiguousarray(data).tobytes() if isinstance(data, np.ndarray) else bytes(data)
         if offset + len(raw) > self.size:
             raise InputError(f"writing {len(raw)} bytes at {offset} into a buffer of {self.size}")
-        self.context.activate()
+        self.context._activate()
         self.buf.write(raw, offset=offset)
 
     def read(self, dtype: type | str = np.uint8) -> np.ndarray:
         self._alive()
-        self.context.activate()
+        self.context._activate()
         return np.frombuffer(self.buf.read(), dtype=dtype).copy()
 
     def bind(self, binding: int) -> None:

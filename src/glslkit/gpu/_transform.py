@@ -59,7 +59,7 @@ class Transform(Resource):
         if source is dest:
             raise InputError("Transform.run: source and destination must be different buffers")
         ctx = self.context
-        ctx.activate()
+        ctx._activate()
         entry = self._vaos.get(id(source))
         if entry is None or entry[0] is not source or source.released:
             vao = ctx.mgl.vertex_array(self.effect.program,
@@ -67,7 +67,7 @@ class Transform(Resource):
             self._vaos[id(source)] = (source, vao)
         else:
             vao = entry[1]
-        self.effect.use_blocks()
+        self.effect._use_blocks()
         vao.transform(dest.buf, mode=moderngl.POINTS, vertices=count)
         ctx._forget_state()  # moderngl bound its own program and vertex array
 

@@ -95,7 +95,6 @@ class FetchLife(_PingPong):
     """The lecture's baseline: a fragment shader, 9 texelFetch per cell, r8ui ping-pong."""
 
     variant = "fetch"
-    sampling_calls = 9
 
     def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True):
         super().__init__(gpu, state, wrap, "r8ui")
@@ -115,7 +114,6 @@ class GatherLife(FetchLife):
     """2 textureGatherOffsets + 1 texelFetch per cell; the sampler wraps (repeat or black border)."""
 
     variant = "gather"
-    sampling_calls = 3
     onchip_bytes_per_cell = 9.0  # 2 x 4 texels gathered + 1 fetched, a byte each
 
     def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True):
@@ -131,7 +129,6 @@ class Gather4Life(GatherLife):
     textureGatherOffsets is emulated (llvmpipe)."""
 
     variant = "gather4"
-    sampling_calls = 4
     onchip_bytes_per_cell = 16.0  # 4 gathers of 4 texels
 
     def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True):
@@ -144,7 +141,6 @@ class ComputeImageLife(_PingPong):
     16x16 group: the form for boards whose width is not a multiple of 16."""
 
     variant = "compute"
-    sampling_calls = 0
     reads_per_cell = 18 * 18 / 256
 
     def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True):
@@ -173,7 +169,6 @@ class ComputeLife(_GpuLife):
     width is not a multiple of 16 use r8ui images and a shared tile (ComputeImageLife)."""
 
     variant = "compute"
-    sampling_calls = 0
     ROWS = 32
 
     def __new__(cls, gpu: Context, state: np.ndarray, wrap: bool = True):  # noqa: ANN204
@@ -263,7 +258,6 @@ class PackedLife(_GpuLife):
     """
 
     variant = "packed"
-    sampling_calls = 0
     KERNELS = ("wave", "multi", "single")
 
     def __init__(self, gpu: Context, state: np.ndarray, wrap: bool = True, *,

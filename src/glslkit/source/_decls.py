@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 from ..errors import LayoutError
 from ._preproc import FUNCTION, UNKNOWN, Conditions, _Expr, predefined
-from ._stage import StageSource
+from ._stage import GUARDS, StageSource
 from ._text import code_lines, directive, split_lines
 
 _TOKEN = re.compile(
@@ -577,8 +577,6 @@ def read_declarations(text: str, path: str = "<string>", defines: dict[str, str]
     version = next((d[1] for c in codes if (d := directive(c)) and d[0] == "version"), "400")
     macros: dict[str, object] = predefined(version)
     if guards_unknown:
-        from ._effect import GUARDS
-
         macros.update({m: UNKNOWN for names in GUARDS.values() for m in names})
     macros.update(defines or {})
 

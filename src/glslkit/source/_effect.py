@@ -12,7 +12,7 @@ from .._files import display_path
 from .._resources import read_shader
 from ..errors import EffectError
 from ._preproc import Conditions, predefined
-from ._stage import INJECTED, STAGE_TITLES, STAGES, EffectSource, Stage, StageSource
+from ._stage import GUARDS, INJECTED, STAGE_TITLES, STAGES, EffectSource, Stage, StageSource
 from ._text import (
     block_comment_starts,
     check_conditionals,
@@ -35,14 +35,6 @@ for _stage, _names in {
     for _n in _names.split():
         _SECTION_NAMES[_n] = _stage  # type: ignore[assignment]
 
-GUARDS: dict[Stage, tuple[str, ...]] = {
-    "vertex": ("_VERTEX_", "VERTEX_SHADER"),
-    "tess_control": ("_TESSCONTROL_", "TESS_CONTROL_SHADER"),
-    "tess_eval": ("_TESSEVAL_", "TESS_EVALUATION_SHADER"),
-    "geometry": ("_GEOMETRY_", "GEOMETRY_SHADER"),
-    "fragment": ("_FRAGMENT_", "FRAGMENT_SHADER"),
-    "compute": ("_COMPUTE_", "COMPUTE_SHADER"),
-}
 _GUARD_STAGE = {macro: stage for stage, macros in GUARDS.items() for macro in macros}
 
 EXTENSIONS: dict[str, Stage] = {

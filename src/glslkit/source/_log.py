@@ -31,7 +31,6 @@ _BANNER = re.compile(
     re.I,
 )
 _NAMES = re.compile(r"`([A-Za-z_]\w*)'|\"([A-Za-z_]\w*)\"|'([A-Za-z_]\w*)'")
-MAX_DETAIL = 6
 
 
 def parse_log(log: str, stage: StageSource | None) -> list[Diagnostic]:

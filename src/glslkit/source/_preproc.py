@@ -200,12 +200,6 @@ class Conditions:
             out = _and(out, branch)
         return out
 
-    def _parent(self) -> Tri:
-        out: Tri = True
-        for branch, _ in self.stack[:-1]:
-            out = _and(out, branch)
-        return out
-
     def feed(self, name: str, rest: str) -> bool:
         """Apply one directive; True when it was a conditional or macro directive."""
         if name in ("ifdef", "ifndef"):
@@ -263,9 +257,6 @@ class Conditions:
                 self.macros[macro] = FUNCTION if m.group(2) else m.group(3).strip()
             return True
         return False
-
-    def object_macros(self) -> dict[str, str]:
-        return {k: v for k, v in self.macros.items() if isinstance(v, str)}
 
 
 def predefined(version: str) -> dict[str, object]:

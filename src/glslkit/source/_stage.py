@@ -23,6 +23,15 @@ STAGE_TITLES: dict[Stage, str] = {
     "compute": "compute shader",
 }
 INJECTED = "<glslkit>"
+# The guard-style effect's stage macros (#ifdef _VERTEX_ ...), both spellings
+GUARDS: dict[Stage, tuple[str, ...]] = {
+    "vertex": ("_VERTEX_", "VERTEX_SHADER"),
+    "tess_control": ("_TESSCONTROL_", "TESS_CONTROL_SHADER"),
+    "tess_eval": ("_TESSEVAL_", "TESS_EVALUATION_SHADER"),
+    "geometry": ("_GEOMETRY_", "GEOMETRY_SHADER"),
+    "fragment": ("_FRAGMENT_", "FRAGMENT_SHADER"),
+    "compute": ("_COMPUTE_", "COMPUTE_SHADER"),
+}
 
 
 @dataclass(frozen=True)
@@ -62,14 +71,6 @@ class StageSource:
         """(display path, text) for a driver's (source string, line); the source is always 0."""
         path, _n, text = self.locate(line)
         return path, text
-
-    def lines_of(self, path: str) -> list[int]:
-        """Compiled line numbers that come from `path`."""
-        try:
-            f = self.files.index(path)
-        except ValueError:
-            return []
-        return [i + 1 for i, (g, _) in enumerate(self.line_map) if g == f]
 
 
 @dataclass(frozen=True)

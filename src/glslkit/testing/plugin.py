@@ -128,7 +128,7 @@ def _problems(ctx, before: dict, *, release: bool) -> list[str]:  # noqa: ANN001
     from ..gpu import Context
 
     out = []
-    ctx.activate()
+    ctx._activate()
     err = ctx.gl_error()
     if before.get("stale"):
         out.append(f"a GL error was pending before the test: {before['stale']}")
@@ -167,7 +167,7 @@ def gl(_glslkit_session, request: pytest.FixtureRequest):  # noqa: ANN001, ANN20
     """A real headless GL 4 context. The test fails if it leaves a GL error or an object it
     made (a glslkit object in any context, a Context, or a raw moderngl object) unreleased."""
     ctx = _glslkit_session
-    ctx.activate()
+    ctx._activate()
     before = _snapshot(ctx) | {"stale": ctx.gl_error()}
     request.node.stash[_SETUP] = before
     yield ctx
