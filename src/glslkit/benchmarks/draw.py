@@ -56,7 +56,7 @@ def run(gpu: Context, size: int = 64, draws: int = 2000, cubes: int = 10_000) ->
         try:
             target.fbo.use()
             mgl.enable_only(moderngl.DEPTH_TEST)
-            gpu._forget_state()
+            gpu.state.forget()
 
             def raw(n: int) -> None:
                 for i in range(n):
@@ -73,12 +73,12 @@ def run(gpu: Context, size: int = 64, draws: int = 2000, cubes: int = 10_000) ->
                     target.draw(fx, mesh, uniforms={"t": i * 1e-3})
 
             t_raw = _time(raw, draws, gpu)
-            gpu._forget_state()
+            gpu.state.forget()
             t_plan = _time(planned, draws, gpu)
             t_draw = _time(drawn, max(50, draws // 10), gpu)
-            gpu._forget_state()
+            gpu.state.forget()
             t_raw2 = _time(raw, draws, gpu)  # again, after: the machine's drift shows here
-            gpu._forget_state()
+            gpu.state.forget()
             # 10k cubes: one instanced draw vs one draw each
             columns = int(np.ceil(np.sqrt(cubes)))
             fx["columns"] = columns

@@ -90,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
                     else:
                         data = scene.read_block(name, args.dtype)
                     outputs.write(path, lambda tmp, d=data, s=suffix: write_image(d, tmp, s))
-                local = fx.local_size()
+                local = fx.declarations.local_size()
             renderer = gpu.caps.renderer
     print(f"dispatched {groups[0]}x{groups[1]}x{groups[2]} groups of {local[0]}x{local[1]}x{local[2]} "
           f"x{args.repeat} ({renderer})")  # fmt: skip

@@ -122,9 +122,9 @@ def feedback_primitive(effect: Effect, mode: str) -> int:
         kind = d.out_has("points", "line_strip", "triangle_strip")
         return {"points": GL_POINTS, "line_strip": GL_LINES}.get(kind or "", GL_TRIANGLES)
     if effect.has_tessellation:
-        if effect.tess_point_mode():
+        if effect.declarations.tess_point_mode():
             return GL_POINTS
-        return GL_LINES if effect.tess_primitive() == "isolines" else GL_TRIANGLES
+        return GL_LINES if effect.declarations.tess_primitive() == "isolines" else GL_TRIANGLES
     if mode == "points":
         return GL_POINTS
     return GL_LINES if mode.startswith("line") else GL_TRIANGLES
@@ -212,7 +212,7 @@ def _run(target: Target, plan: Any, instances: int, prim: int,
 
     out = None
     try:
-        ctx._state(target.fbo, 0, plan.patch_vertices, False, None)
+        ctx.state.apply(target.fbo, 0, plan.patch_vertices, False, None)
         gl.glUseProgram(fx.program.glo)
         gl.glBindVertexArray(plan.vao.glo)
         if plan.patch_vertices is not None:

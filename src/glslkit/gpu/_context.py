@@ -15,6 +15,7 @@ import moderngl
 from ..errors import DriverError, GLError, InputError, ShaderError, UsageError
 from ._egl import EglDevice, EglProbe, probe
 from ._gl import GL
+from ._state import GLState
 
 if TYPE_CHECKING:
     from ..geometry import Mesh
@@ -221,14 +222,7 @@ class Context:
         self._meshes: dict[int, tuple[weakref.ref, GpuMesh]] = {}
         self._stale: list[GpuMesh] = []
         self._plans: dict[tuple, DrawPlan] = {}
-        # GL state as last set by glslkit (None: unknown, set it next time)
-        self._bound_fbo: Any = None
-        self._token: object = None  # the plan whose state is set now (None: someone else's)
-        self._flags: int | None = None
-        self._patch: int | None = None
-        self._wire: bool | None = None
-        self._blend: tuple | None = None
-        self._units: dict[int, int] = {}
+        self.state = GLState(self.mgl)  # what glslkit last set, to set only what differs
         # A standalone EGL context has no default framebuffer; keep one bound so that
         # draws with rasterizer discard (captures) are complete.
         self._scratch = self.mgl.simple_framebuffer((1, 1))
@@ -245,7 +239,7 @@ class Context:
                 raise ReleasedError("this Context was released")
             self.mgl.__enter__()
             Context._current = self
-            self._forget_state()
+            self.state.forget()
 
     # -- capabilities -------------------------------------------------------
     @property
@@ -406,49 +400,12 @@ class Context:
             del self._plans[key]
         # moderngl re-binds the last framebuffer it bound after a clear(): never leave it a dead one
         self._scratch.use()
-        self._bound_fbo = self._scratch
-        self._token = None
+        self.state.fbo = self._scratch
+        self.state.token = None
 
     def _forget_mesh(self, gm: GpuMesh) -> None:
         for key in [k for k, p in self._plans.items() if p.mesh is gm]:
             del self._plans[key]
-
-    # -- GL state, set only where it differs ----------------------------------
-    def _forget_state(self) -> None:
-        self._bound_fbo = self._flags = self._patch = self._wire = self._blend = self._token = None
-        self._units.clear()
-
-    def _state(self, fbo: Any, flags: int, patch: int | None, wireframe: bool, blend: tuple | None,
-               token: object = None) -> None:  # fmt: skip
-        """Bind and enable what a draw needs; `token` marks the state as that plan's."""
-        mgl = self.mgl
-        self._token = token
-
-        if self._bound_fbo is not fbo:
-            fbo.use()
-            self._bound_fbo = fbo
-        if self._flags != flags:
-            mgl.enable_only(flags)
-            self._flags = flags
-        if patch is not None and self._patch != patch:
-            mgl.patch_vertices = patch
-            self._patch = patch
-        if self._wire is not wireframe:
-            mgl.wireframe = wireframe
-            self._wire = wireframe
-        if blend is not None and self._blend != blend:
-            mgl.blend_func = blend
-            self._blend = blend
-
-    def _use_texture(self, unit: int, texture: Any) -> None:
-        glo = texture.tex.glo
-        if self._units.get(unit) != glo:
-            texture.tex.use(unit)
-            self._units[unit] = glo
-
-    def _touched_unit(self, unit: int = 0) -> None:
-        """Something bound a texture to `unit` behind the shadow state (parameter changes)."""
-        self._units.pop(unit, None)
 
     # -- factories ------------------------------------------------------------
     def effect(

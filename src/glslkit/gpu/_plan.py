@@ -144,7 +144,7 @@ class DrawPlan:
     ) -> int | None:
         if mode != "patches":
             return None
-        tcs = effect.tcs_vertices()
+        tcs = effect.declarations.tcs_vertices()
         if explicit is not None:
             pv = explicit
         elif mesh.primitive == "patches" and tcs is not None and tcs != mesh.patch_size:
@@ -169,14 +169,14 @@ class DrawPlan:
         return pv
 
     def _check_geometry_input(self, effect: Effect, mode: str) -> None:
-        wants = effect.geometry_input()
+        wants = effect.declarations.geometry_input()
         if wants is None:
             return
         if effect.has_tessellation:
-            prim = effect.tess_primitive()
+            prim = effect.declarations.tess_primitive()
             gets = (
                 "points"
-                if effect.tess_point_mode()
+                if effect.declarations.tess_point_mode()
                 else {"isolines": "lines"}.get(prim or "", "triangles")
             )
             origin = f"the tessellator's {prim or 'triangles'} output"
@@ -218,7 +218,7 @@ class DrawPlan:
             role = fx.bindings.get(name) or role_of(name, info.type.name)
             if role is not None:
                 conventions.append((name, role, info))
-            elif not fx.has_initializer(name):
+            elif not fx.declarations.has_initializer(name):
                 required.append(name)
         return conventions, tuple(required)
 
@@ -243,7 +243,7 @@ class DrawPlan:
             return
         missing = [n for n in self.required if n not in fx.values]
         if not rasterized:
-            missing = [n for n in missing if fx.uniform_stages(n) != {"fragment"}]
+            missing = [n for n in missing if fx.declarations.uniform_stages(n) != {"fragment"}]
 
         if missing:
             infos = [fx.uniforms[n] for n in missing]
@@ -319,7 +319,7 @@ class DrawPlan:
             and uniforms is None
             and instances == 1
             and not stats
-            and ctx._token is self
+            and ctx.state.token is self
             and self._epoch == fx._epoch
             and Context._current is ctx
         ):
@@ -359,7 +359,9 @@ class DrawPlan:
                 auto_blocks(program, inputs)
         if program.blocks or program.textures:
             program._use_blocks()
-        ctx._state(self._fbo, self.flags, self.patch_vertices, self.wireframe, self.blend, self)
+        ctx.state.apply(
+            self._fbo, self.flags, self.patch_vertices, self.wireframe, self.blend, self
+        )
         self._fast = self._simple and not program.textures
         self._epoch = fx._epoch
         # moderngl's own object, past its Python wrapper; -1 instances: a plain (not instanced)

@@ -3,10 +3,6 @@
 from __future__ import annotations
 
 import difflib
-import functools
-import math
-import re
-import struct
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -17,8 +13,11 @@ import numpy as np
 
 from ..errors import InputError, ShaderError, UniformError
 from ..glsltypes import GlslType, glsl_type
-from ..source import STAGE_TITLES, Declarations, EffectSource, Stage, parse_log, scan
+from ..source import STAGE_TITLES, Declarations, EffectSource, Stage, parse_log
+from ..source._decls import EffectDeclarations
+from ._blocks import BlockBinding
 from ._resource import Resource, release_all
+from ._uniforms import _short, _value_setter
 
 if TYPE_CHECKING:
     from ..layout import BlockLayout
@@ -31,12 +30,6 @@ _MGL_STAGE_ARGS: dict[Stage, str] = {
     "tess_eval": "tess_evaluation_shader",
     "geometry": "geometry_shader",
     "fragment": "fragment_shader",
-}
-_LIMITS = {
-    "float": (-3.4028234663852886e38, 3.4028234663852886e38),
-    "int": (-(2**31), 2**31 - 1),
-    "uint": (0, 2**32 - 1),
-    "bool": (0, 1),
 }
 
 
@@ -60,7 +53,7 @@ class AttributeInfo:
     array_length: int = 1
 
 
-class Effect(Resource):
+class Effect(BlockBinding, Resource):
     """All stages of one effect, linked. Set uniforms with `fx["name"] = value`."""
 
     kind = "Effect"
@@ -70,9 +63,10 @@ class Effect(Resource):
                  declarations: Mapping[Stage, Declarations] | None = None):  # fmt: skip
         self.context = context
         self.source = source
-        self.declarations: dict[Stage, Declarations] = (
-            dict(declarations) if declarations else {s: scan(st) for s, st in source.stages.items()}
-        )
+        self.declarations: EffectDeclarations = (
+            EffectDeclarations(declarations) if declarations is not None
+            else EffectDeclarations.of(source)
+        )  # fmt: skip
         self.varyings = tuple(varyings)
         self.program = self._link(fragment_outputs)
         self._driver_blocks: dict[str, DriverBlock] | None = None
@@ -257,56 +251,6 @@ class Effect(Resource):
     def is_compute(self) -> bool:
         return self.source.is_compute
 
-    def declared_uniforms(self) -> dict[str, str]:
-        """Every uniform written in any stage: name -> GLSL type."""
-        out: dict[str, str] = {}
-        for d in self.declarations.values():
-            out.update({n: u.glsl_type for n, u in d.uniforms.items()})
-        return out
-
-    def uniform_stages(self, name: str) -> frozenset[Stage]:
-        """The stages that declare uniform `name` (struct members by their struct's name)."""
-        base = re.split(r"[.\[]", name, maxsplit=1)[0]
-        return frozenset(s for s, d in self.declarations.items() if base in d.uniforms)
-
-    def has_initializer(self, name: str) -> bool:
-
-        return any(
-            name in d.uniforms and d.uniforms[name].has_initializer
-            for d in self.declarations.values()
-        )
-
-    def tcs_vertices(self) -> int | None:
-        d = self.declarations.get("tess_control")
-        v = d.layout_out("vertices") if d else None
-        return int(v) if v and v.isdigit() else None
-
-    def tess_primitive(self) -> str | None:
-        """'triangles' | 'quads' | 'isolines' from the TES's layout(...) in."""
-        d = self.declarations.get("tess_eval")
-        return d.in_has("triangles", "quads", "isolines") if d else None
-
-    def tess_point_mode(self) -> bool:
-        d = self.declarations.get("tess_eval")
-        return bool(d and d.in_has("point_mode"))
-
-    def geometry_input(self) -> str | None:
-        d = self.declarations.get("geometry")
-        if not d:
-            return None
-        return d.in_has("points", "lines_adjacency", "lines", "triangles_adjacency", "triangles")
-
-    def local_size(self) -> tuple[int, int, int]:
-        """A compute shader's layout(local_size_x, _y, _z) in (1 where not given)."""
-        d = self.declarations.get("compute")
-        if d is None:
-            return (1, 1, 1)
-        out = []
-        for axis in "xyz":
-            v = d.layout_in(f"local_size_{axis}")
-            out.append(int(v) if v and v.isdigit() else 1)
-        return (out[0], out[1], out[2])
-
     # -- uniforms -------------------------------------------------------------
     def __contains__(self, name: str) -> bool:
         return name in self.uniforms
@@ -364,7 +308,7 @@ class Effect(Resource):
                     f"{self.source.name}: uniform '{name}' is a struct; set its members: "
                     + ", ".join(f"{m}=..." for m in struct)
                 )
-            if name in self.declared_uniforms():
+            if name in self.declarations.declared_uniforms():
                 self._warn_inactive(name)
                 return None
             raise UniformError(self._unknown(name))
@@ -417,7 +361,7 @@ class Effect(Resource):
             )
 
     def _unknown(self, name: str) -> str:
-        names = sorted(set(self.uniforms) | set(self.declared_uniforms()))
+        names = sorted(set(self.uniforms) | set(self.declarations.declared_uniforms()))
         close = difflib.get_close_matches(name, names, n=1)
         hint = f"; did you mean '{close[0]}'?" if close else ""
         known = ", ".join(names) or "none"
@@ -435,192 +379,8 @@ class Effect(Resource):
         return [
             u
             for n, u in self.uniforms.items()
-            if n not in self.values and not self.has_initializer(n)
+            if n not in self.values and not self.declarations.has_initializer(n)
         ]
-
-    # -- blocks ---------------------------------------------------------------
-    def block_decl(self, name: str) -> tuple[Declarations, Any] | None:
-        """(declarations, BlockDecl) of block `name` ('Transform', 'Transform[1]', or the
-        instance name)."""
-        base = re.sub(r"\[\d+\]$", "", name)
-        for decls in self.declarations.values():
-            for b in decls.blocks:
-                if base in (b.name, b.instance):
-                    return decls, b
-        return None
-
-    def block_name(self, name: str) -> str:
-        """The driver's name for a block given by its name, its instance name or an element."""
-        if name in self.blocks:
-            return name
-        found = self.block_decl(name)
-        if found is not None:
-            decl = found[1]
-            index = re.search(r"\[\d+\]$", name)
-            candidate = decl.name + (index.group(0) if index else "")
-            if candidate in self.blocks:
-                return candidate
-            if not index and f"{decl.name}[0]" in self.blocks:
-                elements = sorted(n for n in self.blocks if n.startswith(decl.name + "["))
-                raise UniformError(
-                    f"{self.source.name}: block '{name}' is an array; name an element "
-                    f"({', '.join(elements)})"
-                )
-        close = difflib.get_close_matches(name, list(self.blocks), n=1)
-        hint = f"; did you mean '{close[0]}'?" if close else ""
-        raise UniformError(
-            f"{self.source.name}: no active block '{name}'{hint} "
-            f"(blocks: {', '.join(self.blocks) or 'none'})"
-        )
-
-    def block_layout(self, name: str) -> BlockLayout:
-        """The layout of block `name`: glslkit's own for std140/std430, the driver's offsets for
-        shared and packed blocks (on the same member tree, so pack/unpack work the same)."""
-        from dataclasses import replace
-
-        from ..layout import driver_layout, layout_block
-
-        key = self.block_name(name)
-        if key in self._layouts:
-            return self._layouts[key]
-        found = self.block_decl(key)
-        if found is None:
-            raise UniformError(
-                f"{self.source.name}: block '{key}' is active but glslkit could not read its declaration"
-            )
-        decls, decl = found
-        if decl.layout in ("std140", "std430"):
-            layout = layout_block(decls, decl)
-        else:
-            structure = layout_block(decls, replace(decl, layout="std140"), "std140")
-            info = self.driver_blocks()[key]
-            layout = driver_layout(replace(structure, decl=decl), info.members, info.size)
-        self._layouts[key] = layout
-        return layout
-
-    def bind_block(self, name: str, buffer: Any) -> None:
-        """Attach a BlockBuffer (or a raw Buffer) to the block `name` at its binding point."""
-        self._alive()
-        self.context._activate()
-        key = self.block_name(name)
-        info = self.driver_blocks()[key]
-        if buffer.size < info.size:
-            raise UniformError(
-                f"block '{key}' needs {info.size} bytes; the buffer has {buffer.size}"
-            )
-        explicit = self._explicit_bindings()
-        taken = {b for (k, n), b in explicit.items() if k == info.kind and n != key}
-        taken |= {
-            b
-            for n, (_, b) in self.bound_blocks.items()
-            if n != key and self.driver_blocks()[n].kind == info.kind
-        }
-        binding = self.context._binding_for(info.kind, key, explicit.get((info.kind, key)), taken)
-        gl = self.context.gl
-        if info.kind == "uniform":
-            gl.glUniformBlockBinding(self.program.glo, info.index, binding)
-        else:
-            gl.glShaderStorageBlockBinding(self.program.glo, info.index, binding)
-
-        self.bound_blocks[key] = (buffer, binding)
-        self._epoch += 1
-
-    def _explicit_bindings(self) -> dict[tuple[str, str], int]:
-        """(kind, block name) -> N for every block the source declares with layout(binding = N)."""
-        out: dict[tuple[str, str], int] = {}
-        for d in self.declarations.values():
-            for (kind, name), binding in d.bindings().items():
-                out[(kind, name)] = binding
-                for n in self.blocks:  # arrays of blocks take consecutive points
-                    m = re.fullmatch(re.escape(name) + r"\[(\d+)\]", n)
-                    if m:
-                        out[(kind, n)] = binding + int(m.group(1))
-        return out
-
-    def swap_block(self, name: str, buffer: Any) -> None:
-        """Put another buffer of the same size at a bound block's binding (ping-pong), without checks."""
-        _old, binding = self.bound_blocks[name]
-        self.bound_blocks[name] = (buffer, binding)
-
-    def unbind_block(self, name: str) -> None:
-        self.bound_blocks.pop(name, None)
-        self._epoch += 1
-
-    def _block_member(self, name: str) -> bool:
-        head = re.split(r"[.\[]", name, maxsplit=1)[0]
-        return "." in name and self.block_decl(head) is not None
-
-    def _block_setter(self, name: str) -> Callable[[Any], None]:
-        """`Block.member`, `instance.member` or `block[1].member`: stored for the block's buffer,
-        which the draw plan makes and binds when no buffer was bound by hand."""
-        m = re.match(r"([A-Za-z_]\w*)(\[\d+\])?\.(.+)$", name)
-        if not m:
-            raise UniformError(f"{self.source.name}: cannot read '{name}' as BLOCK.MEMBER")
-        key = self.block_name(m.group(1) + (m.group(2) or ""))
-
-        def set_member(value: Any) -> None:
-            self.block_values.setdefault(key, {})[m.group(3)] = value
-
-        return set_member
-
-    def _use_blocks(self) -> None:
-        """Before a draw or dispatch: every active block has a buffer at its binding, every
-        texture is on its unit."""
-        missing = [n for n in self.blocks if n not in self.bound_blocks]
-        if missing:
-            raise UniformError(
-                f"{self.source.name}: block{'s' * (len(missing) > 1)} {', '.join(missing)} "
-                "ha{} no buffer bound; set its members (--set {}.MEMBER=VALUE, or "
-                "fx['{}.member'] = ...) or bind one with fx.bind_block(name, buffer)".format(
-                    "ve" if len(missing) > 1 else "s", missing[0], missing[0]
-                )
-            )
-        ctx = self.context
-        for buffer, binding in self.bound_blocks.values():
-            buffer.bind(binding)
-        for texture, unit, kind in self.textures.values():
-            if kind == "image":
-                texture.bind_image(unit)
-            else:
-                ctx._use_texture(unit, texture)
-
-    def dispatch(self, x: int, y: int = 1, z: int = 1, *, barrier: bool = True) -> None:
-        """Run a compute effect over x * y * z work groups, with its textures and blocks bound."""
-        self._alive()
-        if not self.is_compute:
-            raise InputError(
-                f"{self.source.name} has no compute shader; draw it into a target instead"
-            )
-        groups = (int(x), int(y), int(z))
-        if min(groups) < 1:
-            raise InputError(f"dispatch {x}x{y}x{z}: every work-group count must be at least 1")
-        self.context._activate()
-        from ._plan import auto_blocks
-
-        auto_blocks(self)
-        self._use_blocks()
-        self.program.run(*groups)
-        if barrier:
-            self.context.gl.glMemoryBarrier(0xFFFFFFFF)  # GL_ALL_BARRIER_BITS
-
-    def driver_blocks(self) -> dict[str, DriverBlock]:
-        """Every active block with the driver's size and member offsets (any layout)."""
-        from ._introspect import driver_blocks
-
-        if self._driver_blocks is None:
-            self.context._activate()
-            self._driver_blocks = driver_blocks(self.context.gl, self.program.glo)
-        return self._driver_blocks
-
-    def fragment_locations(self) -> dict[str, int]:
-        """Each declared fragment output's location in the linked program (-1 if inactive)."""
-        d = self.declarations.get("fragment")
-        if d is None or self.is_compute:
-            return {}
-        gl = self.context.gl
-        return {
-            name: gl.glGetFragDataLocation(self.program.glo, name.encode()) for name in d.outputs
-        }
 
     # -- relinked twins -------------------------------------------------------
     def _twin(self, *, fragment_outputs: Mapping[str, int] | None = None,
@@ -671,110 +431,3 @@ class Effect(Resource):
         self._twins.clear()
         self.context._forget_effect(self)
         self.program.release()
-
-
-def _value_setter(uniform: Any, info: UniformInfo, declared: int | None) -> Callable[[Any], None]:
-    """A checked writer for one uniform: a fast path for plain numbers, numpy for the rest."""
-    t = info.type
-    scalar = t.components == 1 and info.array_length == 1 and not declared
-    lo, hi = _LIMITS.get(t.base, (None, None))
-    if scalar and t.base in ("float", "int", "uint", "bool"):
-        integer = t.base != "float"
-        # moderngl's own uniform writer, past the Python property that re-derives the format
-        pack = struct.Struct({"float": "f", "int": "i", "uint": "I", "bool": "i"}[t.base]).pack
-        write = functools.partial(uniform.ctx._write_uniform, uniform.program_obj, uniform.location,
-                                  uniform.gl_type, 1, uniform.element_size)  # fmt: skip
-
-        def set_scalar(value: Any) -> None:
-            kind = type(value)
-            if kind is float and not integer and lo <= value <= hi:  # the hot path
-                write(pack(value))
-                return
-            if kind in (float, int):
-                v = value
-            elif (
-                isinstance(value, np.generic) and value.size == 1 and not isinstance(value, np.str_)
-            ):
-                v = value.item()
-            else:
-                uniform.write(coerce(info, value, declared).tobytes())
-                return
-            if integer:
-                if isinstance(v, float) and not v.is_integer():
-                    raise UniformError(f"uniform '{info.name}' is {t.name}; got non-integer {v!r}")
-                if not lo <= v <= hi:  # type: ignore[operator]
-                    raise UniformError(
-                        f"uniform '{info.name}' is {t.name}; {v!r} is outside {lo}..{hi}"
-                    )
-                write(pack(int(v)))
-            else:
-                if not math.isnan(v) and not lo <= v <= hi:  # type: ignore[operator]
-                    raise UniformError(
-                        f"uniform '{info.name}' is {t.name}; {v!r} overflows a 32-bit float"
-                    )
-                write(pack(float(v)))
-
-        return set_scalar
-
-    def set_array(value: Any) -> None:
-        uniform.write(coerce(info, value, declared).tobytes())
-
-    return set_array
-
-
-_DTYPES = {
-    "float": np.float32,
-    "double": np.float64,
-    "int": np.int32,
-    "uint": np.uint32,
-    "bool": np.int32,
-}
-
-
-def coerce(info: UniformInfo, value: Any, declared_length: int | None = None) -> np.ndarray:
-    """A user value as the flat, column-major array the uniform takes, or a UniformError."""
-    t = info.type
-    label = f"uniform '{info.name}' is {t.name}" + (
-        f"[{declared_length or info.array_length}]"
-        if info.array_length > 1 or declared_length
-        else ""
-    )
-    if isinstance(value, str | bytes) or value is None:
-        raise UniformError(f"{label}; cannot set it to {_short(value)} ({type(value).__name__})")
-    try:
-        arr = np.asarray(value)
-    except (ValueError, TypeError):
-        raise UniformError(f"{label}; cannot read {_short(value)} as numbers") from None
-    if arr.dtype == object or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == bool):
-        raise UniformError(f"{label}; cannot set it to {_short(value)}")
-    per = t.components
-    count = info.array_length
-    if t.is_matrix and arr.ndim >= 2 and arr.shape[-2:] == (t.rows, t.columns):
-        arr = np.swapaxes(arr, -1, -2)  # math convention (rows, columns) -> column-major
-    flat = arr.reshape(-1)
-    lengths = {per * count}
-    if declared_length:
-        lengths.add(per * declared_length)
-    if flat.size not in lengths:
-        want = " or ".join(str(n) for n in sorted(lengths))
-        shape = f"{t.rows}x{t.columns} matrix" if t.is_matrix else f"{per} component(s)"
-        raise UniformError(
-            f"{label} ({shape}); got {flat.size} value(s) {_short(value)}, expected {want}"
-        )
-    flat = flat[: per * count]
-    lo, hi = _LIMITS.get(t.base, (None, None))
-    if t.base in ("int", "uint", "bool"):
-        if np.issubdtype(flat.dtype, np.floating) and not np.all(np.mod(flat, 1) == 0):
-            raise UniformError(f"{label}; got non-integer {_short(value)}")
-        if np.any(flat < lo) or np.any(flat > hi):
-            raise UniformError(f"{label}; a value of {_short(value)} is outside {lo}..{hi}")
-    elif t.base == "float" and np.issubdtype(flat.dtype, np.number):
-        finite = flat[np.isfinite(flat)] if np.issubdtype(flat.dtype, np.floating) else flat
-        if finite.size and np.max(np.abs(finite.astype(np.float64))) > hi:
-            raise UniformError(f"{label}; {_short(value)} overflows a 32-bit float")
-    return flat.astype(_DTYPES.get(t.base, np.float32))
-
-
-def _short(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) < 60 else text[:57] + "..."

@@ -127,7 +127,7 @@ class Target(Resource):
                         made.append(fbo)
                         self._resolved.append((tex, fbo))
                 label = f"{spec.size[0]}x{spec.size[1]}"
-            context._bound_fbo = context._token = None
+            context.state.unknown(fbo=True)
             if self._owns:  # new GL storage is undefined; start clean (not the user's textures)
                 self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
             elif self.depth is not None and self._owns_depth:
@@ -135,11 +135,11 @@ class Target(Resource):
                 context.mgl.enable_only(moderngl.DEPTH_TEST)
                 self.fbo.use()
                 context.gl.glClear(0x100)  # GL_DEPTH_BUFFER_BIT only
-                context._flags = context._token = None
+                context.state.unknown(flags=True)
             context.check_gl(f"creating a {label} target")
         except BaseException:
             release_all(*reversed(made))
-            context._bound_fbo = context._token = None
+            context.state.unknown(fbo=True)
             raise
         self._own(context, label)
 
@@ -283,7 +283,7 @@ class Target(Resource):
                 0, 0, w, h, 0, 0, w, h, 0x4000, 0x2600
             )  # COLOR_BUFFER_BIT, NEAREST
             gl.glBindFramebuffer(0x8D40, 0)
-            self.context._bound_fbo = self.context._token = None
+            self.context.state.unknown(fbo=True)
             index = 0
         data = fbo.read(components=comps, attachment=index, alignment=1, dtype=mdtype)
         self.context.check_gl("reading the target")

@@ -97,7 +97,7 @@ class Texture(Resource):
         if wrap != "repeat":  # moderngl only knows repeat or clamp; set the rest directly
             gl = self.context.gl
             self.tex.use(0)
-            self.context._touched_unit(0)
+            self.context.state.touched_unit(0)
             for pname in (0x2802, 0x2803):  # GL_TEXTURE_WRAP_S / _T
                 gl.glTexParameteri(0x0DE1, pname, _WRAP[wrap])
             if wrap == "border":  # transparent black outside
@@ -107,7 +107,7 @@ class Texture(Resource):
     def _lod(self, bias: float, min_lod: float, max_lod: float, anisotropy: float) -> None:
         gl = self.context.gl
         self.tex.use(0)
-        self.context._touched_unit(0)
+        self.context.state.touched_unit(0)
         gl.glTexParameterf(0x0DE1, 0x8501, bias)  # GL_TEXTURE_LOD_BIAS
         gl.glTexParameterf(0x0DE1, 0x813A, min_lod)  # GL_TEXTURE_MIN_LOD
         gl.glTexParameterf(0x0DE1, 0x813B, max_lod)  # GL_TEXTURE_MAX_LOD
@@ -141,14 +141,14 @@ class Texture(Resource):
 
     def use(self, unit: int) -> None:
         self._alive()
-        self.context._use_texture(unit, self)
+        self.context.state.use_texture(unit, self)
 
     def bind_image(self, unit: int, read: bool = True, write: bool = True) -> None:
         self._alive()
         self.tex.bind_to_image(unit, read=read, write=write)
 
     def _free(self) -> None:
-        self.context._units.clear()
+        self.context.state.units.clear()
         self.tex.release()
 
 

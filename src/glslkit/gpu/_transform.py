@@ -69,7 +69,7 @@ class Transform(Resource):
             vao = entry[1]
         self.effect._use_blocks()
         vao.transform(dest.buf, mode=moderngl.POINTS, vertices=count)
-        ctx._forget_state()  # moderngl bound its own program and vertex array
+        ctx.state.forget()  # moderngl bound its own program and vertex array
 
     def _free(self) -> None:
         for _, vao in self._vaos.values():

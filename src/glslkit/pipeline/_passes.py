@@ -304,7 +304,7 @@ class Pipeline:
                 fx.program[name].write(
                     np.ascontiguousarray(v.T if t.is_matrix else v, dtype=np.float32).tobytes()
                 )
-        lx, ly, _ = fx.local_size()
+        lx, ly, _ = fx.declarations.local_size()
         fx.dispatch(-(-w // lx), -(-h // ly))
 
     def _current(self, p: Pass, sets: list, frame: int) -> None:

@@ -130,7 +130,7 @@ def default_mesh(fx: Effect) -> geometry.Mesh:
     """A mesh that suits the effect: a patch of the TCS's size, a sphere for a camera-using
     vertex stage, else a full-screen triangle."""
     if fx.has_tessellation:
-        n = fx.tcs_vertices()
+        n = fx.declarations.tcs_vertices()
         return {4: geometry.quad_patch, 16: geometry.bezier_patch}.get(
             n or 3, geometry.icosahedron
         )()
@@ -389,7 +389,7 @@ class Scene:
         if not self.images:
             return (1, 1, 1)
         w, h = next(iter(self.images.values())).size
-        lx, ly, _ = self.effect.local_size()
+        lx, ly, _ = self.effect.declarations.local_size()
         return (-(-w // lx), -(-h // ly), 1)
 
     # -- owning -------------------------------------------------------------

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 from ..errors import LayoutError
 from ._preproc import FUNCTION, UNKNOWN, Conditions, _Expr, predefined
-from ._stage import GUARDS, StageSource
+from ._stage import GUARDS, EffectSource, Stage, StageSource
 from ._text import code_lines, directive, split_lines
 
 _TOKEN = re.compile(
@@ -584,3 +584,63 @@ def read_declarations(text: str, path: str = "<string>", defines: dict[str, str]
         return path, line
 
     return _read(codes, macros, locate)
+
+
+class EffectDeclarations(dict[Stage, Declarations]):
+    """Every stage's declarations (stage -> Declarations), with the questions a draw or a
+    dispatch asks of them answered from the text: no GL needed."""
+
+    @classmethod
+    def of(cls, source: EffectSource) -> EffectDeclarations:
+        """Scan every stage of `source` (its #ifdefs applied)."""
+        return cls({s: scan(st) for s, st in source.stages.items()})
+
+    def declared_uniforms(self) -> dict[str, str]:
+        """Every uniform written in any stage: name -> GLSL type."""
+        out: dict[str, str] = {}
+        for d in self.values():
+            out.update({n: u.glsl_type for n, u in d.uniforms.items()})
+        return out
+
+    def uniform_stages(self, name: str) -> frozenset[Stage]:
+        """The stages that declare uniform `name` (struct members by their struct's name)."""
+        base = re.split(r"[.\[]", name, maxsplit=1)[0]
+        return frozenset(s for s, d in self.items() if base in d.uniforms)
+
+    def has_initializer(self, name: str) -> bool:
+        """Whether a stage gives uniform `name` an initializer (uniform float r = 1.0;)."""
+        return any(name in d.uniforms and d.uniforms[name].has_initializer for d in self.values())
+
+    def tcs_vertices(self) -> int | None:
+        """The TCS's layout(vertices = N) out, or None."""
+        d = self.get("tess_control")
+        v = d.layout_out("vertices") if d else None
+        return int(v) if v and v.isdigit() else None
+
+    def tess_primitive(self) -> str | None:
+        """'triangles' | 'quads' | 'isolines' from the TES's layout(...) in."""
+        d = self.get("tess_eval")
+        return d.in_has("triangles", "quads", "isolines") if d else None
+
+    def tess_point_mode(self) -> bool:
+        """Whether the TES asks for point_mode."""
+        d = self.get("tess_eval")
+        return bool(d and d.in_has("point_mode"))
+
+    def geometry_input(self) -> str | None:
+        """The geometry shader's input primitive (points, lines, triangles, ..._adjacency)."""
+        d = self.get("geometry")
+        if not d:
+            return None
+        return d.in_has("points", "lines_adjacency", "lines", "triangles_adjacency", "triangles")
+
+    def local_size(self) -> tuple[int, int, int]:
+        """A compute shader's layout(local_size_x, _y, _z) in (1 where not given)."""
+        d = self.get("compute")
+        if d is None:
+            return (1, 1, 1)
+        out = []
+        for axis in "xyz":
+            v = d.layout_in(f"local_size_{axis}")
+            out.append(int(v) if v and v.isdigit() else 1)
+        return (out[0], out[1], out[2])

@@ -1,0 +1,204 @@
+"""Uniform and storage blocks of an Effect: found by name, laid out (glslkit's std140/std430,
+the driver's offsets for shared/packed), bound to buffers at binding points, members set by
+path (`fx["Light.color"] = ...`)."""
+
+from __future__ import annotations
+
+import difflib
+import re
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+from ..errors import InputError, UniformError
+
+if TYPE_CHECKING:
+    from ..layout import BlockLayout
+    from ..source import Declarations
+    from ._introspect import DriverBlock
+
+
+class BlockBinding:
+    """The block half of Effect (a mixin: the attributes are the Effect's own)."""
+
+    def block_decl(self, name: str) -> tuple[Declarations, Any] | None:
+        """(declarations, BlockDecl) of block `name` ('Transform', 'Transform[1]', or the
+        instance name)."""
+        base = re.sub(r"\[\d+\]$", "", name)
+        for decls in self.declarations.values():
+            for b in decls.blocks:
+                if base in (b.name, b.instance):
+                    return decls, b
+        return None
+
+    def block_name(self, name: str) -> str:
+        """The driver's name for a block given by its name, its instance name or an element."""
+        if name in self.blocks:
+            return name
+        found = self.block_decl(name)
+        if found is not None:
+            decl = found[1]
+            index = re.search(r"\[\d+\]$", name)
+            candidate = decl.name + (index.group(0) if index else "")
+            if candidate in self.blocks:
+                return candidate
+            if not index and f"{decl.name}[0]" in self.blocks:
+                elements = sorted(n for n in self.blocks if n.startswith(decl.name + "["))
+                raise UniformError(
+                    f"{self.source.name}: block '{name}' is an array; name an element "
+                    f"({', '.join(elements)})"
+                )
+        close = difflib.get_close_matches(name, list(self.blocks), n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise UniformError(
+            f"{self.source.name}: no active block '{name}'{hint} "
+            f"(blocks: {', '.join(self.blocks) or 'none'})"
+        )
+
+    def block_layout(self, name: str) -> BlockLayout:
+        """The layout of block `name`: glslkit's own for std140/std430, the driver's offsets for
+        shared and packed blocks (on the same member tree, so pack/unpack work the same)."""
+        from dataclasses import replace
+
+        from ..layout import driver_layout, layout_block
+
+        key = self.block_name(name)
+        if key in self._layouts:
+            return self._layouts[key]
+        found = self.block_decl(key)
+        if found is None:
+            raise UniformError(
+                f"{self.source.name}: block '{key}' is active but glslkit could not read its declaration"
+            )
+        decls, decl = found
+        if decl.layout in ("std140", "std430"):
+            layout = layout_block(decls, decl)
+        else:
+            structure = layout_block(decls, replace(decl, layout="std140"), "std140")
+            info = self.driver_blocks()[key]
+            layout = driver_layout(replace(structure, decl=decl), info.members, info.size)
+        self._layouts[key] = layout
+        return layout
+
+    def bind_block(self, name: str, buffer: Any) -> None:
+        """Attach a BlockBuffer (or a raw Buffer) to the block `name` at its binding point."""
+        self._alive()
+        self.context._activate()
+        key = self.block_name(name)
+        info = self.driver_blocks()[key]
+        if buffer.size < info.size:
+            raise UniformError(
+                f"block '{key}' needs {info.size} bytes; the buffer has {buffer.size}"
+            )
+        explicit = self._explicit_bindings()
+        taken = {b for (k, n), b in explicit.items() if k == info.kind and n != key}
+        taken |= {
+            b
+            for n, (_, b) in self.bound_blocks.items()
+            if n != key and self.driver_blocks()[n].kind == info.kind
+        }
+        binding = self.context._binding_for(info.kind, key, explicit.get((info.kind, key)), taken)
+        gl = self.context.gl
+        if info.kind == "uniform":
+            gl.glUniformBlockBinding(self.program.glo, info.index, binding)
+        else:
+            gl.glShaderStorageBlockBinding(self.program.glo, info.index, binding)
+
+        self.bound_blocks[key] = (buffer, binding)
+        self._epoch += 1
+
+    def _explicit_bindings(self) -> dict[tuple[str, str], int]:
+        """(kind, block name) -> N for every block the source declares with layout(binding = N)."""
+        out: dict[tuple[str, str], int] = {}
+        for d in self.declarations.values():
+            for (kind, name), binding in d.bindings().items():
+                out[(kind, name)] = binding
+                for n in self.blocks:  # arrays of blocks take consecutive points
+                    m = re.fullmatch(re.escape(name) + r"\[(\d+)\]", n)
+                    if m:
+                        out[(kind, n)] = binding + int(m.group(1))
+        return out
+
+    def swap_block(self, name: str, buffer: Any) -> None:
+        """Put another buffer of the same size at a bound block's binding (ping-pong), without checks."""
+        _old, binding = self.bound_blocks[name]
+        self.bound_blocks[name] = (buffer, binding)
+
+    def unbind_block(self, name: str) -> None:
+        self.bound_blocks.pop(name, None)
+        self._epoch += 1
+
+    def _block_member(self, name: str) -> bool:
+        head = re.split(r"[.\[]", name, maxsplit=1)[0]
+        return "." in name and self.block_decl(head) is not None
+
+    def _block_setter(self, name: str) -> Callable[[Any], None]:
+        """`Block.member`, `instance.member` or `block[1].member`: stored for the block's buffer,
+        which the draw plan makes and binds when no buffer was bound by hand."""
+        m = re.match(r"([A-Za-z_]\w*)(\[\d+\])?\.(.+)$", name)
+        if not m:
+            raise UniformError(f"{self.source.name}: cannot read '{name}' as BLOCK.MEMBER")
+        key = self.block_name(m.group(1) + (m.group(2) or ""))
+
+        def set_member(value: Any) -> None:
+            self.block_values.setdefault(key, {})[m.group(3)] = value
+
+        return set_member
+
+    def _use_blocks(self) -> None:
+        """Before a draw or dispatch: every active block has a buffer at its binding, every
+        texture is on its unit."""
+        missing = [n for n in self.blocks if n not in self.bound_blocks]
+        if missing:
+            raise UniformError(
+                f"{self.source.name}: block{'s' * (len(missing) > 1)} {', '.join(missing)} "
+                "ha{} no buffer bound; set its members (--set {}.MEMBER=VALUE, or "
+                "fx['{}.member'] = ...) or bind one with fx.bind_block(name, buffer)".format(
+                    "ve" if len(missing) > 1 else "s", missing[0], missing[0]
+                )
+            )
+        ctx = self.context
+        for buffer, binding in self.bound_blocks.values():
+            buffer.bind(binding)
+        for texture, unit, kind in self.textures.values():
+            if kind == "image":
+                texture.bind_image(unit)
+            else:
+                ctx.state.use_texture(unit, texture)
+
+    def dispatch(self, x: int, y: int = 1, z: int = 1, *, barrier: bool = True) -> None:
+        """Run a compute effect over x * y * z work groups, with its textures and blocks bound."""
+        self._alive()
+        if not self.is_compute:
+            raise InputError(
+                f"{self.source.name} has no compute shader; draw it into a target instead"
+            )
+        groups = (int(x), int(y), int(z))
+        if min(groups) < 1:
+            raise InputError(f"dispatch {x}x{y}x{z}: every work-group count must be at least 1")
+        self.context._activate()
+        from ._plan import auto_blocks
+
+        auto_blocks(self)
+        self._use_blocks()
+        self.program.run(*groups)
+        if barrier:
+            self.context.gl.glMemoryBarrier(0xFFFFFFFF)  # GL_ALL_BARRIER_BITS
+
+    def driver_blocks(self) -> dict[str, DriverBlock]:
+        """Every active block with the driver's size and member offsets (any layout)."""
+        from ._introspect import driver_blocks
+
+        if self._driver_blocks is None:
+            self.context._activate()
+            self._driver_blocks = driver_blocks(self.context.gl, self.program.glo)
+        return self._driver_blocks
+
+    def fragment_locations(self) -> dict[str, int]:
+        """Each declared fragment output's location in the linked program (-1 if inactive)."""
+        d = self.declarations.get("fragment")
+        if d is None or self.is_compute:
+            return {}
+        gl = self.context.gl
+        return {
+            name: gl.glGetFragDataLocation(self.program.glo, name.encode()) for name in d.outputs
+        }

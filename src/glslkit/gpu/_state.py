@@ -1,0 +1,71 @@
+"""The GL state glslkit last set on one context, so a draw sets only what differs.
+
+moderngl keeps no shadow of its own: every `fbo.use()`, `enable_only()` or texture bind is a
+driver call. A plan's draw asks for its framebuffer, capabilities, patch size, polygon mode,
+blend function and texture units; `GLState` compares with what it set last and calls the
+driver only for the differences. Anything that changes GL state behind it (moderngl's own
+transform(), a raw GL call) says so with `forget()` (or `unknown(...)` for one part).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+class GLState:
+    """The shadow of one context's draw state; None means unknown (set it next time)."""
+
+    def __init__(self, mgl: Any):
+        self.mgl = mgl
+        self.fbo: Any = None
+        self.token: object = None  # the plan whose state is set now (None: someone else's)
+        self.flags: int | None = None
+        self.patch: int | None = None
+        self.wire: bool | None = None
+        self.blend: tuple | None = None
+        self.units: dict[int, int] = {}  # texture unit -> the GL texture bound there
+
+    def forget(self) -> None:
+        """Everything unknown: the next draw sets it all."""
+        self.fbo = self.flags = self.patch = self.wire = self.blend = self.token = None
+        self.units.clear()
+
+    def unknown(self, *, fbo: bool = False, flags: bool = False) -> None:
+        """The framebuffer binding and/or the enabled capabilities were changed behind us."""
+        if fbo:
+            self.fbo = None
+        if flags:
+            self.flags = None
+        self.token = None
+
+    def apply(self, fbo: Any, flags: int, patch: int | None, wireframe: bool, blend: tuple | None,
+              token: object = None) -> None:  # fmt: skip
+        """Bind and enable what a draw needs; `token` marks the state as that plan's."""
+        mgl = self.mgl
+        self.token = token
+        if self.fbo is not fbo:
+            fbo.use()
+            self.fbo = fbo
+        if self.flags != flags:
+            mgl.enable_only(flags)
+            self.flags = flags
+        if patch is not None and self.patch != patch:
+            mgl.patch_vertices = patch
+            self.patch = patch
+        if self.wire is not wireframe:
+            mgl.wireframe = wireframe
+            self.wire = wireframe
+        if blend is not None and self.blend != blend:
+            mgl.blend_func = blend
+            self.blend = blend
+
+    def use_texture(self, unit: int, texture: Any) -> None:
+        """Bind a glslkit Texture to `unit` unless it is bound there already."""
+        glo = texture.tex.glo
+        if self.units.get(unit) != glo:
+            texture.tex.use(unit)
+            self.units[unit] = glo
+
+    def touched_unit(self, unit: int = 0) -> None:
+        """Something bound a texture to `unit` behind the shadow (parameter changes)."""
+        self.units.pop(unit, None)
