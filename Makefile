@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 FUZZ_SECONDS ?= 60
 
-.PHONY: demo test lint bench setup driver test-tools fuzz gpu-suite docs clean
+.PHONY: demo test check lint bench setup driver test-tools fuzz gpu-suite docs clean
 
 demo: $(STAMP) driver
 	$(PY) -m glslkit demo -o out
@@ -14,9 +14,15 @@ demo: $(STAMP) driver
 test: $(STAMP) driver test-tools
 	GLSLKIT_REQUIRE_GL=1 $(PY) -m pytest -q
 
+# The fast tier while you work (under a minute on 2 cores): every test not marked slow, two
+# processes. `make test` still runs everything.
+check: $(STAMP) driver
+	GLSLKIT_REQUIRE_GL=1 $(PY) -m pytest -q -m "not slow" -n 2
+
 lint: $(STAMP)
-	$(VENV)/bin/ruff check src tests examples tools
+	$(VENV)/bin/ruff check --extend-select RUF100 src tests examples tools
 	$(VENV)/bin/ruff format --check src tests examples tools
+	$(VENV)/bin/mypy
 
 bench: $(STAMP) driver
 	$(PY) -m glslkit bench

@@ -156,6 +156,7 @@ def test_batch_usage_errors(gpu, tmp_path):
         gk.batch.render_frames(ICO, 2, colour=1)
 
 
+@pytest.mark.slow
 def test_frames_on_a_local_ray_cluster(gpu, tmp_path):
     pytest.importorskip(
         "ray", reason="Ray is not installed (pip install 'glslkit[cluster]'; make test installs it)"
@@ -211,6 +212,7 @@ def _children(pid: int) -> list[int]:
     return out
 
 
+@pytest.mark.slow
 def test_a_worker_that_dies_is_replaced_and_its_share_tried_once_more(tmp_path, monkeypatch):
     import os
     from pathlib import Path
@@ -229,6 +231,7 @@ def test_a_worker_that_dies_is_replaced_and_its_share_tried_once_more(tmp_path, 
     assert set(_children(os.getpid())) <= before  # every worker ended with the pool
 
 
+@pytest.mark.slow
 def test_batch_runs_from_a_script_without_the_main_guard(gpu, tmp_path):
     import subprocess
     import sys

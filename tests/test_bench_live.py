@@ -6,6 +6,8 @@ import pytest
 
 from .test_live_page import chromium
 
+pytestmark = pytest.mark.slow  # `make check` leaves these out; `make test` runs them
+
 
 def test_bench_live_measures(gpu):
     from glslkit.benchmarks import live

@@ -16,6 +16,7 @@ RECIPES = re.findall(
 )
 
 
+@pytest.mark.slow
 def test_api_reference_builds_without_warnings(tmp_path):
     pytest.importorskip(
         "pdoc", reason="pdoc is not installed (pip install pdoc; make test installs it)"

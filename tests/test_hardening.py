@@ -200,6 +200,7 @@ def test_demo_life_ends_on_the_last_generation(gpu, tmp_path):
 SLOW = ["--mesh", "fullscreen", "--instances", "100000000", "--size", "256x256"]
 
 
+@pytest.mark.slow
 def test_a_long_render_times_out_and_leaves_the_output_alone(gpu, tmp_path):
     out = tmp_path / "slow.png"
     out.write_bytes(b"earlier")
@@ -212,6 +213,7 @@ def test_a_long_render_times_out_and_leaves_the_output_alone(gpu, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["slow.png"]  # no temp files left
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_a_long_render(gpu, tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "glslkit", "render", str(EXAMPLES / "plasma.glsl"), *SLOW,
                              "-o", str(tmp_path / "s.png")],

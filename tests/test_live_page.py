@@ -28,6 +28,8 @@ from PIL import Image
 
 from glslkit.cli import main
 
+pytestmark = pytest.mark.slow  # `make check` leaves these out; `make test` runs them
+
 ROOT = Path(__file__).resolve().parents[1]
 
 # LearnOpenGL's naming: aPos/aNormal, model/view/projection, FragColor
@@ -282,7 +284,7 @@ def test_cross_origin_refused_in_the_browser(browser, watch, tmp_path):
               "brightness=1", "--serve", "0")  # fmt: skip
 
     class Evil(BaseHTTPRequestHandler):
-        def do_GET(self):  # noqa: N802
+        def do_GET(self):
             body = b"<!doctype html><title>elsewhere</title>"
             self.send_response(200)
             self.send_header("Content-Type", "text/html")

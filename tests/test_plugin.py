@@ -154,6 +154,7 @@ def test_rendering_is_deterministic_in_one_session_and_across_processes(gl):
     assert runs[0] == runs[1] == hashlib.sha256(first.tobytes()).hexdigest() + "\n"
 
 
+@pytest.mark.slow
 def test_under_xdist_one_context_a_worker_and_bless_in_parallel(pytester):
     """pytest -n 2: each worker opens its own context; goldens blessed by both land whole."""
     pytest.importorskip("xdist", reason="pytest-xdist is not installed (make test installs it)")

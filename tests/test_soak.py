@@ -3,11 +3,15 @@ process's resident memory settles (the growth is printed; see the closing notes)
 
 from __future__ import annotations
 
+import pytest
+
 import gc
 
 import numpy as np
 
 import glslkit as gk
+
+pytestmark = pytest.mark.slow  # `make check` leaves these out; `make test` runs them
 
 FX = """-- Vertex
 in vec3 in_Position;

@@ -15,6 +15,8 @@ import pytest
 import glslkit as gk
 from glslkit.cli import create_parser, main
 
+pytestmark = pytest.mark.slow  # `make check` leaves these out; `make test` runs them
+
 ROOT = Path(__file__).resolve().parents[1]
 ICOSPHERE = str(ROOT / "examples" / "icosphere.glsl")
 
@@ -82,7 +84,7 @@ def window(display):
         gpu.release()
 
 
-def press(win, key: str, until) -> None:  # noqa: ANN001
+def press(win, key: str, until) -> None:
     """A key press through the X server to the window, then events until `until()` holds."""
     wid = subprocess.run(["xdotool", "search", "--name", "^glslkit"], capture_output=True,
                          text=True, timeout=20).stdout.split()  # fmt: skip

@@ -244,7 +244,7 @@ def _run_ray(job: Job, units: Sequence[Unit], address: str, workers: int,
             kwargs["address"] = address
         try:
             ray.init(**kwargs)
-        except Exception as exc:  # noqa: BLE001 - Ray raises many kinds; say what failed
+        except Exception as exc:
             raise UsageError(f"--cluster {address}: cannot connect to Ray ({exc})") from None
         started = True
     try:
@@ -254,7 +254,7 @@ def _run_ray(job: Job, units: Sequence[Unit], address: str, workers: int,
             render_units
         )
         parts = max(workers, int(ray.cluster_resources().get("CPU", 1))) * 2
-        pending = {task.remote(job, c, files): c for c in _chunks(units, parts)}
+        pending = {task.remote(job, c, files): c for c in _chunks(units, parts)}  # type: ignore[call-arg]
         results: list[Result] = []
         while pending:
             done, _ = ray.wait(list(pending), num_returns=1)
@@ -262,7 +262,7 @@ def _run_ray(job: Job, units: Sequence[Unit], address: str, workers: int,
             chunk = pending.pop(ref)
             try:
                 part = ray.get(ref)
-            except Exception as exc:  # noqa: BLE001 - a task that failed twice
+            except Exception as exc:
                 part = [Result(u, None, error=f"the Ray task failed twice: {exc}") for u in chunk]
             results += part
             for _ in part:

@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import functools
 import os
 import stat
 import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -140,6 +142,15 @@ class Outputs:
         except OSError as exc:
             raise InputError(f"cannot write: {_why(exc)}", path=str(path)) from None
 
+    def save(self, path: str | os.PathLike[str], image: np.ndarray, *, bits: int = 8) -> None:
+        """write() an array by the path's suffix: .png (8-bit, or 16-bit grey with bits=16;
+        floats clamped to 0..1), .npy (the raw array)."""
+        suffix = Path(path).suffix.lower()
+        if suffix == ".png":
+            self.write(path, functools.partial(_png_into, image, bits))
+        else:
+            self.write(path, functools.partial(_image_into, image, suffix))
+
     def commit(self) -> list[str]:
         done = []
         for tmp, final, shown in self.pending:
@@ -209,7 +220,7 @@ def opaque(image: np.ndarray) -> np.ndarray:
     return arr
 
 
-def _png_image(image: np.ndarray, bits: int, path: str | os.PathLike):  # noqa: ANN202 - a PIL image
+def _png_image(image: np.ndarray, bits: int, path: str | os.PathLike):
     from PIL import Image
 
     arr = np.asarray(image)
@@ -239,6 +250,14 @@ def save_png(image: np.ndarray, path: str | os.PathLike, *, bits: int = 8) -> Pa
     with atomic_path(path) as tmp:
         img.save(tmp, format="PNG")
     return Path(path)
+
+
+def _png_into(image: np.ndarray, bits: int, tmp: Path) -> None:
+    write_png(image, tmp, bits=bits)
+
+
+def _image_into(image: np.ndarray, suffix: str, tmp: Path) -> None:
+    write_image(image, tmp, suffix)
 
 
 def write_image(image: np.ndarray, tmp: Path, suffix: str) -> None:
@@ -299,7 +318,7 @@ def load_array(path: str | os.PathLike) -> np.ndarray:
     data = read_bytes(path, "array")
     try:
         arr = np.load(io.BytesIO(data), allow_pickle=False)
-    except Exception as exc:  # noqa: BLE001 - numpy raises ValueError, EOFError, ...
+    except Exception as exc:
         raise InputError(f"cannot read a .npy array: {exc}", path=str(path)) from None
     if not isinstance(arr, np.ndarray) or arr.dtype.kind not in "biuf":
         raise InputError("holds no numeric array", path=str(path))
@@ -375,7 +394,7 @@ class Animation:
         self.fps = fps
         self.count = 0
         self._gif: list = []
-        self._writer = None
+        self._writer: Any = None
         self._outputs = outputs or Outputs()
         self._own_outputs = outputs is None
         self._tmp: Path | None = None
@@ -453,7 +472,7 @@ def save_video(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 3
     return save_animation(frames, path, fps)
 
 
-def save_animation(frames, path: str | os.PathLike, fps: float = 30.0) -> Path:  # noqa: ANN001
+def save_animation(frames, path: str | os.PathLike, fps: float = 30.0) -> Path:
     """Frames (a list or any iterable) to .gif or .mp4."""
     anim = Animation(path, fps)
     try:

@@ -103,24 +103,25 @@ def isolate(work: Callable[[], int], *, timeout: float | None, outputs: Sequence
         os.close(read_fd)
         _die_with_parent()
         _STATUS_FD[0] = write_fd
-        code = 1
+        status_code = 1
         try:
-            code = int(work() or 0)
+            status_code = int(work() or 0)
         except KeyboardInterrupt:
-            code = 130
+            status_code = 130
         except SystemExit as exc:
-            code = int(exc.code or 0) if isinstance(exc.code, int) else 1
-        except BaseException:  # noqa: BLE001 - report and leave: the parent must not hang
+            status_code = int(exc.code or 0) if isinstance(exc.code, int) else 1
+        except BaseException:
             import traceback
 
             traceback.print_exc()
-            code = 70
+            status_code = 70
         finally:
             with contextlib.suppress(Exception):
                 sys.stdout.flush()
                 sys.stderr.flush()
-            os._exit(code)
+            os._exit(status_code)
     os.close(write_fd)
+    code: int | None
     try:
         code = _wait(pid, timeout)
     except KeyboardInterrupt:
@@ -203,11 +204,11 @@ def _serve() -> None:
             reply: tuple[str, Any] = ("ok", fn(*args, **kwargs))
         except GlslkitError as exc:
             reply = ("error", exc)
-        except BaseException as exc:  # noqa: BLE001 - sent back to the caller
+        except BaseException as exc:
             reply = ("error", GlslkitError(f"{type(exc).__name__}: {exc}"))
         try:
             _send(out, reply)
-        except Exception as exc:  # noqa: BLE001 - an unpicklable result
+        except Exception as exc:
             _send(out, ("error", GlslkitError(f"the worker's result cannot be sent back: {exc}")))
 
 
@@ -263,9 +264,9 @@ class Pool:
                 while pending and (
                     len(self.procs) < self.size or any(p.task is None for p in self.procs)
                 ):
-                    proc = next((p for p in self.procs if p.task is None), None)
-                    if proc is None:
-                        proc = _Proc()
+                    idle = next((p for p in self.procs if p.task is None), None)
+                    proc = idle if idle is not None else _Proc()
+                    if idle is None:
                         self.procs.append(proc)
                         sel.register(proc.popen.stdout, selectors.EVENT_READ, proc)  # type: ignore[arg-type]
                     i = pending.pop()
@@ -279,7 +280,7 @@ class Pool:
                         _, value = _receive(proc.popen.stdout)  # ("ok" | "error", value)
                     except EOFError:
                         why = proc.died()
-                        sel.unregister(proc.popen.stdout)  # type: ignore[arg-type]
+                        sel.unregister(proc.popen.stdout)
                         proc.kill()
                         self.procs.remove(proc)
                         if i is None:

@@ -23,17 +23,18 @@ def run(
     from .. import batch
     from .._resources import load_shader
     from ..images import Animation, video_available
+    from ..scene import Job
 
     frames = steps
     k = workers or max(2, os.cpu_count() or 2)
-    job = batch.job(str(load_shader("demos/icosphere.glsl")), size=(size, size), set={"innerTess": 12, "outerTess": 12},
+    job = Job.make(str(load_shader("demos/icosphere.glsl")), size=(size, size), set={"innerTess": 12, "outerTess": 12},
                     define={"FACET_SHADING": "1"}, device="llvmpipe" if gpu.caps.is_software else None)  # fmt: skip
     units = [batch.Unit(i, i) for i in range(frames)]
     rows: dict[str, float] = {}
     results = None
-    for label, kw in (("serial (one process)", {}), (f"--workers {k}", {"workers": k})):
+    for label, workers_now in (("serial (one process)", 1), (f"--workers {k}", k)):
         t0 = time.perf_counter()
-        results, _ = batch.run(job, units, **kw)
+        results, _ = batch.run(job, units, workers=workers_now)
         rows[label] = frames / (time.perf_counter() - t0)
     try:
         import ray  # noqa: F401
@@ -49,7 +50,8 @@ def run(
             t0 = time.perf_counter()
             anim = Animation(Path(tmp) / "a.mp4", 30.0)
             for r in results:
-                anim.add(r.image)
+                if r.image is not None:
+                    anim.add(r.image)
             anim.close()
             encode = frames / (time.perf_counter() - t0)
     return {"benchmark": "batch", "renderer": gpu.caps.renderer, "frames": frames, "size": size,

@@ -1,3 +1,4 @@
+# mypy: ignore-errors
 """The baseline for glslkit's cold-render goal: the icosphere rendered by a plain moderngl
 script, process start to PNG (what `glslkit render examples/icosphere.glsl ...` does).
 

@@ -23,7 +23,7 @@ from ..gpu import Context
 TITLE = "draw overhead: glslkit's draw plan vs raw moderngl (same draws), 10k cubes instanced vs one draw each"
 
 
-def _time(fn, n: int, gpu: Context, repeats: int = 5) -> float:  # noqa: ANN001
+def _time(fn, n: int, gpu: Context, repeats: int = 5) -> float:
     """Median seconds per call over `repeats` runs of n calls (wall clock, finish() at the end)."""
     fn(min(n, 100))
     gpu.finish()
@@ -47,12 +47,13 @@ def run(gpu: Context, size: int = 64, draws: int = 2000, cubes: int = 10_000) ->
         prog = mgl.program(vertex_shader=fx.source.stages["vertex"].text,
                            fragment_shader=fx.source.stages["fragment"].text)  # fmt: skip
         vbo = mgl.buffer(mesh.positions.astype("f4").tobytes())
+        assert mesh.indices is not None
         ibo = mgl.buffer(mesh.indices.astype("u4").tobytes())
         vao = mgl.vertex_array(
             prog, [(vbo, "3f", "in_Position")], index_buffer=ibo, index_element_size=4
         )
-        prog["columns"].value = 1
-        uniform = prog["t"]
+        prog["columns"].value = 1  # type: ignore[union-attr]
+        uniform: Any = prog["t"]
         try:
             target.fbo.use()
             mgl.enable_only(moderngl.DEPTH_TEST)

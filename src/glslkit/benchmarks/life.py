@@ -103,7 +103,7 @@ def run(gpu: Context, size: int = 1024, steps: int = 64, variants: tuple[str, ..
                 )
             else:
                 row = time_variant(gpu, v, board, options=options)
-            if check and v != "numpy":
+            if check and v != "numpy" and reference is not None:
                 row["identical"] = check_variant(gpu, v, board, steps, reference, options)
         except GlslkitError as exc:  # one variant the driver refuses does not end the run
             row = {"variant": v, "error": str(exc).splitlines()[-1], "cells_per_s": 0.0,

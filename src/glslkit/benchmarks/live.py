@@ -99,6 +99,7 @@ def run(
                     latencies.append(shown - t0)
                 # dragging: frames the page showed per second while the mouse moves
                 box = page.locator("#frame").bounding_box()
+                assert box is not None
                 x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
                 page.mouse.move(x, y)
                 page.mouse.down()

@@ -4,6 +4,7 @@ same equations is the baseline, in the same run."""
 
 from __future__ import annotations
 
+import functools
 import time
 from typing import Any
 
@@ -26,7 +27,7 @@ def run(gpu: Context, size: int = 512, count: int | None = None, steps: int = 20
     for method in ("compute", "feedback"):
         sim = pt.Simulation(gpu, count, method)
         try:
-            t = time_gpu(gpu, lambda sim=sim: sim.step(steps), repeats)
+            t = time_gpu(gpu, functools.partial(sim.step, steps), repeats)
             rows[method] = count * steps / t.seconds
             source = t.source
         finally:

@@ -102,7 +102,7 @@ def _unknown_flag(verb: str, argv: list[str]) -> str | None:
     return None
 
 
-def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:  # noqa: ANN001
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     print(f"warning: {message}", file=sys.stderr)
 
 
@@ -156,7 +156,7 @@ def main(argv: Sequence[str] | None = None, *, isolate: bool = False) -> int:
     if isolate and timeout and args.verb not in ("info", "watch"):
         from ..worker import isolate as run_isolated
 
-        paths = getattr(args.module, "output_paths", lambda a: [])(args)
+        paths: list[str] = getattr(args.module, "output_paths", lambda a: [])(args)
         return run_isolated(
             lambda: _run(args), timeout=timeout, outputs=paths, label=f"glslkit {args.verb}"
         )

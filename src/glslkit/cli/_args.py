@@ -297,7 +297,7 @@ def up(text: str) -> tuple[float, float, float]:
         v = ()
     if len(v) != 3 or not all(math.isfinite(c) for c in v) or math.hypot(*v) == 0:
         raise argparse.ArgumentTypeError(f"{text!r}: write x, y, z, -z ... or a vector X,Y,Z")
-    return v  # type: ignore[return-value]
+    return v
 
 
 def sweep(text: str) -> tuple[str, list[float]]:
@@ -328,7 +328,7 @@ def sweep(text: str) -> tuple[str, list[float]]:
     return name.strip(), values
 
 
-def ints(n: int, what: str):  # noqa: ANN201 - an argparse type
+def ints(n: int, what: str):
     """N whole numbers >= 0, comma separated (a pixel, an invocation)."""
 
     def parse(text: str) -> tuple[int, ...]:

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UsageError
-from ..images import Animation, Outputs, contact_sheet, write_image, write_png
+from ..images import Animation, Outputs, contact_sheet
 from ..scene import Job
 from ._common import progress
 
@@ -62,7 +62,7 @@ def _where(args: argparse.Namespace) -> str:
     )
 
 
-def _report(summary, what: str, args: argparse.Namespace) -> None:  # noqa: ANN001
+def _report(summary, what: str, args: argparse.Namespace) -> None:
     per = ", ".join(f"{w or 'main'} {n}" for w, n in sorted(summary.per_worker.items()))
     print(f"{summary.units} {what} in {summary.seconds:.2f} s ({summary.per_second:.1f}/s) on {_where(args)}"
           + (f": {per}" if per else ""))  # fmt: skip
@@ -91,6 +91,7 @@ def _frames(args: argparse.Namespace, job: Job, units: list) -> int:
     anim = Animation(out, job.draw.fps, outputs)
     try:
         for r in results:
+            assert r.image is not None  # every frame succeeded (checked above)
             anim.add(r.image)
         anim.close()
         outputs.commit()
@@ -135,7 +136,7 @@ def _sweep(args: argparse.Namespace, job: Job, units: list) -> int:
         entry = {"values": r.values, "file": None, "primitives": r.primitives, "error": r.error}
         if r.image is not None:
             path = files[r.unit.index]
-            outputs.write(path, lambda tmp, img=r.image: write_image(img, tmp, ".png"))
+            outputs.save(path, r.image)
             entry["file"] = path.name
             panels.append((r.image, f"{label}: {r.primitives} primitives"))
         else:
@@ -146,7 +147,7 @@ def _sweep(args: argparse.Namespace, job: Job, units: list) -> int:
         index.append(entry)
     columns = max(1, min(len(panels), int(np.ceil(np.sqrt(len(panels))))))
     sheet = contact_sheet(panels, columns, title=f"{' '.join(args.effect)}: {len(units)} points")
-    outputs.write(out, lambda tmp: write_png(sheet, tmp))
+    outputs.save(out, sheet)
     data = json.dumps({"effect": args.effect, "points": index}, indent=2, default=str)
     outputs.write(index_path, lambda tmp: tmp.write_text(data))
     outputs.commit()

@@ -41,8 +41,10 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"{job.effect.files[0]} is a pipeline file: capture one pass's effect "
                          "(glslkit capture PASS.glsl --mesh MESH with the pass's --set values)")  # fmt: skip
     job.require_files()
+    out = job.output
+    assert out is not None  # -o is required
     with Outputs() as outputs:
-        outputs.check(job.output, geometry.MESH_SUFFIXES, "mesh")
+        outputs.check(out, geometry.MESH_SUFFIXES, "mesh")
         with context(args) as gpu:
             worker.status("compiling")
             with Scene(gpu, job) as scene:
@@ -61,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
             note(text)
         notes: list[str] = []
         positions, faces = cap.positions(), cap.faces()
-        outputs.write(job.output, lambda tmp: geometry.write_mesh(tmp, positions, faces,
+        outputs.write(out, lambda tmp: geometry.write_mesh(tmp, positions, faces,
                                                                   extra=cap.varyings, notes=notes))  # fmt: skip
     for text in notes:
         note(text)

@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
+from typing import Any
 
 
-class progress:  # noqa: N801 - used as a context manager, like open()
+class progress:
     """A rich progress bar for long renders on a terminal; silent otherwise."""
 
     def __init__(self, total: int, label: str):
-        self.total, self.label, self.bar = total, label, None
+        self.total, self.label = total, label
+        self.bar: Any = None
 
-    def __enter__(self):  # noqa: ANN204
+    def __enter__(self) -> Callable[[], None]:
         if self.total > 1 and sys.stderr.isatty():
             from rich.progress import Progress
 

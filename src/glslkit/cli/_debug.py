@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 from .. import worker
 from ..errors import UsageError
-from ..images import Outputs, heatmap, write_image, write_png
+from ..images import Outputs, heatmap
 from ..scene import Job, Scene
 from . import _flags
 from ._build import context, note
@@ -87,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
                     printed = frame.printed
                     if job.output:
                         image = png_ready(frame.color, job.output, job.draw.alpha)
-                        outputs.write(job.output, lambda tmp: write_image(image, tmp, ".png"))
+                        outputs.save(job.output, image)
                         lines.append(f"wrote {job.output}")
             if args.overdraw:
                 _overdraw(gpu, job, args.overdraw, outputs, lines)
@@ -120,7 +120,7 @@ def _overdraw(gpu: Context, job: Job, path: str, outputs: Outputs, lines: list[s
                                           patch_vertices=d.patch_vertices, cull=d.cull,
                                           camera=scene.camera, instances=d.instances)  # fmt: skip
     picture = heatmap(counts)
-    outputs.write(path, lambda tmp: write_png(picture, tmp))
+    outputs.save(path, picture)
     covered = counts[counts > 0]
     mean = covered.mean() if covered.size else 0.0
     lines.append(f"overdraw: max {int(counts.max())} fragments per pixel, mean {mean:.2f} over "

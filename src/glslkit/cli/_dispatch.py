@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import worker
 from ..errors import UsageError
-from ..images import Outputs, opaque, write_image
+from ..images import Outputs, opaque
 from ..scene import Scene
 from . import _args, _flags
 from ._build import context
@@ -89,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
                             )
                     else:
                         data = scene.read_block(name, args.dtype)
-                    outputs.write(path, lambda tmp, d=data, s=suffix: write_image(d, tmp, s))
+                    outputs.save(path, data)
                 local = fx.declarations.local_size()
             renderer = gpu.caps.renderer
     print(f"dispatched {groups[0]}x{groups[1]}x{groups[2]} groups of {local[0]}x{local[1]}x{local[2]} "

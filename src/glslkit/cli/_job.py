@@ -86,10 +86,10 @@ def job_from_args(args: argparse.Namespace, paths: list[str] | None = None) -> J
                     attributes=tuple(get("attr", [])), images=tuple(get("image", [])))  # fmt: skip
     camera = CameraSpec(get("orbit"), get("radius"), get("up"))
     size = get("size")
-    draw = DrawSpec(size=tuple(size) if size else None, mode=get("mode"),  # type: ignore[arg-type]
+    draw = DrawSpec(size=tuple(size) if size else None, mode=get("mode"),
                     patch_vertices=get("patch_vertices"), instances=get("instances", 1),
                     wireframe=bool(get("wireframe", False)), cull=bool(get("cull", False)),
-                    background=tuple(get("background", (0.0, 0.0, 0.0, 1.0))),  # type: ignore[arg-type]
+                    background=tuple(get("background", (0.0, 0.0, 0.0, 1.0))),
                     samples=get("samples", 0), alpha=get("alpha", "opaque"),
                     frames=get("frames", 1), fps=get("fps", 30.0))  # fmt: skip
     probes = tuple(get("probe", []))

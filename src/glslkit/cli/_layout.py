@@ -119,7 +119,7 @@ def _report(args: argparse.Namespace, path: str, blocks: list) -> int:
     return 1 if mismatches else 0
 
 
-def table(b) -> list[str]:  # noqa: ANN001 - BlockLayout
+def table(b) -> list[str]:
     quals = ", ".join(sorted(b.decl.memory))
     inst = (
         f" {b.decl.instance}{''.join(f'[{d}]' for d in b.decl.instance_dims)}"

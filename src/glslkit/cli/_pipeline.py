@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import worker
 from ..errors import UsageError
-from ..images import Animation, Outputs, contact_sheet, opaque, picture, write_image, write_png
+from ..images import Animation, Outputs, contact_sheet, opaque, picture
 from ..scene import Job
 from ._build import context, plural
 
@@ -68,7 +68,7 @@ def run(args: argparse.Namespace, job: Job) -> int:
                     image = pipe.read(final)
                     suffix = out.suffix.lower()
                     data = image if suffix == ".npy" else opaque(picture(image))
-                    outputs.write(out, lambda tmp: write_image(data, tmp, suffix))
+                    outputs.save(out, data)
                 notes = _write_shows(pipe, shows, out, outputs)
                 renderer = gpu.caps.renderer
             finally:
@@ -86,7 +86,7 @@ def run(args: argparse.Namespace, job: Job) -> int:
     return 0
 
 
-def _write_shows(pipe, shows: list[str], out: Path, outputs: Outputs) -> list[str]:  # noqa: ANN001
+def _write_shows(pipe, shows: list[str], out: Path, outputs: Outputs) -> list[str]:
     """--show: one output each (floats with one channel as a 16-bit PNG of 0..1), or 'all' as
     a labelled contact sheet; the value mapping is printed for each."""
     lines = []
@@ -105,7 +105,7 @@ def _write_shows(pipe, shows: list[str], out: Path, outputs: Outputs) -> list[st
             title=f"{out.name}: every pass output (floats clamped to 0..1)",
         )
         path = show_path(out, "passes")
-        outputs.write(path, lambda tmp: write_png(sheet, tmp))
+        outputs.save(path, sheet)
         lines.append(f"wrote {path} ({len(panels)} outputs, floats shown clamped to 0..1)")
     for show in shows:
         if show == "all":
@@ -115,15 +115,15 @@ def _write_shows(pipe, shows: list[str], out: Path, outputs: Outputs) -> list[st
         data = pipe.read(key)
         path = Path(given) if given else show_path(out, key)
         if path.suffix.lower() == ".npy":
-            outputs.write(path, lambda tmp, d=data: write_image(d, tmp, ".npy"))
+            outputs.save(path, data)
             lines.append(f"wrote {path} ({key}: the raw values, {data.dtype}, shape {data.shape})")
         elif data.dtype != np.uint8 and data.shape[-1] == 1:
             v = np.clip(np.nan_to_num(data[..., 0].astype(np.float64)), 0, 1)
-            outputs.write(path, lambda tmp, v=v: write_png(v, tmp, bits=16))
+            outputs.save(path, v, bits=16)
             lines.append(f"wrote {path} ({key}: 16-bit grey, value 0..1 -> 0..65535, clamped)")
         else:
             pic = opaque(picture(data))
-            outputs.write(path, lambda tmp, p=pic: write_png(p, tmp))
+            outputs.save(path, pic)
             lines.append(
                 f"wrote {path} ({key}: {'8-bit' if data.dtype == np.uint8 else 'floats clamped to 0..1'})"
             )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 import time
 from pathlib import Path
@@ -12,7 +13,7 @@ import numpy as np
 
 from .. import worker
 from ..errors import UsageError
-from ..images import Animation, Outputs, opaque, write_depth_png, write_image
+from ..images import Animation, Outputs, opaque, write_depth_png
 from ..scene import Job, Scene
 from . import _flags
 from ._build import context, note, plural
@@ -156,17 +157,17 @@ def draw_all(scene: Scene, outputs: Outputs) -> tuple[DrawStats, Any]:
     frame = scene.render(depth=want_depth)
     worker.status("writing the outputs")
     image = png_ready(frame.color, job.output, d.alpha)
-    suffix = Path(job.output).suffix.lower()
-    outputs.write(job.output, lambda tmp: write_image(image, tmp, suffix))
+    outputs.save(job.output, image)
     for name, path in job.outputs:
         s = Path(path).suffix.lower()
         if name == "depth":
-            depth = frame.depth
-            writer = (lambda tmp, z=depth: write_image(z, tmp, ".npy")) if s == ".npy" else (
-                lambda tmp, z=depth: write_depth_png(z, tmp))  # fmt: skip
-            outputs.write(path, writer)
+            assert frame.depth is not None
+            if s == ".npy":
+                outputs.save(path, frame.depth)
+            else:
+                outputs.write(path, functools.partial(write_depth_png, frame.depth))
         else:
             img = png_ready(frame.images[name], path, d.alpha)
-            outputs.write(path, lambda tmp, img=img, s=s: write_image(img, tmp, s))
+            outputs.save(path, img)
     assert frame.stats is not None
     return frame.stats, frame.printed

@@ -8,7 +8,7 @@ import time
 from typing import TYPE_CHECKING, Any
 
 from ..errors import UsageError
-from ..images import Outputs, write_png
+from ..images import Outputs
 from . import _args, _flags
 from ._build import note
 from ._job import job_from_args
@@ -103,6 +103,6 @@ def _write(session: Any, out: str) -> None:
         return
     image = next(iter(frame.images.values()))
     with Outputs() as outputs:
-        outputs.write(out, lambda tmp: write_png(image, tmp))
+        outputs.save(out, image)
     n = frame.primitives
     print(f"[{stamp}] rendered {out} ({n} primitive{'s' * (n != 1)})", flush=True)

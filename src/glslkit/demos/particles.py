@@ -79,7 +79,7 @@ def initial_state(count: int, seed: int = 1) -> np.ndarray:
 
 def step_numpy(state: np.ndarray, steps: int, **uniforms: Any) -> np.ndarray:
     """`steps` steps of update.glsl's advance() on a (N, 8) float32 state."""
-    u = DEFAULTS | uniforms
+    u: dict[str, Any] = DEFAULTS | uniforms
     s = state.astype(np.float32).copy()
     ids = np.arange(len(s))
     dt = np.float32(u["dt"])

@@ -115,7 +115,7 @@ def _short(v: float) -> str:
     return f"{r:.2f}".lstrip("0").rstrip("0") or "0"
 
 
-def _place(d, font, text: str, x: float, y: float, size: int,  # noqa: ANN001
+def _place(d, font, text: str, x: float, y: float, size: int,
            taken: list[tuple[float, float, float, float]]) -> tuple[float, float, float, float] | None:  # fmt: skip
     """A box for `text` beside (x, y): the first of eight spots inside the panel that overlaps
     no earlier label or vertex."""

@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 import time as _time
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -124,7 +124,7 @@ class FrameInputs:
     flat: bool = False  # a full-screen pass: identity matrices (no camera)
 
 
-def role_value(role: str, inputs: FrameInputs) -> np.ndarray:
+def role_value(role: str, inputs: FrameInputs) -> Any:
     """The value of one role, math convention (matrices are rows x columns, float64)."""
     w, h = inputs.size
     if role in MATRIX_ROLES:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import io
 import logging
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -48,7 +49,7 @@ def load_mesh_file(path: str | Path) -> Mesh:
     return _combine(path.stem, meshes)
 
 
-def _meshes(trimesh, loaded) -> list:  # noqa: ANN001
+def _meshes(trimesh, loaded) -> list:
     """The triangle meshes of a file, in world space (a scene's transforms applied)."""
     if isinstance(loaded, trimesh.Scene):
         return [g for g in loaded.dump(concatenate=False) if hasattr(g, "faces") and len(g.faces)]
@@ -57,11 +58,11 @@ def _meshes(trimesh, loaded) -> list:  # noqa: ANN001
     return []
 
 
-def _normals(m) -> np.ndarray:  # noqa: ANN001
+def _normals(m) -> np.ndarray:
     """The file's vertex normals if it has them, else area-weighted face normals (numpy)."""
     try:
-        cached = "vertex_normals" in m._cache  # noqa: SLF001 - present only when the file gave them
-    except Exception:  # noqa: BLE001
+        cached = "vertex_normals" in m._cache
+    except Exception:
         cached = False
     v = np.asarray(m.vertices, dtype=np.float64)
     if cached:
@@ -77,8 +78,12 @@ def _normals(m) -> np.ndarray:  # noqa: ANN001
     return np.where(length > 0, out / np.where(length > 0, length, 1), [0.0, 0.0, 1.0])
 
 
-def _combine(name: str, meshes: list) -> Mesh:
-    positions, normals, uvs, colors, faces = [], [], [], [], []
+def _combine(name: str, meshes: list[Any]) -> Mesh:
+    positions: list[Any] = []
+    normals: list[Any] = []
+    uvs: list[Any] = []
+    colors: list[Any] = []
+    faces: list[Any] = []
     offset = 0
     has_uv = all(_uv(m) is not None for m in meshes)
     has_color = all(_colors(m) is not None for m in meshes)
@@ -102,14 +107,14 @@ def _combine(name: str, meshes: list) -> Mesh:
     )
 
 
-def _uv(m) -> np.ndarray | None:  # noqa: ANN001
+def _uv(m) -> np.ndarray | None:
     uv = getattr(getattr(m, "visual", None), "uv", None)
     if uv is None or len(uv) != len(m.vertices):
         return None
     return np.asarray(uv, dtype=np.float64)
 
 
-def _colors(m) -> np.ndarray | None:  # noqa: ANN001
+def _colors(m) -> np.ndarray | None:
     visual = getattr(m, "visual", None)
     if visual is None or getattr(visual, "kind", None) != "vertex":
         return None

@@ -37,7 +37,10 @@ class Scene:
 
     def mesh(self, sphere_detail: int = 24) -> Mesh:
         """One triangle mesh of the scene, with normals and colours."""
-        pos, nrm, col, idx = [], [], [], []
+        pos: list[np.ndarray] = []
+        nrm: list[np.ndarray] = []
+        col: list[np.ndarray] = []
+        idx: list[np.ndarray] = []
 
         def add(p: np.ndarray, n: np.ndarray, c: tuple[float, ...], i: np.ndarray) -> None:
             base = sum(len(x) for x in pos)
@@ -62,7 +65,7 @@ class Scene:
                 m.positions.astype(np.float64) + s.centre,
                 m.attributes["normal"],
                 s.color,
-                m.indices,
+                m.indices if m.indices is not None else np.arange(m.vertex_count),
             )
         return make_mesh("ssao-scene", np.concatenate(pos), normals=np.concatenate(nrm),
                          colors=np.concatenate(col), indices=np.concatenate(idx))  # fmt: skip
@@ -144,7 +147,9 @@ def _ray_box(
 
 
 def _box(c: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    pos, nrm, idx = [], [], []
+    pos: list[np.ndarray] = []
+    nrm: list[np.ndarray] = []
+    idx: list[list[int]] = []
     for axis in range(3):
         for sign in (-1.0, 1.0):
             n = np.zeros(3)

@@ -36,7 +36,7 @@ def write_mesh(
     with atomic_path(path) as tmp:
         if suffix == ".npz":
             with open(tmp, "wb") as f:
-                np.savez(f, positions=positions, faces=faces, **arrays)
+                np.savez(f, positions=positions, faces=faces, **arrays)  # type: ignore[arg-type]
         elif suffix == ".ply":
             _ply(tmp, positions, faces)
         elif suffix == ".obj":

@@ -13,12 +13,34 @@ from ..errors import InputError, UniformError
 
 if TYPE_CHECKING:
     from ..layout import BlockLayout
-    from ..source import Declarations
+    from ..source import Declarations, EffectSource
+    from ..source._decls import EffectDeclarations
+    from ._context import Context
     from ._introspect import DriverBlock
 
 
 class BlockBinding:
     """The block half of Effect (a mixin: the attributes are the Effect's own)."""
+
+    context: Context
+    source: EffectSource
+    program: Any  # moderngl.Program | moderngl.ComputeShader
+    declarations: EffectDeclarations
+    blocks: dict[str, Any]  # driver name -> block info (Effect._introspect)
+    bound_blocks: dict[str, tuple[Any, int]]
+    block_values: dict[str, dict[str, Any]]
+    textures: dict[str, tuple[Any, int, str]]
+    uniforms: dict[str, Any]
+    _layouts: dict[str, BlockLayout]
+    _driver_blocks: dict[str, DriverBlock] | None
+    _epoch: int
+
+    if TYPE_CHECKING:  # the Effect's own (declared here for the type checker only)
+
+        @property
+        def is_compute(self) -> bool: ...
+
+        def _alive(self) -> None: ...
 
     def block_decl(self, name: str) -> tuple[Declarations, Any] | None:
         """(declarations, BlockDecl) of block `name` ('Transform', 'Transform[1]', or the
@@ -40,7 +62,7 @@ class BlockBinding:
             index = re.search(r"\[\d+\]$", name)
             candidate = decl.name + (index.group(0) if index else "")
             if candidate in self.blocks:
-                return candidate
+                return str(candidate)
             if not index and f"{decl.name}[0]" in self.blocks:
                 elements = sorted(n for n in self.blocks if n.startswith(decl.name + "["))
                 raise UniformError(
@@ -178,7 +200,7 @@ class BlockBinding:
         self.context._activate()
         from ._plan import auto_blocks
 
-        auto_blocks(self)
+        auto_blocks(self)  # type: ignore[arg-type]  # self is an Effect
         self._use_blocks()
         self.program.run(*groups)
         if barrier:

@@ -98,7 +98,7 @@ def last_stage(effect: Effect) -> str:
 def capture_varyings(effect: Effect) -> list[tuple[str, int, str]]:
     """(name, components, scalar base) of every `out` of the last vertex-processing stage,
     members of output blocks as 'Block.member' (the name transform feedback knows them by)."""
-    decls = effect.declarations[last_stage(effect)]
+    decls = effect.declarations[last_stage(effect)]  # type: ignore[index]
     out = [("gl_Position", 4, "float")]
     for name, var in decls.outputs.items():
         t = GLSL_TYPES.get(var.glsl_type)

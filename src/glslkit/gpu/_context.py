@@ -187,9 +187,9 @@ class Context:
             raise _driver_error("the EGL/GL libraries are missing", found)
         candidates, self.notes = _choose(device, found)
         tried: list[str] = []
-        self.mgl: moderngl.Context | None = None
+        self.mgl: moderngl.Context = None  # type: ignore[assignment]  # set below, None once released
         self.device: EglDevice | None = None
-        for dev in candidates or [None]:
+        for dev in [*candidates] or [None]:  # type: ignore[list-item]
             kwargs = {"device_index": dev.index} if dev is not None else {}
             # Mesa answers a 4.0 request with its highest core version; NVIDIA gives exactly
             # what is asked, so hardware devices are asked for 4.6 first.
@@ -200,9 +200,9 @@ class Context:
             )
             for version in versions:
                 try:
-                    self.mgl = moderngl.create_context(
-                        standalone=True, backend="egl", require=version, **kwargs
-                    )
+                    options: dict[str, Any] = {"standalone": True, "backend": "egl",
+                                               "require": version, **kwargs}  # fmt: skip
+                    self.mgl = moderngl.create_context(**options)
                     break
                 except Exception as exc:  # glcontext raises plain Exception with EGL's code
                     if version == MIN_VERSION:
@@ -219,9 +219,9 @@ class Context:
         self._bindings: dict[tuple[str, str], int] = {}  # (kind, block name) -> binding point
         self._counter = 0
         self._caps: Caps | None = None
-        self._meshes: dict[int, tuple[weakref.ref, GpuMesh]] = {}
+        self._meshes: dict[int, tuple[weakref.ref[Mesh], GpuMesh]] = {}
         self._stale: list[GpuMesh] = []
-        self._plans: dict[tuple, DrawPlan] = {}
+        self._plans: dict[tuple[Any, ...], DrawPlan] = {}
         self.state = GLState(self.mgl)  # what glslkit last set, to set only what differs
         # A standalone EGL context has no default framebuffer; keep one bound so that
         # draws with rasterizer discard (captures) are complete.
@@ -410,11 +410,11 @@ class Context:
     # -- factories ------------------------------------------------------------
     def effect(
         self,
-        path: str | os.PathLike | Sequence[str | os.PathLike] | None = None,
+        path: str | os.PathLike[str] | Sequence[str | os.PathLike[str]] | None = None,
         *,
         source: str | None = None,
         defines: Mapping[str, str | None] | None = None,
-        include_path: Sequence[str | os.PathLike] = (),
+        include_path: Sequence[str | os.PathLike[str]] = (),
         varyings: Sequence[str] = (),
         fragment_outputs: Mapping[str, int] | None = None,
         stages: Mapping[str, str] | None = None,
@@ -527,7 +527,7 @@ class Context:
         self._activate()
         return TextureStack(self, kind, data, fmt, **sampling)
 
-    def texture_file(self, path: str | os.PathLike, **sampling: Any) -> Texture:
+    def texture_file(self, path: str | os.PathLike[str], **sampling: Any) -> Texture:
         """A texture from an image file (RGBA8) or a .npy array (its own format)."""
         from ._texture import texture_from_file
 
@@ -599,7 +599,7 @@ class Context:
         self._stale.clear()
         self._scratch.release()
         self.mgl.release()
-        self.mgl = None
+        self.mgl = None  # type: ignore[assignment]  # released: _alive() checks it
         if self in Context._live:
             Context._live.remove(self)
         Context._current = None

@@ -3,8 +3,9 @@ records read back (source._printf rewrites the text and decodes the words)."""
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -24,7 +25,7 @@ class DebugOutput:
     dropped: int
     cap: int
 
-    def __iter__(self):  # noqa: ANN204 - iterate the records
+    def __iter__(self) -> Iterator[Any]:
         return iter(self.records)
 
     def __len__(self) -> int:

@@ -7,6 +7,7 @@ Only valid while a glslkit Context is current.
 from __future__ import annotations
 
 import ctypes
+from typing import Any
 
 GL_COMPILE_STATUS = 0x8B81
 GL_INFO_LOG_LENGTH = 0x8B84
@@ -83,14 +84,14 @@ class GL:
         self._egl.eglGetProcAddress.restype = ctypes.c_void_p
         self._egl.eglGetProcAddress.argtypes = [ctypes.c_char_p]
 
-    def __getattr__(self, name: str):  # noqa: ANN204 - ctypes function
+    def __getattr__(self, name: str) -> Any:  # a ctypes function
         if name not in _SIGNATURES:
             raise AttributeError(name)
         restype, argtypes = _SIGNATURES[name]
         addr = self._egl.eglGetProcAddress(name.encode())
         if not addr:
             raise RuntimeError(f"the driver has no {name}")
-        fn = ctypes.CFUNCTYPE(restype, *argtypes)(addr)
+        fn = ctypes.CFUNCTYPE(restype, *argtypes)(addr)  # type: ignore[arg-type]
         setattr(self, name, fn)
         return fn
 

@@ -40,7 +40,7 @@ class GpuMesh(Resource):
         self.shapes = {k: v.shape for k, v in mesh.attributes.items()}
         self.kinds = {k: v.dtype.kind for k, v in mesh.attributes.items()}
         self.buffers: dict[str, moderngl.Buffer] = {}
-        self.vaos: dict[tuple, moderngl.VertexArray] = {}
+        self.vaos: dict[tuple[Any, ...], moderngl.VertexArray] = {}
         mgl = context.mgl
         try:
             for key, arr in mesh.attributes.items():

@@ -109,7 +109,7 @@ class DrawPlan:
         self._fbo = target.fbo
         self._simple = not (self.conventions or program.blocks or program is not effect
                             or self.patch_vertices is not None or self.blend is not None)  # fmt: skip
-        self._overlay_key: tuple | None = None
+        self._overlay_key: tuple[Any, ...] | None = None
         self._overlay_bytes: dict[str, bytes] = {}
         self._warn_unset_samplers(program)
 

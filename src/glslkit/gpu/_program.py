@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import builtins
 import difflib
 import warnings
 from collections.abc import Callable, Mapping, Sequence
@@ -83,8 +84,8 @@ class Effect(BlockBinding, Resource):
             str, tuple[Any, int, str]
         ] = {}  # sampler/image -> (Texture, unit, kind)
         self.bindings: dict[str, str] = {}  # uniform or member name -> convention role (--bind)
-        self._warned = set()  # names warned about once (no annotation: `set` is a method here)
-        self._twins: dict[tuple, Effect] = {}
+        self._warned: builtins.set[str] = builtins.set()  # names warned about once
+        self._twins: dict[tuple[Any, ...], Effect] = {}
         self._layouts: dict[str, BlockLayout] = {}
         self._overlay: dict[str, object] = {}  # uniform -> the overlay bytes it holds now
         self._auto: dict[str, Any] = {}  # block -> the buffer glslkit made for it
@@ -185,12 +186,14 @@ class Effect(BlockBinding, Resource):
         for name in self.program:
             member = self.program[name]
             if isinstance(member, moderngl.Uniform):
+                gl_type: int = member.gl_type  # type: ignore[attr-defined]  # not in moderngl's stubs
                 self.uniforms[name] = UniformInfo(
-                    name, glsl_type(member.gl_type), member.array_length, member.location
+                    name, glsl_type(gl_type), member.array_length, member.location
                 )
             elif isinstance(member, moderngl.Attribute) and not name.startswith("gl_"):
+                gl_type = member.gl_type  # type: ignore[attr-defined]
                 self.attributes[name] = AttributeInfo(
-                    name, glsl_type(member.gl_type), member.location, member.array_length
+                    name, glsl_type(gl_type), member.location, member.array_length
                 )
             elif isinstance(member, moderngl.UniformBlock | moderngl.StorageBlock):
                 self.blocks[name] = member

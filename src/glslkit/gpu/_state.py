@@ -22,7 +22,7 @@ class GLState:
         self.flags: int | None = None
         self.patch: int | None = None
         self.wire: bool | None = None
-        self.blend: tuple | None = None
+        self.blend: tuple[int, ...] | None = None
         self.units: dict[int, int] = {}  # texture unit -> the GL texture bound there
 
     def forget(self) -> None:
@@ -38,7 +38,7 @@ class GLState:
             self.flags = None
         self.token = None
 
-    def apply(self, fbo: Any, flags: int, patch: int | None, wireframe: bool, blend: tuple | None,
+    def apply(self, fbo: Any, flags: int, patch: int | None, wireframe: bool, blend: tuple[int, ...] | None,
               token: object = None) -> None:  # fmt: skip
         """Bind and enable what a draw needs; `token` marks the state as that plan's."""
         mgl = self.mgl

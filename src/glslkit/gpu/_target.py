@@ -95,7 +95,7 @@ class Target(Resource):
                     made.append(self.depth)
                     self._owns_depth = True
                 elif depth:
-                    self.depth = depth.tex  # type: ignore[union-attr]
+                    self.depth = depth.tex
                     self._owns_depth = False
                 else:
                     self._owns_depth = False
@@ -154,7 +154,8 @@ class Target(Resource):
     def clear(self, color: Sequence[float] = (0.0, 0.0, 0.0, 1.0), depth: float = 1.0) -> None:
         self._alive()
         self.context._activate()
-        self.fbo.clear(*color, depth=depth)
+        r, g, b, a = (tuple(color) + (1.0,))[:4] if len(color) == 3 else tuple(color)
+        self.fbo.clear(r, g, b, a, depth=depth)
 
     # -- drawing ----------------------------------------------------------------
     def plan(self, effect: Effect, mesh: Mesh, *, mode: str | None = None,

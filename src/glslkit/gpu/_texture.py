@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import moderngl
 import numpy as np
@@ -31,7 +31,7 @@ _NP_FOR = {
 }
 
 
-def _check_choice(kind: str, value: str, table: dict) -> None:
+def _check_choice(kind: str, value: str, table: dict[str, Any]) -> None:
     if value not in table:
         raise InputError(f"unknown {kind} {value!r}; use one of {', '.join(table)}")
 
@@ -152,7 +152,9 @@ class Texture(Resource):
         self.tex.release()
 
 
-def texture_from_file(context: Context, path: str | os.PathLike, **sampling: object) -> Texture:
+def texture_from_file(
+    context: Context, path: str | os.PathLike[str], **sampling: object
+) -> Texture:
     """A texture from an image file (RGBA8, top row first) or a .npy array of shape (H, W[, C])
     (r/rg/rgba in 32-bit float, or 8-bit for uint8 arrays)."""
     from ..images import load_image
@@ -218,7 +220,7 @@ class DepthTexture(Texture):
         self.tex.repeat_x = self.tex.repeat_y = False
         self._own(context, f"depth {w}x{h}")
 
-    def write(self, data: np.ndarray, level: int = 0) -> None:  # noqa: ARG002
+    def write(self, data: np.ndarray, level: int = 0) -> None:
         raise InputError("a depth texture is written by drawing into it")
 
     def read(self) -> np.ndarray:
@@ -257,6 +259,7 @@ class TextureStack(Texture):
             raise InputError(f"a cube map takes 6 square faces, got {layers} of {w}x{h}")
         raw = np.ascontiguousarray(arr[:, ::-1], dtype=_NP_FOR[mdtype]).tobytes()
         mgl = context.mgl
+        tex: Any
         if kind == "2d_array":
             tex = mgl.texture_array((w, h, layers), comps, raw, dtype=mdtype)
         elif kind == "3d":
@@ -265,13 +268,8 @@ class TextureStack(Texture):
             tex = mgl.texture_cube((w, h), comps, raw, dtype=mdtype)
         else:
             raise InputError(f"unknown texture kind {kind!r}: use 2d_array, 3d or cube")
-        self.context, self.format, self.stack_kind, self.size, self.tex = (
-            context,
-            fmt,
-            kind,
-            (w, h),
-            tex,
-        )
+        self.context, self.format, self.stack_kind, self.size = context, fmt, kind, (w, h)
+        self.tex = tex
         self.layers = layers
         f = _FILTER[filter]
         tex.filter = (f, f)
@@ -279,7 +277,7 @@ class TextureStack(Texture):
             tex.repeat_x = tex.repeat_y = wrap == "repeat"
         self._own(context, f"{kind} {fmt} {w}x{h}x{layers}")
 
-    def write(self, data: np.ndarray, level: int = 0) -> None:  # noqa: ARG002
+    def write(self, data: np.ndarray, level: int = 0) -> None:
         raise InputError("create a new TextureStack to change its contents")
 
     def read(self) -> np.ndarray:

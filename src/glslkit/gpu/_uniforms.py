@@ -54,13 +54,13 @@ def _value_setter(uniform: Any, info: UniformInfo, declared: int | None) -> Call
             if integer:
                 if isinstance(v, float) and not v.is_integer():
                     raise UniformError(f"uniform '{info.name}' is {t.name}; got non-integer {v!r}")
-                if not lo <= v <= hi:  # type: ignore[operator]
+                if not lo <= v <= hi:
                     raise UniformError(
                         f"uniform '{info.name}' is {t.name}; {v!r} is outside {lo}..{hi}"
                     )
                 write(pack(int(v)))
             else:
-                if not math.isnan(v) and not lo <= v <= hi:  # type: ignore[operator]
+                if not math.isnan(v) and not lo <= v <= hi:
                     raise UniformError(
                         f"uniform '{info.name}' is {t.name}; {v!r} overflows a 32-bit float"
                     )

@@ -69,6 +69,11 @@ class Leaf:
     align: int
 
 
+def dims_of(m: MemberDecl) -> tuple[int | None, ...]:
+    """A member's array sizes as numbers (a size still given by name is resolved by now)."""
+    return tuple(d if isinstance(d, int) or d is None else int(d) for d in m.dims)
+
+
 class _Engine:
     def __init__(self, decls: Declarations, std: str):
         self.decls = decls
@@ -135,11 +140,12 @@ class _Engine:
             if self.std == "std140":
                 align = _round(align, 16)
             stride = _round(size, align)
-            for d in reversed(m.dims):
+            dims = [d if isinstance(d, int) else None for d in m.dims]  # sizes resolved by now
+            for d in reversed(dims):
                 strides.insert(0, stride)
                 stride *= d if d is not None else 1
             size = stride
-            content += sum(((d or 1) - 1) * st for d, st in zip(m.dims, strides, strict=True))
+            content += sum(((d or 1) - 1) * st for d, st in zip(dims, strides, strict=True))
         base = align
         for asked, what in ((m.align, "align"), (min_align if m.align is None else None, "align")):
             if asked is None:
@@ -166,7 +172,7 @@ class _Engine:
                 )
             start = m.offset
         off = _round(start, align)
-        return Field(m.name, t, m.type_name if t is None else None, m.dims, off, align, size,
+        return Field(m.name, t, m.type_name if t is None else None, dims_of(m), off, align, size,
                      tuple(strides), esize, mstride, bool(row_major and t is not None and t.is_matrix), children,
                      content)  # fmt: skip
 
@@ -206,7 +212,7 @@ class BlockLayout:
         if isinstance(values, np.ndarray | np.void) and values.dtype.names:
             values = _from_structured(values)
         buf = bytearray(self.size)
-        if self.dropped:
+        if self.dropped and isinstance(values, Mapping):
             values = {k: v for k, v in values.items() if k not in self.dropped}
         _pack_fields(self.fields, values, buf, 0, self.name, partial)
         return bytes(buf)
@@ -252,7 +258,7 @@ class BlockLayout:
                         f"'{path}': '{name}' has only {len(f.dims)} array dimension(s)"
                     )
                 n = f.dims[dim]
-                if n is not None and not 0 <= index < n:  # type: ignore[operator]
+                if n is not None and not 0 <= index < n:
                     raise LayoutError(f"'{path}': index {index} is outside {name}[{n}]")
                 offset += index * f.strides[dim]
                 dim += 1

@@ -26,7 +26,7 @@ class _GpuLife:
     def _owned(self) -> tuple:
         return ()
 
-    def _build(self, make) -> None:  # noqa: ANN001
+    def _build(self, make) -> None:
         """self.fx = make(), releasing what the constructor already made if it fails."""
         try:
             self.fx = make()
@@ -52,7 +52,7 @@ class _GpuLife:
         """Loads served by caches, texture units or shared memory, per cell per generation."""
         return 9.0
 
-    def __enter__(self):  # noqa: ANN204
+    def __enter__(self):
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -171,7 +171,7 @@ class ComputeLife(_GpuLife):
     variant = "compute"
     ROWS = 32
 
-    def __new__(cls, gpu: Context, state: np.ndarray, wrap: bool = True):  # noqa: ANN204
+    def __new__(cls, gpu: Context, state: np.ndarray, wrap: bool = True):
         board = _board(state)
         if board.shape[1] % 16:
             return ComputeImageLife(gpu, board, wrap)
@@ -381,7 +381,7 @@ class PackedLife(_GpuLife):
             return 4 * 6 / 4 / 32 if self.words % 4 == 0 else 4 * 3 / 32  # shared loads
         return 3 * 4 * 18 / 16 / 32  # 3 words per row of a 16-row sliding window
 
-    def _dispatch(self, fx, groups) -> None:  # noqa: ANN001
+    def _dispatch(self, fx, groups) -> None:
         src, dst = self.current, 1 - self.current
         fx.swap_block("Src", self.buffers[src])
         fx.swap_block("Dst", self.buffers[dst])

@@ -74,10 +74,11 @@ def parse_range(comment: str) -> tuple[float, float, float | None] | None:
     if not m:
         return None
     a, b = float(m.group(1)), float(m.group(2))
-    step = m.group(3) or (_STEP.search(comment).group(1) if _STEP.search(comment) else None)
+    found = _STEP.search(comment)
+    stated: str | None = m.group(3) or (found.group(1) if found else None)
     if a == b:
         return None
-    return min(a, b), max(a, b), float(step) if step else None
+    return min(a, b), max(a, b), float(stated) if stated else None
 
 
 def _default_range(name: str, values: np.ndarray, integer: bool) -> tuple[float, float]:

@@ -13,6 +13,7 @@ itself may come from anywhere); a command must be a same-origin JSON POST.
 
 from __future__ import annotations
 
+import functools
 import io
 import ipaddress
 import json
@@ -158,7 +159,7 @@ class _Handler(BaseHTTPRequestHandler):
     protocol_version = "HTTP/1.1"
     server_version = "glslkit"
 
-    def log_message(self, format: str, *args: Any) -> None:  # noqa: A002 - the base's name
+    def log_message(self, format: str, *args: Any) -> None:
         pass  # the terminal shows what the session does, not every request
 
     # -- checks
@@ -200,7 +201,7 @@ class _Handler(BaseHTTPRequestHandler):
         self.wfile.write(body)
 
     # -- routes
-    def do_GET(self) -> None:  # noqa: N802 - the base's name
+    def do_GET(self) -> None:
         url = urlsplit(self.path)
         path = url.path
         if path in _STATIC:
@@ -232,7 +233,7 @@ class _Handler(BaseHTTPRequestHandler):
         else:
             self._refuse(HTTPStatus.NOT_FOUND, "not here")
 
-    def do_POST(self) -> None:  # noqa: N802
+    def do_POST(self) -> None:
         if urlsplit(self.path).path != "/command":
             self._refuse(HTTPStatus.NOT_FOUND, "not here")
             return
@@ -262,7 +263,7 @@ class _Handler(BaseHTTPRequestHandler):
         self.send_header("Content-Length", "0")
         self.end_headers()
 
-    def do_OPTIONS(self) -> None:  # noqa: N802 - a CORS preflight: never granted
+    def do_OPTIONS(self) -> None:
         self._refuse(HTTPStatus.FORBIDDEN, "no cross-origin access")
 
     def _events(self) -> None:
@@ -277,7 +278,7 @@ class _Handler(BaseHTTPRequestHandler):
         try:
             while True:
                 with hub.cond:
-                    hub.cond.wait_for(lambda v=last: hub.version != v or hub.closed, timeout=15)
+                    hub.cond.wait_for(functools.partial(_moved, hub, last), timeout=15)
                     if hub.closed:
                         return
                     version, data = hub.version, hub.state
@@ -289,6 +290,10 @@ class _Handler(BaseHTTPRequestHandler):
                 last = version
         except (BrokenPipeError, ConnectionResetError, OSError):
             return
+
+
+def _moved(hub: Hub, seen: int) -> bool:
+    return hub.version != seen or hub.closed
 
 
 def encode_png(image: Any) -> bytes:

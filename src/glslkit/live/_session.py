@@ -91,6 +91,16 @@ class _Program:
     printed: str | None = None  # with --debug: what printf wrote in the last frame
     defaulted: list[str]  # uniforms nobody gave a value, started from starting_value()
 
+    def set(self, name: str, value: Any) -> None:
+        """A viewer's value for uniform `name` (UniformError where nothing takes it)."""
+        raise NotImplementedError
+
+    def draw(
+        self, view: View, frame: int, fps: float
+    ) -> tuple[dict[str, np.ndarray], int, float | None]:
+        """(8-bit RGBA pictures by output name, primitives, GPU ms or None) of one frame."""
+        raise NotImplementedError
+
     def release(self) -> None:
         raise NotImplementedError
 
@@ -129,7 +139,8 @@ class _EffectProgram(_Program):
                     continue
                 if name in unset and name not in view.values:  # a value to start from, said so
                     c = dataclasses.replace(c, value=starting_value(c))
-                    fx[name] = c.value if c.components > 1 or c.kind == "toggle" else c.value[0]
+                    start: Any = c.value
+                    fx[name] = start if c.components > 1 or c.kind == "toggle" else start[0]
                     self.defaulted.append(name)
                 self.controls.append(c)
             scene.plan(view.wireframe)
@@ -416,7 +427,7 @@ class LiveSession:
         t0 = time.perf_counter()
         try:
             images, prims, gpu_ms = self.program.draw(v, frame, fps)
-        except Exception as exc:  # noqa: BLE001 - a driver error must not end the session
+        except Exception as exc:
             self.error = error_json(exc)
             self.dirty = False
             self.version += 1

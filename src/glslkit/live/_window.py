@@ -35,6 +35,9 @@ _up = ctypes.POINTER(ctypes.c_uint)
 
 
 class _Blit:
+    def __getattr__(self, name: str) -> Any:  # the GL functions, set in __init__ (for mypy)
+        raise AttributeError(name)
+
     """The window's few GL calls, through glfw's loader (moderngl cannot adopt a context that
     glfw made with EGL): a texture in a read framebuffer, blitted to the window flipped and
     scaled, nearest filtering, a red band while the last save failed."""
@@ -59,7 +62,7 @@ class _Blit:
             addr = glfw.get_proc_address(name)
             if not addr:
                 raise DriverError(f"the window's OpenGL has no {name}; use --serve instead")
-            setattr(self, name[2:], ctypes.CFUNCTYPE(res, *argtypes)(addr))
+            setattr(self, name[2:], ctypes.CFUNCTYPE(res, *argtypes)(addr))  # type: ignore[misc]
         tex, fbo = ctypes.c_uint(), ctypes.c_uint()
         self.GenTextures(1, ctypes.byref(tex))
         self.GenFramebuffers(1, ctypes.byref(fbo))
@@ -304,7 +307,8 @@ class LiveWindow:
                     self.blit.upload(img)
                     self.uploaded = (s.frame.id, name)
                 self.shown = s.frame.id
-            self.blit.draw(*g.get_framebuffer_size(self.window), error=bool(s.error))
+            fw, fh = g.get_framebuffer_size(self.window)
+            self.blit.draw(fw, fh, error=bool(s.error))
             g.swap_buffers(self.window)
         finally:
             g.make_context_current(None)
@@ -334,10 +338,10 @@ class LiveWindow:
         top row first."""
         self._window_current()
         try:
-            fb = self.glfw.get_framebuffer_size(self.window)
-            self.blit.draw(*fb, error=bool(self.session.error))
+            fw, fh = self.glfw.get_framebuffer_size(self.window)
+            self.blit.draw(fw, fh, error=bool(self.session.error))
             self.blit.Finish()
-            return self.blit.read(*fb)
+            return self.blit.read(fw, fh)
         finally:
             self.glfw.make_context_current(None)
 

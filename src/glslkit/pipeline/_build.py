@@ -8,6 +8,8 @@ import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from ..errors import GlslkitError, InputError, ShaderError
 from ..geometry import OrbitCamera
 from ..gpu import FORMATS
@@ -66,7 +68,7 @@ def check_spec(spec: PipelineSpec) -> None:
                     p.name, "inputs", f"pass {p.name!r}: input {sampler}: no such file {ref}"
                 )
             try:
-                src, out, previous = parse_ref(ref)
+                src, output, previous = parse_ref(ref)
             except InputError as exc:
                 raise fail(p.name, "inputs", f"pass {p.name!r}: {exc.message}") from None
             if src not in names:
@@ -80,9 +82,9 @@ def check_spec(spec: PipelineSpec) -> None:
                 if not previous
                 else (set(next(q for q in spec.passes if q.name == src).outputs) or None)
             )
-            if out is not None and outs is not None and out not in outs:
+            if output is not None and outs is not None and output not in outs:
                 raise fail(p.name, "inputs", f"pass {p.name!r}: input {sampler} = {ref!r}: pass {src!r} writes "
-                           f"{', '.join(sorted(outs))}, not {out!r}")  # fmt: skip
+                           f"{', '.join(sorted(outs))}, not {output!r}")  # fmt: skip
         made[p.name] = set(p.outputs) or None
 
 
@@ -206,7 +208,7 @@ def _camera(spec: PipelineSpec, pipe: Pipeline, flags: CameraSpec) -> OrbitCamer
     az, el = flags.orbit or cam.get("orbit", (30.0, 20.0))
     up = flags.up or up_axis(cam.get("up", "y")) or (0.0, 1.0, 0.0)
     target = cam.get("target")
-    return OrbitCamera.framing(target if target is not None else centre,
+    return OrbitCamera.framing(np.asarray(target if target is not None else centre, float),
                                float(flags.radius or cam.get("frame", radius)),
                                azimuth=float(az), elevation=float(el), up=up,
                                fov_y=float(cam.get("fov", 45.0)))  # fmt: skip

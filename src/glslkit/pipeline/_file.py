@@ -166,7 +166,7 @@ def load_pipeline(path: str | Path) -> PipelineSpec:
                 "effect",
                 i,
             )
-        effect_paths = [path.parent / f for f in files]
+        effect_paths = [path.parent / str(f) for f in files]
         for f in effect_paths:
             if not f.exists():
                 raise fail(

@@ -27,7 +27,7 @@ from ..geometry import Mesh, OrbitCamera
 from ..gpu import FORMATS
 
 if TYPE_CHECKING:
-    from ..gpu import Context, Effect, Target
+    from ..gpu import Context, Effect
 
 Size = str | tuple[int, int]  # "full", "half", "quarter", or (w, h)
 _SCALES = {"full": 1, "half": 2, "quarter": 4}
@@ -78,7 +78,9 @@ class Pipeline:
         self.passes: list[Pass] = []
         self.textures: dict[str, Any] = {}  # "pass.output" -> Texture (current frame)
         self._previous: dict[str, Any] = {}  # "pass.output" -> last frame's Texture
-        self._targets: dict[str, tuple[Target, Target | None]] = {}
+        self._targets: dict[
+            str, list[Any]
+        ] = {}  # pass -> [(textures, depth, target)], 2 for feedback
         self._made = False
         self.frame = 0
 
@@ -142,7 +144,7 @@ class Pipeline:
             for sampler, ref in p.inputs.items():
                 if not isinstance(ref, str):
                     continue
-                src, out, previous = parse_ref(ref)
+                src, output, previous = parse_ref(ref)
                 if previous:
                     later = [q.name for q in self.passes]
                     if src not in later:
@@ -156,20 +158,20 @@ class Pipeline:
                         f"pass {p.name!r}: input {sampler} = {ref!r} reads {where} pass {src!r}; a pass "
                         f"samples only what an earlier one wrote (or its last frame, {src}.OUTPUT@previous)"
                     )
-                if out is not None and out not in made[src]:
+                if output is not None and output not in made[src]:
                     raise InputError(
                         f"pass {p.name!r}: input {sampler} = {ref!r}: pass {src!r} writes "
-                        f"{', '.join(sorted(made[src]))}, not {out!r}"
+                        f"{', '.join(sorted(made[src]))}, not {output!r}"
                     )
             made[p.name] = set(outs)
             first[p.name] = next(iter(outs))
         for p in self.passes:  # a feedback input's output must exist
             for sampler, ref in p.inputs.items():
                 if isinstance(ref, str):
-                    src, out, previous = parse_ref(ref)
-                    if previous and out is not None and out not in made[src]:
+                    src, output, previous = parse_ref(ref)
+                    if previous and output is not None and output not in made[src]:
                         raise InputError(
-                            f"pass {p.name!r}: input {sampler} = {ref!r}: pass {src!r} has no output {out!r}"
+                            f"pass {p.name!r}: input {sampler} = {ref!r}: pass {src!r} has no output {output!r}"
                         )
         self._first = first
 
@@ -191,7 +193,7 @@ class Pipeline:
                 color = [(n, f) for n, f in outs.items() if n != "depth"]
                 if p.effect.is_compute:  # images the compute shader writes, no framebuffer
                     texs = [gpu.texture((w, h), f, filter="linear", wrap="clamp") for _, f in color]
-                    self._targets[p.name] = [(texs, None, None)]  # type: ignore[assignment]
+                    self._targets[p.name] = [(texs, None, None)]
                     for (n, _), t in zip(color, texs, strict=True):
                         self.textures[f"{p.name}.{n}"] = t
                     continue
@@ -203,7 +205,7 @@ class Pipeline:
                     target = gpu.target_for(*texs, depth=depth if depth is not None else False,
                                             names=[n for n, _ in color])  # fmt: skip
                     sets.append((texs, depth, target))
-                self._targets[p.name] = sets  # type: ignore[assignment]
+                self._targets[p.name] = sets
                 texs, depth, _ = sets[0]
                 for (n, _), t in zip(color, texs, strict=True):
                     self.textures[f"{p.name}.{n}"] = t
@@ -343,7 +345,7 @@ class Pipeline:
 
     def release(self) -> None:
         for sets in self._targets.values():
-            for texs, depth, target in sets:  # type: ignore[misc]
+            for texs, depth, target in sets:
                 if target is not None:
                     target.release()
                 for t in texs:

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from ..geometry import Mesh, OrbitCamera
-from ..gpu import Context, DrawStats, Effect
+from ..gpu import Context, DrawStats, Effect, Target
 
 
 @dataclass(frozen=True)
@@ -34,7 +34,7 @@ class RenderSpec:
     blend: str | None = None
 
 
-def _draw(target: Any, effect: Effect, mesh: Mesh, spec: RenderSpec) -> DrawStats:
+def _draw(target: Target, effect: Effect, mesh: Mesh, spec: RenderSpec) -> DrawStats:
     target.clear(spec.background)
     return target.draw(effect, mesh, mode=spec.mode, instances=spec.instances, patch_vertices=spec.patch_vertices,
                        camera=spec.camera, uniforms=spec.uniforms, wireframe=spec.wireframe, cull=spec.cull,

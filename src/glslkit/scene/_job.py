@@ -219,7 +219,9 @@ class Job:
         return dataclasses.replace(self, draw=dataclasses.replace(self.draw, **changes))
 
     @classmethod
-    def make(cls, effect: str | os.PathLike | Sequence[str | os.PathLike], **options: Any) -> Job:
+    def make(
+        cls, effect: str | os.PathLike[str] | Sequence[str | os.PathLike[str]], **options: Any
+    ) -> Job:
         """A job from Python, with the CLI's option names and defaults: mesh="quad",
         size=(256, 256) or 256, set={"innerTess": 4}, texture={"tex": "a.png"},
         channel={0: "noise.png"}, wireframe=True, orbit=(30, 20), define={"N": "4"}, ...

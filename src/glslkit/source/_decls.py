@@ -11,8 +11,9 @@ Inactive `#if` branches are skipped and object-like macros are expanded, so
 from __future__ import annotations
 
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
+from typing import Any
 
 from ..errors import LayoutError
 from ._preproc import FUNCTION, UNKNOWN, Conditions, _Expr, predefined
@@ -99,7 +100,7 @@ class VarDecl:
     line: int = 0
     path: str | None = None
 
-    def __iter__(self):  # noqa: ANN204 - (type, location) unpacking, as before
+    def __iter__(self) -> Iterator[Any]:  # (type, location) unpacking, as before
         return iter((self.glsl_type, self.location))
 
 
@@ -353,9 +354,9 @@ class _Reader:
             if depth == 0 and t in (",", ";"):
                 return
             self.take()
-            if t in "({[":
+            if t is not None and t in "({[":
                 depth += 1
-            elif t in ")}]":
+            elif t is not None and t in ")}]":
                 depth -= 1
 
     # -- statements
@@ -431,7 +432,8 @@ class _Reader:
     ) -> None:
         name = self.take()
         members = self.members(f"block {name}")
-        instance, idims = None, ()
+        instance: str | None = None
+        idims: tuple[Dim, ...] = ()
         if self.peek() not in (";", None):
             instance = self.take()
             idims = self.dims()

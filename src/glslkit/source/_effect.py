@@ -7,6 +7,7 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 from .._files import display_path
 from .._resources import read_shader
@@ -44,7 +45,7 @@ EXTENSIONS: dict[str, Stage] = {
     **dict.fromkeys((".geom", ".gs", ".gsh", ".geo"), "geometry"),
     **dict.fromkeys((".frag", ".fs", ".fsh", ".glslf"), "fragment"),
     **dict.fromkeys((".comp", ".cs", ".csh"), "compute"),
-}  # type: ignore[dict-item]
+}
 # name_vs.glsl, name-frag.glsl, name.vertex.glsl, vertex.glsl: the stage word ends the stem
 _STEM_WORDS: dict[str, Stage] = {
     **dict.fromkeys(("vs", "vert", "vertex"), "vertex"),
@@ -53,8 +54,8 @@ _STEM_WORDS: dict[str, Stage] = {
     **dict.fromkeys(("gs", "geom", "geometry"), "geometry"),
     **dict.fromkeys(("fs", "frag", "fragment", "pixel", "ps"), "fragment"),
     **dict.fromkeys(("cs", "comp", "compute"), "compute"),
-}  # type: ignore[dict-item]
-STAGE_WORDS = {  # what --stage FILE=WORD accepts
+}
+STAGE_WORDS: dict[str, Stage] = {  # what --stage FILE=WORD accepts
     **_STEM_WORDS,
     **{s: s for s in STAGES},
     "tess-control": "tess_control",
@@ -367,10 +368,10 @@ def _sections(unit: _Unit, options: _Options) -> list[tuple[Stage, int, int]]:
         ranges.append((stage, name, lineno, end))
     wanted = {(_stage_word(k) or k): v for k, v in options.sections.items()}
     names = [name for _, name, _, _ in ranges]
-    for stage_word, chosen in options.sections.items():
-        if chosen not in names:
+    for stage_word, given in options.sections.items():
+        if given not in names:
             raise EffectError(
-                f"--section {stage_word}={chosen}: no section '-- {chosen}' (sections: "
+                f"--section {stage_word}={given}: no section '-- {given}' (sections: "
                 f"{', '.join(names)})",
                 path=unit.display,
             )
@@ -379,7 +380,7 @@ def _sections(unit: _Unit, options: _Options) -> list[tuple[Stage, int, int]]:
     for stage, name, lineno, end in ranges:
         if stage is None:
             if name in wanted.values():
-                stage = next(s for s, v in wanted.items() if v == name)  # type: ignore[assignment]
+                stage = cast(Stage, next(s for s, v in wanted.items() if v == name))
             else:
                 raise EffectError(
                     f"unknown stage '-- {name}'; sections are -- Vertex, -- TessControl, "
@@ -388,7 +389,7 @@ def _sections(unit: _Unit, options: _Options) -> list[tuple[Stage, int, int]]:
                     path=unit.display,
                     line=lineno,
                 )
-        by_stage.setdefault(stage, []).append((name, lineno, end))  # type: ignore[arg-type]
+        by_stage.setdefault(stage, []).append((name, lineno, end))
     for stage, found in by_stage.items():
         pick = wanted.get(stage)
         if pick is not None:
@@ -418,7 +419,7 @@ def _sections(unit: _Unit, options: _Options) -> list[tuple[Stage, int, int]]:
 
 def _stage_word(word: str) -> Stage | None:
     key = word.lower().replace("_", "").replace("-", "")
-    return _SECTION_NAMES.get(key) or STAGE_WORDS.get(word.lower())  # type: ignore[return-value]
+    return _SECTION_NAMES.get(key) or STAGE_WORDS.get(word.lower())
 
 
 def _guards(unit: _Unit) -> list[Stage]:
@@ -588,7 +589,7 @@ def _roots(paths: Sequence[Path], options: _Options) -> tuple[Path, ...]:
     return tuple(dict.fromkeys(roots))
 
 
-def stage_of_file(path: str | os.PathLike) -> Stage | None:
+def stage_of_file(path: str | os.PathLike[str]) -> Stage | None:
     """The stage a file's name says: .vert/.frag/..., .cont/.eval, name_vs.glsl, vertex.glsl."""
     p = Path(path)
     for suffix in reversed(p.suffixes):
@@ -601,7 +602,7 @@ def stage_of_file(path: str | os.PathLike) -> Stage | None:
     return None
 
 
-def stage_stem(path: str | os.PathLike) -> str:
+def stage_stem(path: str | os.PathLike[str]) -> str:
     """What files of one effect share: 'a' for a.vert, a.frag, a_vs.glsl, a.vs.glsl."""
     p = Path(path)
     name = p.name
@@ -615,7 +616,7 @@ def stage_stem(path: str | os.PathLike) -> str:
     return str(p.parent / stem)
 
 
-def _split_variant(path: str | os.PathLike) -> tuple[str | os.PathLike, list[str]]:
+def _split_variant(path: str | os.PathLike[str]) -> tuple[str | os.PathLike[str], list[str]]:
     """'fx.glsl#FlatTessEval' -> ('fx.glsl', ['FlatTessEval']) when fx.glsl is the file."""
     text = os.fspath(path)
     if "#" in text and not Path(text).exists():
@@ -626,10 +627,10 @@ def _split_variant(path: str | os.PathLike) -> tuple[str | os.PathLike, list[str
 
 
 def load_effect(
-    paths: str | os.PathLike | Sequence[str | os.PathLike],
+    paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
     *,
     defines: Mapping[str, str | None] | None = None,
-    include_path: Sequence[str | os.PathLike] = (),
+    include_path: Sequence[str | os.PathLike[str]] = (),
     default_version: str = "400 core",
     stages: Mapping[str, str] | None = None,
     sections: Mapping[str, str] | None = None,
@@ -710,7 +711,7 @@ def _forced_stages(files: list[Path], stages: Mapping[str, str]) -> dict[int, St
         ]
         if not matches:
             raise EffectError(f"--stage {key}={word}: {key} is not one of the effect's files")
-        out[matches[0]] = stage  # type: ignore[assignment]
+        out[matches[0]] = stage
     return out
 
 
@@ -765,7 +766,7 @@ def parse_effect(
     name: str = "<string>",
     *,
     defines: Mapping[str, str | None] | None = None,
-    include_path: Sequence[str | os.PathLike] = (),
+    include_path: Sequence[str | os.PathLike[str]] = (),
     default_version: str = "400 core",
     sections: Mapping[str, str] | None = None,
     stage: str | None = None,
@@ -784,5 +785,5 @@ def parse_effect(
     forced = STAGE_WORDS.get(stage.lower()) if stage else None
     if stage and forced is None:
         raise EffectError(f"stage {stage!r}: use vert, tesc, tese, geom, frag or comp")
-    style, found, toy = loader.single(unit, forced)  # type: ignore[arg-type]
+    style, found, toy = loader.single(unit, forced)
     return _finish(name, style, found, loader, toy)

@@ -131,9 +131,9 @@ class _Expr:
             v = self.unary()
             if v is None:
                 return None
-            return {"!": int(not v), "~": ~v, "-": -v, "+": v}[tok]  # type: ignore[index]
+            return {"!": int(not v), "~": ~v, "-": -v, "+": v}[tok]
         if tok is None or isinstance(tok, int):
-            return tok  # type: ignore[return-value]
+            return tok
         raise ValueError
 
     @staticmethod
@@ -206,7 +206,7 @@ class Conditions:
             word = rest.split()[0] if rest.split() else ""
             value = self.macros.get(word)
             known: Tri = None if value is UNKNOWN else (word in self.macros)
-            branch = known if name == "ifdef" or known is None else not known
+            branch: Tri = known if name == "ifdef" or known is None else not known
             self.stack.append((branch, branch))
             return True
         if name == "if":
@@ -217,7 +217,7 @@ class Conditions:
             _, taken = self.stack[-1]
             cond = evaluate(rest, self.macros)
             if taken is True:
-                branch: Tri = False
+                branch = False
             elif taken is False:
                 branch = cond
             else:

@@ -16,6 +16,7 @@ forms %v2f %v3d %v4u %v3.2f ... (a vecN, ivecN or uvecN argument, printed as (x,
 from __future__ import annotations
 
 import dataclasses
+import functools
 import re
 import struct
 from dataclasses import dataclass, field
@@ -442,7 +443,7 @@ _F = struct.Struct("<f")
 
 
 def _float(word: int) -> float:
-    return _F.unpack(struct.pack("<I", word & 0xFFFFFFFF))[0]
+    return float(_F.unpack(struct.pack("<I", word & 0xFFFFFFFF))[0])
 
 
 def _signed(word: int) -> int:
@@ -461,7 +462,7 @@ def _value(kind: str, word: int) -> Any:
 
 def _fmt_value(python: str, v: Any) -> str:
     try:
-        return python % v
+        return str(python % v)
     except (TypeError, ValueError):
         return str(v)
 
@@ -512,7 +513,7 @@ def decode(words: Any, table: DebugTable) -> tuple[list[Record], int]:
                 vals = [_value(spec.kind, w) for w in ws]
                 values.append(vals[0] if spec.count == 1 else tuple(vals))
             pairs = iter(zip(call.specs, values, strict=True))
-            text = _SPEC.sub(lambda m, it=pairs: _sub(m, it), call.format)
+            text = _SPEC.sub(functools.partial(_sub, it=pairs), call.format)
             records.append(Record(call.stage, call.path, call.line, where, tuple(values), text))
         i += call.words
     order = {

@@ -23,6 +23,10 @@ def pytest_addoption(parser: pytest.Parser) -> None:
     )
 
 
+def _unbless() -> None:
+    os.environ.pop(BLESS_ENV, None)
+
+
 def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line(
         "markers", "requires_gl(major, minor): skip unless the context is at least this GL version"
@@ -32,10 +36,10 @@ def pytest_configure(config: pytest.Config) -> None:
     )
     if config.getoption("--glslkit-bless", default=False) and not os.environ.get(BLESS_ENV):
         os.environ[BLESS_ENV] = "1"
-        config.add_cleanup(lambda: os.environ.pop(BLESS_ENV, None))
+        config.add_cleanup(_unbless)
 
 
-def _context(config: pytest.Config):  # noqa: ANN202
+def _context(config: pytest.Config):
     """The one session context, probed once; an Exception instance if there is none."""
     if "ctx" not in _PROBE:
         from ..errors import DriverError
@@ -74,7 +78,7 @@ def pytest_runtest_setup(item: pytest.Item) -> None:
 
 
 @pytest.fixture(scope="session")
-def _glslkit_session(request: pytest.FixtureRequest):  # noqa: ANN202
+def _glslkit_session(request: pytest.FixtureRequest):
     ctx = _context(request.config)
     if isinstance(ctx, Exception):
         if os.environ.get("GLSLKIT_REQUIRE_GL"):
@@ -88,7 +92,7 @@ _RAW = ("buffer", "texture", "texture_array", "texture3d", "texture_cube", "dept
         "compute_shader", "vertex_array", "simple_vertex_array", "query", "sampler")  # fmt: skip
 
 
-def _watch_raw(ctx) -> list:  # noqa: ANN001
+def _watch_raw(ctx) -> list:
     """Track moderngl objects a test makes directly on the context (not through glslkit)."""
     import sys
 
@@ -101,7 +105,7 @@ def _watch_raw(ctx) -> list:  # noqa: ANN001
         if original is None:
             continue
 
-        def wrapper(*args, _original=original, _name=name, **kwargs):  # noqa: ANN002, ANN003, ANN202
+        def wrapper(*args, _original=original, _name=name, **kwargs):
             obj = _original(*args, **kwargs)
             caller = sys._getframe(1).f_globals.get("__name__", "")
             if not caller.startswith("glslkit.") and not caller.startswith("moderngl"):
@@ -113,7 +117,7 @@ def _watch_raw(ctx) -> list:  # noqa: ANN001
     return made
 
 
-def _snapshot(ctx) -> dict:  # noqa: ANN001
+def _snapshot(ctx) -> dict:
     from ..gpu import Context
 
     return {
@@ -123,7 +127,7 @@ def _snapshot(ctx) -> dict:  # noqa: ANN001
     }
 
 
-def _problems(ctx, before: dict, *, release: bool) -> list[str]:  # noqa: ANN001
+def _problems(ctx, before: dict, *, release: bool) -> list[str]:
     """GL errors, and glslkit objects (in any context) and raw moderngl objects the test left."""
     from ..gpu import Context
 
@@ -163,7 +167,7 @@ def _problems(ctx, before: dict, *, release: bool) -> list[str]:  # noqa: ANN001
 
 
 @pytest.fixture
-def gl(_glslkit_session, request: pytest.FixtureRequest):  # noqa: ANN001, ANN201
+def gl(_glslkit_session, request: pytest.FixtureRequest):
     """A real headless GL 4 context. The test fails if it leaves a GL error or an object it
     made (a glslkit object in any context, a Context, or a raw moderngl object) unreleased."""
     ctx = _glslkit_session
@@ -185,7 +189,7 @@ _SETUP = pytest.StashKey[dict]()
 
 
 @pytest.hookimpl(hookwrapper=True)
-def pytest_runtest_call(item: pytest.Item):  # noqa: ANN201
+def pytest_runtest_call(item: pytest.Item):
     """The leak check at the end of the test body: objects other fixtures made in their setup
     (and release in their teardown) are in the snapshot taken just before the body ran."""
     ctx = _PROBE.get("ctx")
