@@ -3,11 +3,10 @@ process's resident memory settles (the growth is printed; see the closing notes)
 
 from __future__ import annotations
 
-import pytest
-
 import gc
 
 import numpy as np
+import pytest
 
 import glslkit as gk
 
