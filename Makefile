@@ -25,7 +25,7 @@ lint: $(STAMP)
 	$(VENV)/bin/mypy
 
 bench: $(STAMP) driver
-	$(PY) -m glslkit bench
+	$(PY) -m glslkit bench --timeout 0
 
 setup: $(STAMP) driver
 

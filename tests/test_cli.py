@@ -339,7 +339,8 @@ def test_render_samples(gpu, tmp_path, capsys):
 
 def test_bench_ssao_json(gpu, capsys):
     assert (
-        main(["bench", "ssao", "--json", "--size", "36", "--samples", "4", "--samples", "8"]) == 0
+        main(["bench", "ssao", "--json", "--size", "36", "--ao-samples", "4", "--ao-samples", "8"])
+        == 0
     )
     data = json.loads(capsys.readouterr().out)
     assert (data["width"], data["height"]) == (64, 36)

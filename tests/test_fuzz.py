@@ -149,7 +149,7 @@ EFFECT = str(ROOT / "examples" / "icosphere.glsl")
 args_space = st.lists(
     st.sampled_from(["--size", "8x8", "0x0", "--set", "innerTess=2", "outerTess=nan", "innerTess=1e30",
                      "--mesh", "cube", "nope", "--mode", "points", "patches", "--instances", "0", "2",
-                     "--orbit", "30,100", "--frame", "-1", "--samples", "2", "--frames", "2", "--fps", "0",
+                     "--orbit", "30,100", "--radius", "-1", "--samples", "2", "--frames", "2", "--fps", "0",
                      "-D", "X=1", "--define", "=", "--wireframe", "--out", "depth=/proc/x.png", "--alpha",
                      "keep", "--up", "z", "w", "--bind", "innerTess=time", "--timeout", "-1"]),
     max_size=7,

@@ -268,3 +268,13 @@ def test_every_flag_of_every_verb_is_read_or_refused(gpu, tmp_path, monkeypatch,
                     )
     assert not problems, "\n".join(problems)
     assert os.path.exists(tmp_path)
+
+
+def test_the_testing_helper_takes_a_job(gpu):
+    from glslkit import testing
+
+    job = Job.make(ICO, set={"innerTess": 3, "outerTess": 3}, size=24, mesh="icosahedron")
+    image = testing.render(gpu, job)
+    with Scene(gpu, job) as scene:
+        np.testing.assert_array_equal(image, scene.render().color)
+    assert image.shape == (24, 24, 4) and image[..., :3].max() > 0

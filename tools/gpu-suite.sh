@@ -42,9 +42,9 @@ start=$(date +%s)
 python3 -m pytest -q -p no:cacheprovider tests examples/tests 2>&1 | tee "$OUT/suite.log" | tail -25
 echo "suite: $(( $(date +%s) - start )) s" | tee -a "$OUT/suite.log"
 if [ "${BENCH:-0}" = "1" ]; then
-  python3 -m glslkit bench life --size "${LIFE_SIZE:-16384}" ${LIFE_ARGS:-} --json > "$OUT/life.json" \
+  python3 -m glslkit bench life --size "${LIFE_SIZE:-16384}" ${LIFE_ARGS:-} --timeout 0 --json > "$OUT/life.json" \
     && python3 -c "import json,sys; from glslkit.benchmarks import life; print('\n'.join(life.table(json.load(open(sys.argv[1])))))" "$OUT/life.json" | tee "$OUT/life.txt"
   for b in ssao particles debug draw tess cold ${BENCHES:-}; do
-    python3 -m glslkit bench "$b" | tee "$OUT/$b.txt"
+    python3 -m glslkit bench "$b" --timeout 0 | tee "$OUT/$b.txt"
   done
 fi

@@ -43,7 +43,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--variant", action="append", default=None, help="life: only these variants (repeatable)"
     )
-    p.add_argument("--samples", type=_args.positive, action="append", default=None, metavar="N",
+    p.add_argument("--ao-samples", type=_args.positive, action="append", default=None, metavar="N",
                    help="ssao: sample counts to time (repeatable)")  # fmt: skip
     p.add_argument("--packed", type=_packed, action="append", default=None, metavar="GENS:BAND[:BANDS]",
                    help="life: also time the packed wave kernel with these generations a dispatch and band rows")  # fmt: skip
@@ -53,7 +53,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="life: also run 256, 512 and --size, and plot cells/s per variant and size",
     )
     _flags.device(p)
-    _flags.timeout(p, 3600.0)
+    _flags.timeout(p)
 
 
 def _packed(text: str) -> dict:
@@ -102,14 +102,14 @@ def run(args: argparse.Namespace) -> int:
                 ("steps", "steps"),
                 ("variant", "variants"),
                 ("packed", "packed"),
-                ("samples", "samples"),
+                ("ao_samples", "samples"),
             ):
                 value = getattr(args, flag)
                 if value is None:
                     continue
                 if key not in accepted:
                     if args.name:
-                        raise UsageError(f"bench {name} takes no --{flag}")
+                        raise UsageError(f"bench {name} takes no --{flag.replace('_', '-')}")
                     continue
                 kwargs[key] = tuple(value) if isinstance(value, list) else value
             if not args.json:

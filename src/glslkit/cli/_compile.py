@@ -3,17 +3,21 @@
 from __future__ import annotations
 
 import argparse
+import functools
+import shutil
 import sys
+import tempfile
 from pathlib import Path
 
 from ..errors import UsageError
+from ..images import Outputs
 from ..scene import EffectRef
 from . import _flags
 from ._build import require_files
 from ._job import effect_ref
 
 HELP = "SPIR-V for each stage (glslang), for GL_ARB_gl_spirv or Vulkan; errors mapped to your files"
-EXAMPLE = "glslkit compile examples/mandelbrot.comp --spirv spv/"
+EXAMPLE = "glslkit compile examples/mandelbrot.comp --spirv spv/ --auto-map"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -37,14 +41,23 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise UsageError(f"--spirv {args.spirv}: is a file; SPIR-V goes into a folder")
     ref = effect_ref(args)
-    written, diags = [], []
-    for stem, each in _effects(ref, args):
-        files, found = spirv(each.source(), out, stem, vulkan=args.vulkan, auto_map=args.auto_map)
-        written += files
-        diags += found
+    written: list[Path] = []
+    diags = []
+    with tempfile.TemporaryDirectory(prefix="glslkit-spirv-") as tmp:
+        for stem, each in _effects(ref, args):
+            files, found = spirv(each.source(), Path(tmp), stem, vulkan=args.vulkan,
+                                 auto_map=args.auto_map)  # fmt: skip
+            written += files
+            diags += found
+        errors = [d for d in diags if d.severity == "error"]
+        if not errors:  # every stage compiled: all the files appear together, or none does
+            with Outputs() as outputs:
+                for f in written:
+                    outputs.check(out / f.name, (".spv",), "SPIR-V")
+                    outputs.write(out / f.name, functools.partial(shutil.copyfile, f))
+    written = [out / f.name for f in written]
     for d in diags:
         print(d.format(), file=sys.stderr)
-    errors = [d for d in diags if d.severity == "error"]
     if errors:
         if (
             any("location" in d.message or "binding" in d.message for d in errors)
@@ -53,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
             print("note: SPIR-V needs layout(location = N) on every stage input and output and "
                   "layout(binding = N) on uniforms and blocks; add them, or pass --auto-map",
                   file=sys.stderr)  # fmt: skip
+        print(f"{out}: nothing written (every stage must compile)", file=sys.stderr)
         return 1
     for f in written:
         print(f"wrote {f} ({f.stat().st_size} bytes)")

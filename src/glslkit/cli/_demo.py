@@ -13,7 +13,7 @@ from ._build import context
 
 HELP = "the lecture's case studies, rendered"
 EXAMPLE = "glslkit demo life --pattern gosper-glider-gun --steps 200 -o out"
-OPTIONS = ("size", "steps", "variant", "pattern", "samples", "kernel", "frames", "count", "mesh")
+OPTIONS = ("size", "steps", "variant", "pattern", "ao_samples", "kernel", "frames", "count", "mesh")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -48,7 +48,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--pattern", default=None, metavar="NAME|FILE.rle",
                    help="life, life3d: soup, glider, pulsar, gosper-glider-gun, r-pentomino, ... or an .rle file")  # fmt: skip
     p.add_argument(
-        "--samples", type=_args.positive, default=None, metavar="N", help="ssao: samples per pixel"
+        "--ao-samples",
+        type=_args.positive,
+        default=None,
+        metavar="N",
+        help="ssao: AO samples per pixel",
     )
     p.add_argument(
         "--kernel", choices=("sphere", "hemisphere"), default=None, help="ssao: sample kernel"
@@ -62,7 +66,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mesh", default=None, metavar="NAME|PATH",
                    help="smooth: the mesh to smooth (a built-in name or a mesh file)")  # fmt: skip
     _flags.device(p)
-    _flags.timeout(p, 1800.0)
+    _flags.timeout(p)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -76,14 +80,16 @@ def run(args: argparse.Namespace) -> int:
     if args.name and args.name not in DEMOS:
         raise UsageError(f"no demo {args.name!r}; the demos are: {', '.join(DEMOS)}")
     names = [args.name] if args.name else list(DEMOS)
-    extra = {k: getattr(args, k) for k in OPTIONS if k != "size" and getattr(args, k) is not None}
-    if extra and not args.name:
-        raise UsageError(f"--{next(iter(extra))} needs a demo name")
+    keys = {"ao_samples": "samples"}  # flag -> the demo's parameter
+    flags = {k: getattr(args, k) for k in OPTIONS if k != "size" and getattr(args, k) is not None}
+    if flags and not args.name:
+        raise UsageError(f"--{next(iter(flags)).replace('_', '-')} needs a demo name")
+    extra = {keys.get(k, k): v for k, v in flags.items()}
     if extra:
         accepted = inspect.signature(DEMOS[args.name].run).parameters
-        wrong = [k for k in extra if k not in accepted]
+        wrong = [k for k in flags if keys.get(k, k) not in accepted]
         if wrong:
-            raise UsageError(f"demo {args.name} takes no --{wrong[0]}")
+            raise UsageError(f"demo {args.name} takes no --{wrong[0].replace('_', '-')}")
     if "variant" in extra:
         from ..life import VARIANTS
 

@@ -16,6 +16,7 @@ import numpy as np
 from ..geometry import Mesh
 from ..geometry import mesh as _mesh
 from ..gpu import Capture, Context, Effect
+from ..scene import Job
 from ._images import BLESS_ENV, ImageMismatch, assert_image_close
 
 
@@ -29,15 +30,21 @@ def _effect(gl: Context, effect: Effect | str) -> tuple[Effect, bool]:
 
 def render(
     gl: Context,
-    effect: Effect | str,
+    effect: Effect | str | Job,
     mesh: Mesh | str = "fullscreen",
     size: tuple[int, int] = (128, 128),
     uniforms: Mapping[str, Any] | None = None,
     **draw: Any,
 ) -> np.ndarray:
-    """Draw once and return (H, W, 4) uint8, top row first. `effect`: an Effect, a path or source."""
-    from ..pipeline import RenderSpec
-    from ..pipeline import render as _render
+    """Draw once and return (H, W, 4) uint8, top row first. `effect`: an Effect, a path,
+    source text, or a scene Job (which names its own mesh, size and values: the other
+    arguments are then not used)."""
+    from ..scene import RenderSpec, Scene
+    from ..scene import render as _render
+
+    if isinstance(effect, Job):
+        with Scene(gl, effect) as scene:
+            return scene.render().color
 
     fx, owned = _effect(gl, effect)
     try:
