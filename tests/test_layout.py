@@ -173,28 +173,32 @@ def _check_against_driver(gpu, blocks: list[tuple[str, str]]) -> int:
     return len(blocks)
 
 
-COUNTS = {"std140": 0, "std430": 0}
 SKIPPED = {"nvidia dmat3 arrays": 0}
 
 
 @settings(max_examples=100, deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])  # fmt: skip
 @given(data=st.data())
-def test_std140_uniform_blocks_match_the_driver(gpu, data):
+def _std140_uniform_blocks_match(gpu, counts, data):
     blocks = [data.draw(block_source(i, "uniform", "std140")) for i in range(5)]
-    COUNTS["std140"] += _check_against_driver(gpu, blocks)
+    counts["std140"] += _check_against_driver(gpu, blocks)
 
 
 @settings(max_examples=100, deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])  # fmt: skip
 @given(data=st.data())
-def test_std430_buffer_blocks_match_the_driver(gpu, data):
+def _std430_buffer_blocks_match(gpu, counts, data):
     blocks = [data.draw(block_source(i, "buffer", "std430")) for i in range(5)]
-    COUNTS["std430"] += _check_against_driver(gpu, blocks)  # 5 blocks and their 5 twins
+    counts["std430"] += _check_against_driver(gpu, blocks)  # 5 blocks and their 5 twins
 
 
-def test_property_tests_covered_500_blocks_each():
-    # runs after the two property tests in file order
-    if COUNTS["std140"] == 0:
-        pytest.skip("property tests not run in this session")
-    assert COUNTS["std140"] >= 500 and COUNTS["std430"] >= 500, COUNTS
+def test_std140_uniform_blocks_match_the_driver_on_500_blocks(gpu):
+    counts = {"std140": 0}  # its own count: no order between tests (runs in any, or alone)
+    _std140_uniform_blocks_match(gpu, counts)
+    assert counts["std140"] >= 500, counts
+
+
+def test_std430_buffer_blocks_match_the_driver_on_500_blocks(gpu):
+    counts = {"std430": 0}
+    _std430_buffer_blocks_match(gpu, counts)
+    assert counts["std430"] >= 500, counts

@@ -11,7 +11,7 @@ from .. import worker
 from ..errors import UsageError
 from ..images import Animation, Outputs, contact_sheet, opaque, picture
 from ..scene import Job
-from ._build import context, plural
+from ._build import context, note, plural
 
 
 def show_path(out: Path, ref: str, suffix: str = ".png") -> Path:
@@ -20,7 +20,7 @@ def show_path(out: Path, ref: str, suffix: str = ".png") -> Path:
 
 
 def run(args: argparse.Namespace, job: Job) -> int:
-    from ..pipeline import build, load_pipeline
+    from ..pipeline import build, check_spec, load_pipeline
 
     job.effect.require()
     if len(job.effect.files) > 1:
@@ -33,53 +33,53 @@ def run(args: argparse.Namespace, job: Job) -> int:
     main = (".gif", ".mp4") if animated else (".png", ".npy")
     if out.suffix.lower() not in main:
         raise UsageError(f"-o {job.output}: use {' or '.join(main)}")
-    outputs = Outputs()
-    outputs.check(out, main, "image")
-    shows = list(dict.fromkeys(args.show))
-    for ref in shows:
-        ref, _, given = ref.partition("=")
-        path = Path(given) if given else show_path(out, "passes" if ref == "all" else ref)
-        outputs.check(path, (".png", ".npy") if given else (".png",), f"--show {ref}")
-    from ..pipeline import check_spec
-
-    check_spec(spec)
-    size = d.size or spec.size
-    try:
+    with Outputs() as outputs:
+        outputs.check(out, main, "image")
+        shows = list(dict.fromkeys(args.show))
+        for ref in shows:
+            ref, _, given = ref.partition("=")
+            path = Path(given) if given else show_path(out, "passes" if ref == "all" else ref)
+            outputs.check(path, (".png", ".npy") if given else (".png",), f"--show {ref}")
+        check_spec(spec)
+        said: list[str] = []
         with context(args) as gpu:
             worker.status("compiling the passes")
-            pipe, made = build(gpu, spec, size=size, defines=dict(job.effect.defines),
-                               include_path=list(job.effect.include_path), camera_spec=job.camera)  # fmt: skip
+            pipe, made = build(gpu, spec, size=d.size or spec.size, defines=dict(job.effect.defines),
+                               include_path=list(job.effect.include_path), camera_spec=job.camera,
+                               values=dict(job.inputs.values), notes=said)  # fmt: skip
             try:
-                final = spec.output or f"{pipe.passes[-1].name}"
-                final = pipe.key(final)
+                for text in dict.fromkeys(said):
+                    note(text)
+                final = pipe.key(spec.output or pipe.passes[-1].name)
                 for ref in shows:
                     if ref != "all":
                         pipe.key(ref.partition("=")[0])
-                anim = Animation(out, d.fps, outputs) if animated else None
                 uniforms = dict(job.inputs.values)
-                for i in range(d.frames):
-                    worker.status(f"frame {i + 1} of {d.frames}")
-                    pipe.run(time=i / d.fps, frame=i, fps=d.fps, uniforms=uniforms)
-                    if anim is not None:
-                        anim.add(picture(pipe.read(final)))
-                if anim is not None:
-                    anim.close()
+                if animated:
+                    anim = Animation(out, d.fps, outputs)
+                    try:
+                        for i in range(d.frames):
+                            worker.status(f"frame {i + 1} of {d.frames}")
+                            pipe.run(time=i / d.fps, frame=i, fps=d.fps, uniforms=uniforms)
+                            anim.add(picture(pipe.read(final)))
+                        anim.close()
+                    except BaseException:
+                        anim.abort()
+                        raise
                 else:
+                    worker.status("frame 1 of 1")
+                    pipe.run(time=0.0, frame=0, fps=d.fps, uniforms=uniforms)
                     image = pipe.read(final)
-                    suffix = out.suffix.lower()
-                    data = image if suffix == ".npy" else opaque(picture(image))
-                    outputs.save(out, data)
-                notes = _write_shows(pipe, shows, out, outputs)
+                    outputs.save(
+                        out, image if out.suffix.lower() == ".npy" else opaque(picture(image))
+                    )
+                lines = _write_shows(pipe, shows, out, outputs)
                 renderer = gpu.caps.renderer
             finally:
                 pipe.release()
                 for obj in reversed(made):
                     obj.release()
-        outputs.commit()
-    except BaseException:
-        outputs.abort()
-        raise
-    for line in notes:
+    for line in lines:
         print(line)
     what = f"{d.frames} frames" if animated else f"{pipe.size[0]}x{pipe.size[1]}"
     print(f"wrote {out} ({what}, {plural(len(pipe.passes), 'pass')}, output {final}; {renderer})")

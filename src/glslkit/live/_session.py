@@ -189,13 +189,15 @@ class _PipelineProgram(_Program):
         self.gpu, self.job = gpu, job
         self.spec = spec = load_pipeline(job.effect.files[0])
         check_spec(spec)
+        notes: list[str] = []
         self.pipe, self.made = build(gpu, spec, size=job.draw.size or spec.size,
                                      defines=dict(job.effect.defines),
                                      include_path=list(job.effect.include_path),
-                                     camera_spec=job.camera)  # fmt: skip
+                                     camera_spec=job.camera, values=dict(job.inputs.values),
+                                     notes=notes)  # fmt: skip
         self.made.insert(0, self.pipe)
         self.defaulted = []
-        self.notes = []
+        self.notes = notes
         try:
             self.pipe.run(time=view.time, frame=0, uniforms=self._uniforms(view))
         except BaseException:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -21,6 +22,9 @@ if TYPE_CHECKING:
     from ..gpu import Context
 
 
+NOISE_MAX = 4096
+
+
 def check_spec(spec: PipelineSpec) -> None:
     """What can be checked with no GL at all: references, formats, sizes."""
     made: dict[str, set[str] | None] = {}
@@ -32,9 +36,9 @@ def check_spec(spec: PipelineSpec) -> None:
     for p in spec.passes:
         size = p.size
         if not (
-            size in _SCALES
+            (isinstance(size, str) and size in _SCALES)
             or (
-                isinstance(size, list)
+                isinstance(size, list | tuple)
                 and len(size) == 2
                 and all(isinstance(v, int) and v >= 1 for v in size)
             )
@@ -54,12 +58,16 @@ def check_spec(spec: PipelineSpec) -> None:
                            f"(formats: {', '.join(FORMATS)})")  # fmt: skip
         for sampler, ref in p.inputs.items():
             if ref.startswith("noise:"):
-                if not re.fullmatch(r"noise:\d+x\d+(:\d+)?", ref):
+                m = re.fullmatch(r"noise:(\d+)x(\d+)(:\d+)?", ref)
+                if not m:
                     raise fail(
                         p.name,
                         "inputs",
                         f"pass {p.name!r}: input {sampler} = {ref!r}: write noise:WxH[:SEED]",
                     )
+                if not (1 <= int(m.group(1)) <= NOISE_MAX and 1 <= int(m.group(2)) <= NOISE_MAX):
+                    raise fail(p.name, "inputs", f"pass {p.name!r}: input {sampler} = {ref!r}: a noise "
+                               f"tile is 1..{NOISE_MAX} texels a side (SSAO uses 4x4)")  # fmt: skip
                 continue
             if Path(ref).is_file():
                 continue
@@ -90,20 +98,32 @@ def check_spec(spec: PipelineSpec) -> None:
 
 def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = None,
           camera: OrbitCamera | None = None, defines: dict[str, str | None] | None = None,
-          include_path: list[str] | None = None,
-          camera_spec: CameraSpec | None = None) -> tuple[Pipeline, list[Any]]:  # fmt: skip
-    """The Pipeline and the objects made for it (effects, textures), to release after.
-    `camera_spec` (the --orbit/--radius/--up flags) overrides the file's [camera] where given."""
+          include_path: list[str] | None = None, camera_spec: CameraSpec | None = None,
+          values: Mapping[str, Any] | None = None,
+          notes: list[str] | None = None) -> tuple[Pipeline, list[Any]]:  # fmt: skip
+    """The Pipeline and the objects made for it (effects, textures, buffers), to release after.
+
+    Each pass's effect is made as a job's is (scene.load_effect: defines, include path,
+    stage and section picks, --bind roles), its buffers bound as --buffer binds them.
+    `camera_spec` (the --orbit/--radius/--up flags) overrides the file's [camera] where given;
+    `values` (--set) are checked here against every pass, and given to Pipeline.run() by the
+    caller. Every uniform the file or `values` name must be one some pass declares: a typo is
+    an error with "did you mean", as it is for one effect. The effects' notes go to `notes`."""
+    from ..scene import EffectRef, Inputs, Job, bind_buffer, load_effect
 
     check_spec(spec)
     made: list[Any] = []
+    notes = notes if notes is not None else []
     try:
         pipe = Pipeline(gpu, size or spec.size or (512, 512))
         meshes = {}
         for p in spec.passes:
+            ref = EffectRef(tuple(str(f) for f in p.effect),
+                            defines=tuple({**p.defines, **(defines or {})}.items()),
+                            include_path=(*map(str, spec.include_path), *(include_path or [])),
+                            stages=tuple(p.stages.items()), sections=tuple(p.sections.items()))  # fmt: skip
             try:
-                fx = gpu.effect(p.effect if len(p.effect) > 1 else p.effect[0], defines={**p.defines, **(defines or {})},
-                                include_path=[*spec.include_path, *(include_path or [])])  # fmt: skip
+                fx = load_effect(gpu, Job(ref, inputs=Inputs(bind=tuple(p.bind.items()))), notes)
             except GlslkitError as exc:
                 if isinstance(exc, ShaderError) or exc.exit_code == 2:
                     raise
@@ -113,6 +133,12 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                     line=line_of(spec, p.name, "effect"),
                 ) from None
             made.append(fx)
+            for block, given in p.buffers.items():
+                try:
+                    made.append(bind_buffer(gpu, fx, block, given))
+                except InputError as exc:
+                    raise InputError(f"pass {p.name!r}: buffers: {exc.message}", path=str(spec.path),
+                                     line=line_of(spec, p.name, "buffers")) from None  # fmt: skip
             mesh = None
             if p.mesh:
                 if p.mesh not in meshes:
@@ -134,17 +160,53 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                 else:
                     inputs[sampler] = ref
             pipe.add(Pass(p.name, fx, mesh, p.outputs, inputs, tuple(p.size) if isinstance(p.size, list) else p.size,
-                          {**spec.uniforms, **p.uniforms}, p.clear, p.depth_test, p.cull, p.instances, p.blend))  # fmt: skip
+                          {**spec.uniforms, **p.uniforms}, p.clear, p.depth_test, p.cull, p.instances, p.blend,
+                          mode=p.mode, patch_vertices=p.patch_vertices, wireframe=p.wireframe))  # fmt: skip
         try:
             pipe.validate()
         except InputError as exc:
             raise InputError(exc.message, path=str(spec.path)) from None
+        check_uniforms(spec, pipe, values or {})
         pipe.camera = camera or _camera(spec, pipe, camera_spec or CameraSpec())
         return pipe, made
     except BaseException:
         for obj in reversed(made):
             obj.release()
         raise
+
+
+def _takes(fx: Any, name: str) -> bool:
+    return name in fx.uniforms or bool(fx._block_member(name))
+
+
+def check_uniforms(spec: PipelineSpec, pipe: Pipeline, values: Mapping[str, Any]) -> None:
+    """A pass's `uniforms` must be its effect's; top-level [uniforms] and --set values some
+    pass's. UniformError (file:line for the file's own) with the closest name."""
+    import difflib
+
+    from ..errors import UniformError
+
+    everything = sorted({n for q in pipe.passes for n in q.effect.uniforms})
+
+    def hint(name: str, names: list[str]) -> str:
+        close = difflib.get_close_matches(name, names, n=1)
+        return f"; did you mean {close[0]!r}?" if close else ""
+
+    for p, q in zip(spec.passes, pipe.passes, strict=True):
+        for name in p.uniforms:
+            if not _takes(q.effect, name):
+                own = sorted(q.effect.uniforms)
+                raise UniformError(f"pass {p.name!r}: uniforms: {q.effect.source.name} has no uniform "
+                                   f"{name!r}{hint(name, own)} (its uniforms: {', '.join(own) or 'none'})",
+                                   path=str(spec.path), line=line_of(spec, p.name, name))  # fmt: skip
+    for name in spec.uniforms:
+        if not any(_takes(q.effect, name) for q in pipe.passes):
+            raise UniformError(f"[uniforms] {name!r}: no pass has that uniform{hint(name, everything)}",
+                               path=str(spec.path), line=line_of(spec, None, name, "uniforms"))  # fmt: skip
+    for name in values:
+        if not any(_takes(q.effect, name) for q in pipe.passes):
+            raise UniformError(f"--set {name}=...: no pass of {spec.path.name} has that uniform"
+                               f"{hint(name, everything)} (uniforms: {', '.join(everything) or 'none'})")  # fmt: skip
 
 
 def noise(gpu: Context, ref: str) -> Any:

@@ -2,14 +2,18 @@
 
     size = [960, 540]                    # optional; --size overrides
     output = "composite.color"           # what -o writes (default: the last pass's first output)
+    include_path = ["shaders"]           # where effects and #includes are also looked for
     [camera]
     orbit = [30, 20]                     # azimuth, elevation (degrees)
     frame = 2.0                          # radius to frame (default: the first mesh's)
-    up = "y"
+    up = "y"                             # x, y, z, -x, -y, -z or [X, Y, Z]
+    target = [0, 0, 0]                   # the point looked at (default: the mesh's centre)
+    fov = 45                             # vertical field of view, degrees
 
     [[pass]]
     name = "gbuffer"
-    effect = "gbuffer.glsl"              # relative to this file
+    effect = "gbuffer.glsl"              # relative to this file (or an include_path folder);
+                                         # a list of stage files; "file.glsl#Variant" picks a section
     mesh = "teapot"                      # a built-in name or a mesh file; none: full screen
     outputs = { normal = "rgba16f", albedo = "rgba8", depth = "depth" }
     uniforms = { roughness = 0.4 }
@@ -21,13 +25,24 @@
     inputs = { gNormal = "gbuffer.normal", gDepth = "gbuffer.depth", noise = "noise.npy" }
     outputs = { ao = "r16f" }
 
-Errors name the file, the line and the key; everything is checked before any GL work.
+A pass also takes the keys a render does, with the same meaning as the flags: `defines`,
+`section` ({ TessEval = "Flat" }), `stage` ({ "a.txt" = "frag" }), `mode`, `patch_vertices`,
+`instances`, `wireframe`, `cull`, `depth_test`, `blend`, `clear` ([R, G, B, A] or false),
+`bind` ({ u_world = "model" }) and `buffers` ({ Block = "data.npy" or a byte count }).
+
+The file is checked against this schema before any GL work: every key's type, unknown keys
+(with "did you mean"), and paths, which stay inside the file's folder and its include_path
+folders as #include paths do. Every error names the file, the line and the key.
 """
 
 from __future__ import annotations
 
+import difflib
+import math
+import os
 import re
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -35,18 +50,16 @@ from typing import Any
 from .._files import read_bytes
 from ..errors import InputError
 
-PASS_KEYS = {"name", "effect", "mesh", "outputs", "inputs", "size", "uniforms", "defines", "clear",
-             "depth_test", "cull", "instances", "blend", "stage", "section"}  # fmt: skip
-TOP_KEYS = {"size", "output", "camera", "pass", "uniforms", "include_path"}
-
 
 @dataclass
 class PassSpec:
+    """One [[pass]] as the file gives it, checked; `line` is where it starts."""
+
     name: str
     effect: list[Path]
     mesh: str | None
     outputs: dict[str, str]
-    inputs: dict[str, str]  # sampler -> "pass.output[@previous]" or a file path
+    inputs: dict[str, str]  # sampler -> "pass.output[@previous]", a file path or noise:WxH
     size: Any
     uniforms: dict[str, Any]
     defines: dict[str, str | None]
@@ -56,10 +69,19 @@ class PassSpec:
     instances: int
     blend: str | None
     line: int
+    sections: dict[str, str] = field(default_factory=dict)
+    stages: dict[str, str] = field(default_factory=dict)
+    mode: str | None = None
+    patch_vertices: int | None = None
+    wireframe: bool = False
+    bind: dict[str, str] = field(default_factory=dict)
+    buffers: dict[str, str] = field(default_factory=dict)
 
 
 @dataclass
 class PipelineSpec:
+    """A pipeline file read and checked; `uniforms` apply to every pass that declares them."""
+
     path: Path
     size: tuple[int, int] | None
     output: str | None
@@ -70,7 +92,7 @@ class PipelineSpec:
 
 
 class _Lines:
-    """Where each [[pass]] and key is in the file, for messages (tomllib keeps no positions)."""
+    """Where each [[pass]], [table] and key is in the file (tomllib keeps no positions)."""
 
     def __init__(self, text: str):
         self.lines = re.split(r"\r\n|\r|\n", text)
@@ -78,7 +100,7 @@ class _Lines:
             i + 1 for i, ln in enumerate(self.lines) if re.match(r"\s*\[\[\s*pass\s*\]\]", ln)
         ]
 
-    def key(self, key: str, index: int | None = None) -> int | None:
+    def key(self, key: str, index: int | None = None, table: str | None = None) -> int | None:
         start = self.passes[index] if index is not None and index < len(self.passes) else 1
         end = (
             self.passes[index + 1]
@@ -87,18 +109,282 @@ class _Lines:
         )
         if index is None and self.passes:
             end = self.passes[0]
-        pattern = re.compile(rf"^\s*{re.escape(key)}\s*=")
+        if table is not None:
+            head = re.compile(rf"^\s*\[\s*{re.escape(table)}\s*\]")
+            found = next((n for n in range(start, end) if head.match(self.lines[n - 1])), None)
+            if found is not None:
+                start = found
+        pattern = re.compile(rf"^\s*{re.escape(key)}\s*=|[{{,]\s*{re.escape(key)}\s*=")
         for n in range(start, end):
-            if pattern.match(self.lines[n - 1]):
+            if pattern.search(self.lines[n - 1]):
                 return n
         return start if index is not None else None
 
 
+class _Bad(Exception):
+    """A value of the wrong shape: the message says what the key takes."""
+
+
+# -- value checks: each returns the value as glslkit uses it, or raises _Bad -------------------
+def _str(v: Any) -> str:
+    if not isinstance(v, str) or not v.strip():
+        raise _Bad("a string")
+    return v
+
+
+def _bool(v: Any) -> bool:
+    if not isinstance(v, bool):
+        raise _Bad("true or false (without quotes)")
+    return v
+
+
+def _whole(least: int) -> Callable[[Any], int]:
+    def check(v: Any) -> int:
+        if isinstance(v, bool) or not isinstance(v, int) or v < least:
+            raise _Bad(f"a whole number >= {least}")
+        return v
+
+    return check
+
+
+def _number(v: Any) -> float:
+    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+        raise _Bad("a finite number")
+    return float(v)
+
+
+def _numbers(n: int | tuple[int, ...]) -> Callable[[Any], list[float]]:
+    counts = (n,) if isinstance(n, int) else n
+
+    def check(v: Any) -> list[float]:
+        what = f"a list of {' or '.join(map(str, counts))} numbers"
+        if not isinstance(v, list) or len(v) not in counts:
+            raise _Bad(what)
+        try:
+            return [_number(x) for x in v]
+        except _Bad:
+            raise _Bad(what) from None
+
+    return check
+
+
+def _table(value: Callable[[Any], Any]) -> Callable[[Any], dict[str, Any]]:
+    def check(v: Any) -> dict[str, Any]:
+        if not isinstance(v, dict):
+            raise _Bad("a table, e.g. { name = ... }")
+        return {str(k): value(x) for k, x in v.items()}
+
+    return check
+
+
+def _strings(v: Any) -> list[str]:
+    if not isinstance(v, list) or not all(isinstance(x, str) and x.strip() for x in v):
+        raise _Bad('a list of strings, e.g. ["shaders"]')
+    return list(v)
+
+
+def _uniform_value(v: Any) -> Any:
+    """A number, a bool, or a (nested) list of them: what --set takes."""
+    if isinstance(v, bool):
+        return int(v)
+    if isinstance(v, int | float):
+        if not math.isfinite(v):
+            raise _Bad("a finite number")
+        return v
+    if isinstance(v, list) and v:
+        return [_uniform_value(x) for x in v]
+    raise _Bad("a number, true/false, or a list of numbers")
+
+
+def _define(v: Any) -> str | None:
+    if v is True:
+        return None
+    if isinstance(v, str | int | float) and not isinstance(v, bool):
+        text = str(v)
+        if "\n" in text:
+            raise _Bad("a macro value on one line")
+        return text
+    raise _Bad('a value ("16", 16) or true for a bare #define')
+
+
+def _size(v: Any) -> Any:
+    if v in ("full", "half", "quarter"):
+        return v
+    if (
+        isinstance(v, list)
+        and len(v) == 2
+        and all(isinstance(x, int) and not isinstance(x, bool) and x >= 1 for x in v)
+    ):
+        return (v[0], v[1])
+    raise _Bad('"full", "half", "quarter", or [WIDTH, HEIGHT] with whole numbers >= 1')
+
+
+def _clear(v: Any) -> tuple[float, float, float, float] | None:
+    if v is False:
+        return None
+    try:
+        rgba = _numbers((3, 4))(v)
+    except _Bad:
+        raise _Bad("[R, G, B] or [R, G, B, A] numbers, or false to keep the last frame") from None
+    return tuple((rgba + [1.0])[:4])  # type: ignore[return-value]
+
+
+def _up(v: Any) -> Any:
+    axes = ("x", "y", "z", "-x", "-y", "-z")
+    if isinstance(v, str) and v.strip().lower() in axes:
+        return v.strip().lower()
+    vec = _numbers(3)(v) if isinstance(v, list) else None
+    if vec is None or not any(vec):
+        raise _Bad(f"one of {', '.join(axes)}, or [X, Y, Z] (not all zero)")
+    return vec
+
+
+def _choice(options: tuple[str, ...]) -> Callable[[Any], str]:
+    def check(v: Any) -> str:
+        if v not in options:
+            close = difflib.get_close_matches(str(v), options, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise _Bad(f"one of {', '.join(options)}{hint}")
+        return str(v)
+
+    return check
+
+
+def _modes() -> tuple[str, ...]:
+    from ..gpu import MODES
+
+    return tuple(MODES)
+
+
+def _mode(v: Any) -> str:
+    return _choice(_modes())(v)
+
+
+def _blend(v: Any) -> str:
+    return _choice(("add", "alpha", "premultiplied"))(v)
+
+
+def _role(v: Any) -> str:
+    from ..geometry._conventions import ROLES
+
+    return _choice(tuple(ROLES))(v)
+
+
+def _buffer(v: Any) -> str:
+    if isinstance(v, int) and not isinstance(v, bool) and v >= 0:
+        return str(v)
+    if isinstance(v, str) and v.strip():
+        return v
+    raise _Bad("a .npy file or a size in bytes")
+
+
+def _effect(v: Any) -> list[str]:
+    files = v if isinstance(v, list) else [v]
+    if not files or not all(isinstance(f, str) and f.strip() for f in files):
+        raise _Bad('the effect file, or a list of stage files: effect = ["a.vert", "a.frag"]')
+    return files
+
+
+CAMERA: dict[str, Callable[[Any], Any]] = {
+    "orbit": _numbers(2), "frame": _number, "up": _up, "target": _numbers(3), "fov": _number,
+}  # fmt: skip
+TOP: dict[str, Callable[[Any], Any]] = {
+    "size": _size, "output": _str, "camera": _table(lambda v: v), "pass": lambda v: v,
+    "uniforms": _table(_uniform_value), "include_path": _strings,
+}  # fmt: skip
+PASS: dict[str, Callable[[Any], Any]] = {
+    "name": _str, "effect": _effect, "mesh": _str, "outputs": _table(_str), "inputs": _table(_str),
+    "size": _size, "uniforms": _table(_uniform_value), "defines": _table(_define), "clear": _clear,
+    "depth_test": _bool, "cull": _bool, "instances": _whole(1), "blend": _blend,
+    "section": _table(_str), "stage": _table(_str), "mode": _mode, "patch_vertices": _whole(1),
+    "wireframe": _bool, "bind": _table(_role), "buffers": _table(_buffer),
+}  # fmt: skip
+HELP = {
+    "size": "size = [WIDTH, HEIGHT]", "output": 'output = "pass.output"',
+    "include_path": 'include_path = ["folder"]', "uniforms": "uniforms = { name = 1.0 }",
+    "camera": "[camera] with orbit, frame, up, target, fov",
+}  # fmt: skip
+
+
+class _Reader:
+    """Checks a parsed file key by key; every error with the file, the line and the key."""
+
+    def __init__(self, path: Path, text: str):
+        self.path = path
+        self.where = _Lines(text)
+
+    def fail(self, message: str, key: str | None = None, index: int | None = None,
+             table: str | None = None) -> InputError:  # fmt: skip
+        if key:
+            line = self.where.key(key, index, table)
+        else:
+            line = (
+                self.where.passes[index]
+                if index is not None and index < len(self.where.passes)
+                else None
+            )
+        return InputError(message, path=str(self.path), line=line)
+
+    def keys(self, data: dict[str, Any], schema: dict[str, Any], what: str,
+             index: int | None = None, table: str | None = None) -> None:  # fmt: skip
+        for key in data:
+            if key not in schema:
+                close = difflib.get_close_matches(key, list(schema), n=1)
+                hint = f"did you mean {close[0]!r}? " if close else ""
+                raise self.fail(f"{what}: unknown key {key!r}; {hint}(keys: {', '.join(sorted(schema))})",
+                                key, index, table)  # fmt: skip
+
+    def value(self, data: dict[str, Any], key: str, schema: dict[str, Any], what: str,
+              index: int | None = None, table: str | None = None) -> Any:  # fmt: skip
+        try:
+            return schema[key](data[key])
+        except _Bad as exc:
+            raise self.fail(
+                f"{what}: {key} = {_show(data[key])}: write {exc}", key, index, table
+            ) from None
+
+    def inside(self, relative: str, roots: list[Path], key: str, index: int, what: str) -> Path:
+        """`relative` found next to the file or in an include_path folder, and inside one of
+        them (as #include paths are): the first that exists, else the path next to the file."""
+        base = (
+            relative.split("#", 1)[0]
+            if "#" in relative and not (self.path.parent / relative).exists()
+            else relative
+        )
+        if os.path.isabs(base):
+            raise self.fail(f"{what}: {base!r} is an absolute path; paths in a pipeline file are relative "
+                            "to its folder (or an include_path folder)", key, index)  # fmt: skip
+        candidates = [self.path.parent, *roots]
+        allowed = []
+        for root in candidates:
+            p = Path(os.path.normpath(root / base))
+            if any(_within(p, r) for r in candidates):
+                allowed.append(p)
+                if p.exists():
+                    return Path(str(p) + relative[len(base) :])
+        if not allowed:
+            raise self.fail(f"{what}: {relative!r} leaves the pipeline's folder and its include_path "
+                            "folders (add the folder to include_path to allow it)", key, index)  # fmt: skip
+        return Path(str(allowed[0]) + relative[len(base) :])
+
+
+def _within(p: Path, root: Path) -> bool:
+    """Whether `p` lies in `root`, compared as written (normalised, not through links)."""
+    a, b = os.path.normpath(os.path.abspath(p)), os.path.normpath(os.path.abspath(root))
+    return a == b or a.startswith(b.rstrip(os.sep) + os.sep)
+
+
+def _show(v: Any) -> str:
+    text = repr(v)
+    return text if len(text) < 60 else text[:57] + "..."
+
+
 def load_pipeline(path: str | Path) -> PipelineSpec:
-    """A pipeline file read and checked (names, keys, types, that files exist)."""
+    """A pipeline file read and checked against the schema (types, unknown keys, names, that
+    files exist and stay inside the allowed folders). InputError with file:line: key."""
     path = Path(path)
     text = read_bytes(path, "pipeline").decode("utf-8", errors="replace")
-    where = _Lines(text)
+    r = _Reader(path, text)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -106,115 +392,95 @@ def load_pipeline(path: str | Path) -> PipelineSpec:
         raise InputError(
             f"not valid TOML: {exc}", path=str(path), line=int(m.group(1)) if m else None
         ) from None
-
-    def fail(message: str, key: str | None = None, index: int | None = None) -> InputError:
-        line = (
-            where.key(key, index)
-            if key
-            else (where.passes[index] if index is not None and index < len(where.passes) else None)
-        )
-        return InputError(message, path=str(path), line=line)
-
-    for key in data:
-        if key not in TOP_KEYS:
-            raise fail(
-                f"unknown key {key!r}; a pipeline file has {', '.join(sorted(TOP_KEYS))}", key
-            )
-    size = data.get("size")
-    if size is not None:
-        if not (
-            isinstance(size, list)
-            and len(size) == 2
-            and all(isinstance(v, int) and v >= 1 for v in size)
-        ):
-            raise fail(
-                f"size = {size!r}: write size = [WIDTH, HEIGHT] with whole numbers >= 1", "size"
-            )
-        size = (size[0], size[1])
+    r.keys(data, TOP, "a pipeline file")
+    top = {k: r.value(data, k, TOP, "pipeline") for k in data}
+    camera = top.get("camera", {})
+    r.keys(camera, CAMERA, "[camera]", table="camera")
+    camera = {k: r.value(camera, k, CAMERA, "[camera]", table="camera") for k in camera}
+    roots = [Path(os.path.normpath(path.parent / p)) for p in top.get("include_path", [])]
+    for root, given in zip(roots, top.get("include_path", []), strict=True):
+        if not root.is_dir():
+            raise r.fail(f"include_path {given!r}: no such folder (paths are relative to the pipeline file)",
+                         "include_path")  # fmt: skip
     passes = data.get("pass")
-    if not isinstance(passes, list) or not passes:
-        raise fail("no passes: add at least one [[pass]] with name and effect")
-    spec = PipelineSpec(path, size, data.get("output"), dict(data.get("camera", {})),
-                        uniforms=dict(data.get("uniforms", {})),
-                        include_path=[path.parent / p for p in data.get("include_path", [])])  # fmt: skip
+    if not isinstance(passes, list) or not passes or not all(isinstance(p, dict) for p in passes):
+        raise r.fail("no passes: add at least one [[pass]] with name and effect")
+    output = top.get("output")
+    spec = PipelineSpec(path, top.get("size"), output, camera, uniforms=top.get("uniforms", {}),
+                        include_path=roots)  # fmt: skip
     names: set[str] = set()
     for i, raw in enumerate(passes):
-        if not isinstance(raw, dict):
-            raise fail("each [[pass]] is a table", None, i)
-        for key in raw:
-            if key not in PASS_KEYS:
-                raise fail(
-                    f"pass {raw.get('name', i + 1)!r}: unknown key {key!r} (keys: {', '.join(sorted(PASS_KEYS))})",
-                    key,
-                    i,
-                )
-        name = raw.get("name")
-        if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z_][\w-]*", name):
-            raise fail(
-                f"pass {i + 1}: name = {name!r}: give each pass a name (letters, digits, _ and -)",
-                "name",
-                i,
+        spec.passes.append(_pass(r, raw, i, roots, names))
+    if output is not None:
+        src = output.split(".", 1)[0]
+        if src not in names:
+            raise r.fail(
+                f"output = {output!r}: no pass {src!r} (passes: {', '.join(sorted(names))})",
+                "output",
             )
-        if name in names:
-            raise fail(f"a second pass named {name!r}", "name", i)
-        names.add(name)
-        effect = raw.get("effect")
-        files = effect if isinstance(effect, list) else [effect]
-        if not files or not all(isinstance(f, str) for f in files):
-            raise fail(
-                f"pass {name!r}: effect = {effect!r}: the effect file (or a list of stage files)",
-                "effect",
-                i,
-            )
-        effect_paths = [path.parent / str(f) for f in files]
-        for f in effect_paths:
-            if not f.exists():
-                raise fail(
-                    f"pass {name!r}: effect {f.name!r} does not exist (paths are relative to the pipeline file)",
-                    "effect",
-                    i,
-                )
-        for key in ("outputs", "inputs", "uniforms", "defines"):
-            if key in raw and not isinstance(raw[key], dict):
-                raise fail(
-                    f"pass {name!r}: {key} is a table, e.g. {key} = {{ name = ... }}", key, i
-                )
-        outputs = {str(k): str(v) for k, v in raw.get("outputs", {}).items()}
-        inputs = {}
-        for sampler, ref in raw.get("inputs", {}).items():
-            if not isinstance(ref, str):
-                raise fail(
-                    f"pass {name!r}: input {sampler} = {ref!r}: a pass output or a file",
-                    "inputs",
-                    i,
-                )
-            if not ref.startswith("noise:") and (path.parent / ref).is_file():
-                ref = str(path.parent / ref)  # a file next to the pipeline
-            inputs[str(sampler)] = ref
-        clear = raw.get("clear", [0, 0, 0, 0])
-        if clear is not False and not (isinstance(clear, list) and len(clear) in (3, 4)):
-            raise fail(
-                f"pass {name!r}: clear = {clear!r}: [R, G, B, A], or false to keep the last frame",
-                "clear",
-                i,
-            )
-        instances = raw.get("instances", 1)
-        if not isinstance(instances, int) or instances < 1:
-            raise fail(
-                f"pass {name!r}: instances = {instances!r}: a whole number >= 1", "instances", i
-            )
-        spec.passes.append(PassSpec(
-            name, effect_paths, raw.get("mesh"), outputs, inputs, raw.get("size", "full"),
-            dict(raw.get("uniforms", {})), {str(k): (None if v is True else str(v)) for k, v in raw.get("defines", {}).items()},
-            None if clear is False else tuple((list(clear) + [1.0])[:4]), bool(raw.get("depth_test", True)),
-            bool(raw.get("cull", False)), instances, raw.get("blend"), where.passes[i] if i < len(where.passes) else 0,
-        ))  # fmt: skip
     return spec
 
 
-def line_of(spec: PipelineSpec, pass_name: str, key: str) -> int | None:
-    """The line of `key` in pass `pass_name`, for errors found later."""
+def _pass(r: _Reader, raw: dict[str, Any], i: int, roots: list[Path], names: set[str]) -> PassSpec:
+    label = (
+        f"pass {raw.get('name', i + 1)!r}" if isinstance(raw.get("name"), str) else f"pass {i + 1}"
+    )
+    r.keys(raw, PASS, label, i)
+    if "name" not in raw or "effect" not in raw:
+        missing = "name" if "name" not in raw else "effect"
+        raise r.fail(f"{label}: no {missing}; every [[pass]] has name = \"...\" and effect = \"file.glsl\"",
+                     None, i)  # fmt: skip
+    v = {k: r.value(raw, k, PASS, label, i) for k in raw}
+    name = v["name"]
+    if not re.fullmatch(r"[A-Za-z_][\w-]*", name):
+        raise r.fail(
+            f"pass {i + 1}: name = {name!r}: letters, digits, _ and - (a letter first)", "name", i
+        )
+    if name in names:
+        raise r.fail(f"a second pass named {name!r}", "name", i)
+    names.add(name)
+    label = f"pass {name!r}"
+    effect = [r.inside(f, roots, "effect", i, label) for f in v["effect"]]
+    for f in effect:
+        on_disk = Path(str(f).split("#", 1)[0]) if "#" in str(f) and not f.exists() else f
+        if not on_disk.exists():
+            raise r.fail(f"{label}: effect {on_disk.name!r} does not exist (paths are relative to the pipeline "
+                         "file, then its include_path folders)", "effect", i)  # fmt: skip
+    inputs = {}
+    for sampler, ref in v.get("inputs", {}).items():
+        if not ref.startswith("noise:"):
+            found = r.inside(ref, roots, "inputs", i, f"{label}: input {sampler}")
+            if found.is_file():
+                ref = str(found)  # a file; otherwise a pass output (checked later)
+        inputs[sampler] = ref
+    buffers = {}
+    for block, spec in v.get("buffers", {}).items():
+        buffers[block] = (
+            spec
+            if spec.isdigit()
+            else str(r.inside(spec, roots, "buffers", i, f"{label}: buffer {block}"))
+        )
+    mesh = v.get("mesh")
+    stages = {}
+    for f, word in v.get("stage", {}).items():
+        stages[str(r.inside(f, roots, "stage", i, label))] = word
+    return PassSpec(
+        name, effect, mesh, dict(v.get("outputs", {})), inputs, v.get("size", "full"),
+        dict(v.get("uniforms", {})), dict(v.get("defines", {})), v.get("clear", (0.0, 0.0, 0.0, 0.0)),
+        v.get("depth_test", True), v.get("cull", False), v.get("instances", 1), v.get("blend"),
+        r.where.passes[i] if i < len(r.where.passes) else 0, sections=dict(v.get("section", {})),
+        stages=stages, mode=v.get("mode"), patch_vertices=v.get("patch_vertices"),
+        wireframe=v.get("wireframe", False), bind=dict(v.get("bind", {})), buffers=buffers,
+    )  # fmt: skip
+
+
+def line_of(
+    spec: PipelineSpec, pass_name: str | None, key: str, table: str | None = None
+) -> int | None:
+    """The line of `key` in pass `pass_name` (None: the top level), for errors found later."""
     text = spec.path.read_text(errors="replace")
     where = _Lines(text)
+    if pass_name is None:
+        return where.key(key, None, table)
     index = next((i for i, p in enumerate(spec.passes) if p.name == pass_name), None)
     return where.key(key, index) if index is not None else None

@@ -56,6 +56,9 @@ class Pass:
     cull: bool = False
     instances: int = 1
     blend: str | None = None
+    mode: str | None = None  # the draw mode (default: patches for tessellation, else the mesh's)
+    patch_vertices: int | None = None
+    wireframe: bool = False
 
 
 def parse_ref(ref: str) -> tuple[str, str | None, bool]:
@@ -176,9 +179,20 @@ class Pipeline:
         self._first = first
 
     def key(self, ref: str) -> str:
-        """'gbuffer' -> 'gbuffer.normal' (its first output)."""
+        """'gbuffer' -> 'gbuffer.normal' (its first output); InputError for a pass or an
+        output the pipeline does not have."""
         src, out, _ = parse_ref(ref)
+        if not hasattr(self, "_first"):
+            self.validate()
+        if src not in self._first:
+            raise InputError(f"{ref!r}: no pass {src!r} (passes: {', '.join(self._first)})")
+        outs = [k.split(".", 1)[1] for k in self._keys() if k.startswith(src + ".")]
+        if out is not None and outs and out not in outs:
+            raise InputError(f"{ref!r}: pass {src!r} writes {', '.join(outs)}, not {out!r}")
         return f"{src}.{out or self._first[src]}"
+
+    def _keys(self) -> list[str]:
+        return [f"{p.name}.{n}" for p in self.passes for n in self.outputs_of(p)]
 
     # -- making and running -------------------------------------------------
     def _make(self) -> None:
@@ -258,7 +272,7 @@ class Pipeline:
         fx = p.effect
         for sampler, ref in p.inputs.items():
             fx[sampler] = self._input(ref)
-        for name, value in {**(uniforms or {}), **p.uniforms}.items():
+        for name, value in {**p.uniforms, **(uniforms or {})}.items():  # --set and the page win
             if name in fx.uniforms or fx._block_member(name):
                 fx[name] = value
         if fx.is_compute:
@@ -272,7 +286,8 @@ class Pipeline:
 
             mesh = FULLSCREEN
         plan = target.plan(fx, mesh, depth_test=p.depth_test and p.mesh is not None, cull=p.cull,
-                           blend=p.blend)  # fmt: skip
+                           blend=p.blend, mode=p.mode, patch_vertices=p.patch_vertices,
+                           wireframe=p.wireframe)  # fmt: skip
         plan.draw(camera=camera, time=time, frame=frame, fps=fps, instances=p.instances)
 
     def _dispatch(
