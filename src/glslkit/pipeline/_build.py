@@ -118,12 +118,14 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
         pipe = Pipeline(gpu, size or spec.size or (512, 512))
         meshes = {}
         for p in spec.passes:
-            ref = EffectRef(tuple(str(f) for f in p.effect),
+            effect_ref = EffectRef(tuple(str(f) for f in p.effect),
                             defines=tuple({**p.defines, **(defines or {})}.items()),
                             include_path=(*map(str, spec.include_path), *(include_path or [])),
                             stages=tuple(p.stages.items()), sections=tuple(p.sections.items()))  # fmt: skip
             try:
-                fx = load_effect(gpu, Job(ref, inputs=Inputs(bind=tuple(p.bind.items()))), notes)
+                fx = load_effect(
+                    gpu, Job(effect_ref, inputs=Inputs(bind=tuple(p.bind.items()))), notes
+                )
             except GlslkitError as exc:
                 if isinstance(exc, ShaderError) or exc.exit_code == 2:
                     raise
