@@ -26,7 +26,9 @@ def test_icosphere_triangle_count_follows_the_spec(gpu, ico, n):
     # GL spec, triangle tessellation with uniform level n (equal_spacing): floor(3 n^2 / 2) per patch
     expected = 20 * math.floor(3 * n * n / 2)
     with gpu.target((64, 64)) as t:
-        stats = t.draw(ico, gk.meshes.icosahedron(), uniforms={"innerTess": n, "outerTess": n})
+        stats = t.draw(
+            ico, gk.meshes.icosahedron(), uniforms={"innerTess": n, "outerTess": n}, stats=True
+        )
     assert stats.primitives == expected
     assert stats.patch_vertices == 3 and stats.mode == "patches"
 
@@ -175,7 +177,7 @@ def test_a_name_that_means_nothing_is_fed_only_at_location_zero(gpu):
     )
     with gpu.effect(source=src.format(loc=0)) as fx, gpu.target((1, 1), color=["rgba32f"]) as t:
         t.clear()
-        stats = t.draw(fx, mesh)
+        stats = t.draw(fx, mesh, stats=True)
         np.testing.assert_allclose(t.read()[0, 0, :3], [0.25, 0.5, 0.75])  # the positions
         assert any("location 0" in n for n in stats.notes)
     # at location 1 a tutorial's aOffset is not a normal: an error that says what to do
@@ -196,7 +198,7 @@ def test_geometry_shader_input_must_match_the_draw(gpu):
             gk.InputError, match=r"layout\(triangles\) in.*'points'.*gives it points"
         ):
             t.draw(fx, gk.meshes.icosahedron(), mode="points")
-        stats = t.draw(fx, gk.meshes.icosahedron())
+        stats = t.draw(fx, gk.meshes.icosahedron(), stats=True)
         assert stats.primitives == 20  # the trivial geometry shader: triangles in, triangles out
 
 

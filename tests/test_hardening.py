@@ -100,7 +100,11 @@ def test_gl_errors_after_a_draw_are_reported(gpu):
     with gpu.effect(source=MINIMAL) as fx, gpu.target((4, 4)) as t:
         gpu.gl.glEnable(0x1234)  # leave an error behind, as a bad call would
         with pytest.raises(gk.GLError, match="GL_INVALID_ENUM"):
-            t.draw(fx, gk.meshes.fullscreen())
+            t.draw(fx, gk.meshes.fullscreen(), stats=True)  # a counted draw checks at once
+        gpu.gl.glEnable(0x1234)
+        t.draw(fx, gk.meshes.fullscreen())  # a plain draw costs what moderngl's does ...
+        with pytest.raises(gk.GLError, match="GL_INVALID_ENUM"):
+            t.read()  # ... and the pixels are not handed over
 
 
 MINIMAL = """-- Vertex

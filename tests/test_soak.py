@@ -36,7 +36,7 @@ def test_five_thousand_renders_leave_nothing_behind(gpu, capsys):
         start = _rss_kib()
         for i in range(5000):
             target.clear()
-            stats = target.draw(fx, mesh, uniforms={"t": i * 0.01})
+            stats = target.draw(fx, mesh, uniforms={"t": i * 0.01}, stats=True)
             if i % 500 == 0:
                 pixel = target.read()[16, 16]
                 assert pixel[3] == 255 and stats.primitives == 12

@@ -80,6 +80,7 @@ def test_isolines_ribbons_are_two_triangles_per_line(gpu):
                 isolines.patch(),
                 uniforms={"curves": curves, "segments": segments},
                 camera=isolines.camera(),
+                stats=True,
             )
             assert stats.primitives == 2 * curves * segments
             cap = t.capture(
@@ -95,7 +96,11 @@ def test_teapot_patch_counts_and_normals(gpu):
     with load(gpu, "bezier.glsl") as fx, gpu.target((64, 64)) as t:
         for level in (1, 3, 8):
             stats = t.draw(
-                fx, gk.meshes.teapot(), uniforms={"level": level}, camera=bezier.camera()
+                fx,
+                gk.meshes.teapot(),
+                uniforms={"level": level},
+                camera=bezier.camera(),
+                stats=True,
             )
             assert stats.primitives == 32 * ref.quads(level, level, "equal")
         cap = t.capture(fx, gk.meshes.teapot(), uniforms={"level": 4}, camera=bezier.camera())

@@ -100,7 +100,7 @@ def driver_primitives(inner: float, outer: float) -> int:
     with gk.Context(device="llvmpipe") as gpu, gpu.effect(ICOSPHERE) as fx:
         fx["innerTess"], fx["outerTess"] = inner, outer
         with gpu.target((64, 64)) as t:
-            return t.draw(fx, gk.meshes.icosahedron()).primitives
+            return t.draw(fx, gk.meshes.icosahedron(), stats=True).primitives
 
 
 def test_window_shows_the_headless_render(window, tmp_path):

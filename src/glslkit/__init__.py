@@ -6,7 +6,7 @@
         fx = gpu.effect("icosphere.glsl")              # every stage; mapped errors
         fx["innerTess"] = fx["outerTess"] = 4.0
         with gpu.target((512, 512)) as target:
-            stats = target.draw(fx, gk.meshes.icosahedron())
+            stats = target.draw(fx, gk.meshes.icosahedron(), stats=True)
             gk.save_png(target.read(), "sphere.png")
 
 Submodules: `gk.meshes` (that is `glslkit.geometry`: built-in meshes, files, the orbit camera), `gk.life` (the Game of

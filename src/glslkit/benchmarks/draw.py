@@ -3,9 +3,10 @@ run, and 10,000 cubes drawn instanced versus one draw each.
 
 The draw is tiny on purpose (a cube, 36 indices, into 64x64) so the time is the API's, not
 the GPU's. glslkit's plan path (`target.plan(fx, mesh).draw()`, one uniform changed per
-draw) is checked against moderngl's `prog['t'].value = x; vao.render()` on the same context;
-`target.draw()` (which also reads back primitive counts and GPU time: a sync per draw) is
-shown for comparison.
+draw) and `target.draw()` (a plan looked up per call) are checked against moderngl's
+`prog['t'].value = x; vao.render()` on the same context; `target.draw(stats=True)` (a
+primitives and a timer query around each draw, which flushes llvmpipe's rasterizer) is shown
+for comparison.
 """
 
 from __future__ import annotations
@@ -73,10 +74,15 @@ def run(gpu: Context, size: int = 64, draws: int = 2000, cubes: int = 10_000) ->
                 for i in range(n):
                     target.draw(fx, mesh, uniforms={"t": i * 1e-3})
 
+            def counted(n: int) -> None:
+                for i in range(n):
+                    target.draw(fx, mesh, uniforms={"t": i * 1e-3}, stats=True)
+
             t_raw = _time(raw, draws, gpu)
             gpu.state.forget()
             t_plan = _time(planned, draws, gpu)
-            t_draw = _time(drawn, max(50, draws // 10), gpu)
+            t_draw = _time(drawn, draws, gpu)
+            t_counted = _time(counted, max(50, draws // 10), gpu)
             gpu.state.forget()
             t_raw2 = _time(raw, draws, gpu)  # again, after: the machine's drift shows here
             gpu.state.forget()
@@ -88,7 +94,7 @@ def run(gpu: Context, size: int = 64, draws: int = 2000, cubes: int = 10_000) ->
             )
             t_each = _time(lambda n: [plan.draw() for _ in range(n * cubes)], 1, gpu, repeats=3)
             target.clear()
-            stats = target.draw(fx, mesh, instances=cubes)
+            stats = target.draw(fx, mesh, instances=cubes, stats=True)
         finally:
             vao.release()
             vbo.release()
@@ -99,19 +105,22 @@ def run(gpu: Context, size: int = 64, draws: int = 2000, cubes: int = 10_000) ->
         "benchmark": "draw", "renderer": gpu.caps.renderer, "size": size, "draws": draws,
         "raw_us": t_raw * 1e6, "raw_again_us": t_raw2 * 1e6, "plan_us": t_plan * 1e6,
         "target_draw_us": t_draw * 1e6, "plan_ratio": t_plan / base, "target_draw_ratio": t_draw / base,
+        "counted_us": t_counted * 1e6, "counted_ratio": t_counted / base,
         "cubes": cubes, "instanced_ms": t_inst * 1e3, "one_each_ms": t_each * 1e3,
         "instanced_speedup": t_each / t_inst, "instanced_primitives": stats.primitives,
     }  # fmt: skip
 
 
 def table(r: dict[str, Any]) -> list[str]:
+    base = min(r["raw_us"], r["raw_again_us"])
     return [
         f"renderer: {r['renderer']}  (a cube, 36 indices, {r['size']}x{r['size']}, one uniform changed per draw)",
-        f"{'path':<44} {'us/draw':>9} {'x raw':>7}",
-        f"{'raw moderngl (uniform.value, vao.render)':<44} {r['raw_us']:>9.2f} {1.0:>7.2f}",
+        f"{'path':<44} {'us/draw':>9} {'x raw':>7}   (x raw: over the faster of the two raw runs)",
+        f"{'raw moderngl (uniform.value, vao.render)':<44} {r['raw_us']:>9.2f} {r['raw_us'] / base:>7.2f}",
         f"{'glslkit plan.draw() after fx[name] = value':<44} {r['plan_us']:>9.2f} {r['plan_ratio']:>7.2f}",
-        f"{'glslkit target.draw() (+ counts, GPU time)':<44} {r['target_draw_us']:>9.2f} {r['target_draw_ratio']:>7.2f}",
-        f"{'raw moderngl again (drift check)':<44} {r['raw_again_us']:>9.2f}",
+        f"{'glslkit target.draw()':<44} {r['target_draw_us']:>9.2f} {r['target_draw_ratio']:>7.2f}",
+        f"{'glslkit target.draw(stats=True) (+ counts)':<44} {r['counted_us']:>9.2f} {r['counted_ratio']:>7.2f}",
+        f"{'raw moderngl again (drift check)':<44} {r['raw_again_us']:>9.2f} {r['raw_again_us'] / base:>7.2f}",
         f"{r['cubes']} cubes: one instanced draw {r['instanced_ms']:.2f} ms, one draw each "
         f"{r['one_each_ms']:.1f} ms ({r['instanced_speedup']:.0f}x; {r['instanced_primitives']} triangles)",
     ]

@@ -46,7 +46,7 @@ def run(gpu: Context, size: int = 512, repeats: int = 5) -> dict[str, Any]:
 
             def tessellated(box: dict = box, uniforms: dict = uniforms) -> int:
                 target.clear()
-                box["stats"] = target.draw(fx, ico, uniforms=uniforms)
+                box["stats"] = target.draw(fx, ico, uniforms=uniforms, stats=True)
                 return box["stats"].gpu_ns
 
             t = time_gpu(gpu, tessellated, repeats)
@@ -57,7 +57,7 @@ def run(gpu: Context, size: int = 512, repeats: int = 5) -> dict[str, Any]:
 
             def stored(box: dict = box, sphere: geometry.Mesh = sphere) -> int:
                 target.clear()
-                box["base"] = target.draw(plain, sphere)
+                box["base"] = target.draw(plain, sphere, stats=True)
                 return box["base"].gpu_ns
 
             b = time_gpu(gpu, stored, repeats)

@@ -105,7 +105,7 @@ def draw(gpu: Context, hair: Hair, target: Any, fx: Any, head: Any | None, cam: 
         target.draw(head, geometry.uv_sphere(), camera=cam)
     fx.bind_block("Nodes", hair.node)
     return target.draw(fx, hair.lines(), camera=cam,
-                       uniforms={"nodes": hair.nodes, "width": width})  # fmt: skip
+                       uniforms={"nodes": hair.nodes, "width": width}, stats=True)  # fmt: skip
 
 
 def run(gpu: Context, out: Path, size: int = 512, count: int | None = None,

@@ -86,7 +86,8 @@ def _draw_scene(target: Any, fx: Any) -> int:
     total = 0
     for item in scene():
         stats = target.draw(fx, item["mesh"], cull=item["cull"], depth_test=False,
-                            uniforms={"model": item["model"], "colour": item["colour"], "room": item["room"]})  # fmt: skip
+                            uniforms={"model": item["model"], "colour": item["colour"], "room": item["room"]},
+                            stats=True)  # fmt: skip
         total += stats.primitives
     return total
 

@@ -65,7 +65,13 @@ def draw(
         if len(cells):
             uniforms = {"generations": float(len(history)), "board": (w, h)}
             stats = target.draw(
-                fx, geometry.cube(), instances=len(cells), camera=cam, uniforms=uniforms, cull=True
+                fx,
+                geometry.cube(),
+                instances=len(cells),
+                camera=cam,
+                uniforms=uniforms,
+                cull=True,
+                stats=True,
             )
         image = target.read()
         fx.unbind_block("Cells")

@@ -44,6 +44,7 @@ class BlockBuffer(Resource):
     def read(self) -> dict[str, Any]:
         self._alive()
         self.context._activate()
+        self.context.mgl.memory_barrier()  # shader writes visible to the read
         return self.layout.unpack(self.buffer.read())
 
     def bind(self, binding: int) -> None:

@@ -24,6 +24,7 @@ if TYPE_CHECKING:
     from ._mesh import GpuMesh
     from ._plan import DrawPlan
     from ._program import Effect
+    from ._query import QueryRing
     from ._target import Target, TargetSpec
     from ._texture import Buffer, DepthTexture, Texture, TextureStack
     from ._transform import Transform
@@ -223,6 +224,8 @@ class Context:
         self._stale: list[GpuMesh] = []
         self._plans: dict[tuple[Any, ...], DrawPlan] = {}
         self.state = GLState(self.mgl)  # what glslkit last set, to set only what differs
+        self._queries: QueryRing | None = None
+        self._plans_epoch = 0  # bumped whenever a plan is dropped (Target.draw's own cache)
         # A standalone EGL context has no default framebuffer; keep one bound so that
         # draws with rasterizer discard (captures) are complete.
         self._scratch = self.mgl.simple_framebuffer((1, 1))
@@ -329,6 +332,14 @@ class Context:
             (k, lbl, o) for k, lbl, o, cache in self._objects.values() if include_cache or not cache
         ]
 
+    def _query_ring(self) -> QueryRing:
+        """The context's reusable count/timer query pairs (made on the first draw with counts)."""
+        if self._queries is None:
+            from ._query import QueryRing
+
+            self._queries = QueryRing(self.gl)
+        return self._queries
+
     def finish(self) -> None:
         """Wait until the GPU has done everything submitted (for wall-clock timing)."""
         self._activate()
@@ -344,7 +355,8 @@ class Context:
         """The mesh's buffers on the GPU, uploaded on first use and kept while the Mesh lives."""
         from ._mesh import GpuMesh
 
-        self._collect()
+        if self._stale:
+            self._collect()
         entry = self._meshes.get(id(mesh))
         if entry is not None and entry[0]() is mesh and not entry[1].released:
             return entry[1]
@@ -375,12 +387,9 @@ class Context:
         from ._plan import DrawPlan
 
         gm = self._resident(mesh)
-        key = (
-            id(target),
-            id(effect),
-            id(gm),
-            tuple(sorted((k, _hashable(v)) for k, v in options.items())),
-        )
+        # options come from Target.plan in one order: a plain tuple of their values keys them
+        key = (id(target), id(effect), id(gm), *(_hashable(v) for v in options.values()),
+               *options)  # fmt: skip
         plan = self._plans.get(key)
         if plan is not None and plan.target is target and plan.user is effect and plan.mesh is gm:
             return plan
@@ -390,12 +399,14 @@ class Context:
         return plan
 
     def _forget_effect(self, effect: Effect) -> None:
+        self._plans_epoch += 1
         for key in [k for k, p in self._plans.items() if p.user is effect or p.effect is effect]:
             del self._plans[key]
         for _ref, gm in self._meshes.values():
             gm._forget(effect)
 
     def _forget_target(self, target: Target) -> None:
+        self._plans_epoch += 1
         for key in [k for k, p in self._plans.items() if p.target is target]:
             del self._plans[key]
         # moderngl re-binds the last framebuffer it bound after a clear(): never leave it a dead one
@@ -404,6 +415,7 @@ class Context:
         self.state.token = None
 
     def _forget_mesh(self, gm: GpuMesh) -> None:
+        self._plans_epoch += 1
         for key in [k for k, p in self._plans.items() if p.mesh is gm]:
             del self._plans[key]
 
@@ -591,6 +603,10 @@ class Context:
             return
         self._activate()
         self._plans.clear()
+        self._plans_epoch += 1
+        if self._queries is not None:
+            self._queries.release()
+            self._queries = None
         for _, _, obj, _ in reversed(list(self._objects.values())):
             with contextlib.suppress(Exception):  # release everything we can
                 obj.release()

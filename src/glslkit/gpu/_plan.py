@@ -23,7 +23,7 @@ from ..geometry import Mesh, OrbitCamera
 from ..geometry._conventions import FrameInputs, fit, role_of, role_value
 from ._bind import MODES, assembled_primitive, match_attributes
 from ._context import Context
-from ._query import DrawStats, Queries
+from ._query import DrawStats
 
 if TYPE_CHECKING:
     from ._program import Effect
@@ -312,11 +312,12 @@ class DrawPlan:
         """Submit the draw; with `stats` the primitives generated and GPU time (a sync point)."""
         ctx = self.context
         fx = self.user
+        if uniforms:
+            fx.set(uniforms)
         # The common case - same context, nothing to fill or bind, the state as this plan left
         # it, no new uniform since the last check - is a few comparisons and moderngl's render
         if (
             self._fast
-            and uniforms is None
             and instances == 1
             and not stats
             and ctx.state.token is self
@@ -325,7 +326,7 @@ class DrawPlan:
         ):
             self._render(self.mode_enum, self.count, 0, -1)
             return None
-        return self._draw(uniforms, camera, instances, time, frame, fps, mouse, model, stats)
+        return self._draw(None, camera, instances, time, frame, fps, mouse, model, stats)
 
     def _draw(self, uniforms: Mapping[str, Any] | None, camera: OrbitCamera | None, instances: int,
               time: float, frame: int, fps: float, mouse: Sequence[float], model: np.ndarray | None,
@@ -369,11 +370,14 @@ class DrawPlan:
         if not stats:
             self._render(self.mode_enum, self.count, 0, instances if instances != 1 else -1)
             return None
-        with Queries(ctx.gl) as q:
-            self._render(self.mode_enum, self.count, 0, instances if instances != 1 else -1)
+        ring = ctx._query_ring()
+        slot = ring.begin()
+        self._render(self.mode_enum, self.count, 0, instances if instances != 1 else -1)
+        out = DrawStats(0, 0, self.mode, self.count, instances, self.patch_vertices,
+                        tuple(self.notes), pending=(ring, slot))  # fmt: skip
+        ring.end(slot, out)
         ctx.check_gl(f"drawing {fx.source.name}")
-        return DrawStats(q.primitives, q.elapsed_ns, self.mode, self.count, instances,
-                         self.patch_vertices, tuple(self.notes))  # fmt: skip
+        return out
 
     __call__ = draw
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import ctypes
-from dataclasses import dataclass
+import weakref
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -14,21 +14,107 @@ GL_TIME_ELAPSED = 0x88BF
 GL_QUERY_RESULT = 0x8866
 
 
-@dataclass(frozen=True)
 class DrawStats:
-    """What one draw produced: primitives out of the last vertex stage, GPU time."""
+    """What one draw produced: primitives out of the last vertex stage (GL_PRIMITIVES_
+    GENERATED) and GPU time in ns (GL_TIME_ELAPSED; not meaningful on llvmpipe), the mode,
+    vertices (or indices) a copy, instances and patch size.
 
-    primitives: int
-    gpu_ns: int
-    mode: str
-    vertices: int
-    instances: int
-    patch_vertices: int | None
-    notes: tuple[str, ...] = ()
+    A draw does not wait for its counts: `primitives` and `gpu_ns` are read from the GPU the
+    first time either is asked for (that read waits for the draw to finish)."""
+
+    __slots__ = ("__weakref__", "_gpu_ns", "_pending", "_primitives", "instances", "mode",
+                 "notes", "patch_vertices", "vertices")  # fmt: skip
+
+    def __init__(self, primitives: int, gpu_ns: int, mode: str, vertices: int, instances: int,
+                 patch_vertices: int | None, notes: tuple[str, ...] = (), *,
+                 pending: tuple[QueryRing, int] | None = None):  # fmt: skip
+        self._primitives, self._gpu_ns = primitives, gpu_ns
+        self.mode, self.vertices, self.instances = mode, vertices, instances
+        self.patch_vertices, self.notes = patch_vertices, notes
+        self._pending = pending
+
+    def _resolve(self) -> None:
+        if self._pending is not None:
+            ring, slot = self._pending
+            self._pending = None
+            self._primitives, self._gpu_ns = ring.read(slot)
+
+    @property
+    def primitives(self) -> int:
+        self._resolve()
+        return self._primitives
+
+    @property
+    def gpu_ns(self) -> int:
+        self._resolve()
+        return self._gpu_ns
 
     @property
     def gpu_ms(self) -> float:
         return self.gpu_ns / 1e6
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, DrawStats):
+            return NotImplemented
+        return (self.primitives, self.gpu_ns, self.mode, self.vertices, self.instances,
+                self.patch_vertices, self.notes) == (other.primitives, other.gpu_ns, other.mode,
+                other.vertices, other.instances, other.patch_vertices, other.notes)  # fmt: skip
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return (f"DrawStats(primitives={self.primitives}, gpu_ns={self.gpu_ns}, mode={self.mode!r}, "
+                f"vertices={self.vertices}, instances={self.instances})")  # fmt: skip
+
+
+class QueryRing:
+    """Primitives-generated and time-elapsed query pairs reused round a ring, so that a draw
+    with counts neither makes GL objects nor waits: its DrawStats reads the pair when asked.
+    A pair about to be reused first hands its result to the stats that still hold it."""
+
+    def __init__(self, gl: GL, size: int = 1024):
+        self.gl, self.size = gl, size
+        self.ids = (ctypes.c_uint * (2 * size))()
+        gl.glGenQueries(2 * size, self.ids)
+        self.owners: list[weakref.ref[DrawStats] | None] = [None] * size  # who still wants a result
+        self.next = 0
+
+    def begin(self) -> int:
+        slot = self.next
+        self.next = (slot + 1) % self.size
+        ref = self.owners[slot]
+        owner = ref() if ref is not None else None
+        if (
+            owner is not None
+        ):  # still held: it gets its result now (16 draws on, no wait in practice)
+            owner._resolve()
+        self.owners[slot] = None
+        self.gl.glBeginQuery(GL_PRIMITIVES_GENERATED, self.ids[2 * slot])
+        self.gl.glBeginQuery(GL_TIME_ELAPSED, self.ids[2 * slot + 1])
+        return slot
+
+    def end(self, slot: int, stats: DrawStats) -> None:
+        self.gl.glEndQuery(GL_TIME_ELAPSED)
+        self.gl.glEndQuery(GL_PRIMITIVES_GENERATED)
+        self.owners[slot] = weakref.ref(stats)
+
+    def read(self, slot: int) -> tuple[int, int]:
+        values = []
+        for i in (2 * slot, 2 * slot + 1):
+            v = ctypes.c_uint64(0)
+            self.gl.glGetQueryObjectui64v(self.ids[i], GL_QUERY_RESULT, ctypes.byref(v))
+            values.append(v.value)
+        if self.owners[slot] is not None:
+            self.owners[slot] = None
+        return values[0], values[1]
+
+    def release(self) -> None:
+        """Every pending result read (so no stats is left without one), then the queries freed."""
+        for ref in self.owners:
+            owner = ref() if ref is not None else None
+            if owner is not None:
+                owner._resolve()
+        self.gl.glDeleteQueries(2 * self.size, self.ids)
 
 
 class Queries:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal, overload
 
 import moderngl
 import numpy as np
@@ -167,19 +167,45 @@ class Target(Resource):
                                  depth_test=depth_test, wireframe=wireframe, varyings=varyings,
                                  blend=blend)  # fmt: skip
 
+    @overload
+    def draw(self, effect: Effect, mesh: Mesh, *, mode: str | None = ..., instances: int = ...,
+             patch_vertices: int | None = ..., camera: OrbitCamera | None = ...,
+             uniforms: Mapping[str, Any] | None = ..., cull: bool = ..., depth_test: bool = ...,
+             wireframe: bool = ..., blend: str | None = ..., time: float = ..., frame: int = ...,
+             fps: float = ..., mouse: Sequence[float] = ..., model: np.ndarray | None = ...,
+             stats: Literal[True]) -> DrawStats: ...  # fmt: skip
+
+    @overload
+    def draw(self, effect: Effect, mesh: Mesh, *, mode: str | None = ..., instances: int = ...,
+             patch_vertices: int | None = ..., camera: OrbitCamera | None = ...,
+             uniforms: Mapping[str, Any] | None = ..., cull: bool = ..., depth_test: bool = ...,
+             wireframe: bool = ..., blend: str | None = ..., time: float = ..., frame: int = ...,
+             fps: float = ..., mouse: Sequence[float] = ..., model: np.ndarray | None = ...,
+             stats: bool = ...) -> DrawStats | None: ...  # fmt: skip
+
     def draw(self, effect: Effect, mesh: Mesh, *, mode: str | None = None, instances: int = 1,
              patch_vertices: int | None = None, camera: OrbitCamera | None = None,
              uniforms: Mapping[str, Any] | None = None, cull: bool = False, depth_test: bool = True,
              wireframe: bool = False, blend: str | None = None, time: float = 0.0,
              frame: int = 0, fps: float = 30.0, mouse: Sequence[float] = (0, 0, 0, 0),
-             model: np.ndarray | None = None) -> DrawStats:  # fmt: skip
-        """Draw `mesh` with `effect`; returns the primitives generated and GPU time."""
-        plan = self.plan(effect, mesh, mode=mode, patch_vertices=patch_vertices, cull=cull,
-                         depth_test=depth_test, wireframe=wireframe, blend=blend)  # fmt: skip
-        stats = plan.draw(uniforms, camera=camera, instances=instances, time=time, frame=frame,
-                          fps=fps, mouse=mouse, model=model, stats=True)  # fmt: skip
-        assert stats is not None
-        return stats
+             model: np.ndarray | None = None, stats: bool = False) -> DrawStats | None:  # fmt: skip
+        """Draw `mesh` with `effect` (the plan is made once and cached). With `stats`, returns
+        the primitives generated and GPU time (DrawStats); without, nothing, and the draw costs
+        what moderngl's own does (counting asks the GPU with a query around each draw, which
+        on llvmpipe flushes the rasterizer: ~4x a plain draw there)."""
+        options = (mode, patch_vertices, cull, depth_test, wireframe, blend)
+        last, ctx = self._last, self.context
+        if (last is not None and last[0] is effect and last[1] is mesh and last[2] == options
+                and last[4] == ctx._plans_epoch):  # fmt: skip
+            plan: DrawPlan = last[3]  # the same draw as last time, no plan dropped since: no lookup
+        else:
+            plan = self.plan(effect, mesh, mode=mode, patch_vertices=patch_vertices, cull=cull,
+                             depth_test=depth_test, wireframe=wireframe, blend=blend)  # fmt: skip
+            self._last = (effect, mesh, options, plan, ctx._plans_epoch)
+        return plan.draw(uniforms, camera=camera, instances=instances, time=time, frame=frame,
+                         fps=fps, mouse=mouse, model=model, stats=stats)  # fmt: skip
+
+    _last: tuple[Any, ...] | None = None  # (effect, mesh, options, plan, epoch) of the last draw()
 
     def overdraw(self, effect: Effect, mesh: Mesh, **draw: Any) -> tuple[np.ndarray, DrawStats]:
         """Fragments rasterized at each pixel by one draw ((H, W) uint32, top row first) and its
@@ -193,7 +219,7 @@ class Target(Resource):
             )
         with self.context.texture(self.size, "r32ui") as counts:
             effect[OVERDRAW] = counts
-            stats = self.draw(effect, mesh, **draw)
+            stats = self.draw(effect, mesh, **draw, stats=True)
             self.context.mgl.memory_barrier()
             return counts.read()[..., 0].astype(np.uint32), stats
 
@@ -305,6 +331,7 @@ class Target(Resource):
         return np.frombuffer(data, dtype=np.float32).reshape(h, w)[::-1].copy()
 
     def _free(self) -> None:
+        self._last = None
         self.context._forget_target(self)
         self.fbo.release()
         for tex, fbo in self._resolved:

@@ -134,6 +134,7 @@ class Texture(Resource):
     def read(self) -> np.ndarray:
         self._alive()
         self.context._activate()
+        self.context.mgl.memory_barrier()  # shader writes (SSBO, image stores) visible to the read
         comps, mdtype, ndtype = FORMATS[self.format]
         w, h = self.size
         data = np.frombuffer(self.tex.read(alignment=1), dtype=ndtype).reshape(h, w, comps)
@@ -226,6 +227,7 @@ class DepthTexture(Texture):
     def read(self) -> np.ndarray:
         self._alive()
         self.context._activate()
+        self.context.mgl.memory_barrier()  # shader writes (SSBO, image stores) visible to the read
         w, h = self.size
         data = np.frombuffer(self.tex.read(alignment=1), dtype=np.float32).reshape(h, w, 1)
         return data[::-1].copy()
@@ -284,6 +286,7 @@ class TextureStack(Texture):
         """Every layer (or face, or slice): (layers, H, W, C), each top row first."""
         self._alive()
         self.context._activate()
+        self.context.mgl.memory_barrier()  # shader writes (SSBO, image stores) visible to the read
         comps, mdtype, _ = FORMATS[self.format]
         dtype = _NP_FOR[mdtype]
         w, h = self.size
@@ -336,6 +339,7 @@ class Buffer(Resource):
     def read(self, dtype: type | str = np.uint8) -> np.ndarray:
         self._alive()
         self.context._activate()
+        self.context.mgl.memory_barrier()  # shader writes (SSBO, image stores) visible to the read
         return np.frombuffer(self.buf.read(), dtype=dtype).copy()
 
     def bind(self, binding: int) -> None:

@@ -38,7 +38,7 @@ def _draw(target: Target, effect: Effect, mesh: Mesh, spec: RenderSpec) -> DrawS
     target.clear(spec.background)
     return target.draw(effect, mesh, mode=spec.mode, instances=spec.instances, patch_vertices=spec.patch_vertices,
                        camera=spec.camera, uniforms=spec.uniforms, wireframe=spec.wireframe, cull=spec.cull,
-                       time=spec.time, frame=spec.frame, fps=spec.fps, blend=spec.blend)  # fmt: skip
+                       time=spec.time, frame=spec.frame, fps=spec.fps, blend=spec.blend, stats=True)  # fmt: skip
 
 
 def render(
