@@ -17,9 +17,11 @@ def build(out: Path) -> list[Path]:
     import pdoc
 
     import glslkit
+    import glslkit.geometry as geometry
     import glslkit.gpu as gpu
+    import glslkit.scene as scene
 
-    for module in (glslkit, gpu):  # lazy names into the namespace pdoc reads
+    for module in (glslkit, gpu, geometry, scene):  # lazy names into the namespace pdoc reads
         for name in getattr(module, "__all__", ()):
             if name not in vars(module):
                 setattr(module, name, getattr(module, name))

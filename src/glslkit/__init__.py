@@ -11,7 +11,9 @@
 
 Submodules: `gk.meshes` (that is `glslkit.geometry`: built-in meshes, files, the orbit camera), `gk.life` (the Game of
 Life variants), `gk.layout` (std140/std430 layouts), `gk.pipeline` (multi-pass renders),
-`gk.worker` (GL work in a process that can be stopped), `gk.testing` (the pytest plugin).
+`gk.worker` (GL work in a process that can be stopped), `gk.testing` (the pytest plugin),
+`gk.scene` (a render as a Job, run by a Scene: what the CLI, batch and the live view share),
+`gk.batch` (frames and sweeps over worker processes or Ray).
 Worked examples: `glslkit.recipes` (compute + storage buffer readback, two passes into one
 target, geometry-shader normals, ping-pong, a shader test).
 """
@@ -51,11 +53,11 @@ from .images import load_image, save_image, save_png
 from .source import load_effect, parse_effect
 
 if TYPE_CHECKING:
-    from . import batch, layout, life, pipeline, testing, worker
+    from . import batch, layout, life, pipeline, scene, testing, worker
     from .gpu import BlockBuffer, Capture
 
 
-_SUBMODULES = ("life", "layout", "pipeline", "worker", "testing", "batch")
+_SUBMODULES = ("life", "layout", "pipeline", "worker", "testing", "batch", "scene")
 
 
 def __getattr__(name: str) -> Any:
@@ -107,6 +109,7 @@ __all__ = [
     "pipeline",
     "save_image",
     "save_png",
+    "scene",
     "testing",
     "worker",
 ]

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
+from importlib.resources import as_file, files
 from pathlib import Path
 
 
 def load_shader(relative: str) -> Path:
     """Path of a .glsl file shipped in the package, e.g. 'life/fetch.glsl'."""
-    from importlib.resources import as_file, files
 
     with as_file(files("glslkit").joinpath(relative)) as p:
         return Path(p)
@@ -15,6 +15,5 @@ def load_shader(relative: str) -> Path:
 
 def read_shader(relative: str) -> str:
     """Text of a .glsl file shipped in the package."""
-    from importlib.resources import files
 
     return files("glslkit").joinpath(relative).read_text(encoding="utf-8")

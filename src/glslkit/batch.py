@@ -16,10 +16,13 @@ bytes on llvmpipe, so the result does not depend on how the work was split. Work
 
 from __future__ import annotations
 
+import csv
 import dataclasses
 import itertools
+import json
 import math
 import os
+import socket
 import tempfile
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -30,7 +33,10 @@ from typing import Any
 import numpy as np
 
 from .errors import GlslkitError, InputError, UsageError
-from .scene import Job
+from .gpu import Context
+from .images import opaque, to_uint8
+from .scene import Job, Scene
+from .worker import Pool
 
 
 @dataclass(frozen=True)
@@ -124,7 +130,6 @@ def render_units(
 ) -> list[Result]:
     """Render `units` in one context: compile once, draw each. Runs in a worker process or a
     Ray task; an error in one unit is its result, not the end of the others."""
-    import socket
 
     with tempfile.TemporaryDirectory(prefix="glslkit-batch-") as tmp:
         if files:
@@ -133,9 +138,6 @@ def render_units(
 
 
 def _render_units(job: Job, units: Sequence[Unit], who: str) -> list[Result]:
-    from .gpu import Context
-    from .images import opaque, to_uint8
-    from .scene import Scene
 
     out: list[Result] = []
     try:
@@ -206,7 +208,6 @@ def _run_pool(job: Job, units: Sequence[Unit], workers: int,
     """Chunks of units on K worker processes (glslkit.worker.Pool: started fresh, so this
     works from a REPL, a notebook or a script without the __main__ guard). A chunk whose
     worker dies is tried once more in a fresh one; lost twice, its units say so."""
-    from .worker import Pool
 
     chunks = _chunks(units, workers * 4)
 
@@ -290,8 +291,6 @@ def sweep_units(
 
 def read_points(path: str | os.PathLike) -> list[dict[str, Any]]:
     """Sweep points from a file: JSON (a list of {name: value}) or CSV (a header of names)."""
-    import csv
-    import json
 
     p = Path(path)
     if not p.is_file():

@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import functools
+import io
 import os
 import stat
 import tempfile
@@ -287,7 +288,6 @@ def save_image(image: np.ndarray, path: str | os.PathLike) -> Path:
 
 def load_image(path: str | os.PathLike, *, max_side: int = 16384) -> np.ndarray:
     """An image file as (H, W[, C]) uint8 (or uint16 for 16-bit grey), top row first."""
-    import io
 
     from PIL import Image
 
@@ -313,7 +313,6 @@ def load_image(path: str | os.PathLike, *, max_side: int = 16384) -> np.ndarray:
 
 def load_array(path: str | os.PathLike) -> np.ndarray:
     """A .npy file (no pickles), size-limited."""
-    import io
 
     data = read_bytes(path, "array")
     try:

@@ -16,14 +16,19 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import os
+import pickle
 import select
+import selectors
 import signal
+import struct
+import subprocess
 import sys
 import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
 from .errors import GlslkitError, GpuTimeout
+from .images import remove_orphans
 
 _STATUS_FD: list[int | None] = [None]
 _PR_SET_PDEATHSIG = 1
@@ -92,7 +97,6 @@ def isolate(work: Callable[[], int], *, timeout: float | None, outputs: Sequence
             label: str = "glslkit") -> int:  # fmt: skip
     """Run `work` (which returns an exit code) in a forked child; the parent enforces the
     deadline and Ctrl-C. Call it before this process makes a GL context."""
-    from .images import remove_orphans
 
     sys.stdout.flush()
     sys.stderr.flush()
@@ -165,8 +169,6 @@ class WorkerDied(GlslkitError):
 
 
 def _send(stream: Any, obj: Any) -> None:
-    import pickle
-    import struct
 
     data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
     stream.write(struct.pack("<Q", len(data)) + data)
@@ -175,8 +177,6 @@ def _send(stream: Any, obj: Any) -> None:
 
 def _receive(stream: Any) -> Any:
     """The next object, or EOFError where the stream ended (mid-object too)."""
-    import pickle
-    import struct
 
     head = stream.read(8)
     if len(head) < 8:
@@ -214,7 +214,6 @@ def _serve() -> None:
 
 class _Proc:
     def __init__(self) -> None:
-        import subprocess
 
         env = dict(os.environ)
         here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -251,7 +250,6 @@ class Pool:
             done: Callable[[Any, Any], None] | None = None) -> list[Any]:  # fmt: skip
         """fn(item) for every item, results (or the exception each raised) in item order;
         `done(item, result)` is called as each arrives."""
-        import selectors
 
         results: list[Any] = [None] * len(items)
         pending = list(range(len(items)))[::-1]
@@ -317,7 +315,6 @@ def call(fn: Callable[..., Any], *args: Any, timeout: float | None = None, **kwa
     """fn(*args, **kwargs) in a fresh worker process (its own GL context, the caller's
     __main__ never re-run); its result, the GlslkitError it raised, or GpuTimeout if it does
     not return in `timeout` seconds (the process is then killed)."""
-    import selectors
 
     proc = _Proc()
     try:

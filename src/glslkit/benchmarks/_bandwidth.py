@@ -9,6 +9,7 @@ from typing import Any
 
 from .._resources import load_shader
 from ..gpu import Context
+from ..gpu._query import Queries
 
 # Datasheet peaks, bytes/s, by a pattern of the renderer string
 DATASHEET = (
@@ -33,7 +34,6 @@ def datasheet(renderer: str) -> tuple[float, str] | None:
 def measure(gpu: Context, nbytes: int | None = None, repeats: int = 5) -> dict[str, Any]:
     """Copy a buffer of `nbytes` (1 GiB on a GPU, 128 MiB on llvmpipe) `repeats` times; the
     best copy's (bytes read + bytes written) / seconds, by GPU timer where it is trustworthy."""
-    from ..gpu._query import Queries
 
     software = gpu.caps.is_software
     nbytes = nbytes or ((128 if software else 1024) << 20)

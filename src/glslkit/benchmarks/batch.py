@@ -10,7 +10,11 @@ import time
 from pathlib import Path
 from typing import Any
 
+from .. import batch
+from .._resources import load_shader
 from ..gpu import Context
+from ..images import Animation, video_available
+from ..scene import Job
 
 TITLE = (
     "batch: a 300-frame 512x512 tessellated animation, serial vs --workers vs a local Ray cluster"
@@ -20,10 +24,6 @@ TITLE = (
 def run(
     gpu: Context, size: int = 512, steps: int = 300, workers: int | None = None
 ) -> dict[str, Any]:
-    from .. import batch
-    from .._resources import load_shader
-    from ..images import Animation, video_available
-    from ..scene import Job
 
     frames = steps
     k = workers or max(2, os.cpu_count() or 2)

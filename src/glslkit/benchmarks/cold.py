@@ -5,6 +5,7 @@ it packaged here), run alternately in fresh processes; medians of wall clock."""
 from __future__ import annotations
 
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -21,7 +22,6 @@ TITLE = "cold render: glslkit render vs a plain moderngl script, process start t
 
 def _timed(cmd: list[str], env: dict[str, str]) -> tuple[float, float]:
     """(wall seconds, CPU seconds of the process and its threads and children)."""
-    import resource
 
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from .. import geometry
 from .._resources import load_shader
 from ..gpu import Context
 from ._timing import time_gpu
@@ -15,7 +16,6 @@ TITLE = "debug cost: one printf at a selected pixel vs no debug, 512x512 (and ev
 
 
 def run(gpu: Context, size: int = 512, repeats: int = 7) -> dict[str, Any]:
-    from .. import geometry
 
     src = load_shader("benchmarks/debug.glsl").read_text()
     rows = {}

@@ -6,6 +6,7 @@ step, and the lecture's own arithmetic (9 texture requests of two floats per cel
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -14,6 +15,9 @@ import numpy as np
 from .. import life
 from ..errors import GlslkitError
 from ..gpu import Context
+from ..images import save_png
+from ..life._gpu import PackedLife
+from ._bandwidth import measure
 
 TITLE = "Game of Life: fetch / gather / compute / packed vs numpy (np.roll), cells per second"
 
@@ -24,8 +28,6 @@ def _sampling_calls(variant: str) -> int:
 
 def _make(gpu: Context, variant: str, board: np.ndarray, options: dict[str, Any]) -> Any:
     if variant == "packed" and options:
-        from ..life._gpu import PackedLife
-
         return PackedLife(gpu, board, **options)
     return life.make(variant, gpu, board)
 
@@ -82,7 +84,6 @@ def run(gpu: Context, size: int = 1024, steps: int = 64, variants: tuple[str, ..
         packed: tuple[dict[str, Any], ...] = (), check: bool = True) -> dict[str, Any]:  # fmt: skip
     """Every variant on one soup; bandwidth measured on this device; each variant's state after
     `steps` generations compared with numpy's."""
-    from ._bandwidth import measure
 
     life.check_size((size, size), 4.0, gpu)  # the board, numpy's reference and a readback
     board = life.soup((size, size), seed=1)
@@ -163,11 +164,8 @@ def table(result: dict[str, Any]) -> list[str]:
 
 def plot(results: list[dict[str, Any]], path: str) -> None:
     """Cells/s per variant (bars, log scale) for each board size, as a PNG."""
-    import math
 
     from PIL import Image, ImageDraw, ImageFont
-
-    from ..images import save_png
 
     variants = [r["variant"] for r in results[0]["rows"]]
     colors = [

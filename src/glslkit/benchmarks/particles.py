@@ -8,6 +8,7 @@ import functools
 import time
 from typing import Any
 
+from ..demos import particles as pt
 from ..gpu import Context
 from ._timing import time_gpu
 
@@ -16,7 +17,6 @@ TITLE = "particles: updates/s, compute vs transform feedback (numpy baseline), G
 
 def run(gpu: Context, size: int = 512, count: int | None = None, steps: int = 20,
         repeats: int = 5) -> dict[str, Any]:  # fmt: skip
-    from ..demos import particles as pt
 
     count = count or (100_000 if gpu.caps.is_software else 1_000_000)
     rows: dict[str, Any] = {}

@@ -12,6 +12,7 @@ from __future__ import annotations
 import statistics
 from typing import Any
 
+from ..demos import ssao
 from ..gpu import Context
 from ..pipeline import Pass
 
@@ -28,7 +29,6 @@ void main() { v = texelFetch(gDepth, ivec2(gl_FragCoord.xy), 0).r; }
 
 def run(gpu: Context, size: int = 1080, samples: tuple[int, ...] = SAMPLES,
         repeats: int = 5) -> dict[str, Any]:  # fmt: skip
-    from ..demos import ssao
 
     shape = (round(size * 16 / 9), size)
     rows = []

@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import difflib
+import importlib
 import os
 import sys
 import warnings
 from collections.abc import Sequence
 from types import ModuleType
 
+from .._version import __version__
 from ..errors import GlslkitError, UsageError
+from ..worker import isolate as run_isolated
 
 EXIT_OK, EXIT_INPUT, EXIT_USAGE, EXIT_DRIVER = 0, 1, 2, 3
 
@@ -30,7 +34,6 @@ VERBS = (
 
 
 def _verbs(only: str | None = None) -> dict[str, ModuleType]:
-    import importlib
 
     names = [only] if only in VERBS else list(VERBS)
     return {n: importlib.import_module(f"._{n}", __name__) for n in names}
@@ -39,7 +42,6 @@ def _verbs(only: str | None = None) -> dict[str, ModuleType]:
 def create_parser(only: str | None = None) -> argparse.ArgumentParser:
     """The parser; with `only`, just that verb's subparser is built (the others' help text
     imports the demo and benchmark registries, which a render does not need)."""
-    from .._version import __version__
 
     verbs = _verbs(only)
     parser = argparse.ArgumentParser(
@@ -92,7 +94,6 @@ def _unknown_flag(verb: str, argv: list[str]) -> str | None:
         others = [v for v in takers(flag) if v != verb]
         if others:
             return f"glslkit {verb}: error: {flag} is not a {verb} flag; {', '.join(others)} take{'s' * (len(others) == 1)} it"
-        import difflib
 
         close = difflib.get_close_matches(flag, list(known), n=1)
         hint = f"; did you mean {close[0]}?" if close else ""
@@ -154,8 +155,6 @@ def main(argv: Sequence[str] | None = None, *, isolate: bool = False) -> int:
     args.given = given_flags(verb_parser(parser, args.verb), args)
     timeout = getattr(args, "timeout", 0.0) or 0.0
     if isolate and timeout and args.verb not in ("info", "watch"):
-        from ..worker import isolate as run_isolated
-
         paths: list[str] = getattr(args.module, "output_paths", lambda a: [])(args)
         return run_isolated(
             lambda: _run(args), timeout=timeout, outputs=paths, label=f"glslkit {args.verb}"

@@ -6,6 +6,12 @@ import argparse
 import math
 import re
 
+import numpy as np
+
+from ..geometry._conventions import ROLES
+from ..gpu import FORMATS
+from ..source import STAGE_WORDS
+
 MAX_SIDE = 1 << 15
 
 
@@ -169,7 +175,6 @@ def channel(text: str) -> tuple[str, str]:
 
 def file_stage(text: str) -> tuple[str, str]:
     """FILE=STAGE or FILE:STAGE (--stage shader.glsl=tesc)."""
-    from ..source import STAGE_WORDS
 
     for sep in ("=", ":"):
         path, found, word = text.rpartition(sep)
@@ -192,7 +197,6 @@ def section(text: str) -> tuple[str, str]:
 
 def binding(text: str) -> tuple[str, str]:
     """NAME=ROLE (--bind u_world=model)."""
-    from ..geometry._conventions import ROLES
 
     name, sep, role = text.partition("=")
     role = role.strip().lower()
@@ -223,7 +227,6 @@ def buffer_spec(text: str) -> tuple[str, str]:
 
 def image_spec(text: str) -> tuple[str, tuple[int, int], str]:
     """NAME=WxH:FORMAT (--image dst=512x512:rgba32f)."""
-    from ..gpu import FORMATS
 
     name, sep, rest = text.partition("=")
     dims, colon, fmt = rest.partition(":")
@@ -237,7 +240,6 @@ def image_spec(text: str) -> tuple[str, tuple[int, int], str]:
 
 def dtype(text: str) -> str:
     """A numeric numpy dtype name (float32, uint32, int16, ...)."""
-    import numpy as np
 
     try:
         dt = np.dtype(text.strip())

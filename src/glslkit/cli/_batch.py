@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import batch
 from ..errors import UsageError
 from ..images import Animation, Outputs, contact_sheet
 from ..scene import Job
@@ -16,7 +17,6 @@ from ._common import progress
 
 
 def run(args: argparse.Namespace, job: Job) -> int:
-    from .. import batch
 
     if job.debug.active:
         raise UsageError(
@@ -69,7 +69,6 @@ def _report(summary, what: str, args: argparse.Namespace) -> None:
 
 
 def _frames(args: argparse.Namespace, job: Job, units: list) -> int:
-    from .. import batch
 
     out = Path(args.output)
     if out.suffix.lower() not in (".gif", ".mp4"):
@@ -107,7 +106,6 @@ def _frames(args: argparse.Namespace, job: Job, units: list) -> int:
 
 
 def _sweep(args: argparse.Namespace, job: Job, units: list) -> int:
-    from .. import batch
 
     out = Path(args.output)
     if out.suffix.lower() != ".png":

@@ -8,6 +8,7 @@ import json
 import sys
 
 from ..errors import UsageError
+from ..images import check_writable
 from . import _args, _flags
 from ._build import context
 
@@ -87,8 +88,6 @@ def run(args: argparse.Namespace) -> int:
             if v not in VARIANTS:
                 raise UsageError(f"--variant {v!r}: the variants are {', '.join(VARIANTS)}")
     if args.plot:
-        from ..images import check_writable
-
         check_writable(args.plot, (".png",), "plot")
     names = [args.name] if args.name else list(BENCHMARKS)
     results = []

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from typing import TYPE_CHECKING
 
 from ..errors import GlslkitError, InputError, ShaderError
 from ..scene import EffectRef, Job, load_effect
-from ..source import STAGE_TITLES, stage_of_file, stage_stem
+from ..source import STAGE_TITLES, parse_log, stage_of_file, stage_stem
+from ..source import load_effect as assemble_effect
 from . import _flags
 from ._build import context, note, plural, require_files
 from ._job import effect_ref
@@ -95,11 +97,8 @@ def _check(gpu: Context, ref: EffectRef, label: str, prefix: str = "") -> int:
 def only_declarations(ref: EffectRef) -> None:
     """InputError for a file with block or uniform declarations and no main() in any stage:
     a layout file, not an effect (glslkit layout reads it)."""
-    import re
 
-    from ..source import load_effect
-
-    src = load_effect(ref.target(), **ref.options())
+    src = assemble_effect(ref.target(), **ref.options())
     own = [st for stage, st in src.stages.items() if stage not in src.supplied]
     if any(re.search(r"\bmain\s*\(", st.text) for st in own):
         return
@@ -145,7 +144,6 @@ def _reference(gpu: Context, effect: EffectRef, label: str) -> int:
             raise
         print(exc.format(), file=sys.stderr)
         return 1
-    from ..source import parse_log
 
     findings: list[str] = []
     driver_all, ref_all = True, True

@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 from ..errors import UsageError
+from ..images import check_writable
 from . import _args, _flags
 from ._build import context
 
@@ -100,7 +101,6 @@ def run(args: argparse.Namespace) -> int:
     outdir = Path(args.output)
     if outdir.exists() and not outdir.is_dir():
         raise UsageError(f"-o {args.output}: is a file; demos write into a folder")
-    from ..images import check_writable
 
     check_writable(outdir / "probe.png", None, "demo pictures")
     with context(args) as gpu:

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from ..geometry import BUILTIN, FILE_SUFFIXES
+from ..geometry._conventions import ROLES
+from ..gpu import MODES
 from . import _args
 
 DEFAULT_TIMEOUT = 600.0
@@ -36,9 +39,6 @@ def effect(p: argparse.ArgumentParser, *, many: bool = True) -> None:
 
 
 def mesh(p: argparse.ArgumentParser) -> None:
-    from ..geometry import BUILTIN, FILE_SUFFIXES
-    from ..gpu import MODES
-
     p.add_argument("--mesh", default=None, metavar="NAME|PATH",
                    help=f"{', '.join(BUILTIN)}, or a {'/'.join(s.lstrip('.') for s in FILE_SUFFIXES)} file "
                         "(default: one that suits the effect; a full-screen triangle for fragment-only effects)")  # fmt: skip
@@ -69,7 +69,6 @@ def camera(p: argparse.ArgumentParser) -> None:
 
 def inputs(p: argparse.ArgumentParser) -> None:
     """Values for the effect: uniforms, block members, roles, textures, channels, buffers, images."""
-    from ..geometry._conventions import ROLES
 
     p.add_argument("--set", type=_args.assignment, action="append", default=[], metavar="NAME=VALUE",
                    help="a uniform or block member (Block.member, block[1].member): a number, true/false, "

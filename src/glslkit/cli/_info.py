@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
+from ..gpu import describe_probe
 from . import _flags
 from ._build import context
 
@@ -18,7 +19,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..gpu import describe_probe
 
     with context(args) as gpu:
         caps = gpu.caps

@@ -7,6 +7,9 @@ import json
 from pathlib import Path
 
 from ..errors import UsageError
+from ..gpu import verify_layouts
+from ..layout import block_layouts
+from ..source import read_text
 from . import _flags
 from ._build import context, require_files
 
@@ -77,8 +80,6 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _blocks(args: argparse.Namespace, path: str, every: bool = False) -> list:
-    from ..layout import block_layouts
-    from ..source import read_text
 
     text = read_text(Path(path), path)
     blocks = block_layouts(text, path, std=args.std)
@@ -88,14 +89,11 @@ def _blocks(args: argparse.Namespace, path: str, every: bool = False) -> list:
 
 
 def _report(args: argparse.Namespace, path: str, blocks: list) -> int:
-    from ..source import read_text
 
     text = read_text(Path(path), path)
     mismatches = None
     renderer = ""
     if args.verify:
-        from ..gpu import verify_layouts
-
         with context(args) as gpu:
             renderer = gpu.caps.renderer
             _, mismatches = verify_layouts(gpu, text, path, std=args.std, blocks=blocks)

@@ -8,6 +8,7 @@ import time
 from typing import TYPE_CHECKING, Any
 
 from ..errors import UsageError
+from ..gpu import Context
 from ..images import Outputs
 from . import _args, _flags
 from ._build import note
@@ -69,7 +70,6 @@ def run(args: argparse.Namespace) -> int:
 
 def _to_file(job: Job, options: LiveOptions) -> int:
     """-o: the live session's frame written to the PNG after every good save."""
-    from ..gpu import Context
     from ..live import LiveSession
 
     out = options.save

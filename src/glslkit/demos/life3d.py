@@ -10,6 +10,7 @@ from .. import geometry, life
 from ..gpu import Context, DrawStats, Effect
 from ..images import save_gif, save_png, save_video, video_available
 from ._common import load, outdir
+from .life import board_for
 
 TITLE = (
     "Life in 3D: one instanced draw (gl_InstanceID -> a cell), last generations stacked in height"
@@ -80,7 +81,6 @@ def draw(
 
 def run(gpu: Context, out: Path, size: int = 512, steps: int = 64, depth: int = 16, variant: str = "packed",
         pattern: str | None = "r-pentomino") -> list[Path]:  # fmt: skip
-    from .life import board_for
 
     out = outdir(out)
     board = board_for(pattern, 64)

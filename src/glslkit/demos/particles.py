@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from .. import geometry
+from ..errors import InputError
 from ..gpu import Context
 from ..images import Animation, contact_sheet, save_png, video_available
 from ._common import load, outdir, shader_path
@@ -105,8 +106,6 @@ class Simulation:
 
     def __init__(self, gpu: Context, count: int, method: str = "compute", seed: int = 1):
         if method not in ("compute", "feedback"):
-            from ..errors import InputError
-
             raise InputError(f"particle method {method!r}: compute or feedback")
         self.gpu, self.count, self.method = gpu, count, method
         self.made: list[Any] = []

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from .. import geometry
+from ..errors import InputError
 from ..gpu import Context
 from ..images import contact_sheet, save_png
 from ..pipeline import Pass, Pipeline
@@ -43,8 +44,6 @@ def pipeline(gpu: Context, size: tuple[int, int], *, samples: int = 16, kernel: 
              view: geometry.OrbitCamera | None = None) -> tuple[Pipeline, list[Any]]:  # fmt: skip
     """The SSAO passes over the demo scene (or any mesh); the pipeline and what to release."""
     if kernel not in ("sphere", "hemisphere"):
-        from ..errors import InputError
-
         raise InputError(f"kernel {kernel!r}: sphere or hemisphere")
     made: list[Any] = []
     try:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import geometry
 from ..gpu import Context
 from ..images import contact_sheet, save_png
 from ._common import outdir
@@ -47,7 +48,6 @@ CASES = [
 
 def tess_coords(gpu: Context, mode: str, spacing: str, inner: float, outer: float) -> np.ndarray:
     """(triangles, 3, 3) gl_TessCoord of every emitted triangle, as the driver made them."""
-    from .. import geometry
 
     point = geometry.make_mesh("patch", np.zeros((1, 3)), primitive="patches", patch_size=1)
     with (

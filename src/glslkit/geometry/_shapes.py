@@ -121,7 +121,8 @@ def fullscreen() -> Mesh:
 
 def teapot() -> Mesh:
     """The Utah teapot: 32 bicubic Bezier patches of 16 control points, z up."""
-    import json
+
+    import json  # json and importlib.resources: 4 ms on every cold start, for the teapot alone
     from importlib.resources import files
 
     data = json.loads(files("glslkit").joinpath("data/teapot.json").read_text())

@@ -7,6 +7,7 @@ from __future__ import annotations
 import difflib
 import re
 from collections.abc import Callable
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError, UniformError
@@ -79,9 +80,6 @@ class BlockBinding:
     def block_layout(self, name: str) -> BlockLayout:
         """The layout of block `name`: glslkit's own for std140/std430, the driver's offsets for
         shared and packed blocks (on the same member tree, so pack/unpack work the same)."""
-        from dataclasses import replace
-
-        from ..layout import driver_layout, layout_block
 
         key = self.block_name(name)
         if key in self._layouts:
@@ -92,6 +90,8 @@ class BlockBinding:
                 f"{self.source.name}: block '{key}' is active but glslkit could not read its declaration"
             )
         decls, decl = found
+        from ..layout import driver_layout, layout_block  # 3.4 ms: only effects with blocks
+
         if decl.layout in ("std140", "std430"):
             layout = layout_block(decls, decl)
         else:

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry import Mesh, OrbitCamera
+from ..geometry._conventions import role_value
 from ..glsltypes import GLSL_TYPES
 from ._plan import auto_blocks
 from ._query import Queries
@@ -184,8 +185,6 @@ def capture(
     elif (
         "mvp" in filled or {"projection", "modelview"} <= filled or {"projection", "view"} <= filled
     ):
-        from ..geometry._conventions import role_value
-
         result.clip_to_object = np.linalg.inv(role_value("mvp", inputs))
     result.notes += plan.notes
     _level_notes(effect, result)

@@ -4,7 +4,9 @@ GL state it last set (so draws only change what differs)."""
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import os
+import re
 import weakref
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -12,7 +14,9 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import moderngl
 
+from .._memory import available_host_memory
 from ..errors import DriverError, GLError, InputError, ShaderError, UsageError
+from ..source import load_effect, parse_effect
 from ._egl import EglDevice, EglProbe, probe
 from ._gl import GL
 from ._state import GLState
@@ -441,7 +445,6 @@ class Context:
         With `debug`, printf calls in any stage write records (`fx.debug_select(...)`, then
         `fx.debug_records()` after a draw or dispatch); `probes` ("FILE:LINE:EXPR") add one
         each, and imply debug. Otherwise printf calls are removed before compiling."""
-        from ..source import load_effect, parse_effect
         from ._program import Effect
 
         self._activate()
@@ -649,8 +652,6 @@ def _hashable(value: Any) -> Any:
 def available_memory(ctx: Context) -> int | None:
     """Bytes an allocation may take: free RAM on a software renderer, GPU memory otherwise."""
     if ctx.caps.is_software:
-        from .._memory import available_host_memory
-
         return available_host_memory()
 
     if "GL_NVX_gpu_memory_info" in ctx.caps.extensions:
@@ -674,8 +675,6 @@ def describe_probe() -> dict[str, Any]:
 def _probe_errors(exc: ShaderError) -> ShaderError:
     """A probe that does not compile: the driver's own error first; the knock-on complaint
     about glslkit's probe writer dropped, or said in the probe's terms."""
-    import dataclasses
-    import re
 
     diags = exc.diagnostics
     own = [d for d in diags if "_gk_probe" not in d.message]

@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import ctypes
+import re
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from ..glsltypes import glsl_type
+from ..source import split_lines
+from ..source._stage import INJECTED, EffectSource, StageSource
 
 if TYPE_CHECKING:
     from ._gl import GL
@@ -186,11 +189,8 @@ def verify_layouts(context: Any, text: str, path: str = "<string>", *, std: str 
                    blocks: list[Any] | None = None) -> tuple[list[Any], list[str]]:  # fmt: skip
     """glslkit's layout of every std140/std430 block in `text`, and its differences from the
     driver's, compiled from the file's own lines (so driver errors point into it)."""
-    import re
 
-    from ..layout import block_layouts, parse_declarations
-    from ..source import split_lines
-    from ..source._stage import INJECTED, EffectSource, StageSource
+    from ..layout import block_layouts, parse_declarations  # 3.4 ms: off the cold-start path
     from ._program import Effect
 
     layouts = blocks if blocks is not None else block_layouts(text, path, std=std)

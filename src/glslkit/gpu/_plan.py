@@ -21,6 +21,7 @@ from .. import geometry
 from ..errors import InputError, UniformError
 from ..geometry import Mesh, OrbitCamera
 from ..geometry._conventions import FrameInputs, fit, role_of, role_value
+from ..glsltypes import GLSL_TYPES
 from ._bind import MODES, assembled_primitive, match_attributes
 from ._context import Context
 from ._query import DrawStats
@@ -405,7 +406,6 @@ def _fill_roles(
         )
         if role is None:
             continue
-        from ..glsltypes import GLSL_TYPES
 
         t = GLSL_TYPES[leaf.type]
         out[path] = fit(role_value(role, inputs), t.name, t.rows, t.columns, t.components)

@@ -16,6 +16,8 @@ from ..errors import InputError, ShaderError, UniformError
 from ..glsltypes import GlslType, glsl_type
 from ..source import STAGE_TITLES, Declarations, EffectSource, Stage, parse_log
 from ..source._decls import EffectDeclarations
+from ..source._lint import endless_loops
+from ..source._log import parse_link_log
 from ._blocks import BlockBinding
 from ._resource import Resource, release_all
 from ._uniforms import _short, _value_setter
@@ -163,7 +165,6 @@ class Effect(BlockBinding, Resource):
             return ShaderError(
                 f"{where}: {n} error{'s' * (n != 1)} in the {', '.join(failed)}", diagnostics
             )
-        from ..source._log import parse_link_log
 
         log = message.split("GLSL Linker failed", 1)[-1]
         found = parse_link_log(log, self.source.stages, self.declarations)
@@ -171,7 +172,6 @@ class Effect(BlockBinding, Resource):
 
     def _lint(self) -> None:
         """What the driver accepts but cannot run: an endless loop (see source._lint)."""
-        from ..source._lint import endless_loops
 
         found = [d for st in self.source.stages.values() for d in endless_loops(st)]
         if found:

@@ -10,6 +10,7 @@ import moderngl
 import numpy as np
 
 from ..errors import InputError
+from ..images import load_array, load_image
 from ._resource import Resource
 from ._target import BYTES, FORMATS
 
@@ -158,12 +159,9 @@ def texture_from_file(
 ) -> Texture:
     """A texture from an image file (RGBA8, top row first) or a .npy array of shape (H, W[, C])
     (r/rg/rgba in 32-bit float, or 8-bit for uint8 arrays)."""
-    from ..images import load_image
 
     p = Path(path)
     if p.suffix.lower() == ".npy":
-        from ..images import load_array
-
         arr = load_array(p)
         if arr.ndim == 2:
             arr = arr[..., None]

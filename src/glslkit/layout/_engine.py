@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import difflib
 import itertools
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -233,7 +234,6 @@ class BlockLayout:
 
     def _resolve(self, path: str) -> tuple[Field, int, int]:
         """(field, byte offset, array dimensions already indexed) of a member path."""
-        import re
 
         tokens = re.findall(r"[A-Za-z_]\w*|\[\s*\d+\s*\]|\S", path)
         fields, offset, i = self.fields, 0, 0

@@ -18,6 +18,7 @@ import io
 import ipaddress
 import json
 import queue
+import socket
 import sys
 import threading
 import time
@@ -29,7 +30,8 @@ from typing import TYPE_CHECKING, Any
 from urllib.parse import parse_qs, unquote, urlsplit
 
 from ..errors import UsageError
-from ._session import LiveOptions
+from ..gpu import Context
+from ._session import LiveOptions, LiveSession
 
 if TYPE_CHECKING:
     from ..scene import Job
@@ -139,7 +141,6 @@ class _Server(ThreadingHTTPServer):
     allow_reuse_address = True
 
     def __init__(self, address: tuple[str, int], hub: Hub, remote: bool):
-        import socket
 
         if ":" in address[0]:
             self.address_family = socket.AF_INET6
@@ -306,8 +307,6 @@ def encode_png(image: Any) -> bytes:
 
 def serve(job: Job, options: LiveOptions, *, on_note: Callable[[str], None] | None = None) -> int:
     """Serve the live page of `job` until Ctrl-C or `options.duration`; the exit code."""
-    from ..gpu import Context
-    from ._session import LiveSession
 
     assert options.serve is not None
     host, port = bind_address(options.serve, options.allow_remote)

@@ -17,8 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import GlslkitError, UsageError
+from ..errors import GlslkitError, UniformError, UsageError
+from ..geometry._conventions import role_of
 from ..gpu import Context
+from ..images import opaque, picture, to_uint8
 from ..scene import Job, Scene, orbit_camera
 from ._controls import Control, comment_of, control_for, starting_value
 
@@ -107,7 +109,6 @@ class _Program:
 
 class _EffectProgram(_Program):
     def __init__(self, gpu: Context, job: Job, view: View):
-        from ..geometry._conventions import role_of
 
         self.gpu, self.job = gpu, job
         self.scene = scene = Scene(gpu, job)
@@ -158,8 +159,6 @@ class _EffectProgram(_Program):
     def draw(
         self, view: View, frame: int, fps: float
     ) -> tuple[dict[str, np.ndarray], int, float | None]:
-        from ..images import opaque, to_uint8
-
         cam = dataclasses.replace(self.base_camera, azimuth=view.azimuth, elevation=view.elevation,
                                   distance=self.base_camera.distance * view.zoom)  # fmt: skip
         result = self.scene.render(time=view.time, frame=frame, camera=cam,
@@ -211,7 +210,6 @@ class _PipelineProgram(_Program):
         self.camera_kind = "orbit" if any(p.mesh is not None for p in self.pipe.passes) else "none"
         self.base_camera = self.pipe.camera or self.pipe._default_camera()
         self.controls, seen = [], set()
-        from ..geometry._conventions import role_of
 
         given: dict[str, set[str]] = {}  # a uniform the file sets per pass, to different values,
         for p in self.pipe.passes:  # is that pass's own (a blur's direction): no page control
@@ -238,15 +236,11 @@ class _PipelineProgram(_Program):
 
     def set(self, name: str, value: Any) -> None:
         if not any(name in p.effect.uniforms for p in self.pipe.passes):
-            from ..errors import UniformError
-
             raise UniformError(f"no pass of {self.spec.path} has a uniform {name!r}")
 
     def draw(
         self, view: View, frame: int, fps: float
     ) -> tuple[dict[str, np.ndarray], int, float | None]:
-        from ..images import opaque, picture, to_uint8
-
         self.pipe.camera = dataclasses.replace(
             self.base_camera, azimuth=view.azimuth, elevation=view.elevation,
             distance=self.base_camera.distance * view.zoom,

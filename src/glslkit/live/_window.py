@@ -22,7 +22,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import DriverError
-from ._session import LiveOptions
+from ..gpu import Context
+from ..images import save_png
+from ._session import LiveOptions, LiveSession
 
 if TYPE_CHECKING:
     from ..scene import Job
@@ -139,8 +141,6 @@ class LiveWindow:
 
     def __init__(self, gpu: Any, job: Job, options: LiveOptions | None = None,
                  on_note: Callable[[str], None] | None = None):  # fmt: skip
-        from ..gpu import Context
-        from ._session import LiveSession
 
         self.glfw = glfw = _glfw()
         self.gpu, self.job, self.options = gpu, job, options or LiveOptions()
@@ -289,7 +289,6 @@ class LiveWindow:
         return True
 
     def _window_current(self) -> None:
-        from ..gpu import Context
 
         self.glfw.make_context_current(self.window)
         Context._current = None  # glslkit re-activates its own context on its next call
@@ -346,7 +345,6 @@ class LiveWindow:
             self.glfw.make_context_current(None)
 
     def save(self) -> Path | None:
-        from ..images import save_png
 
         s = self.session
         if s.frame is None or s.program is None:
@@ -379,7 +377,6 @@ def _short(v: Any) -> str:
 
 def window(job: Job, options: LiveOptions, *, on_note: Callable[[str], None] | None = None) -> int:
     """Show `job` live in a window until it is closed, Ctrl-C or `options.duration`."""
-    from ..gpu import Context
 
     _glfw()  # no display: exit 3 before any GL work
     deadline = time.monotonic() + options.duration if options.duration else None

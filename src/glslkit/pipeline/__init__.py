@@ -1,6 +1,7 @@
 """Renders on top of gpu/: one-call single passes, and multi-pass pipelines (files in TOML)."""
 
-from ..scene._draw import RenderResult, RenderSpec, attachments_for, render, render_all
+from ..scene._draw import RenderResult, RenderSpec, render, render_all
+from ..scene._scene import attachments_for
 from ._build import build, check_spec
 from ._file import PipelineSpec, load_pipeline
 from ._passes import Pass, Pipeline, parse_ref

@@ -3,6 +3,7 @@ textures made (and released together if any step fails)."""
 
 from __future__ import annotations
 
+import difflib
 import math
 import re
 from collections.abc import Mapping
@@ -11,10 +12,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import GlslkitError, InputError, ShaderError
-from ..geometry import OrbitCamera
+from .. import geometry
+from ..errors import GlslkitError, InputError, ShaderError, UniformError
+from ..geometry import OrbitCamera, ssao_scene
 from ..gpu import FORMATS
-from ..scene import CameraSpec
+from ..scene import CameraSpec, EffectRef, Inputs, Job, bind_buffer, load_effect
 from ._file import PipelineSpec, line_of
 from ._passes import _SCALES, Pass, Pipeline, parse_ref
 
@@ -109,7 +111,6 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
     `values` (--set) are checked here against every pass, and given to Pipeline.run() by the
     caller. Every uniform the file or `values` name must be one some pass declares: a typo is
     an error with "did you mean", as it is for one effect. The effects' notes go to `notes`."""
-    from ..scene import EffectRef, Inputs, Job, bind_buffer, load_effect
 
     check_spec(spec)
     made: list[Any] = []
@@ -184,9 +185,6 @@ def _takes(fx: Any, name: str) -> bool:
 def check_uniforms(spec: PipelineSpec, pipe: Pipeline, values: Mapping[str, Any]) -> None:
     """A pass's `uniforms` must be its effect's; top-level [uniforms] and --set values some
     pass's. UniformError (file:line for the file's own) with the closest name."""
-    import difflib
-
-    from ..errors import UniformError
 
     everything = sorted({n for q in pipe.passes for n in q.effect.uniforms})
 
@@ -214,7 +212,6 @@ def check_uniforms(spec: PipelineSpec, pipe: Pipeline, values: Mapping[str, Any]
 def noise(gpu: Context, ref: str) -> Any:
     """'noise:4x4[:SEED]': random unit vectors in xy (zw: uniform 0..1), rgba32f, repeat, nearest;
     the tiled rotations SSAO spins its kernel by."""
-    import numpy as np
 
     dims, _, seed = ref.removeprefix("noise:").partition(":")
     w, h = (int(v) for v in dims.split("x"))
@@ -227,7 +224,6 @@ def noise(gpu: Context, ref: str) -> Any:
 
 
 def _mesh(spec: PipelineSpec, pass_name: str, name: str) -> Any:
-    from .. import geometry
 
     if name in geometry.BUILTIN or name in SCENES:
         return SCENES[name]() if name in SCENES else geometry.BUILTIN[name]()
@@ -239,7 +235,6 @@ def _mesh(spec: PipelineSpec, pass_name: str, name: str) -> Any:
 
 
 def _scene() -> Any:
-    from ..geometry import ssao_scene
 
     return ssao_scene().mesh()
 

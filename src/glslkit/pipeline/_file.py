@@ -49,6 +49,8 @@ from typing import Any
 
 from .._files import read_bytes
 from ..errors import InputError
+from ..geometry._conventions import ROLES
+from ..gpu import MODES
 
 
 @dataclass
@@ -251,7 +253,6 @@ def _choice(options: tuple[str, ...]) -> Callable[[Any], str]:
 
 
 def _modes() -> tuple[str, ...]:
-    from ..gpu import MODES
 
     return tuple(MODES)
 
@@ -265,7 +266,6 @@ def _blend(v: Any) -> str:
 
 
 def _role(v: Any) -> str:
-    from ..geometry._conventions import ROLES
 
     return _choice(tuple(ROLES))(v)
 

@@ -16,6 +16,7 @@ makes, formats, sizes.
 from __future__ import annotations
 
 import re
+import time as _clock
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -24,7 +25,11 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry import Mesh, OrbitCamera
+from ..geometry._conventions import FrameInputs, fit, role_of, role_value
 from ..gpu import FORMATS
+from ..gpu._plan import FULLSCREEN
+from ..gpu._query import Queries
+from ..scene._scene import attachments_for
 
 if TYPE_CHECKING:
     from ..gpu import Context, Effect
@@ -118,7 +123,6 @@ class Pipeline:
         """The pass's outputs: as given, or every fragment output it declares (float formats)."""
         if p.outputs:
             return dict(p.outputs)
-        from ..scene._draw import attachments_for
 
         return dict(attachments_for(p.effect))
 
@@ -247,10 +251,6 @@ class Pipeline:
         self.timings: dict[str, float] = {}
         for p in self.passes:
             if timed:
-                import time as _clock
-
-                from ..gpu._query import Queries
-
                 self.gpu.finish()
                 t0 = _clock.perf_counter()
                 with Queries(self.gpu.gl) as q:
@@ -282,8 +282,6 @@ class Pipeline:
             target.clear(p.clear)
         mesh = p.mesh
         if mesh is None:
-            from ..gpu._plan import FULLSCREEN
-
             mesh = FULLSCREEN
         plan = target.plan(fx, mesh, depth_test=p.depth_test and p.mesh is not None, cull=p.cull,
                            blend=p.blend, mode=p.mode, patch_vertices=p.patch_vertices,
@@ -294,7 +292,6 @@ class Pipeline:
         self, p: Pass, images: list, camera: OrbitCamera, time: float, frame: int, fps: float
     ) -> None:
         """A compute pass: its outputs bound as images by name, one invocation a texel."""
-        from ..geometry._conventions import FrameInputs, fit, role_of, role_value
 
         fx = p.effect
         outs = [n for n in self.outputs_of(p) if n != "depth"]

@@ -67,17 +67,3 @@ def render_all(
         stats = _draw(target, effect, mesh, spec)
         z = target.read_depth() if depth and not spec.samples else None
         return RenderResult([target.read(i) for i in range(len(spec.color))], z, stats)
-
-
-def attachments_for(effect: Effect) -> list[tuple[str, str]]:
-    """One attachment per declared fragment output, by name, in location order, format by type."""
-    outputs = effect.declarations.get("fragment")
-    if outputs is None:
-        return [("", "rgba8")]
-    by_type = {"float": "r32f", "vec2": "rg32f", "vec3": "rgba32f", "vec4": "rgba32f", "int": "r32i",
-               "uint": "r32ui", "ivec4": "rgba32i", "uvec4": "rgba32ui"}  # fmt: skip
-    items = list(outputs.outputs.items())
-    items.sort(
-        key=lambda kv: (kv[1].location is None, kv[1].location if kv[1].location is not None else 0)
-    )
-    return [(name, by_type.get(v.glsl_type, "rgba32f")) for name, v in items]

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from ..errors import GlslkitError, UsageError
+from ..source import load_effect
 
 Pairs = tuple[tuple[str, Any], ...]
 Alpha = Literal["opaque", "keep"]
@@ -85,7 +86,6 @@ class EffectRef:
     def source(self) -> Any:
         """The stages as glslkit assembles them for the driver (printf calls removed), without
         compiling: for other compilers (glslang). EffectError on a bad file."""
-        from ..source import load_effect
         from ..source._printf import strip
 
         self.require()
@@ -96,7 +96,6 @@ class EffectRef:
         cannot be assembled (the error is reported where the effect is loaded)."""
         if self.is_pipeline:
             return self.paths
-        from ..source import load_effect
 
         try:
             src = load_effect(self.target(), **self.options())

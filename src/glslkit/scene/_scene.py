@@ -23,6 +23,8 @@ import numpy as np
 
 from .. import geometry
 from ..errors import InputError, UsageError
+from ..geometry._conventions import role_of
+from ._buffers import array_format, from_bytes, to_bytes
 from ._job import CameraSpec, Inputs, Job, require_files
 
 if TYPE_CHECKING:
@@ -134,7 +136,6 @@ def default_mesh(fx: Effect) -> geometry.Mesh:
         return {4: geometry.quad_patch, 16: geometry.bezier_patch}.get(
             n or 3, geometry.icosahedron
         )()
-    from ..geometry._conventions import role_of
 
     if not fx.attributes:
         return geometry.fullscreen()
@@ -209,7 +210,6 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
     """A storage buffer for block `name`: a .npy file's values (converted to the block's
     element type where it is one array: see scene/_buffers.py; zero-padded to the block's
     size), or `spec` bytes of zeros; bound, and returned (the caller owns it)."""
-    from ._buffers import array_format, to_bytes
 
     key = fx.block_name(name)
     need = fx.driver_blocks()[key].size
@@ -231,10 +231,23 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
     return buf
 
 
+def attachments_for(effect: Effect) -> list[tuple[str, str]]:
+    """One attachment per declared fragment output, by name, in location order, format by type."""
+    outputs = effect.declarations.get("fragment")
+    if outputs is None:
+        return [("", "rgba8")]
+    by_type = {"float": "r32f", "vec2": "rg32f", "vec3": "rgba32f", "vec4": "rgba32f", "int": "r32i",
+               "uint": "r32ui", "ivec4": "rgba32i", "uvec4": "rgba32ui"}  # fmt: skip
+    items = list(outputs.outputs.items())
+    items.sort(
+        key=lambda kv: (kv[1].location is None, kv[1].location if kv[1].location is not None else 0)
+    )
+    return [(name, by_type.get(v.glsl_type, "rgba32f")) for name, v in items]
+
+
 def attachments(fx: Effect, wanted: set[str], notes: list[str]) -> list[Any]:
     """rgba8 for one output (what a screen shows); every declared output by name for MRT.
     `wanted`: the fragment outputs asked for by name (UsageError for one not declared)."""
-    from ._draw import attachments_for
 
     declared = fx.declarations.get("fragment")
     outs = declared.outputs if declared else {}
@@ -369,7 +382,6 @@ class Scene:
         """A storage block's contents now: in its element type, one row per element, where it
         is one array of a basic type; else (or with `dtype`) the raw bytes viewed as `dtype`
         (default uint8). UsageError where the block has no buffer."""
-        from ._buffers import array_format, from_bytes
 
         fx = self.effect
         key = fx.block_name(name)

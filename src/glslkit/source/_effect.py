@@ -12,6 +12,7 @@ from typing import cast
 from .._files import display_path
 from .._resources import read_shader
 from ..errors import EffectError
+from ._decls import scan
 from ._preproc import Conditions, predefined
 from ._stage import GUARDS, INJECTED, STAGE_TITLES, STAGES, EffectSource, Stage, StageSource
 from ._text import (
@@ -735,7 +736,6 @@ def _finish(name: str, style: str, found: dict[Stage, StageSource], loader: _Loa
 
 def _fullscreen_vertex(fragment: StageSource) -> StageSource:
     """A vertex stage covering the target, feeding each fragment input something sensible."""
-    from ._decls import scan
 
     version = fragment.text.split("\n", 1)[0].removeprefix("#version ")
     decls = scan(fragment)

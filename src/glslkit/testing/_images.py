@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..images import load_image, save_png, to_uint8
+from ..images import atomic_path, load_image, save_png, to_uint8
 
 BLESS_ENV = "GLSLKIT_BLESS"
 
@@ -49,8 +49,6 @@ def assert_image_close(
         version = context.caps.version_string  # type: ignore[attr-defined]
     actual = to_uint8(np.asarray(actual))[..., :3]
     if os.environ.get(BLESS_ENV):
-        from ..images import atomic_path
-
         save_png(actual, golden)  # each written to a temporary file and renamed: parallel
         with atomic_path(_sidecar(golden)) as tmp:  # test workers never see half a file
             tmp.write_text(json.dumps({"renderer": renderer, "version": version}, indent=1) + "\n")

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import os
+import sys
 
 import pytest
 
+from ..errors import DriverError
 from ._images import BLESS_ENV
 
 _PROBE: dict[str, object] = {}
@@ -42,7 +44,6 @@ def pytest_configure(config: pytest.Config) -> None:
 def _context(config: pytest.Config):
     """The one session context, probed once; an Exception instance if there is none."""
     if "ctx" not in _PROBE:
-        from ..errors import DriverError
         from ..gpu import Context
 
         try:
@@ -94,7 +95,6 @@ _RAW = ("buffer", "texture", "texture_array", "texture3d", "texture_cube", "dept
 
 def _watch_raw(ctx) -> list:
     """Track moderngl objects a test makes directly on the context (not through glslkit)."""
-    import sys
 
     made: list = []  # strong references: a dropped, unreleased object still holds GL memory
     mgl = ctx.mgl
