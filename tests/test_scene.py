@@ -76,11 +76,11 @@ def test_every_verb_reads_a_pipeline_file_as_one(gpu, tmp_path, capsys):
     assert main(["layout", SSAO]) == 0
     out = capsys.readouterr().out
     assert "block" in out and "== " in out or "no uniform or buffer blocks" in out
-    for verb, extra in (("debug", ["--overdraw", str(tmp_path / "o.png")]),
-                        ("capture", ["-o", str(tmp_path / "x.ply")])):  # fmt: skip
-        assert main([verb, SSAO, *extra]) == 2
-        err = capsys.readouterr().err
-        assert "pipeline file" in err and "PASS.glsl" in err, err
+    assert main(["debug", SSAO, "--overdraw", str(tmp_path / "o.png")]) == 2
+    assert "glslkit debug PASS.glsl --overdraw" in capsys.readouterr().err
+    assert main(["capture", SSAO, "-o", str(tmp_path / "x.ply")]) == 2
+    err = capsys.readouterr().err
+    assert "pipeline file" in err and "PASS.glsl" in err, err
     assert not (tmp_path / "o.png").exists() and not (tmp_path / "x.ply").exists()
     assert main(["render", SSAO, "--size", "48x32", "-o", str(tmp_path / "s.png")]) == 0
     assert "48x32" in capsys.readouterr().out  # an explicit --size beats the file's own
@@ -278,3 +278,65 @@ def test_the_testing_helper_takes_a_job(gpu):
     with Scene(gpu, job) as scene:
         np.testing.assert_array_equal(image, scene.render().color)
     assert image.shape == (24, 24, 4) and image[..., :3].max() > 0
+
+
+def test_debug_prints_every_pass_of_a_pipeline(gpu, tmp_path, capsys):
+    (tmp_path / "fx.glsl").write_text(
+        "uniform float gain = 0.5;\n-- Vertex\nin vec3 in_Position;\n"
+        "void main() { gl_Position = vec4(in_Position, 1.0); }\n-- Fragment\nout vec4 color;\n"
+        'void main() { printf("gain %f", gain); color = vec4(gain); }\n'
+    )
+    (tmp_path / "p.toml").write_text('[[pass]]\nname = "a"\neffect = "fx.glsl"\n'
+                                     '[[pass]]\nname = "b"\neffect = "fx.glsl"\nuniforms = { gain = 0.25 }\n')  # fmt: skip
+    out = tmp_path / "o.png"
+    assert (
+        main(["debug", str(tmp_path / "p.toml"), "--size", "8", "--pixel", "2,3", "-o", str(out)])
+        == 0
+    )
+    text = capsys.readouterr().out
+    a, b = text.index("== pass a"), text.index("== pass b")
+    assert "gain 0.500000" in text[a:b] and "gain 0.250000" in text[b:]
+    assert text.count("fx.glsl:7:") == 2  # one record a pass: the selected pixel's
+    assert out.exists()
+
+
+# -- outputs are never inputs, nor each other -----------------------------------------------------
+def test_an_output_that_is_an_input_or_another_output_is_refused(gpu, tmp_path, capsys):
+    import os
+
+    (tmp_path / "points.json").write_text('[{"innerTess": 2, "outerTess": 2}]')
+    listed = (tmp_path / "points.json").read_text()
+    code = main(["render", ICO, "--size", "8", "--sweep-list", str(tmp_path / "points.json"),
+                 "-o", str(tmp_path / "points.png")])  # fmt: skip
+    assert code == 2 and "which this command reads" in capsys.readouterr().err
+    assert (tmp_path / "points.json").read_text() == listed  # the user's list survives
+    mrt = str(EXAMPLES / "mrt.glsl")
+    (tmp_path / "sub").mkdir()
+    os.symlink(tmp_path, tmp_path / "here")
+    for first, second in ((tmp_path / "sub" / ".." / "a.png", tmp_path / "a.png"),
+                          (tmp_path / "here" / "b.png", tmp_path / "b.png")):  # fmt: skip
+        code = main(["render", mrt, "--mesh", "sphere", "--size", "8", "-o", str(first),
+                     "--out", f"normal={second}"])  # fmt: skip
+        assert code == 2 and "are the same file" in capsys.readouterr().err
+        assert not second.exists()
+    tex = tmp_path / "tx.npy"
+    np.save(tex, np.zeros((4, 4, 4), np.float32))
+    before = tex.read_bytes()
+    fx = tmp_path / "t.frag"
+    fx.write_text(
+        "uniform sampler2D img; out vec4 c; void main() { c = texture(img, vec2(0.5)); }\n"
+    )
+    code = main(["render", str(fx), "--texture", f"img={tex}", "--size", "8", "-o", str(tex.with_suffix(".png")),
+                 "--out", f"c={tex}"])  # fmt: skip
+    assert code == 2 and tex.read_bytes() == before
+
+
+def test_a_sweep_of_a_name_nobody_declares_is_refused_before_any_work(gpu, tmp_path, capsys):
+    out = tmp_path / "s.png"
+    assert main(["render", ICO, "--size", "8", "--sweep", "innerTes=1..3", "--set", "outerTess=2",
+                 "-o", str(out)]) == 2  # fmt: skip
+    assert "did you mean 'innerTess'" in capsys.readouterr().err
+    assert main(["render", ICO, "--size", "8", "--sweep", "innerTess=1..3", "--set", "innerTess=2",
+                 "-o", str(out)]) == 2  # fmt: skip
+    assert "--sweep innerTess and --set innerTess" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())

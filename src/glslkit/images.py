@@ -15,7 +15,7 @@ import io
 import os
 import stat
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -121,17 +121,31 @@ class Outputs:
     file is touched.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, inputs: Iterable[str | os.PathLike] = ()) -> None:
         self.pending: list[tuple[Path, Path, str]] = []  # (tmp, final, as given)
-        self.checked: dict[str, Path] = {}
+        self.checked: dict[str, tuple[Path, str]] = {}
+        self.inputs: dict[str, str] = {}
+        self.guard(inputs)
+
+    def guard(self, inputs: Iterable[str | os.PathLike]) -> None:
+        """Files the command reads: an output that is one of them is refused (UsageError)."""
+        for p in inputs:
+            self.inputs.setdefault(where(p), str(p))
 
     def check(self, path: str | os.PathLike, suffixes: tuple[str, ...] | None = None,
               what: str = "output") -> Path:  # fmt: skip
+        """Refuse an output before any work: wrong suffix, unwritable, the same file as another
+        output (compared through '..' and links) or as one of the inputs (UsageError)."""
         final = check_writable(path, suffixes, what)
-        key = str(final.resolve()) if final.exists() else str(final.absolute())
+        key = where(final)
         if key in self.checked:
-            raise InputError(f"is given as two outputs ({what})", path=str(path))
-        self.checked[key] = final
+            other, other_what = self.checked[key]
+            raise UsageError(f"{path}: the {what} and the {other_what} ({other}) are the same file; "
+                             "give each output its own name")  # fmt: skip
+        if key in self.inputs:
+            raise UsageError(f"{path}: the {what} would overwrite {self.inputs[key]}, which this "
+                             "command reads; write it elsewhere")  # fmt: skip
+        self.checked[key] = (final, what)
         return final
 
     def write(self, path: str | os.PathLike, writer: Callable[[Path], object]) -> None:
@@ -174,6 +188,15 @@ class Outputs:
             self.commit()
         else:
             self.abort()
+
+
+def where(path: str | os.PathLike) -> str:
+    """A file's identity for comparing paths: its folder through links and '..', and its
+    name (the file need not exist; a link to a file is that file)."""
+    p = Path(path)
+    if p.is_symlink() or p.exists():
+        return os.path.realpath(p)
+    return os.path.join(os.path.realpath(p.parent if str(p.parent) else "."), p.name)
 
 
 def remove_orphans(paths: list[str | os.PathLike], pid: int) -> None:

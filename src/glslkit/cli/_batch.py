@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import json
+import re
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from .. import batch
-from ..errors import UsageError
+from ..errors import GlslkitError, UsageError
 from ..images import Animation, Outputs, contact_sheet
 from ..scene import Job
 from ._common import progress
@@ -40,10 +43,45 @@ def run(args: argparse.Namespace, job: Job) -> int:
                 f"--sweep {names[0]}: each uniform once (the points are the cross product)"
             )
         points = batch.read_points(args.sweep_list) if args.sweep_list else []
+        swept = dict.fromkeys([*names, *(k for p in points for k in p)])
+        given = {n for n, _ in job.inputs.values}
+        for name in swept:
+            if name in given:
+                raise UsageError(f"--sweep {name} and --set {name}: the sweep sets it at every point; "
+                                 "drop one")  # fmt: skip
+        declared_or_refuse(job, list(swept))
         units = batch.sweep_units(args.sweep, points)
         return _sweep(args, job, units)
     units = [batch.Unit(i, i) for i in range(job.draw.frames)]
     return _frames(args, job, units)
+
+
+def declared_or_refuse(job: Job, names: list[str]) -> None:
+    """UsageError for a swept name no stage declares (a uniform, or a block's member by
+    Block.member, block[1].member or an anonymous block's member name), with the closest
+    name: before any point is rendered, as --set typos are."""
+    import difflib
+
+    from ..source import load_effect
+    from ..source._decls import EffectDeclarations
+
+    try:
+        decls = EffectDeclarations.of(load_effect(job.effect.target(), **job.effect.options()))
+    except GlslkitError:
+        return  # the effect's own error is reported by the first point
+    known = set(decls.declared_uniforms())
+    for d in decls.values():
+        for b in d.blocks:
+            known |= {b.name, *([b.instance] if b.instance else [])}
+            if not b.instance:
+                known |= {m.name for m in b.members}
+    for name in names:
+        base = re.split(r"[.\[]", name, maxsplit=1)[0]
+        if base not in known:
+            close = difflib.get_close_matches(base, sorted(known), n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise UsageError(f"--sweep {name}: {job.effect.name} declares no uniform {base!r}{hint} "
+                             f"(uniforms: {', '.join(sorted(known)) or 'none'})")  # fmt: skip
 
 
 def _notes(results: list) -> None:
@@ -73,31 +111,28 @@ def _frames(args: argparse.Namespace, job: Job, units: list) -> int:
     out = Path(args.output)
     if out.suffix.lower() not in (".gif", ".mp4"):
         raise UsageError(f"-o {args.output}: frames go to a .gif or .mp4")
-    outputs = Outputs()
-    outputs.check(out, (".gif", ".mp4"), "animation")
-    with progress(len(units), f"rendering {out.name}") as advance:
-        results, summary = batch.run(
-            job, units, workers=args.workers, cluster=args.cluster, progress=advance
-        )
-    _notes(results)
-    bad = [r for r in results if r.error]
-    if bad:
-        outputs.abort()
-        r = bad[0]
-        print(f"frame {r.unit.frame}: {r.error}", file=sys.stderr)
-        print(f"{len(bad)} of {len(units)} frames failed; {out} is unchanged", file=sys.stderr)
-        return 1
-    anim = Animation(out, job.draw.fps, outputs)
-    try:
-        for r in results:
-            assert r.image is not None  # every frame succeeded (checked above)
-            anim.add(r.image)
-        anim.close()
-        outputs.commit()
-    except BaseException:
-        anim.abort()
-        outputs.abort()
-        raise
+    with Outputs(job.files()) as outputs:
+        outputs.check(out, (".gif", ".mp4"), "animation")
+        with progress(len(units), f"rendering {out.name}") as advance:
+            results, summary = batch.run(
+                job, units, workers=args.workers, cluster=args.cluster, progress=advance
+            )
+        _notes(results)
+        bad = [r for r in results if r.error]
+        if bad:
+            r = bad[0]
+            print(f"frame {r.unit.frame}: {r.error}", file=sys.stderr)
+            print(f"{len(bad)} of {len(units)} frames failed; {out} is unchanged", file=sys.stderr)
+            return 1
+        anim = Animation(out, job.draw.fps, outputs)
+        try:
+            for r in results:
+                assert r.image is not None  # every frame succeeded (checked above)
+                anim.add(r.image)
+            anim.close()
+        except BaseException:
+            anim.abort()
+            raise
     _report(summary, "frames", args)
     print(
         f"wrote {out} ({len(units)} frames at {job.draw.fps:g} fps, {results[0].primitives} primitives a frame)"
@@ -110,20 +145,43 @@ def _sweep(args: argparse.Namespace, job: Job, units: list) -> int:
     out = Path(args.output)
     if out.suffix.lower() != ".png":
         raise UsageError(f"-o {args.output}: a sweep writes its contact sheet as a .png")
-    outputs = Outputs()
-    outputs.check(out, (".png",), "contact sheet")
-    files = {
-        u.index: out.with_name(f"{out.stem}.{batch.point_name(dict(u.values))}.png") for u in units
-    }
-    index_path = out.with_suffix(".json")
-    for f in files.values():
-        outputs.check(f, (".png",), "sweep point")
-    outputs.check(index_path, (".json",), "sweep index")
-    with progress(len(units), f"sweeping {len(units)} points") as advance:
-        results, summary = batch.run(
-            job, units, workers=args.workers, cluster=args.cluster, progress=advance
-        )
-    _notes(results)
+    inputs = [*job.files(), *([args.sweep_list] if args.sweep_list else [])]
+    with Outputs(inputs) as outputs:
+        outputs.check(out, (".png",), "contact sheet")
+        files = {u.index: out.with_name(f"{out.stem}.{_file_part(u)}.png") for u in units}
+        index_path = out.with_suffix(".json")
+        for f in files.values():
+            outputs.check(f, (".png",), "sweep point")
+        outputs.check(index_path, (".json",), "sweep index")
+        with progress(len(units), f"sweeping {len(units)} points") as advance:
+            results, summary = batch.run(
+                job, units, workers=args.workers, cluster=args.cluster, progress=advance
+            )
+        _notes(results)
+        code = _sheet(args, job, results, summary, files, out, index_path, outputs)
+    _report(summary, "points", args)
+    print(
+        f"wrote {out} (contact sheet), {len(units) - summary.failed} point files and {index_path}"
+    )
+    if summary.failed:
+        print(f"{summary.failed} of {len(units)} points failed (their errors are above and in the index)",
+              file=sys.stderr)  # fmt: skip
+    return code
+
+
+def _file_part(unit: Any) -> str:
+    """A sweep point's part of its file name: name=value pairs, safe on any file system."""
+    from .. import batch
+
+    text = batch.point_name(dict(unit.values))
+    return re.sub(r"[^\w.,=+-]", "_", text)[:120] or f"point{unit.index}"
+
+
+def _sheet(args: argparse.Namespace, job: Job, results: list, summary: Any, files: dict,
+           out: Path, index_path: Path, outputs: Outputs) -> int:  # fmt: skip
+    """The point files, the labelled contact sheet and the JSON index, into `outputs`."""
+    from .. import batch
+
     panels, index = [], []
     shape = next(
         (r.image.shape for r in results if r.image is not None),
@@ -140,21 +198,19 @@ def _sweep(args: argparse.Namespace, job: Job, units: list) -> int:
         else:
             grey = np.full(shape, 60, np.uint8)
             grey[..., 3] = 255
-            panels.append((grey, f"{label}: FAILED"))
+            panels.append((grey, f"{label}: FAILED: {_reason(r.error)}"))
             print(f"point {label}: {r.error}", file=sys.stderr)
         index.append(entry)
     columns = max(1, min(len(panels), int(np.ceil(np.sqrt(len(panels))))))
-    sheet = contact_sheet(panels, columns, title=f"{' '.join(args.effect)}: {len(units)} points")
+    sheet = contact_sheet(panels, columns, title=f"{' '.join(args.effect)}: {len(results)} points")
     outputs.save(out, sheet)
     data = json.dumps({"effect": args.effect, "points": index}, indent=2, default=str)
-    outputs.write(index_path, lambda tmp: tmp.write_text(data))
-    outputs.commit()
-    _report(summary, "points", args)
-    print(
-        f"wrote {out} (contact sheet), {len(units) - summary.failed} point files and {index_path}"
-    )
-    if summary.failed:
-        print(f"{summary.failed} of {len(units)} points failed (their errors are above and in the index)",
-              file=sys.stderr)  # fmt: skip
-        return 1
-    return 0
+    outputs.write(index_path, functools.partial(Path.write_text, data=data))
+    return 1 if summary.failed else 0
+
+
+def _reason(error: str | None) -> str:
+    """The gist of an error for a tile: its first line, without the location."""
+    first = (error or "").strip().splitlines()[0] if error else "unknown"
+    first = re.sub(r"^\S*:\d+(:\d+)?: error: ", "", first)
+    return first[:90]

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
+from typing import Any
 
 from ..gpu import Context
 from ..scene import require_files
 
-__all__ = ["context", "note", "plural", "require_files"]
+__all__ = ["context", "note", "pipeline_files", "plural", "require_files"]
 
 
 def note(text: str) -> None:
@@ -27,3 +29,13 @@ _PLURALS = {"vertex": "vertices", "index": "indices", "pass": "passes"}
 def plural(n: int, word: str) -> str:
     """'1 primitive', '2 primitives', '3 vertices'."""
     return f"{n} {word}" if n == 1 else f"{n} {_PLURALS.get(word, word + 's')}"
+
+
+def pipeline_files(spec: Any) -> list[str]:
+    """A pipeline file and every file its passes read (effects, input images, buffers)."""
+    out = [str(spec.path)]
+    for p in spec.passes:
+        out += [str(f) for f in p.effect]
+        out += [r for r in p.inputs.values() if Path(r).is_file()]
+        out += [b for b in p.buffers.values() if not b.isdigit()]
+    return out

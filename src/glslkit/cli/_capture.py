@@ -43,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
     job.require_files()
     out = job.output
     assert out is not None  # -o is required
-    with Outputs() as outputs:
+    with Outputs(job.files()) as outputs:
         outputs.check(out, geometry.MESH_SUFFIXES, "mesh")
         with context(args) as gpu:
             worker.status("compiling")

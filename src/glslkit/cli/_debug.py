@@ -12,7 +12,7 @@ from ..errors import UsageError
 from ..images import Outputs, heatmap
 from ..scene import Job, Scene
 from . import _flags
-from ._build import context, note
+from ._build import context, note, pipeline_files
 from ._job import job_from_args
 from ._render import png_ready
 
@@ -52,13 +52,12 @@ def output_paths(args: argparse.Namespace) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     args.debug = True
-    job = job_from_args(args)
+    job = job_from_args(args, pipeline_takes=frozenset({"debug", "probe"}))
     if job.effect.is_pipeline:
-        raise UsageError(f"{job.effect.files[0]} is a pipeline file: debug one pass's effect "
-                         "(glslkit debug PASS.glsl with the pass's --set values)")  # fmt: skip
+        return _pipeline(args, job)
     job.require_files()
     lines: list[str] = []
-    with Outputs() as outputs:
+    with Outputs(job.files()) as outputs:
         for path, what in ((job.output, "image"), (args.overdraw, "--overdraw")):
             if path:
                 if Path(path).suffix.lower() != ".png":
@@ -125,3 +124,64 @@ def _overdraw(gpu: Context, job: Job, path: str, outputs: Outputs, lines: list[s
     mean = covered.mean() if covered.size else 0.0
     lines.append(f"overdraw: max {int(counts.max())} fragments per pixel, mean {mean:.2f} over "
                  f"{covered.size} covered pixels; wrote {path}")  # fmt: skip
+
+
+def _pipeline(args: argparse.Namespace, job: Job) -> int:
+    """printf and probes from every pass of one frame, by pass, with the frame's invocation
+    counts; -o writes the pipeline's output."""
+    from ..images import opaque, picture
+    from ..pipeline import build, check_spec, load_pipeline
+
+    if args.overdraw:
+        raise UsageError(
+            "--overdraw: count one pass's fragments with glslkit debug PASS.glsl --overdraw"
+        )
+    if args.groups:
+        raise UsageError("--groups: a pipeline's compute passes cover their own outputs")
+    job.effect.require()
+    spec = load_pipeline(job.effect.files[0])
+    check_spec(spec)
+    said: list[str] = []
+    with Outputs(pipeline_files(spec)) as outputs:
+        if job.output:
+            if Path(job.output).suffix.lower() != ".png":
+                raise UsageError(f"{job.output}: the picture is written as a .png")
+            outputs.check(job.output, (".png",), "image")
+        with context(args) as gpu:
+            worker.status("compiling the passes with printf")
+            pipe, made = build(gpu, spec, size=job.draw.size or spec.size,
+                               defines=dict(job.effect.defines), include_path=list(job.effect.include_path),
+                               camera_spec=job.camera, values=dict(job.inputs.values), notes=said,
+                               debug=job.debug)  # fmt: skip
+            try:
+                for text in dict.fromkeys(said):
+                    note(text)
+                with gpu.pipeline_statistics() as ps:
+                    pipe.run(uniforms=dict(job.inputs.values))
+                printed = [(p.name, p.effect.debug_records()) for p in pipe.passes]
+                if job.output:
+                    final = pipe.key(spec.output or pipe.passes[-1].name)
+                    outputs.save(job.output, opaque(picture(pipe.read(final))))
+                renderer = gpu.caps.renderer
+            finally:
+                pipe.release()
+                for obj in reversed(made):
+                    obj.release()
+    anything = False
+    for name, out in printed:
+        text = out.text()
+        if text:
+            anything = True
+            print(f"== pass {name}")
+            print(text)
+    if not anything:
+        print("printf: nothing printed in any pass (no call ran for the selection)")
+    counts = [
+        f"{label.strip()} {ps.counts[key]:,}" for key, label in _STAT_NAMES if ps.counts.get(key)
+    ]
+    if counts:
+        print(
+            "invocations, the whole frame (the driver's pipeline statistics): " + ", ".join(counts)
+        )
+    print(f"({len(pipe.passes)} passes; {renderer})")
+    return 0

@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
             f"{job.effect.files[0]} is a pipeline file; dispatch takes a compute shader"
         )
     job.require_files()
-    with Outputs() as outputs:
+    with Outputs(job.files()) as outputs:
         for name, path in job.outputs:
             outputs.check(path, (".npy", ".png"), f"'{name}' output")
         with context(args) as gpu:

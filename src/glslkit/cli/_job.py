@@ -68,11 +68,15 @@ def effect_ref(args: argparse.Namespace, paths: list[str] | None = None) -> Effe
                      shadertoy=bool(getattr(args, "shadertoy", False)))  # fmt: skip
 
 
-def job_from_args(args: argparse.Namespace, paths: list[str] | None = None) -> Job:
-    """The Job the flags describe; a verb that lacks a flag gets its default."""
+def job_from_args(args: argparse.Namespace, paths: list[str] | None = None, *,
+                  pipeline_takes: frozenset[str] = frozenset()) -> Job:  # fmt: skip
+    """The Job the flags describe; a verb that lacks a flag gets its default. For a pipeline
+    file, the flags of PIPELINE_REFUSES are refused, but those in `pipeline_takes` (a verb
+    that honours them for pipelines: debug's printf flags)."""
     ref = effect_ref(args, paths)
     if ref.is_pipeline:
-        refuse(args, PIPELINE_REFUSES, f"{ref.files[0]} is a pipeline file")
+        refused = {k: v for k, v in PIPELINE_REFUSES.items() if k not in pipeline_takes}
+        refuse(args, refused, f"{ref.files[0]} is a pipeline file")
     else:
         refuse(args, EFFECT_REFUSES, f"{ref.files[0]} is not a pipeline file")
 

@@ -11,7 +11,7 @@ from .. import worker
 from ..errors import UsageError
 from ..images import Animation, Outputs, contact_sheet, opaque, picture
 from ..scene import Job
-from ._build import context, note, plural
+from ._build import context, note, pipeline_files, plural
 
 
 def show_path(out: Path, ref: str, suffix: str = ".png") -> Path:
@@ -33,7 +33,7 @@ def run(args: argparse.Namespace, job: Job) -> int:
     main = (".gif", ".mp4") if animated else (".png", ".npy")
     if out.suffix.lower() not in main:
         raise UsageError(f"-o {job.output}: use {' or '.join(main)}")
-    with Outputs() as outputs:
+    with Outputs(pipeline_files(spec)) as outputs:
         outputs.check(out, main, "image")
         shows = list(dict.fromkeys(args.show))
         for ref in shows:

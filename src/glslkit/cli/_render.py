@@ -84,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
 
         return run_batch(args, job)
     t0 = time.perf_counter()
-    with Outputs() as outputs:
+    with Outputs(job.files()) as outputs:
         check_outputs(job, outputs)
         with context(args) as gpu:
             worker.status("compiling")

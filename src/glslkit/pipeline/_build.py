@@ -16,7 +16,7 @@ from .. import geometry
 from ..errors import GlslkitError, InputError, ShaderError, UniformError
 from ..geometry import OrbitCamera, ssao_scene
 from ..gpu import FORMATS
-from ..scene import CameraSpec, EffectRef, Inputs, Job, bind_buffer, load_effect
+from ..scene import CameraSpec, DebugSpec, EffectRef, Inputs, Job, bind_buffer, load_effect
 from ._file import PipelineSpec, line_of
 from ._passes import _SCALES, Pass, Pipeline, parse_ref
 
@@ -101,8 +101,8 @@ def check_spec(spec: PipelineSpec) -> None:
 def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = None,
           camera: OrbitCamera | None = None, defines: dict[str, str | None] | None = None,
           include_path: list[str] | None = None, camera_spec: CameraSpec | None = None,
-          values: Mapping[str, Any] | None = None,
-          notes: list[str] | None = None) -> tuple[Pipeline, list[Any]]:  # fmt: skip
+          values: Mapping[str, Any] | None = None, notes: list[str] | None = None,
+          debug: DebugSpec | None = None) -> tuple[Pipeline, list[Any]]:  # fmt: skip
     """The Pipeline and the objects made for it (effects, textures, buffers), to release after.
 
     Each pass's effect is made as a job's is (scene.load_effect: defines, include path,
@@ -110,7 +110,8 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
     `camera_spec` (the --orbit/--radius/--up flags) overrides the file's [camera] where given;
     `values` (--set) are checked here against every pass, and given to Pipeline.run() by the
     caller. Every uniform the file or `values` name must be one some pass declares: a typo is
-    an error with "did you mean", as it is for one effect. The effects' notes go to `notes`."""
+    an error with "did you mean", as it is for one effect. The effects' notes go to `notes`;
+    with `debug`, every pass's printf calls and probes are compiled in, with its selection."""
 
     check_spec(spec)
     made: list[Any] = []
@@ -124,9 +125,9 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                             include_path=(*map(str, spec.include_path), *(include_path or [])),
                             stages=tuple(p.stages.items()), sections=tuple(p.sections.items()))  # fmt: skip
             try:
-                fx = load_effect(
-                    gpu, Job(effect_ref, inputs=Inputs(bind=tuple(p.bind.items()))), notes
-                )
+                job = Job(effect_ref, inputs=Inputs(bind=tuple(p.bind.items())),
+                          debug=debug or DebugSpec())  # fmt: skip
+                fx = load_effect(gpu, job, notes)
             except GlslkitError as exc:
                 if isinstance(exc, ShaderError) or exc.exit_code == 2:
                     raise
