@@ -101,16 +101,21 @@ class Watch:
             self.lines.append(line)
             m = re.search(r"serving (http://\S+)", line)
             if m:
-                self.url = m.group(1)
+                self.url = m.group(1).replace("//0.0.0.0:", "//127.0.0.1:")
+                page = self.get("/", token=False)[1].decode()
+                self.token = re.search(r'name="glslkit-token" content="([^"]+)"', page).group(1)
                 return
         self.proc.kill()
         raise AssertionError(f"no URL printed: {self.lines} {self.proc.stderr.read()}")
 
-    def get(
-        self, path: str, headers: dict | None = None, method: str = "GET", data: bytes | None = None
-    ):
+    def get(self, path: str, headers: dict | None = None, method: str = "GET",
+            data: bytes | None = None, token: bool = True):  # fmt: skip
+        """A request as the page makes it (with the session token unless token=False)."""
+        headers = dict(headers or {})
+        if token and getattr(self, "token", None):
+            headers.setdefault("X-Glslkit-Token", self.token)
         req = urllib.request.Request(
-            self.url.rstrip("/") + path, headers=headers or {}, method=method, data=data
+            self.url.rstrip("/") + path, headers=headers, method=method, data=data
         )
         try:
             with urllib.request.urlopen(req, timeout=10) as r:
@@ -340,6 +345,11 @@ def test_server_security(watch, tmp_path):
     assert w.get("/command", post | {"Origin": "http://evil.example"}, "POST", body)[0] == 403
     assert w.get("/command", {"Content-Type": "text/plain"}, "POST", body)[0] == 415
     assert w.get("/command", post, "OPTIONS")[0] == 403
+    # without the session token (which only the served page holds) the API answers nothing
+    for path in ("/state", "/events", "/frame/FragColor.png"):
+        assert w.get(path, token=False)[0] == 403, path
+    assert w.get("/command", post, "POST", body, token=False)[0] == 403
+    assert w.get("/state", {"X-Glslkit-Token": "guess"}, token=False)[0] == 403
     # no path reaches the file system, however it is spelled
     import http.client
 
@@ -347,7 +357,7 @@ def test_server_security(watch, tmp_path):
                  "/frame/..%2f..%2fsecret.txt.png", "/static/page.js", "/cube.glsl",
                  "/frame/%2e%2e%2fcube.glsl.png", "//etc/passwd"):  # fmt: skip
         conn = http.client.HTTPConnection("127.0.0.1", int(port), timeout=5)
-        conn.request("GET", path)  # sent as written, no client-side normalising
+        conn.request("GET", path, headers={"X-Glslkit-Token": w.token})  # sent as written
         r = conn.getresponse()
         text = r.read()
         assert r.status == 404, (path, r.status)
@@ -422,3 +432,26 @@ def test_debug_records_reach_the_page_state(watch, tmp_path):
     assert (
         "fragment pixel (16, 16)" in printed and "p.glsl:20: d=" in printed
     )  # front and back faces both shade it
+
+
+def test_allow_remote_answers_only_to_the_names_it_was_given(tmp_path):
+    """After DNS rebinding a page from attacker.example is 'same-origin' by name: the server
+    must refuse the name (item 1 of issue 26), and still want the token."""
+    fx = tmp_path / "cube.glsl"
+    fx.write_text(CUBE)
+    w = Watch([str(fx), "--mesh", "cube", "--size", "16", "--set", "objectColor=1,1,1",
+               "--serve", "0.0.0.0:0", "--allow-remote", "gpu-box.example"], tmp_path)  # fmt: skip
+    try:
+        port = w.url.rsplit(":", 1)[1].strip("/")
+        evil = {"Host": f"attacker.example:{port}", "Origin": f"http://attacker.example:{port}"}
+        assert w.get("/state", evil)[0] == 403
+        assert w.get("/", evil, token=False)[0] == 403
+        body = json.dumps({"op": "set", "name": "brightness", "value": 0.9}).encode()
+        assert (
+            w.get("/command", evil | {"Content-Type": "application/json"}, "POST", body)[0] == 403
+        )
+        named = {"Host": f"gpu-box.example:{port}"}
+        assert w.get("/state", named)[0] == 200  # the name it was given, with the token
+        assert w.get("/state", named, token=False)[0] == 403
+    finally:
+        w.close()

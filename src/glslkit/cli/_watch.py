@@ -39,8 +39,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="stop after this many seconds (default: run until Ctrl-C)")  # fmt: skip
     p.add_argument("--serve", nargs="?", const="127.0.0.1:0", default=None, metavar="[HOST:]PORT",
                    help="serve a live page of the frame, errors and uniform controls (default 127.0.0.1, a free port)")  # fmt: skip
-    p.add_argument("--allow-remote", action="store_true",
-                   help="--serve: allow binding to an address other than localhost")  # fmt: skip
+    p.add_argument("--allow-remote", nargs="?", const="", default=None, metavar="HOST[,HOST]",
+                   help="--serve: allow binding to an address other than localhost; the page answers "
+                        "only to these host names (default: this machine's own names and addresses)")  # fmt: skip
     p.add_argument("--window", action="store_true",
                    help="show the frame in a native window (needs glfw and a display)")  # fmt: skip
     _flags.device(p)

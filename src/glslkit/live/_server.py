@@ -5,19 +5,24 @@ The GL thread (the caller's) owns the session and publishes each frame's state a
 server-sent events and sends changes as JSON POSTs. Only the page's own files and the latest
 frames are served: no path reaches the file system.
 
-Security: bound to loopback unless --allow-remote; every request must name an expected Host
-(a DNS-rebinding page cannot reach the server by another name); a request that carries an
-Origin must carry this server's; Fetch metadata must say same-origin (a navigation to the page
-itself may come from anywhere); a command must be a same-origin JSON POST.
+Security: bound to loopback unless --allow-remote; every request must name one of the hosts the
+server answers to (loopback names, or with --allow-remote the names given, by default this
+machine's own names and addresses), so a DNS-rebinding page cannot reach it by another name; a
+request that carries an Origin must carry one of those hosts; Fetch metadata must say
+same-origin (a navigation to the page itself may come from anywhere); every API request (state,
+events, frames, commands) carries the session's token, which is written into the served page
+only (no cookie: another origin can neither read nor send it); a command is a JSON POST.
 """
 
 from __future__ import annotations
 
 import functools
+import hmac
 import io
 import ipaddress
 import json
 import queue
+import secrets
 import socket
 import sys
 import threading
@@ -113,8 +118,9 @@ def is_loopback(host: str) -> bool:
         return False
 
 
-def bind_address(text: str, allow_remote: bool) -> tuple[str, int]:
-    """[HOST:]PORT as given to --serve; a non-loopback host needs --allow-remote."""
+def bind_address(text: str, allow_remote: str | bool | None) -> tuple[str, int]:
+    """[HOST:]PORT as given to --serve; a non-loopback host needs --allow-remote (any value
+    but None/False: "" for this machine's own names, or "HOST,HOST")."""
     host, sep, port_text = text.rpartition(":")
     if not sep:
         host, port_text = "127.0.0.1", text
@@ -127,7 +133,7 @@ def bind_address(text: str, allow_remote: bool) -> tuple[str, int]:
         ) from None
     if not 0 <= port <= 65535:
         raise UsageError(f"--serve {text}: the port must be 0..65535 (0: any free port)")
-    if not is_loopback(host) and not allow_remote:
+    if not is_loopback(host) and (allow_remote is None or allow_remote is False):
         raise UsageError(
             f"--serve {text}: binding to {host} lets other machines see your frames and change "
             "uniforms. Keep it on this machine and tunnel (ssh -L 8000:localhost:8000 HOST, then "
@@ -136,23 +142,44 @@ def bind_address(text: str, allow_remote: bool) -> tuple[str, int]:
     return host, port
 
 
+def own_names(bound: str) -> set[str]:
+    """The names and addresses this machine answers to (and the address bound, unless it is
+    a wildcard): what --allow-remote accepts in a Host header by default."""
+    names = {"localhost", "127.0.0.1", "::1"}
+    if bound not in ("0.0.0.0", "::", ""):
+        names.add(bound)
+    for name in {socket.gethostname(), socket.getfqdn()}:
+        if name:
+            names.add(name)
+            try:
+                for info in socket.getaddrinfo(name, None):
+                    names.add(str(info[4][0]))
+            except OSError:
+                pass
+    return {n.lower() for n in names if n}
+
+
 class _Server(ThreadingHTTPServer):
     daemon_threads = True
     allow_reuse_address = True
 
-    def __init__(self, address: tuple[str, int], hub: Hub, remote: bool):
-
+    def __init__(self, address: tuple[str, int], hub: Hub, remote: bool,
+                 hosts: set[str] | None = None):  # fmt: skip
         if ":" in address[0]:
             self.address_family = socket.AF_INET6
         super().__init__(address, _Handler)
         self.hub = hub
         self.remote = remote
+        self.token = secrets.token_urlsafe(24)  # in the served page only: see the module
         port = self.server_address[1]
         host = address[0]
-        names = {host, "localhost", "127.0.0.1", "[::1]"} if is_loopback(host) else {host}
-        if ":" in host and not host.startswith("["):
-            names.add(f"[{host}]")
-        self.hosts = {f"{n}:{port}".lower() for n in names}
+        if hosts is None:
+            hosts = {host, "localhost", "127.0.0.1", "::1"} if is_loopback(host) else {host}
+        names = set()
+        for n in hosts:
+            n = n.strip().strip("[]").lower()
+            names.add(f"[{n}]" if ":" in n else n)
+        self.hosts = {f"{n}:{port}" for n in names}
 
 
 class _Handler(BaseHTTPRequestHandler):
@@ -172,13 +199,14 @@ class _Handler(BaseHTTPRequestHandler):
         self.end_headers()
         self.wfile.write(body)
 
-    def _allowed(self, navigation_ok: bool = False) -> bool:
+    def _allowed(self, navigation_ok: bool = False, api: bool = True) -> bool:
         host = (self.headers.get("Host") or "").lower()
-        if not self.server.remote and host not in self.server.hosts:
-            self._refuse(HTTPStatus.FORBIDDEN, f"unexpected Host {host!r}")
+        if host not in self.server.hosts:
+            self._refuse(HTTPStatus.FORBIDDEN, f"unexpected Host {host!r} (this server answers to "
+                         f"{', '.join(sorted(self.server.hosts))}; --allow-remote HOST[,HOST] adds names)")  # fmt: skip
             return False
         origin = self.headers.get("Origin")
-        if origin is not None and origin.lower() != f"http://{host}":
+        if origin is not None and origin.lower().removeprefix("http://") not in self.server.hosts:
             self._refuse(HTTPStatus.FORBIDDEN, f"cross-origin request from {origin}")
             return False
         site = self.headers.get("Sec-Fetch-Site")
@@ -186,6 +214,14 @@ class _Handler(BaseHTTPRequestHandler):
         if site not in (None, "same-origin", "none") and not (navigation_ok and navigating):
             self._refuse(HTTPStatus.FORBIDDEN, f"cross-site request ({site})")
             return False
+        if api:
+            given = self.headers.get("X-Glslkit-Token") or (
+                parse_qs(urlsplit(self.path).query).get("token") or [""])[0]  # fmt: skip
+            if not hmac.compare_digest(given.encode(), self.server.token.encode()):
+                self._refuse(
+                    HTTPStatus.FORBIDDEN, "no session token (load the page from this server)"
+                )
+                return False
         return True
 
     def _send(self, body: bytes, ctype: str, extra: dict[str, str] | None = None) -> None:
@@ -206,10 +242,14 @@ class _Handler(BaseHTTPRequestHandler):
         url = urlsplit(self.path)
         path = url.path
         if path in _STATIC:
-            if not self._allowed(navigation_ok=path == "/"):
+            if not self._allowed(navigation_ok=path == "/", api=False):
                 return
             name, ctype = _STATIC[path]
-            self._send(resources.files(__package__).joinpath("static", name).read_bytes(), ctype)
+            body = resources.files(__package__).joinpath("static", name).read_bytes()
+            if name == "page.html":
+                body = body.replace(b"<!--glslkit-token-->",
+                                    f'<meta name="glslkit-token" content="{self.server.token}">'.encode())  # fmt: skip
+            self._send(body, ctype)
         elif path == "/events":
             if self._allowed():
                 self._events()
@@ -310,9 +350,17 @@ def serve(job: Job, options: LiveOptions, *, on_note: Callable[[str], None] | No
 
     assert options.serve is not None
     host, port = bind_address(options.serve, options.allow_remote)
+    hosts = None
     if not is_loopback(host):
+        given = [h for h in (options.allow_remote or "").split(",") if h.strip()]
+        hosts = (
+            {h.strip().lower() for h in given} | {"localhost", "127.0.0.1", "::1"}
+            if given
+            else own_names(host)
+        )
         print(f"warning: serving on {host}: anyone who can reach it sees the frames and can "
-              "change uniforms (no password)", file=sys.stderr)  # fmt: skip
+              f"change uniforms (no password); it answers to {', '.join(sorted(hosts))}",
+              file=sys.stderr)  # fmt: skip
     deadline = time.monotonic() + options.duration if options.duration else None
     with Context(device=job.device) as gpu:
         session = LiveSession(gpu, job, on_note=on_note)
@@ -320,7 +368,7 @@ def serve(job: Job, options: LiveOptions, *, on_note: Callable[[str], None] | No
         hub = Hub()
         _publish(session, hub)
         try:
-            server = _Server((host, port), hub, remote=not is_loopback(host))
+            server = _Server((host, port), hub, remote=not is_loopback(host), hosts=hosts)
         except OSError as exc:
             session.close()
             raise UsageError(

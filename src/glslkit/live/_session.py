@@ -44,7 +44,7 @@ class LiveOptions:
     interval: float = 0.02
     duration: float | None = None
     serve: str | None = None
-    allow_remote: bool = False
+    allow_remote: str | None = None  # None: loopback only; "": this machine's names; "a,b": those
     save: str | None = None
 
 

@@ -3,6 +3,9 @@
 "use strict";
 
 const $ = (id) => document.getElementById(id);
+// the session's token: written into this page by the server, sent with every API request
+const token = (document.querySelector('meta[name="glslkit-token"]') || {}).content || "";
+const auth = { "X-Glslkit-Token": token };
 const live = { state: null, frames: [], sent: 0 };  // read by the browser tests
 window.glslkit = live;
 
@@ -28,7 +31,7 @@ function pump(key) {
   pending.delete(key);
   inflight.add(key);
   live.sent += 1;
-  fetch("/command", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(command) })
+  fetch("/command", { method: "POST", headers: { "Content-Type": "application/json", ...auth }, body: JSON.stringify(command) })
     .catch(() => {})
     .finally(() => { inflight.delete(key); pump(key); });
 }
@@ -38,7 +41,7 @@ function loadFrame() {
   if (loading || !output || wanted <= shown) return;
   loading = true;
   const id = wanted;
-  fetch(`/frame/${encodeURIComponent(output)}.png?id=${id}`)
+  fetch(`/frame/${encodeURIComponent(output)}.png?id=${id}`, { headers: auth })
     .then((r) => (r.ok ? r.blob() : Promise.reject(r.status)))
     .then((blob) => new Promise((resolve) => {
       const url = URL.createObjectURL(blob);
@@ -103,7 +106,7 @@ function update(s) {
     t.value = String(s.time);
   }
   $("time-value").textContent = `${s.time.toFixed(2)} s`;
-  $("save").href = output ? `/frame/${encodeURIComponent(output)}.png?download=1` : "#";
+  $("save").href = output ? `/frame/${encodeURIComponent(output)}.png?download=1&token=${encodeURIComponent(token)}` : "#";
   $("hint").textContent = {
     orbit: "drag the frame to orbit, wheel to zoom",
     mouse: "drag the frame: the effect's mouse uniform follows",
@@ -269,7 +272,7 @@ function setup() {
     else if (e.key === "s") $("save").click();
   });
   setupDrag();
-  const events = new EventSource("/events");
+  const events = new EventSource(`/events?token=${encodeURIComponent(token)}`);
   events.addEventListener("state", (e) => { $("connection").textContent = "live"; update(JSON.parse(e.data)); });
   events.addEventListener("error", () => { $("connection").textContent = "disconnected: is glslkit watch still running?"; });
 }
