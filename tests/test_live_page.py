@@ -455,3 +455,44 @@ def test_allow_remote_answers_only_to_the_names_it_was_given(tmp_path):
         assert w.get("/state", named, token=False)[0] == 403
     finally:
         w.close()
+
+
+def _post(w: Watch, command: object, raw: bytes | None = None) -> int:
+    body = raw if raw is not None else json.dumps(command).encode()
+    return w.get("/command", {"Content-Type": "application/json"}, "POST", body)[0]
+
+
+def test_the_server_lives_through_bad_commands_and_bad_saves(tmp_path):
+    """Item 7 and 8 of issue 26: NaN, infinities, deep nesting, a huge range comment and a
+    broken save each leave the session running; a draw's error goes with the next good frame."""
+    fx = tmp_path / "cube.glsl"
+    fx.write_text(CUBE.replace("uniform float brightness; // [0, 2]",
+                               "uniform float brightness; // [-1e308, 1e308]"))  # fmt: skip
+    w = Watch([str(fx), "--mesh", "cube", "--size", "16", "--set", "objectColor=1,1,1",
+               "--serve", "0"], tmp_path)  # fmt: skip
+    try:
+        assert w.state()["controls"]  # the huge range did not end the start
+        raw = [b'{"op": "camera", "azimuth": NaN}', b'{"op": "time", "value": 1e999}',
+               b'{"op": "set", "name": "brightness", "value": NaN}',
+               b'{"op": "mouse", "value": [Infinity, 0]}']  # fmt: skip
+        for body in raw:
+            assert _post(w, None, body) == 204
+            deadline = time.monotonic() + 10
+            while time.monotonic() < deadline and not w.state()["message"]:
+                time.sleep(0.05)
+            assert "finite" in w.state()["message"], body
+        assert _post(w, None, b"[" * 60000) == 400  # refused by depth, no traceback
+        assert w.proc.poll() is None
+        fx.write_text(CUBE.replace("FragColor = vec4(", "FragColor = vec4(undefined_thing, "))
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and not w.state()["error"]:
+            time.sleep(0.05)
+        assert w.state()["error"] and w.proc.poll() is None  # a broken save is shown, not fatal
+        fx.write_text(CUBE)
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and w.state()["error"]:
+            time.sleep(0.05)
+        assert w.state()["error"] is None
+    finally:
+        w.close()
+    assert "Traceback" not in w.proc.stderr.read()

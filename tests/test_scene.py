@@ -340,3 +340,25 @@ def test_a_sweep_of_a_name_nobody_declares_is_refused_before_any_work(gpu, tmp_p
                  "-o", str(out)]) == 2  # fmt: skip
     assert "--sweep innerTess and --set innerTess" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())
+
+
+def test_a_draw_error_goes_with_the_next_good_frame(gpu):
+    from glslkit.live import LiveSession
+
+    session = LiveSession(gpu, Job.make(RINGS, size=8))
+    try:
+        session.poll()
+        assert session.render() is not None and session.error is None
+        good = session.program.draw
+
+        def broken(*args: object) -> None:
+            raise RuntimeError("the driver lost the device")
+
+        session.program.draw = broken
+        session.render()
+        assert "lost the device" in session.error["text"]
+        session.program.draw = good
+        frame = session.render()
+        assert session.error is None and frame.id == 2  # the page shows no stale error
+    finally:
+        session.close()

@@ -65,7 +65,20 @@ def comment_of(text: str | None) -> str:
 
 
 def parse_range(comment: str) -> tuple[float, float, float | None] | None:
-    """(min, max, step or None) from a comment, or None when it states no range."""
+    """(min, max, step or None) from a comment, or None when it states no range (or one too
+    wide for a slider: its span is not a finite number)."""
+    found = _parse_range(comment)
+    if found is None:
+        return None
+    lo, hi, step = found
+    if not all(math.isfinite(x) for x in (lo, hi, hi - lo)) or (
+        step is not None and not (math.isfinite(step) and step > 0)
+    ):
+        return None
+    return found
+
+
+def _parse_range(comment: str) -> tuple[float, float, float | None] | None:
     lo, hi = _MIN.search(comment), _MAX.search(comment)
     if lo and hi:
         step = _STEP.search(comment)

@@ -21,6 +21,7 @@ import hmac
 import io
 import ipaddress
 import json
+import math
 import queue
 import secrets
 import socket
@@ -83,7 +84,9 @@ class Hub:
         return data
 
     def publish(self, state: dict[str, Any], frame: Any = None) -> None:
-        data = json.dumps(state, separators=(",", ":"), allow_nan=False, default=str).encode()
+        data = json.dumps(
+            _finite(state), separators=(",", ":"), allow_nan=False, default=str
+        ).encode()
         with self.cond:
             if frame is not None:
                 self.images, self.frame = frame.images, frame.id
@@ -291,9 +294,13 @@ class _Handler(BaseHTTPRequestHandler):
         if not 0 < n <= MAX_BODY:
             self._refuse(HTTPStatus.BAD_REQUEST, f"a command is 1..{MAX_BODY} bytes")
             return
+        body = self.rfile.read(n)
+        if _depth(body) > 16:
+            self._refuse(HTTPStatus.BAD_REQUEST, "a command nests at most 16 deep")
+            return
         try:
-            command = json.loads(self.rfile.read(n))
-        except (ValueError, UnicodeDecodeError):
+            command = json.loads(body)
+        except (ValueError, UnicodeDecodeError, RecursionError):
             self._refuse(HTTPStatus.BAD_REQUEST, "not JSON")
             return
         if not isinstance(command, dict) or not isinstance(command.get("op"), str):
@@ -331,6 +338,29 @@ class _Handler(BaseHTTPRequestHandler):
                 last = version
         except (BrokenPipeError, ConnectionResetError, OSError):
             return
+
+
+def _finite(value: Any) -> Any:
+    """JSON-ready state: a NaN or an infinity (from a shader's own default, say) as a string."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    return value
+
+
+def _depth(body: bytes) -> int:
+    """How deep brackets nest in `body` (strings not skipped: a bound, not a parse)."""
+    depth = deepest = 0
+    for c in body:
+        if c in (0x5B, 0x7B):  # [ {
+            depth += 1
+            deepest = max(deepest, depth)
+        elif c in (0x5D, 0x7D):
+            depth -= 1
+    return deepest
 
 
 def _moved(hub: Hub, seen: int) -> bool:

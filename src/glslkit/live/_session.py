@@ -8,6 +8,7 @@ call `apply`, `poll` and `render` from that thread and read the results.
 from __future__ import annotations
 
 import dataclasses
+import math
 import sys
 import time
 from collections.abc import Callable
@@ -319,6 +320,7 @@ class LiveSession:
         self._seen: dict[Path, int] = {}
         self._failed: set[Path] = set()
         self._said: set[str] = set()
+        self._draw_failed = False
         self._clock = time.monotonic()
 
     # -- files
@@ -345,9 +347,10 @@ class LiveSession:
         stamp = time.strftime("%H:%M:%S")
         try:
             program = kind(self.gpu, self.job, self.view)
-        except (GlslkitError, OSError) as exc:
+        except Exception as exc:  # noqa: BLE001 - whatever a save breaks, the session lives
             if isinstance(exc, UsageError) and self.program is None and self.reloads == 0:
                 raise
+            self._draw_failed = False
             self.error = error_json(exc)
             paths = [d["path"] for d in self.error["diagnostics"]]
             self._failed = {Path(p) for p in paths if p and Path(p).exists()}
@@ -378,30 +381,33 @@ class LiveSession:
         self.message = None
         try:
             if op == "set":
-                name, value = str(command["name"]), command["value"]
+                name, value = str(command["name"]), _finite_value(command["value"])
                 if self.program is not None:
                     self.program.set(name, value)
                 v.values[name] = value
             elif op == "camera":
-                v.azimuth = float(command.get("azimuth", v.azimuth))
-                v.elevation = max(-89.9, min(89.9, float(command.get("elevation", v.elevation))))
-                v.zoom = max(0.05, min(20.0, float(command.get("zoom", v.zoom))))
+                v.azimuth = _number(command.get("azimuth", v.azimuth)) % 360.0
+                v.elevation = max(-89.9, min(89.9, _number(command.get("elevation", v.elevation))))
+                v.zoom = max(0.05, min(20.0, _number(command.get("zoom", v.zoom))))
             elif op == "mouse":
-                v.mouse = tuple(float(x) for x in command["value"])[:4]  # type: ignore[assignment]
+                values = command["value"]
+                if not isinstance(values, list) or not 2 <= len(values) <= 4:
+                    raise ValueError("a mouse value is [x, y] .. [x, y, click x, click y]")
+                v.mouse = tuple([*(_number(x) for x in values), 0.0, 0.0][:4])  # type: ignore[assignment]
             elif op == "wireframe":
                 v.wireframe = bool(command.get("value", not v.wireframe))
             elif op == "play":
                 v.playing = bool(command.get("value", not v.playing))
                 self._clock = time.monotonic() - v.time
             elif op == "time":
-                v.time = max(0.0, float(command["value"]))
+                v.time = min(max(0.0, _number(command["value"])), 1e9)  # seconds
                 self._clock = time.monotonic() - v.time
             elif op == "reset":
                 az, el = self.job.camera.orbit or (30.0, 20.0)
                 v.azimuth, v.elevation, v.zoom = az, el, 1.0
             else:
                 raise UsageError(f"unknown command {op!r}")
-        except (GlslkitError, KeyError, TypeError, ValueError) as exc:
+        except Exception as exc:  # noqa: BLE001 - a bad command is refused; the session lives
             self.message = f"{op}: {exc}"
         self.dirty = True
         self.version += 1
@@ -425,9 +431,13 @@ class LiveSession:
             images, prims, gpu_ms = self.program.draw(v, frame, fps)
         except Exception as exc:
             self.error = error_json(exc)
+            self._draw_failed = True
             self.dirty = False
             self.version += 1
             return self.frame
+        if self._draw_failed:  # a good frame clears a draw's error (a load error stays)
+            self.error = None
+            self._draw_failed = False
         self.frame_index += 1
         self.frame = Frame(self.frame_index, images, prims, gpu_ms,
                            (time.perf_counter() - t0) * 1e3, v.time)  # fmt: skip
@@ -465,6 +475,28 @@ class LiveSession:
         if self.program is not None:
             self.program.release()
             self.program = None
+
+
+def _number(value: Any) -> float:
+    """A finite number from a command, else ValueError (NaN and infinities are refused)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(f"{value!r} is not a number")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{value!r}: a finite number, please")
+    return v
+
+
+def _finite_value(value: Any) -> Any:
+    """A uniform value from a command: a number, a bool or a list of them, all finite."""
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, list):
+        if not value or len(value) > 16:
+            raise ValueError("a value is a number or a list of 1..16 numbers")
+        return [_finite_value(x) for x in value]
+    n = _number(value)
+    return int(n) if isinstance(value, int) else n
 
 
 def _jsonable(value: Any) -> Any:
