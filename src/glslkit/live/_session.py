@@ -386,7 +386,7 @@ class LiveSession:
                     self.program.set(name, value)
                 v.values[name] = value
             elif op == "camera":
-                v.azimuth = _number(command.get("azimuth", v.azimuth)) % 360.0
+                v.azimuth = _number(command.get("azimuth", v.azimuth))
                 v.elevation = max(-89.9, min(89.9, _number(command.get("elevation", v.elevation))))
                 v.zoom = max(0.05, min(20.0, _number(command.get("zoom", v.zoom))))
             elif op == "mouse":
