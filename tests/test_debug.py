@@ -302,3 +302,67 @@ def test_render_debug_prints_and_still_writes(gpu, tmp_path, capsys):
     )
     text = capsys.readouterr().out
     assert "fragment pixel (2, 2)" in text and f"{fx}:11: v=" in text and out.exists()
+
+
+COMPUTE = """#version 430
+layout(local_size_x = 8) in;
+layout(std430) buffer Data { float v[]; };
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    PRINT
+    v[i] = float(i);
+}
+"""
+
+
+def _compute(gpu, body: str):
+    return gpu.effect(source=COMPUTE.replace("PRINT", body), debug=True)
+
+
+def test_the_record_counters_cannot_wrap(gpu):
+    """Item 6 of issue 26: started 6 words short of 2^32, the word counter must not wrap into
+    the counters and record 0; the calls are still counted."""
+    with _compute(gpu, 'printf("i=%u", i);') as fx, gpu.buffer(size=64) as data:
+        fx.bind_block("Data", data)
+        cap = fx._debug.capacity
+        fx._debug.buffer.write(np.array([0, 2**32 - 6, cap], np.uint32))
+        fx.dispatch(1)
+        words = fx._debug.buffer.read(np.uint32)
+        assert words[2] == cap and words[1] == 2**32 - 6  # nothing written past the cap
+        assert words[0] == 8  # every call counted
+        out = fx.debug_records()
+        assert len(out) == 0 and out.dropped == 8
+        fx.dispatch(1)  # the reset put the counters back: records again
+        out = fx.debug_records()
+        assert sorted(r.values[0] for r in out.records) == list(range(8))
+        fx._debug.buffer.write(np.array([0xF0000000 - 3, 0, cap], np.uint32))
+        fx.dispatch(1)
+        calls = int(fx._debug.buffer.read(np.uint32)[0])
+        assert 0xF0000000 <= calls < 0xF0000000 + 64  # it stops (by at most the invocations
+        # that passed the check together), far from wrapping
+        out = fx.debug_records()
+        assert out.saturated and "at least" in out.text()
+
+
+def test_printf_text_escapes_shapes_and_dead_code(gpu, tmp_path, capsys):
+    with _compute(gpu, 'if (i == 0u) printf("café %f\\t|\\"q\\"", 1.5);') as fx:
+        with gpu.buffer(size=64) as data:
+            fx.bind_block("Data", data)
+            fx.dispatch(1)
+            (r,) = fx.debug_records().records
+    assert r.text == 'café 1.500000\t|"q"'  # UTF-8 as written, escapes as C has them
+    with pytest.raises(gk.EffectError, match=r"unknown escape '\\x'"):
+        _compute(gpu, 'printf("a\\x %f", 1.0);')
+    for body, words in (('printf("%f", vec3(1.0));', "argument is a vec3"),
+                        ('printf("%v3f", 1.0);', "3 components of float"),
+                        ('printf("%f", mat2(1.0));', "argument is a mat2")):  # fmt: skip
+        with pytest.raises(gk.ShaderError) as err:
+            _compute(gpu, body)
+        assert words in str(err.value) and "printf" in str(err.value)
+    # a printf the preprocessor drops is never checked: the file renders with --debug too
+    comp = tmp_path / "dead.comp"
+    comp.write_text(COMPUTE.replace("PRINT", '#if 0\n    printf("%f %f", 1.0);\n#endif'))
+    out = tmp_path / "v.npy"
+    assert (
+        main(["dispatch", str(comp), "--buffer", "Data=32", "--out", f"Data={out}", "--debug"]) == 0
+    )

@@ -672,11 +672,27 @@ def describe_probe() -> dict[str, Any]:
     }
 
 
+_KINDS = {"f": "float", "i": "int", "u": "uint"}
+
+
+def _printf_argument(d: Any) -> Any:
+    """A printf argument of the wrong shape (glslkit's checker `_gk_f1(vec3)` found no
+    overload) said in printf's terms."""
+    m = re.search(r"_gk_([fiu])(\d)\((\w+)\)", d.message)
+    if m is None:
+        return d
+    kind, n, given = _KINDS[m.group(1)], int(m.group(2)), m.group(3)
+    want = kind if n == 1 else f"{n} components of {kind} (%v{n}...)"
+    return dataclasses.replace(d, detail=(), message=f"printf: this conversion takes {want}, but the "
+                               f"argument is a {given} (give one conversion per value: %f for a float, "
+                               "%v3f for a vec3)")  # fmt: skip
+
+
 def _probe_errors(exc: ShaderError) -> ShaderError:
     """A probe that does not compile: the driver's own error first; the knock-on complaint
     about glslkit's probe writer dropped, or said in the probe's terms."""
 
-    diags = exc.diagnostics
+    diags = [_printf_argument(d) for d in exc.diagnostics]
     own = [d for d in diags if "_gk_probe" not in d.message]
     if own and len(own) < len(diags):
         diags = own

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..source._printf import BLOCK, DebugTable, Record, decode
+from ..source._printf import BLOCK, SATURATED, DebugTable, Record, decode
 
 if TYPE_CHECKING:
     from ._program import Effect
@@ -31,6 +31,11 @@ class DebugOutput:
     def __len__(self) -> int:
         return len(self.records)
 
+    @property
+    def saturated(self) -> bool:
+        """The call counter stopped counting (over 4e9 calls): `dropped` is a lower bound."""
+        return self.dropped + len(self.records) >= SATURATED
+
     def text(self) -> str:
         """The records grouped by where they ran, as `glslkit debug` prints them."""
         lines = []
@@ -42,8 +47,9 @@ class DebugOutput:
                 last = head
             lines.append(f"  {r.path}:{r.line}: {r.text}")
         if self.dropped:
+            many = f"at least {self.dropped:,}" if self.saturated else str(self.dropped)
             lines.append(
-                f"({self.dropped} more dropped: the cap is {self.cap} records; narrow it with "
+                f"({many} more dropped: the cap is {self.cap} records; narrow it with "
                 "--pixel/--vertex/--patch/--invocation or raise --cap)"
             )
         return "\n".join(lines)

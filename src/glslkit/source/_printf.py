@@ -23,7 +23,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..errors import EffectError
+from ._decls import _active_lines
+from ._preproc import predefined
 from ._stage import EffectSource, Stage, StageSource
+from ._text import code_lines, split_lines
 
 BLOCK = "_glslkit_debug"
 _SPEC = re.compile(r"%([-+ 0#]*)(v[234])?(\d*)(?:\.(\d+))?(v[234])?([diuxXcfFeEgG%])")
@@ -32,6 +35,13 @@ _TYPES = {("f", 1): "float", ("i", 1): "int", ("u", 1): "uint"}
 for _n in (2, 3, 4):
     _TYPES |= {("f", _n): f"vec{_n}", ("i", _n): f"ivec{_n}", ("u", _n): f"uvec{_n}"}
 _BITS = {"f": "floatBitsToUint({})", "i": "uint({})", "u": "{}"}
+_ESCAPES = {"n": "\n", "t": "\t", "\\": "\\", '"': '"', "r": "\r", "0": "\0"}
+# a value of the wrong shape for its conversion (%f of a vec3, %v3f of a float) does not
+# compile: each argument goes through one of these, overloaded for the right count only
+_SOURCES = {1: ("float", "int", "uint", "bool", "double")}
+for _n in (2, 3, 4):
+    _SOURCES[_n] = (f"vec{_n}", f"ivec{_n}", f"uvec{_n}", f"bvec{_n}", f"dvec{_n}")
+_CONVERT = re.compile(r"_gk_([fiu])(\d)\(([^)]*)\)")
 
 # where a record ran: (GLSL expressions written as uint words, names for the decoder)
 _WHERE: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
@@ -243,7 +253,15 @@ def _literal(fmt: str, path: str, line: int) -> str:
     if len(fmt) < 2 or fmt[0] != '"' or fmt[-1] != '"':
         raise EffectError(f'printf needs a string literal first, got {fmt[:30]!r}; write printf("x=%f", x)',
                           path=path, line=line)  # fmt: skip
-    return bytes(fmt[1:-1], "utf-8").decode("unicode_escape")
+
+    def escape(m: re.Match[str]) -> str:
+        c = m.group(1)
+        if c in _ESCAPES:
+            return _ESCAPES[c]
+        raise EffectError(f"printf {fmt}: unknown escape '\\{c}' (write \\n, \\t, \\\\ or \\\")",
+                          path=path, line=line)  # fmt: skip
+
+    return re.sub(r"\\(.)", escape, fmt[1:-1])  # the text stays as written: UTF-8 kept
 
 
 # -- rewriting -------------------------------------------------------------------------------
@@ -265,19 +283,27 @@ def _record_code(call: Call, args: list[str]) -> str:
         k += 1
     for a, (spec, arg) in enumerate(zip(call.specs, args, strict=True)):
         t = _TYPES[(spec.kind, spec.count)]
-        temps.append(f"{t} _gk_a{a} = {t}({arg.strip()});")
+        temps.append(f"{t} _gk_a{a} = _gk_{spec.kind}{spec.count}({arg.strip()});")
         for c in range(spec.count):
             comp = f"_gk_a{a}" + (f"[{c}]" if spec.count > 1 else "")
             writes.append(f"_gk_data[_gk_at + {k}u] = {_BITS[spec.kind].format(comp)};")
             k += 1
     body = " ".join(writes)
-    return (f"{{ {' '.join(temps)} if {_SELECT[call.stage]} {{ atomicAdd(_gk_calls, 1u); "
-            f"uint _gk_at = atomicAdd(_gk_used, {k}u); if (_gk_at + {k}u <= _gk_capacity) "
-            f"{{ _gk_data[_gk_at] = {call.id}u; {body} }} }} }}")  # fmt: skip
+    return (f"{{ {' '.join(temps)} if {_SELECT[call.stage]} {{ {_COUNT} "
+            f"if (_gk_used < _gk_capacity) {{ uint _gk_at = atomicAdd(_gk_used, {k}u); "
+            f"if (_gk_at + {k}u <= _gk_capacity) {{ _gk_data[_gk_at] = {call.id}u; {body} }} }} }} }}")  # fmt: skip
 
 
-def _preamble(stage: Stage) -> str:
-    """One line: the buffer, the selection uniforms and the probe writers of this stage."""
+# calls are counted up to 0xF0000000 and then stop (no wrap: 2^28 of headroom for the
+# invocations that pass the check together); words stop at the capacity: _gk_used is only
+# advanced while below it, so it cannot wrap round 2^32 into the counters in front
+_COUNT = "if (_gk_calls < 0xF0000000u) atomicAdd(_gk_calls, 1u);"
+SATURATED = 0xF0000000
+
+
+def _preamble(stage: Stage, version: int = 430) -> str:
+    """One line: the buffer, the selection uniforms, the probe writers and the argument
+    checkers of this stage (doubles from GLSL 4.00 on)."""
     where, _ = _WHERE[stage]
     parts = [
         f"layout(std430) buffer {BLOCK} {{ uint _gk_calls; uint _gk_used; uint _gk_capacity; uint _gk_data[]; }};",
@@ -294,11 +320,21 @@ def _preamble(stage: Stage) -> str:
         whr = " ".join(f"_gk_data[_gk_at + {1 + i}u] = {w};" for i, w in enumerate(where))
         total = 1 + nw + 2 + 4
         parts.append(
-            f"void _gk_probe(uint id, {glsl} v) {{ if ({_SELECT[stage]}) {{ atomicAdd(_gk_calls, 1u); "
-            f"uint _gk_at = atomicAdd(_gk_used, {total}u); if (_gk_at + {total}u <= _gk_capacity) {{ "
+            f"void _gk_probe(uint id, {glsl} v) {{ if ({_SELECT[stage]}) {{ {_COUNT} "
+            f"if (_gk_used < _gk_capacity) {{ uint _gk_at = atomicAdd(_gk_used, {total}u); "
+            f"if (_gk_at + {total}u <= _gk_capacity) {{ "
             f"_gk_data[_gk_at] = id; {whr} _gk_data[_gk_at + {nw + 1}u] = {_TAGS[kind]}u; "
-            f"_gk_data[_gk_at + {nw + 2}u] = {count}u; {vals} }} }} }}"
+            f"_gk_data[_gk_at + {nw + 2}u] = {count}u; {vals} }} }} }} }}"
         )
+    for kind in ("f", "i", "u"):
+        for count, sources in _SOURCES.items():
+            target = _TYPES[(kind, count)]
+            for source_type in sources:
+                if source_type.startswith("d") and version < 400:
+                    continue
+                parts.append(
+                    f"{target} _gk_{kind}{count}({source_type} v) {{ return {target}(v); }}"
+                )
     return " ".join(parts)
 
 
@@ -364,8 +400,11 @@ def instrument(
             stages[name] = st
             continue
         pieces, pos = [], 0
+        active = _active(text) if found else []
         for start, end, fmt, args in found:
             line = _line_of(text, start)
+            if line - 1 < len(active) and not active[line - 1]:
+                continue  # inside #if 0 (or a branch this stage does not take): never compiled
             path, origin, _ = st.locate(line)
             literal = _literal(fmt, path, origin or line)
             specs = parse_format(literal, path, origin or line)
@@ -387,7 +426,7 @@ def instrument(
                 lines[n - 1] += f" _gk_probe({next_id}u, {probe.expr});"
                 next_id += 1
         at = _insert_at(st)
-        added = [_preamble(name)]
+        added = [_preamble(name, _version_number(lines))]
         if _version_number(lines) < 430:  # storage buffers and their atomics came in 4.30
             added.insert(0, "#extension GL_ARB_shader_storage_buffer_object : require")
         lines[at:at] = added
@@ -523,7 +562,7 @@ def decode(words: Any, table: DebugTable) -> tuple[list[Record], int]:
         )
     }
     records.sort(key=lambda r: (order[r.stage], tuple(r.where.values()), r.line))
-    return records, max(0, calls - len(records))
+    return records, max(0, calls - len(records))  # calls >= SATURATED: "at least" that many
 
 
 def _sub(m: re.Match[str], it: Any) -> str:
@@ -533,6 +572,18 @@ def _sub(m: re.Match[str], it: Any) -> str:
     if spec.count == 1:
         return _fmt_value(spec.python, value)
     return "(" + ", ".join(_fmt_value(spec.python, v) for v in value) + ")"
+
+
+def _active(text: str) -> list[bool]:
+    """Per line: whether the preprocessor keeps it (#if 0 ... #endif and untaken branches not)."""
+    lines = split_lines(text)
+    version = (
+        lines[0].removeprefix("#version ").strip()
+        if lines and lines[0].startswith("#version")
+        else "400"
+    )
+    keep, _ = _active_lines(code_lines(lines), predefined(version))
+    return keep
 
 
 def _version_number(lines: list[str]) -> int:
