@@ -331,7 +331,10 @@ def load_image(path: str | os.PathLike, *, max_side: int = 16384) -> np.ndarray:
     except (
         Exception
     ) as exc:  # PIL raises OSError, ValueError, DecompressionBombError, SyntaxError...
-        raise InputError(f"cannot read image: {exc}", path=str(path)) from None
+        why = str(exc)
+        if "cannot identify image file" in why:
+            why = "not an image file glslkit can read (PNG, JPEG, BMP, TGA, TIFF, WebP ...; or a .npy array)"
+        raise InputError(f"cannot read image: {why}", path=str(path)) from None
 
 
 def load_array(path: str | os.PathLike) -> np.ndarray:

@@ -297,9 +297,11 @@ def up(text: str) -> tuple[float, float, float]:
         v = tuple(float(p) for p in t.split(","))
     except ValueError:
         v = ()
-    if len(v) != 3 or not all(math.isfinite(c) for c in v) or math.hypot(*v) == 0:
+    if len(v) != 3 or not all(math.isfinite(c) for c in v) or not any(v):
         raise argparse.ArgumentTypeError(f"{text!r}: write x, y, z, -z ... or a vector X,Y,Z")
-    return v
+    big = max(abs(c) for c in v)  # scaled first: 1e-300 would underflow when squared
+    n = math.hypot(*(c / big for c in v))
+    return (v[0] / big / n, v[1] / big / n, v[2] / big / n)
 
 
 def sweep(text: str) -> tuple[str, list[float]]:

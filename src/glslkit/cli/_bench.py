@@ -88,6 +88,9 @@ def run(args: argparse.Namespace) -> int:
             if v not in VARIANTS:
                 raise UsageError(f"--variant {v!r}: the variants are {', '.join(VARIANTS)}")
     if args.plot:
+        if args.name != "life":
+            raise UsageError(f"--plot: bench life plots its cells/s per variant and size; "
+                             f"bench {args.name or '(all)'} has no plot")  # fmt: skip
         check_writable(args.plot, (".png",), "plot")
     names = [args.name] if args.name else list(BENCHMARKS)
     results = []

@@ -102,6 +102,9 @@ def run(args: argparse.Namespace) -> int:
     if outdir.exists() and not outdir.is_dir():
         raise UsageError(f"-o {args.output}: is a file; demos write into a folder")
 
+    from ..demos._common import outdir as make_outdir
+
+    make_outdir(outdir)  # a folder that cannot be made is named, before any GL work
     check_writable(outdir / "probe.png", None, "demo pictures")
     with context(args) as gpu:
         print(f"renderer: {gpu.caps.renderer}")

@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .._resources import load_shader
+from ..errors import InputError
 
 if TYPE_CHECKING:
     from ..gpu import Context, Effect
@@ -20,5 +21,11 @@ def load(gpu: Context, name: str, **defines: str) -> Effect:
 
 
 def outdir(path: Path) -> Path:
-    path.mkdir(parents=True, exist_ok=True)
+    """The demo's output folder, made (InputError naming it where it cannot be)."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(
+            f"cannot make the output folder: {exc.strerror or exc}", path=str(path)
+        ) from None
     return path

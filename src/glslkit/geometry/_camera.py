@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
+
 
 def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
     f = 1.0 / math.tan(math.radians(fov_y_deg) / 2)
@@ -24,6 +26,12 @@ def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.
 
 
 def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """The view matrix of a camera at `eye` looking at `target`, `up` (any length) up."""
+    up = np.asarray(up, dtype=np.float64)
+    scale = np.abs(up).max()
+    if not np.isfinite(scale) or scale == 0:
+        raise InputError(f"camera up {tuple(up)}: a finite vector, not zero")
+    up = up / scale
     f = target - eye
     f = f / np.linalg.norm(f)
     s = np.cross(f, up)

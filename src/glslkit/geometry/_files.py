@@ -43,7 +43,9 @@ def load_mesh_file(path: str | Path) -> Mesh:
     except KeyError as exc:
         raise InputError(f"malformed {suffix[1:].upper()}: missing {exc}", path=str(path)) from None
     except Exception as exc:  # trimesh raises many kinds; all mean "bad file"
-        raise InputError(f"cannot read mesh: {exc}", path=str(path)) from None
+        kind = suffix[1:].upper()
+        raise InputError(f"cannot read mesh: not a valid {kind} file ({type(exc).__name__}: {exc}); "
+                         f"export it again, or try .obj/.ply", path=str(path)) from None  # fmt: skip
     if not meshes:
         raise InputError("the file holds no triangle mesh", path=str(path))
     return _combine(path.stem, meshes)

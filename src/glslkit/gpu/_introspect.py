@@ -7,6 +7,7 @@ import re
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from ..errors import LayoutError
 from ..glsltypes import glsl_type
 from ..source import split_lines
 from ..source._stage import INJECTED, EffectSource, StageSource
@@ -196,6 +197,11 @@ def verify_layouts(context: Any, text: str, path: str = "<string>", *, std: str 
     layouts = blocks if blocks is not None else block_layouts(text, path, std=std)
     if not layouts:
         return [], []
+    for b in layouts:
+        if std == "std430" and b.decl.kind == "uniform":
+            raise LayoutError(f"uniform block '{b.name}' cannot be std430 on the driver (std430 is for "
+                              "buffer blocks; a uniform block is std140): --verify without --std430 "
+                              "checks it as written", path=path, line=b.decl.line)  # fmt: skip
     decls = parse_declarations(text, path)
     lines = split_lines(text)
     compute = path.lower().endswith((".comp", ".cs")) or bool(re.search(r"\blocal_size_x\b", text))

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._files import read_bytes
+from .._files import check_regular, read_bytes
 from ..errors import InputError
 
 _HEADER = re.compile(r"^\s*x\s*=\s*(\d+)\s*,\s*y\s*=\s*(\d+)(?:\s*,\s*rule\s*=\s*(\S+))?\s*$", re.I)
@@ -129,8 +129,7 @@ def load_pattern(spec: str) -> np.ndarray:
         return parse_rle(PATTERNS[spec], spec)
     path = Path(spec)
     if path.suffix.lower() == ".rle" or path.exists():
-        if not path.is_file():
-            raise InputError("pattern file not found", path=spec)
+        check_regular(path, "pattern")  # missing, a folder, a device (/dev/zero): said so
 
         return parse_rle(read_bytes(path, "pattern").decode("utf-8", errors="replace"), spec)
     raise InputError(f"unknown pattern {spec!r}: use one of {', '.join(PATTERNS)}, or an .rle file")

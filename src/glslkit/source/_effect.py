@@ -662,6 +662,8 @@ def load_effect(
     for f in files:
         display = display_path(f) if f.is_absolute() else str(f)
         unit = _Unit(f, display, read_text(f, display))
+        if not any(code.strip() for code in unit.codes):
+            raise EffectError("empty, no shader code (only whitespace or comments)", path=display)
         check_conditionals(unit.codes, unit.display)
         units.append(unit)
     toy = False
