@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from glslkit.cli import main
@@ -105,3 +106,100 @@ def test_a_tiny_up_vector_still_frames_the_mesh(gpu, tmp_path):
         )
     tiny, plain = (np.asarray(Image.open(out[k])) for k in ("tiny", "plain"))
     assert (tiny[..., 0] > 0).sum() > 50 and np.array_equal(tiny, plain)
+
+
+ICO = str(Path(__file__).resolve().parents[1] / "src" / "glslkit" / "demos" / "icosphere.glsl")
+
+
+def test_sweeps_are_bounded_and_their_point_files_checked(gpu, tmp_path, capsys, monkeypatch):
+    out = str(tmp_path / "s.png")
+    code = main(
+        ["render", ICO, "--sweep", "innerTess=0..99999", "--sweep", "outerTess=0..99999", "-o", out]
+    )
+    assert code == 2 and "10,000,000,000 points" in capsys.readouterr().err
+    cases = {"slash.json": '[{"inner/Tess": 1}]', "empty.json": "[]", "blank.json": "[{}]",
+             "bytes.csv": b"innerTess\n\xff\n", "wide.csv": "innerTess\n1,2\n"}  # fmt: skip
+    for name, body in cases.items():
+        f = tmp_path / name
+        f.write_bytes(body if isinstance(body, bytes) else body.encode())
+        code = main(["render", ICO, "--size", "8", "--sweep-list", str(f), "-o", out])
+        err = capsys.readouterr().err
+        assert code in (1, 2) and "Traceback" not in err and name in err or "inner/Tess" in err, (
+            name,
+            err,
+        )
+    monkeypatch.setenv("GLSLKIT_MAX_POINTS_BYTES", "64")
+    (tmp_path / "big.json").write_text("[" + ",".join('{"innerTess": 1}' for _ in range(20)) + "]")
+    assert (
+        main(["render", ICO, "--size", "8", "--sweep-list", str(tmp_path / "big.json"), "-o", out])
+        == 1
+    )
+    assert "limit" in capsys.readouterr().err
+
+
+def test_a_full_disk_during_a_sweep_leaves_nothing_behind(gpu, tmp_path, capsys, monkeypatch):
+    import errno
+
+    import glslkit.images as images
+
+    real, calls = images.write_png, []
+
+    def full(image, tmp, **kw):  # noqa: ANN001, ANN003
+        calls.append(tmp)
+        if len(calls) > 1:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        real(image, tmp, **kw)
+
+    monkeypatch.setattr(images, "write_png", full)
+    code = main(["render", ICO, "--size", "8", "--set", "outerTess=2", "--sweep", "innerTess=1..4",
+                 "-o", str(tmp_path / "s.png")])  # fmt: skip
+    assert code == 1 and "the disk is full" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []  # no point file, no sheet, no temporary left
+
+
+def _tagged(tag: str) -> list[int]:
+    """Live processes whose environment carries `tag` (every process a run started inherits it)."""
+    import os
+
+    out = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/environ", "rb") as f:
+                env = f.read()
+            with open(f"/proc/{entry}/stat") as f:
+                state = f.read().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if tag.encode() in env and state != "Z":
+            out.append(int(entry))
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("how", ["workers", "cluster"])
+def test_no_process_outlives_a_stopped_batch(gpu, tmp_path, how):
+    """Item 11: a timeout ends every process the run started: the pool's workers, and a local
+    Ray cluster's daemons (Ray's shutdown runs: the worker is told with SIGINT first)."""
+    import os
+    import subprocess
+    import sys
+    import time
+    import uuid
+
+    if how == "cluster":
+        pytest.importorskip("ray", reason="ray is not installed")
+    tag = f"GLSLKIT_TREE_{uuid.uuid4().hex}"
+    env = dict(os.environ, **{tag: "1"})
+    extra = ["--workers", "2"] if how == "workers" else ["--cluster", "local"]
+    r = subprocess.run([sys.executable, "-m", "glslkit", "render", ICO, "--size", "16", "--instances", "20000",
+                        "--set", "innerTess=64", "--set", "outerTess=64", "--frames", "6", *extra,
+                        "-o", str(tmp_path / "r.gif"), "--timeout", "15" if how == "cluster" else "6"],
+                       env=env, capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert r.returncode == 1 and "did not finish" in r.stderr, r.stderr
+    deadline = time.monotonic() + 15
+    while time.monotonic() < deadline and _tagged(tag):
+        time.sleep(0.25)
+    assert _tagged(tag) == [], "processes left behind"
+    assert not (tmp_path / "r.gif").exists()

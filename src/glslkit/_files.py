@@ -21,6 +21,7 @@ LIMITS = {
     "pattern": 64 * MiB,
     "array": 2048 * MiB,
     "pipeline": 4 * MiB,
+    "points": 16 * MiB,  # a --sweep-list file
 }
 
 

@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from ._files import read_bytes
 from .errors import GlslkitError, InputError, UsageError
 from .gpu import Context
 from .images import opaque, to_uint8
@@ -73,6 +74,7 @@ class Summary:
     seconds: float
     per_worker: dict[str, int] = field(default_factory=dict)
     failed: int = 0
+    lost: list[str] = field(default_factory=list)  # units whose worker died and that ran again
 
     @property
     def per_second(self) -> float:
@@ -177,61 +179,83 @@ def _chunks(units: Sequence[Unit], parts: int) -> list[list[Unit]]:
 
 
 def run(job: Job, units: Sequence[Unit], *, workers: int = 1, cluster: str | None = None,
-        progress: Callable[[], None] | None = None) -> tuple[list[Result], Summary]:  # fmt: skip
-    """Every unit rendered; results in unit order, and how it went."""
+        progress: Callable[[], None] | None = None,
+        on_result: Callable[[Result], None] | None = None) -> tuple[list[Result], Summary]:  # fmt: skip
+    """Every unit rendered; results in unit order, and how it went. `on_result` sees each
+    result as it arrives (in any order) and may drop its picture (result.image = a thumbnail)
+    so that a long sweep does not hold every picture in memory."""
     t0 = time.perf_counter()
+    lost: list[str] = []
+
+    def arrived(part: list[Result]) -> None:
+        for r in part:
+            if on_result is not None:
+                on_result(r)
+            progress and progress()
+
     if cluster:
-        results = _run_ray(job, units, cluster, workers, progress)
+        results = _run_ray(job, units, cluster, workers, arrived)
     elif workers <= 1:
         results = []
         for chunk in _chunks(units, max(1, len(units) // 8)):
-            results += render_units(job, chunk)
-            for _ in chunk:
-                progress and progress()
+            part = render_units(job, chunk)
+            arrived(part)
+            results += part
     else:
-        results = _run_pool(job, units, workers, progress)
+        results = _run_pool(job, units, workers, arrived, lost)
     results.sort(key=lambda r: r.unit.index)
     per: dict[str, int] = {}
     for r in results:
         per[r.worker] = per.get(r.worker, 0) + 1
-    return results, Summary(
-        len(units), time.perf_counter() - t0, per, sum(r.error is not None for r in results)
-    )
+    return results, Summary(len(units), time.perf_counter() - t0, per,
+                            sum(r.error is not None for r in results), lost)  # fmt: skip
 
 
 def _share(args: tuple[Job, list[Unit]]) -> list[Result]:
     return render_units(*args)
 
 
+def _describe(chunk: Sequence[Unit]) -> str:
+    """'frames 4, 5, 6' or 'points innerTess=2, innerTess=3': what a chunk held."""
+    if any(u.frame for u in chunk) or not chunk[0].values:
+        return "frame" + "s" * (len(chunk) > 1) + " " + ", ".join(str(u.frame) for u in chunk)
+    return (
+        "point"
+        + "s" * (len(chunk) > 1)
+        + " "
+        + "; ".join(point_name(dict(u.values)) for u in chunk)
+    )
+
+
 def _run_pool(job: Job, units: Sequence[Unit], workers: int,
-              progress: Callable[[], None] | None) -> list[Result]:  # fmt: skip
+              arrived: Callable[[list[Result]], None], lost: list[str]) -> list[Result]:  # fmt: skip
     """Chunks of units on K worker processes (glslkit.worker.Pool: started fresh, so this
     works from a REPL, a notebook or a script without the __main__ guard). A chunk whose
-    worker dies is tried once more in a fresh one; lost twice, its units say so."""
-
+    worker dies is tried once more in a fresh one (said in `lost`); lost twice, its units
+    carry the reason."""
     chunks = _chunks(units, workers * 4)
+    chunk_of = {id(c): c for c in chunks}
+    results: list[Result] = []
 
-    def arrived(item: tuple[Job, list[Unit]], part: Any) -> None:
-        for _ in item[1]:
-            progress and progress()
+    def done(item: tuple[Job, list[Unit]], part: Any) -> None:
+        chunk = chunk_of[id(item[1])]
+        if isinstance(part, BaseException):
+            part = [
+                Result(u, None, error=f"{part} while rendering {_describe(chunk)}") for u in chunk
+            ]
+        results.extend(part)
+        arrived(part)
 
     with Pool(workers) as pool:
-        parts = pool.map(_share, [(job, c) for c in chunks], done=arrived)
-    results: list[Result] = []
-    for chunk, part in zip(chunks, parts, strict=True):
-        if isinstance(part, BaseException):
-            what = "frames" if any(u.frame for u in chunk) or not chunk[0].values else "points"
-            lost = ", ".join(str(u.frame if what == "frames" else point_name(dict(u.values)))
-                             for u in chunk)  # fmt: skip
-            text = f"{part} while rendering {what} {lost}"
-            results += [Result(u, None, error=text) for u in chunk]
-        else:
-            results += part
+        pool.map(_share, [(job, c) for c in chunks], done=done)
+        for i, why in pool.retried:
+            lost.append(f"the worker rendering {_describe(chunks[i])} died ({why}); "
+                        "they were rendered again in a fresh one")  # fmt: skip
     return results
 
 
 def _run_ray(job: Job, units: Sequence[Unit], address: str, workers: int,
-             progress: Callable[[], None] | None) -> list[Result]:  # fmt: skip
+             progress: Callable[[list[Result]], None]) -> list[Result]:  # fmt: skip
     try:
         import ray
     except ImportError:
@@ -240,7 +264,8 @@ def _run_ray(job: Job, units: Sequence[Unit], address: str, workers: int,
         ) from None
     started = False
     if not ray.is_initialized():
-        kwargs: dict[str, Any] = {"ignore_reinit_error": True, "log_to_driver": False}
+        kwargs: dict[str, Any] = {"ignore_reinit_error": True, "log_to_driver": False,
+                                  "logging_level": "ERROR"}  # fmt: skip
         if address not in ("local",):
             kwargs["address"] = address
         try:
@@ -266,8 +291,7 @@ def _run_ray(job: Job, units: Sequence[Unit], address: str, workers: int,
             except Exception as exc:
                 part = [Result(u, None, error=f"the Ray task failed twice: {exc}") for u in chunk]
             results += part
-            for _ in part:
-                progress and progress()
+            progress(part)
         return results
     finally:
         if started and address == "local":
@@ -293,23 +317,33 @@ def read_points(path: str | os.PathLike) -> list[dict[str, Any]]:
     """Sweep points from a file: JSON (a list of {name: value}) or CSV (a header of names)."""
 
     p = Path(path)
-    if not p.is_file():
+    if not p.exists():
         raise UsageError(f"--sweep-list {path}: no such file")
+    raw = read_bytes(p, "points")  # a regular file within its size limit
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not UTF-8 text (byte {exc.start}: {raw[exc.start:exc.start + 1]!r}); "
+                         "save it as UTF-8", path=str(p)) from None  # fmt: skip
     if p.suffix.lower() == ".json":
         try:
-            data = json.loads(p.read_text())
-        except ValueError as exc:
+            data = json.loads(text)
+        except (ValueError, RecursionError) as exc:
             raise InputError(f"not JSON: {exc}", path=str(p)) from None
         if not isinstance(data, list) or not all(isinstance(d, dict) for d in data):
             raise InputError(
                 'a JSON list of points, e.g. [{"innerTess": 2}, {"innerTess": 4}]', path=str(p)
             )
+        if not data or not all(data):
+            raise InputError('no points: write at least one {"name": value}', path=str(p))
         return data
-    rows = list(csv.DictReader(p.read_text().splitlines()))
+    rows = list(csv.DictReader(text.splitlines()))
     out = []
     for n, row in enumerate(rows, 2):
         point = {}
         for k, v in row.items():
+            if k is None:
+                raise InputError("more values than the header has names", path=str(p), line=n)
             try:
                 values = [float(x) for x in v.split(";")]
             except (ValueError, AttributeError):

@@ -74,6 +74,24 @@ def _wait(pid: int, timeout: float | None) -> int | None:
             os.close(pidfd)
 
 
+GRACE = 3.0  # seconds a stopped worker has to run its `finally`s before SIGKILL
+
+
+def _terminated(signum: int, frame: object) -> None:
+    raise SystemExit(143)
+
+
+def _stop(pid: int, *, grace: float, term: bool = False) -> None:
+    """End the worker: a SIGINT (with `term`; Python's KeyboardInterrupt runs the `finally`s,
+    and Ray's driver does not dump a stack for it as it does for SIGTERM) or the one it already
+    had, `grace` seconds to clean up, then SIGKILL; reaped either way."""
+    if term:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGINT)
+    if _wait(pid, grace) is None:
+        _kill(pid)
+
+
 def _kill(pid: int) -> None:
     with contextlib.suppress(ProcessLookupError):
         os.kill(pid, signal.SIGKILL)
@@ -106,6 +124,7 @@ def isolate(work: Callable[[], int], *, timeout: float | None, outputs: Sequence
     if pid == 0:  # the worker
         os.close(read_fd)
         _die_with_parent()
+        signal.signal(signal.SIGTERM, _terminated)  # a stop runs the `finally`s (Ray's shutdown)
         _STATUS_FD[0] = write_fd
         status_code = 1
         try:
@@ -126,19 +145,25 @@ def isolate(work: Callable[[], int], *, timeout: float | None, outputs: Sequence
             os._exit(status_code)
     os.close(write_fd)
     code: int | None
+    previous = signal.signal(signal.SIGTERM, _terminated)  # `kill PID` stops the worker too
     try:
         code = _wait(pid, timeout)
-    except KeyboardInterrupt:
-        # The worker got the same SIGINT; a long draw cannot see it, so it is given a moment
-        code = _wait(pid, 1.0)
-        if code is None:
-            _kill(pid)
+    except (KeyboardInterrupt, SystemExit) as exc:
+        # The worker got the same SIGINT (or is told now); a long draw cannot see it, so it
+        # is given a moment to clean up (a local Ray cluster's shutdown) before it is killed
+        if isinstance(exc, SystemExit):
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGINT)
+        _stop(pid, grace=GRACE)
         remove_orphans(list(outputs), pid)
-        print(f"{label}: interrupted", file=sys.stderr)
-        return 130
+        print(f"{label}: {'interrupted' if isinstance(exc, KeyboardInterrupt) else 'stopped'}",
+              file=sys.stderr)  # fmt: skip
+        return 130 if isinstance(exc, KeyboardInterrupt) else 143
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     if code is None:
         doing = _last_status(read_fd)
-        _kill(pid)
+        _stop(pid, grace=GRACE, term=True)
         remove_orphans(list(outputs), pid)
         os.close(read_fd)
         what = f" (it was {doing})" if doing else ""
@@ -245,6 +270,7 @@ class Pool:
     def __init__(self, workers: int):
         self.size = max(1, int(workers))
         self.procs: list[_Proc] = []
+        self.retried: list[tuple[int, str]] = []  # (item index, why its worker died), per map()
 
     def map(self, fn: Callable[..., Any], items: Sequence[Any], *, retries: int = 1,
             done: Callable[[Any, Any], None] | None = None) -> list[Any]:  # fmt: skip
@@ -252,6 +278,7 @@ class Pool:
         `done(item, result)` is called as each arrives."""
 
         results: list[Any] = [None] * len(items)
+        self.retried = []
         pending = list(range(len(items)))[::-1]
         tries = [0] * len(items)
         sel = selectors.DefaultSelector()
@@ -285,6 +312,7 @@ class Pool:
                             continue
                         tries[i] += 1
                         if tries[i] <= retries:
+                            self.retried.append((i, why))
                             pending.append(i)
                             continue
                         value = WorkerDied(f"the worker died ({why}) {tries[i]} times")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import functools
 import json
+import math
 import re
 import sys
 from pathlib import Path
@@ -17,6 +18,9 @@ from ..errors import GlslkitError, UsageError
 from ..images import Animation, Outputs, contact_sheet
 from ..scene import Job
 from ._common import progress
+
+MAX_POINTS = 10_000  # a sweep's points a run (each is a file beside -o)
+THUMB = 160  # the contact sheet's panels, in pixels on the longer side
 
 
 def run(args: argparse.Namespace, job: Job) -> int:
@@ -38,11 +42,18 @@ def run(args: argparse.Namespace, job: Job) -> int:
         )
     if sweeping:
         names = [n for n, _ in args.sweep]
+        count = math.prod(len(v) for _, v in args.sweep) if args.sweep else 0
+        if count > MAX_POINTS:
+            sizes = " x ".join(f"{len(v)} {n}" for n, v in args.sweep)
+            raise UsageError(f"--sweep: {count:,} points ({sizes}); at most {MAX_POINTS:,} a run: "
+                             "narrow a range, take a larger :STEP, or list the points with --sweep-list")  # fmt: skip
         if len(set(names)) != len(names):
             raise UsageError(
                 f"--sweep {names[0]}: each uniform once (the points are the cross product)"
             )
         points = batch.read_points(args.sweep_list) if args.sweep_list else []
+        if count + len(points) > MAX_POINTS:
+            raise UsageError(f"{count + len(points):,} sweep points: at most {MAX_POINTS:,} a run")
         swept = dict.fromkeys([*names, *(k for p in points for k in p)])
         given = {n for n, _ in job.inputs.values}
         for name in swept:
@@ -118,6 +129,7 @@ def _frames(args: argparse.Namespace, job: Job, units: list) -> int:
                 job, units, workers=args.workers, cluster=args.cluster, progress=advance
             )
         _notes(results)
+        _lost(summary)
         bad = [r for r in results if r.error]
         if bad:
             r = bad[0]
@@ -153,11 +165,17 @@ def _sweep(args: argparse.Namespace, job: Job, units: list) -> int:
         for f in files.values():
             outputs.check(f, (".png",), "sweep point")
         outputs.check(index_path, (".json",), "sweep index")
+
+        def written(r: batch.Result) -> None:  # each point to disk as it comes; a thumbnail kept
+            if r.image is not None:
+                outputs.save(files[r.unit.index], r.image)
+                r.image = _thumbnail(r.image)
+
         with progress(len(units), f"sweeping {len(units)} points") as advance:
-            results, summary = batch.run(
-                job, units, workers=args.workers, cluster=args.cluster, progress=advance
-            )
+            results, summary = batch.run(job, units, workers=args.workers, cluster=args.cluster,
+                                         progress=advance, on_result=written)  # fmt: skip
         _notes(results)
+        _lost(summary)
         code = _sheet(args, job, results, summary, files, out, index_path, outputs)
     _report(summary, "points", args)
     print(
@@ -185,14 +203,13 @@ def _sheet(args: argparse.Namespace, job: Job, results: list, summary: Any, file
     panels, index = [], []
     shape = next(
         (r.image.shape for r in results if r.image is not None),
-        (job.draw.pixels[1], job.draw.pixels[0], 4),
+        _thumbnail(np.zeros((job.draw.pixels[1], job.draw.pixels[0], 4), np.uint8)).shape,
     )
     for r in results:
         label = batch.point_name(r.values).replace(",", ", ")
         entry = {"values": r.values, "file": None, "primitives": r.primitives, "error": r.error}
         if r.image is not None:
             path = files[r.unit.index]
-            outputs.save(path, r.image)
             entry["file"] = path.name
             panels.append((r.image, f"{label}: {r.primitives} primitives"))
         else:
@@ -207,6 +224,18 @@ def _sheet(args: argparse.Namespace, job: Job, results: list, summary: Any, file
     data = json.dumps({"effect": args.effect, "points": index}, indent=2, default=str)
     outputs.write(index_path, functools.partial(Path.write_text, data=data))
     return 1 if summary.failed else 0
+
+
+def _thumbnail(image: np.ndarray) -> np.ndarray:
+    """The picture at most THUMB pixels on its longer side (nearest: pixels stay pixels)."""
+    h, w = image.shape[:2]
+    k = max(1, math.ceil(max(h, w) / THUMB))
+    return np.ascontiguousarray(image[::k, ::k])
+
+
+def _lost(summary: Any) -> None:
+    for text in summary.lost:
+        print(f"note: {text}", file=sys.stderr)
 
 
 def _reason(error: str | None) -> str:
