@@ -182,3 +182,77 @@ def test_the_atheris_harnesses_take_hostile_bytes(name):
     for data in (b"", b"\xff\xfe", b"-- Vertex\n#include <", b"x = 9999999, y = 9999999\n!",
                  b"layout(std140) uniform B { float a[0x7fffffff]; };", bytes(range(256))):  # fmt: skip
         mod.one_input(data)
+
+
+TOML_PIECES = [
+    "[[pass]]\n", 'name = "a"\n', 'name = "b"\n', 'effect = "fx.glsl"\n', 'effect = ["fx.glsl"]\n',
+    'effect = "/etc/passwd"\n', 'effect = "../../x"\n', "effect = 5\n", 'mesh = "cube"\n', "mesh = 5\n",
+    'outputs = { color = "rgba8" }\n', 'outputs = { color = "nope" }\n', "outputs = 3\n",
+    'inputs = { t = "a.color" }\n', 'inputs = { t = "noise:4x4" }\n', 'inputs = { t = "noise:99999x1" }\n',
+    'inputs = { t = "b.x@previous" }\n', "size = [8, 8]\n", 'size = "half"\n', "size = [0, 8]\n",
+    'size = "big"\n', "uniforms = { gain = 0.5 }\n", "uniforms = { gain = [1, [2]] }\n", "uniforms = 5\n",
+    "clear = false\n", 'clear = ["a"]\n', "cull = true\n", 'cull = "false"\n', "instances = 0\n",
+    'blend = "add"\n', 'mode = "points"\n', "patch_vertices = 0\n", 'section = { Fragment = "X" }\n',
+    'bind = { gain = "time" }\n', 'buffers = { B = 64 }\n', "[camera]\n", "orbit = [1, 2]\n",
+    'up = "q"\n', "frame = -1\n", "[uniforms]\n", "gain = 2\n", 'output = "a.color"\n',
+    'include_path = ["."]\n', "include_path = [1]\n", "x = 1\n", "= =\n", "[\n", '"\n', "\n",
+]  # fmt: skip
+toml_text = st.lists(st.sampled_from(TOML_PIECES), max_size=16).map("".join)
+
+
+@FAST
+@given(text=toml_text)
+def test_a_pipeline_file_loads_or_is_a_glslkit_error(tmp_path_factory, text):
+    """Whatever a pipeline file says, reading and checking it gives a spec or an error with
+    the file's name; never another exception."""
+    from glslkit.pipeline import check_spec, load_pipeline
+
+    folder = tmp_path_factory.mktemp("toml")
+    (folder / "fx.glsl").write_text("uniform float gain = 1.0;\nout vec4 color;\n"
+                                    "void main() { color = vec4(gain); }\n")  # fmt: skip
+    path = folder / "p.toml"
+    path.write_text(text)
+    try:
+        check_spec(load_pipeline(path))
+    except GlslkitError as exc:
+        assert "p.toml" in exc.format(), exc.format()
+
+
+commands = st.fixed_dictionaries(
+    {"op": st.sampled_from(["set", "camera", "mouse", "wireframe", "play", "time", "reset", "nope"])},
+    optional={
+        "name": st.one_of(st.sampled_from(["iTime", "gain", "", "x" * 300]), st.integers(), st.none()),
+        "value": st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(), st.booleans(),
+                           st.none(), st.text(max_size=8),
+                           st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=20)),
+        "azimuth": st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=4)),
+        "elevation": st.floats(allow_nan=True, allow_infinity=True), "zoom": st.floats(),
+    },
+)  # fmt: skip
+
+
+def test_any_command_json_leaves_the_live_session_drawing(gpu):
+    """The page's commands as an attacker would send them: the session refuses what it must
+    (a message), its state stays JSON, and it still draws."""
+    import json
+
+    from glslkit.live import LiveSession
+    from glslkit.scene import Job
+
+    session = LiveSession(gpu, Job.make(str(ROOT / "examples" / "rings.frag"), size=4))
+    session.poll()
+
+    @settings(max_examples=300, deadline=None, database=None, derandomize=True,
+              suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])  # fmt: skip
+    @given(batch=st.lists(commands, min_size=1, max_size=6))
+    def send(batch: list) -> None:
+        for command in batch:
+            session.apply(command)
+        session.render()
+        json.dumps(session.state(), allow_nan=False, default=str)  # what the server publishes
+        assert session.program is not None and session.frame is not None
+
+    try:
+        send()
+    finally:
+        session.close()

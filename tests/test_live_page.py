@@ -496,3 +496,37 @@ def test_the_server_lives_through_bad_commands_and_bad_saves(tmp_path):
     finally:
         w.close()
     assert "Traceback" not in w.proc.stderr.read()
+
+
+def test_a_long_frame_neither_freezes_the_page_nor_outlives_the_timeout(tmp_path):
+    """Item 10 of issue 26: the page answers while a frame takes seconds, the frame is
+    stopped at --timeout (the change undone, said on the page), and Ctrl-C ends it at once."""
+    import signal
+
+    ico = str(ROOT / "examples" / "icosphere.glsl")
+    w = Watch([ico, "--size", "32", "--instances", "20000", "--set", "innerTess=1", "--set",
+               "outerTess=1", "--serve", "0", "--timeout", "4"], tmp_path)  # fmt: skip
+    try:
+        first = w.state()["frame"]["id"]
+        for name in ("outerTess", "innerTess"):
+            assert _post(w, {"op": "set", "name": name, "value": 64}) == 204
+        time.sleep(1.0)  # the renderer is deep in the long frame now
+        for path in ("/state", "/", "/frame/color.png"):
+            t0 = time.monotonic()
+            assert w.get(path)[0] == 200, path
+            assert time.monotonic() - t0 < 2.0, path  # answered while the frame is drawn
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and not (w.state().get("error") or {}).get("text"):
+            time.sleep(0.1)
+        text = w.state()["error"]["text"]
+        assert "longer than 4 s" in text and "undone" in text and "outerTess = 64" in text
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and w.state()["frame"]["id"] <= first:
+            time.sleep(0.1)
+        assert w.state()["frame"]["id"] > first  # a fresh renderer draws the level-1 picture
+        t0 = time.monotonic()
+        w.proc.send_signal(signal.SIGINT)
+        w.proc.wait(10)
+        assert time.monotonic() - t0 < 2.0
+    finally:
+        w.close()

@@ -135,11 +135,16 @@ def test_render_refuses_what_a_pipeline_cannot_take(gpu, tmp_path, capsys, flag)
 
 def test_watch_refuses_batch_flags_naming_the_verb_that_takes_them(capsys, tmp_path):
     for flag in (["--sweep", "iTime=1,2"], ["--workers", "2"], ["--cluster", "local"],
-                 ["--sweep-list", "p.json"], ["--show", "all"], ["--stats"], ["--timeout", "3"]):  # fmt: skip
+                 ["--sweep-list", "p.json"], ["--show", "all"], ["--stats"]):  # fmt: skip
         assert main(["watch", RINGS, *flag, "-o", str(tmp_path / "a.png"), "--duration", "1"]) == 2
         err = capsys.readouterr().err
         assert f"{flag[0]} is not a watch flag" in err and "render" in err
     assert not (tmp_path / "a.png").exists()
+    assert (
+        main(["watch", RINGS, "--timeout", "3", "-o", str(tmp_path / "a.png"), "--duration", "1"])
+        == 2
+    )
+    assert "--timeout: watch bounds frames with --serve" in capsys.readouterr().err
     assert main(["render", RINGS, "--sizee", "8", "-o", str(tmp_path / "a.png")]) == 2
     assert "did you mean --size" in capsys.readouterr().err
 

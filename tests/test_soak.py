@@ -69,3 +69,74 @@ def test_two_hundred_context_cycles(gpu, capsys):
             f"\n  soak: 200 context cycles, resident memory {growth:+d} KiB ({growth / 200:.1f} KiB a cycle)"
         )
     assert growth < 60_000
+
+
+def _rss_of(pid: int) -> int:
+    with open(f"/proc/{pid}/status") as f:
+        return next(int(line.split()[1]) for line in f if line.startswith("VmRSS:"))
+
+
+def _threads(pid: int) -> int:
+    import os
+
+    return len(os.listdir(f"/proc/{pid}/task"))
+
+
+def test_the_live_server_under_two_clients_1000_commands_and_100_saves(tmp_path, capsys):
+    """Issue 26's soak: two clients send 1,000 commands between them and fetch every frame
+    announced while the effect is saved 100 times; the server's memory stays flat, every
+    announced frame is served, and its threads come back to what they were."""
+    import json
+    import threading
+    import time
+
+    from tests.test_live_page import CUBE, Watch
+
+    fx = tmp_path / "cube.glsl"
+    fx.write_text(CUBE)
+    w = Watch([str(fx), "--mesh", "cube", "--size", "32", "--set", "objectColor=1,1,1",
+               "--serve", "0"], tmp_path)  # fmt: skip
+    try:
+        pid = w.proc.pid
+        time.sleep(1.0)
+        rss0, threads0 = _rss_of(pid), _threads(pid)
+        failures: list[str] = []
+
+        def client(n: int, offset: int) -> None:
+            for i in range(n):
+                body = json.dumps(
+                    {"op": "set", "name": "brightness", "value": ((i + offset) % 20) / 10}
+                ).encode()
+                code = w.get("/command", {"Content-Type": "application/json"}, "POST", body)[0]
+                if code != 204:
+                    failures.append(f"command {i}: {code}")
+                if i % 10 == 0:
+                    s = json.loads(w.get("/state")[1])
+                    name = s["outputs"][0] if s.get("outputs") else "color"
+                    if (
+                        s.get("frame")
+                        and w.get(f"/frame/{name}.png?id={s['frame']['id']}")[0] != 200
+                    ):
+                        failures.append(f"frame {s['frame']['id']} not served")
+
+        clients = [threading.Thread(target=client, args=(500, k)) for k in range(2)]
+        for c in clients:
+            c.start()
+        for k in range(100):
+            fx.write_text(CUBE.replace("0.25 + 0.75 * d", f"0.25 + 0.75 * d + {k % 3} * 0.01"))
+            time.sleep(0.05)
+        for c in clients:
+            c.join(120)
+        assert not failures, failures[:5]
+        time.sleep(2.0)  # the last commands drawn, the HTTP threads finished
+        s = w.state()
+        assert s["frame"]["id"] > 10 and s["error"] is None
+        growth = _rss_of(pid) - rss0
+        print(
+            f"\n  soak (live server): 1000 commands, 100 saves, server RSS {growth:+d} KiB, "
+            f"threads {threads0} -> {_threads(pid)}"
+        )
+        assert growth < 40_000
+        assert _threads(pid) <= threads0 + 2
+    finally:
+        w.close()

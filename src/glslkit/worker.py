@@ -203,14 +203,20 @@ def _send(stream: Any, obj: Any) -> None:
 def _receive(stream: Any) -> Any:
     """The next object, or EOFError where the stream ended (mid-object too)."""
 
-    head = stream.read(8)
-    if len(head) < 8:
-        raise EOFError
+    head = _exactly(stream, 8)
     (n,) = struct.unpack("<Q", head)
-    data = stream.read(n)
-    if len(data) < n:
-        raise EOFError
-    return pickle.loads(data)
+    return pickle.loads(_exactly(stream, n))
+
+
+def _exactly(stream: Any, n: int) -> bytes:
+    """n bytes from `stream` (a pipe may hand them over in pieces); EOFError if it ends."""
+    data = b""
+    while len(data) < n:
+        chunk = stream.read(n - len(data))
+        if not chunk:
+            raise EOFError
+        data += chunk
+    return data
 
 
 def _serve() -> None:

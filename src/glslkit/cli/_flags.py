@@ -17,10 +17,11 @@ def device(p: argparse.ArgumentParser) -> None:
                    help="auto (default), llvmpipe, nvidia, gpu, or an EGL device index; env GLSLKIT_DEVICE")  # fmt: skip
 
 
-def timeout(p: argparse.ArgumentParser) -> None:
+def timeout(p: argparse.ArgumentParser, help_more: str = "") -> None:
     p.add_argument("--timeout", type=_args.seconds, default=DEFAULT_TIMEOUT, metavar="SECONDS",
                    help=f"stop GPU work that runs longer (default {DEFAULT_TIMEOUT:g}, every verb; 0: no "
-                        "limit). The work runs in a worker process that is killed on timeout or Ctrl-C")  # fmt: skip
+                        "limit). The work runs in a worker process that is killed on timeout or Ctrl-C"
+                        + help_more)  # fmt: skip
 
 
 def effect(p: argparse.ArgumentParser, *, many: bool = True) -> None:

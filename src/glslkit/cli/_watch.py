@@ -45,6 +45,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--window", action="store_true",
                    help="show the frame in a native window (needs glfw and a display)")  # fmt: skip
     _flags.device(p)
+    _flags.timeout(p, help_more="; with --serve, a frame that takes longer is stopped and shown "
+                                "as an error on the page, and the page keeps answering")  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> int:
@@ -53,9 +55,13 @@ def run(args: argparse.Namespace) -> int:
     job = job_from_args(args)
     job.effect.require()
     options = LiveOptions(interval=args.interval, duration=args.duration, serve=args.serve,
-                          allow_remote=args.allow_remote, save=args.output)  # fmt: skip
+                          allow_remote=args.allow_remote, save=args.output,
+                          timeout=args.timeout)  # fmt: skip
     if args.serve is not None and args.window:
         raise UsageError("--serve or --window: one at a time")
+    if args.serve is None and "timeout" in getattr(args, "given", ()):
+        raise UsageError("--timeout: watch bounds frames with --serve (its renderer is a process "
+                         "it can stop); a window and -o draw in this process")  # fmt: skip
     if args.serve is not None:
         from ..live._server import serve
 

@@ -16,12 +16,14 @@ only (no cookie: another origin can neither read nor send it); a command is a JS
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hmac
 import io
 import ipaddress
 import json
 import math
+import os
 import queue
 import secrets
 import socket
@@ -35,9 +37,8 @@ from importlib import resources
 from typing import TYPE_CHECKING, Any
 from urllib.parse import parse_qs, unquote, urlsplit
 
-from ..errors import UsageError
-from ..gpu import Context
-from ._session import LiveOptions, LiveSession
+from ..errors import DriverError, GlslkitError, UsageError
+from ._session import LiveOptions
 
 if TYPE_CHECKING:
     from ..scene import Job
@@ -376,8 +377,10 @@ def encode_png(image: Any) -> bytes:
 
 
 def serve(job: Job, options: LiveOptions, *, on_note: Callable[[str], None] | None = None) -> int:
-    """Serve the live page of `job` until Ctrl-C or `options.duration`; the exit code."""
-
+    """Serve the live page of `job` until Ctrl-C or `options.duration`; the exit code. The
+    frames are drawn by a renderer process (live/_renderer.py): the page stays responsive
+    through any frame, a frame longer than `options.timeout` seconds is stopped (that
+    renderer ended, a fresh one started with the changes before it) and shown as an error."""
     assert options.serve is not None
     host, port = bind_address(options.serve, options.allow_remote)
     hosts = None
@@ -392,51 +395,193 @@ def serve(job: Job, options: LiveOptions, *, on_note: Callable[[str], None] | No
               f"change uniforms (no password); it answers to {', '.join(sorted(hosts))}",
               file=sys.stderr)  # fmt: skip
     deadline = time.monotonic() + options.duration if options.duration else None
-    with Context(device=job.device) as gpu:
-        session = LiveSession(gpu, job, on_note=on_note)
-        session.poll()  # the first load: a usage error ends here, a shader error is shown
-        hub = Hub()
-        _publish(session, hub)
+    hub = Hub()
+    renderer = _Renderer(job, options, hub, on_note)
+    try:
+        first = renderer.start()
         try:
             server = _Server((host, port), hub, remote=not is_loopback(host), hosts=hosts)
         except OSError as exc:
-            session.close()
             raise UsageError(
                 f"--serve {options.serve}: cannot listen there ({exc.strerror or exc})"
             ) from None
         shown = host if ":" not in host else f"[{host}]"
         url = f"http://{shown}:{server.server_address[1]}/"
-        print(f"serving {url}  ({job.effect.name}, {gpu.caps.renderer}); Ctrl-C to stop",
-              flush=True)  # fmt: skip
+        print(f"serving {url}  ({job.effect.name}, {first}); Ctrl-C to stop", flush=True)
         thread = threading.Thread(target=server.serve_forever, name="glslkit-serve", daemon=True)
         thread.start()
         try:
-            _loop(session, hub, options, deadline)
+            renderer.supervise(deadline)
         except KeyboardInterrupt:
             pass
         finally:
             hub.close()
             server.shutdown()
             server.server_close()
-            session.close()
+    finally:
+        renderer.stop()
     return 0
 
 
-def _loop(session: Any, hub: Hub, options: LiveOptions, deadline: float | None) -> None:
-    published = session.version
-    while deadline is None or time.monotonic() < deadline:
-        wait = 1.0 / session.job.draw.fps if session.view.playing else options.interval
-        for command in hub.take(wait):
-            session.apply(command)
-        session.poll()
-        if session.dirty or session.view.playing or session.version != published:
-            _publish(session, hub)
-            published = session.version
+class _Renderer:
+    """The renderer process and what the server knows of it: the commands it was sent (to
+    replay into a fresh one), the frames it sent (renumbered across restarts), and whether a
+    frame is being drawn, since when."""
+
+    def __init__(self, job: Job, options: LiveOptions, hub: Hub,
+                 on_note: Callable[[str], None] | None):  # fmt: skip
+        self.job, self.options, self.hub, self.on_note = job, options, hub, on_note
+        self.proc: Any = None
+        self.sent: list[dict[str, Any]] = []  # every command since the start, in order
+        self.good = 0  # of those, how many the last good frame had applied
+        self.busy: tuple[int, float] | None = None  # (commands applied, since) while drawing
+        self.frame_id = 0
+        self.version = 0
+        self.problem: dict[str, Any] | None = None  # a stopped frame's error, until a good one
+        self.problem_until = 0  # ... drawn with a change made after the stop
+        self.lock = threading.Lock()
+
+    # -- the process
+    def start(self, replay: int = 0) -> str:
+        """Start a renderer (replaying the first `replay` commands); its renderer string.
+        UsageError/DriverError where the first load or the context fails."""
+        import subprocess
+
+        from ..worker import _receive, _send
+
+        env = dict(os.environ)
+        here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+        env["PYTHONPATH"] = os.pathsep.join([here, *filter(None, [env.get("PYTHONPATH")])])
+        self.proc = subprocess.Popen([sys.executable, "-m", "glslkit.live._renderer"],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)  # fmt: skip
+        _send(self.proc.stdin, (self.job, self.options))
+        for command in self.sent[:replay]:
+            _send(self.proc.stdin, ("command", command))
+        renderer = ""
+        while True:
+            try:
+                message = _receive(self.proc.stdout)
+            except EOFError:
+                code = self.proc.wait()
+                raise DriverError(
+                    f"the renderer process ended before its first frame (exit {code})"
+                ) from None
+            if message[0] == "fatal":
+                _, code, text = message
+                self.proc.wait()
+                error = UsageError if code == 2 else DriverError if code == 3 else GlslkitError
+                raise error(text.split(": error: ", 1)[-1])
+            if message[0] == "note":
+                if self.on_note:
+                    self.on_note(message[1])
+                continue
+            if message[0] == "busy":
+                continue
+            if message[0] == "ready":
+                renderer = str(message[1])
+            if message[0] == "state":  # the first state is there before the URL is printed
+                self._handle(message)
+                break
+        self.reader = threading.Thread(target=self._read, args=(self.proc,), daemon=True,
+                                       name="glslkit-renderer")  # fmt: skip
+        self.reader.start()
+        return renderer
+
+    def stop(self) -> None:
+        if self.proc is not None:
+            with contextlib.suppress(Exception):
+                self.proc.kill()
+            with contextlib.suppress(Exception):
+                self.proc.wait(5)
+            for f in (self.proc.stdin, self.proc.stdout):
+                with contextlib.suppress(Exception):
+                    f.close()
+            self.proc = None
+
+    def _read(self, proc: Any) -> None:
+        """The renderer's messages into the hub (a thread; ends when the process does)."""
+        from ..worker import _receive
+
+        while True:
+            try:
+                message = _receive(proc.stdout)
+            except (EOFError, OSError, ValueError):
+                return
+            self._handle(message)
+
+    def _handle(self, message: tuple[Any, ...]) -> None:
+        kind = message[0]
+        if kind == "note":
+            if self.on_note:
+                self.on_note(message[1])
+        elif kind == "busy":
+            with self.lock:
+                self.busy = (message[1], time.monotonic())
+        elif kind == "state":
+            _, state, frame, applied = message
+            with self.lock:
+                self.busy = None
+                if frame is not None:
+                    self.frame_id += 1
+                    frame.id = self.frame_id
+                    self.good = applied
+                    if applied > self.problem_until:  # a new change drew: the stop is old news
+                        self.problem = None
+                self._publish(state, frame)
+
+    def _publish(self, state: dict[str, Any], frame: Any) -> None:
+        self.version += 1
+        state = dict(state, version=self.version)
+        if state.get("frame"):
+            state["frame"] = dict(state["frame"], id=self.frame_id)
+        if self.problem is not None:
+            state["error"] = self.problem
+        self.hub.publish(state, frame)
+
+    # -- the server's side
+    def supervise(self, deadline: float | None) -> None:
+        """Commands to the renderer; a frame over the timeout stopped, until the deadline."""
+        from ..worker import _send
+
+        limit = self.options.timeout
+        while deadline is None or time.monotonic() < deadline:
+            for command in self.hub.take(0.02):
+                with self.lock:
+                    self.sent.append(command)
+                with contextlib.suppress(OSError):  # it died: the check below restarts it
+                    _send(self.proc.stdin, ("command", command))
+            with self.lock:
+                busy = self.busy
+            dead = self.proc.poll() is not None
+            if dead or (limit and busy is not None and time.monotonic() - busy[1] > limit):
+                self._restart(busy, dead)
+
+    def _restart(self, busy: tuple[int, float] | None, dead: bool) -> None:
+        undone = self.sent[self.good :]  # the one that took too long, and any queued behind it
+        what = (f"{len(undone)} change{'s' * (len(undone) != 1)} since the last good frame "
+                f"({', '.join(_short(c) for c in undone[-3:])}) undone") if undone else "no change undone"  # fmt: skip
+        why = ("the renderer process ended" if dead else
+               f"a frame took longer than {self.options.timeout:g} s (--timeout) and was stopped")  # fmt: skip
+        text = f"{why}; {what}. Change it back, or raise --timeout"
+        print(f"[{time.strftime('%H:%M:%S')}] {text}", file=sys.stderr, flush=True)
+        self.stop()
+        with self.lock:
+            self.sent = self.sent[: self.good]  # the suspects go
+            self.busy = None
+            self.problem = GlslkitError(text).to_json()
+            self.problem_until = self.good
+        try:
+            self.start(replay=self.good)
+        except GlslkitError as exc:
+            self.problem = exc.to_json()
+        with self.lock, self.hub.cond:
+            state = json.loads(self.hub.state or b"{}")
+        with self.lock:
+            self._publish(state, None)
 
 
-def _publish(session: Any, hub: Hub) -> None:
-    """Render when something changed, then hand the state (and new frames) to the viewers."""
-    frame = None
-    if session.dirty or session.view.playing:
-        frame = session.render()
-    hub.publish(session.state(), frame)
+def _short(command: dict[str, Any]) -> str:
+    op = command.get("op")
+    if op == "set":
+        return f"{command.get('name')} = {command.get('value')}"
+    return str(op)

@@ -47,6 +47,7 @@ class LiveOptions:
     serve: str | None = None
     allow_remote: str | None = None  # None: loopback only; "": this machine's names; "a,b": those
     save: str | None = None
+    timeout: float = 0.0  # --serve: a frame longer than this (seconds; 0: no limit) is stopped
 
 
 @dataclass
