@@ -65,12 +65,16 @@ def run(args: argparse.Namespace) -> int:
                     raise UsageError(
                         f"{fx.source.name} has no compute shader; render it with glslkit render"
                     )
-                blocks = [n for n, _ in job.outputs if n not in scene.images]
+                blocks = [
+                    n
+                    for n, _ in job.outputs
+                    if n not in scene.images and n not in fx.counters.names
+                ]
                 if args.dtype and not blocks:
                     raise UsageError(f"--dtype {args.dtype}: for storage-buffer outputs; every "
                                      "--out here is an image")  # fmt: skip
                 for name, path in job.outputs:  # every output named before any work
-                    if name not in scene.images:
+                    if name not in scene.images and name not in fx.counters.names:
                         scene.read_block(name, args.dtype)
                         if Path(path).suffix.lower() == ".png":
                             raise UsageError(f"--out {name}={path}: a buffer is saved as .npy")
@@ -78,6 +82,9 @@ def run(args: argparse.Namespace) -> int:
                 groups = scene.dispatch(args.groups, args.repeat)
                 if fx._debug is not None:
                     print(fx.debug_records().text() or "printf: nothing printed")
+                if fx.counters:
+                    counted = fx.read_counters()
+                    print("atomic counters: " + ", ".join(f"{k} = {v}" for k, v in counted.items()))
                 worker.status("reading back")
                 for name, path in job.outputs:
                     suffix = Path(path).suffix.lower()
@@ -87,6 +94,8 @@ def run(args: argparse.Namespace) -> int:
                             data = opaque(
                                 data.astype("float32") if data.dtype != np.uint8 else data
                             )
+                    elif name in fx.counters.names:
+                        data = scene.extra(name)
                     else:
                         data = scene.read_block(name, args.dtype)
                     outputs.save(path, data)

@@ -166,8 +166,18 @@ def draw_all(scene: Scene, outputs: Outputs) -> tuple[DrawStats, Any]:
                 outputs.save(path, frame.depth)
             else:
                 outputs.write(path, functools.partial(write_depth_png, frame.depth))
-        else:
+        elif name in frame.images:
             img = png_ready(frame.images[name], path, d.alpha)
             outputs.save(path, img)
+        else:  # an image the shader stored into, a storage block, an atomic counter
+            data = scene.extra(name)
+            if s == ".png" and scene.extras()[name] != "image":
+                raise UsageError(f"--out {name}={path}: a {scene.extras()[name]} is saved as .npy")
+            outputs.save(path, png_ready(data, path, "keep") if s == ".png" else data)
+    if frame.counters:
+        note(
+            "atomic counters after the draw: "
+            + ", ".join(f"{k} = {v}" for k, v in frame.counters.items())
+        )
     assert frame.stats is not None
     return frame.stats, frame.printed

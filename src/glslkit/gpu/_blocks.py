@@ -17,6 +17,7 @@ if TYPE_CHECKING:
     from ..source import Declarations, EffectSource
     from ..source._decls import EffectDeclarations
     from ._context import Context
+    from ._counters import Counters
     from ._introspect import DriverBlock
 
 
@@ -35,6 +36,7 @@ class BlockBinding:
     _layouts: dict[str, BlockLayout]
     _driver_blocks: dict[str, DriverBlock] | None
     _epoch: int
+    counters: Counters
 
     if TYPE_CHECKING:  # the Effect's own (declared here for the type checker only)
 
@@ -186,6 +188,8 @@ class BlockBinding:
                 texture.bind_image(unit)
             else:
                 ctx.state.use_texture(unit, texture)
+        if self.counters:
+            self.counters.bind()
 
     def dispatch(self, x: int, y: int = 1, z: int = 1, *, barrier: bool = True) -> None:
         """Run a compute effect over x * y * z work groups, with its textures and blocks bound."""

@@ -69,6 +69,13 @@ _SIGNATURES: dict[str, tuple[object, list[object]]] = {
     "glClear": (None, [_u]),
     "glUniformBlockBinding": (None, [_u, _u, _u]),
     "glShaderStorageBlockBinding": (None, [_u, _u, _u]),
+    "glGenTextures": (None, [_i, _up]),
+    "glDeleteTextures": (None, [_i, _up]),
+    "glBindTexture": (None, [_u, _u]),
+    "glTexBuffer": (None, [_u, _u, _u]),
+    "glActiveTexture": (None, [_u]),
+    "glGetProgramiv": (None, [_u, _u, _ip]),
+    "glGetActiveAtomicCounterBufferiv": (None, [_u, _u, _u, _ip]),
 }
 
 

@@ -108,7 +108,7 @@ class DrawPlan:
         self._fast = False
         self._epoch = -1
         self._fbo = target.fbo
-        self._simple = not (self.conventions or program.blocks or program is not effect
+        self._simple = not (self.conventions or program.blocks or program.counters or program is not effect
                             or self.patch_vertices is not None or self.blend is not None)  # fmt: skip
         self._overlay_key: tuple[Any, ...] | None = None
         self._overlay_bytes: dict[str, bytes] = {}
@@ -359,7 +359,7 @@ class DrawPlan:
                 self._apply_overlay(program, inputs)
             if program.blocks:
                 auto_blocks(program, inputs)
-        if program.blocks or program.textures:
+        if program.blocks or program.textures or program.counters:
             program._use_blocks()
         ctx.state.apply(
             self._fbo, self.flags, self.patch_vertices, self.wireframe, self.blend, self

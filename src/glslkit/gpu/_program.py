@@ -19,6 +19,7 @@ from ..source._decls import EffectDeclarations
 from ..source._lint import endless_loops
 from ..source._log import parse_link_log
 from ._blocks import BlockBinding
+from ._counters import Counters
 from ._resource import Resource, release_all
 from ._uniforms import _short, _value_setter
 
@@ -202,6 +203,7 @@ class Effect(BlockBinding, Resource):
         self._setters: dict[str, Callable[[Any], None]] = {}
         self.units: dict[str, int] = {}
         self._assign_units()
+        self.counters = Counters(self)  # atomic counters: buffers bound at every draw
 
     def _assign_units(self) -> None:
         """Each sampler (and image) its own unit, so two samplers of different kinds never share
@@ -398,6 +400,8 @@ class Effect(BlockBinding, Resource):
                           varyings=self.varyings if varyings is None else varyings,
                           fragment_outputs=fragment_outputs, declarations=self.declarations)  # fmt: skip
             twin.bindings = self.bindings
+            twin.counters.release()  # the twin counts into this effect's counters
+            twin.counters, twin._counters_shared = self.counters, True
             self._twins[key] = twin
         return self._share_state(twin)
 
@@ -423,12 +427,28 @@ class Effect(BlockBinding, Resource):
         return twin
 
     _synced = -1
+    _counters_shared = False  # a twin counts into its effect's buffers
 
     # -- lifetime -------------------------------------------------------------
+    def read_counters(self) -> dict[str, int | list[int]]:
+        """Every atomic counter's value now, by name (an array of counters as a list); {}
+        for an effect without counters. They count from 0 until reset_counters()."""
+        self._alive()
+        self.context._activate()
+        return self.counters.read() if self.counters else {}
+
+    def reset_counters(self) -> None:
+        """Every atomic counter back to 0."""
+        self._alive()
+        self.context._activate()
+        self.counters.reset()
+
     def _free(self) -> None:
         self._epoch += 1
         if self._debug is not None:
             self._debug.release()
+        if not self._counters_shared:
+            self.counters.release()
         release_all(*self._twins.values(), *self._auto.values())
         self._auto.clear()
         self._twins.clear()

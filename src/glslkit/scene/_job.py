@@ -119,8 +119,16 @@ class Inputs:
     images: tuple[tuple[str, tuple[int, int], str], ...] = ()
 
     def files(self) -> list[str]:
-        """Every file these inputs read."""
-        out = [p for _, p in self.textures] + [p for _, p, _ in self.attributes]
+        """Every file these inputs read (a texture's several layers or faces each)."""
+        from ._textures import TextureSpec
+
+        out = []
+        for name, spec in self.textures:
+            try:
+                out += list(TextureSpec.parse(spec, f"--texture {name}").files)
+            except UsageError:
+                out.append(spec)  # reported where the texture is made
+        out += [p for _, p, _ in self.attributes]
         out += [s for _, s in self.buffers if not s.strip().isdigit()]
         return out
 

@@ -13,6 +13,7 @@ Everything a render says (notes on conventions, meshes, unsaved outputs) is coll
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import re
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -26,6 +27,7 @@ from ..errors import InputError, UsageError
 from ..geometry._conventions import role_of
 from ._buffers import array_format, from_bytes, to_bytes
 from ._job import CameraSpec, Inputs, Job, require_files
+from ._textures import TextureSpec, make_texture
 
 if TYPE_CHECKING:
     from ..gpu import Context, DrawStats, Effect, Target
@@ -44,6 +46,9 @@ class Frame:
     stats: DrawStats | None
     printed: Any = None
     notes: tuple[str, ...] = ()
+    counters: dict[str, int | list[int]] = dataclasses.field(
+        default_factory=dict
+    )  # atomic counters
 
     @property
     def color(self) -> np.ndarray:
@@ -185,9 +190,12 @@ def apply_inputs(
                 f"{_flag('textures', name)}=...: the effect has no active sampler '{name}' "
                 f"(samplers: {', '.join(samplers) or 'none'})"
             )
-        require_files([path])
-        sampler = info.type.base == "sampler"
-        tex = gpu.texture_file(path, **({"filter": "linear", "wrap": "repeat"} if sampler else {}))
+        flag = _flag("textures", name)
+        if info.type.base == "sampler":
+            tex = make_texture(gpu, name, info.type.name, TextureSpec.parse(path, flag), flag)
+        else:  # an image uniform from a file (compute shaders read and write it)
+            require_files([path])
+            tex = gpu.texture_file(path)
         own.callback(tex.release)
         fx[name] = tex
         images[name] = tex
@@ -204,6 +212,38 @@ def apply_inputs(
     for name, value in inputs.values:
         fx[name] = value
     return images
+
+
+def unbound_or_refuse(fx: Effect) -> None:
+    """InputError for an active sampler or image uniform nothing was given for: a render
+    never reads zeros from a texture nobody bound (a black or grey picture with exit 0)."""
+    missing = [(n, u.type.name) for n, u in fx.uniforms.items()
+               if u.type.base in ("sampler", "image") and n not in fx.textures and n not in fx.values
+               and not n.startswith("_gk_")]  # glslkit's own (overdraw counts) are bound at the draw  # fmt: skip
+    if not missing:
+        return
+    flags = []
+    for name, type_name in missing:
+        if re.fullmatch(r"iChannel\d", name):
+            flags.append(f"--channel {name[-1]}=IMAGE")
+        elif type_name.startswith(("image", "iimage", "uimage")):
+            flags.append(f"--image {name}=WxH:FORMAT (or --texture {name}=FILE)")
+        else:
+            flags.append(f"--texture {name}={_example(type_name)}")
+    listed = ", ".join(f"{t} {n}" for n, t in missing)
+    raise InputError(f"{fx.source.name}: {listed} ha{'ve' if len(missing) > 1 else 's'} nothing bound; "
+                     f"give {' and '.join(flags)}")  # fmt: skip
+
+
+def _example(type_name: str) -> str:
+    shape = type_name.split("sampler", 1)[-1]
+    return {
+        "Cube": "+X.png,-X.png,+Y.png,-Y.png,+Z.png,-Z.png (or a cross image, or a (6,H,W,C) .npy)",
+        "2DArray": "LAYERS.npy (or a.png,b.png,...)",
+        "3D": "VOLUME.npy (L,H,W[,C])",
+        "Buffer": "VALUES.npy (N[,C])",
+        "2DShadow": "DEPTHS.npy (H,W in 0..1)",
+    }.get(shape, "IMAGE")
 
 
 def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
@@ -289,8 +329,10 @@ class Scene:
             if not fx.is_compute:
                 self.mesh = mesh_for(job, fx, self.notes)
             self.images = apply_inputs(gpu, fx, job.inputs, self._own)
+            unbound_or_refuse(fx)
+            extra = self.extras()
             if not fx.is_compute:
-                wanted = {n for n, _ in job.outputs if n != "depth"}
+                wanted = {n for n, _ in job.outputs if n != "depth" and n not in extra}
                 color = attachments(fx, wanted, self.notes)
                 self.names = [c[0] if isinstance(c, tuple) else "color" for c in color]
                 d = job.draw
@@ -355,13 +397,40 @@ class Scene:
         assert self.target is not None
         d = self.job.draw
         with self.values(values):
+            self.effect.reset_counters()  # a frame's counts are its own
             self.target.clear(d.background)
             stats = plan.draw(camera=camera or self.camera, instances=d.instances, time=time,
                               frame=frame, fps=d.fps, mouse=mouse, stats=True)  # fmt: skip
             images = {n: self.target.read(i) for i, n in enumerate(self.names)} if read else {}
             z = self.target.read_depth() if depth else None
         printed = self.effect.debug_records() if self.effect._debug is not None else None
-        return Frame(images, z, stats, printed, tuple(self.notes))
+        counters = self.effect.read_counters()
+        return Frame(images, z, stats, printed, tuple(self.notes), counters)
+
+    def extras(self) -> dict[str, str]:
+        """The outputs a job may name besides fragment outputs and 'depth': image uniforms,
+        storage blocks and atomic counters, name -> what it is."""
+        fx = self.effect
+        out = {n: "image" for n, u in fx.uniforms.items() if u.type.base == "image"}
+        out |= (
+            {n: "storage block" for n, b in fx.driver_blocks().items() if b.kind == "buffer"}
+            if fx.blocks
+            else {}
+        )
+        out |= dict.fromkeys(fx.counters.names, "atomic counter")
+        return out
+
+    def extra(self, name: str) -> np.ndarray:
+        """The contents of an image uniform ((H, W, C) top row first), a storage block (see
+        read_block) or an atomic counter (uint32) after the last draw or dispatch."""
+        kind = self.extras().get(name)
+        if kind == "image":
+            return np.asarray(self.images[name].read())
+        if kind == "storage block":
+            return self.read_block(name)
+        if kind == "atomic counter":
+            return np.atleast_1d(np.asarray(self.effect.read_counters()[name], np.uint32))
+        raise UsageError(f"--out {name}=...: no image, storage block or atomic counter {name!r}")
 
     def dispatch(
         self, groups: tuple[int, int, int] | None = None, repeat: int = 1
@@ -372,6 +441,7 @@ class Scene:
         if not fx.is_compute:
             raise UsageError(f"{self.job.effect.name} has no compute shader; render it")
         groups = groups or self._cover()
+        fx.reset_counters()
         for _ in range(repeat):
             fx.dispatch(*groups)
         self.gpu.finish()

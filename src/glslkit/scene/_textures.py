@@ -1,0 +1,305 @@
+"""A texture for every sampler type a shader declares, from files or arrays, by the sampler's
+own type: `--texture NAME=SPEC[:OPTIONS]`.
+
+    sampler2D, isampler2D, usampler2D    one image or an (H, W[, C]) .npy
+    sampler2DArray, sampler3D            an (L, H, W[, C]) .npy, or several images: a.png,b.png
+    samplerCube                          six images (+X,-X,+Y,-Y,+Z,-Z), a (6, H, W[, C]) .npy,
+                                         or one image laid out as a horizontal cross (4:3) or
+                                         a strip (6:1 or 1:6) in that order
+    samplerBuffer (i/u too)              an (N[, C]) .npy: a texture buffer, texelFetch(s, i)
+    sampler2DShadow                      depths in 0..1: an (H, W) float .npy or a grey image;
+                                         compared with <=, as shadow maps are
+
+OPTIONS, after the last ':': filter=nearest|linear, wrap=repeat|clamp|mirror|border, mipmap.
+Images are 8-bit (16-bit PNGs kept as floats 0..1); .npy arrays keep their values: floats for
+float samplers, integers (uint8/16/32, int8/16/32) for isampler/usampler. Arrays are in image
+order (row 0 the top row, as PIL gives it), the same as an image file of them.
+
+A sampler given something of the wrong kind (a 2D image for a samplerCube that is not a cross
+or a strip, floats for an isampler) is an InputError naming both.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..errors import InputError, UsageError
+from ..gpu import Texture, TextureStack
+from ..gpu._texture import DepthTexture
+from ..images import load_array, load_image
+
+if TYPE_CHECKING:
+    from ..gpu import Context
+
+OPTION_WORDS = ("filter", "wrap", "mipmap")
+_SHAPES = {"2D", "2DArray", "3D", "Cube", "Buffer", "2DShadow"}
+
+
+@dataclass(frozen=True)
+class TextureSpec:
+    """What --texture gave: the files (several for layers or cube faces) and the sampling."""
+
+    files: tuple[str, ...]
+    filter: str | None = None
+    wrap: str | None = None
+    mipmap: bool = False
+
+    @classmethod
+    def parse(cls, text: str, flag: str) -> TextureSpec:
+        """'a.png', 'a.png,b.png', 'cube.npy:filter=linear,mipmap' (UsageError when bad)."""
+        files_part, options = text, ""
+        head, sep, tail = text.rpartition(":")
+        if (
+            sep
+            and tail
+            and all(w.split("=", 1)[0].strip() in OPTION_WORDS for w in tail.split(","))
+        ):
+            files_part, options = head, tail
+        files = tuple(f.strip() for f in files_part.split(",") if f.strip())
+        if not files:
+            raise UsageError(
+                f"{flag}: no file given (write NAME=IMAGE[,IMAGE...][:filter=...,wrap=...])"
+            )
+        found: dict[str, Any] = {}
+        for word in (w.strip() for w in options.split(",") if w.strip()):
+            key, eq, value = word.partition("=")
+            if key == "mipmap" and not eq:
+                found["mipmap"] = True
+            elif key == "filter" and value in ("nearest", "linear"):
+                found["filter"] = value
+            elif key == "wrap" and value in ("repeat", "clamp", "mirror", "border"):
+                found["wrap"] = value
+            else:
+                raise UsageError(f"{flag}: option {word!r}: write filter=nearest|linear, "
+                                 "wrap=repeat|clamp|mirror|border or mipmap")  # fmt: skip
+        return cls(files, **found)
+
+
+def sampler_shape(type_name: str) -> tuple[str, str]:
+    """('f' | 'i' | 'u', shape) of a sampler type: isampler2DArray -> ('i', '2DArray')."""
+    m = re.fullmatch(r"([iu]?)sampler(\w+)", type_name)
+    if m is None:
+        return "f", type_name
+    return (m.group(1) or "f"), m.group(2)
+
+
+def supplied(type_name: str) -> bool:
+    """Whether glslkit makes a texture for this sampler type from files."""
+    return sampler_shape(type_name)[1] in _SHAPES
+
+
+def _arrays(spec: TextureSpec, what: str) -> list[np.ndarray]:
+    out = []
+    for f in spec.files:
+        if not Path(f).exists():
+            raise UsageError(f"no such file: {f}")
+        if Path(f).suffix.lower() == ".exr":
+            raise InputError("EXR is not read here: save it as a .npy array (np.save) or a 16-bit "
+                             "PNG", path=f)  # fmt: skip
+        if Path(f).suffix.lower() == ".npy":
+            out.append(load_array(f))
+        else:
+            img = np.asarray(load_image(f))
+            if img.dtype == np.uint16 or img.dtype.kind == "i":  # 16-bit grey: 0..1 floats
+                img = img.astype(np.float32) / 65535.0
+            out.append(img)
+    del what
+    return out
+
+
+def _channels(arr: np.ndarray) -> np.ndarray:
+    """(..., H, W) or (..., H, W, C) as (..., H, W, C) with C in 1, 2 or 4."""
+    if arr.shape[-1] not in (1, 2, 3, 4) or arr.ndim < 3:
+        arr = arr[..., None]
+    if arr.shape[-1] == 3:
+        one = (
+            np.ones_like(arr[..., :1])
+            if arr.dtype.kind == "f"
+            else np.full_like(arr[..., :1], 255 if arr.dtype == np.uint8 else 1)
+        )
+        arr = np.concatenate([arr, one], axis=-1)
+    return arr
+
+
+def _format(
+    arr: np.ndarray, kind: str, name: str, type_name: str, where: str
+) -> tuple[str, np.ndarray]:
+    """The GL format for these values and this sampler kind ('f', 'i', 'u')."""
+    comps = arr.shape[-1]
+    if kind == "f":
+        if arr.dtype == np.uint8:
+            return {1: "r8", 2: "rg8", 4: "rgba8"}[comps], arr
+        if arr.dtype.kind not in "fiub":
+            raise InputError(
+                f"sampler {type_name} {name}: values of {arr.dtype} cannot fill it", path=where
+            )
+        return {1: "r32f", 2: "rg32f", 4: "rgba32f"}[comps], arr.astype(np.float32)
+    if arr.dtype.kind == "f":
+        raise InputError(f"{type_name} {name} reads integers; the values are {arr.dtype} (give an integer "
+                         f".npy, or declare a sampler{type_name.split('sampler', 1)[1]})", path=where)  # fmt: skip
+    if kind == "u":
+        if arr.size and arr.min() < 0:
+            raise InputError(f"{type_name} {name} reads unsigned integers; the values go down to {arr.min()}",
+                             path=where)  # fmt: skip
+        if arr.dtype == np.uint8 and comps in (1, 4):
+            return {1: "r8ui", 4: "rgba8ui"}[comps], arr
+        return {1: "r32ui", 2: "rg32ui", 4: "rgba32ui"}[comps], arr.astype(np.uint32)
+    if comps == 2:
+        arr = np.concatenate([arr, np.zeros_like(arr)], axis=-1)
+        comps = 4
+    return {1: "r32i", 4: "rgba32i"}[comps], arr.astype(np.int32)
+
+
+def _cube_faces(img: np.ndarray, where: str, name: str) -> np.ndarray:
+    """Six faces (+X, -X, +Y, -Y, +Z, -Z) from a horizontal cross (4:3) or a strip (6:1, 1:6)."""
+    h, w = img.shape[:2]
+    if w * 3 == h * 4 and w % 4 == 0:  # the cross:      +Y / -X +Z +X -Z / -Y
+        s = w // 4
+        at = {"+x": (1, 2), "-x": (1, 0), "+y": (0, 1), "-y": (2, 1), "+z": (1, 1), "-z": (1, 3)}
+        return np.stack([img[r * s : (r + 1) * s, c * s : (c + 1) * s] for r, c in
+                         (at[k] for k in ("+x", "-x", "+y", "-y", "+z", "-z"))])  # fmt: skip
+    if w == 6 * h:
+        return np.stack([img[:, i * h : (i + 1) * h] for i in range(6)])
+    if h == 6 * w:
+        return np.stack([img[i * w : (i + 1) * w] for i in range(6)])
+    raise InputError(f"samplerCube {name}: one image is a cube map when it is a horizontal cross "
+                     f"(4:3) or a strip (6:1 or 1:6); this is {w}x{h}. Give six images, or a (6, H, W, C) "
+                     ".npy", path=where)  # fmt: skip
+
+
+def make_texture(gpu: Context, name: str, type_name: str, spec: TextureSpec, flag: str) -> Any:
+    """The texture sampler `name` of `type_name` reads, from `spec`. InputError (naming the
+    sampler, its type and the file) where what was given does not fit the type."""
+    kind, shape = sampler_shape(type_name)
+    where = spec.files[0]
+    if shape not in _SHAPES:
+        raise UsageError(f"{flag}=...: glslkit does not make textures for a {type_name} from files "
+                         f"(supplied: sampler2D, 2DArray, 3D, Cube, Buffer and the shadow samplers, each "
+                         "with i/u integer forms where GLSL has them)")  # fmt: skip
+    arrays = _arrays(spec, type_name)
+    sampling: dict[str, Any] = {}
+    if spec.filter:
+        sampling["filter"] = spec.filter
+    if spec.wrap:
+        sampling["wrap"] = spec.wrap
+    if shape in ("2D", "2DShadow"):
+        if len(arrays) != 1:
+            raise InputError(f"{type_name} {name} takes one image; {len(arrays)} were given (layers are "
+                             "a sampler2DArray's)", path=where)  # fmt: skip
+        arr = arrays[0]
+        if arr.ndim == 4 or (arr.ndim == 3 and arr.shape[-1] not in (1, 2, 3, 4)):
+            raise InputError(f"{type_name} {name} takes one image; the array is {arr.shape} (layers: "
+                             "declare a sampler2DArray or sampler3D)", path=where)  # fmt: skip
+        if shape == "2DShadow":
+            depth = np.asarray(arr, dtype=np.float32)
+            if depth.ndim == 3:
+                depth = depth[..., 0]
+            if depth.dtype == np.float32 and np.asarray(arrays[0]).dtype == np.uint8:
+                depth = depth / 255.0
+            tex = DepthTexture(gpu, (depth.shape[1], depth.shape[0]))
+            tex.tex.write(np.ascontiguousarray(depth[::-1], np.float32).tobytes())
+            tex.tex.compare_func = "<="  # a shadow sampler compares
+            return tex
+        fmt, data = _format(_channels(arr), kind, name, type_name, where)
+        # floats filter linearly by default; integers cannot be filtered (GL: nearest only)
+        defaults = {"filter": "linear" if kind == "f" else "nearest", "wrap": "repeat"}
+        texels = data[..., 0] if data.shape[-1] == 1 else data
+        return Texture(
+            gpu,
+            (data.shape[1], data.shape[0]),
+            fmt,
+            texels,
+            mipmaps=spec.mipmap,
+            **(defaults | sampling),
+        )
+    if shape == "Buffer":
+        arr = arrays[0]
+        if len(arrays) != 1 or arr.ndim not in (1, 2):
+            raise InputError(f"{type_name} {name} takes one (N[, C]) .npy array; got "
+                             f"{len(arrays)} file(s) of shape {arr.shape}", path=where)  # fmt: skip
+        data = arr[:, None] if arr.ndim == 1 else arr
+        fmt, data = _format(_channels(data[None])[0], kind, name, type_name, where)
+        return BufferTexture(gpu, fmt, data)
+    if shape == "Cube":
+        if len(arrays) == 6:
+            faces = np.stack([_channels(a) for a in arrays])
+        elif len(arrays) == 1 and arrays[0].ndim == 4:
+            faces = arrays[0]
+        elif len(arrays) == 1:
+            faces = _cube_faces(_channels(arrays[0]), where, name)
+        else:
+            raise InputError(f"samplerCube {name}: six images (+X,-X,+Y,-Y,+Z,-Z), one (6, H, W, C) .npy, "
+                             f"or a cross; got {len(arrays)} files", path=where)  # fmt: skip
+        if faces.shape[0] != 6:
+            raise InputError(f"samplerCube {name}: a cube has 6 faces; the array has {faces.shape[0]}",
+                             path=where)  # fmt: skip
+        fmt, data = _format(_channels(faces), kind, name, type_name, where)
+        return TextureStack(gpu, "cube", data, fmt, **({"filter": "linear"} | sampling))
+    layers = np.stack([_channels(a) for a in arrays]) if len(arrays) > 1 else _channels(arrays[0])
+    if layers.ndim != 4:
+        raise InputError(f"{type_name} {name} takes layers: an (L, H, W[, C]) .npy or several images; "
+                         f"got one {layers.shape[:2]} image", path=where)  # fmt: skip
+    fmt, data = _format(layers, kind, name, type_name, where)
+    return TextureStack(gpu, "3d" if shape == "3D" else "2d_array", data, fmt,
+                        **({"filter": "linear" if kind == "f" else "nearest"} | sampling))  # fmt: skip
+
+
+_GL_FORMATS = {"r32f": 0x822E, "rg32f": 0x8230, "rgba32f": 0x8814, "r32i": 0x8235, "rgba32i": 0x8D82,
+               "r32ui": 0x8236, "rg32ui": 0x823C, "rgba32ui": 0x8D70, "r8": 0x8229, "rg8": 0x822B,
+               "rgba8": 0x8058, "r8ui": 0x8232, "rgba8ui": 0x8D7C}  # fmt: skip
+GL_TEXTURE_BUFFER = 0x8C2A
+
+
+class BufferTexture:
+    """A texture buffer (samplerBuffer): N texels in one buffer, read with texelFetch(s, i).
+    moderngl has none, so the GL texture object is made here; it binds like a Texture."""
+
+    kind = "Texture"
+
+    def __init__(self, gpu: Context, fmt: str, data: np.ndarray):
+        self.context, self.format = gpu, fmt
+        self.size = (len(data), 1)
+        self.buffer = gpu.mgl.buffer(np.ascontiguousarray(data).tobytes())
+        gl = gpu.gl
+        ids = (ctypes.c_uint * 1)()
+        gl.glGenTextures(1, ids)
+        self.glo_id = ids[0]
+        gl.glBindTexture(GL_TEXTURE_BUFFER, self.glo_id)
+        gl.glTexBuffer(GL_TEXTURE_BUFFER, _GL_FORMATS[fmt], self.buffer.glo)
+        gl.glBindTexture(GL_TEXTURE_BUFFER, 0)
+        self.tex = _BoundBuffer(self)
+        self._released = False
+
+    def _alive(self) -> None:
+        if self._released:
+            raise InputError("this texture buffer was released")
+
+    def release(self) -> None:
+        if self._released:
+            return
+        self._released = True
+        ids = (ctypes.c_uint * 1)(self.glo_id)
+        self.context.gl.glDeleteTextures(1, ids)
+        self.buffer.release()
+
+
+class _BoundBuffer:
+    """What the draw state asks of a texture (`.glo`, `.use(unit)`), for a texture buffer."""
+
+    def __init__(self, owner: BufferTexture):
+        self.owner = owner
+
+    @property
+    def glo(self) -> int:
+        return self.owner.glo_id
+
+    def use(self, unit: int) -> None:
+        gl = self.owner.context.gl
+        gl.glActiveTexture(0x84C0 + unit)  # GL_TEXTURE0 + unit
+        gl.glBindTexture(GL_TEXTURE_BUFFER, self.owner.glo_id)
