@@ -528,7 +528,7 @@ def test_a_struct_uniform_says_to_set_its_members(gpu):
     )
     with (
         gpu.effect(source=src) as fx,
-        pytest.raises(gk.UniformError, match="is a struct; set its members"),
+        pytest.raises(gk.UniformError, match=r"is a struct; give its members by name.*light\.color="),
     ):
         fx["light"] = 1.0
 

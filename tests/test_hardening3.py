@@ -144,7 +144,7 @@ def test_a_full_disk_during_a_sweep_leaves_nothing_behind(gpu, tmp_path, capsys,
 
     real, calls = images.write_png, []
 
-    def full(image, tmp, **kw):  # noqa: ANN001, ANN003
+    def full(image, tmp, **kw):
         calls.append(tmp)
         if len(calls) > 1:
             raise OSError(errno.ENOSPC, "No space left on device")

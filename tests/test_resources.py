@@ -236,3 +236,50 @@ void main() {
     np.testing.assert_allclose(dst, (x * 10 + y)[::-1])  # rows top first, as the picture's
     assert main(["render", fx, "--size", "6x4", "-o", str(out)]) == 1  # the image left unbound
     assert "image2D dst has nothing bound" in capsys.readouterr().err
+
+
+def test_arrays_and_structs_from_files_and_arrays_of_blocks(gpu, tmp_path, capsys):
+    import json
+
+    fx = _fx(
+        tmp_path,
+        "blk.glsl",
+        """-- Vertex
+in vec3 in_Position;
+layout(std140) uniform Transform { mat4 MVP; float scale; } transform[2];
+void main() { gl_Position = transform[1].MVP * vec4(in_Position * transform[1].scale * transform[0].scale, 1.0); }
+-- Fragment
+struct Light { vec3 position; vec3 color; };
+uniform Light lights[3];
+uniform vec3 samples[4];
+out vec4 c;
+void main() {
+    vec3 s = vec3(0);
+    for (int i = 0; i < 3; i++) s += lights[i].color;
+    for (int i = 0; i < 4; i++) s += samples[i];
+    c = vec4(s, 1.0);
+}
+""",
+    )
+    samples = np.arange(12, dtype=np.float32).reshape(4, 3) / 100
+    np.save(tmp_path / "samples.npy", samples)
+    colors = np.array([[0.1, 0, 0], [0, 0.2, 0], [0, 0, 0.3]], np.float32)
+    (tmp_path / "lights.json").write_text(
+        json.dumps([{"position": [0, 1, 0], "color": c.tolist()} for c in colors])
+    )
+    record = np.dtype([("position", "<f4", (3,)), ("color", "<f4", (3,))])
+    lights = np.zeros(3, record)
+    lights["color"] = colors
+    np.save(tmp_path / "lights.npy", lights)
+    eye = ",".join(str(v) for v in np.eye(4).reshape(-1))
+    base = ["--mesh", "cube", "--set", f"transform[1].MVP={eye}", "--set", f"transform[0].MVP={eye}",
+            "--set", "transform[1].scale=1", "--set", "transform[0].scale=1",
+            "--set", f"samples={tmp_path / 'samples.npy'}"]  # fmt: skip
+    want = colors.sum(0) + samples.sum(0)
+    for given in ("lights.json", "lights.npy"):
+        got = _render(tmp_path, fx, "8", *base, "--set", f"lights={tmp_path / given}")
+        np.testing.assert_allclose(got[4, 4, :3], want, atol=1e-6)  # the light sum, as numpy's
+    np.save(tmp_path / "five.npy", np.zeros((5, 3), np.float32))
+    code = main(["render", fx, "--size", "8", "-o", str(tmp_path / "x.png"), *base[:-2],
+                 "--set", f"samples={tmp_path / 'five.npy'}", "--set", f"lights={tmp_path / 'lights.json'}"])  # fmt: skip
+    assert code == 1 and "vec3[4]" in capsys.readouterr().err  # the error names the array length

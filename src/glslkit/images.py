@@ -337,16 +337,27 @@ def load_image(path: str | os.PathLike, *, max_side: int = 16384) -> np.ndarray:
         raise InputError(f"cannot read image: {why}", path=str(path)) from None
 
 
-def load_array(path: str | os.PathLike) -> np.ndarray:
-    """A .npy file (no pickles), size-limited."""
+def load_array(path: str | os.PathLike, *, structured: bool = False) -> np.ndarray:
+    """A .npy file (no pickles), size-limited, of numbers (or, with `structured`, of records
+    whose fields are all numbers: struct uniforms and struct arrays)."""
 
     data = read_bytes(path, "array")
     try:
         arr = np.load(io.BytesIO(data), allow_pickle=False)
     except Exception as exc:
         raise InputError(f"cannot read a .npy array: {exc}", path=str(path)) from None
-    if not isinstance(arr, np.ndarray) or arr.dtype.kind not in "biuf":
+    if not isinstance(arr, np.ndarray):
         raise InputError("holds no numeric array", path=str(path))
+    if structured and arr.dtype.names:
+        bad = [n for n in arr.dtype.names if arr.dtype[n].base.kind not in "biuf"]
+        if bad:
+            raise InputError(
+                f"field {bad[0]!r} is {arr.dtype[bad[0]]}, not numbers", path=str(path)
+            )
+        return arr
+    if arr.dtype.kind not in "biuf":
+        raise InputError("holds no numeric array" + (" (a structured array is for a struct uniform)"
+                         if arr.dtype.names else ""), path=str(path))  # fmt: skip
     return arr
 
 

@@ -58,16 +58,19 @@ def _number(text: str) -> float | int:
 _NAME = re.compile(r"[A-Za-z_]\w*(\[\d+\])?(\.[A-Za-z_]\w*(\[\d+\])*)*")
 
 
-def assignment(text: str) -> tuple[str, float | int | list[float | int]]:
+def assignment(text: str) -> tuple[str, float | int | list[float | int] | str]:
     """NAME=VALUE with VALUE a number, 'true'/'false', or a comma list (vectors, matrices);
-    NAME may be Block.member or block[1].member."""
+    NAME may be Block.member or block[1].member.  A VALUE ending in .npy or .json is returned
+    as the path, read where the value is set (arrays and structs)."""
     name, sep, value = text.partition("=")
     name = name.strip()
     if not sep or not _NAME.fullmatch(name) or not value.strip():
         raise argparse.ArgumentTypeError(
-            f"{text!r}: write NAME=VALUE, e.g. --set radius=1.5, --set color=1,0,0 or "
-            "--set Transform.MVP=..."
+            f"{text!r}: write NAME=VALUE, e.g. --set radius=1.5, --set color=1,0,0, "
+            "--set Transform.MVP=..., or NAME=FILE.npy / FILE.json for arrays and structs"
         )
+    if value.strip().lower().endswith((".npy", ".json")):
+        return name, value.strip()  # a file: read where the value is set (scene.apply_inputs)
     parts = [p for p in re.split(r"[,\s]+", value.strip().strip("()[]")) if p]
     values = [_number(p) for p in parts]
     return name, values[0] if len(values) == 1 else values

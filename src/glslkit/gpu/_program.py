@@ -272,6 +272,9 @@ class Effect(BlockBinding, Resource):
         if self._released:
             self._alive()
         setter = self._setters.get(name)
+        if setter is None and name not in self.uniforms and self._struct_members(name):
+            self._set_struct(name, value)
+            return
         if setter is None:
             setter = self._setter(name)
             if setter is None:
@@ -349,6 +352,31 @@ class Effect(BlockBinding, Resource):
             self.program[info.name].value = int(value)
 
         return set_texture
+
+    def _set_struct(self, name: str, value: Any) -> None:
+        """A struct (or an array of structs) from a dict, a list of dicts, or a structured
+        numpy array: each member set by its path ('lights[1].color'). UniformError naming the
+        array length when there are more elements than the array holds."""
+        if isinstance(value, np.ndarray) and value.dtype.names:
+            value = [{k: row[k] for k in value.dtype.names} for row in np.atleast_1d(value)]
+        if isinstance(value, dict):
+            for member, v in value.items():
+                self[f"{name}.{member}"] = v
+            return
+        if isinstance(value, list | tuple) and all(isinstance(v, dict) for v in value):
+            length = self._declared_length(name)
+            if length is not None and len(value) > length:
+                raise UniformError(f"{self.source.name}: uniform '{name}' holds {length} elements; "
+                                   f"{len(value)} were given")  # fmt: skip
+            for i, element in enumerate(value):
+                self._set_struct(f"{name}[{i}]", element)
+            return
+        raise UniformError(
+            f"{self.source.name}: uniform '{name}' is a struct; give its members by name "
+            '({"member": value}, a list of those for an array, a structured .npy or a .json file), '
+            "or set them one by one: "
+            + ", ".join(f"{m}=..." for m in self._struct_members(name)[:4])
+        )
 
     def _struct_members(self, name: str) -> list[str]:
         prefix = name + "."

@@ -128,5 +128,7 @@ def coerce(info: UniformInfo, value: Any, declared_length: int | None = None) ->
 
 
 def _short(value: Any) -> str:
+    if isinstance(value, np.ndarray) and value.size > 8:
+        return f"(an array of shape {value.shape}, {value.dtype})"
     text = repr(value)
     return text if len(text) < 60 else text[:57] + "..."

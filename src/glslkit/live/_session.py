@@ -348,7 +348,7 @@ class LiveSession:
         stamp = time.strftime("%H:%M:%S")
         try:
             program = kind(self.gpu, self.job, self.view)
-        except Exception as exc:  # noqa: BLE001 - whatever a save breaks, the session lives
+        except Exception as exc:  # whatever a save breaks, the session lives
             if isinstance(exc, UsageError) and self.program is None and self.reloads == 0:
                 raise
             self._draw_failed = False
@@ -408,7 +408,7 @@ class LiveSession:
                 v.azimuth, v.elevation, v.zoom = az, el, 1.0
             else:
                 raise UsageError(f"unknown command {op!r}")
-        except Exception as exc:  # noqa: BLE001 - a bad command is refused; the session lives
+        except Exception as exc:  # a bad command is refused; the session lives
             self.message = f"{op}: {exc}"
         self.dirty = True
         self.version += 1

@@ -129,6 +129,7 @@ class Inputs:
             except UsageError:
                 out.append(spec)  # reported where the texture is made
         out += [p for _, p, _ in self.attributes]
+        out += [v for _, v in self.values if isinstance(v, str)]  # --set NAME=FILE
         out += [s for _, s in self.buffers if not s.strip().isdigit()]
         return out
 

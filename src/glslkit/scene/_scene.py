@@ -210,8 +210,25 @@ def apply_inputs(
         fx[name] = tex
         images[name] = tex
     for name, value in inputs.values:
-        fx[name] = value
+        fx[name] = value_from_file(value, name) if isinstance(value, str) else value
     return images
+
+
+def value_from_file(path: str, name: str) -> Any:
+    """--set NAME=FILE: a .npy array (a structured one for structs) or a .json value (numbers,
+    lists, {member: value} objects and lists of them)."""
+    import json
+
+    from .._files import read_bytes
+    from ..images import load_array
+
+    require_files([path])
+    if path.lower().endswith(".npy"):
+        return load_array(path, structured=True)
+    try:
+        return json.loads(read_bytes(path, "points").decode("utf-8"))
+    except (ValueError, UnicodeDecodeError, RecursionError) as exc:
+        raise InputError(f"--set {name}: not JSON ({exc})", path=path) from None
 
 
 def unbound_or_refuse(fx: Effect) -> None:
