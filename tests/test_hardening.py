@@ -528,7 +528,9 @@ def test_a_struct_uniform_says_to_set_its_members(gpu):
     )
     with (
         gpu.effect(source=src) as fx,
-        pytest.raises(gk.UniformError, match=r"is a struct; give its members by name.*light\.color="),
+        pytest.raises(
+            gk.UniformError, match=r"is a struct; give its members by name.*light\.color="
+        ),
     ):
         fx["light"] = 1.0
 
