@@ -1,15 +1,16 @@
-"""`glslkit check`: compile and link every stage; stage files of one effect grouped by stem."""
+"""`glslkit check`: compile and link every program the files hold (source.programs groups them)."""
 
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import sys
 from typing import TYPE_CHECKING
 
-from ..errors import GlslkitError, InputError, ShaderError
+from ..errors import GlslkitError, InputError, ShaderError, UsageError
 from ..scene import EffectRef, Job, load_effect
-from ..source import STAGE_TITLES, parse_log, stage_of_file, stage_stem
+from ..source import STAGE_TITLES, parse_log, programs
 from ..source import load_effect as assemble_effect
 from . import _flags
 from ._build import context, note, plural, require_files
@@ -31,31 +32,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     _flags.timeout(p)
 
 
-def groups(paths: list[str], forced: dict[str, str]) -> list[list[str]]:
-    """Stage files of one effect together (a.vert a.cont a.eval a.frag), other files alone."""
-    out: list[list[str]] = []
-    by_stem: dict[str, list[str]] = {}
-    for p in paths:
-        if stage_of_file(p) is None and p not in forced:
-            out.append([p])
-            continue
-        key = stage_stem(p)
-        if key not in by_stem:
-            by_stem[key] = []
-            out.append(by_stem[key])
-        by_stem[key].append(p)
-    return out
-
-
 def run(args: argparse.Namespace) -> int:
     require_files(args.effect)
+    given = {os.path.realpath(f) for f in args.effect}
+    for key, word in args.stage:
+        if os.path.realpath(key) not in given:
+            raise UsageError(f"--stage {key}={word}: {key} is not one of the files given")
     failed = 0
     if args.reference:
         from ..source._reference import glslang
 
         glslang()  # not installed: exit 3 with the install line, before any work
     with context(args) as gpu:
-        for group in groups(args.effect, dict(args.stage)):
+        for group in programs(args.effect, dict(args.stage)):
             label = " + ".join(group)
             if label.lower().endswith(".toml"):
                 failed += _pipeline(gpu, args, group[0])

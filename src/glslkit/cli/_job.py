@@ -4,6 +4,7 @@ refuses a flag the input cannot honour (a pipeline file names its own meshes and
 from __future__ import annotations
 
 import argparse
+import os
 from typing import Any
 
 from ..errors import UsageError
@@ -61,9 +62,13 @@ def refuse(args: argparse.Namespace, refused: dict[str, str], why: str) -> None:
 def effect_ref(args: argparse.Namespace, paths: list[str] | None = None) -> EffectRef:
     """The effect the flags name (-D, -I, --stage, --section, --shadertoy)."""
     files = tuple(paths if paths is not None else args.effect)
+    stages = tuple(getattr(args, "stage", ()) or ())
+    if paths is not None:  # one program of several (check): the --stage flags for its files
+        mine = {os.path.realpath(f) for f in files}
+        stages = tuple((k, v) for k, v in stages if os.path.realpath(k) in mine)
     return EffectRef(files, defines=tuple(getattr(args, "define", ()) or ()),
                      include_path=tuple(getattr(args, "include_path", ()) or ()),
-                     stages=tuple(getattr(args, "stage", ()) or ()),
+                     stages=stages,
                      sections=tuple(getattr(args, "section", ()) or ()),
                      shadertoy=bool(getattr(args, "shadertoy", False)))  # fmt: skip
 

@@ -83,10 +83,11 @@ _TYPES: dict[str, tuple[str, ...]] = {
 
 
 def _key(name: str) -> list[str]:
-    """Spellings to look up: 'u_ModelViewProjection' -> ['u_modelviewprojection', 'modelviewprojection']."""
+    """Spellings to look up: 'u_ModelViewProjection' -> ['u_modelviewprojection', 'modelviewprojection']; the
+    prefixes are u_ m_ g_ c_ (uniforms, members, globals, constants), v_ f_ s_ (the stage)."""
     low = name.lower()
     keys = [low]
-    for prefix in ("u_", "m_", "g_", "c_"):
+    for prefix in ("u_", "m_", "g_", "c_", "v_", "f_", "s_"):
         if low.startswith(prefix) and len(low) > len(prefix) + 1:
             keys.append(low[len(prefix) :])
     if len(name) > 2 and name[0] == "u" and name[1].isupper():  # uModelViewProjection

@@ -21,6 +21,7 @@ from ._effect import (
     stage_stem,
 )
 from ._log import parse_log
+from ._programs import programs
 from ._stage import INJECTED, STAGE_TITLES, STAGES, EffectSource, Stage, StageSource
 from ._text import read_text, split_lines
 
@@ -44,6 +45,7 @@ __all__ = [
     "load_effect",
     "parse_effect",
     "parse_log",
+    "programs",
     "read_declarations",
     "read_text",
     "scan",

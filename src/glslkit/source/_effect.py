@@ -50,9 +50,11 @@ EXTENSIONS: dict[str, Stage] = {
 # name_vs.glsl, name-frag.glsl, name.vertex.glsl, vertex.glsl: the stage word ends the stem
 _STEM_WORDS: dict[str, Stage] = {
     **dict.fromkeys(("vs", "vert", "vertex"), "vertex"),
-    **dict.fromkeys(("tcs", "tesc", "cont", "control", "tesscontrol", "hull"), "tess_control"),
-    **dict.fromkeys(("tes", "tese", "eval", "evaluation", "tesseval", "domain"), "tess_eval"),
-    **dict.fromkeys(("gs", "geom", "geometry"), "geometry"),
+    **dict.fromkeys(
+        ("tcs", "tesc", "tc", "cont", "control", "tesscontrol", "hull"), "tess_control"
+    ),
+    **dict.fromkeys(("tes", "tese", "te", "eval", "evaluation", "tesseval", "domain"), "tess_eval"),
+    **dict.fromkeys(("gs", "geom", "geo", "geometry"), "geometry"),
     **dict.fromkeys(("fs", "frag", "fragment", "pixel", "ps"), "fragment"),
     **dict.fromkeys(("cs", "comp", "compute"), "compute"),
 }
@@ -64,6 +66,8 @@ STAGE_WORDS: dict[str, Stage] = {  # what --stage FILE=WORD accepts
 }
 
 _SECTION = re.compile(r"^--\s*([A-Za-z][\w.]*)\s*$")
+# '-- vertex shader', '-- Tess Control Shader': a header only when the words name a stage
+_SECTION_WORDS = re.compile(r"^--\s*([A-Za-z]+(?:[ \t]+[A-Za-z]+){1,3})\s*$")
 _GUARD_USE = re.compile(
     r"^\s*#\s*(?:ifdef|ifndef|if|elif)\b.*?\b(" + "|".join(_GUARD_STAGE) + r")\b"
 )
@@ -339,6 +343,21 @@ def _user_defines(options: _Options) -> dict[str, str | None]:
     return out
 
 
+def _header(line: str, code: str) -> tuple[Stage | None, str] | None:
+    """(stage, name) of a '-- Stage' section header line, or None."""
+    if not code.startswith("--"):
+        return None
+    m = _SECTION.match(line.rstrip())
+    if m:
+        return _section_key(m.group(1))
+    m = _SECTION_WORDS.match(line.rstrip())
+    if m:
+        stage, name = _section_key("".join(m.group(1).split()))
+        if stage is not None:
+            return stage, m.group(1)
+    return None
+
+
 def _section_key(name: str) -> tuple[Stage | None, str]:
     """(stage, variant name) of a section header: 'TessEval' -> (tess_eval, 'TessEval');
     'FlatTessEval' and 'TessEval.Flat' are variants of tess_eval."""
@@ -356,11 +375,9 @@ def _sections(unit: _Unit, options: _Options) -> list[tuple[Stage, int, int]]:
     """(stage, first body line, last body line) for the chosen `-- Stage` section of each stage."""
     heads: list[tuple[Stage | None, str, int]] = []
     for lineno, (line, code) in enumerate(zip(unit.lines, unit.codes, strict=True), start=1):
-        m = _SECTION.match(line.rstrip())
-        if not m or not code.startswith("--"):
-            continue
-        stage, name = _section_key(m.group(1))
-        heads.append((stage, name, lineno))
+        head = _header(line, code)
+        if head is not None:
+            heads.append((*head, lineno))
     if not heads:
         return []
     ranges = []
@@ -398,7 +415,7 @@ def _sections(unit: _Unit, options: _Options) -> list[tuple[Stage, int, int]]:
             if not chosen:
                 continue
         else:
-            plain = [f for f in found if f[0].lower().replace("_", "") in _SECTION_NAMES]
+            plain = [f for f in found if re.sub(r"[_\s]", "", f[0].lower()) in _SECTION_NAMES]
             if len(plain) > 1:
                 raise EffectError(
                     f"a second '-- {plain[1][0]}' section", path=unit.display, line=plain[1][1]
@@ -447,9 +464,36 @@ def guess_stage(text: str) -> Stage:
         r"\bgl_Frag(Coord|Color|Data|Depth)\b|\bdiscard\b", code
     ):
         return "fragment"
-    if re.search(r"\bgl_Position\s*=", code):
+    if re.search(r"\bgl_Position\s*=", code) or re.search(
+        r"\bgl_(VertexID|InstanceID|VertexIndex|InstanceIndex|BaseVertex|DrawID|PointSize)\b", code
+    ):
         return "vertex"
-    return "fragment"
+    return "vertex" if _looks_like_vertex(code) else "fragment"
+
+
+_IO = re.compile(r"(?:layout\s*\(([^)]*)\)\s*)?\b(?:flat\s+|smooth\s+|noperspective\s+)?"
+                 r"\b(in|out)\s+([a-z]\w*)\s+(\w+)\s*(?:\[[^\]]*\])?\s*;")  # fmt: skip
+
+
+def _looks_like_vertex(code: str) -> bool:
+    """A stage-less shader that writes neither gl_Position nor a fragment built-in (a transform
+    feedback vertex shader) by its inputs and outputs: attribute-like inputs with locations or
+    in_/a_ names, outputs that are not colours; a fragment shader samples, writes vec4s."""
+    vertex = fragment = 0
+    for m in _IO.finditer(code):
+        layout, way, glsl, name = m.groups()
+        located = bool(layout and "location" in layout)
+        if way == "in":
+            vertex += 2 * located + 2 * bool(
+                re.match(r"(in|a|attr|vertex|vert)_?[A-Z_]", name + "_")
+            )
+        elif glsl in ("vec4", "ivec4", "uvec4"):
+            fragment += 1 + 2 * located
+        else:
+            vertex += 1
+            fragment += 2 * located
+    fragment += 2 * bool(re.search(r"\btexture(Lod|Offset|Proj|Grad)?\s*\(", code))
+    return vertex > fragment
 
 
 def _version_for(unit: _Unit, ranges: list[tuple[int, int]], options: _Options,
@@ -580,7 +624,7 @@ class _Loader:
 
 def _first_header(unit: _Unit) -> int:
     for lineno, (line, code) in enumerate(zip(unit.lines, unit.codes, strict=True), start=1):
-        if _SECTION.match(line.rstrip()) and code.startswith("--"):
+        if _header(line, code) is not None:
             return lineno
     return len(unit.lines) + 1
 
@@ -671,6 +715,7 @@ def load_effect(
         style, found, toy = loader.single(units[0], forced.get(0))
     else:
         style, found = "files", {}
+        by_stage: dict[Stage, list[_Unit]] = {}
         for i, (f, unit) in enumerate(zip(files, units, strict=True)):
             stage = forced.get(i) or stage_of_file(f)
             if stage is None:
@@ -680,20 +725,44 @@ def load_effect(
                     f"--stage {unit.display}=vert|tesc|tese|geom|frag|comp",
                     path=unit.display,
                 )
-            if stage in found:
-                raise EffectError(f"a second {STAGE_TITLES[stage]} file", path=unit.display)
-            if len(units) > 1 and (_sections(unit, options) or _guards(unit)):
+            if _sections(unit, options) or _guards(unit):
                 raise EffectError(
                     "holds several stages (sections or guards); pass it alone, not with other "
                     "stage files",
                     path=unit.display,
                 )
-            version = _version_for(unit, [(1, len(unit.lines))], options, loader.notes)
+            by_stage.setdefault(stage, []).append(unit)
+        for stage, group in by_stage.items():
+            main, libraries = _main_and_libraries(stage, group)
+            version = _version_for(main, [(1, len(main.lines))], options, loader.notes)
             b = loader.builder(version, _user_defines(options))
-            b.emit(unit, 1, len(unit.lines), (f.resolve(),))
+            for unit in (*libraries, main):  # functions before main()'s calls; main's #version
+                b.emit(unit, 1, len(unit.lines), (Path(unit.path or ".").resolve(),))
             found[stage] = loader.done(b, stage, version, _user_defines(options))
-            toy = toy or (stage == "fragment" and _is_toy(unit))
+            toy = toy or (stage == "fragment" and _is_toy(main))
     return _finish(units[0].display, style, found, loader, toy)
+
+
+def _main_and_libraries(stage: Stage, units: list[_Unit]) -> tuple[_Unit, list[_Unit]]:
+    """The file of a stage with main() and the files beside it that only define functions:
+    GL links several shader objects of one stage; glslkit compiles them as one text."""
+    if len(units) == 1:
+        return units[0], []
+    mains = [u for u in units if _MAIN.search("\n".join(u.codes)) or _is_toy(u)]
+    title = STAGE_TITLES[stage]
+    if len(mains) > 1:
+        others = ", ".join(u.display for u in mains[:-1])
+        raise EffectError(
+            f"a second {title} with main() (the first: {others}); the files of one stage link "
+            "as one shader, one main() and the files its functions come from. These are "
+            "several programs: render one at a time, or check them all with glslkit check",
+            path=mains[-1].display,
+        )
+    if not mains:
+        names = ", ".join(u.display for u in units)
+        raise EffectError(f"{len(units)} {title} files ({names}) and none has main()",
+                          path=units[0].display)  # fmt: skip
+    return mains[0], [u for u in units if u is not mains[0]]
 
 
 def _is_toy(unit: _Unit) -> bool:

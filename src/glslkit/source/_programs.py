@@ -1,0 +1,85 @@
+"""Which of many shader files link together: the programs a list of files holds."""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from ..errors import GlslkitError
+from ._effect import STAGE_WORDS, stage_of_file, stage_stem
+from ._stage import STAGES, Stage
+from ._text import code_lines, read_text, split_lines
+
+_MAIN = re.compile(r"\bvoid\s+main(Image)?\s*\(")
+
+
+def programs(
+    paths: Sequence[str | os.PathLike[str]], stages: Mapping[str, str] | None = None
+) -> list[list[str]]:
+    """The programs `paths` hold, each a list of its files in the order given.
+
+    A file that holds several stages (sections, guards) or whose name says no stage is a
+    program of its own. Stage files (a.vert, a_fs.glsl, or named by `stages`, file -> stage
+    word) are one program, the way `glslkit render` links them, while no stage has two files
+    with main(); a stage file without main() is a library of functions linked beside the
+    main. When stages have several mains (`glslkit check shaders/*`), each main of those
+    stages starts a program, paired by the files' stems (a.vert with a.frag); a program
+    missing one of them takes the file whose stem is the longest start of its own
+    (`9.ssao_blur.fs` takes `9.ssao.vs`); the files of stages with one main, and libraries,
+    join every program.
+    A file that cannot be read counts as a main (its error comes when it is loaded).
+    """
+    forced = {os.fspath(k): v for k, v in (stages or {}).items()}
+    alone: list[tuple[int, list[str]]] = []
+    staged: list[tuple[int, str, Stage, bool]] = []  # (position, path, stage, has main)
+    for i, p in enumerate(os.fspath(x) for x in paths):
+        word = forced.get(p)
+        stage = STAGE_WORDS.get(word.lower()) if word else stage_of_file(p)
+        if stage is None:
+            alone.append((i, [p]))
+        else:
+            staged.append((i, p, stage, _has_main(p)))
+    mains: dict[Stage, list[tuple[int, str]]] = {}
+    for i, p, stage, main in staged:
+        if main:
+            mains.setdefault(stage, []).append((i, p))
+    varying = [s for s in STAGES if len(mains.get(s, [])) > 1]
+    if not varying:
+        together = [(i, [p for _, p, _, _ in staged])] if staged else []
+        return [group for _, group in sorted(alone + together)]
+    shared = [(i, p) for i, p, s, main in staged if not main or s not in varying]
+    by_stem: dict[str, dict[Stage, tuple[int, str]]] = {}
+    for s in varying:
+        for i, p in mains[s]:
+            by_stem.setdefault(stage_stem(p), {})[s] = (i, p)
+    out = list(alone)
+    for stem, own in by_stem.items():
+        files = dict(own)
+        for s in varying:
+            if s not in files:
+                donor = _longest_prefix(stem, [(stage_stem(p), (i, p)) for i, p in mains[s]])
+                if donor is not None:
+                    files[s] = donor
+        members = sorted([*files.values(), *shared])
+        out.append((min(i for i, _ in own.values()), [p for _, p in members]))
+    return [group for _, group in sorted(out)]
+
+
+def _longest_prefix(
+    stem: str, candidates: list[tuple[str, tuple[int, str]]]
+) -> tuple[int, str] | None:
+    best: tuple[int, tuple[int, str]] | None = None
+    for other, item in candidates:
+        if stem.startswith(other) and other != stem and (best is None or len(other) > best[0]):
+            best = (len(other), item)
+    return best[1] if best else None
+
+
+def _has_main(path: str) -> bool:
+    try:
+        text = read_text(Path(path), path)
+    except (GlslkitError, OSError):
+        return True
+    return bool(_MAIN.search("\n".join(code_lines(split_lines(text)))))
