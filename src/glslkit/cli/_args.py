@@ -9,7 +9,7 @@ import re
 import numpy as np
 
 from ..geometry._conventions import ROLES
-from ..gpu import FORMATS
+from ..gpu import BLENDS, DEPTH_FUNCTIONS, FORMATS
 from ..source import STAGE_WORDS
 
 MAX_SIDE = 1 << 15
@@ -348,3 +348,46 @@ def ints(n: int, what: str):
         return values
 
     return parse
+
+
+def depth_test(text: str) -> str:
+    """--depth-test: off or a depth function name (gpu.DEPTH_FUNCTIONS)."""
+    key = text.strip().lower()
+    if key in ("off", "none", *DEPTH_FUNCTIONS):
+        return "off" if key == "none" else key
+    raise argparse.ArgumentTypeError(f"{text!r}: use off, {', '.join(DEPTH_FUNCTIONS)}")
+
+
+def on_off(text: str) -> bool:
+    key = text.strip().lower()
+    if key in ("on", "true", "yes", "1"):
+        return True
+    if key in ("off", "false", "no", "0"):
+        return False
+    raise argparse.ArgumentTypeError(f"{text!r}: use on or off")
+
+
+def blend(text: str) -> str | None:
+    """--blend: none or a blend mode (gpu.BLENDS)."""
+    key = text.strip().lower()
+    if key == "none":
+        return None
+    if key in BLENDS:
+        return key
+    raise argparse.ArgumentTypeError(
+        f"{text!r}: use none, {', '.join(str(b) for b in BLENDS if b)}"
+    )
+
+
+def point_size(text: str) -> float:
+    value = _number(text)
+    if not 0 < value <= 1024:
+        raise argparse.ArgumentTypeError(f"{text!r}: pixels, more than 0 and at most 1024")
+    return float(value)
+
+
+def patch_order(text: str) -> str:
+    key = text.strip().lower().replace(" ", "")
+    if key in ("ccw", "rows") or re.fullmatch(r"\d+(,\d+)+", key):
+        return key
+    raise argparse.ArgumentTypeError(f"{text!r}: use ccw, rows, or a permutation like 0,1,3,2")

@@ -42,9 +42,14 @@ def effect(p: argparse.ArgumentParser, *, many: bool = True) -> None:
 def mesh(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mesh", default=None, metavar="NAME|PATH",
                    help=f"{', '.join(BUILTIN)}, or a {'/'.join(s.lstrip('.') for s in FILE_SUFFIXES)} file "
-                        "(default: one that suits the effect; a full-screen triangle for fragment-only effects)")  # fmt: skip
+                        "(default: one that suits the effect; a full-screen triangle for fragment-only effects). "
+                        "Patches: quad (XY), quad-grid (XZ), bezier-patch, teapot; plane lies in XZ")  # fmt: skip
     p.add_argument("--mode", default=None, choices=MODES, metavar="MODE",
                    help=f"draw mode: {', '.join(MODES)} (default: patches for tessellation effects, else the mesh's)")  # fmt: skip
+    p.add_argument("--patch-order", type=_args.patch_order, default=None, metavar="ORDER",
+                   help="the order of each patch's control points: ccw (glslkit's quads: corners "
+                        "around), rows (p00 p10 p01 p11, as LearnOpenGL's terrain TES reads "
+                        "them), or a permutation like 0,1,3,2")  # fmt: skip
     p.add_argument("--patch-vertices", type=_args.positive, default=None, metavar="N",
                    help="vertices per patch (default: the TCS's layout(vertices=N), else the mesh's)")  # fmt: skip
     p.add_argument(
@@ -73,7 +78,8 @@ def inputs(p: argparse.ArgumentParser) -> None:
 
     p.add_argument("--set", type=_args.assignment, action="append", default=[], metavar="NAME=VALUE",
                    help="a uniform or block member (Block.member, block[1].member): a number, true/false, "
-                        "or a comma list (vectors; matrices column-major)")  # fmt: skip
+                        "a comma list (vectors; matrices column-major), or FILE.npy / FILE.json for "
+                        "arrays and structs")  # fmt: skip
     p.add_argument("--bind", type=_args.binding, action="append", default=[], metavar="NAME=ROLE",
                    help=f"fill uniform NAME by convention: {', '.join(ROLES)}")  # fmt: skip
     p.add_argument("--texture", type=_args.named_path, action="append", default=[], metavar="NAME=PATH",
@@ -97,6 +103,17 @@ def draw(p: argparse.ArgumentParser) -> None:
         "--wireframe", action="store_true", help="draw polygon edges only, to see the tessellation"
     )
     p.add_argument("--cull", action="store_true", help="cull back faces")
+    p.add_argument("--depth-test", type=_args.depth_test, default="less", metavar="FUNC",
+                   help="off, or the depth comparison: less (default), lequal, equal, gequal, "
+                        "greater, notequal, always, never")  # fmt: skip
+    p.add_argument("--depth-write", type=_args.on_off, default=True, metavar="on|off",
+                   help="off: test against the depth buffer without writing it (default on)")  # fmt: skip
+    p.add_argument("--blend", type=_args.blend, default=None, metavar="MODE",
+                   help="blend each fragment with the target: none (default), add, alpha, "
+                        "premultiplied, multiply")  # fmt: skip
+    p.add_argument("--point-size", type=_args.point_size, default=None, metavar="PX",
+                   help="pixels a point covers where the program does not write gl_PointSize "
+                        "(a program that writes it is obeyed)")  # fmt: skip
     p.add_argument("--background", type=_args.color, default=(0.0, 0.0, 0.0, 1.0), metavar="R,G,B[,A]",
                    help="clear color r,g,b[,a] (default 0,0,0,1)")  # fmt: skip
     p.add_argument("--samples", type=_args.samples, default=0, metavar="N",

@@ -25,6 +25,11 @@ PIPELINE_REFUSES = {
     "image": "a compute pass writes its outputs as images",
     "wireframe": "pipeline passes draw filled",
     "cull": "set cull = true in the [[pass]]",
+    "depth_test": 'set depth_test = "lequal" (or false) in the [[pass]]',
+    "depth_write": "set depth_write = false in the [[pass]]",
+    "blend": 'set blend = "add" in the [[pass]]',
+    "point_size": "set point_size = 4 in the [[pass]]",
+    "patch_order": 'set patch_order = "rows" in the [[pass]]',
     "samples": "pipeline passes are single-sampled",
     "background": "set clear = [R, G, B, A] in the [[pass]]",
     "shadertoy": "a pass's effect is read as it is",
@@ -100,7 +105,10 @@ def job_from_args(args: argparse.Namespace, paths: list[str] | None = None, *,
                     wireframe=bool(get("wireframe", False)), cull=bool(get("cull", False)),
                     background=tuple(get("background", (0.0, 0.0, 0.0, 1.0))),
                     samples=get("samples", 0), alpha=get("alpha", "opaque"),
-                    frames=get("frames", 1), fps=get("fps", 30.0))  # fmt: skip
+                    frames=get("frames", 1), fps=get("fps", 30.0),
+                    depth_test=get("depth_test", "less"), depth_write=get("depth_write", True),
+                    blend=get("blend"), point_size=get("point_size"),
+                    patch_order=get("patch_order"))  # fmt: skip
     probes = tuple(get("probe", []))
     debug = DebugSpec(enabled=bool(get("debug", False)) or bool(probes), probes=probes,
                       pixel=get("pixel"), vertex=get("vertex"), patch=get("patch"),

@@ -9,7 +9,16 @@ from typing import TYPE_CHECKING, Any
 from ..errors import InputError
 from ._camera import OrbitCamera, look_at, perspective, projected_radius_px
 from ._files import FILE_SUFFIXES, load_mesh_file
-from ._mesh import ATTRIBUTES, Mesh, Primitive, make_mesh, smooth_normals
+from ._mesh import (
+    ATTRIBUTES,
+    PATCH_ORDERS,
+    Mesh,
+    Primitive,
+    make_mesh,
+    quads_as_triangles,
+    reorder_patches,
+    smooth_normals,
+)
 from ._shapes import (
     bezier_patch,
     cube,
@@ -72,6 +81,7 @@ __all__ = [
     "MESH_SUFFIXES",
     "Mesh",
     "OrbitCamera",
+    "PATCH_ORDERS",
     "Primitive",
     "Scene",
     "bezier_patch",
@@ -87,6 +97,8 @@ __all__ = [
     "projected_radius_px",
     "quad_grid",
     "quad_patch",
+    "quads_as_triangles",
+    "reorder_patches",
     "smooth_normals",
     "sphere",
     "ssao_scene",

@@ -1,5 +1,6 @@
-"""Meshes from files (.obj, .ply, .stl, .gltf/.glb, .off) through trimesh, with the normals,
-texcoords and colours the file has (computed normals only where it has none)."""
+"""Meshes from files, with the normals, texcoords and colours the file has (computed normals
+only where it has none): .obj read here (every face of any size keeps its texcoords), .ply,
+.stl, .gltf/.glb and .off through trimesh."""
 
 from __future__ import annotations
 
@@ -28,6 +29,8 @@ def load_mesh_file(path: str | Path) -> Mesh:
         except UnicodeDecodeError:
             raise InputError(f"is not a text {suffix[1:].upper()} file (bytes that are not UTF-8)",
                              path=str(path)) from None  # fmt: skip
+    if suffix == ".obj":
+        return read_obj(data.decode("utf-8"), path.stem, str(path))
     try:
         import trimesh
     except ImportError:
@@ -71,7 +74,11 @@ def _normals(m) -> np.ndarray:
         n = np.asarray(m.vertex_normals, dtype=np.float64)
         if n.shape == v.shape and np.all(np.isfinite(n)):
             return n
-    f = np.asarray(m.faces)
+    return _face_normals(v, np.asarray(m.faces))
+
+
+def _face_normals(v: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """Area-weighted face normals at each vertex, (0, 0, 1) where they cancel."""
     face = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])  # length = 2 x area
     out = np.zeros_like(v)
     for k in range(3):
@@ -124,3 +131,91 @@ def _colors(m) -> np.ndarray | None:
     if c.shape != (len(m.vertices), 4):
         return None
     return c.astype(np.float64) / 255.0
+
+
+def read_obj(text: str, name: str, display: str = "<obj>") -> Mesh:
+    """A Wavefront OBJ's v/vt/vn/f records as one mesh: each distinct v/vt/vn corner one
+    vertex, polygons fanned into triangles (corners in file order), indices from 1 or
+    negative (from the end). Vertex colours (v x y z r g b) are kept; o/g/s/usemtl/mtllib are
+    read past. InputError naming the line for a face that refers to a missing record."""
+    pos: list[list[float]] = []
+    uv: list[list[float]] = []
+    nrm: list[list[float]] = []
+    rgb: list[list[float]] = []
+    corners: dict[tuple[int, ...], int] = {}
+    keys: list[tuple[int, ...]] = []
+    tris: list[int] = []
+    lines: list[int] = []
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        parts = raw.split("#", 1)[0].split()
+        if not parts:
+            continue
+        tag, args = parts[0], parts[1:]
+        try:
+            if tag == "v":
+                values = [float(a) for a in args]
+                if len(values) < 3:
+                    raise ValueError
+                pos.append(values[:3])
+                if len(values) >= 6:
+                    rgb.append(values[3:6])
+            elif tag == "vt":
+                uv.append([float(a) for a in args[:2]] + [0.0] * (2 - len(args[:2])))
+            elif tag == "vn":
+                values = [float(a) for a in args]
+                if len(values) < 3:
+                    raise ValueError
+                nrm.append(values[:3])
+            elif tag in ("f", "l"):
+                ids = []
+                for corner in args:
+                    fields = (corner.split("/") + ["", ""])[:3]
+                    key = tuple(_obj_index(f, n, lineno, display)
+                                for f, n in zip(fields, (len(pos), len(uv), len(nrm)), strict=True))  # fmt: skip
+                    if key[0] < 0:
+                        raise ValueError
+                    if key not in corners:
+                        corners[key] = len(keys)
+                        keys.append(key)
+                    ids.append(corners[key])
+                if tag == "f":
+                    if len(ids) < 3:
+                        raise ValueError
+                    for j in range(1, len(ids) - 1):
+                        tris += [ids[0], ids[j], ids[j + 1]]
+                else:
+                    lines += [i for a, b in zip(ids, ids[1:], strict=False) for i in (a, b)]
+        except ValueError:
+            raise InputError(f"malformed {tag!r} record: {raw.strip()[:80]!r}", path=display,
+                             line=lineno) from None  # fmt: skip
+    if not tris:
+        raise InputError(
+            "the file holds no faces (f records)" + (", only lines" if lines else ""), path=display
+        )
+    k = np.array(keys, dtype=np.int64)
+    positions = np.array(pos, dtype=np.float64)[k[:, 0]]
+    texcoords = np.array(uv, dtype=np.float64)[k[:, 1]] if uv and (k[:, 1] >= 0).all() else None
+    normals = np.array(nrm, dtype=np.float64)[k[:, 2]] if nrm and (k[:, 2] >= 0).all() else None
+    faces = np.array(tris, dtype=np.int64).reshape(-1, 3)
+    if normals is None or not np.all(np.isfinite(normals)):
+        normals = _face_normals(positions, faces)
+    colors: Any = "auto"
+    if len(rgb) == len(pos):
+        c = np.array(rgb, dtype=np.float64)[k[:, 0]]
+        colors = np.concatenate(
+            [c / (255.0 if c.max() > 1.0 else 1.0), np.ones((len(c), 1))], axis=1
+        )
+    return make_mesh(name, positions, normals=normals, texcoords=texcoords, colors=colors,
+                     indices=faces.reshape(-1))  # fmt: skip
+
+
+def _obj_index(field: str, count: int, lineno: int, display: str) -> int:
+    """0-based index of an OBJ reference ('' -> -1: none); InputError when it is out of range."""
+    if not field:
+        return -1
+    i = int(field)
+    j = i - 1 if i > 0 else count + i
+    if i == 0 or not 0 <= j < count:
+        raise InputError(f"face refers to record {i}, but only {count} of that kind come before it",
+                         path=display, line=lineno)  # fmt: skip
+    return j

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -137,3 +139,59 @@ def smooth_normals(mesh: Mesh, *, tolerance: float = 1e-6) -> Mesh:
     attrs = {"position": wp.astype(np.float32), "normal": normals.astype(np.float32)}
     return Mesh(f"{mesh.name} (smooth normals)", attrs, faces.ravel().astype(np.uint32),
                 mesh.primitive, mesh.patch_size)  # fmt: skip
+
+
+# --patch-order's names for 4-point patches: where each corner of glslkit's order lands
+PATCH_ORDERS: dict[str, tuple[int, ...]] = {
+    "ccw": (0, 1, 2, 3),  # glslkit's: (x0,y0) (x1,y0) (x1,y1) (x0,y1), around the quad
+    "rows": (0, 1, 3, 2),  # row by row: (x0,y0) (x1,y0) (x0,y1) (x1,y1), as a 2x2 grid is listed
+}
+
+
+def reorder_patches(mesh: Mesh, order: str | Sequence[int]) -> Mesh:
+    """The mesh with the control points of every patch permuted: new point i of a patch is
+    old point order[i]. `order` is a permutation of 0..patch_size-1 (or "0,1,3,2"), or for 4-point patches
+    'ccw' (glslkit's order, around the quad) or 'rows' (row-major, what a TES written for
+    p00 p10 p01 p11 expects). InputError for a mesh that is not patches or a bad order."""
+    if mesh.primitive != "patches":
+        raise InputError(
+            f"mesh {mesh.name!r} holds {mesh.primitive}, not patches: no patch order to change"
+        )
+    n = mesh.patch_size
+    if isinstance(order, str) and re.fullmatch(r"\s*\d+(\s*,\s*\d+)*\s*", order):
+        order = [int(i) for i in order.split(",")]
+    if isinstance(order, str):
+        if order not in PATCH_ORDERS or n != 4:
+            names = f"{', '.join(PATCH_ORDERS)} (4-point patches), or " if n == 4 else ""
+            raise InputError(f"patch order {order!r}: use {names}a permutation of 0..{n - 1} "
+                             f"(mesh {mesh.name!r} has {n} points a patch)")  # fmt: skip
+        order = PATCH_ORDERS[order]
+    perm = [int(i) for i in order]
+    if sorted(perm) != list(range(n)):
+        raise InputError(f"patch order {','.join(map(str, perm))}: not a permutation of 0..{n - 1} "
+                         f"(mesh {mesh.name!r} has {n} points a patch)")  # fmt: skip
+    indices = _whole_patches(mesh)
+    patches = indices.reshape(-1, n)[:, perm]
+    return Mesh(mesh.name, dict(mesh.attributes), np.ascontiguousarray(patches.reshape(-1)), "patches",
+                n, dict(mesh.divisors))  # fmt: skip
+
+
+def quads_as_triangles(mesh: Mesh) -> Mesh:
+    """A mesh of 4-point patches (corners around each quad, glslkit's order) as two triangles
+    a quad, (0, 1, 2) and (0, 2, 3): what a program without tessellation can draw of it."""
+    if mesh.primitive != "patches" or mesh.patch_size != 4:
+        raise InputError(f"mesh {mesh.name!r} is not made of 4-point patches")
+    quads = _whole_patches(mesh).reshape(-1, 4)
+    tris = quads[:, [0, 1, 2, 0, 2, 3]].reshape(-1)
+    return Mesh(mesh.name, dict(mesh.attributes), np.ascontiguousarray(tris, dtype=np.uint32), "triangles",
+                3, dict(mesh.divisors))  # fmt: skip
+
+
+def _whole_patches(mesh: Mesh) -> np.ndarray:
+    indices = (
+        mesh.indices if mesh.indices is not None else np.arange(mesh.vertex_count, dtype=np.uint32)
+    )
+    if len(indices) % mesh.patch_size:
+        raise InputError(f"mesh {mesh.name!r}: {len(indices)} control points are not whole patches of "
+                         f"{mesh.patch_size}")  # fmt: skip
+    return indices

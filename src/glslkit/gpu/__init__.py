@@ -5,7 +5,7 @@ from typing import TYPE_CHECKING, Any
 from ._bind import MODES
 from ._context import Caps, Context, describe_probe
 from ._mesh import GpuMesh
-from ._plan import DrawPlan
+from ._plan import BLENDS, DEPTH_FUNCTIONS, DrawPlan
 from ._program import AttributeInfo, Effect, GlslkitWarning, UniformInfo
 from ._query import DrawStats
 from ._resource import ReleasedError
@@ -36,6 +36,8 @@ def __getattr__(name: str) -> Any:
 
 
 __all__ = [
+    "BLENDS",
+    "DEPTH_FUNCTIONS",
     "FORMATS",
     "MODES",
     "AttributeInfo",

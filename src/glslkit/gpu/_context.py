@@ -227,7 +227,7 @@ class Context:
         self._meshes: dict[int, tuple[weakref.ref[Mesh], GpuMesh]] = {}
         self._stale: list[GpuMesh] = []
         self._plans: dict[tuple[Any, ...], DrawPlan] = {}
-        self.state = GLState(self.mgl)  # what glslkit last set, to set only what differs
+        self.state = GLState(self.mgl, self.gl)  # what glslkit last set, to set only what differs
         self._queries: QueryRing | None = None
         self._plans_epoch = 0  # bumped whenever a plan is dropped (Target.draw's own cache)
         # A standalone EGL context has no default framebuffer; keep one bound so that

@@ -57,6 +57,7 @@ _SIGNATURES: dict[str, tuple[object, list[object]]] = {
     "glEndQuery": (None, [_u]),
     "glGetQueryObjectui64v": (None, [_u, _u, ctypes.POINTER(ctypes.c_uint64)]),
     "glEnable": (None, [_u]),
+    "glDepthMask": (None, [ctypes.c_ubyte]),
     "glTexParameteri": (None, [_u, _u, _i]),
     "glTexParameterfv": (None, [_u, _u, _p]),
     "glMemoryBarrier": (None, [_u]),

@@ -25,6 +25,7 @@ from ..glsltypes import GLSL_TYPES
 from ._bind import MODES, assembled_primitive, match_attributes
 from ._context import Context
 from ._query import DrawStats
+from ._state import DEFAULT_RASTER
 
 if TYPE_CHECKING:
     from ._program import Effect
@@ -40,7 +41,30 @@ BLENDS = {
     "add": (moderngl.ONE, moderngl.ONE),
     "alpha": (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA),
     "premultiplied": (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA),
+    "multiply": (moderngl.DST_COLOR, moderngl.ZERO),
 }
+# --depth-test's names and moderngl's spellings of glDepthFunc
+DEPTH_FUNCTIONS = {"less": "<", "lequal": "<=", "equal": "==", "gequal": ">=", "greater": ">",
+                   "notequal": "!=", "never": "0", "always": "1"}  # fmt: skip
+
+
+def depth_function(test: bool | str) -> str | None:
+    """moderngl's depth function for a depth test: True is 'less', False or 'off' none; the
+    names of DEPTH_FUNCTIONS or their symbols ('<='). InputError for anything else."""
+    if test is True or test is False:
+        return "<" if test else None
+    key = str(test).strip().lower()
+    if key in ("off", "none", "false", "no"):
+        return None
+    if key in ("on", "true", "yes"):
+        return "<"
+    if key in DEPTH_FUNCTIONS:
+        return DEPTH_FUNCTIONS[key]
+    if key in DEPTH_FUNCTIONS.values():
+        return key
+    raise InputError(f"depth test {test!r}: use off or one of {', '.join(DEPTH_FUNCTIONS)}")
+
+
 FULLSCREEN = geometry.fullscreen()  # kept alive here, so it stays resident
 
 
@@ -48,9 +72,10 @@ class DrawPlan:
     """A validated draw of one effect and mesh into one target; `draw()` submits it."""
 
     def __init__(self, target: Target, effect: Effect, mesh: Mesh, *, mode: str | None = None,
-                 patch_vertices: int | None = None, cull: bool = False, depth_test: bool = True,
+                 patch_vertices: int | None = None, cull: bool = False, depth_test: bool | str = True,
                  wireframe: bool = False, varyings: Sequence[str] | None = None,
-                 blend: str | None = None):  # fmt: skip
+                 blend: str | None = None, depth_write: bool = True,
+                 point_size: float | None = None):  # fmt: skip
         effect._alive()
         target._alive()
         self.target = target
@@ -63,6 +88,11 @@ class DrawPlan:
             )
         if blend not in BLENDS:
             raise InputError(f"blend {blend!r}: use one of {', '.join(b for b in BLENDS if b)}")
+        func = depth_function(depth_test)
+        if point_size is not None and not (0 < point_size <= 1024):
+            raise InputError(
+                f"point size {point_size}: give pixels, more than 0 (and at most 1024)"
+            )
         self.mesh = ctx._resident(mesh)
         self.mode = self._resolve_mode(effect, mesh, mode)
         self.patch_vertices = self._resolve_patch(effect, mesh, self.mode, patch_vertices)
@@ -95,10 +125,14 @@ class DrawPlan:
         self.max_instances = self.mesh.instances_available(binding)
         self._render = self.vao.mglo.render
         self.flags = (
-            (moderngl.DEPTH_TEST if depth_test and target.depth is not None else 0)
+            (moderngl.DEPTH_TEST if func is not None and target.depth is not None else 0)
             | (moderngl.CULL_FACE if cull else 0)
             | (moderngl.BLEND if blend else 0)
+            | (moderngl.PROGRAM_POINT_SIZE if program.writes_point_size else 0)
         )
+        self.raster = (func or "<", bool(depth_write), float(point_size or 1.0))
+        if self.raster == DEFAULT_RASTER:
+            self.raster = DEFAULT_RASTER  # the shared tuple: state compares by identity first
         self.blend = BLENDS[blend]
         self.wireframe = wireframe
         self.flat = mesh is FULLSCREEN or mesh.name == "fullscreen"
@@ -109,7 +143,8 @@ class DrawPlan:
         self._epoch = -1
         self._fbo = target.fbo
         self._simple = not (self.conventions or program.blocks or program.counters or program is not effect
-                            or self.patch_vertices is not None or self.blend is not None)  # fmt: skip
+                            or self.patch_vertices is not None or self.blend is not None
+                            or self.raster is not DEFAULT_RASTER)  # fmt: skip
         self._overlay_key: tuple[Any, ...] | None = None
         self._overlay_bytes: dict[str, bytes] = {}
         self._warn_unset_samplers(program)
@@ -119,12 +154,15 @@ class DrawPlan:
         if mode is None:
             mode = "patches" if effect.has_tessellation else mesh.primitive
             if mode == "patches" and not effect.has_tessellation:
-                mode = {2: "lines", 3: "triangles"}.get(mesh.patch_size, "points")
-                if mode == "points":
-                    self.notes.append(
+                mode = {2: "lines", 3: "triangles"}.get(mesh.patch_size, "")
+                if not mode:
+                    quads = (", or geometry.quads_as_triangles(mesh) for its quads as two "
+                             "triangles each" if mesh.patch_size == 4 else "")  # fmt: skip
+                    raise InputError(
                         f"mesh '{mesh.name}' holds patches of {mesh.patch_size} control points and "
-                        f"{effect.source.name} has no tessellation stages: drawing its "
-                        f"{mesh.vertex_count} control points as points"
+                        f"{effect.source.name} has no tessellation stages to make surfaces of them: "
+                        "draw a triangle mesh (sphere, cube, plane, a mesh file), mode 'points' to "
+                        f"see the control points{quads}"
                     )
         if mode not in MODES:
             raise InputError(f"unknown draw mode {mode!r}; use one of {', '.join(MODES)}")
@@ -362,7 +400,13 @@ class DrawPlan:
         if program.blocks or program.textures or program.counters:
             program._use_blocks()
         ctx.state.apply(
-            self._fbo, self.flags, self.patch_vertices, self.wireframe, self.blend, self
+            self._fbo,
+            self.flags,
+            self.patch_vertices,
+            self.wireframe,
+            self.blend,
+            self,
+            self.raster,
         )
         self._fast = self._simple and not program.textures
         self._epoch = fx._epoch

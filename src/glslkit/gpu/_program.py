@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import builtins
 import difflib
+import re
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -255,6 +256,16 @@ class Effect(BlockBinding, Resource):
     @property
     def is_compute(self) -> bool:
         return self.source.is_compute
+
+    @property
+    def writes_point_size(self) -> bool:
+        """Whether a stage before the rasterizer writes gl_PointSize (glslkit then enables
+        GL_PROGRAM_POINT_SIZE; without it, core GL ignores the write)."""
+        return any(
+            re.search(r"\bgl_PointSize\s*=", st.text)
+            for stage, st in self.source.stages.items()
+            if stage not in ("fragment", "compute")
+        )
 
     # -- uniforms -------------------------------------------------------------
     def __contains__(self, name: str) -> bool:

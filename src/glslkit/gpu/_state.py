@@ -11,12 +11,18 @@ from __future__ import annotations
 
 from typing import Any
 
+DEFAULT_RASTER = ("<", True, 1.0)  # GL's: depth function less, depth writes on, 1-pixel points
+
 
 class GLState:
     """The shadow of one context's draw state; None means unknown (set it next time)."""
 
-    def __init__(self, mgl: Any):
+    def __init__(self, mgl: Any, gl: Any = None):
         self.mgl = mgl
+        self.gl = gl  # raw GL (glDepthMask: moderngl keeps the mask on framebuffers)
+        self.raster: tuple[str, bool, float] | None = (
+            None  # depth function, depth writes, point size
+        )
         self.fbo: Any = None
         self.token: object = None  # the plan whose state is set now (None: someone else's)
         self.flags: int | None = None
@@ -27,7 +33,9 @@ class GLState:
 
     def forget(self) -> None:
         """Everything unknown: the next draw sets it all."""
-        self.fbo = self.flags = self.patch = self.wire = self.blend = self.token = None
+        self.fbo = self.flags = self.patch = self.wire = self.blend = self.token = self.raster = (
+            None
+        )
         self.units.clear()
 
     def unknown(self, *, fbo: bool = False, flags: bool = False) -> None:
@@ -39,13 +47,19 @@ class GLState:
         self.token = None
 
     def apply(self, fbo: Any, flags: int, patch: int | None, wireframe: bool, blend: tuple[int, ...] | None,
-              token: object = None) -> None:  # fmt: skip
-        """Bind and enable what a draw needs; `token` marks the state as that plan's."""
+              token: object = None, raster: tuple[str, bool, float] | None = None) -> None:  # fmt: skip
+        """Bind and enable what a draw needs; `token` marks the state as that plan's; `raster`
+        is (depth function, depth writes, point size), None for GL's defaults."""
         mgl = self.mgl
         self.token = token
         if self.fbo is not fbo:
             fbo.use()
             self.fbo = fbo
+        want = raster or DEFAULT_RASTER
+        if want is not self.raster and want != self.raster:
+            self._raster(want)
+        elif not want[1]:
+            self.gl.glDepthMask(0)  # moderngl's fbo.use() and clear() turn depth writes back on
         if self.flags != flags:
             mgl.enable_only(flags)
             self.flags = flags
@@ -58,6 +72,16 @@ class GLState:
         if blend is not None and self.blend != blend:
             mgl.blend_func = blend
             self.blend = blend
+
+    def _raster(self, raster: tuple[str, bool, float]) -> None:
+        old = self.raster
+        if old is None or old[0] != raster[0]:
+            self.mgl.depth_func = raster[0]
+        if old is None or old[1] != raster[1] or not raster[1]:
+            self.gl.glDepthMask(1 if raster[1] else 0)
+        if old is None or old[2] != raster[2]:
+            self.mgl.point_size = raster[2]
+        self.raster = raster
 
     def use_texture(self, unit: int, texture: Any) -> None:
         """Bind a glslkit Texture to `unit` unless it is bound there already."""

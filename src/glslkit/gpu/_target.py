@@ -159,48 +159,70 @@ class Target(Resource):
 
     # -- drawing ----------------------------------------------------------------
     def plan(self, effect: Effect, mesh: Mesh, *, mode: str | None = None,
-             patch_vertices: int | None = None, cull: bool = False, depth_test: bool = True,
+             patch_vertices: int | None = None, cull: bool = False, depth_test: bool | str = True,
              wireframe: bool = False, varyings: Sequence[str] | None = None,
-             blend: str | None = None) -> DrawPlan:  # fmt: skip
-        """The checked, GPU-resident draw of `effect` and `mesh` here; cached, call `.draw()`."""
+             blend: str | None = None, depth_write: bool = True,
+             point_size: float | None = None) -> DrawPlan:  # fmt: skip
+        """The checked, GPU-resident draw of `effect` and `mesh` here; cached, call `.draw()`.
+
+        depth_test: True ('less'), False/'off', or 'lequal', 'always', ... (DEPTH_FUNCTIONS);
+        depth_write: False keeps the depth buffer as it is; point_size: pixels of a point the
+        program does not size with gl_PointSize (a program that writes it gets
+        GL_PROGRAM_POINT_SIZE); blend: None, 'add', 'alpha', 'premultiplied', 'multiply'.
+        InputError for a mode, blend or depth test glslkit does not know, and for a patch mesh
+        of more than 3 points a patch drawn without tessellation stages."""
         return self.context.plan(self, effect, mesh, mode=mode, patch_vertices=patch_vertices, cull=cull,
                                  depth_test=depth_test, wireframe=wireframe, varyings=varyings,
-                                 blend=blend)  # fmt: skip
+                                 blend=blend, depth_write=depth_write,
+                                 point_size=point_size)  # fmt: skip
 
     @overload
     def draw(self, effect: Effect, mesh: Mesh, *, mode: str | None = ..., instances: int = ...,
              patch_vertices: int | None = ..., camera: OrbitCamera | None = ...,
-             uniforms: Mapping[str, Any] | None = ..., cull: bool = ..., depth_test: bool = ...,
-             wireframe: bool = ..., blend: str | None = ..., time: float = ..., frame: int = ...,
+             uniforms: Mapping[str, Any] | None = ..., cull: bool = ..., depth_test: bool | str = ...,
+             wireframe: bool = ..., blend: str | None = ..., depth_write: bool = ...,
+             point_size: float | None = ..., time: float = ..., frame: int = ...,
              fps: float = ..., mouse: Sequence[float] = ..., model: np.ndarray | None = ...,
              stats: Literal[True]) -> DrawStats: ...  # fmt: skip
 
     @overload
     def draw(self, effect: Effect, mesh: Mesh, *, mode: str | None = ..., instances: int = ...,
              patch_vertices: int | None = ..., camera: OrbitCamera | None = ...,
-             uniforms: Mapping[str, Any] | None = ..., cull: bool = ..., depth_test: bool = ...,
-             wireframe: bool = ..., blend: str | None = ..., time: float = ..., frame: int = ...,
+             uniforms: Mapping[str, Any] | None = ..., cull: bool = ..., depth_test: bool | str = ...,
+             wireframe: bool = ..., blend: str | None = ..., depth_write: bool = ...,
+             point_size: float | None = ..., time: float = ..., frame: int = ...,
              fps: float = ..., mouse: Sequence[float] = ..., model: np.ndarray | None = ...,
              stats: bool = ...) -> DrawStats | None: ...  # fmt: skip
 
     def draw(self, effect: Effect, mesh: Mesh, *, mode: str | None = None, instances: int = 1,
              patch_vertices: int | None = None, camera: OrbitCamera | None = None,
-             uniforms: Mapping[str, Any] | None = None, cull: bool = False, depth_test: bool = True,
-             wireframe: bool = False, blend: str | None = None, time: float = 0.0,
+             uniforms: Mapping[str, Any] | None = None, cull: bool = False, depth_test: bool | str = True,
+             wireframe: bool = False, blend: str | None = None, depth_write: bool = True,
+             point_size: float | None = None, time: float = 0.0,
              frame: int = 0, fps: float = 30.0, mouse: Sequence[float] = (0, 0, 0, 0),
              model: np.ndarray | None = None, stats: bool = False) -> DrawStats | None:  # fmt: skip
         """Draw `mesh` with `effect` (the plan is made once and cached). With `stats`, returns
         the primitives generated and GPU time (DrawStats); without, nothing, and the draw costs
         what moderngl's own does (counting asks the GPU with a query around each draw, which
         on llvmpipe flushes the rasterizer: ~4x a plain draw there)."""
-        options = (mode, patch_vertices, cull, depth_test, wireframe, blend)
+        options = (
+            mode,
+            patch_vertices,
+            cull,
+            depth_test,
+            wireframe,
+            blend,
+            depth_write,
+            point_size,
+        )
         last, ctx = self._last, self.context
         if (last is not None and last[0] is effect and last[1] is mesh and last[2] == options
                 and last[4] == ctx._plans_epoch):  # fmt: skip
             plan: DrawPlan = last[3]  # the same draw as last time, no plan dropped since: no lookup
         else:
             plan = self.plan(effect, mesh, mode=mode, patch_vertices=patch_vertices, cull=cull,
-                             depth_test=depth_test, wireframe=wireframe, blend=blend)  # fmt: skip
+                             depth_test=depth_test, wireframe=wireframe, blend=blend,
+                             depth_write=depth_write, point_size=point_size)  # fmt: skip
             self._last = (effect, mesh, options, plan, ctx._plans_epoch)
         return plan.draw(uniforms, camera=camera, instances=instances, time=time, frame=frame,
                          fps=fps, mouse=mouse, model=model, stats=stats)  # fmt: skip

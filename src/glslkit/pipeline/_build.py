@@ -16,7 +16,16 @@ from .. import geometry
 from ..errors import GlslkitError, InputError, ShaderError, UniformError
 from ..geometry import OrbitCamera, ssao_scene
 from ..gpu import FORMATS
-from ..scene import CameraSpec, DebugSpec, EffectRef, Inputs, Job, bind_buffer, load_effect
+from ..scene import (
+    CameraSpec,
+    DebugSpec,
+    EffectRef,
+    Inputs,
+    Job,
+    bind_buffer,
+    drawable_mesh,
+    load_effect,
+)
 from ._file import PipelineSpec, line_of
 from ._passes import _SCALES, Pass, Pipeline, parse_ref
 
@@ -147,7 +156,11 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
             if p.mesh:
                 if p.mesh not in meshes:
                     meshes[p.mesh] = _mesh(spec, p.name, p.mesh)
-                mesh = meshes[p.mesh]
+                try:
+                    mesh = drawable_mesh(meshes[p.mesh], fx, p.mode, p.patch_order, notes)
+                except InputError as exc:
+                    raise InputError(f"pass {p.name!r}: {exc.message}", path=str(spec.path),
+                                     line=line_of(spec, p.name, "patch_order")) from None  # fmt: skip
             inputs: dict[str, Any] = {}
             for sampler, ref in p.inputs.items():
                 if sampler not in fx.uniforms:
@@ -165,7 +178,8 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                     inputs[sampler] = ref
             pipe.add(Pass(p.name, fx, mesh, p.outputs, inputs, tuple(p.size) if isinstance(p.size, list) else p.size,
                           {**spec.uniforms, **p.uniforms}, p.clear, p.depth_test, p.cull, p.instances, p.blend,
-                          mode=p.mode, patch_vertices=p.patch_vertices, wireframe=p.wireframe))  # fmt: skip
+                          mode=p.mode, patch_vertices=p.patch_vertices, wireframe=p.wireframe,
+                          depth_write=p.depth_write, point_size=p.point_size))  # fmt: skip
         try:
             pipe.validate()
         except InputError as exc:

@@ -27,7 +27,8 @@
 
 A pass also takes the keys a render does, with the same meaning as the flags: `defines`,
 `section` ({ TessEval = "Flat" }), `stage` ({ "a.txt" = "frag" }), `mode`, `patch_vertices`,
-`instances`, `wireframe`, `cull`, `depth_test`, `blend`, `clear` ([R, G, B, A] or false),
+`instances`, `wireframe`, `cull`, `depth_test` (true, false or "lequal", "always" ...),
+`depth_write`, `blend`, `point_size`, `patch_order`, `clear` ([R, G, B, A] or false),
 `bind` ({ u_world = "model" }) and `buffers` ({ Block = "data.npy" or a byte count }).
 
 The file is checked against this schema before any GL work: every key's type, unknown keys
@@ -49,8 +50,9 @@ from typing import Any
 
 from .._files import read_bytes
 from ..errors import InputError
+from ..geometry import PATCH_ORDERS
 from ..geometry._conventions import ROLES
-from ..gpu import MODES
+from ..gpu import BLENDS, DEPTH_FUNCTIONS, MODES
 
 
 @dataclass
@@ -66,7 +68,7 @@ class PassSpec:
     uniforms: dict[str, Any]
     defines: dict[str, str | None]
     clear: tuple[float, float, float, float] | None
-    depth_test: bool
+    depth_test: bool | str
     cull: bool
     instances: int
     blend: str | None
@@ -78,6 +80,9 @@ class PassSpec:
     wireframe: bool = False
     bind: dict[str, str] = field(default_factory=dict)
     buffers: dict[str, str] = field(default_factory=dict)
+    depth_write: bool = True
+    point_size: float | None = None
+    patch_order: str | None = None
 
 
 @dataclass
@@ -262,7 +267,30 @@ def _mode(v: Any) -> str:
 
 
 def _blend(v: Any) -> str:
-    return _choice(("add", "alpha", "premultiplied"))(v)
+    return _choice(tuple(str(b) for b in BLENDS if b))(v)
+
+
+def _depth_test(v: Any) -> bool | str:
+    if isinstance(v, bool):
+        return v
+    return _choice(("off", *DEPTH_FUNCTIONS))(v)
+
+
+def _point_size(v: Any) -> float:
+    size = _number(v)
+    if not 0 < size <= 1024:
+        raise _Bad("a point size in pixels, more than 0 and at most 1024")
+    return size
+
+
+def _patch_order(v: Any) -> str:
+    if isinstance(v, list) and all(isinstance(i, int) and not isinstance(i, bool) for i in v):
+        return ",".join(map(str, v))
+    if isinstance(v, str) and (
+        v in PATCH_ORDERS or re.fullmatch(r"\d+(,\d+)*", v.replace(" ", ""))
+    ):
+        return v.replace(" ", "")
+    raise _Bad(f"{' or '.join(map(repr, PATCH_ORDERS))}, or a permutation: [0, 1, 3, 2]")
 
 
 def _role(v: Any) -> str:
@@ -295,7 +323,8 @@ TOP: dict[str, Callable[[Any], Any]] = {
 PASS: dict[str, Callable[[Any], Any]] = {
     "name": _str, "effect": _effect, "mesh": _str, "outputs": _table(_str), "inputs": _table(_str),
     "size": _size, "uniforms": _table(_uniform_value), "defines": _table(_define), "clear": _clear,
-    "depth_test": _bool, "cull": _bool, "instances": _whole(1), "blend": _blend,
+    "depth_test": _depth_test, "depth_write": _bool, "point_size": _point_size,
+    "patch_order": _patch_order, "cull": _bool, "instances": _whole(1), "blend": _blend,
     "section": _table(_str), "stage": _table(_str), "mode": _mode, "patch_vertices": _whole(1),
     "wireframe": _bool, "bind": _table(_role), "buffers": _table(_buffer),
 }  # fmt: skip
@@ -471,6 +500,8 @@ def _pass(r: _Reader, raw: dict[str, Any], i: int, roots: list[Path], names: set
         r.where.passes[i] if i < len(r.where.passes) else 0, sections=dict(v.get("section", {})),
         stages=stages, mode=v.get("mode"), patch_vertices=v.get("patch_vertices"),
         wireframe=v.get("wireframe", False), bind=dict(v.get("bind", {})), buffers=buffers,
+        depth_write=v.get("depth_write", True), point_size=v.get("point_size"),
+        patch_order=v.get("patch_order"),
     )  # fmt: skip
 
 

@@ -57,13 +57,15 @@ class Pass:
     size: Size = "full"
     uniforms: Mapping[str, Any] = field(default_factory=dict)
     clear: tuple[float, float, float, float] | None = (0.0, 0.0, 0.0, 0.0)
-    depth_test: bool = True
+    depth_test: bool | str = True  # True ('less'), False, or a DEPTH_FUNCTIONS name
     cull: bool = False
     instances: int = 1
     blend: str | None = None
     mode: str | None = None  # the draw mode (default: patches for tessellation, else the mesh's)
     patch_vertices: int | None = None
     wireframe: bool = False
+    depth_write: bool = True
+    point_size: float | None = None  # pixels, for points the program does not size
 
 
 def parse_ref(ref: str) -> tuple[str, str | None, bool]:
@@ -283,9 +285,10 @@ class Pipeline:
         mesh = p.mesh
         if mesh is None:
             mesh = FULLSCREEN
-        plan = target.plan(fx, mesh, depth_test=p.depth_test and p.mesh is not None, cull=p.cull,
-                           blend=p.blend, mode=p.mode, patch_vertices=p.patch_vertices,
-                           wireframe=p.wireframe)  # fmt: skip
+        plan = target.plan(fx, mesh, depth_test=p.depth_test if p.mesh is not None else False,
+                           cull=p.cull, blend=p.blend, mode=p.mode, patch_vertices=p.patch_vertices,
+                           wireframe=p.wireframe, depth_write=p.depth_write,
+                           point_size=p.point_size)  # fmt: skip
         plan.draw(camera=camera, time=time, frame=frame, fps=fps, instances=p.instances)
 
     def _dispatch(

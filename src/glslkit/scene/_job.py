@@ -152,7 +152,12 @@ class CameraSpec:
 class DrawSpec:
     """How the draw is made: the target size in pixels (None: 512x512, or a pipeline file's own),
     mode, patch size, instances, state, clear colour, MSAA samples, PNG alpha, and the clock of
-    an animation (frames at fps)."""
+    an animation (frames at fps).
+
+    State: depth_test 'less' (default), 'off', 'lequal', 'always' ... (gpu DEPTH_FUNCTIONS);
+    depth_write False leaves the depth buffer unwritten; blend None, 'add', 'alpha',
+    'premultiplied' or 'multiply'; point_size in pixels for points the program does not size;
+    patch_order 'ccw', 'rows' or a permutation "0,1,3,2" of each patch's control points."""
 
     size: tuple[int, int] | None = None
     mode: str | None = None
@@ -160,6 +165,11 @@ class DrawSpec:
     instances: int = 1
     wireframe: bool = False
     cull: bool = False
+    depth_test: str = "less"
+    depth_write: bool = True
+    blend: str | None = None
+    point_size: float | None = None
+    patch_order: str | None = None
     background: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
     samples: int = 0
     alpha: Alpha = "opaque"
@@ -284,7 +294,9 @@ _OPTION: dict[str, tuple[str, str]] = {
     "size": ("draw", "size"), "mode": ("draw", "mode"), "patch_vertices": ("draw", "patch_vertices"),
     "instances": ("draw", "instances"), "wireframe": ("draw", "wireframe"), "cull": ("draw", "cull"),
     "background": ("draw", "background"), "samples": ("draw", "samples"), "alpha": ("draw", "alpha"),
-    "frames": ("draw", "frames"), "fps": ("draw", "fps"),
+    "frames": ("draw", "frames"), "fps": ("draw", "fps"), "depth_test": ("draw", "depth_test"),
+    "depth_write": ("draw", "depth_write"), "blend": ("draw", "blend"),
+    "point_size": ("draw", "point_size"), "patch_order": ("draw", "patch_order"),
     "debug": ("debug", "enabled"), "probe": ("debug", "probes"), "pixel": ("debug", "pixel"),
     "vertex": ("debug", "vertex"), "patch": ("debug", "patch"), "invocation": ("debug", "invocation"),
     "cap": ("debug", "cap"),

@@ -101,6 +101,27 @@ def mesh_for(job: Job, fx: Effect, notes: list[str]) -> geometry.Mesh:
             notes.append(f"drawing the '{mesh.name}' mesh (choose another with --mesh)")
     if job.inputs.attributes:
         mesh = with_attributes(mesh, job.inputs.attributes)
+    return drawable_mesh(mesh, fx, job.draw.mode, job.draw.patch_order, notes)
+
+
+def drawable_mesh(mesh: geometry.Mesh, fx: Effect, mode: str | None, patch_order: str | None,
+                  notes: list[str]) -> geometry.Mesh:  # fmt: skip
+    """The mesh as `fx` draws it: each patch's points in `patch_order` (geometry.reorder_patches),
+    and quad patches as two triangles a quad for a program without tessellation (noted) unless
+    a draw mode is given."""
+    if patch_order is not None:
+        mesh = geometry.reorder_patches(mesh, patch_order)
+    if (
+        mesh.primitive == "patches"
+        and mesh.patch_size == 4
+        and not fx.has_tessellation
+        and mode is None
+    ):
+        mesh = geometry.quads_as_triangles(mesh)
+        note = (f"mesh '{mesh.name}' holds quad patches and {fx.source.name} has no tessellation "
+                "stages: drawing each quad as two triangles")  # fmt: skip
+        if note not in notes:
+            notes.append(note)
     return mesh
 
 
@@ -371,7 +392,9 @@ class Scene:
         if wire not in self._plans:
             d = self.job.draw
             plan = self.target.plan(self.effect, self.mesh, mode=d.mode, patch_vertices=d.patch_vertices,
-                                    wireframe=wire, cull=d.cull)  # fmt: skip
+                                    wireframe=wire, cull=d.cull, depth_test=d.depth_test,
+                                    depth_write=d.depth_write, blend=d.blend,
+                                    point_size=d.point_size)  # fmt: skip
             self._plans[wire] = plan
             self.notes += [n for n in plan.notes if n not in self.notes]
         return self._plans[wire]
