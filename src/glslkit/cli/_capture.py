@@ -6,6 +6,7 @@ import argparse
 
 from .. import geometry, worker
 from ..errors import UsageError
+from ..gpu._capture import feedback_varyings
 from ..images import Outputs
 from ..scene import Scene
 from . import _flags
@@ -26,7 +27,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     _flags.size(p, help="the viewport the camera's aspect comes from")
     _flags.output(p, help="output mesh (.ply, .obj, or .npz with every varying)")
     p.add_argument("--varying", action="append", default=None, metavar="NAME",
-                   help="capture only these outputs (gl_Position is always kept; default: all)")  # fmt: skip
+                   help="capture only these outputs (gl_Position is kept where the stage writes it; "
+                        "default: all)")  # fmt: skip
     _flags.device(p)
     _flags.timeout(p)
 
@@ -45,9 +47,10 @@ def run(args: argparse.Namespace) -> int:
     assert out is not None  # -o is required
     with Outputs(job.files()) as outputs:
         outputs.check(out, geometry.MESH_SUFFIXES, "mesh")
+        wanted = feedback_varyings(job.effect.source(), args.varying)
         with context(args) as gpu:
             worker.status("compiling")
-            with Scene(gpu, job) as scene:
+            with Scene(gpu, job, varyings=[n for n, _, _ in wanted]) as scene:
                 if scene.target is None or scene.mesh is None:
                     raise UsageError(f"{job.effect.name} is a compute shader: nothing to capture "
                                      "(save its buffers with glslkit dispatch --out)")  # fmt: skip

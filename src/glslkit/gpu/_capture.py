@@ -7,6 +7,7 @@ glBeginTransformFeedback with the primitive the last stage emits.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -17,6 +18,9 @@ from ..errors import InputError
 from ..geometry import Mesh, OrbitCamera
 from ..geometry._conventions import role_value
 from ..glsltypes import GLSL_TYPES
+from ..source import EffectSource, Stage, split_lines
+from ..source._decls import EffectDeclarations
+from ..source._text import code_lines
 from ._plan import auto_blocks
 from ._query import Queries
 
@@ -63,25 +67,41 @@ class Capture:
         )
 
     def position_name(self) -> str:
-        """The object-space position varying (tePosition, gPosition, ...), else gl_Position."""
+        """The object-space position varying (tePosition, gPosition, out_pos ...), else
+        gl_Position, else the first varying of 2 to 4 components. InputError when none is."""
         for name, arr in self.varyings.items():
             if name != "gl_Position" and "pos" in name.lower() and arr.shape[1] in (3, 4):
                 return name
-        return "gl_Position"
+        if "gl_Position" in self.varyings:
+            return "gl_Position"
+        for name, arr in self.varyings.items():
+            if "pos" in name.lower() and 2 <= arr.shape[1] <= 4:
+                return name
+        for name, arr in self.varyings.items():
+            if 2 <= arr.shape[1] <= 4:
+                return name
+        raise InputError(f"no output to use as positions (outputs: {', '.join(self.varyings)}); "
+                         "save every varying as .npz")  # fmt: skip
 
     def positions(self) -> np.ndarray:
+        """(N, 3) float64 positions a mesh file gets: the position varying (z = 0 for a vec2),
+        or gl_Position un-projected through the camera glslkit supplied (else divided by w)."""
         name = self.position_name()
         p = self.varyings[name].astype(np.float64)
         if name == "gl_Position":
             if self.clip_to_object is not None:
                 p = p @ self.clip_to_object.T  # back through the camera glslkit supplied
             return p[:, :3] / np.where(p[:, 3:4] == 0, 1, p[:, 3:4])
+        if p.shape[1] == 2:
+            return np.concatenate([p, np.zeros((len(p), 1))], axis=1)
         return p[:, :3]
 
     @property
     def position_space(self) -> str:
         if self.position_name() != "gl_Position":
-            return "object space"
+            return (
+                "as the shader wrote it" if "gl_Position" not in self.varyings else "object space"
+            )
         return (
             "object space, un-projected from gl_Position"
             if self.clip_to_object is not None
@@ -89,18 +109,31 @@ class Capture:
         )
 
 
-def last_stage(effect: Effect) -> str:
-    for stage in ("geometry", "tess_eval", "vertex"):
-        if stage in effect.source.stages:
+def last_stage(effect: Effect | EffectSource) -> Stage:
+    """The last vertex-processing stage: geometry, tess_eval or vertex."""
+    source = effect if isinstance(effect, EffectSource) else effect.source
+    stages: tuple[Stage, ...] = ("geometry", "tess_eval", "vertex")
+    for stage in stages:
+        if stage in source.stages:
             return stage
-    raise InputError(f"{effect.source.name} has no vertex-processing stage to capture")
+    raise InputError(f"{source.name} has no vertex-processing stage to capture")
 
 
-def capture_varyings(effect: Effect) -> list[tuple[str, int, str]]:
+def capture_varyings(effect: Effect | EffectSource,
+                     declarations: Mapping[Stage, Any] | None = None) -> list[tuple[str, int, str]]:  # fmt: skip
     """(name, components, scalar base) of every `out` of the last vertex-processing stage,
-    members of output blocks as 'Block.member' (the name transform feedback knows them by)."""
-    decls = effect.declarations[last_stage(effect)]  # type: ignore[index]
-    out = [("gl_Position", 4, "float")]
+    members of output blocks as 'Block.member' (the name transform feedback knows them by),
+    after gl_Position when that stage writes it (a feedback shader that computes only its own
+    outputs has none to capture). Read from the text: no GL."""
+    if isinstance(effect, EffectSource):
+        source = effect
+        decls_all = declarations if declarations is not None else EffectDeclarations.of(source)
+    else:
+        source, decls_all = effect.source, effect.declarations
+    stage = last_stage(source)
+    decls = decls_all[stage]
+    code = "\n".join(code_lines(split_lines(source.stages[stage].text)))
+    out = [("gl_Position", 4, "float")] if re.search(r"\bgl_Position\b", code) else []
     for name, var in decls.outputs.items():
         t = GLSL_TYPES.get(var.glsl_type)
         if t is None or t.base not in _DTYPES or var.dims:
@@ -114,7 +147,28 @@ def capture_varyings(effect: Effect) -> list[tuple[str, int, str]]:
             if t is None or t.base not in _DTYPES or m.dims:
                 continue
             out.append((f"{block.name}.{m.name}", t.components, t.base))
+    if not out:
+        raise InputError(f"{source.name}: the {stage.replace('_', ' ')} shader writes no output to "
+                         "capture (no gl_Position, no out variables)")  # fmt: skip
     return out
+
+
+def feedback_varyings(
+    source: EffectSource, only: Sequence[str] | None = None
+) -> list[tuple[str, int, str]]:
+    """The varyings a capture of `source` records: all of capture_varyings, or those named in
+    `only` (and gl_Position, where written). InputError naming the outputs for an unknown one."""
+    wanted = capture_varyings(source)
+    if only is None:
+        return wanted
+    known = {n for n, _, _ in wanted}
+    for v in only:
+        if v not in known:
+            raise InputError(
+                f"{source.name}: '{v}' is not an output of the {last_stage(source).replace('_', ' ')} "
+                f"shader (outputs: {', '.join(sorted(known))})"
+            )
+    return [w for w in wanted if w[0] in only or w[0] == "gl_Position"]
 
 
 def feedback_primitive(effect: Effect, mode: str) -> int:
@@ -146,16 +200,11 @@ def capture(
     frame: int = 0,
 ) -> Capture:
     """Run one draw with rasterizer discard and return what the last stage emitted."""
-    wanted = capture_varyings(effect)
-    if varyings is not None:
-        known = {n for n, _, _ in wanted}
-        for v in varyings:
-            if v not in known:
-                raise InputError(
-                    f"{effect.source.name}: '{v}' is not an output of the {last_stage(effect)} shader "
-                    f"(outputs: {', '.join(sorted(known))})"
-                )
-        wanted = [w for w in wanted if w[0] in varyings or w[0] == "gl_Position"]
+    wanted = (
+        feedback_varyings(effect.source, varyings)
+        if varyings is not None
+        else capture_varyings(effect)
+    )
     names = [n for n, _, _ in wanted]
     comps = sum(n for _, n, _ in wanted)
     limit = target.context.caps.limit("GL_MAX_TRANSFORM_FEEDBACK_INTERLEAVED_COMPONENTS")

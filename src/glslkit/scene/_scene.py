@@ -95,11 +95,15 @@ def mesh_for(job: Job, fx: Effect, notes: list[str]) -> geometry.Mesh:
         if name not in geometry.BUILTIN and not Path(name).exists():
             raise UsageError(f"no such file: {name}")
         mesh = geometry.mesh(name)
+    elif any(not divisor for _, _, divisor in job.inputs.attributes):
+        mesh = attribute_points(job.inputs.attributes)
+        notes.append(f"no --mesh: drawing {mesh.vertex_count} points, one a row of the --attr "
+                     "arrays (give --mesh to draw those rows as a mesh's vertices)")  # fmt: skip
     else:
         mesh = default_mesh(fx)
         if mesh.name != "fullscreen" or "vertex" not in fx.source.supplied:
             notes.append(f"drawing the '{mesh.name}' mesh (choose another with --mesh)")
-    if job.inputs.attributes:
+    if job.inputs.attributes and mesh.name != "attributes":
         mesh = with_attributes(mesh, job.inputs.attributes)
     return drawable_mesh(mesh, fx, job.draw.mode, job.draw.patch_order, notes)
 
@@ -125,22 +129,44 @@ def drawable_mesh(mesh: geometry.Mesh, fx: Effect, mode: str | None, patch_order
     return mesh
 
 
+def attribute_points(attrs: Sequence[tuple[str, str, int]]) -> geometry.Mesh:
+    """Points made of --attr arrays alone (a transform feedback shader's particles): one
+    vertex a row of the per-vertex arrays, which must agree in length; positions are zeros
+    unless an array is named 'position'. InputError naming the arrays when lengths differ."""
+    rows = {name: len(_attribute_array(name, path)) for name, path, divisor in attrs if not divisor}
+    if len(set(rows.values())) > 1:
+        listed = ", ".join(f"{n} ({r} rows)" for n, r in rows.items())
+        raise InputError(
+            f"--attr arrays of different lengths: {listed}; one vertex is one row of each"
+        )
+    n = next(iter(rows.values()))
+    base = geometry.Mesh(
+        "attributes", {"position": np.zeros((n, 3), np.float32)}, None, "points", 1
+    )
+    return with_attributes(base, attrs)
+
+
+def _attribute_array(name: str, path: str) -> np.ndarray:
+    from ..images import load_array
+
+    require_files([path])
+    arr = load_array(path)
+    if arr.ndim == 1:
+        arr = arr[:, None]
+    elif arr.ndim == 3:
+        arr = np.swapaxes(arr, 1, 2).reshape(len(arr), -1)
+    if arr.ndim != 2:
+        raise InputError(f"--attr {name}: an (N, k) array, got shape {arr.shape}", path=path)
+    return arr
+
+
 def with_attributes(mesh: geometry.Mesh, attrs: Sequence[tuple[str, str, int]]) -> geometry.Mesh:
     """The mesh with extra vertex attributes from (N, k) .npy arrays (divisor 1: per instance;
     (N, 4, 4) matrices become 16 columns, column-major as GLSL reads them)."""
-    from ..images import load_array
-
     arrays = dict(mesh.attributes)
     divisors = dict(mesh.divisors)
     for name, path, divisor in attrs:
-        require_files([path])
-        arr = load_array(path)
-        if arr.ndim == 1:
-            arr = arr[:, None]
-        elif arr.ndim == 3:
-            arr = np.swapaxes(arr, 1, 2).reshape(len(arr), -1)
-        if arr.ndim != 2:
-            raise InputError(f"--attr {name}: an (N, k) array, got shape {arr.shape}", path=path)
+        arr = _attribute_array(name, path)
         kind = arr.dtype.kind
         arr = arr.astype(np.float32 if kind == "f" else np.uint32 if kind == "u" else np.int32)
         if not divisor and len(arr) != mesh.vertex_count:
@@ -352,7 +378,8 @@ class Scene:
     the effect cannot take), ShaderError / InputError / UniformError for the effect and its
     inputs; nothing is left allocated when the constructor raises."""
 
-    def __init__(self, gpu: Context, job: Job, *, overdraw: bool = False):
+    def __init__(self, gpu: Context, job: Job, *, overdraw: bool = False,
+                 varyings: Sequence[str] = ()):  # fmt: skip
         self.gpu, self.job = gpu, job
         self.notes: list[str] = []
         self._own = contextlib.ExitStack()
@@ -360,7 +387,11 @@ class Scene:
         self.target: Target | None = None
         self.names: list[str] = []
         try:
-            overrides = {"overdraw": True, "debug": False, "probes": ()} if overdraw else {}
+            overrides: dict[str, Any] = (
+                {"overdraw": True, "debug": False, "probes": ()} if overdraw else {}
+            )
+            if varyings:  # linked for transform feedback: its inputs checked against that program
+                overrides["varyings"] = tuple(varyings)
             self.effect = fx = self._own.enter_context(
                 load_effect(gpu, job, self.notes, **overrides)
             )
