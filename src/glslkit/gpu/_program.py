@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 import moderngl
 import numpy as np
 
-from ..errors import InputError, ShaderError, UniformError
+from ..errors import Diagnostic, InputError, ShaderError, UniformError
 from ..glsltypes import GlslType, glsl_type
 from ..source import STAGE_TITLES, Declarations, EffectSource, Stage, parse_log
 from ..source._decls import EffectDeclarations
@@ -149,7 +149,19 @@ class Effect(BlockBinding, Resource):
             raise ShaderError(f"{self.source.name}: {exc.args[0]}", []) from None
 
     def _diagnose(self, message: str) -> ShaderError:
-        """Compile every stage alone to collect every error, then fall back to the link log."""
+        """Compile every stage alone to collect every error, then fall back to the link log;
+        the source's notes on #version come after (they often explain the errors)."""
+        error = self._diagnose_stages(message)
+        notes = []
+        for text in self.source.notes:
+            if "#version" in text:
+                path, _, rest = text.partition(": ")
+                notes.append(Diagnostic("note", rest, path) if rest else Diagnostic("note", text))
+        if not notes:
+            return error
+        return ShaderError(error.summary, [*error._diagnostics, *notes])
+
+    def _diagnose_stages(self, message: str) -> ShaderError:
         diagnostics = []
         failed = []
         for stage, st in self.source.stages.items():

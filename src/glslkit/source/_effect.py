@@ -75,6 +75,12 @@ _INCLUDE = re.compile(r'^(?:"([^"]*)"|<([^>]*)>|([^\s"<>]+))\s*$')
 _MAIN_IMAGE = re.compile(r"\bvoid\s+mainImage\s*\(")
 _MAIN = re.compile(r"\bvoid\s+main\s*\(")
 MAX_INCLUDE_DEPTH = 64
+DESKTOP_VERSIONS = (110, 120, 130, 140, 150, 330, 400, 410, 420, 430, 440, 450, 460)
+# The first version of each stage, and the extension that brings it to earlier ones
+_STAGE_SINCE: dict[Stage, tuple[int, str]] = {
+    "geometry": (150, "GL_ARB_geometry_shader4"), "tess_control": (400, "GL_ARB_tessellation_shader"),
+    "tess_eval": (400, "GL_ARB_tessellation_shader"), "compute": (430, "GL_ARB_compute_shader"),
+}  # fmt: skip
 MAX_NAME = 255
 
 
@@ -285,7 +291,7 @@ def _find_version(unit: _Unit, start: int, end: int) -> tuple[str, int] | None:
     return None
 
 
-def _check_version(version: str, unit: _Unit, lineno: int) -> str:
+def _check_version(version: str, unit: _Unit, lineno: int, notes: list[str] | None = None) -> str:
     parts = version.split()
     if not parts or not re.fullmatch(r"[0-9]+", parts[0]) or len(parts) > 2:
         raise EffectError(
@@ -305,12 +311,16 @@ def _check_version(version: str, unit: _Unit, lineno: int) -> str:
             f"#version {parts[0]} {parts[1]}: the profile is 'core'", path=unit.display, line=lineno
         )
     number = int(parts[0])
-    if number < 330:
-        raise EffectError(
-            f"#version {parts[0]} predates GLSL 3.30; the lecture's features need #version 400 core",
-            path=unit.display,
-            line=lineno,
-        )
+    if (
+        number in (110, 120, 130)
+        and notes is not None
+        and not (len(parts) > 1 and parts[1] == "es")
+    ):
+        note = (f"{unit.display}: #version {number} is GLSL from before core profiles (attribute, "
+                "varying, gl_FragColor): Mesa compiles it in glslkit's core context, "
+                "other drivers may not; #version 330 core is the portable spelling")  # fmt: skip
+        if note not in notes:
+            notes.append(note)
     if len(parts) > 1 and parts[1] == "es":
         raise EffectError(
             f"#version {version}: GLSL ES needs an ES context; glslkit runs desktop GL "
@@ -318,10 +328,10 @@ def _check_version(version: str, unit: _Unit, lineno: int) -> str:
             path=unit.display,
             line=lineno,
         )
-    if number not in (330, 400, 410, 420, 430, 440, 450, 460):
+    if number not in DESKTOP_VERSIONS:
         raise EffectError(
-            f"#version {number} does not exist; desktop GLSL is 330, 400, 410, 420, 430, 440, "
-            "450 or 460",
+            f"#version {number} does not exist; desktop GLSL is "
+            f"{', '.join(map(str, DESKTOP_VERSIONS[:-1]))} or {DESKTOP_VERSIONS[-1]}",
             path=unit.display,
             line=lineno,
         )
@@ -497,18 +507,23 @@ def _looks_like_vertex(code: str) -> bool:
 
 
 def _version_for(unit: _Unit, ranges: list[tuple[int, int]], options: _Options,
-                 notes: list[str]) -> str:  # fmt: skip
+                 notes: list[str], compute: bool = False) -> str:  # fmt: skip
+    """The #version of these lines, else the default (430 core at least for a compute stage,
+    which GLSL 4.30 brought), noted."""
     for start, end in ranges:
         found = _find_version(unit, start, end)
         if found:
-            return _check_version(found[0], unit, found[1])
+            return _check_version(found[0], unit, found[1], notes)
+    default = options.default_version
+    if compute and int(default.split()[0]) < 430:
+        default = "430 core"
     note = (
-        f"{unit.display}: no #version; using #version {options.default_version} "
+        f"{unit.display}: no #version; using #version {default} "
         "(a file without #version would mean GLSL 1.10)"
     )
     if note not in notes:
         notes.append(note)
-    return options.default_version
+    return default
 
 
 def _validate(stages: dict[Stage, StageSource], name: str) -> None:
@@ -567,9 +582,8 @@ class _Loader:
         if sections:
             preamble_end = _first_header(unit) - 1
             for stage, start, end in sections:
-                version = _version_for(
-                    unit, [(start, end), (1, preamble_end)], self.options, self.notes
-                )
+                version = _version_for(unit, [(start, end), (1, preamble_end)], self.options,
+                                       self.notes, compute=stage == "compute")  # fmt: skip
                 b = self.builder(version, user)
                 if preamble_end >= 1:
                     b.emit(unit, 1, preamble_end, (root,))
@@ -579,7 +593,8 @@ class _Loader:
         guards = [] if forced else _guards(unit)
         n = len(unit.lines)
         if guards:
-            version = _version_for(unit, [(1, n)], self.options, self.notes)
+            version = _version_for(unit, [(1, n)], self.options, self.notes,
+                                   compute="compute" in guards)  # fmt: skip
             for stage in guards:
                 defines: dict[str, str | None] = {macro: "1" for macro in GUARDS[stage]}
                 defines.update(user)
@@ -596,7 +611,7 @@ class _Loader:
             and not _MAIN.search("\n".join(unit.codes))
         )
         version = (
-            _version_for(unit, [(1, n)], self.options, self.notes)
+            _version_for(unit, [(1, n)], self.options, self.notes, compute=stage == "compute")
             if not toy or _find_version(unit, 1, n)
             else "430 core"
         )
@@ -734,7 +749,8 @@ def load_effect(
             by_stage.setdefault(stage, []).append(unit)
         for stage, group in by_stage.items():
             main, libraries = _main_and_libraries(stage, group)
-            version = _version_for(main, [(1, len(main.lines))], options, loader.notes)
+            version = _version_for(main, [(1, len(main.lines))], options, loader.notes,
+                                   compute=stage == "compute")  # fmt: skip
             b = loader.builder(version, _user_defines(options))
             for unit in (*libraries, main):  # functions before main()'s calls; main's #version
                 b.emit(unit, 1, len(unit.lines), (Path(unit.path or ".").resolve(),))
@@ -798,6 +814,8 @@ def _finish(name: str, style: str, found: dict[Stage, StageSource], loader: _Loa
             " (its vec2 outputs run 0..1 across the target)"
         )
     _validate(found, name)
+    for stage, st in found.items():
+        _check_stage_version(stage, st)
     ordered = {s: found[s] for s in STAGES if s in found}
     first = next(iter(ordered.values()))
     version = first.text.split("\n", 1)[0].removeprefix("#version ")
@@ -805,13 +823,32 @@ def _finish(name: str, style: str, found: dict[Stage, StageSource], loader: _Loa
                         frozenset(supplied), toy, tuple(loader.read))  # fmt: skip
 
 
+def _check_stage_version(stage: Stage, st: StageSource) -> None:
+    """EffectError for a stage its #version does not have (a geometry shader in 1.40, ...)
+    unless the extension that brings it is enabled."""
+    if stage not in _STAGE_SINCE:
+        return
+    since, extension = _STAGE_SINCE[stage]
+    first = st.text.split("\n", 1)[0].split()
+    number = int(first[1]) if len(first) > 1 and first[1].isdigit() else since
+    if number >= since or re.search(rf"#\s*extension\s+{extension}\b", st.text):
+        return
+    path, line, _ = st.locate(1)
+    raise EffectError(f"{STAGE_TITLES[stage]}s came in GLSL {since / 100:.2f}: write #version {since} "
+                      f"core or later (or enable {extension})", path=path, line=line)  # fmt: skip
+
+
 def _fullscreen_vertex(fragment: StageSource) -> StageSource:
     """A vertex stage covering the target, feeding each fragment input something sensible."""
 
     version = fragment.text.split("\n", 1)[0].removeprefix("#version ")
+    if version.split()[0] in ("110", "120", "130"):  # no gl_VertexID bit tricks there: 1.40 links
+        version = "140"
     decls = scan(fragment)
     outs, assigns = [], []
     for name, (glsl, _loc) in decls.inputs.items():
+        if name.startswith("gl_"):  # a redeclared built-in (in vec4 gl_FragCoord): not fed
+            continue
         value = {"vec2": "p", "vec3": "vec3(p * 2.0 - 1.0, 0.0)", "vec4": "vec4(p * 2.0 - 1.0, 0.0, 1.0)",
                  "float": "0.0"}.get(glsl)  # fmt: skip
         qual = "" if glsl in ("vec2", "vec3", "vec4", "float") else "flat "

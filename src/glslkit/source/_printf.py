@@ -274,8 +274,20 @@ def _keep_lines(original: str, code: str) -> str:
     return code + "\n" * original.count("\n")
 
 
-def _record_code(call: Call, args: list[str]) -> str:
-    where, _ = _WHERE[call.stage]
+def _where(stage: Stage, text: str) -> tuple[str, ...]:
+    """The expressions a record of `stage` writes for where it ran, in this stage's GLSL: a
+    geometry shader before 4.00 has no gl_InvocationID (one invocation: 0)."""
+    where = _WHERE[stage][0]
+    if (
+        stage == "geometry"
+        and _version_number(text.split("\n", 1)) < 400
+        and not re.search(r"#\s*extension\s+GL_ARB_gpu_shader5\b", text)
+    ):
+        where = tuple("0u" if "gl_InvocationID" in w else w for w in where)
+    return where
+
+
+def _record_code(call: Call, args: list[str], where: tuple[str, ...]) -> str:
     temps, writes = [], []
     k = 1
     for w in where:
@@ -301,10 +313,10 @@ _COUNT = "if (_gk_calls < 0xF0000000u) atomicAdd(_gk_calls, 1u);"
 SATURATED = 0xF0000000
 
 
-def _preamble(stage: Stage, version: int = 430) -> str:
+def _preamble(stage: Stage, version: int = 430, where: tuple[str, ...] | None = None) -> str:
     """One line: the buffer, the selection uniforms, the probe writers and the argument
     checkers of this stage (doubles from GLSL 4.00 on)."""
-    where, _ = _WHERE[stage]
+    where = where if where is not None else _WHERE[stage][0]
     parts = [
         f"layout(std430) buffer {BLOCK} {{ uint _gk_calls; uint _gk_used; uint _gk_capacity; uint _gk_data[]; }};",
         "uniform ivec2 _gk_pixel = ivec2(-1);", "uniform int _gk_vertex = -1;",
@@ -388,6 +400,7 @@ def instrument(
     for name, st in source.stages.items():
         text = st.text
         found = _calls(text)
+        where = _where(name, text)
         line_probes: dict[int, list[Probe]] = {}
         depth = None
         for probe in probes:
@@ -414,7 +427,10 @@ def instrument(
             call = Call(next_id, name, path, origin or line, literal, specs)
             table.calls[next_id] = call
             next_id += 1
-            pieces += [text[pos:start], _keep_lines(text[start:end], _record_code(call, args))]
+            pieces += [
+                text[pos:start],
+                _keep_lines(text[start:end], _record_code(call, args, where)),
+            ]
             pos = end
         pieces.append(text[pos:])
         lines = "".join(pieces).split("\n")
@@ -426,7 +442,7 @@ def instrument(
                 lines[n - 1] += f" _gk_probe({next_id}u, {probe.expr});"
                 next_id += 1
         at = _insert_at(st)
-        added = [_preamble(name, _version_number(lines))]
+        added = [_preamble(name, _version_number(lines), where)]
         if _version_number(lines) < 430:  # storage buffers and their atomics came in 4.30
             added.insert(0, "#extension GL_ARB_shader_storage_buffer_object : require")
         lines[at:at] = added
