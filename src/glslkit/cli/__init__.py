@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import difflib
 import importlib
 import os
@@ -10,6 +11,7 @@ import sys
 import warnings
 from collections.abc import Sequence
 from types import ModuleType
+from typing import Any
 
 from .._version import __version__
 from ..errors import GlslkitError, UsageError
@@ -115,9 +117,40 @@ def report(verb: str, exc: BaseException) -> int:
     raise exc
 
 
+class _ReaderMayLeave:
+    """stdout that outlives its reader: once `| head` has closed the pipe, the rest is dropped
+    (the descriptor pointed at /dev/null) and the verb runs on to its own exit status."""
+
+    def __init__(self, stream: Any):
+        self._stream = stream
+
+    def write(self, text: str) -> int:
+        try:
+            return int(self._stream.write(text))
+        except BrokenPipeError:
+            self._gone()
+            return len(text)
+
+    def flush(self) -> None:
+        try:
+            self._stream.flush()
+        except BrokenPipeError:
+            self._gone()
+
+    def _gone(self) -> None:
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            os.dup2(os.open(os.devnull, os.O_WRONLY), self._stream.fileno())
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._stream, name)
+
+
 def _run(args: argparse.Namespace) -> int:
     previous = warnings.showwarning
     warnings.showwarning = _show_warning
+    stdout = sys.stdout
+    if not isinstance(stdout, _ReaderMayLeave):
+        sys.stdout = _ReaderMayLeave(stdout)
     try:
         return int(args.module.run(args) or 0)
     except GlslkitError as exc:
@@ -135,6 +168,7 @@ def _run(args: argparse.Namespace) -> int:
         raise
     finally:
         warnings.showwarning = previous
+        sys.stdout = stdout
 
 
 def main(argv: Sequence[str] | None = None, *, isolate: bool = False) -> int:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import functools
+import re
 import shutil
 import sys
 import tempfile
@@ -12,6 +13,7 @@ from pathlib import Path
 from ..errors import UsageError
 from ..images import Outputs
 from ..scene import EffectRef
+from ..source import EffectSource, Stage, stage_stem
 from . import _flags
 from ._build import require_files
 from ._job import effect_ref
@@ -45,7 +47,8 @@ def run(args: argparse.Namespace) -> int:
     diags = []
     with tempfile.TemporaryDirectory(prefix="glslkit-spirv-") as tmp:
         for stem, each in _effects(ref, args):
-            files, found = spirv(each.source(), Path(tmp), stem, vulkan=args.vulkan,
+            source = each.source()
+            files, found = spirv(source, Path(tmp), _stems(source, stem), vulkan=args.vulkan,
                                  auto_map=args.auto_map)  # fmt: skip
             written += files
             diags += found
@@ -89,3 +92,16 @@ def _effects(ref: EffectRef, args: argparse.Namespace) -> list[tuple[str, Effect
                    include_path=(*map(str, spec.include_path), *args.include_path)))
         for p in spec.passes
     ]  # fmt: skip
+
+
+def _stems(source: EffectSource, stem: str) -> str | dict[Stage, str]:
+    """One stem for an effect file's stages; for stage files, each stage its main file's
+    (a.vert b.frag -> a.vert.spv b.frag.spv; a library file beside a main is not named)."""
+    if source.style != "files":
+        return stem
+    out: dict[Stage, str] = {}
+    for stage, st in source.stages.items():
+        own = [f for f, lines in zip(st.files[1:], st.file_lines[1:], strict=True)
+               if re.search(r"\bvoid\s+main(Image)?\s*\(", "\n".join(lines))]  # fmt: skip
+        out[stage] = Path(stage_stem(own[-1] if own else st.files[-1])).name
+    return out

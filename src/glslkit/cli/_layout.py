@@ -5,10 +5,12 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import Any
 
 from ..errors import UsageError
 from ..gpu import verify_layouts
-from ..layout import block_layouts
+from ..gpu._introspect import shared_layouts
+from ..layout import BlockDecl, block_layouts
 from ..source import read_text
 from . import _flags
 from ._build import context, require_files
@@ -80,12 +82,19 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _blocks(args: argparse.Namespace, path: str, every: bool = False) -> list:
-
+    """The file's std140/std430 block layouts and the shared/packed block declarations (whose
+    offsets only the driver knows), filtered by --block."""
     text = read_text(Path(path), path)
-    blocks = block_layouts(text, path, std=args.std)
+    chosen: list = []
+    blocks = block_layouts(text, path, std=args.std, driver_chosen=chosen)
+    blocks += chosen
     if args.block and not every:
-        blocks = [b for b in blocks if args.block in (b.name, b.decl.instance)]
+        blocks = [b for b in blocks if args.block in (b.name, _decl(b).instance)]
     return blocks
+
+
+def _decl(b: Any) -> Any:
+    return b if isinstance(b, BlockDecl) else b.decl
 
 
 def _report(args: argparse.Namespace, path: str, blocks: list) -> int:
@@ -93,26 +102,48 @@ def _report(args: argparse.Namespace, path: str, blocks: list) -> int:
     text = read_text(Path(path), path)
     mismatches = None
     renderer = ""
+    shared = [b for b in blocks if isinstance(b, BlockDecl)]
+    blocks = [b for b in blocks if not isinstance(b, BlockDecl)]
+    drivers: list = []
     if args.verify:
         with context(args) as gpu:
             renderer = gpu.caps.renderer
             _, mismatches = verify_layouts(gpu, text, path, std=args.std, blocks=blocks)
+            if shared:
+                wanted = {b.name for b in shared}
+                drivers = [b for b in shared_layouts(gpu, text, path) if b.name in wanted]
+                for b in shared:
+                    if b.name not in {d.name for d in drivers}:
+                        mismatches.append(f"{b.name}: the driver reports no such active block")
+    elif shared and not args.json:
+        for b in shared:
+            print(f"{b.kind} block {b.name} (layout {b.layout}): its offsets are the driver's "
+                  f"choice; glslkit layout {path} --verify prints the driver's, or declare it std140 "
+                  f"({path}:{b.line})")  # fmt: skip
     if args.json:
         out = [
-            {"block": b.name, "kind": b.decl.kind, "layout": b.std, "size": b.size,
-             "memory": sorted(b.decl.memory), "instance": b.decl.instance,
-             "members": [vars(leaf) for leaf in b.leaves()]}
-            for b in blocks
+            {"block": b.name, "kind": b.decl.kind, "layout": b.decl.layout if b in drivers else b.std,
+             "size": b.size, "memory": sorted(b.decl.memory), "instance": b.decl.instance,
+             "members": [vars(leaf) for leaf in b.leaves()], "offsets": "driver" if b in drivers else "glslkit"}
+            for b in [*blocks, *drivers]
         ]  # fmt: skip
         print(json.dumps(out if mismatches is None else {"blocks": out, "mismatches": mismatches,
                                                          "renderer": renderer}, indent=2))  # fmt: skip
     else:
         for b in blocks:
             print("\n".join(table(b)))
+        for b in drivers:
+            print("\n".join(table(b)))
+            print(
+                f"  (layout {b.decl.layout}: the offsets {renderer} chose; nothing to compare them with)"
+            )
         if mismatches is not None:
             for line in mismatches:
                 print(f"MISMATCH {line}")
-            print(f"verified against {renderer}: "
+            what = f"{len(blocks)} std140/std430 block{'s' * (len(blocks) != 1)} compared"
+            if drivers:
+                what += f", {len(drivers)} shared/packed read from the driver"
+            print(f"verified against {renderer} ({what}): "
                   f"{'no differences' if not mismatches else f'{len(mismatches)} difference(s)'}")  # fmt: skip
     return 1 if mismatches else 0
 

@@ -10,6 +10,8 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
+import moderngl
+
 from ..errors import InputError, UniformError
 
 if TYPE_CHECKING:
@@ -173,12 +175,19 @@ class BlockBinding:
         texture is on its unit."""
         missing = [n for n in self.blocks if n not in self.bound_blocks]
         if missing:
+            first = missing[0]
+            block = self.blocks[first]
+            storage = getattr(block, "kind", None) == "buffer" or isinstance(
+                block, moderngl.StorageBlock
+            )
+            how = (f"give it data (--buffer {first}=FILE.npy, or a size in bytes: --buffer {first}=1024; "
+                   f"fx.bind_block('{first}', buffer))" if storage else
+                   f"set its members (--set {first}.MEMBER=VALUE, or fx['{first}.member'] = ...) or "
+                   f"bind one with fx.bind_block('{first}', buffer)")  # fmt: skip
+            kind = "storage block" if storage else "uniform block"
             raise UniformError(
-                f"{self.source.name}: block{'s' * (len(missing) > 1)} {', '.join(missing)} "
-                "ha{} no buffer bound; set its members (--set {}.MEMBER=VALUE, or "
-                "fx['{}.member'] = ...) or bind one with fx.bind_block(name, buffer)".format(
-                    "ve" if len(missing) > 1 else "s", missing[0], missing[0]
-                )
+                f"{self.source.name}: {kind}{'s' * (len(missing) > 1)} {', '.join(missing)} "
+                f"ha{'ve' if len(missing) > 1 else 's'} no buffer bound; {how}"
             )
         ctx = self.context
         for buffer, binding in self.bound_blocks.values():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ctypes
+import dataclasses
 import re
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -191,12 +192,58 @@ def verify_layouts(context: Any, text: str, path: str = "<string>", *, std: str 
     """glslkit's layout of every std140/std430 block in `text`, and its differences from the
     driver's, compiled from the file's own lines (so driver errors point into it)."""
 
-    from ..layout import block_layouts, parse_declarations  # 3.4 ms: off the cold-start path
-    from ._program import Effect
+    from ..layout import block_layouts  # 3.4 ms: off the cold-start path
 
     layouts = blocks if blocks is not None else block_layouts(text, path, std=std)
     if not layouts:
         return [], []
+    driver = _driver_blocks_of(context, text, path, layouts, std)
+    out: list[str] = []
+    for b in layouts:
+        names = (
+            [b.name]
+            if b.name in driver
+            else sorted(n for n in driver if n.startswith(b.name + "["))
+        )
+        if not names:
+            out.append(f"{b.name}: the driver reports no such active block")
+            continue
+        for n in names[:1]:
+            out += compare_layout(b, driver[n], exact_size=context.caps.is_software)
+    return layouts, out
+
+
+def shared_layouts(context: Any, text: str, path: str = "<string>") -> list[Any]:
+    """The driver's layout of every layout(shared) or layout(packed) block in `text` (their
+    offsets are the driver's choice), on the member tree glslkit reads; [] when there is none.
+    A block the driver reports inactive is left out."""
+    from ..layout import driver_layout, layout_block, parse_declarations
+
+    decls = parse_declarations(text, path)
+    chosen = [b for b in decls.blocks if b.layout not in ("std140", "std430")]
+    if not chosen:
+        return []
+    structures = [
+        dataclasses.replace(
+            layout_block(decls, dataclasses.replace(b, layout="std140"), "std140"), decl=b
+        )
+        for b in chosen
+    ]
+    driver = _driver_blocks_of(context, text, path, structures, None)
+    return [
+        driver_layout(st, driver[st.name].members, driver[st.name].size)
+        for st in structures
+        if st.name in driver
+    ]
+
+
+def _driver_blocks_of(
+    context: Any, text: str, path: str, layouts: list[Any], std: str | None
+) -> dict[str, Any]:
+    """The driver's view of `layouts`' blocks, declared again from `text` in one probe stage."""
+    from ..layout import parse_declarations
+    from ._program import Effect
+
     for b in layouts:
         if std == "std430" and b.decl.kind == "uniform":
             raise LayoutError(f"uniform block '{b.name}' cannot be std430 on the driver (std430 is for "
@@ -235,17 +282,4 @@ def verify_layouts(context: Any, text: str, path: str = "<string>", *, std: str 
                         (INJECTED, path), file_lines, tuple(full_map), frozenset())  # fmt: skip
     source = EffectSource(path, "single", {stage.stage: stage}, f"{number} core")
     with Effect(context, source) as fx:
-        driver = fx.driver_blocks()
-    out: list[str] = []
-    for b in layouts:
-        names = (
-            [b.name]
-            if b.name in driver
-            else sorted(n for n in driver if n.startswith(b.name + "["))
-        )
-        if not names:
-            out.append(f"{b.name}: the driver reports no such active block")
-            continue
-        for n in names[:1]:
-            out += compare_layout(b, driver[n], exact_size=context.caps.is_software)
-    return layouts, out
+        return dict(fx.driver_blocks())

@@ -182,7 +182,10 @@ class Effect(BlockBinding, Resource):
 
         log = message.split("GLSL Linker failed", 1)[-1]
         found = parse_link_log(log, self.source.stages, self.declarations)
-        return ShaderError(f"{self.source.name}: linking failed", found)
+        files = [st.files[1] for s, st in self.source.stages.items()
+                 if s not in self.source.supplied and len(st.files) > 1]  # fmt: skip
+        linked = " + ".join(dict.fromkeys(files)) or self.source.name
+        return ShaderError(f"{linked}: linking failed", found)
 
     def _lint(self) -> None:
         """What the driver accepts but cannot run: an endless loop (see source._lint)."""

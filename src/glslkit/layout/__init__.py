@@ -8,12 +8,20 @@ from ._parse import BlockDecl, Declarations, MemberDecl, StructDecl, parse_decla
 
 
 def block_layouts(
-    text: str, path: str = "<string>", *, std: str | None = None
+    text: str,
+    path: str = "<string>",
+    *,
+    std: str | None = None,
+    driver_chosen: list[BlockDecl] | None = None,
 ) -> list[BlockLayout]:
-    """Every std140/std430 block in `text` laid out (others need the driver: LayoutError)."""
+    """Every std140/std430 block in `text` laid out. A shared or packed block needs the
+    driver: LayoutError, unless `driver_chosen` is a list, which then collects it."""
     decls = parse_declarations(text, path)
     out = []
     for b in decls.blocks:
+        if driver_chosen is not None and std is None and b.layout not in ("std140", "std430"):
+            driver_chosen.append(b)
+            continue
         try:
             out.append(layout_block(decls, b, std))
         except LayoutError as exc:

@@ -15,7 +15,7 @@ import re
 from collections.abc import Mapping
 
 from ..errors import Diagnostic
-from ._stage import STAGE_TITLES, Stage, StageSource
+from ._stage import INJECTED, STAGE_TITLES, Stage, StageSource
 from ._text import collapsed_columns
 
 _MESA = re.compile(
@@ -110,9 +110,14 @@ def parse_link_log(log: str, stages: Mapping[Stage, StageSource],
     out = []
     for d in parse_log(log, None):
         names = [next(g for g in m.groups() if g) for m in _NAMES.finditer(d.message)]
-        where = _declaration(d.message, names, stages, declared)
-        if where is None:
-            out.append(d)
+        where = _declaration(d.message, names, stages, declared) or _use_site(d.message, stages)
+        if where is None:  # no place to point at: say which stages were linked, from which files
+            files = list(
+                dict.fromkeys(f for st in stages.values() for f in st.files[1:2] if f != INJECTED)
+            )
+            linked = ", ".join(STAGE_TITLES[s].removesuffix(" shader") for s in stages)
+            out.append(Diagnostic(d.severity, d.message, " + ".join(files) or None, None, None,
+                                  f"linking the {linked} shaders", None, d.detail))  # fmt: skip
             continue
         path, line, text, stage = where
         out.append(Diagnostic(d.severity, d.message, path, line, None, STAGE_TITLES[stage], text,
@@ -149,6 +154,30 @@ def _declaration(message: str, names: list[str], stages: Mapping[Stage, StageSou
                         _text_at(stages[stage], block.path, block.line),
                         stage,
                     )
+    return None
+
+
+def _use_site(
+    message: str, stages: Mapping[Stage, StageSource]
+) -> tuple[str, int | None, str | None, Stage] | None:
+    """Where a link message with no variable points: the first call of an unresolved
+    function, or the stage file that lacks main()."""
+    m = re.search(r"unresolved reference to function [`'\"]?(\w+)", message)
+    if m:
+        call = re.compile(rf"\b{re.escape(m.group(1))}\s*\(")
+        for stage, st in stages.items():
+            for n, text in enumerate(st.text.split("\n"), start=1):
+                code = text.split("//", 1)[0]
+                if call.search(code) and not re.search(
+                    rf"\b\w+\s+{re.escape(m.group(1))}\s*\(", code
+                ):
+                    path, line, source_line = st.locate(n)
+                    return path, line, source_line, stage
+    m = re.search(r"(\w+(?: \w+)?) shader lacks [`'\"]?main", message)
+    if m:
+        for stage, st in stages.items():
+            if STAGE_TITLES[stage].startswith(m.group(1).lower()) and len(st.files) > 1:
+                return st.files[1], None, None, stage
     return None
 
 

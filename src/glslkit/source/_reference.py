@@ -12,6 +12,7 @@ import re
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -105,9 +106,10 @@ def check_link(source: EffectSource, exe: str | None = None) -> Verdict:
     return Verdict(code == 0, diags)
 
 
-def spirv(source: EffectSource, out_dir: Path, stem: str, *, vulkan: bool = False,
+def spirv(source: EffectSource, out_dir: Path, stem: str | Mapping[Stage, str], *, vulkan: bool = False,
           auto_map: bool = False, exe: str | None = None) -> tuple[list[Path], list[Diagnostic]]:  # fmt: skip
-    """SPIR-V per stage (OpenGL's, or Vulkan's with `vulkan`): (files written, diagnostics)."""
+    """SPIR-V per stage (OpenGL's, or Vulkan's with `vulkan`) as STEM.STAGE.spv, `stem` one for
+    every stage or each stage's own: (files written, diagnostics)."""
     exe = exe or glslang()
     written, diags = [], []
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -116,7 +118,8 @@ def spirv(source: EffectSource, out_dir: Path, stem: str, *, vulkan: bool = Fals
             ext = EXTENSIONS[st.stage]
             f = Path(tmp) / f"stage.{ext}"
             f.write_text(st.text)
-            target = out_dir / f"{stem}.{ext}.spv"
+            name = stem if isinstance(stem, str) else stem[st.stage]
+            target = out_dir / f"{name}.{ext}.spv"
             tmp_out = Path(tmp) / f"out.{ext}.spv"
             args = [exe, "-V" if vulkan else "-G", "-o", str(tmp_out), str(f)]
             if auto_map:
