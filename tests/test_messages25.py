@@ -4,7 +4,9 @@ without data asks for --buffer, SPIR-V files are named after each stage's own fi
 
 from __future__ import annotations
 
+import functools
 import glob
+import os
 import shutil
 import subprocess
 import sys
@@ -91,3 +93,29 @@ def test_a_closed_output_pipe_keeps_the_exit_status(tmp_path):
     err = p.stderr.read().decode()
     assert p.wait() == 1, err  # the bad file is still checked, and still fails
     assert "zz_bad.frag:2:" in err and "Traceback" not in err
+
+
+def test_one_text_in_two_stages_keeps_its_errors_with_mesa_shader_cache(tmp_path):
+    """Mesa's on-disk cache keys a shader by its text: compiled once as a vertex shader, the
+    same text as a fragment shader skipped its compile and failed the link with "fragment
+    shader lacks `main'". Each stage's text now ends with its stage's name."""
+    (tmp_path / "x.vert").write_text(
+        "#version 400 core\nvoid main() { gl_Position = vec4(0.0); }\n"
+    )
+    (tmp_path / "x.txt").write_text((tmp_path / "x.vert").read_text())
+    (tmp_path / "f.frag").write_text(
+        "#version 400 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
+    )
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    env = {**os.environ, "MESA_SHADER_CACHE_DIR": str(cache)}
+    env.pop("MESA_SHADER_CACHE_DISABLE", None)
+    run = functools.partial(subprocess.run, capture_output=True, text=True, env=env, cwd=tmp_path)
+    first = run([sys.executable, "-m", "glslkit", "check", "x.vert", "f.frag"])
+    assert first.returncode == 0, first.stderr
+    second = run(
+        [sys.executable, "-m", "glslkit", "check", "x.vert", "x.txt", "--stage", "x.txt=frag"]
+    )
+    assert second.returncode == 1
+    assert "x.txt:2:15: error: `gl_Position' undeclared [fragment shader]" in second.stderr
+    assert "lacks" not in second.stderr

@@ -271,13 +271,18 @@ class _Builder:
         head = [(f"#version {version}", self.version_at if self.version_at[0] else (0, 1))]
         head += [(text, at) for text, at in self.extensions]
         head += [(text, (0, i)) for i, text in enumerate(injected, start=2)]
-        lines = [t for t, _ in head] + self.out
+        # The stage's name ends its text: Mesa's on-disk shader cache keys a shader by its text
+        # alone, and one text compiled for two stages would skip the second compile ("fragment
+        # shader lacks `main'" in place of the real errors)
+        tail = f"// glslkit: {stage} stage"
+        self.file_lines[0] = (*self.file_lines[0], tail)
+        lines = [t for t, _ in head] + self.out + [tail]
         return StageSource(
             stage=stage,
             text="\n".join(lines) + "\n",
             files=tuple(self.files),
             file_lines=tuple(self.file_lines),
-            line_map=tuple([at for _, at in head] + self.map),
+            line_map=tuple([at for _, at in head] + self.map + [(0, len(self.file_lines[0]))]),
             defines=frozenset(defines),
             comment_starts=tuple(self.comments),
         )
