@@ -283,3 +283,52 @@ void main() {
     code = main(["render", fx, "--size", "8", "-o", str(tmp_path / "x.png"), *base[:-2],
                  "--set", f"samples={tmp_path / 'five.npy'}", "--set", f"lights={tmp_path / 'lights.json'}"])  # fmt: skip
     assert code == 1 and "vec3[4]" in capsys.readouterr().err  # the error names the array length
+
+
+def test_images_of_every_dimension_written_and_read_back(tmp_path, capsys):
+    fx = tmp_path / "store.comp"
+    fx.write_text(
+        "#version 430\nlayout(local_size_x = 1) in;\n"
+        "layout(rgba32f) uniform image3D vol;\n"
+        "layout(r32ui) uniform uimageBuffer ids;\n"
+        "layout(r32i) uniform iimage2DArray layers;\n"
+        "layout(rgba8) uniform imageCube sky;\n"
+        "void main() {\n"
+        "    ivec3 p = ivec3(gl_GlobalInvocationID);\n"
+        "    imageStore(vol, p, vec4(p, 1.0));\n"
+        "    imageStore(ids, p.x + 4 * p.y + 16 * p.z, uvec4(p.x + 4 * p.y + 16 * p.z));\n"
+        "    imageStore(layers, p, ivec4(-p.z - 1));\n"
+        "    for (int face = 0; face < 6; ++face)\n"
+        "        imageStore(sky, ivec3(p.xy, face), vec4(float(face) / 5.0));\n"
+        "}\n"
+    )
+    outs = {n: tmp_path / f"{n}.npy" for n in ("vol", "ids", "layers", "sky")}
+    assert main(["dispatch", str(fx), "--groups", "4,4,2", "--image", "vol=4x4x2:rgba32f",
+                 "--image", "ids=32:r32ui", "--image", "layers=4x4x2:r32i", "--image", "sky=4x4:rgba8",
+                 *(a for n, p in outs.items() for a in ("--out", f"{n}={p}"))]) == 0  # fmt: skip
+    vol = np.load(outs["vol"])  # (layers, H, W, C), rows top first as every image glslkit writes
+    z, y, x = np.meshgrid(np.arange(2), np.arange(4), np.arange(4), indexing="ij")
+    want = np.stack([x, y, z, np.ones_like(x)], axis=-1)[:, ::-1].astype(np.float32)
+    np.testing.assert_array_equal(vol, want)
+    np.testing.assert_array_equal(np.load(outs["ids"]).ravel(), np.arange(32))
+    layers = np.load(outs["layers"])
+    assert layers.shape == (2, 4, 4, 1) and (layers[0] == -1).all() and (layers[1] == -2).all()
+    sky = np.load(outs["sky"])
+    assert sky.shape == (6, 4, 4, 4)
+    np.testing.assert_array_equal(sky[:, 0, 0, 0], np.round(np.arange(6) / 5 * 255))
+
+
+@pytest.mark.parametrize(
+    ("image", "message"),
+    [
+        ("vol=4x4:rgba32f", "vol is an image3D: give WxHxD"),
+        ("vol=4x4x2:r32ui", "vol is an image3D, which takes a float or normalized format"),
+        ("nope=4x4:rgba32f", "no active image uniform 'nope' (images: vol)"),
+    ],  # fmt: skip
+)
+def test_an_image_that_does_not_fit_its_declaration_is_refused(tmp_path, capsys, image, message):
+    fx = tmp_path / "v.comp"
+    fx.write_text("#version 430\nlayout(local_size_x = 1) in;\nlayout(rgba32f) uniform image3D vol;\n"
+                  "void main() { imageStore(vol, ivec3(0), vec4(1.0)); }\n")  # fmt: skip
+    assert main(["dispatch", str(fx), "--image", image, "--out", f"vol={tmp_path / 'v.npy'}"]) == 2
+    assert message in capsys.readouterr().err

@@ -56,19 +56,51 @@ def _table() -> dict[int, GlslType]:
     samplers = {
         0x8B5D: "sampler1D", 0x8B5E: "sampler2D", 0x8B5F: "sampler3D", 0x8B60: "samplerCube",
         0x8B61: "sampler1DShadow", 0x8B62: "sampler2DShadow", 0x8DC0: "sampler1DArray",
-        0x8DC1: "sampler2DArray", 0x8DC4: "sampler2DArrayShadow", 0x8DC5: "samplerCubeShadow",
-        0x8DC2: "samplerBuffer", 0x9108: "sampler2DMS", 0x910B: "sampler2DMSArray",
-        0x8B63: "sampler2DRect", 0x900C: "samplerCubeArray",
-        0x8DCA: "isampler2D", 0x8DCB: "isampler3D", 0x8DCC: "isamplerCube", 0x8DCF: "isampler2DArray",
-        0x8DD2: "usampler2D", 0x8DD3: "usampler3D", 0x8DD4: "usamplerCube", 0x8DD7: "usampler2DArray",
+        0x8DC1: "sampler2DArray", 0x8DC3: "sampler1DArrayShadow", 0x8DC4: "sampler2DArrayShadow",
+        0x8DC5: "samplerCubeShadow", 0x8DC2: "samplerBuffer", 0x9108: "sampler2DMS",
+        0x910B: "sampler2DMSArray", 0x8B63: "sampler2DRect", 0x8B64: "sampler2DRectShadow",
+        0x900C: "samplerCubeArray", 0x900D: "samplerCubeArrayShadow",
     }  # fmt: skip
+    for prefix, codes in {"i": (0x8DC9, 0x8DCA, 0x8DCB, 0x8DCC, 0x8DCE, 0x8DCF, 0x9109, 0x910C, 0x8DD0, 0x8DCD, 0x900E),
+                          "u": (0x8DD1, 0x8DD2, 0x8DD3, 0x8DD4, 0x8DD6, 0x8DD7, 0x910A, 0x910D, 0x8DD8, 0x8DD5, 0x900F)}.items():  # fmt: skip
+        shapes = (
+            "1D",
+            "2D",
+            "3D",
+            "Cube",
+            "1DArray",
+            "2DArray",
+            "2DMS",
+            "2DMSArray",
+            "Buffer",
+            "2DRect",
+            "CubeArray",
+        )
+        samplers.update(
+            {code: f"{prefix}sampler{shape}" for code, shape in zip(codes, shapes, strict=True)}
+        )
     for code, name in samplers.items():
         t[code] = GlslType(name, "sampler")
-    images = {
-        0x904D: "image2D", 0x904E: "image3D", 0x9053: "image2DArray", 0x9058: "iimage2D",
-        0x9059: "iimage3D", 0x9063: "uimage2D", 0x9064: "uimage3D", 0x9069: "uimage2DArray",
-        0x905E: "iimage2DArray",
-    }  # fmt: skip
+    image_shapes = (
+        "1D",
+        "2D",
+        "3D",
+        "2DRect",
+        "Cube",
+        "Buffer",
+        "1DArray",
+        "2DArray",
+        "CubeArray",
+        "2DMS",
+        "2DMSArray",
+    )
+    images = {}
+    for start, prefix in (
+        (0x904C, ""),
+        (0x9057, "i"),
+        (0x9062, "u"),
+    ):  # GL lists them in this order
+        images.update({start + k: f"{prefix}image{shape}" for k, shape in enumerate(image_shapes)})
     for code, name in images.items():
         t[code] = GlslType(name, "image")
     return t

@@ -228,17 +228,26 @@ def buffer_spec(text: str) -> tuple[str, str]:
     return named_path(text)
 
 
-def image_spec(text: str) -> tuple[str, tuple[int, int], str]:
-    """NAME=WxH:FORMAT (--image dst=512x512:rgba32f)."""
+def image_spec(text: str) -> tuple[str, tuple[int, ...], str]:
+    """NAME=SIZE:FORMAT (--image dst=512x512:rgba32f; WxHxD for image3D/image2DArray, N for an
+    imageBuffer or a square image2D)."""
 
     name, sep, rest = text.partition("=")
     dims, colon, fmt = rest.partition(":")
     fmt = fmt.strip() or "rgba32f"
-    if not sep or not re.fullmatch(r"[A-Za-z_]\w*", name.strip()) or fmt not in FORMATS:
+    parts = dims.strip().lower().split("x")
+    if (not sep or not re.fullmatch(r"[A-Za-z_]\w*", name.strip()) or fmt not in FORMATS
+            or not 1 <= len(parts) <= 3 or not all(p.isdigit() and int(p) > 0 for p in parts)):  # fmt: skip
         raise argparse.ArgumentTypeError(
-            f"{text!r}: write NAME=WxH:FORMAT with FORMAT one of {', '.join(FORMATS)}"
+            f"{text!r}: write NAME=WxH:FORMAT (WxHxD for image3D and image2DArray, N for an "
+            f"imageBuffer) with FORMAT one of {', '.join(FORMATS)}"
         )
-    return name.strip(), size(dims), fmt
+    numbers = tuple(int(p) for p in parts)
+    if math.prod(numbers) > 1 << 28:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: {math.prod(numbers)} texels is more than glslkit makes"
+        )
+    return name.strip(), numbers, fmt
 
 
 def dtype(text: str) -> str:

@@ -75,6 +75,8 @@ _SIGNATURES: dict[str, tuple[object, list[object]]] = {
     "glBindTexture": (None, [_u, _u]),
     "glTexBuffer": (None, [_u, _u, _u]),
     "glActiveTexture": (None, [_u]),
+    "glProgramUniform1iv": (None, [_u, _i, _i, _ip]),
+    "glBindImageTexture": (None, [_u, _u, _i, ctypes.c_ubyte, _i, _u, _u]),
     "glGetProgramiv": (None, [_u, _u, _ip]),
     "glGetActiveAtomicCounterBufferiv": (None, [_u, _u, _u, _ip]),
 }

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import builtins
+import ctypes
 import difflib
 import re
 import warnings
@@ -225,6 +226,7 @@ class Effect(BlockBinding, Resource):
         """Each sampler (and image) its own unit, so two samplers of different kinds never share
         unit 0 (GL_INVALID_OPERATION at the draw); layout(binding = N) is kept."""
         limit = self.context.caps.limit("GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS")
+        gl = self.context.gl
         for base in ("sampler", "image"):
             names = [n for n, u in self.uniforms.items() if u.type.base == base]
             explicit = {n: b for n in names if (b := self._explicit_binding(n)) is not None}
@@ -245,10 +247,10 @@ class Effect(BlockBinding, Resource):
                         f"GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS ({limit})"
                     )
                 self.units[n] = unit
-                if count > 1:
-                    self.program[n].value = list(range(unit, unit + count))
-                else:
-                    self.program[n].value = unit
+                # raw GL: moderngl writes wrong values for the image types it does not know
+                # (imageBuffer, uimage*...)
+                units = (ctypes.c_int * count)(*range(unit, unit + count))
+                gl.glProgramUniform1iv(self.program.glo, self.uniforms[n].location, count, units)
                 taken |= set(range(unit, unit + count))
                 unit += count
 

@@ -231,6 +231,15 @@ class DepthTexture(Texture):
         return data[::-1].copy()
 
 
+# GL's internal format enums of FORMATS, for glBindImageTexture
+GL_INTERNAL_FORMATS = {
+    "r8": 0x8229, "rg8": 0x822B, "rgb8": 0x8051, "rgba8": 0x8058, "r16f": 0x822D, "rg16f": 0x822F,
+    "rgb16f": 0x881B, "rgba16f": 0x881A, "r32f": 0x822E, "rg32f": 0x8230, "rgb32f": 0x8815,
+    "rgba32f": 0x8814, "r8ui": 0x8232, "rgba8ui": 0x8D7C, "r32ui": 0x8236, "rg32ui": 0x823C,
+    "rgba32ui": 0x8D70, "r32i": 0x8235, "rgba32i": 0x8D82, "r16ui": 0x8234, "rgba16ui": 0x8D76,
+}  # fmt: skip
+
+
 class TextureStack(Texture):
     """A 2D array, 3D or cube-map texture from a (layers, H, W[, C]) array, top row first.
 
@@ -279,6 +288,14 @@ class TextureStack(Texture):
 
     def write(self, data: np.ndarray, level: int = 0) -> None:
         raise InputError("create a new TextureStack to change its contents")
+
+    def bind_image(self, unit: int, read: bool = True, write: bool = True) -> None:
+        """Bind every layer (slice, face) at image unit `unit`: image3D, image2DArray, imageCube."""
+        self._alive()
+        access = 0x88BA if read and write else 0x88B9 if write else 0x88B8  # GL_READ_WRITE ...
+        self.context.gl.glBindImageTexture(
+            unit, self.tex.glo, 0, 1, 0, access, GL_INTERNAL_FORMATS[self.format]
+        )
 
     def read(self) -> np.ndarray:
         """Every layer (or face, or slice): (layers, H, W, C), each top row first."""

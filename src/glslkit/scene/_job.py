@@ -116,7 +116,7 @@ class Inputs:
     textures: tuple[tuple[str, str], ...] = ()
     buffers: tuple[tuple[str, str], ...] = ()
     attributes: tuple[tuple[str, str, int], ...] = ()
-    images: tuple[tuple[str, tuple[int, int], str], ...] = ()
+    images: tuple[tuple[str, tuple[int, ...], str], ...] = ()  # name, (W, H[, D]) or (N,), format
 
     def files(self) -> list[str]:
         """Every file these inputs read (a texture's several layers or faces each)."""

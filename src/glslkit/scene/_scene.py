@@ -27,7 +27,7 @@ from ..errors import InputError, UsageError
 from ..geometry._conventions import role_of
 from ._buffers import array_format, from_bytes, to_bytes
 from ._job import CameraSpec, Inputs, Job, require_files
-from ._textures import TextureSpec, make_texture
+from ._textures import TextureSpec, make_image, make_texture
 
 if TYPE_CHECKING:
     from ..gpu import Context, DrawStats, Effect, Target
@@ -240,9 +240,9 @@ def apply_inputs(
         flag = _flag("textures", name)
         if info.type.base == "sampler":
             tex = make_texture(gpu, name, info.type.name, TextureSpec.parse(path, flag), flag)
-        else:  # an image uniform from a file (compute shaders read and write it)
-            require_files([path])
-            tex = gpu.texture_file(path)
+        else:  # an image uniform from a file (compute shaders read and write it): as its sampler
+            as_sampler = info.type.name.replace("image", "sampler")
+            tex = make_texture(gpu, name, as_sampler, TextureSpec.parse(path, flag), flag)
         own.callback(tex.release)
         fx[name] = tex
         images[name] = tex
@@ -251,8 +251,10 @@ def apply_inputs(
         own.callback(buf.release)
     for name, size, fmt in inputs.images:
         if name not in fx.uniforms or fx.uniforms[name].type.base != "image":
-            raise UsageError(f"--image {name}=...: the shader has no active image uniform '{name}'")
-        tex = gpu.texture(size, fmt)
+            images_declared = [n for n, u in fx.uniforms.items() if u.type.base == "image"]
+            raise UsageError(f"--image {name}=...: the shader has no active image uniform '{name}' "
+                             f"(images: {', '.join(images_declared) or 'none'})")  # fmt: skip
+        tex = make_image(gpu, name, fx.uniforms[name].type.name, size, fmt)
         own.callback(tex.release)
         fx[name] = tex
         images[name] = tex

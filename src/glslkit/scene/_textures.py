@@ -10,6 +10,10 @@ own type: `--texture NAME=SPEC[:OPTIONS]`.
     sampler2DShadow                      depths in 0..1: an (H, W) float .npy or a grey image;
                                          compared with <=, as shadow maps are
 
+Image uniforms (`--image NAME=SIZE:FORMAT`, zeros; `--texture NAME=FILE` for one to read):
+image2D WxH, image3D and image2DArray WxHxD, imageCube WxW (6 faces), imageBuffer N texels;
+i/u forms with integer formats (r32i, rgba32ui ...).
+
 OPTIONS, after the last ':': filter=nearest|linear, wrap=repeat|clamp|mirror|border, mipmap.
 Images are 8-bit (16-bit PNGs kept as floats 0..1); .npy arrays keep their values: floats for
 float samplers, integers (uint8/16/32, int8/16/32) for isampler/usampler. Arrays are in image
@@ -30,7 +34,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import InputError, UsageError
-from ..gpu import Texture, TextureStack
+from ..gpu import FORMATS, Texture, TextureStack
 from ..gpu._texture import DepthTexture
 from ..images import load_array, load_image
 
@@ -250,6 +254,57 @@ def make_texture(gpu: Context, name: str, type_name: str, spec: TextureSpec, fla
                         **({"filter": "linear" if kind == "f" else "nearest"} | sampling))  # fmt: skip
 
 
+_IMAGE_SHAPES = ("2D", "3D", "2DArray", "Cube", "Buffer")
+
+
+def image_shape(type_name: str) -> tuple[str, str]:
+    """('f' | 'i' | 'u', shape) of an image type: uimage2DArray -> ('u', '2DArray')."""
+    m = re.fullmatch(r"([iu]?)image(\w+)", type_name)
+    if m is None:
+        return "f", type_name
+    return (m.group(1) or "f"), m.group(2)
+
+
+def make_image(gpu: Context, name: str, type_name: str, size: tuple[int, ...], fmt: str) -> Any:
+    """A texture of zeros for image uniform `name` of `type_name`: 2D (W, H), 3D and 2DArray
+    (W, H, D), Cube (W, W), Buffer (N,). UsageError naming the declared type where the size or
+    the format does not fit it (an integer image takes an integer format)."""
+    kind, shape = image_shape(type_name)
+    flag = f"--image {name}"
+    if shape not in _IMAGE_SHAPES:
+        raise UsageError(f"{flag}=...: glslkit does not make a {type_name} (supplied: image2D, image3D, "
+                         "image2DArray, imageCube, imageBuffer and their i/u forms)")  # fmt: skip
+    fmt_kind = "u" if fmt.endswith("ui") else "i" if fmt.endswith("i") else "f"
+    if fmt_kind != kind:
+        want = {"f": "a float or normalized format (rgba32f, r32f, rgba8)", "i": "an integer format (r32i, rgba32i)",
+                "u": "an unsigned format (r32ui, rgba32ui, rgba8ui)"}[kind]  # fmt: skip
+        raise UsageError(f"{flag}=...:{fmt}: {name} is {_a(type_name)}, which takes {want}")
+    dims = {"2D": 2, "3D": 3, "2DArray": 3, "Cube": 2, "Buffer": 1}[shape]
+    if len(size) == 1 and shape in ("2D", "Cube"):
+        size = (size[0], size[0])
+    if len(size) != dims or (shape == "Cube" and size[0] != size[1]):
+        spelled = {"2D": "WxH", "3D": "WxHxD", "2DArray": "WxHxLAYERS", "Cube": "WxW (square faces)",
+                   "Buffer": "N (texels)"}[shape]  # fmt: skip
+        raise UsageError(
+            f"{flag}={'x'.join(map(str, size))}:{fmt}: {name} is {_a(type_name)}: give {spelled}"
+        )
+    comps, mdtype, _ = FORMATS[fmt]
+    dtype = {"f1": np.uint8, "f2": np.float16, "f4": np.float32, "u1": np.uint8, "u2": np.uint16,
+             "u4": np.uint32, "i4": np.int32}[mdtype]  # fmt: skip
+    if shape == "2D":
+        return gpu.texture((size[0], size[1]), fmt)
+    if shape == "Buffer":
+        if fmt not in _GL_FORMATS:
+            raise UsageError(
+                f"{flag}=...:{fmt}: an imageBuffer takes one of {', '.join(_GL_FORMATS)}"
+            )
+        return BufferTexture(gpu, fmt, np.zeros((size[0], comps), dtype))
+    w, h = size[0], size[1]
+    layers = 6 if shape == "Cube" else size[2]
+    stack = {"3D": "3d", "2DArray": "2d_array", "Cube": "cube"}[shape]
+    return TextureStack(gpu, stack, np.zeros((layers, h, w, comps), dtype), fmt)
+
+
 _GL_FORMATS = {"r32f": 0x822E, "rg32f": 0x8230, "rgba32f": 0x8814, "r32i": 0x8235, "rgba32i": 0x8D82,
                "r32ui": 0x8236, "rg32ui": 0x823C, "rgba32ui": 0x8D70, "r8": 0x8229, "rg8": 0x822B,
                "rgba8": 0x8058, "r8ui": 0x8232, "rgba8ui": 0x8D7C}  # fmt: skip
@@ -280,6 +335,22 @@ class BufferTexture:
         if self._released:
             raise InputError("this texture buffer was released")
 
+    def bind_image(self, unit: int, read: bool = True, write: bool = True) -> None:
+        """Bind as an imageBuffer at image unit `unit`."""
+        self._alive()
+        access = 0x88BA if read and write else 0x88B9 if write else 0x88B8  # GL_READ_WRITE ...
+        self.context.gl.glBindImageTexture(
+            unit, self.glo_id, 0, 0, 0, access, _GL_FORMATS[self.format]
+        )
+
+    def read(self) -> np.ndarray:
+        """The texels, (N, C) in the format's type."""
+        self._alive()
+        self.context._activate()
+        self.context.mgl.memory_barrier()
+        comps, _, ndtype = FORMATS[self.format]
+        return np.frombuffer(self.buffer.read(), dtype=ndtype).reshape(-1, comps).copy()
+
     def release(self) -> None:
         if self._released:
             return
@@ -303,3 +374,8 @@ class _BoundBuffer:
         gl = self.owner.context.gl
         gl.glActiveTexture(0x84C0 + unit)  # GL_TEXTURE0 + unit
         gl.glBindTexture(GL_TEXTURE_BUFFER, self.owner.glo_id)
+
+
+def _a(word: str) -> str:
+    """'an image3D', 'a uimage2D'."""
+    return f"{'an' if word[0] in 'aeio' else 'a'} {word}"
