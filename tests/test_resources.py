@@ -332,3 +332,19 @@ def test_an_image_that_does_not_fit_its_declaration_is_refused(tmp_path, capsys,
                   "void main() { imageStore(vol, ivec3(0), vec4(1.0)); }\n")  # fmt: skip
     assert main(["dispatch", str(fx), "--image", image, "--out", f"vol={tmp_path / 'v.npy'}"]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_a_cube_shadow_sampler_compares_against_each_face(tmp_path):
+    depths = np.stack([np.full((4, 4), (i + 1) / 10, np.float32) for i in range(6)])
+    np.save(tmp_path / "depth.npy", depths)
+    directions = "vec3(1,0,0), vec3(-1,0,0), vec3(0,1,0), vec3(0,-1,0), vec3(0,0,1), vec3(0,0,-1)"
+    fx = _fx(tmp_path, "shadow.frag",
+             f"""uniform samplerCubeShadow shadow; uniform float ref; out vec4 c;
+const vec3 d[6] = vec3[6]({directions});
+void main() {{ c = vec4(texture(shadow, vec4(d[int(gl_FragCoord.x)], ref))); }}
+""")  # fmt: skip
+    for ref in (0.05, 0.35, 0.65):
+        got = _render(tmp_path, fx, "6x1", "--texture", f"shadow={tmp_path / 'depth.npy'}",
+                      "--set", f"ref={ref}")  # fmt: skip
+        want = (ref <= depths[:, 0, 0]).astype(np.float32)  # GL_LEQUAL: 1 where ref <= the depth
+        np.testing.assert_array_equal(got[0, :, 0], want)

@@ -222,6 +222,30 @@ class DepthTexture(Texture):
     def write(self, data: np.ndarray, level: int = 0) -> None:
         raise InputError("a depth texture is written by drawing into it")
 
+
+class DepthCube(Texture):
+    """Six depth faces (+X, -X, +Y, -Y, +Z, -Z; each (S, S) in 0..1, top row first) that a
+    samplerCubeShadow compares against with `compare` ('<=' by default)."""
+
+    kind = "Texture"
+
+    def __init__(self, context: Context, faces: np.ndarray, *, compare: str = "<="):
+        arr = np.asarray(faces, dtype=np.float32)
+        if arr.ndim != 3 or arr.shape[0] != 6 or arr.shape[1] != arr.shape[2]:
+            raise InputError(f"a depth cube takes 6 square faces (6, S, S), got {arr.shape}")
+        self.context, self.format = context, "depth"
+        s = arr.shape[1]
+        self.size = (s, s)
+        context.check_memory(arr.nbytes, f"a {s}x{s} depth cube")
+        raw = np.ascontiguousarray(arr[:, ::-1]).tobytes()
+        self.tex = context.mgl.depth_texture_cube((s, s), raw)
+        self.tex.compare_func = compare
+        self.tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        self._own(context, f"depth cube {s}x{s}")
+
+    def write(self, data: np.ndarray, level: int = 0) -> None:
+        raise InputError("create a new DepthCube to change its contents")
+
     def read(self) -> np.ndarray:
         self._alive()
         self.context._activate()

@@ -9,6 +9,7 @@ own type: `--texture NAME=SPEC[:OPTIONS]`.
     samplerBuffer (i/u too)              an (N[, C]) .npy: a texture buffer, texelFetch(s, i)
     sampler2DShadow                      depths in 0..1: an (H, W) float .npy or a grey image;
                                          compared with <=, as shadow maps are
+    samplerCubeShadow                    six such faces: six grey images or a (6, S, S) .npy
 
 Image uniforms (`--image NAME=SIZE:FORMAT`, zeros; `--texture NAME=FILE` for one to read):
 image2D WxH, image3D and image2DArray WxHxD, imageCube WxW (6 faces), imageBuffer N texels;
@@ -35,14 +36,14 @@ import numpy as np
 
 from ..errors import InputError, UsageError
 from ..gpu import FORMATS, Texture, TextureStack
-from ..gpu._texture import DepthTexture
+from ..gpu._texture import DepthCube, DepthTexture
 from ..images import load_array, load_image
 
 if TYPE_CHECKING:
     from ..gpu import Context
 
 OPTION_WORDS = ("filter", "wrap", "mipmap")
-_SHAPES = {"2D", "2DArray", "3D", "Cube", "Buffer", "2DShadow"}
+_SHAPES = {"2D", "2DArray", "3D", "Cube", "Buffer", "2DShadow", "CubeShadow"}
 
 
 @dataclass(frozen=True)
@@ -184,7 +185,7 @@ def make_texture(gpu: Context, name: str, type_name: str, spec: TextureSpec, fla
     where = spec.files[0]
     if shape not in _SHAPES:
         raise UsageError(f"{flag}=...: glslkit does not make textures for a {type_name} from files "
-                         f"(supplied: sampler2D, 2DArray, 3D, Cube, Buffer and the shadow samplers, each "
+                         f"(supplied: sampler2D, 2DArray, 3D, Cube, Buffer, 2DShadow and CubeShadow, each "
                          "with i/u integer forms where GLSL has them)")  # fmt: skip
     arrays = _arrays(spec, type_name)
     sampling: dict[str, Any] = {}
@@ -230,19 +231,29 @@ def make_texture(gpu: Context, name: str, type_name: str, spec: TextureSpec, fla
         data = arr[:, None] if arr.ndim == 1 else arr
         fmt, data = _format(_channels(data[None])[0], kind, name, type_name, where)
         return BufferTexture(gpu, fmt, data)
-    if shape == "Cube":
+    if shape in ("Cube", "CubeShadow"):
         if len(arrays) == 6:
             faces = np.stack([_channels(a) for a in arrays])
-        elif len(arrays) == 1 and arrays[0].ndim == 4:
+        elif len(arrays) == 1 and (arrays[0].ndim == 4 or (shape == "CubeShadow" and arrays[0].ndim == 3
+                                                              and arrays[0].shape[0] == 6)):  # fmt: skip
             faces = arrays[0]
         elif len(arrays) == 1:
             faces = _cube_faces(_channels(arrays[0]), where, name)
         else:
-            raise InputError(f"samplerCube {name}: six images (+X,-X,+Y,-Y,+Z,-Z), one (6, H, W, C) .npy, "
+            raise InputError(f"{type_name} {name}: six images (+X,-X,+Y,-Y,+Z,-Z), one (6, H, W, C) .npy, "
                              f"or a cross; got {len(arrays)} files", path=where)  # fmt: skip
         if faces.shape[0] != 6:
-            raise InputError(f"samplerCube {name}: a cube has 6 faces; the array has {faces.shape[0]}",
+            raise InputError(f"{type_name} {name}: a cube has 6 faces; the array has {faces.shape[0]}",
                              path=where)  # fmt: skip
+        if shape == "CubeShadow":  # depths: the first channel, 8-bit images as 0..1
+            depth = (
+                np.asarray(faces, dtype=np.float32)[..., 0]
+                if faces.ndim == 4
+                else np.asarray(faces, np.float32)
+            )
+            if np.asarray(faces).dtype == np.uint8:
+                depth = depth / 255.0
+            return DepthCube(gpu, depth)
         fmt, data = _format(_channels(faces), kind, name, type_name, where)
         return TextureStack(gpu, "cube", data, fmt, **({"filter": "linear"} | sampling))
     layers = np.stack([_channels(a) for a in arrays]) if len(arrays) > 1 else _channels(arrays[0])
