@@ -222,6 +222,14 @@ class DepthTexture(Texture):
     def write(self, data: np.ndarray, level: int = 0) -> None:
         raise InputError("a depth texture is written by drawing into it")
 
+    def read(self) -> np.ndarray:
+        self._alive()
+        self.context._activate()
+        self.context.mgl.memory_barrier()  # shader writes (SSBO, image stores) visible to the read
+        w, h = self.size
+        data = np.frombuffer(self.tex.read(alignment=1), dtype=np.float32).reshape(h, w, 1)
+        return data[::-1].copy()
+
 
 class DepthCube(Texture):
     """Six depth faces (+X, -X, +Y, -Y, +Z, -Z; each (S, S) in 0..1, top row first) that a
@@ -238,21 +246,13 @@ class DepthCube(Texture):
         self.size = (s, s)
         context.check_memory(arr.nbytes, f"a {s}x{s} depth cube")
         raw = np.ascontiguousarray(arr[:, ::-1]).tobytes()
-        self.tex = context.mgl.depth_texture_cube((s, s), raw)
+        self.tex = context.mgl.depth_texture_cube((s, s), raw)  # type: ignore[assignment]
         self.tex.compare_func = compare
         self.tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
         self._own(context, f"depth cube {s}x{s}")
 
     def write(self, data: np.ndarray, level: int = 0) -> None:
         raise InputError("create a new DepthCube to change its contents")
-
-    def read(self) -> np.ndarray:
-        self._alive()
-        self.context._activate()
-        self.context.mgl.memory_barrier()  # shader writes (SSBO, image stores) visible to the read
-        w, h = self.size
-        data = np.frombuffer(self.tex.read(alignment=1), dtype=np.float32).reshape(h, w, 1)
-        return data[::-1].copy()
 
 
 # GL's internal format enums of FORMATS, for glBindImageTexture
