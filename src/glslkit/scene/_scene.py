@@ -27,7 +27,7 @@ from ..errors import InputError, UsageError
 from ..geometry._conventions import role_of
 from ._buffers import array_format, from_bytes, to_bytes
 from ._job import CameraSpec, Inputs, Job, require_files
-from ._textures import TextureSpec, make_image, make_texture
+from ._textures import IMAGE_SHAPES, TextureSpec, image_shape, make_image, make_texture, supplied
 
 if TYPE_CHECKING:
     from ..gpu import Context, DrawStats, Effect, Target
@@ -290,15 +290,30 @@ def unbound_or_refuse(fx: Effect) -> None:
         return
     flags = []
     for name, type_name in missing:
-        if re.fullmatch(r"iChannel\d", name):
+        is_image = type_name.startswith(("image", "iimage", "uimage"))
+        if (
+            is_image
+            and image_shape(type_name)[1] not in IMAGE_SHAPES
+            or (not is_image and not supplied(type_name))
+        ):
+            flags.append(f"a {type_name} from Python (fx['{name}'] = texture): glslkit makes no "
+                         f"{type_name} from flags")  # fmt: skip
+        elif re.fullmatch(r"iChannel\d", name):
             flags.append(f"--channel {name[-1]}=IMAGE")
-        elif type_name.startswith(("image", "iimage", "uimage")):
-            flags.append(f"--image {name}=WxH:FORMAT (or --texture {name}=FILE)")
+        elif is_image:
+            flags.append(
+                f"--image {name}={_image_example(type_name)}:FORMAT (or --texture {name}=FILE)"
+            )
         else:
             flags.append(f"--texture {name}={_example(type_name)}")
     listed = ", ".join(f"{t} {n}" for n, t in missing)
     raise InputError(f"{fx.source.name}: {listed} ha{'ve' if len(missing) > 1 else 's'} nothing bound; "
                      f"give {' and '.join(flags)}")  # fmt: skip
+
+
+def _image_example(type_name: str) -> str:
+    shape = image_shape(type_name)[1]
+    return {"3D": "WxHxD", "2DArray": "WxHxLAYERS", "Cube": "WxW", "Buffer": "N"}.get(shape, "WxH")
 
 
 def _example(type_name: str) -> str:
@@ -309,6 +324,7 @@ def _example(type_name: str) -> str:
         "3D": "VOLUME.npy (L,H,W[,C])",
         "Buffer": "VALUES.npy (N[,C])",
         "2DShadow": "DEPTHS.npy (H,W in 0..1)",
+        "CubeShadow": "DEPTHS.npy (6,S,S in 0..1)",
     }.get(shape, "IMAGE")
 
 

@@ -265,7 +265,7 @@ def make_texture(gpu: Context, name: str, type_name: str, spec: TextureSpec, fla
                         **({"filter": "linear" if kind == "f" else "nearest"} | sampling))  # fmt: skip
 
 
-_IMAGE_SHAPES = ("2D", "3D", "2DArray", "Cube", "Buffer")
+IMAGE_SHAPES = ("2D", "3D", "2DArray", "Cube", "Buffer")
 
 
 def image_shape(type_name: str) -> tuple[str, str]:
@@ -282,7 +282,7 @@ def make_image(gpu: Context, name: str, type_name: str, size: tuple[int, ...], f
     the format does not fit it (an integer image takes an integer format)."""
     kind, shape = image_shape(type_name)
     flag = f"--image {name}"
-    if shape not in _IMAGE_SHAPES:
+    if shape not in IMAGE_SHAPES:
         raise UsageError(f"{flag}=...: glslkit does not make a {type_name} (supplied: image2D, image3D, "
                          "image2DArray, imageCube, imageBuffer and their i/u forms)")  # fmt: skip
     fmt_kind = "u" if fmt.endswith("ui") else "i" if fmt.endswith("i") else "f"
