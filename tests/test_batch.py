@@ -58,7 +58,7 @@ def test_sweep_writes_points_index_and_sheet(gpu, tmp_path, capsys):
         assert f.exists() and f"innerTess={p['values']['innerTess']}" in f.name
         with gpu.effect(ICO) as fx, gpu.target((40, 40)) as t:  # each point as a plain draw
             stats = t.draw(fx, gk.meshes.icosahedron(), uniforms=p["values"], stats=True)
-            ref = t.read()
+            ref = t.picture()
         assert stats.primitives == p["primitives"]
         assert (np.asarray(Image.open(f).convert("RGBA"))[..., :3] == ref[..., :3]).all()
     sheet = np.asarray(Image.open(out))

@@ -255,7 +255,7 @@ void main() { c = vec4(1.0); }
         if area > 0:  # counter-clockwise in window space: front-facing
             ref[True] += inside
     for cull in (False, True):
-        got = counts[cull][::-1]  # read() is top row first; the reference is GL's bottom-up
+        got = counts[cull]  # GL order, as the reference counts
         agree = (got == ref[cull]).mean()
         assert agree > 0.97, (cull, agree)  # edge pixels: the rasterizer's tie-breaking rule
     assert set(np.unique(counts[False])) == {0, 2} and set(np.unique(counts[True])) == {0, 1}

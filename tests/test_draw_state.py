@@ -206,8 +206,8 @@ def test_a_quad_faced_obj_keeps_its_texcoords(tmp_path):
         warnings.simplefilter("error")  # no numpy warnings from reading it
         got = _color(tmp_path, str(fx), "--mesh", str(obj), "--size", "8")
     centres = (np.arange(8) + 0.5) / 8
-    np.testing.assert_allclose(got[::-1, :, 0], np.tile(centres, (8, 1)), atol=1e-5)
-    np.testing.assert_allclose(got[::-1, :, 1], np.tile(centres[:, None], (1, 8)), atol=1e-5)
+    np.testing.assert_allclose(got[:, :, 0], np.tile(centres, (8, 1)), atol=1e-5)  # GL order
+    np.testing.assert_allclose(got[:, :, 1], np.tile(centres[:, None], (1, 8)), atol=1e-5)
 
 
 @pytest.mark.parametrize(

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from glslkit.cli import main
+from glslkit.images import flip_rows
 from glslkit.pipeline import Pass, Pipeline, load_pipeline
 
 GRADIENT = """#version 430 core
@@ -63,7 +64,7 @@ def test_a_two_pass_file_equals_the_same_passes_in_python(gpu, tmp_path, capsys)
     toml = _files(tmp_path, TWO_PASS)
     out = tmp_path / "inv.npy"
     assert main(["render", str(toml), "-o", str(out)]) == 0
-    from_file = np.load(out)
+    from_file = flip_rows(np.load(out))  # a .npy is in GL order; read() is a picture
     with gpu.effect(tmp_path / "gradient.glsl") as a, gpu.effect(tmp_path / "invert.glsl") as b, \
             Pipeline(gpu, (40, 30)) as pipe:  # fmt: skip
         pipe.add(Pass("gradient", a, outputs={"value": "rgba32f"}, uniforms={"gain": 2.0}))

@@ -100,11 +100,11 @@ def test_a_stage_from_a_main_file_and_a_library_file(tmp_path, capsys):
         "8x8",
     ]
     assert main(["render", *args, "-o", str(tmp_path / "o.png"), "--out", f"FragColor={out}"]) == 0
-    got = np.load(out)
+    got = np.load(out)  # GL order: got[y, x]
     # the full-screen triangle's texcoords run 0..1 over the target: pixel centres
     centres = (np.arange(8) + 0.5) / 8
-    np.testing.assert_allclose(got[::-1, :, 0], np.tile(centres[:, None], (1, 8)), atol=1e-5)
-    np.testing.assert_allclose(got[::-1, :, 1], np.tile(centres[None, :], (8, 1)), atol=1e-5)
+    np.testing.assert_allclose(got[:, :, 0], np.tile(centres[:, None], (1, 8)), atol=1e-5)
+    np.testing.assert_allclose(got[:, :, 1], np.tile(centres[None, :], (8, 1)), atol=1e-5)
     capsys.readouterr()
     assert main(["check", *args[:3]]) == 0
     assert f"{f['lib__frag']} + {f['main__frag']}" in capsys.readouterr().out

@@ -413,10 +413,17 @@ void main() {
 """)  # fmt: skip
     out = tmp_path / "uv.npy"
     assert main(["dispatch", str(comp), "--image", "dst=32x16:rgba32f", "--out", f"dst={out}"]) == 0
-    img = np.load(out)  # top row first, as every glslkit image
+    img = np.load(out)  # GL order, as every .npy: img[y, x] is what imageStore wrote at (x, y)
     assert img.shape == (16, 32, 4)
-    np.testing.assert_allclose(img[-1, 5, :2], [5 / 32, 0.0])
-    np.testing.assert_allclose(img[0, 31, :2], [31 / 32, 15 / 32])
+    np.testing.assert_allclose(img[0, 5, :2], [5 / 32, 0.0])
+    np.testing.assert_allclose(img[15, 31, :2], [31 / 32, 15 / 32])
+    y, x = np.mgrid[0:16, 0:32]
+    np.testing.assert_allclose(img[..., :2], np.stack([x, y], -1) / 32.0)
+    png = tmp_path / "uv.png"
+    assert main(["dispatch", str(comp), "--image", "dst=32x16:rgba32f", "--out", f"dst={png}"]) == 0
+    pic = _png(png)  # a picture is upright: its top row is y = 15
+    np.testing.assert_allclose(pic[0, :, 1] / 255, 15 / 32, atol=1 / 255)
+    np.testing.assert_allclose(pic[-1, :, 1] / 255, 0.0, atol=1 / 255)
 
 
 def test_layout_lists_memory_qualified_and_default_qualified_blocks_of_a_comp_file(

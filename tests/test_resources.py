@@ -233,7 +233,7 @@ void main() {
     assert np.load(tmp_path / "hits.npy").tolist() == [24]
     dst = np.load(tmp_path / "dst.npy")[..., 0]
     x, y = np.meshgrid(np.arange(6) + 0.5, np.arange(4) + 0.5)
-    np.testing.assert_allclose(dst, (x * 10 + y)[::-1])  # rows top first, as the picture's
+    np.testing.assert_allclose(dst, x * 10 + y)  # a .npy is in GL order: dst[y, x]
     assert main(["render", fx, "--size", "6x4", "-o", str(out)]) == 1  # the image left unbound
     assert "image2D dst has nothing bound" in capsys.readouterr().err
 
@@ -306,9 +306,9 @@ def test_images_of_every_dimension_written_and_read_back(tmp_path, capsys):
     assert main(["dispatch", str(fx), "--groups", "4,4,2", "--image", "vol=4x4x2:rgba32f",
                  "--image", "ids=32:r32ui", "--image", "layers=4x4x2:r32i", "--image", "sky=4x4:rgba8",
                  *(a for n, p in outs.items() for a in ("--out", f"{n}={p}"))]) == 0  # fmt: skip
-    vol = np.load(outs["vol"])  # (layers, H, W, C), rows top first as every image glslkit writes
+    vol = np.load(outs["vol"])  # (layers, H, W, C) in GL order, as every .npy: vol[z, y, x]
     z, y, x = np.meshgrid(np.arange(2), np.arange(4), np.arange(4), indexing="ij")
-    want = np.stack([x, y, z, np.ones_like(x)], axis=-1)[:, ::-1].astype(np.float32)
+    want = np.stack([x, y, z, np.ones_like(x)], axis=-1).astype(np.float32)
     np.testing.assert_array_equal(vol, want)
     np.testing.assert_array_equal(np.load(outs["ids"]).ravel(), np.arange(32))
     layers = np.load(outs["layers"])

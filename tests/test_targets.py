@@ -104,7 +104,7 @@ def test_odd_sized_rgb8_readback_is_exact(gpu):
         t.draw(fx, gk.meshes.fullscreen())
         got = t.read()
     y, x = np.mgrid[0:h, 0:w]
-    gy = h - 1 - y  # read() is top row first
+    gy = y  # read() is in GL order: row 0 is y = 0
     want = np.stack([x, gy, (x * 7 + gy * 13) % 256], axis=-1).astype(np.uint8)
     assert got.shape == (h, w, 3)
     np.testing.assert_array_equal(got, want)

@@ -49,8 +49,8 @@ COORDS = [(0, 0), (3, 1), (7, 3), (5, 2)]  # texel (x, y), y counted from the bo
 
 
 def _texel(x: int, y: int) -> np.ndarray:
-    """The value GL sees at texel (x, y): glslkit uploads top row first, GL's row 0 is the bottom."""
-    return _texture_values()[H - 1 - y, x].astype(np.float64) / 255.0
+    """The value GL sees at texel (x, y): arrays are in GL order, data[y, x] is texel (x, y)."""
+    return _texture_values()[y, x].astype(np.float64) / 255.0
 
 
 def test_texel_fetch_is_exact(gpu, tex):
@@ -134,7 +134,7 @@ def test_integer_samplers_gather_integers(gpu):
         gpu, body, 1, {"tex": t}, header="uniform usampler2D tex;", out="uvec4", fmt="rgba32ui"
     )
     t.release()
-    gl = values[::-1]  # GL rows from the bottom
+    gl = values  # GL order: row 0 is y = 0
     np.testing.assert_array_equal(got[0], [gl[2, 2], gl[2, 3], gl[1, 3], gl[1, 2]])
 
 

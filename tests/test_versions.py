@@ -107,9 +107,9 @@ def test_a_fragment_only_file_that_redeclares_gl_fragcoord(tmp_path):
         main(["render", str(fx), "--size", "4", "-o", str(tmp_path / "o.png"), "--out", f"c={out}"])
         == 0
     )
-    got = np.load(out)  # rows top first; origin_upper_left counts y down from the top
+    got = np.load(out)  # GL order (row 0 is the bottom); origin_upper_left counts y from the top
     centres = (np.arange(4) + 0.5) / 4
-    np.testing.assert_allclose(got[:, :, 1], np.tile(centres[:, None], (1, 4)), atol=1e-6)
+    np.testing.assert_allclose(got[::-1, :, 1], np.tile(centres[:, None], (1, 4)), atol=1e-6)
 
 
 GS330 = """-- Vertex

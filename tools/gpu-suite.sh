@@ -21,7 +21,7 @@ if [ "${1:-}" = "--fetch" ]; then
   (cd .gl && apt-get $o download libvulkan1 libegl1 libglvnd0 libopengl0 libgl1 libglx0 libgles2)
   python3 -m pip download --no-deps --only-binary=:all: --python-version 3.12 --implementation cp \
     --platform manylinux_2_28_x86_64 --platform manylinux_2_17_x86_64 --platform manylinux2014_x86_64 \
-    -d .whl moderngl glcontext trimesh
+    -d .whl moderngl glcontext trimesh pytest-xdist execnet
   exit 0
 fi
 OUT="${OUT:-gpu-out}"
@@ -39,7 +39,8 @@ export PYTHONUNBUFFERED=1
 nvidia-smi -L 2>/dev/null | tee "$OUT/gpu.txt"
 python3 -m glslkit info | tee -a "$OUT/gpu.txt" | head -8
 start=$(date +%s)
-python3 -m pytest -q -p no:cacheprovider tests examples/tests 2>&1 | tee "$OUT/suite.log" | tail -25
+par=""; python3 -c "import xdist" 2>/dev/null && par="-n ${JOBS:-8}"
+python3 -m pytest -q -p no:cacheprovider $par tests examples/tests 2>&1 | tee "$OUT/suite.log" | tail -25
 echo "suite: $(( $(date +%s) - start )) s" | tee -a "$OUT/suite.log"
 if [ "${BENCH:-0}" = "1" ]; then
   python3 -m glslkit bench life --size "${LIFE_SIZE:-16384}" ${LIFE_ARGS:-} --timeout 0 --json > "$OUT/life.json" \

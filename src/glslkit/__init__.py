@@ -7,7 +7,7 @@
         fx["innerTess"] = fx["outerTess"] = 4.0
         with gpu.target((512, 512)) as target:
             stats = target.draw(fx, gk.meshes.icosahedron(), stats=True)
-            gk.save_png(target.read(), "sphere.png")
+            gk.save_png(target.picture(), "sphere.png")
 
 Submodules: `gk.meshes` (that is `glslkit.geometry`: built-in meshes, files, the orbit camera), `gk.life` (the Game of
 Life variants), `gk.layout` (std140/std430 layouts), `gk.pipeline` (multi-pass renders),

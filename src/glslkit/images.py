@@ -157,10 +157,15 @@ class Outputs:
         except OSError as exc:
             raise InputError(f"cannot write: {_why(exc)}", path=str(path)) from None
 
-    def save(self, path: str | os.PathLike[str], image: np.ndarray, *, bits: int = 8) -> None:
+    def save(self, path: str | os.PathLike[str], image: np.ndarray, *, bits: int = 8,
+             picture: bool = True) -> None:  # fmt: skip
         """write() an array by the path's suffix: .png (8-bit, or 16-bit grey with bits=16;
-        floats clamped to 0..1), .npy (the raw array)."""
+        floats clamped to 0..1), .npy (the raw values). `image` is a picture, top row first,
+        unless `picture` is False (buffer data, saved as it is): a .npy of a picture is written
+        in GL order (row 0 is y = 0), as every .npy glslkit reads and writes."""
         suffix = Path(path).suffix.lower()
+        if picture and suffix == ".npy" and np.ndim(image) >= 2:
+            image = flip_rows(image, axis=1 if np.ndim(image) == 4 else 0)
         if suffix == ".png":
             self.write(path, functools.partial(_png_into, image, bits))
         else:
@@ -212,6 +217,15 @@ def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+def flip_rows(data: np.ndarray, axis: int = 0) -> np.ndarray:
+    """The rows of `data` reversed along `axis` (0 for (H, W[, C]), 1 for (layers, H, W[, C])),
+    as a new contiguous array: the one conversion between GL order (row 0 is y = 0, the bottom,
+    as texelFetch and gl_FragCoord count: what gpu reads and writes and .npy files hold) and
+    pictures (row 0 is the top, as image files, screens and `Frame.images` hold). Its own
+    inverse."""
+    return np.ascontiguousarray(np.flip(np.asarray(data), axis=axis))
 
 
 def to_uint8(image: np.ndarray) -> np.ndarray:

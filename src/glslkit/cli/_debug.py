@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 from .. import worker
 from ..errors import UsageError
-from ..images import Outputs, heatmap
+from ..images import Outputs, flip_rows, heatmap
 from ..scene import Job, Scene
 from . import _flags
 from ._build import context, note, pipeline_files
@@ -118,6 +118,7 @@ def _overdraw(gpu: Context, job: Job, path: str, outputs: Outputs, lines: list[s
         counts, _ = scene.target.overdraw(scene.effect, scene.mesh, mode=d.mode,
                                           patch_vertices=d.patch_vertices, cull=d.cull,
                                           camera=scene.camera, instances=d.instances)  # fmt: skip
+    counts = flip_rows(counts)
     picture = heatmap(counts)
     outputs.save(path, picture)
     covered = counts[counts > 0]

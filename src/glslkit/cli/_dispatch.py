@@ -88,8 +88,9 @@ def run(args: argparse.Namespace) -> int:
                 worker.status("reading back")
                 for name, path in job.outputs:
                     suffix = Path(path).suffix.lower()
+                    kind = scene.extras().get(name, "data")
                     if name in scene.images:
-                        data = scene.images[name].read()
+                        data = scene.images[name].picture()
                         if suffix == ".png":
                             data = opaque(
                                 data.astype("float32") if data.dtype != np.uint8 else data
@@ -98,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
                         data = scene.extra(name)
                     else:
                         data = scene.read_block(name, args.dtype)
-                    outputs.save(path, data)
+                    outputs.save(path, data, picture=kind == "image")
                 local = fx.declarations.local_size()
             renderer = gpu.caps.renderer
     print(f"dispatched {groups[0]}x{groups[1]}x{groups[2]} groups of {local[0]}x{local[1]}x{local[2]} "

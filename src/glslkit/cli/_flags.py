@@ -83,7 +83,7 @@ def inputs(p: argparse.ArgumentParser) -> None:
     p.add_argument("--bind", type=_args.binding, action="append", default=[], metavar="NAME=ROLE",
                    help=f"fill uniform NAME by convention: {', '.join(ROLES)}")  # fmt: skip
     p.add_argument("--texture", type=_args.named_path, action="append", default=[], metavar="NAME=PATH",
-                   help="bind an image file (or a .npy array, float kept) to sampler NAME")  # fmt: skip
+                   help="bind an image file (or a .npy array in GL order, row 0 the bottom; floats kept) to sampler NAME")  # fmt: skip
     p.add_argument("--buffer", type=_args.buffer_spec, action="append", default=[], metavar="NAME=FILE.npy|BYTES",
                    help="a storage buffer for block NAME: its contents from a .npy file, or a size in bytes")  # fmt: skip
     p.add_argument("--image", type=_args.image_spec, action="append", default=[], metavar="NAME=WxH:FORMAT",

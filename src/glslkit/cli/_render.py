@@ -173,7 +173,11 @@ def draw_all(scene: Scene, outputs: Outputs) -> tuple[DrawStats, Any]:
             data = scene.extra(name)
             if s == ".png" and scene.extras()[name] != "image":
                 raise UsageError(f"--out {name}={path}: a {scene.extras()[name]} is saved as .npy")
-            outputs.save(path, png_ready(data, path, "keep") if s == ".png" else data)
+            outputs.save(
+                path,
+                png_ready(data, path, "keep") if s == ".png" else data,
+                picture=scene.extras()[name] == "image",
+            )
     if frame.counters:
         note(
             "atomic counters after the draw: "

@@ -122,15 +122,15 @@ def run(gpu: Context, out: Path, size: int = 512, count: int | None = None,
             width = max(1.0, size / 512 * 1.5)
             st = draw(gpu, hair, target, fx, head, camera(2.9), width)
             panels.append(
-                (target.read(), f"grown straight: {strands} strands x {hair.nodes} nodes")
+                (target.picture(), f"grown straight: {strands} strands x {hair.nodes} nodes")
             )
             hair.step(steps)
             draw(gpu, hair, target, fx, head, cam, width)
-            panels.append((target.read(), f"after {steps} steps of gravity"))
+            panels.append((target.picture(), f"after {steps} steps of gravity"))
             hair.step(90, wind=(14.0, 0.0, -4.0))
             draw(gpu, hair, target, fx, head, cam, width)
             panels.append(
-                (target.read(), f"wind: {st.primitives:,} ribbon triangles, {width:g} px wide")
+                (target.picture(), f"wind: {st.primitives:,} ribbon triangles, {width:g} px wide")
             )
     finally:
         hair.release()

@@ -99,7 +99,7 @@ def render_layered(gpu: Context, size: int) -> tuple[np.ndarray, int]:
         with load(gpu, "layered.glsl") as fx, gpu.target_for(stack) as target:
             fx["faceViewProj"] = face_matrices()
             total = _draw_scene(target, fx)
-            return stack.read(), total
+            return stack.picture(), total
     finally:
         stack.release()
 
@@ -109,7 +109,7 @@ def render_face(gpu: Context, size: int, face: int) -> np.ndarray:
     with load(gpu, "layered_face.glsl") as fx, gpu.target((size, size), depth=False) as target:
         fx["viewProj"] = face_matrices()[face]
         _draw_scene(target, fx)
-        return target.read()
+        return target.picture()
 
 
 def cross(faces: np.ndarray) -> np.ndarray:

@@ -74,7 +74,7 @@ def draw(
                 cull=True,
                 stats=True,
             )
-        image = target.read()
+        image = target.picture()
         fx.unbind_block("Cells")
     return image, stats
 

@@ -174,7 +174,7 @@ class Renderer:
         return self.plan.draw(camera=self.camera, stats=stats)
 
     def read(self) -> np.ndarray:
-        return self.target.read()
+        return self.target.picture()
 
     def release(self) -> None:
         self.target.release()

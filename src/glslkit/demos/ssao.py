@@ -31,7 +31,7 @@ def camera() -> geometry.OrbitCamera:
 def noise_texture(gpu: Context, seed: int = 3) -> Any:
     """4x4 random unit vectors in xy (rgba32f, repeat): each pixel's kernel rotation."""
     rng = np.random.default_rng(seed)
-    a = rng.random((NOISE, NOISE)) * 2 * np.pi
+    a = rng.random((NOISE, NOISE))[::-1] * 2 * np.pi  # rows laid out as the reviewed pictures
     data = np.stack([np.cos(a), np.sin(a), np.zeros_like(a), np.ones_like(a)], -1).astype(
         np.float32
     )

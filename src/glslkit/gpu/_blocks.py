@@ -111,9 +111,11 @@ class BlockBinding:
         self.context._activate()
         key = self.block_name(name)
         info = self.driver_blocks()[key]
-        if buffer.size < info.size:
+        need, per = self._bytes_needed(key, info)
+        if buffer.size < need:
+            more = f" plus {per} bytes per element of its runtime-sized array" if per else ""
             raise UniformError(
-                f"block '{key}' needs {info.size} bytes; the buffer has {buffer.size}"
+                f"block '{key}' needs {need} bytes{more}; the buffer has {buffer.size}"
             )
         explicit = self._explicit_bindings()
         taken = {b for (k, n), b in explicit.items() if k == info.kind and n != key}
@@ -131,6 +133,21 @@ class BlockBinding:
 
         self.bound_blocks[key] = (buffer, binding)
         self._epoch += 1
+
+    def _bytes_needed(self, key: str, info: Any) -> tuple[int, int]:
+        """(least bytes, bytes per element of a runtime-sized last member or 0) of a block: a
+        buffer block ending in `T v[]` takes any whole number of elements after its fixed part
+        (none included: v.length() is then 0), so its driver size (one element) is not a floor."""
+        if info.kind != "buffer":
+            return info.size, 0
+        try:
+            layout = self.block_layout(key)
+        except (UniformError, InputError):  # no readable declaration: the driver's size it is
+            return info.size, 0
+        last = layout.fields[-1] if layout.fields else None
+        if last is None or not last.dims or last.dims[0] is not None:
+            return info.size, 0
+        return last.offset, last.strides[0]
 
     def _explicit_bindings(self) -> dict[tuple[str, str], int]:
         """(kind, block name) -> N for every block the source declares with layout(binding = N)."""

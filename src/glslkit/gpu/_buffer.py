@@ -13,7 +13,12 @@ if TYPE_CHECKING:
 
 
 class BlockBuffer(Resource):
-    """A GL buffer holding one block's bytes; bind it to effects by block name."""
+    """A GL buffer holding one block's bytes; bind it to effects by block name.
+
+    It reads and writes in the block's own terms, members by name (`read()` gives a dict);
+    a raw `Buffer` reads in the terms it was made with, bytes as a flat array of a dtype.
+    Values are packed by glslkit's std140/std430 engine (or the driver's offsets for shared
+    and packed blocks); a wrong value is an InputError naming the member, before any GL."""
 
     kind = "BlockBuffer"
 
@@ -31,9 +36,13 @@ class BlockBuffer(Resource):
 
     @property
     def size(self) -> int:
+        """Bytes on the GPU: the layout's size, at least 16."""
         return self.buffer.size
 
     def update(self, values: Mapping[str, Any], *, partial: bool = False) -> None:
+        """Write `values` (member name -> value, nested dicts and lists for structs and arrays;
+        matrices column-major) into the buffer; with `partial`, members not given keep their
+        bytes. InputError for a missing or badly shaped member."""
         self._alive()
         data = self.layout.pack(values, partial=partial)
         self.context._activate()
@@ -42,12 +51,15 @@ class BlockBuffer(Resource):
         self.buffer.write(data)
 
     def read(self) -> dict[str, Any]:
+        """Every member by name, as the GPU holds it now (shader writes made visible first):
+        scalars as numbers, vectors and arrays as numpy arrays, structs as dicts."""
         self._alive()
         self.context._activate()
         self.context.mgl.memory_barrier()  # shader writes visible to the read
         return self.layout.unpack(self.buffer.read())
 
     def bind(self, binding: int) -> None:
+        """Bind at uniform-block or storage-block binding point `binding` (by the block's kind)."""
         if self.kind_of_block == "buffer":
             self.buffer.bind_to_storage_buffer(binding)
         else:

@@ -289,7 +289,22 @@ class Effect(BlockBinding, Resource):
         return name in self.uniforms
 
     def __getitem__(self, name: str) -> Any:
+        """The value GL holds for uniform `name`, read back with glGetUniform: a float, int or
+        bool (a float uniform set to 1 reads 1.0), a tuple for vectors and matrices (matrices
+        flat, column-major), a list for arrays. A sampler or image gives the Texture bound to
+        it; a block member (`Block.x`) or struct member gives the value set (blocks live in
+        buffers: read them with BlockBuffer.read). UniformError for a name the effect does not
+        have."""
         self._alive()
+        info = self.uniforms.get(name)
+        if info is not None and info.type.base not in ("sampler", "image"):
+            ctx = self.context
+            if ctx._current is not ctx:
+                ctx._activate()
+            try:
+                return self.program[name].value
+            except (KeyError, moderngl.Error, NotImplementedError, ValueError):
+                pass  # a type moderngl cannot read back: the value given
         if name in self.values:
             return self.values[name]
         if name in self.uniforms:

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry import Mesh, OrbitCamera
+from ..images import flip_rows
 from ._query import DrawStats
 from ._resource import Resource, release_all
 
@@ -230,7 +231,7 @@ class Target(Resource):
     _last: tuple[Any, ...] | None = None  # (effect, mesh, options, plan, epoch) of the last draw()
 
     def overdraw(self, effect: Effect, mesh: Mesh, **draw: Any) -> tuple[np.ndarray, DrawStats]:
-        """Fragments rasterized at each pixel by one draw ((H, W) uint32, top row first) and its
+        """Fragments rasterized at each pixel by one draw ((H, W) uint32 in GL order) and its
         stats. The effect must come from `gpu.effect(..., overdraw=True)`; the target is not
         cleared (draw into a cleared one to count this draw alone)."""
         from ..source._printf import OVERDRAW
@@ -307,7 +308,9 @@ class Target(Resource):
 
     # -- reading ----------------------------------------------------------------
     def read(self, attachment: int | str = 0) -> np.ndarray:
-        """Pixels of one attachment (by index or output name), (H, W, C), top row first."""
+        """Pixels of one attachment (by index or output name), (H, W, C) in GL order:
+        `read()[y, x]` is the pixel whose gl_FragCoord.xy is (x + 0.5, y + 0.5), as moderngl
+        reads; `picture()` gives them top row first. InputError for an unknown attachment."""
         self._alive()
         self.context._activate()
         if isinstance(attachment, str):
@@ -336,10 +339,15 @@ class Target(Resource):
             index = 0
         data = fbo.read(components=comps, attachment=index, alignment=1, dtype=mdtype)
         self.context.check_gl("reading the target")
-        return np.frombuffer(data, dtype=ndtype).reshape(h, w, comps)[::-1].copy()
+        return np.frombuffer(data, dtype=ndtype).reshape(h, w, comps).copy()
+
+    def picture(self, attachment: int | str = 0) -> np.ndarray:
+        """read(attachment) top row first, as image files and screens hold pictures."""
+        return flip_rows(self.read(attachment))
 
     def read_depth(self) -> np.ndarray:
-        """Depth in [0, 1], (H, W) float32, top row first."""
+        """Depth in [0, 1], (H, W) float32 in GL order (row 0 is y = 0). InputError without a
+        depth attachment or on a multisampled target."""
         self._alive()
         if self.depth is None:
             raise InputError("this target has no depth attachment")
@@ -350,7 +358,7 @@ class Target(Resource):
         self.context._activate()
         w, h = self.size
         data = self.depth.read(alignment=1)
-        return np.frombuffer(data, dtype=np.float32).reshape(h, w)[::-1].copy()
+        return np.frombuffer(data, dtype=np.float32).reshape(h, w).copy()
 
     def _free(self) -> None:
         self._last = None

@@ -10,7 +10,7 @@ import moderngl
 import numpy as np
 
 from ..errors import InputError
-from ..images import load_array, load_image
+from ..images import flip_rows, load_array, load_image
 from ._resource import Resource
 from ._target import BYTES, FORMATS
 
@@ -38,7 +38,12 @@ def _check_choice(kind: str, value: str, table: dict[str, Any]) -> None:
 
 
 class Texture(Resource):
-    """A 2D texture owned by a Context; `fx["sampler"] = texture` binds it to the sampler's unit."""
+    """A 2D texture owned by a Context; `fx["sampler"] = texture` binds it to the sampler's unit.
+
+    Arrays are in GL order, as moderngl and RenderDoc give texels: `data[y, x]` is the texel
+    `texelFetch(s, ivec2(x, y), 0)` reads (row 0 is y = 0, the bottom of a picture); an image
+    file is turned upright-to-GL once, by `texture_from_file`. `picture()` reads top row first.
+    Sizes are (width, height) in texels. Errors are InputError."""
 
     kind = "Texture"
 
@@ -85,14 +90,17 @@ class Texture(Resource):
 
     @property
     def glo(self) -> int:
+        """The GL texture name (for raw GL calls)."""
         return self.tex.glo
 
     def set_filter(self, filter: Filter) -> None:
+        """'nearest' or 'linear' for both minification and magnification."""
         _check_choice("filter", filter, _FILTER)
         f = _FILTER[filter]
         self.tex.filter = (f, f)
 
     def set_wrap(self, wrap: Wrap) -> None:
+        """'repeat', 'clamp' (to edge), 'mirror' or 'border' (transparent black) on S and T."""
         _check_choice("wrap mode", wrap, _WRAP)
         self.tex.repeat_x = self.tex.repeat_y = wrap == "repeat"
         if wrap != "repeat":  # moderngl only knows repeat or clamp; set the rest directly
@@ -117,7 +125,8 @@ class Texture(Resource):
             self.tex.anisotropy = min(anisotropy, limit)
 
     def write(self, data: np.ndarray, level: int = 0) -> None:
-        """(H, W[, C]) top row first, like every glslkit image; `level` for a mip level."""
+        """Replace mip `level` with `data`, (H, W[, C]) in GL order (`data[y, x]` is texel (x, y));
+        converted to the format's type. InputError for another shape."""
         self._alive()
         arr = np.asarray(data)
         w, h = max(1, self.size[0] >> level), max(1, self.size[1] >> level)
@@ -128,24 +137,31 @@ class Texture(Resource):
                 f"texture level {level} ({w}x{h}, {self.format}) takes an array of shape {want}, got {arr.shape}"
             )
         self.context._activate()
-        self.tex.write(
-            np.ascontiguousarray(arr[::-1], dtype=_NP_FOR[mdtype]).tobytes(), level=level
-        )
+        self.tex.write(np.ascontiguousarray(arr, dtype=_NP_FOR[mdtype]).tobytes(), level=level)
 
     def read(self) -> np.ndarray:
+        """Level 0 as (H, W, C) in GL order: `read()[y, x]` is what `imageStore(img, ivec2(x, y))`
+        or a draw into it left there (shader writes made visible first)."""
         self._alive()
         self.context._activate()
         self.context.mgl.memory_barrier()  # shader writes (SSBO, image stores) visible to the read
         comps, mdtype, ndtype = FORMATS[self.format]
         w, h = self.size
         data = np.frombuffer(self.tex.read(alignment=1), dtype=ndtype).reshape(h, w, comps)
-        return data[::-1].copy()
+        return data.copy()
+
+    def picture(self) -> np.ndarray:
+        """read() turned upright (row 0 is the top), for saving or showing."""
+        data = self.read()
+        return flip_rows(data, axis=1 if data.ndim == 4 else 0)
 
     def use(self, unit: int) -> None:
+        """Bind for sampling at texture unit `unit`."""
         self._alive()
         self.context.state.use_texture(unit, self)
 
     def bind_image(self, unit: int, read: bool = True, write: bool = True) -> None:
+        """Bind level 0 at image unit `unit` for imageLoad/imageStore, with the given access."""
         self._alive()
         self.tex.bind_to_image(unit, read=read, write=write)
 
@@ -157,8 +173,9 @@ class Texture(Resource):
 def texture_from_file(
     context: Context, path: str | os.PathLike[str], **sampling: object
 ) -> Texture:
-    """A texture from an image file (RGBA8, top row first) or a .npy array of shape (H, W[, C])
-    (r/rg/rgba in 32-bit float, or 8-bit for uint8 arrays)."""
+    """A texture from an image file (RGBA8; the picture's bottom row becomes y = 0, so uv (0, 0)
+    is its bottom-left corner) or a .npy array of shape (H, W[, C]) in GL order (r/rg/rgba in
+    32-bit float, or 8-bit for uint8 arrays). InputError for an unreadable file or shape."""
 
     p = Path(path)
     if p.suffix.lower() == ".npy":
@@ -193,7 +210,7 @@ def texture_from_file(
         if img.dtype == np.uint8
         else (img / max(1, img.max()) * 255).astype(np.uint8)
     )
-    return Texture(context, (img.shape[1], img.shape[0]), "rgba8", img, **sampling)  # type: ignore[arg-type]
+    return Texture(context, (img.shape[1], img.shape[0]), "rgba8", flip_rows(img), **sampling)  # type: ignore[arg-type]
 
 
 class DepthTexture(Texture):
@@ -228,12 +245,13 @@ class DepthTexture(Texture):
         self.context.mgl.memory_barrier()  # shader writes (SSBO, image stores) visible to the read
         w, h = self.size
         data = np.frombuffer(self.tex.read(alignment=1), dtype=np.float32).reshape(h, w, 1)
-        return data[::-1].copy()
+        return data.copy()
 
 
 class DepthCube(Texture):
-    """Six depth faces (+X, -X, +Y, -Y, +Z, -Z; each (S, S) in 0..1, top row first) that a
-    samplerCubeShadow compares against with `compare` ('<=' by default)."""
+    """Six depth faces (+X, -X, +Y, -Y, +Z, -Z; each (S, S) in 0..1 in GL order, `faces[f, t, s]`
+    at face texel (s, t)) that a samplerCubeShadow compares against with `compare` ('<=' by
+    default)."""
 
     kind = "Texture"
 
@@ -245,7 +263,7 @@ class DepthCube(Texture):
         s = arr.shape[1]
         self.size = (s, s)
         context.check_memory(arr.nbytes, f"a {s}x{s} depth cube")
-        raw = np.ascontiguousarray(arr[:, ::-1]).tobytes()
+        raw = np.ascontiguousarray(arr).tobytes()
         self.tex = context.mgl.depth_texture_cube((s, s), raw)  # type: ignore[assignment]
         self.tex.compare_func = compare
         self.tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
@@ -265,7 +283,8 @@ GL_INTERNAL_FORMATS = {
 
 
 class TextureStack(Texture):
-    """A 2D array, 3D or cube-map texture from a (layers, H, W[, C]) array, top row first.
+    """A 2D array, 3D or cube-map texture from a (layers, H, W[, C]) array in GL order:
+    `data[z, y, x]` is texel (x, y) of layer (slice, face) z.
 
     kind "2d_array": any number of layers; "3d": depth slices; "cube": 6 faces in GL order
     +X, -X, +Y, -Y, +Z, -Z.
@@ -290,7 +309,7 @@ class TextureStack(Texture):
         layers, h, w = arr.shape[:3]
         if kind == "cube" and (layers != 6 or h != w):
             raise InputError(f"a cube map takes 6 square faces, got {layers} of {w}x{h}")
-        raw = np.ascontiguousarray(arr[:, ::-1], dtype=_NP_FOR[mdtype]).tobytes()
+        raw = np.ascontiguousarray(arr, dtype=_NP_FOR[mdtype]).tobytes()
         mgl = context.mgl
         tex: Any
         if kind == "2d_array":
@@ -322,7 +341,7 @@ class TextureStack(Texture):
         )
 
     def read(self) -> np.ndarray:
-        """Every layer (or face, or slice): (layers, H, W, C), each top row first."""
+        """Every layer (or face, or slice): (layers, H, W, C) in GL order (`read()[z, y, x]`)."""
         self._alive()
         self.context._activate()
         self.context.mgl.memory_barrier()  # shader writes (SSBO, image stores) visible to the read
@@ -334,11 +353,15 @@ class TextureStack(Texture):
         else:
             raw = self.tex.read()
         arr = np.frombuffer(raw, dtype=dtype).reshape(self.layers, h, w, comps)
-        return arr[:, ::-1].copy()
+        return arr.copy()
 
 
 class Buffer(Resource):
-    """Raw bytes on the GPU, for storage buffers a compute shader reads and writes."""
+    """Raw bytes on the GPU, for storage buffers a compute shader reads and writes.
+
+    It reads in the terms it was made with: `read(dtype)` gives the bytes as a flat numpy
+    array of `dtype` (a BlockBuffer reads its members by name instead). InputError for an
+    empty buffer or a write past its end."""
 
     kind = "Buffer"
 
@@ -365,9 +388,11 @@ class Buffer(Resource):
 
     @property
     def size(self) -> int:
+        """Bytes on the GPU."""
         return self.buf.size
 
     def write(self, data: bytes | np.ndarray, offset: int = 0) -> None:
+        """Copy `data` (bytes, or an array's bytes in its own dtype) in at byte `offset`."""
         self._alive()
         raw = np.ascontiguousarray(data).tobytes() if isinstance(data, np.ndarray) else bytes(data)
         if offset + len(raw) > self.size:
@@ -376,12 +401,14 @@ class Buffer(Resource):
         self.buf.write(raw, offset=offset)
 
     def read(self, dtype: type | str = np.uint8) -> np.ndarray:
+        """Every byte, as a flat array of `dtype` (shader writes made visible first)."""
         self._alive()
         self.context._activate()
         self.context.mgl.memory_barrier()  # shader writes (SSBO, image stores) visible to the read
         return np.frombuffer(self.buf.read(), dtype=dtype).copy()
 
     def bind(self, binding: int) -> None:
+        """Bind at storage-block binding point `binding`."""
         self._alive()
         self.buf.bind_to_storage_buffer(binding)
 

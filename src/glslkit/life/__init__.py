@@ -2,7 +2,7 @@
 
 with gk.Context() as gpu, gk.life.make("packed", gpu, board) as sim:
     sim.step(50)
-    board = sim.state            # (rows, columns) bool, top row first
+    board = sim.state            # (rows, columns) bool, indexed as the board given
 """
 
 from __future__ import annotations

@@ -351,12 +351,13 @@ class Pipeline:
         return OrbitCamera.framing(*mesh.bounding_sphere())
 
     def read(self, ref: str) -> np.ndarray:
-        """An output of the last run, (H, W, C) top row first (depth: (H, W, 1) in 0..1)."""
+        """An output of the last run as a picture, (H, W, C) top row first (depth: (H, W, 1) in
+        0..1). InputError for an unknown output."""
         key = self.key(ref)
         tex = self.textures.get(key)
         if tex is None:
             raise InputError(f"no output {ref!r} (outputs: {', '.join(self.textures)})")
-        return tex.read()
+        return tex.picture()
 
     def release(self) -> None:
         for sets in self._targets.values():

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..geometry import Mesh, OrbitCamera
 from ..gpu import Context, DrawStats, Effect, Target
+from ..images import flip_rows
 
 
 @dataclass(frozen=True)
@@ -47,12 +48,13 @@ def render(
     """Draw once into a fresh target; (H, W, 4) uint8 top row first, and the draw's stats."""
     with gpu.target(spec.size, color=spec.color, depth=True, samples=spec.samples) as target:
         stats = _draw(target, effect, mesh, spec)
-        return target.read(0), stats
+        return target.picture(0), stats
 
 
 @dataclass
 class RenderResult:
-    """Everything render_all() produced: each attachment, the depth buffer, the draw's stats."""
+    """Everything render_all() produced: each attachment and the depth buffer as pictures (top
+    row first), and the draw's stats."""
 
     color: list[np.ndarray]
     depth: np.ndarray | None  # None for a multisampled render
@@ -65,5 +67,5 @@ def render_all(
     """Like render(), keeping every attachment and (unless multisampled or not asked) the depth."""
     with gpu.target(spec.size, color=spec.color, depth=True, samples=spec.samples) as target:
         stats = _draw(target, effect, mesh, spec)
-        z = target.read_depth() if depth and not spec.samples else None
-        return RenderResult([target.read(i) for i in range(len(spec.color))], z, stats)
+        z = flip_rows(target.read_depth()) if depth and not spec.samples else None
+        return RenderResult([target.picture(i) for i in range(len(spec.color))], z, stats)

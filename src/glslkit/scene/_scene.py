@@ -25,6 +25,7 @@ import numpy as np
 from .. import geometry
 from ..errors import InputError, UsageError
 from ..geometry._conventions import role_of
+from ..images import flip_rows
 from ._buffers import array_format, from_bytes, to_bytes
 from ._job import CameraSpec, Inputs, Job, require_files
 from ._textures import IMAGE_SHAPES, TextureSpec, image_shape, make_image, make_texture, supplied
@@ -38,8 +39,9 @@ FLAG_OF = {"values": "--set", "textures": "--texture", "buffers": "--buffer", "i
 @dataclass
 class Frame:
     """What one render produced: every colour attachment by fragment output name ((H, W, C)
-    as the attachment's format reads, top row first), the depth buffer ((H, W) in 0..1, when
-    asked), the draw's counts, what printf wrote (with --debug), and the scene's notes."""
+    as the attachment's format reads, as pictures: top row first, unlike the GL order of
+    `Target.read()`; `.npy` files of them are written back in GL order), the depth buffer
+    ((H, W) in 0..1, top row first, when asked), the draw's counts, what printf wrote (with --debug), and the scene's notes."""
 
     images: dict[str, np.ndarray]
     depth: np.ndarray | None
@@ -490,17 +492,19 @@ class Scene:
             self.target.clear(d.background)
             stats = plan.draw(camera=camera or self.camera, instances=d.instances, time=time,
                               frame=frame, fps=d.fps, mouse=mouse, stats=True)  # fmt: skip
-            images = {n: self.target.read(i) for i, n in enumerate(self.names)} if read else {}
-            z = self.target.read_depth() if depth else None
+            images = {n: self.target.picture(i) for i, n in enumerate(self.names)} if read else {}
+            z = flip_rows(self.target.read_depth()) if depth else None
         printed = self.effect.debug_records() if self.effect._debug is not None else None
         counters = self.effect.read_counters()
         return Frame(images, z, stats, printed, tuple(self.notes), counters)
 
     def extras(self) -> dict[str, str]:
         """The outputs a job may name besides fragment outputs and 'depth': image uniforms,
-        storage blocks and atomic counters, name -> what it is."""
+        storage blocks and atomic counters, name -> what it is ('image' has rows and is a
+        picture; 'image buffer', 'storage block' and 'atomic counter' are saved as they are)."""
         fx = self.effect
-        out = {n: "image" for n, u in fx.uniforms.items() if u.type.base == "image"}
+        out = {n: "image buffer" if u.type.name.endswith("Buffer") else "image"
+               for n, u in fx.uniforms.items() if u.type.base == "image"}  # fmt: skip
         out |= (
             {n: "storage block" for n, b in fx.driver_blocks().items() if b.kind == "buffer"}
             if fx.blocks
@@ -510,10 +514,13 @@ class Scene:
         return out
 
     def extra(self, name: str) -> np.ndarray:
-        """The contents of an image uniform ((H, W, C) top row first), a storage block (see
+        """The contents of an image uniform ((H, W, C) as a picture, top row first; or
+        (layers, H, W, C) each top row first), a storage block (see
         read_block) or an atomic counter (uint32) after the last draw or dispatch."""
         kind = self.extras().get(name)
         if kind == "image":
+            return np.asarray(self.images[name].picture())
+        if kind == "image buffer":
             return np.asarray(self.images[name].read())
         if kind == "storage block":
             return self.read_block(name)

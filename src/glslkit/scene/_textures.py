@@ -37,7 +37,7 @@ import numpy as np
 from ..errors import InputError, UsageError
 from ..gpu import FORMATS, Texture, TextureStack
 from ..gpu._texture import DepthCube, DepthTexture
-from ..images import load_array, load_image
+from ..images import flip_rows, load_array, load_image
 
 if TYPE_CHECKING:
     from ..gpu import Context
@@ -100,6 +100,7 @@ def supplied(type_name: str) -> bool:
 
 
 def _arrays(spec: TextureSpec, what: str) -> list[np.ndarray]:
+    """Each file as an array in GL order: .npy files as they are, pictures flipped."""
     out = []
     for f in spec.files:
         if not Path(f).exists():
@@ -113,7 +114,7 @@ def _arrays(spec: TextureSpec, what: str) -> list[np.ndarray]:
             img = np.asarray(load_image(f))
             if img.dtype == np.uint16 or img.dtype.kind == "i":  # 16-bit grey: 0..1 floats
                 img = img.astype(np.float32) / 65535.0
-            out.append(img)
+            out.append(flip_rows(img))  # a picture, top row first -> GL order
     del what
     return out
 
@@ -162,7 +163,13 @@ def _format(
 
 
 def _cube_faces(img: np.ndarray, where: str, name: str) -> np.ndarray:
-    """Six faces (+X, -X, +Y, -Y, +Z, -Z) from a horizontal cross (4:3) or a strip (6:1, 1:6)."""
+    """Six faces (+X, -X, +Y, -Y, +Z, -Z) from a horizontal cross (4:3) or a strip (6:1, 1:6);
+    the layout is read on the picture (top row first), `img` and the faces are in GL order."""
+    faces = _cut_faces(flip_rows(img), where, name)
+    return flip_rows(faces, axis=1)
+
+
+def _cut_faces(img: np.ndarray, where: str, name: str) -> np.ndarray:
     h, w = img.shape[:2]
     if w * 3 == h * 4 and w % 4 == 0:  # the cross:      +Y / -X +Z +X -Z / -Y
         s = w // 4
@@ -208,7 +215,7 @@ def make_texture(gpu: Context, name: str, type_name: str, spec: TextureSpec, fla
             if depth.dtype == np.float32 and np.asarray(arrays[0]).dtype == np.uint8:
                 depth = depth / 255.0
             tex = DepthTexture(gpu, (depth.shape[1], depth.shape[0]))
-            tex.tex.write(np.ascontiguousarray(depth[::-1], np.float32).tobytes())
+            tex.tex.write(np.ascontiguousarray(depth, np.float32).tobytes())
             tex.tex.compare_func = "<="  # a shadow sampler compares
             return tex
         fmt, data = _format(_channels(arr), kind, name, type_name, where)
@@ -361,6 +368,10 @@ class BufferTexture:
         self.context.mgl.memory_barrier()
         comps, _, ndtype = FORMATS[self.format]
         return np.frombuffer(self.buffer.read(), dtype=ndtype).reshape(-1, comps).copy()
+
+    def picture(self) -> np.ndarray:
+        """read(): a buffer has no rows to turn upright."""
+        return self.read()
 
     def release(self) -> None:
         if self._released:

@@ -1,0 +1,37 @@
+"""What a user sees and touches: values read back as GL holds them, messages, quiet mode."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import glslkit as gk
+
+VALUES = """#version 330 core
+-- Vertex
+void main() { gl_Position = vec4(0.0); }
+-- Fragment
+uniform float gain;
+uniform int count;
+uniform vec3 tint;
+uniform mat2 m;
+uniform sampler2D tex;
+out vec4 c;
+void main() { c = texture(tex, vec2(0.5)) * gain * float(count) + vec4(tint, m[0][1]); }
+"""
+
+
+def test_a_uniform_reads_back_what_gl_holds(gpu):
+    with gpu.effect(source=VALUES) as fx, gpu.texture((1, 1), "rgba8") as tex:
+        fx["gain"] = 1  # an int for a float uniform
+        fx["count"] = 3
+        fx["tint"] = np.array([0.5, 0.25, 2])
+        fx["m"] = [1, 2, 3, 4]
+        fx["tex"] = tex
+        assert fx["gain"] == 1.0 and isinstance(fx["gain"], float)
+        assert fx["count"] == 3 and isinstance(fx["count"], int)
+        assert fx["tint"] == pytest.approx((0.5, 0.25, 2.0))
+        assert fx["m"] == pytest.approx((1.0, 2.0, 3.0, 4.0))  # flat, column-major
+        assert fx["tex"] is tex
+        with pytest.raises(gk.UniformError, match="gian|gain"):
+            fx["gian"]
