@@ -122,6 +122,26 @@ def test_present(gl):
     result.assert_outcomes(passed=1, skipped=2)
     out = result.stdout.str()
     assert "needs OpenGL 9.9" in out and "needs GL_GLSLKIT_imaginary" in out
+    assert "test_user.py:" in out and "plugin.py" not in out  # reported at the test
+
+
+def test_a_failure_is_reported_at_the_test_and_blessing_clears_its_pictures(pytester):
+    body = """
+def test_bless(gl):
+    assert_image_close(render(gl, SRC, "fullscreen", (8, 8), {"tint": (1, 0, 0, 1)}), "golden/d.png")
+
+def test_changed(gl):
+    assert_image_close(render(gl, SRC, "fullscreen", (8, 8), {"tint": (0, 1, 0, 1)}), "golden/d.png")
+"""
+    _run(pytester, body, "--glslkit-bless", "-k", "bless").assert_outcomes(passed=1, deselected=1)
+    result = _run(pytester, body, "-k", "changed")
+    result.assert_outcomes(failed=1, deselected=1)
+    out = result.stdout.str()
+    assert "_images.py" not in out  # the helper's own frames are hidden
+    stale = pytester.path / "golden" / "_failures" / "d.actual.png"
+    assert stale.exists()
+    _run(pytester, body, "--glslkit-bless", "-k", "changed").assert_outcomes(passed=1, deselected=1)
+    assert not stale.exists() and not stale.parent.exists()  # blessed: nothing stale to review
 
 
 SCRIPT = """

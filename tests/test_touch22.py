@@ -35,3 +35,24 @@ def test_a_uniform_reads_back_what_gl_holds(gpu):
         assert fx["tex"] is tex
         with pytest.raises(gk.UniformError, match="gian|gain"):
             fx["gian"]
+
+
+TOY = "void mainImage(out vec4 o, in vec2 f) { o = vec4(f / iResolution.xy, 0.0, 1.0); }\n"
+
+
+def test_quiet_keeps_results_and_errors_and_drops_notes(gpu, tmp_path, capsys):
+    from glslkit.cli import main
+
+    toy = tmp_path / "toy.glsl"
+    toy.write_text(TOY)
+    out = tmp_path / "o.png"
+    assert main(["render", str(toy), "--size", "8", "-o", str(out)]) == 0
+    loud = capsys.readouterr()
+    assert "note: " in loud.err and "Shadertoy" in loud.err
+    assert "(8x8, 1 primitive, " in loud.out  # one, not "1 primitives"
+    assert main(["render", str(toy), "--size", "8", "-q", "-o", str(out)]) == 0
+    quiet = capsys.readouterr()
+    assert quiet.err == "" and "wrote" in quiet.out
+    toy.write_text(TOY.replace("f / iResolution", "f / iResolutionn"))
+    assert main(["render", str(toy), "-q", "-o", str(out)]) == 1
+    assert "iResolutionn" in capsys.readouterr().err  # errors still say what is wrong

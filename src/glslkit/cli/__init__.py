@@ -58,6 +58,8 @@ def create_parser(only: str | None = None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="verb", metavar="VERB", required=True)
     for name, mod in verbs.items():
         p = sub.add_parser(name, help=mod.HELP, description=f"{mod.HELP}. Example: {mod.EXAMPLE}")
+        p.add_argument("-q", "--quiet", action="store_true",
+                       help="no notes, warnings or progress bars: only results and errors")  # fmt: skip
         mod.add_arguments(p)
         p.set_defaults(module=mod)
     return parser
@@ -106,7 +108,10 @@ def _unknown_flag(verb: str, argv: list[str]) -> str | None:
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    print(f"warning: {message}", file=sys.stderr)
+    from ._build import QUIET
+
+    if not QUIET["on"]:
+        print(f"warning: {message}", file=sys.stderr)
 
 
 def report(verb: str, exc: BaseException) -> int:
@@ -146,6 +151,9 @@ class _ReaderMayLeave:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from ._build import QUIET
+
+    QUIET["on"] = bool(getattr(args, "quiet", False))
     previous = warnings.showwarning
     warnings.showwarning = _show_warning
     stdout = sys.stdout

@@ -14,9 +14,11 @@ from typing import Any
 import numpy as np
 
 from .. import batch
+from .._words import plural
 from ..errors import GlslkitError, UsageError
 from ..images import Animation, Outputs, contact_sheet
 from ..scene import Job
+from ._build import QUIET, note
 from ._common import progress
 
 MAX_POINTS = 10_000  # a sweep's points a run (each is a file beside -o)
@@ -98,7 +100,7 @@ def declared_or_refuse(job: Job, names: list[str]) -> None:
 def _notes(results: list) -> None:
     """The notes of the first share (every worker loads the same effect and says the same)."""
     for r in results:
-        if r.notes:
+        if r.notes and not QUIET["on"]:
             sys.stderr.write(r.notes)
             return
 
@@ -147,7 +149,7 @@ def _frames(args: argparse.Namespace, job: Job, units: list) -> int:
             raise
     _report(summary, "frames", args)
     print(
-        f"wrote {out} ({len(units)} frames at {job.draw.fps:g} fps, {results[0].primitives} primitives a frame)"
+        f"wrote {out} ({len(units)} frames at {job.draw.fps:g} fps, {plural(results[0].primitives, 'primitive')} a frame)"
     )
     return 0
 
@@ -211,7 +213,7 @@ def _sheet(args: argparse.Namespace, job: Job, results: list, summary: Any, file
         if r.image is not None:
             path = files[r.unit.index]
             entry["file"] = path.name
-            panels.append((r.image, f"{label}: {r.primitives} primitives"))
+            panels.append((r.image, f"{label}: {plural(r.primitives, 'primitive')}"))
         else:
             grey = np.full(shape, 60, np.uint8)
             grey[..., 3] = 255
@@ -235,7 +237,7 @@ def _thumbnail(image: np.ndarray) -> np.ndarray:
 
 def _lost(summary: Any) -> None:
     for text in summary.lost:
-        print(f"note: {text}", file=sys.stderr)
+        note(text)
 
 
 def _reason(error: str | None) -> str:

@@ -7,28 +7,25 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from .._words import plural
 from ..gpu import Context
 from ..scene import require_files
 
 __all__ = ["context", "note", "pipeline_files", "plural", "require_files"]
 
 
+QUIET = {"on": False}  # -q: set once by the CLI's entry for the verb it runs
+
+
 def note(text: str) -> None:
-    """A note on stderr, as every verb prints them."""
-    print(f"note: {text}", file=sys.stderr)
+    """A note on stderr, as every verb prints them; none with -q."""
+    if not QUIET["on"]:
+        print(f"note: {text}", file=sys.stderr)
 
 
 def context(args: argparse.Namespace) -> Context:
     """The context on the device the flags name (--device, else GLSLKIT_DEVICE, else auto)."""
     return Context(device=getattr(args, "device", None))
-
-
-_PLURALS = {"vertex": "vertices", "index": "indices", "pass": "passes"}
-
-
-def plural(n: int, word: str) -> str:
-    """'1 primitive', '2 primitives', '3 vertices'."""
-    return f"{n} {word}" if n == 1 else f"{n} {_PLURALS.get(word, word + 's')}"
 
 
 def pipeline_files(spec: Any) -> list[str]:

@@ -15,7 +15,9 @@ class progress:
         self.bar: Any = None
 
     def __enter__(self) -> Callable[[], None]:
-        if self.total > 1 and sys.stderr.isatty():
+        from ._build import QUIET
+
+        if self.total > 1 and sys.stderr.isatty() and not QUIET["on"]:
             from rich.progress import Progress
 
             self.bar = Progress(transient=True)

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .. import worker
+from .._words import plural
 from ..errors import UsageError
 from ..images import Outputs, flip_rows, heatmap
 from ..scene import Job, Scene
@@ -82,7 +83,9 @@ def run(args: argparse.Namespace) -> int:
                     with gpu.pipeline_statistics() as ps:
                         frame = scene.render()
                     assert frame.stats is not None
-                    lines.append(f"drew {frame.stats.primitives:,} primitives ({frame.stats.mode})")
+                    lines.append(
+                        f"drew {plural(frame.stats.primitives, 'primitive')} ({frame.stats.mode})"
+                    )
                     printed = frame.printed
                     if job.output:
                         image = png_ready(frame.color, job.output, job.draw.alpha)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import functools
-import sys
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -99,8 +98,7 @@ def run(args: argparse.Namespace) -> int:
     for name, path in job.outputs:
         print(f"wrote {path} ({name})")
     if stats.primitives == 0 and stats.mode == "patches":
-        print("note: no primitives: a patch is discarded when an outer tessellation level is <= 0 or NaN",
-              file=sys.stderr)  # fmt: skip
+        note("no primitives: a patch is discarded when an outer tessellation level is <= 0 or NaN")
     w, h = d.pixels
     what = f"{d.frames} frames at {d.fps:g} fps" if d.frames > 1 else f"{w}x{h}"
     print(f"wrote {job.output} ({what}, {plural(stats.primitives, 'primitive')}, {renderer})")

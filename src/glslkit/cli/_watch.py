@@ -7,6 +7,7 @@ import sys
 import time
 from typing import TYPE_CHECKING, Any
 
+from .._words import plural
 from ..errors import UsageError
 from ..gpu import Context
 from ..images import Outputs
@@ -112,4 +113,4 @@ def _write(session: Any, out: str) -> None:
     with Outputs() as outputs:
         outputs.save(out, image)
     n = frame.primitives
-    print(f"[{stamp}] rendered {out} ({n} primitive{'s' * (n != 1)})", flush=True)
+    print(f"[{stamp}] rendered {out} ({plural(n, 'primitive')})", flush=True)

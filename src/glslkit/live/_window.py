@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._words import plural
 from ..errors import DriverError
 from ..gpu import Context
 from ..images import save_png
@@ -323,7 +324,7 @@ class LiveWindow:
             v = v[0] if isinstance(v, list) and len(v) == 1 else v
             parts.append(f"[{c.name} = {_short(v)}]")
         if s.frame is not None:
-            parts.append(f"{s.frame.primitives} primitives")
+            parts.append(plural(s.frame.primitives, "primitive"))
             if s.frame.gpu_ms is not None:
                 parts.append(f"{s.frame.gpu_ms:.3f} ms GPU")
         if s.error:

@@ -41,20 +41,23 @@ def assert_image_close(
 
     Pass the `gl` fixture as `context` (or a `renderer` string) so that blessing records the
     renderer and driver version, and a comparison on another renderer says so and loosens.
+    Blessing, like a pass, removes the failure pictures an earlier run left for this golden.
     """
+    __tracebackhide__ = True  # a failure is reported at the test's call, not in here
     golden = Path(golden_path)
     version = None
     if context is not None:
         renderer = context.caps.renderer  # type: ignore[attr-defined]
         version = context.caps.version_string  # type: ignore[attr-defined]
     actual = to_uint8(np.asarray(actual))[..., :3]
+    where = Path(output_dir) if output_dir else golden.parent / "_failures"
+    stem = golden.stem
     if os.environ.get(BLESS_ENV):
         save_png(actual, golden)  # each written to a temporary file and renamed: parallel
         with atomic_path(_sidecar(golden)) as tmp:  # test workers never see half a file
             tmp.write_text(json.dumps({"renderer": renderer, "version": version}, indent=1) + "\n")
+        _clean(where, stem)
         return
-    where = Path(output_dir) if output_dir else golden.parent / "_failures"
-    stem = golden.stem
     if not golden.exists():
         where.mkdir(parents=True, exist_ok=True)
         save_png(actual, where / f"{stem}.actual.png")

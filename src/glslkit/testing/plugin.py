@@ -57,6 +57,11 @@ def _context(config: pytest.Config):
     return _PROBE["ctx"]
 
 
+def _skip(reason: str) -> None:
+    """Skip the running test, reported at the test's own line (not this plugin's)."""
+    raise pytest.skip.Exception(reason, _use_item_location=True)
+
+
 def pytest_runtest_setup(item: pytest.Item) -> None:
     gl_marks = list(item.iter_markers("requires_gl")) + list(
         item.iter_markers("requires_extension")
@@ -65,17 +70,17 @@ def pytest_runtest_setup(item: pytest.Item) -> None:
         return
     ctx = _context(item.config)
     if isinstance(ctx, Exception):
-        pytest.skip(f"no OpenGL 4 context: {str(ctx).splitlines()[0]}")
+        _skip(f"no OpenGL 4 context: {str(ctx).splitlines()[0]}")
     for mark in item.iter_markers("requires_gl"):
         want = tuple(int(v) for v in mark.args[:2]) if mark.args else (4, 0)
         if ctx.caps.version < want:
-            pytest.skip(
+            _skip(
                 f"needs OpenGL {want[0]}.{want[1]}; {ctx.caps.renderer} has {ctx.caps.version_string}"
             )
     for mark in item.iter_markers("requires_extension"):
         for name in mark.args:
             if name not in ctx.caps.extensions:
-                pytest.skip(f"needs {name}; {ctx.caps.renderer} does not have it")
+                _skip(f"needs {name}; {ctx.caps.renderer} does not have it")
 
 
 @pytest.fixture(scope="session")
@@ -84,7 +89,7 @@ def _glslkit_session(request: pytest.FixtureRequest):
     if isinstance(ctx, Exception):
         if os.environ.get("GLSLKIT_REQUIRE_GL"):
             pytest.fail(f"GLSLKIT_REQUIRE_GL is set but there is no GL 4 context: {ctx}")
-        pytest.skip(f"no OpenGL 4 context: {str(ctx).splitlines()[0]}")
+        _skip(f"no OpenGL 4 context: {str(ctx).splitlines()[0]}")
     yield ctx
 
 
