@@ -3,11 +3,14 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
+BASE   := $(VENV)/.installed-base
 FUZZ_SECONDS ?= 60
 
 .PHONY: demo test check lint bench setup driver test-tools fuzz gpu-suite docs clean
 
-demo: $(STAMP) driver
+# The demos need the package and its video extra only (MP4s; GIFs without it); the tests
+# install the rest (Ray, Playwright, pdoc, mypy, ...).
+demo: $(BASE) driver
 	$(PY) -m glslkit demo -o out
 	@echo "pictures are in $(CURDIR)/out"
 
@@ -50,10 +53,14 @@ gpu-suite:
 docs: $(STAMP)
 	$(PY) tools/build_docs.py build/docs
 
-$(STAMP): pyproject.toml
+$(BASE): pyproject.toml
 	@bash tools/ensure-driver.sh
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[video]'
+	@touch $(BASE)
+
+$(STAMP): $(BASE)
 	$(PY) -m pip install -q -e '.[test]'
 	@touch $(STAMP)
 

@@ -8,6 +8,7 @@ import pytest
 
 from glslkit import geometry
 from glslkit.demos import ssao
+from glslkit.images import display
 
 W, H = 192, 144
 
@@ -162,5 +163,5 @@ def test_every_pass_matches_its_golden(gpu):
         "blurY.ao",
         "composite.color",
     ):
-        picture = (np.clip(ssao.visual(out[key], key), 0, 1) * 255 + 0.5).astype(np.uint8)
+        picture = (np.clip(display(out[key], key)[0], 0, 1) * 255 + 0.5).astype(np.uint8)
         assert_image_close(picture, golden / f"{key}.png", context=gpu)

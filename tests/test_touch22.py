@@ -56,3 +56,94 @@ def test_quiet_keeps_results_and_errors_and_drops_notes(gpu, tmp_path, capsys):
     toy.write_text(TOY.replace("f / iResolution", "f / iResolutionn"))
     assert main(["render", str(toy), "-q", "-o", str(out)]) == 1
     assert "iResolutionn" in capsys.readouterr().err  # errors still say what is wrong
+
+
+def test_a_missing_optional_package_is_exit_3_everywhere(gpu, tmp_path, capsys, monkeypatch):
+    """MP4 without imageio, a mesh file without trimesh, --cluster without Ray: one code (3,
+    as a missing driver), each message with the line that installs it."""
+    import builtins
+
+    from glslkit.cli import main
+
+    real = builtins.__import__
+
+    def without(*names):
+        def fake(name, *args, **kwargs):
+            if name.split(".")[0] in names:
+                raise ImportError(f"No module named {name!r}")
+            return real(name, *args, **kwargs)
+
+        return fake
+
+    toy = tmp_path / "toy.glsl"
+    toy.write_text(TOY)
+    monkeypatch.setattr(builtins, "__import__", without("imageio", "imageio_ffmpeg"))
+    assert (
+        main(["render", str(toy), "--size", "8", "--frames", "2", "-o", str(tmp_path / "a.mp4")])
+        == 3
+    )
+    assert "pip install 'glslkit[video]'" in capsys.readouterr().err
+    monkeypatch.setattr(builtins, "__import__", without("trimesh"))
+    ply = tmp_path / "m.ply"
+    ply.write_text("ply\nformat ascii 1.0\nend_header\n")
+    ico = "examples/icosphere.glsl"
+    assert main(["render", ico, "--mesh", str(ply), "-o", str(tmp_path / "m.png")]) == 3
+    assert "pip install 'glslkit[mesh]'" in capsys.readouterr().err
+    monkeypatch.setattr(builtins, "__import__", without("ray"))
+    code = main(["render", str(toy), "--size", "8", "--frames", "2", "--cluster", "local",
+                 "-o", str(tmp_path / "c.gif")])  # fmt: skip
+    assert code == 3
+    assert "pip install 'glslkit[cluster]'" in capsys.readouterr().err
+
+
+def test_a_long_demo_shows_progress_unless_quiet(gpu, tmp_path, capsys):
+    from glslkit.cli import main
+
+    args = ["demo", "particles", "--count", "500", "--steps", "2", "--frames", "4", "--size", "32",
+            "-o", str(tmp_path)]  # fmt: skip
+    assert main(args) == 0
+    err = capsys.readouterr().err
+    assert "particles: compute steps 2/2" in err and "particles: animation frames 4/4" in err
+    assert main([*args, "-q"]) == 0
+    assert "frames" not in capsys.readouterr().err
+
+
+def test_depth_is_shown_stretched_over_what_was_drawn():
+    from glslkit.images import display
+
+    d = np.ones((4, 6), np.float32)  # the cleared background
+    d[1:3, 1:5] = np.linspace(0.98, 0.99, 8).reshape(2, 4)  # what was drawn: a narrow range
+    rgb, how = display(d, "gbuffer.depth")
+    assert rgb.shape == (4, 6, 3)
+    assert rgb[1, 1, 0] == 0.0 and rgb[2, 4, 0] == 1.0  # near black, far white
+    assert (rgb[0] == 1.0).all()  # background white
+    assert "0.98..0.99" in how and "black..white" in how
+
+
+def test_floats_are_stretched_and_bad_values_marked():
+    from glslkit.images import display
+
+    v = np.array([[[-2.0], [0.0]], [[2.0], [np.nan]]], np.float32)
+    rgb, how = display(v, "value")
+    np.testing.assert_allclose(rgb[0, 0], 0.0)
+    np.testing.assert_allclose(rgb[0, 1], 0.5)
+    np.testing.assert_allclose(rgb[1, 0], 1.0)
+    np.testing.assert_allclose(rgb[1, 1], (1.0, 0.0, 1.0))  # NaN in magenta
+    assert "-2..2" in how and "1 NaN/inf" in how
+    assert display(np.zeros((2, 2, 4), np.uint8))[1] == "8-bit"
+
+
+def test_the_live_page_shows_depth_stretched_and_says_how(gpu):
+    from glslkit.live import LiveSession
+    from glslkit.scene import Job
+
+    session = LiveSession(gpu, Job.make("examples/icosphere.glsl", size=32))
+    try:
+        session.poll()
+        frame = session.render()
+        assert frame is not None
+        depth = frame.images["depth"][..., 0]
+        assert depth.min() == 0 and depth.max() == 255  # the sphere spans black..white
+        assert session.state()["shown"]["depth"].startswith("depth 0.")
+    finally:
+        session.close()

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from ._files import read_bytes
-from .errors import GlslkitError, InputError, UsageError
+from .errors import GlslkitError, InputError, MissingDependency, UsageError
 from .gpu import Context
 from .images import opaque, to_uint8
 from .scene import Job, Scene
@@ -259,7 +259,7 @@ def _run_ray(job: Job, units: Sequence[Unit], address: str, workers: int,
     try:
         import ray
     except ImportError:
-        raise UsageError(
+        raise MissingDependency(
             "--cluster needs Ray: pip install 'glslkit[cluster]' (or pip install ray)"
         ) from None
     started = False

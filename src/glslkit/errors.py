@@ -187,9 +187,32 @@ class GpuTimeout(GlslkitError):
 
 
 class DriverError(GlslkitError):
-    """No usable OpenGL 4 driver: says what was tried and how to fix it."""
+    """No usable OpenGL 4 driver: says what was tried and how to fix it (exit code 3)."""
 
     exit_code = 3
+
+
+class MissingDependency(DriverError):
+    """This machine lacks an optional package or tool the request needs (trimesh, imageio,
+    Ray, glfw, playwright, glslang): exit code 3, as a missing driver, with the line that
+    installs it; `path` names the file that needed it."""
+
+    def __init__(self, message: str, *, path: str | None = None):
+        self._message, self.path = message, path
+        super().__init__(f"{path}: {message}" if path else message)
+
+    @property
+    def message(self) -> str:
+        return self._message
+
+    def __reduce__(self) -> tuple:  # pickles whole (worker processes send errors back)
+        return (_rebuild, (type(self), (self._message,), {"path": self.path}))
+
+    def format(self, prog: str | None = None) -> str:
+        """`path: error: message` with a path, else `PROG: error: message`."""
+        if self.path:
+            return f"{self.path}: error: {self.message}"
+        return f"{prog}: error: {self.message}" if prog else f"error: {self.message}"
 
 
 def _rebuild(cls: type, args: tuple, kwargs: dict) -> GlslkitError:

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from ._files import read_bytes
-from .errors import InputError, UsageError
+from .errors import InputError, MissingDependency, UsageError
 
 TEMP_TAG = ".glslkit-"
 
@@ -245,6 +245,56 @@ def picture(data: np.ndarray) -> np.ndarray:
     return np.repeat(a, 3, -1) if a.shape[-1] == 1 else a[..., :4]
 
 
+def display(data: np.ndarray, name: str = "") -> tuple[np.ndarray, str]:
+    """Any output as a person should see it, with the mapping said: (RGB float 0..1 picture,
+    how its values were mapped). 8-bit colour is shown as it is. A depth buffer (`name` ends
+    in 'depth') is stretched over the depths of what was drawn, near black and far white,
+    the cleared background (1.0) white. A normal buffer ('normal' in the name) shows n * 0.5 +
+    0.5. Every other float or integer output is stretched from the min to the max of its
+    finite values (one channel as grey, two as red-green), NaN and inf in magenta. The raw
+    values are for .npy files; this is only for looking."""
+    a = np.asarray(data)
+    if a.ndim == 2:
+        a = a[..., None]
+    if a.dtype == np.uint8:
+        rgb = picture(a)[..., :3].astype(np.float32) / 255.0
+        return rgb, "8-bit"
+    v = a.astype(np.float64)
+    bad = ~np.isfinite(v[..., : min(3, v.shape[-1])]).all(axis=-1)
+    lname = name.lower()
+    if lname.endswith("depth"):
+        d = v[..., 0]
+        drawn = np.isfinite(d) & (d < 1.0)
+        lo, hi = (float(d[drawn].min()), float(d[drawn].max())) if drawn.any() else (0.0, 1.0)
+        g = np.where(drawn, (d - lo) / max(hi - lo, 1e-12), 1.0)
+        rgb = np.repeat(np.clip(g, 0, 1)[..., None], 3, -1)
+        how = (f"depth {lo:.6g}..{hi:.6g} as black..white (background 1.0 white)" if drawn.any()
+               else "depth: nothing drawn (all 1.0)")  # fmt: skip
+    elif "normal" in lname and v.shape[-1] >= 3:
+        rgb = np.clip(np.nan_to_num(v[..., :3]) * 0.5 + 0.5, 0, 1)
+        if v.shape[-1] == 4:  # alpha 0: nothing drawn there
+            rgb[v[..., 3] == 0] = 0.0
+        how = "n * 0.5 + 0.5"
+    else:
+        c = v[..., : min(3, v.shape[-1])]
+        finite = c[np.isfinite(c)]
+        lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+        g = (np.nan_to_num(c, nan=lo, posinf=hi, neginf=lo) - lo) / (hi - lo if hi > lo else 1.0)
+        g = np.clip(g, 0, 1)
+        if g.shape[-1] == 1:
+            rgb = np.repeat(g, 3, -1)
+        elif g.shape[-1] == 2:
+            rgb = np.concatenate([g, np.zeros_like(g[..., :1])], -1)
+        else:
+            rgb = g
+        how = f"values {lo:.4g}..{hi:.4g} as 0..1" if hi > lo else f"every value {lo:.6g}"
+    rgb = rgb.astype(np.float32)
+    if bad.any():
+        rgb[bad] = (1.0, 0.0, 1.0)
+        how += f"; {int(bad.sum())} NaN/inf pixels magenta"
+    return rgb, how
+
+
 def opaque(image: np.ndarray) -> np.ndarray:
     """The picture as a screen shows it: alpha set to full (RGB kept)."""
     arr = np.asarray(image)
@@ -453,7 +503,7 @@ class Animation:
                 import imageio.v2  # noqa: F401
                 import imageio_ffmpeg  # noqa: F401
             except ImportError:
-                raise InputError(
+                raise MissingDependency(
                     "MP4 output needs imageio and imageio-ffmpeg: pip install 'glslkit[video]'",
                     path=str(path),
                 ) from None

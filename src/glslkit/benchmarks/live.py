@@ -22,7 +22,7 @@ from typing import Any
 
 from .. import geometry
 from .._resources import load_shader
-from ..errors import UsageError
+from ..errors import MissingDependency, UsageError
 from ..gpu import Context
 
 TITLE = "watch --serve: save-to-frame latency in Chromium (median of 20 saves), fps while dragging"
@@ -32,7 +32,7 @@ def _chromium() -> str:
     for name in ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable"):
         if shutil.which(name):
             return shutil.which(name)  # type: ignore[return-value]
-    raise UsageError(
+    raise MissingDependency(
         "bench live needs Chromium (apt-get install chromium) and playwright (pip install playwright)"
     )
 
@@ -43,7 +43,7 @@ def run(
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
-        raise UsageError("bench live needs playwright: pip install playwright") from None
+        raise MissingDependency("bench live needs playwright: pip install playwright") from None
     exe = _chromium()
     text = Path(load_shader("demos/icosphere.glsl")).read_text()
     uniforms = {"innerTess": 4.0, "outerTess": 4.0}

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import sys
 import time
 from pathlib import Path
 
 from ..errors import UsageError
 from ..images import check_writable
 from . import _args, _flags
-from ._build import context
+from ._build import QUIET, context
 
 HELP = "the lecture's case studies, rendered"
 EXAMPLE = "glslkit demo life --pattern gosper-glider-gun --steps 200 -o out"
@@ -70,6 +71,26 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     _flags.timeout(p)
 
 
+class _Reporter:
+    """A long demo's progress on stderr: one line rewritten on a terminal, else a line at each
+    quarter (logs stay short); nothing with -q."""
+
+    def __init__(self, demo: str):
+        self.demo, self.said = demo, set[tuple[str, int]]()
+
+    def __call__(self, what: str, done: int, total: int) -> None:
+        if QUIET["on"] or total <= 0:
+            return
+        if sys.stderr.isatty():
+            end = "\n" if done >= total else ""
+            print(f"\r{self.demo}: {what} {done}/{total}", end=end, file=sys.stderr, flush=True)
+            return
+        quarter = 4 * done // total
+        if (what, quarter) not in self.said and (done == 0 or 4 * done % total < 4):
+            self.said.add((what, quarter))
+            print(f"{self.demo}: {what} {done}/{total}", file=sys.stderr, flush=True)
+
+
 def run(args: argparse.Namespace) -> int:
     from ..demos import DEMOS
 
@@ -106,12 +127,18 @@ def run(args: argparse.Namespace) -> int:
 
     make_outdir(outdir)  # a folder that cannot be made is named, before any GL work
     check_writable(outdir / "probe.png", None, "demo pictures")
+    from ..demos._common import report_to
+
     with context(args) as gpu:
         print(f"renderer: {gpu.caps.renderer}")
         for name in names:
             t0 = time.perf_counter()
             kwargs = ({"size": args.size} if args.size else {}) | extra
-            written = DEMOS[name].run(gpu, outdir, **kwargs)
+            report_to(_Reporter(name))
+            try:
+                written = DEMOS[name].run(gpu, outdir, **kwargs)
+            finally:
+                report_to(None)
             dt = time.perf_counter() - t0
             for path in written:
                 print(f"{name}: wrote {path}")

@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import worker
 from ..errors import UsageError
-from ..images import Animation, Outputs, contact_sheet, opaque, picture
+from ..images import Animation, Outputs, contact_sheet, display, opaque, picture
 from ..scene import Job
 from ._build import context, note, pipeline_files, plural
 
@@ -95,18 +95,19 @@ def _write_shows(pipe, shows: list[str], out: Path, outputs: Outputs) -> list[st
         h, w = pipe.size[1], pipe.size[0]
         panels = []
         for key in keys:
-            img = picture(pipe.read(key))
+            img, how = display(pipe.read(key), key)
             from ..demos.ssao import _fit
 
-            panels.append((_fit(img[..., :3], (h // 2, w // 2)), key))
+            panels.append((_fit(img, (h // 2, w // 2)), f"{key}: {how}"))
         sheet = contact_sheet(
             panels,
             min(3, len(panels)),
-            title=f"{out.name}: every pass output (floats clamped to 0..1)",
+            title=f"{out.name}: every pass output (non-8-bit outputs stretched, as each says)",
         )
         path = show_path(out, "passes")
         outputs.save(path, sheet)
-        lines.append(f"wrote {path} ({len(panels)} outputs, floats shown clamped to 0..1)")
+        lines.append(f"wrote {path} ({len(panels)} outputs; floats and depth stretched over their "
+                     "range, each tile says how; --show PASS.OUT=FILE.npy keeps the values)")  # fmt: skip
     for show in shows:
         if show == "all":
             continue

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from .. import worker
 from .._resources import load_shader
 from ..errors import InputError
 
@@ -18,6 +20,23 @@ def shader_path(name: str) -> Path:
 
 def load(gpu: Context, name: str, **defines: str) -> Effect:
     return gpu.effect(shader_path(name), defines=defines or None)
+
+
+Reporter = Callable[[str, int, int], None]
+_REPORTER: list[Reporter | None] = [None]
+
+
+def report_to(reporter: Reporter | None) -> None:
+    """Where `progress` goes: reporter(what, done, total), set by a front end (None: nowhere)."""
+    _REPORTER[0] = reporter
+
+
+def progress(what: str, done: int, total: int) -> None:
+    """A long demo tells its front end how far it is (`done` of `total` units of `what`), and
+    a supervising parent what it was doing should it time out."""
+    worker.status(f"{what}: {done} of {total}")
+    if _REPORTER[0] is not None:
+        _REPORTER[0](what, done, total)
 
 
 def outdir(path: Path) -> Path:

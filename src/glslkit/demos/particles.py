@@ -19,7 +19,7 @@ from .. import geometry
 from ..errors import InputError
 from ..gpu import Context
 from ..images import Animation, contact_sheet, save_png, video_available
-from ._common import load, outdir, shader_path
+from ._common import load, outdir, progress, shader_path
 
 TITLE = (
     "particles: compute or transform-feedback simulation, drawn as geometry-shader quads, additive"
@@ -194,7 +194,9 @@ def run(gpu: Context, out: Path, size: int = 512, count: int | None = None,
         for method in ("compute", "feedback"):
             sim = Simulation(gpu, count, method)
             try:
+                progress(f"{method} steps", 0, steps)
                 sim.step(steps)
+                progress(f"{method} steps", steps, steps)
                 st = renderer.draw(sim, stats=True)
                 label = "compute shader" if method == "compute" else "transform feedback"
                 panels.append(
@@ -204,10 +206,11 @@ def run(gpu: Context, out: Path, size: int = 512, count: int | None = None,
                     suffix = ".mp4" if video_available() else ".gif"
                     anim = Animation(out / f"particles{suffix}", 30.0)
                     try:
-                        for _ in range(frames):
+                        for i in range(frames):
                             sim.step()
                             renderer.draw(sim)
                             anim.add(renderer.read())
+                            progress("animation frames", i + 1, frames)
                         anim.close()
                     except BaseException:
                         anim.abort()

@@ -13,7 +13,7 @@ import numpy as np
 from .. import geometry
 from ..errors import InputError
 from ..gpu import Context
-from ..images import contact_sheet, save_png
+from ..images import contact_sheet, display, save_png
 from ..pipeline import Pass, Pipeline
 from ._common import load, outdir
 
@@ -91,30 +91,11 @@ def passes_sheet(pipe: Pipeline) -> np.ndarray:
     for ref, label in (("gbuffer.normal", "view-space normals"), ("gbuffer.albedo", "albedo"),
                        ("gbuffer.depth", "depth buffer"), (next(k for k in pipe.textures if k.startswith("ao.")), "raw AO (noisy)"),
                        ("blurY.ao", "AO, depth-aware blur"), ("composite.color", "composite")):  # fmt: skip
-        panels.append((visual(pipe.read(ref), ref), label))
+        shown, how = display(pipe.read(ref), ref)
+        panels.append((shown, f"{label}: {how}"))
     h, w = panels[-1][0].shape[:2]
     panels = [(_fit(img, (h, w)), label) for img, label in panels]
     return contact_sheet(panels, 3, title="SSAO: each pass of the pipeline")
-
-
-def visual(data: np.ndarray, ref: str) -> np.ndarray:
-    """An output as a picture: normals mapped to 0..1, depth stretched, AO grey."""
-    if np.asarray(data).dtype == np.uint8:
-        return np.asarray(data)[..., :3] / 255.0
-    a = np.asarray(data, dtype=np.float32)
-    if ref.endswith(".normal"):
-        rgb = a[..., :3] * 0.5 + 0.5
-        rgb[a[..., 3] == 0] = 0.0
-        return rgb
-    if ref.endswith(".depth"):
-        d = a[..., 0]
-        near = d[d < 1.0]
-        lo, hi = (near.min(), near.max()) if near.size else (0.0, 1.0)
-        v = np.where(d < 1.0, 1.0 - (d - lo) / max(hi - lo, 1e-6) * 0.9, 0.0)
-        return np.repeat(v[..., None], 3, -1)
-    if a.shape[-1] == 1:
-        return np.repeat(np.clip(a, 0, 1), 3, -1)
-    return np.clip(a[..., :3], 0, 1)
 
 
 def _fit(img: np.ndarray, shape: tuple[int, int]) -> np.ndarray:

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from .._files import read_bytes
-from ..errors import InputError
+from ..errors import InputError, MissingDependency
 from ._mesh import Mesh, make_mesh
 
 FILE_SUFFIXES = (".obj", ".ply", ".stl", ".gltf", ".glb", ".off")
@@ -34,7 +34,7 @@ def load_mesh_file(path: str | Path) -> Mesh:
     try:
         import trimesh
     except ImportError:
-        raise InputError(
+        raise MissingDependency(
             "reading mesh files needs trimesh: pip install 'glslkit[mesh]'", path=str(path)
         ) from None
     logging.getLogger("trimesh").setLevel(logging.CRITICAL)  # its fallbacks print tracebacks

@@ -21,7 +21,7 @@ import numpy as np
 from ..errors import GlslkitError, UniformError, UsageError
 from ..geometry._conventions import role_of
 from ..gpu import Context
-from ..images import opaque, picture, to_uint8
+from ..images import display, opaque, to_uint8
 from ..scene import Job, Scene, orbit_camera
 from ._controls import Control, comment_of, control_for, starting_value
 
@@ -91,6 +91,7 @@ class _Program:
     controls: list[Control]
     files: list[str]
     camera_kind: str  # "orbit" | "mouse" | "none"
+    shown: dict[str, str] = {}  # output -> how it is stretched (a new dict each draw)
     notes: list[str]
     printed: str | None = None  # with --debug: what printf wrote in the last frame
     defaulted: list[str]  # uniforms nobody gave a value, started from starting_value()
@@ -168,11 +169,15 @@ class _EffectProgram(_Program):
                                    depth="depth" in self.outputs)  # fmt: skip
         images = {}
         keep = self.job.draw.alpha != "opaque"
+        self.shown = {}
         for name, img in result.images.items():
-            rgba = _rgba(to_uint8(img))
-            images[name] = rgba if keep else opaque(rgba)
+            if img.dtype == np.uint8:
+                rgba = _rgba(img)
+                images[name] = rgba if keep else opaque(rgba)
+            else:
+                images[name] = _shown(img, name, self.shown)
         if result.depth is not None:
-            images["depth"] = _rgba(to_uint8(result.depth[..., None]))
+            images["depth"] = _shown(result.depth, "depth", self.shown)
         trusted = self.gpu.caps.timer_trustworthy
         self.printed = result.printed.text() if result.printed is not None else None
         stats = result.stats
@@ -249,7 +254,8 @@ class _PipelineProgram(_Program):
         )  # fmt: skip
         self.pipe.run(time=view.time, frame=frame, fps=fps, uniforms=self._uniforms(view),
                       timed=self.gpu.caps.timer_trustworthy)  # fmt: skip
-        images = {k: opaque(_rgba(to_uint8(picture(self.pipe.read(k))))) for k in self.outputs}
+        self.shown = {}
+        images = {k: _shown(self.pipe.read(k), k, self.shown) for k in self.outputs}
         gpu_ms = sum(self.pipe.timings.values()) * 1e3 if self.gpu.caps.timer_trustworthy else None
         return images, 0, gpu_ms
 
@@ -257,6 +263,13 @@ class _PipelineProgram(_Program):
         for obj in reversed(self.made):
             obj.release()
         self.made = []
+
+
+def _shown(data: np.ndarray, name: str, how: dict[str, str]) -> np.ndarray:
+    """An output as the page shows it (8-bit RGBA, opaque), stretched as images.display says;
+    the mapping recorded in `how` by name."""
+    rgb, how[name] = display(data, name)
+    return opaque(_rgba(to_uint8(rgb)))
 
 
 def _rgba(img: np.ndarray) -> np.ndarray:
@@ -460,6 +473,7 @@ class LiveSession:
                 "height": next(iter(f.images.values())).shape[0],
             },
             "outputs": [] if p is None else p.outputs,
+            "shown": {} if p is None else dict(p.shown),  # how each non-8-bit output is mapped
             "controls": [] if p is None else [
                 c.as_json() | {"value": _jsonable(v.values.get(c.name, c.value))} for c in p.controls
             ],

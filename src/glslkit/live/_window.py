@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._words import plural
-from ..errors import DriverError
+from ..errors import DriverError, MissingDependency
 from ..gpu import Context
 from ..images import save_png
 from ._session import LiveOptions, LiveSession
@@ -128,7 +128,7 @@ def _glfw() -> Any:
     try:
         import glfw
     except ImportError:
-        raise DriverError("--window needs glfw: pip install glfw (or use --serve)") from None
+        raise MissingDependency("--window needs glfw: pip install glfw (or use --serve)") from None
     if not glfw.init():
         raise DriverError(
             f"glfw could not open the display {os.environ.get('DISPLAY') or os.environ.get('WAYLAND_DISPLAY')}; "

@@ -16,7 +16,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import Diagnostic, DriverError
+from ..errors import Diagnostic, MissingDependency
 from ._stage import STAGE_TITLES, EffectSource, Stage, StageSource
 
 EXTENSIONS: dict[Stage, str] = {
@@ -35,7 +35,7 @@ def glslang() -> str:
         path = shutil.which(name)
         if path:
             return path
-    raise DriverError(
+    raise MissingDependency(
         "the Khronos reference compiler is not installed: sudo apt-get install -y glslang-tools "
         "(it provides glslangValidator; `make test` installs it when it runs as root)"
     )

@@ -84,8 +84,10 @@ function update(s) {
     loadFrame();
     const f = s.frame;
     const gpu = f.gpu_ms === null ? "GPU time n/a (llvmpipe)" : `GPU ${f.gpu_ms.toFixed(3)} ms`;
-    $("stats").textContent = `frame ${f.id} · ${f.width}×${f.height} · ${f.primitives} primitives · ${gpu} · ` +
-      `draw + read ${f.render_ms.toFixed(1)} ms · ${s.renderer}`;
+    const prims = `${f.primitives.toLocaleString("en")} primitive${f.primitives === 1 ? "" : "s"}`;
+    const how = (s.shown || {})[output];  // a float or depth output is stretched: say how
+    $("stats").textContent = `frame ${f.id} · ${f.width}×${f.height} · ${prims} · ${gpu} · ` +
+      `draw + read ${f.render_ms.toFixed(1)} ms · ${s.renderer}` + (how ? ` · ${output}: ${how}` : "");
   }
   // errors over the last good frame
   const err = $("error");
