@@ -36,3 +36,42 @@ def test_readme_command_runs(gpu, verb, command, tmp_path, monkeypatch):
         argv += ["--duration", "0.5"]
     monkeypatch.chdir(tmp_path)
     assert main(argv) == 0
+
+
+def _bounded(verb: str, argv: list[str]) -> list[str]:
+    argv = [str(ROOT / a) if a.startswith("examples/") else a for a in argv]
+    if verb == "bench":
+        argv[argv.index("--size") + 1] = "64"
+        argv += ["--steps", "4"]
+    if verb == "watch":
+        argv[argv.index("--serve") + 1] = "0"
+        argv += ["--duration", "0.5"]
+    return argv
+
+
+def _examples() -> list[tuple[str, str]]:
+    from glslkit.cli import VERBS, _verbs
+
+    return [(v, m.EXAMPLE) for v, m in _verbs().items() if v in VERBS]
+
+
+@pytest.mark.parametrize(("verb", "command"), _examples(), ids=[v for v, _ in _examples()])
+def test_each_verbs_help_example_runs(gpu, verb, command, tmp_path, monkeypatch):
+    """The example `glslkit VERB --help` shows (and `glslkit --help` lists) runs as written."""
+    argv = shlex.split(command)[1:]
+    assert argv[0] == verb
+    monkeypatch.chdir(tmp_path)
+    assert main(_bounded(verb, argv)) == 0
+
+
+def test_the_readme_debug_output_is_what_debug_prints(gpu, capsys, monkeypatch):
+    """The figures in the README's debug block are the ones the command prints now."""
+    text = (ROOT / "README.md").read_text()
+    block = re.search(r"```\n\$ (glslkit debug [^\n]+)\n(.*?)```", text, re.S)
+    assert block is not None
+    monkeypatch.chdir(ROOT)
+    assert main(shlex.split(block.group(1))[1:]) == 0
+    printed = capsys.readouterr().out.splitlines()
+    for line in block.group(2).splitlines():
+        if line.strip() and line.strip() != "...":
+            assert line in printed, f"README shows {line!r}; debug prints:\n" + "\n".join(printed)

@@ -147,3 +147,38 @@ def test_the_live_page_shows_depth_stretched_and_says_how(gpu):
         assert session.state()["shown"]["depth"].startswith("depth 0.")
     finally:
         session.close()
+
+
+LIT = """#version 330 core
+-- Vertex
+layout(location = 0) in vec3 position;
+uniform mat4 mvp;
+void main() { gl_Position = mvp * vec4(position, 1.0); }
+-- Fragment
+out vec4 colour;
+void main() { colour = vec4(0.2, 0.4, 0.9, 1.0); }
+"""
+
+
+def test_the_wireframe_is_an_overlay_in_one_colour_over_the_shaded_picture(gpu, tmp_path):
+    from glslkit.scene import Job, Scene
+    from glslkit.source import WIRE_COLOUR
+
+    fx = tmp_path / "lit.glsl"
+    fx.write_text(LIT)
+    base = {"mesh": "cube", "size": 64}
+    with Scene(gpu, Job.make(str(fx), **base)) as s:
+        plain = s.render().color
+    with Scene(gpu, Job.make(str(fx), wireframe=True, **base)) as s:
+        wired = s.render().color
+    with Scene(gpu, Job.make(str(fx), wireframe_own=True, **base)) as s:
+        own = s.render().color
+    amber = (np.asarray(WIRE_COLOUR[:3]) * 255 + 0.5).astype(np.uint8)
+    lines = (wired[..., :3] == amber).all(-1)
+    assert lines.sum() > 50  # the cube's edges are drawn
+    np.testing.assert_array_equal(wired[~lines], plain[~lines])  # the rest is the shaded picture
+    blue = (plain[..., :3] == (51, 102, 230)).all(-1)
+    assert (lines & blue).any()  # lines over the faces, not only beside them
+    # the effect's own fragments on the edges alone: blue lines on the background
+    own_lines = (own[..., :3] == (51, 102, 230)).all(-1)
+    assert own_lines.any() and own_lines.sum() < blue.sum() / 2

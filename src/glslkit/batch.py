@@ -63,6 +63,7 @@ class Result:
 
     @property
     def values(self) -> dict[str, Any]:
+        """The unit's sweep values as a dict, uniform name -> value (empty for a plain frame)."""
         return dict(self.unit.values)
 
 
@@ -78,6 +79,7 @@ class Summary:
 
     @property
     def per_second(self) -> float:
+        """Units done per wall-clock second, failed ones included; inf when no time was measured."""
         return self.units / self.seconds if self.seconds > 0 else math.inf
 
 

@@ -13,6 +13,7 @@ __all__ = [
     "GlslkitError",
     "InputError",
     "LayoutError",
+    "MissingDependency",
     "ShaderError",
     "UniformError",
     "UsageError",
@@ -34,6 +35,8 @@ class Diagnostic:
     raw_line: int | None = field(default=None, compare=False)  # the driver's own line number
 
     def format(self, max_detail: int = 6) -> str:
+        """As a compiler prints it: `path:line:col: severity: message [stage]`, then the source
+        line with a caret under the column (1-based) and up to `max_detail` further lines."""
         where = self.path or "<glslkit>"
         if self.line is not None:
             where += f":{self.line}"
@@ -118,6 +121,7 @@ class InputError(GlslkitError):
 
     @property
     def message(self) -> str:
+        """The message without its location (`where`)."""
         return self._message
 
     def __reduce__(self) -> tuple:  # pickles whole (worker processes send errors back)
@@ -146,6 +150,8 @@ class ShaderError(GlslkitError):
 
     @property
     def message(self) -> str:
+        """The summary ('FILE: 2 errors in the fragment shader', 'FILE: linking failed') without
+        the mapped messages."""
         return self.summary
 
     def __reduce__(self) -> tuple:
@@ -153,6 +159,8 @@ class ShaderError(GlslkitError):
 
     @property
     def diagnostics(self) -> list[Diagnostic]:
+        """Every mapped message (errors, warnings, notes) in order, each with its file, line,
+        column, stage and source line; the summary as one error when the driver gave none."""
         return self._diagnostics or [Diagnostic("error", self.summary)]
 
     def format(self, prog: str | None = None) -> str:
@@ -161,6 +169,7 @@ class ShaderError(GlslkitError):
 
     @property
     def errors(self) -> list[Diagnostic]:
+        """The diagnostics of severity 'error' (warnings and notes left out)."""
         return [d for d in self.diagnostics if d.severity == "error"]
 
 
@@ -203,6 +212,7 @@ class MissingDependency(DriverError):
 
     @property
     def message(self) -> str:
+        """The message without its path."""
         return self._message
 
     def __reduce__(self) -> tuple:  # pickles whole (worker processes send errors back)

@@ -26,6 +26,33 @@ from .errors import InputError, MissingDependency, UsageError
 
 TEMP_TAG = ".glslkit-"
 
+__all__ = [
+    "Animation",
+    "Outputs",
+    "atomic_path",
+    "check_writable",
+    "contact_sheet",
+    "display",
+    "flip_rows",
+    "heatmap",
+    "load_array",
+    "load_image",
+    "opaque",
+    "picture",
+    "remove_orphans",
+    "save_animation",
+    "save_gif",
+    "save_image",
+    "save_png",
+    "save_video",
+    "to_uint8",
+    "video_available",
+    "where",
+    "write_depth_png",
+    "write_image",
+    "write_png",
+]
+
 
 def _final(path: str | os.PathLike) -> Path:
     """Where bytes for `path` really go: through symlinks, to the file they name."""
@@ -149,6 +176,8 @@ class Outputs:
         return final
 
     def write(self, path: str | os.PathLike, writer: Callable[[Path], object]) -> None:
+        """Call `writer(tmp)` on a new temporary file beside `path`, which commit() renames over
+        it. InputError when the temporary file cannot be made or written."""
         final = _final(path)
         tmp = _temp_beside(final)
         self.pending.append((tmp, final, str(path)))
@@ -172,6 +201,8 @@ class Outputs:
             self.write(path, functools.partial(_image_into, image, suffix))
 
     def commit(self) -> list[str]:
+        """Rename every file written over its path, in order; the paths as given. InputError when
+        a rename fails (that temporary file is removed)."""
         done = []
         for tmp, final, shown in self.pending:
             _commit(tmp, final)
@@ -180,6 +211,8 @@ class Outputs:
         return done
 
     def abort(self) -> None:
+        """Remove every temporary file written since the last commit; no file at a final path
+        changes."""
         for tmp, _, _ in self.pending:
             with contextlib.suppress(OSError):
                 os.unlink(tmp)
@@ -229,6 +262,8 @@ def flip_rows(data: np.ndarray, axis: int = 0) -> np.ndarray:
 
 
 def to_uint8(image: np.ndarray) -> np.ndarray:
+    """The image as uint8: uint8 kept as it is, floats clamped to 0..1 and scaled to 0..255
+    (rounded; NaN as 0), other integers clipped to 0..255."""
     if image.dtype == np.uint8:
         return image
     if np.issubdtype(image.dtype, np.floating):
@@ -329,6 +364,9 @@ def _png_image(image: np.ndarray, bits: int, path: str | os.PathLike):
 
 
 def write_png(image: np.ndarray, tmp: Path, *, bits: int = 8) -> None:
+    """(H, W[, C]) pixels, top row first, as PNG into the already chosen file `tmp` (no rename:
+    save_png and Outputs do that); floats clamped to 0..1, bits=16 for one-channel 16-bit grey.
+    InputError for a shape PNG cannot hold."""
     _png_image(image, bits, tmp).save(tmp, format="PNG")
 
 
@@ -509,6 +547,9 @@ class Animation:
                 ) from None
 
     def add(self, frame: np.ndarray) -> None:
+        """Append one frame: (H, W, 3 or 4) pixels, top row first, uint8 or float 0..1 (alpha
+        dropped). A GIF keeps its frames (256 colours) until close(); an MP4 streams each to
+        ffmpeg, padded by an edge pixel to even sides."""
         from PIL import Image
 
         rgb = to_uint8(opaque(frame))[..., :3]
@@ -555,6 +596,8 @@ class Animation:
             self._outputs.commit()
 
     def abort(self) -> None:
+        """Give up the file: the encoder closed and the temporary files of its Outputs removed;
+        no earlier file is touched."""
         if self._writer is not None:
             with contextlib.suppress(Exception):
                 self._writer.close()
@@ -586,6 +629,9 @@ def save_animation(frames, path: str | os.PathLike, fps: float = 30.0) -> Path:
 
 
 def write_depth_png(depth: np.ndarray, tmp: Path) -> None:
+    """A depth buffer (H, W[, 1]) in 0..1 as a 16-bit grey PNG into the already chosen file
+    `tmp`: the depths drawn (< 1.0) stretched from black (nearest) to white, the cleared
+    background (1.0) white. Rows as given: pass a picture, top row first."""
     d = np.asarray(depth, dtype=np.float64)
     near = d[d < 1.0]
     lo, hi = (near.min(), near.max()) if near.size else (0.0, 1.0)
@@ -594,6 +640,7 @@ def write_depth_png(depth: np.ndarray, tmp: Path) -> None:
 
 
 def video_available() -> bool:
+    """Whether the imageio-ffmpeg package is installed, which MP4 output needs (with imageio)."""
     try:
         import imageio_ffmpeg  # noqa: F401
     except ImportError:

@@ -99,9 +99,10 @@ def size(p: argparse.ArgumentParser, help: str = "image size") -> None:
 
 def draw(p: argparse.ArgumentParser) -> None:
     size(p)
-    p.add_argument(
-        "--wireframe", action="store_true", help="draw polygon edges only, to see the tessellation"
-    )
+    p.add_argument("--wireframe", action="store_true",
+                   help="the polygon edges in one colour over the shaded picture, to see the tessellation")  # fmt: skip
+    p.add_argument("--wireframe-own", action="store_true",
+                   help="the polygon edges alone, coloured by the effect's own fragment shader")  # fmt: skip
     p.add_argument("--cull", action="store_true", help="cull back faces")
     p.add_argument("--depth-test", type=_args.depth_test, default="less", metavar="FUNC",
                    help="off, or the depth comparison: less (default), lequal, equal, gequal, "

@@ -15,6 +15,9 @@ from ..errors import InputError
 
 
 def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
+    """OpenGL's perspective projection (gluPerspective): `fov_y_deg` the vertical field of view
+    in degrees, `aspect` width / height, `near` and `far` positive distances along the view
+    direction (-z); 4x4 float64, math convention, depth to NDC -1..1."""
     f = 1.0 / math.tan(math.radians(fov_y_deg) / 2)
     m = np.zeros((4, 4))
     m[0, 0] = f / aspect
@@ -101,6 +104,9 @@ class OrbitCamera:
 
     @property
     def eye(self) -> np.ndarray:
+        """The camera's position in world space, (3,) float64: `distance` from `target`,
+        `azimuth` degrees around `up` (0 on +z and 90 on +x for the default +y up), `elevation`
+        degrees above the plane perpendicular to `up`."""
         az, el = math.radians(self.azimuth), math.radians(self.elevation)
         up = np.array(self.up, dtype=np.float64)
         # A basis around `up`: forward0 and side are perpendicular to it.
@@ -112,11 +118,16 @@ class OrbitCamera:
         return np.array(self.target) + self.distance * d
 
     def view(self) -> np.ndarray:
+        """The view matrix (world to eye), 4x4 float64, math convention: from `eye` towards
+        `target`, `up` up."""
         return look_at(
             self.eye, np.array(self.target, dtype=np.float64), np.array(self.up, dtype=np.float64)
         )
 
     def projection(self, aspect: float) -> np.ndarray:
+        """The perspective projection for `aspect` = width / height: 4x4 float64, math
+        convention, `fov_y` degrees vertically, near = distance / 100 (at least 1e-4),
+        far = 10 * distance + 10."""
         near = max(self.distance * 0.01, 1e-4)
         far = self.distance * 10 + 10
         return perspective(self.fov_y, aspect, near, far)

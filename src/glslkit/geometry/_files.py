@@ -20,6 +20,10 @@ _TEXT = (".obj", ".off")
 
 
 def load_mesh_file(path: str | Path) -> Mesh:
+    """A mesh file as a Mesh named after its stem: .obj read here, .ply, .stl, .gltf/.glb and
+    .off through trimesh (a scene's meshes combined, in world space). MissingDependency without
+    trimesh; InputError for a missing, unreadable or malformed file, or one with no triangle
+    mesh."""
     path = Path(path)
     data = read_bytes(path, "mesh")
     suffix = path.suffix.lower()

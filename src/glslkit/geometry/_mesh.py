@@ -54,10 +54,13 @@ class Mesh:
 
     @property
     def positions(self) -> np.ndarray:
+        """The 'position' attribute, (vertex_count, k): one row a vertex, in object space (k is 3
+        for the built-in meshes and mesh files)."""
         return self.attributes["position"]
 
     @property
     def vertex_count(self) -> int:
+        """Rows of the position attribute (per-instance attributes aside)."""
         return len(self.positions)
 
     @property
@@ -66,16 +69,22 @@ class Mesh:
         return len(self.indices) if self.indices is not None else self.vertex_count
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lo, hi): per-axis minimum and maximum of the positions' first three components,
+        float64, over every vertex (indexed or not)."""
         p = self.positions[:, :3].astype(np.float64)
         return p.min(axis=0), p.max(axis=0)
 
     def bounding_sphere(self) -> tuple[np.ndarray, float]:
+        """(centre, radius): the centre of bounds() and the largest distance from it to a vertex
+        (at least 1e-6): what the default camera frames."""
         lo, hi = self.bounds()
         center = (lo + hi) / 2
         radius = float(np.linalg.norm(self.positions[:, :3] - center, axis=1).max())
         return center, max(radius, 1e-6)
 
     def describe(self) -> str:
+        """One line for a terminal: 'NAME: N vertices, PRIMITIVE; attributes: position (3),
+        normal (3) ...' (each with its component count)."""
         attrs = ", ".join(f"{k} ({v.shape[1]})" for k, v in self.attributes.items())
         return f"{self.name}: {self.vertex_count} vertices, {self.primitive}; attributes: {attrs}"
 

@@ -78,6 +78,9 @@ def _grid_indices(rows: int, cols: int) -> np.ndarray:
 
 
 def uv_sphere(radius: float = 1.0, stacks: int = 32, slices: int = 64) -> Mesh:
+    """A sphere of `radius` at the origin, poles on +-y: (stacks + 1) x (slices + 1) vertices
+    (the seam doubled) with normals, texcoords (u = 0 at +x, v = 1 at +y) and colours; indexed
+    triangles. `sphere` is its other name."""
     phi = np.linspace(0, np.pi, stacks + 1)
     theta = np.linspace(0, 2 * np.pi, slices + 1)
     th, ph = np.meshgrid(theta, phi)

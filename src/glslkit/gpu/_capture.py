@@ -52,16 +52,22 @@ class Capture:
 
     @property
     def vertices_per_primitive(self) -> int:
+        """Vertices each captured primitive has: 1 (points), 2 (lines) or 3 (triangles)."""
         return {"points": 1, "lines": 2, "triangles": 3}[self.primitive]
 
     @property
     def vertex_count(self) -> int:
+        """Vertices captured: primitives x vertices_per_primitive (the rows of each varying)."""
         return self.primitives * self.vertices_per_primitive
 
     def __getitem__(self, name: str) -> np.ndarray:
+        """The values of varying `name` ('Block.member' for a block member), (vertex_count,
+        components) in emission order. KeyError for a varying not captured."""
         return self.varyings[name]
 
     def faces(self) -> np.ndarray:
+        """(primitives, vertices_per_primitive) uint32 indices into the captured rows: 0 1 2, 3 4 5
+        ... (each vertex its own, in emission order), the faces of a mesh file of positions()."""
         return np.arange(self.vertex_count, dtype=np.uint32).reshape(
             -1, self.vertices_per_primitive
         )
@@ -98,6 +104,9 @@ class Capture:
 
     @property
     def position_space(self) -> str:
+        """How to read positions(): 'object space' (a position varying beside gl_Position), 'object
+        space, un-projected from gl_Position' (through the camera glslkit supplied), 'NDC'
+        (gl_Position divided by w) or 'as the shader wrote it'. InputError as position_name()."""
         if self.position_name() != "gl_Position":
             return (
                 "as the shader wrote it" if "gl_Position" not in self.varyings else "object space"

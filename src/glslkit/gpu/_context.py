@@ -89,6 +89,7 @@ class Caps:
 
     @property
     def is_software(self) -> bool:
+        """Whether the renderer is a software rasterizer (llvmpipe, softpipe or swrast)."""
         r = self.renderer.lower()
         return "llvmpipe" in r or "softpipe" in r or "swrast" in r
 
@@ -98,12 +99,17 @@ class Caps:
         return not self.is_software
 
     def limit(self, name: str) -> int:
+        """The driver's value of limit `name` (a key of LIMITS: 'GL_MAX_TEXTURE_SIZE' ...) in its
+        own unit (pixels, bytes, components); the spec's minimum when the driver does not answer,
+        0 for a limit with neither."""
         value = self.limits.get(name)
         if value is None or value <= 0:
             return DEFAULTS.get(name, 0)
         return int(value)
 
     def as_dict(self) -> dict[str, Any]:
+        """JSON-ready, for `glslkit info`: renderer, vendor, version strings, is_software, the
+        EGL device, every limit, and how many extensions (not their names)."""
         return {
             "renderer": self.renderer,
             "vendor": self.vendor,
@@ -251,6 +257,8 @@ class Context:
     # -- capabilities -------------------------------------------------------
     @property
     def caps(self) -> Caps:
+        """What the driver is and allows, queried on first use and kept (ReleasedError if that
+        first use comes after release())."""
         if self._caps is None:
             self._activate()
             limits = {name: self.gl.get_int(enum) for name, enum in LIMITS.items()}
@@ -350,6 +358,9 @@ class Context:
         self.mgl.finish()
 
     def gl_error(self) -> str | None:
+        """The oldest GL error the driver has flagged ('GL_INVALID_OPERATION' ..., hex for a code
+        GL does not name), cleared by this read; None when there is none (check_gl() raises
+        GLError instead)."""
         self._activate()
         code = self.gl.glGetError()
         return GL_ERRORS.get(code, hex(code)) if code else None
@@ -602,6 +613,9 @@ class Context:
 
     # -- lifetime -------------------------------------------------------------
     def release(self) -> None:
+        """Release every GL object this context made (effects, targets, textures, buffers, cached
+        meshes and plans), then the context; another live context becomes current. Safe to call
+        twice; anything used afterwards raises ReleasedError."""
         if self.mgl is None:
             return
         self._activate()

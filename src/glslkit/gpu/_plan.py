@@ -73,10 +73,12 @@ class DrawPlan:
 
     def __init__(self, target: Target, effect: Effect, mesh: Mesh, *, mode: str | None = None,
                  patch_vertices: int | None = None, cull: bool = False, depth_test: bool | str = True,
-                 wireframe: bool = False, varyings: Sequence[str] | None = None,
+                 wireframe: bool | str = False, varyings: Sequence[str] | None = None,
                  blend: str | None = None, depth_write: bool = True,
                  point_size: float | None = None):  # fmt: skip
         effect._alive()
+        if wireframe not in (False, True, "overlay"):
+            raise InputError(f"wireframe {wireframe!r}: True, False or 'overlay'")
         target._alive()
         self.target = target
         self.context = ctx = target.context
@@ -98,14 +100,15 @@ class DrawPlan:
         self.patch_vertices = self._resolve_patch(effect, mesh, self.mode, patch_vertices)
         self._check_geometry_input(effect, self.mode)
         self.mode_enum = MODE_ENUMS[self.mode]
-        program = target.bind_outputs(effect)
+        overlay = wireframe == "overlay"  # the lines in glslkit's one colour, not the effect's
+        program = effect._wire() if overlay else target.bind_outputs(effect)
         if varyings is not None:
             program = (
                 program._twin(varyings=varyings)
                 if list(program.varyings) != list(varyings)
                 else program
             )
-        if wireframe and effect.has_tessellation and ctx.caps.is_software:
+        if wireframe is True and effect.has_tessellation and ctx.caps.is_software:
             program = program._twin(
                 tag="wireframe"
             )  # llvmpipe (Mesa 22.3) corrupts its heap when one tessellation program is drawn with LINE after FILL: a program kept for line mode alone is stable
@@ -134,7 +137,7 @@ class DrawPlan:
         if self.raster == DEFAULT_RASTER:
             self.raster = DEFAULT_RASTER  # the shared tuple: state compares by identity first
         self.blend = BLENDS[blend]
-        self.wireframe = wireframe
+        self.wireframe = bool(wireframe)
         self.flat = mesh is FULLSCREEN or mesh.name == "fullscreen"
         self.camera = OrbitCamera.framing(*self.mesh.bounding_sphere)
         self.conventions, self.required = self._conventions(program)
@@ -301,6 +304,10 @@ class DrawPlan:
     def inputs(self, camera: OrbitCamera | None = None, *, time: float = 0.0, frame: int = 0,
                fps: float = 30.0, mouse: Sequence[float] = (0, 0, 0, 0),
                model: np.ndarray | None = None) -> FrameInputs:  # fmt: skip
+        """internal (draw() and capture call it): what the conventional uniforms of one draw are
+        computed from: `camera` (default: the plan's framing of the mesh), the target's size in
+        pixels, `time` in seconds, `frame`, `fps`, `mouse` (iMouse, pixels) and `model` (4x4
+        object to world, math convention; None: identity)."""
         sizes = tuple(
             self.effect.textures[f"iChannel{i}"][0].size
             if f"iChannel{i}" in self.effect.textures

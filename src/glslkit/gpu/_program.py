@@ -264,14 +264,19 @@ class Effect(BlockBinding, Resource):
     # -- what the effect declares -------------------------------------------
     @property
     def stages(self) -> tuple[Stage, ...]:
+        """The effect's stages in pipeline order: 'vertex', 'tess_control', 'tess_eval',
+        'geometry', 'fragment' (those it has), or 'compute'."""
         return tuple(self.source.stages)
 
     @property
     def has_tessellation(self) -> bool:
+        """Whether the effect has a tessellation evaluation stage (its draws are then patches)."""
         return "tess_eval" in self.source.stages
 
     @property
     def is_compute(self) -> bool:
+        """Whether the effect is a compute shader: run it with dispatch(); drawing it is an
+        InputError."""
         return self.source.is_compute
 
     @property
@@ -312,6 +317,11 @@ class Effect(BlockBinding, Resource):
         raise UniformError(self._unknown(name))
 
     def __setitem__(self, name: str, value: Any) -> None:
+        """fx[name] = value: a uniform (a number, sequence or array of its type; a matrix as
+        (rows, columns) in math convention or flat column-major), a Texture or texture unit (int)
+        for a sampler or image, `Block.member` for a block member, a dict (a list of them, a
+        structured array) for a struct. A uniform the driver optimised out: GlslkitWarning, no
+        effect. UniformError for an unknown name or a value of the wrong type, shape or range."""
         if self._released:
             self._alive()
         setter = self._setters.get(name)
@@ -460,14 +470,16 @@ class Effect(BlockBinding, Resource):
 
     # -- relinked twins -------------------------------------------------------
     def _twin(self, *, fragment_outputs: Mapping[str, int] | None = None,
-             varyings: Sequence[str] | None = None, tag: str = "") -> Effect:  # fmt: skip
-        """This effect linked again (outputs bound by name, other varyings, or a tag of its own),
-        cached, with this one's uniforms, textures and blocks."""
+             varyings: Sequence[str] | None = None, tag: str = "",
+             source: EffectSource | None = None) -> Effect:  # fmt: skip
+        """This effect linked again (outputs bound by name, other varyings, or a tag of its own;
+        with `source`, other stage texts under that tag), cached, with this one's uniforms,
+        textures and blocks."""
         key = (tuple(sorted((fragment_outputs or {}).items())),
                tuple(self.varyings if varyings is None else varyings), tag)  # fmt: skip
         twin = self._twins.get(key)
         if twin is None or twin.released:
-            twin = Effect(self.context, self.source,
+            twin = Effect(self.context, source or self.source,
                           varyings=self.varyings if varyings is None else varyings,
                           fragment_outputs=fragment_outputs, declarations=self.declarations)  # fmt: skip
             twin.bindings = self.bindings
@@ -475,6 +487,13 @@ class Effect(BlockBinding, Resource):
             twin.counters, twin._counters_shared = self.counters, True
             self._twins[key] = twin
         return self._share_state(twin)
+
+    def _wire(self) -> Effect:
+        """This effect with glslkit's one-colour fragment stage: its own geometry drawn as the
+        wireframe overlay (cached, sharing this one's state)."""
+        from ..source import wire_source
+
+        return self._twin(tag="wire", source=wire_source(self.source))
 
     def _with_outputs(self, mapping: Mapping[str, int]) -> Effect:
         """This effect linked with fragment outputs bound by name (setFragDataLocation), cached."""

@@ -41,16 +41,21 @@ class DrawStats:
 
     @property
     def primitives(self) -> int:
+        """Primitives out of the last vertex-processing stage (GL_PRIMITIVES_GENERATED); the
+        first read of it or gpu_ns waits for the draw."""
         self._resolve()
         return self._primitives
 
     @property
     def gpu_ns(self) -> int:
+        """GPU time of the draw in nanoseconds (GL_TIME_ELAPSED; not meaningful on llvmpipe, see
+        Caps.timer_trustworthy); the first read of it or primitives waits for the draw."""
         self._resolve()
         return self._gpu_ns
 
     @property
     def gpu_ms(self) -> float:
+        """gpu_ns in milliseconds."""
         return self.gpu_ns / 1e6
 
     def __eq__(self, other: object) -> bool:

@@ -161,7 +161,7 @@ class Target(Resource):
     # -- drawing ----------------------------------------------------------------
     def plan(self, effect: Effect, mesh: Mesh, *, mode: str | None = None,
              patch_vertices: int | None = None, cull: bool = False, depth_test: bool | str = True,
-             wireframe: bool = False, varyings: Sequence[str] | None = None,
+             wireframe: bool | str = False, varyings: Sequence[str] | None = None,
              blend: str | None = None, depth_write: bool = True,
              point_size: float | None = None) -> DrawPlan:  # fmt: skip
         """The checked, GPU-resident draw of `effect` and `mesh` here; cached, call `.draw()`.
@@ -169,7 +169,9 @@ class Target(Resource):
         depth_test: True ('less'), False/'off', or 'lequal', 'always', ... (DEPTH_FUNCTIONS);
         depth_write: False keeps the depth buffer as it is; point_size: pixels of a point the
         program does not size with gl_PointSize (a program that writes it gets
-        GL_PROGRAM_POINT_SIZE); blend: None, 'add', 'alpha', 'premultiplied', 'multiply'.
+        GL_PROGRAM_POINT_SIZE); blend: None, 'add', 'alpha', 'premultiplied', 'multiply';
+        wireframe: True draws the effect's own fragments on polygon edges, 'overlay' the edges
+        alone in glslkit's one colour (source.WIRE_COLOUR; the target's first attachment).
         InputError for a mode, blend or depth test glslkit does not know, and for a patch mesh
         of more than 3 points a patch drawn without tessellation stages."""
         return self.context.plan(self, effect, mesh, mode=mode, patch_vertices=patch_vertices, cull=cull,

@@ -52,6 +52,8 @@ class Field:
 
     @property
     def array_stride(self) -> int:
+        """Bytes between elements of the innermost array dimension; 0 for a member that is not an
+        array."""
         return self.strides[-1] if self.strides else 0
 
 
@@ -191,6 +193,7 @@ class BlockLayout:
 
     @property
     def name(self) -> str:
+        """The block's name (the block name, not its instance name)."""
         return self.decl.name
 
     def leaves(self, *, every_element: bool = False) -> list[Leaf]:
@@ -273,6 +276,9 @@ class BlockLayout:
         raise LayoutError(f"empty member path for block '{self.name}'")
 
     def unpack(self, data: bytes) -> dict[str, Any]:
+        """The block's bytes -> values by member name, as pack() takes them: scalars, vectors as
+        arrays, matrices as (rows, columns) arrays in math convention, arrays, dicts for structs
+        (a runtime-sized array: its first element). LayoutError for fewer than `size` bytes."""
         if len(data) < self.size:
             raise LayoutError(f"block '{self.name}' needs {self.size} bytes, got {len(data)}")
         return {f.name: _unpack_field(f, data, 0) for f in self.fields}
@@ -302,6 +308,10 @@ def _leaves(f: Field, prefix: str, base: int, out: list[Leaf], top_level_buffer:
 
 
 def layout_block(decls: Declarations, block: BlockDecl, std: str | None = None) -> BlockLayout:
+    """`block` laid out by `std` (default: its own layout) with the structs of `decls`: offsets
+    and sizes in bytes. LayoutError for a shared or packed block (the driver's choice:
+    Effect.block_layout reads it), an unknown type, a bad layout(offset/align), a runtime-sized
+    array not last in a buffer block, or a block larger than any driver allows."""
     std = std or block.layout
     if std not in ("std140", "std430"):
         raise LayoutError(

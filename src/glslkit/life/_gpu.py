@@ -35,9 +35,11 @@ class _GpuLife:
             raise
 
     def finish(self) -> None:
+        """Wait until every step queued has run on the GPU (step() only queues the work)."""
         self.gpu.finish()
 
     def release(self) -> None:
+        """Release the variant's textures, buffers and programs; safe to call twice."""
         for obj in self._owned():
             if obj is not None:
                 obj.release()
@@ -85,6 +87,8 @@ class _PingPong(_GpuLife):
 
     @property
     def state(self) -> np.ndarray:
+        """The board now, read back from the GPU (waiting for the steps queued): (rows, columns)
+        bool, indexed as the board given."""
         return self.tex[self.current].read()[..., 0] > 0
 
     def _owned(self) -> tuple:
@@ -103,6 +107,7 @@ class FetchLife(_PingPong):
         )
 
     def step(self, n: int = 1) -> None:
+        """Queue `n` generations: a full-screen draw each, from one texture into the other."""
         for _ in range(n):
             src, dst = self.current, 1 - self.current
             self.fx["state"] = self.tex[src]
@@ -152,9 +157,12 @@ class ComputeImageLife(_PingPong):
 
     @property
     def onchip_bytes_per_cell(self) -> float:
+        """Loads from caches and shared memory, bytes per cell per generation: the 18x18 tile's
+        loads, then 9 shared reads."""
         return self.reads_per_cell + 9.0  # the tile's loads, then 9 shared reads
 
     def step(self, n: int = 1) -> None:
+        """Queue `n` generations: a dispatch each, from one r8ui image into the other."""
         for _ in range(n):
             src, dst = self.current, 1 - self.current
             self.tex[src].bind_image(0, read=True, write=False)
@@ -203,15 +211,20 @@ class ComputeLife(_GpuLife):
 
     @property
     def dram_bytes_per_cell(self) -> float:
+        """Device-memory bytes per cell per generation: each row read once (with 2 halo rows per
+        32-row window) and written once."""
         return (
             1.0 * (self.ROWS + 2) / self.ROWS + 1.0
         )  # each row read once (+ halo rows), written once
 
     @property
     def onchip_bytes_per_cell(self) -> float:
+        """Loads from caches, bytes per cell per generation: a 16-cell quad and its two edge
+        words for every 16 cells, per row of a window with its halo."""
         return (16 + 8) / 16 * (self.ROWS + 2) / self.ROWS  # the quad and the two edge words
 
     def step(self, n: int = 1) -> None:
+        """Queue `n` generations: a dispatch each, from one storage buffer into the other."""
         for _ in range(n):
             src, dst = self.current, 1 - self.current
             self.fx.swap_block("Src", self.buffers[src])
@@ -222,6 +235,8 @@ class ComputeLife(_GpuLife):
 
     @property
     def state(self) -> np.ndarray:
+        """The board now, read back from the GPU (waiting for the steps queued): (rows, columns)
+        bool, indexed as the board given."""
         h, w = self.shape
         return self.buffers[self.current].read(np.uint8)[: h * w].reshape(h, w) > 0
 
@@ -240,6 +255,8 @@ def pack(board: np.ndarray) -> tuple[np.ndarray, int, int]:
 
 
 def unpack(packed: np.ndarray, width: int) -> np.ndarray:
+    """pack's inverse: (rows, words) uint32 -> (rows, width) bool; cell x of a row is bit
+    x % 32 of word x // 32."""
     bits = np.unpackbits(np.ascontiguousarray(packed).view(np.uint8), axis=1, bitorder="little")
     return bits[:, :width].astype(bool)
 
@@ -389,6 +406,8 @@ class PackedLife(_GpuLife):
         self.current = dst
 
     def step(self, n: int = 1) -> None:
+        """Queue `n` generations: n // gens dispatches of the multi-generation kernel, then the
+        rest one generation a dispatch (packed.glsl)."""
         if self.gens > 1 and self.fx is not None:
             for _ in range(n // self.gens):
                 self._dispatch(self.fx, self.groups)
@@ -398,6 +417,8 @@ class PackedLife(_GpuLife):
 
     @property
     def state(self) -> np.ndarray:
+        """The board now, unpacked from the GPU's words (waiting for the steps queued): (rows,
+        columns) bool, indexed as the board given."""
         h, w = self.shape
         words = self.buffers[self.current].read(np.uint32)[: h * self.words]
         return unpack(words.reshape(h, self.words), w)

@@ -86,17 +86,21 @@ class NumpyLife:
         self.wrap = wrap
 
     def step(self, n: int = 1) -> None:
+        """Advance `n` generations, on the CPU (done when this returns)."""
         for _ in range(n):
             self._state = step_numpy(self._state, self.wrap)
 
     @property
     def state(self) -> np.ndarray:
+        """The board now: a (rows, columns) bool copy, indexed as the board given."""
         return self._state.copy()
 
     def finish(self) -> None:
+        """Nothing to wait for (a GPU variant waits here for the steps it queued)."""
         pass
 
     def release(self) -> None:
+        """Nothing to release (there for the common interface and `with`)."""
         pass
 
     def __enter__(self) -> NumpyLife:

@@ -339,6 +339,8 @@ class LiveSession:
 
     # -- files
     def files(self) -> list[Path]:
+        """The files watched for changes: the effect or pipeline file, every file the loaded
+        program read (includes, the passes' effects), and those a failed load's errors name."""
         names = list(self.job.effect.paths)
         if self.program is not None:
             names += self.program.files
@@ -357,6 +359,9 @@ class LiveSession:
         return True
 
     def reload(self) -> None:
+        """Load the effect (or pipeline) again now. A failure keeps the last good program, prints
+        the error to stderr and keeps it in `error` (as JSON); only a UsageError on the first
+        load, with nothing loaded yet, is raised."""
         kind = _PipelineProgram if self.is_pipeline else _EffectProgram
         stamp = time.strftime("%H:%M:%S")
         try:
@@ -487,6 +492,7 @@ class LiveSession:
         }  # fmt: skip
 
     def close(self) -> None:
+        """Release the loaded program (the Context stays the caller's)."""
         if self.program is not None:
             self.program.release()
             self.program = None

@@ -96,6 +96,8 @@ class Pipeline:
 
     # -- describing ---------------------------------------------------------
     def add(self, p: Pass) -> Pass:
+        """Append pass `p` and return it. InputError for a second pass of its name, or a name of
+        other than letters, digits, '_' and '-'."""
         if any(q.name == p.name for q in self.passes):
             raise InputError(f"a second pass named {p.name!r}")
         if not re.fullmatch(r"[A-Za-z_][\w-]*", p.name):
@@ -104,6 +106,8 @@ class Pipeline:
         return p
 
     def pass_size(self, p: Pass) -> tuple[int, int]:
+        """The pass's (width, height) in pixels: 'full', 'half' or 'quarter' of the pipeline's
+        size (at least 1 a side), or its own (W, H). InputError for any other size."""
         if isinstance(p.size, str):
             if p.size not in _SCALES:
                 raise InputError(
@@ -360,6 +364,8 @@ class Pipeline:
         return tex.picture()
 
     def release(self) -> None:
+        """Release the textures and targets the runs made (the passes' effects and meshes are the
+        caller's); the next run() makes them again."""
         for sets in self._targets.values():
             for texs, depth, target in sets:
                 if target is not None:

@@ -145,6 +145,7 @@ class CameraSpec:
 
     @property
     def given(self) -> bool:
+        """Whether any of the camera was given (else the mesh is framed)."""
         return self.orbit is not None or self.radius is not None or self.up is not None
 
 
@@ -157,13 +158,16 @@ class DrawSpec:
     State: depth_test 'less' (default), 'off', 'lequal', 'always' ... (gpu DEPTH_FUNCTIONS);
     depth_write False leaves the depth buffer unwritten; blend None, 'add', 'alpha',
     'premultiplied' or 'multiply'; point_size in pixels for points the program does not size;
-    patch_order 'ccw', 'rows' or a permutation "0,1,3,2" of each patch's control points."""
+    patch_order 'ccw', 'rows' or a permutation "0,1,3,2" of each patch's control points.
+    wireframe: the polygon edges in glslkit's one colour over the shaded picture (RenderDoc's
+    overlay), or with wireframe_own the edges alone, coloured by the effect's own fragments."""
 
     size: tuple[int, int] | None = None
     mode: str | None = None
     patch_vertices: int | None = None
     instances: int = 1
     wireframe: bool = False
+    wireframe_own: bool = False
     cull: bool = False
     depth_test: str = "less"
     depth_write: bool = True
@@ -175,6 +179,10 @@ class DrawSpec:
     alpha: Alpha = "opaque"
     frames: int = 1
     fps: float = 30.0
+
+    def __post_init__(self) -> None:
+        if self.wireframe_own and not self.wireframe:  # the effect's own lines are a wireframe
+            object.__setattr__(self, "wireframe", True)
 
     @property
     def pixels(self) -> tuple[int, int]:
@@ -197,6 +205,7 @@ class DebugSpec:
 
     @property
     def active(self) -> bool:
+        """Whether printf debugging is on: `enabled`, or any probe given (a probe turns it on)."""
         return self.enabled or bool(self.probes)
 
 
@@ -293,6 +302,7 @@ _OPTION: dict[str, tuple[str, str]] = {
     "orbit": ("camera", "orbit"), "radius": ("camera", "radius"), "up": ("camera", "up"),
     "size": ("draw", "size"), "mode": ("draw", "mode"), "patch_vertices": ("draw", "patch_vertices"),
     "instances": ("draw", "instances"), "wireframe": ("draw", "wireframe"), "cull": ("draw", "cull"),
+    "wireframe_own": ("draw", "wireframe_own"),
     "background": ("draw", "background"), "samples": ("draw", "samples"), "alpha": ("draw", "alpha"),
     "frames": ("draw", "frames"), "fps": ("draw", "fps"), "depth_test": ("draw", "depth_test"),
     "depth_write": ("draw", "depth_write"), "blend": ("draw", "blend"),

@@ -26,6 +26,7 @@ from .. import geometry
 from ..errors import InputError, UsageError
 from ..geometry._conventions import role_of
 from ..images import flip_rows
+from ..source import WIRE_COLOUR
 from ._buffers import array_format, from_bytes, to_bytes
 from ._job import CameraSpec, Inputs, Job, require_files
 from ._textures import IMAGE_SHAPES, TextureSpec, image_shape, make_image, make_texture, supplied
@@ -56,6 +57,17 @@ class Frame:
     def color(self) -> np.ndarray:
         """The first attachment: what -o writes."""
         return next(iter(self.images.values()))
+
+
+def _overlaid(image: np.ndarray, lines: np.ndarray) -> np.ndarray:
+    """`image` with the wireframe overlay's colour (source.WIRE_COLOUR, opaque) where `lines`;
+    integer attachments (ids, counts) are left as they are."""
+    if image.dtype.kind in "iu" and image.dtype != np.uint8:
+        return image
+    out = image.copy()
+    colour = np.asarray(WIRE_COLOUR[: out.shape[-1]], np.float64)
+    out[lines] = (colour * 255 + 0.5).astype(np.uint8) if out.dtype == np.uint8 else colour
+    return out
 
 
 def load_effect(gpu: Context, job: Job, notes: list[str], **overrides: Any) -> Effect:
@@ -430,6 +442,7 @@ class Scene:
                 )
             self.camera = camera_for(job.camera, self.mesh)
             self._plans: dict[bool, Any] = {}
+            self._wire_plan: Any = None
         except BaseException:
             self._own.close()
             raise
@@ -484,9 +497,11 @@ class Scene:
         """Clear, draw and read one frame at `time` seconds / `frame` (the job's fps), from
         `camera` (default: the job's, else the mesh framed); `values` override uniforms for
         this frame only. `read=False` skips the readback (animations read themselves)."""
-        plan = self.plan(wireframe)
-        assert self.target is not None
         d = self.job.draw
+        wire = d.wireframe if wireframe is None else wireframe
+        overlay = wire and not d.wireframe_own
+        plan = self.plan(False if overlay else wire)
+        assert self.target is not None
         with self.values(values):
             self.effect.reset_counters()  # a frame's counts are its own
             self.target.clear(d.background)
@@ -494,9 +509,31 @@ class Scene:
                               frame=frame, fps=d.fps, mouse=mouse, stats=True)  # fmt: skip
             images = {n: self.target.picture(i) for i, n in enumerate(self.names)} if read else {}
             z = flip_rows(self.target.read_depth()) if depth else None
+            if overlay and read:
+                lines = self._wire(camera=camera or self.camera, instances=d.instances, time=time,
+                                   frame=frame, fps=d.fps, mouse=mouse)  # fmt: skip
+                images = {n: _overlaid(img, lines) for n, img in images.items()}
         printed = self.effect.debug_records() if self.effect._debug is not None else None
         counters = self.effect.read_counters()
         return Frame(images, z, stats, printed, tuple(self.notes), counters)
+
+    def _wire(self, **draw: Any) -> np.ndarray:
+        """Where the overlay's lines are ((H, W) bool, top row first): the effect's geometry
+        drawn as edges, without depth test, into a target of its own."""
+        if self._wire_plan is None:
+            assert self.target is not None and self.mesh is not None
+            d = self.job.draw
+            target = self._own.enter_context(
+                self.gpu.target(self.target.size, color=["rgba8"], depth=False)
+            )
+            self._wire_plan = target.plan(self.effect, self.mesh, mode=d.mode,
+                                          patch_vertices=d.patch_vertices, wireframe="overlay",
+                                          cull=d.cull, depth_test=False)  # fmt: skip
+        plan = self._wire_plan
+        plan.target.clear((0.0, 0.0, 0.0, 0.0))
+        plan.draw(**draw)
+        lines: np.ndarray = plan.target.picture(0)[..., 3] > 0
+        return lines
 
     def extras(self) -> dict[str, str]:
         """The outputs a job may name besides fragment outputs and 'depth': image uniforms,

@@ -14,11 +14,13 @@ from ._effect import (
     EXTENSIONS,
     GUARDS,
     STAGE_WORDS,
+    WIRE_COLOUR,
     guess_stage,
     load_effect,
     parse_effect,
     stage_of_file,
     stage_stem,
+    wire_source,
 )
 from ._log import parse_log
 from ._programs import programs
@@ -26,12 +28,14 @@ from ._stage import INJECTED, STAGE_TITLES, STAGES, EffectSource, Stage, StageSo
 from ._text import read_text, split_lines
 
 __all__ = [
+    "wire_source",
     "EXTENSIONS",
     "GUARDS",
     "INJECTED",
     "STAGES",
     "STAGE_TITLES",
     "STAGE_WORDS",
+    "WIRE_COLOUR",
     "BlockDecl",
     "Declarations",
     "EffectSource",

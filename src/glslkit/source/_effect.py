@@ -6,6 +6,7 @@ import os
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from dataclasses import replace as _replace
 from pathlib import Path
 from typing import cast
 
@@ -841,6 +842,24 @@ def _check_stage_version(stage: Stage, st: StageSource) -> None:
     path, line, _ = st.locate(1)
     raise EffectError(f"{STAGE_TITLES[stage]}s came in GLSL {since / 100:.2f}: write #version {since} "
                       f"core or later (or enable {extension})", path=path, line=line)  # fmt: skip
+
+
+WIRE_COLOUR = (1.0, 0.75, 0.1, 1.0)  # the overlay's lines: amber, RGBA 0..1
+
+
+def wire_source(source: EffectSource) -> EffectSource:
+    """`source` with its fragment stage replaced by glslkit's one-colour stage (WIRE_COLOUR):
+    the wireframe overlay drawn by the effect's own geometry. The stage's #version is that of
+    the last stage before it."""
+    last = [st for s, st in source.stages.items() if s != "fragment"][-1]
+    version = last.text.split("\n", 1)[0].removeprefix("#version ")
+    lib = _Unit(None, "<glslkit wire.frag>", read_shader("source/wire.frag"))
+    b = _Builder(_Options({}, (), version, {}), (), [], version, {})
+    b.emit(lib, 1, len(lib.lines), (Path.cwd(),))
+    colour = "vec4({}, {}, {}, {})".format(*WIRE_COLOUR)
+    frag = b.finish("fragment", version, {}, [f"#define GLSLKIT_WIRE_COLOUR {colour}"])
+    stages = {**source.stages, "fragment": frag}
+    return _replace(source, stages=stages, supplied=source.supplied | {"fragment"})
 
 
 def _fullscreen_vertex(fragment: StageSource) -> StageSource:
