@@ -33,6 +33,17 @@ def test_api_reference_builds_without_warnings(tmp_path):
         obj = getattr(glslkit, name)
         page = obj.__name__.rsplit(".", 1)[-1] if isinstance(obj, types.ModuleType) else name
         assert f'id="{name}"' in index or f"glslkit/{page}.html" in index, name
+    for module in ("scene", "pipeline", "testing", "notebook", "gpu", "geometry", "images", "live"):
+        assert (tmp_path / "glslkit" / f"{module}.html").exists(), module
+    cli = (tmp_path / "cli.html").read_text()
+    from glslkit.cli import VERBS, create_parser, verb_parser
+
+    parser = create_parser()
+    for verb in VERBS:  # every flag of every verb is on the CLI page
+        assert f'id="{verb}"' in cli
+        for action in verb_parser(parser, verb)._actions:
+            for flag in action.option_strings:
+                assert flag in cli, (verb, flag)
     recipes = (tmp_path / "glslkit" / "recipes.html").read_text()
     for title, _ in RECIPES:
         assert title.replace("'", "&#39;") in recipes, title

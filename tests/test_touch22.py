@@ -182,3 +182,38 @@ def test_the_wireframe_is_an_overlay_in_one_colour_over_the_shaded_picture(gpu, 
     # the effect's own fragments on the edges alone: blue lines on the background
     own_lines = (own[..., :3] == (51, 102, 230)).all(-1)
     assert own_lines.any() and own_lines.sum() < blue.sum() / 2
+
+
+def test_objects_show_themselves_in_a_notebook(gpu, tmp_path):
+    """Target, Texture, a scene Frame, a pipeline and a capture have _repr_png_: PNG bytes of
+    what they hold, decoded back to the picture."""
+    import io
+
+    from PIL import Image
+
+    from glslkit.pipeline import Pass, Pipeline
+    from glslkit.scene import Job, Scene
+
+    def decoded(data: bytes) -> np.ndarray:
+        assert data[:8] == b"\x89PNG\r\n\x1a\n"
+        return np.asarray(Image.open(io.BytesIO(data)).convert("RGB"))
+
+    fx = tmp_path / "lit.glsl"
+    fx.write_text(LIT)
+    with Scene(gpu, Job.make(str(fx), mesh="cube", size=32)) as s:
+        frame = s.render()
+        np.testing.assert_array_equal(decoded(frame._repr_png_()), frame.color[..., :3])
+        np.testing.assert_array_equal(decoded(s.target._repr_png_()), frame.color[..., :3])
+    values = np.linspace(0, 4, 12, dtype=np.float32).reshape(3, 4)
+    with gpu.texture((4, 3), "r32f", values) as tex:
+        grey = decoded(tex._repr_png_())[..., 0]
+        assert grey[0, 3] == 255 and grey[2, 0] == 0  # stretched 0..4, upright: y = 2 on top
+    with gpu.effect(source=LIT) as lit, gpu.target((16, 16)) as t:
+        cap = t.capture(lit, gk.meshes.cube(), uniforms={"mvp": np.eye(4)})
+        assert decoded(cap._repr_png_()).max() > 0
+    with gpu.effect(source=LIT) as lit, Pipeline(gpu, (16, 16)) as pipe:
+        assert pipe._repr_png_() is None  # nothing run yet
+        pipe.add(Pass("cube", lit, mesh=gk.meshes.cube(), outputs={"colour": "rgba8"},
+                      uniforms={"mvp": np.eye(4)}))  # fmt: skip
+        pipe.run()
+        np.testing.assert_array_equal(decoded(pipe._repr_png_()), pipe.read("cube.colour")[..., :3])

@@ -27,13 +27,35 @@ def build(out: Path) -> list[Path]:
                 setattr(module, name, getattr(module, name))
     # the library and its submodules; the CLI, demos and benchmarks are programs, not API
     # (pdoc walks only the submodules glslkit.__all__ names; the rest are listed)
-    modules = ["glslkit", "glslkit.recipes", "glslkit.geometry", "glslkit.gpu", "glslkit.live",
-               "glslkit.errors", "glslkit.images", "!glslkit.cli", "!glslkit.demos",
-               "!glslkit.benchmarks"]  # fmt: skip
+    # (glslkit.__all__ names every public submodule: pdoc walks them from there)
+    modules = ["glslkit", "!glslkit.cli", "!glslkit.demos", "!glslkit.benchmarks"]
     pdoc.render.configure(docformat="markdown", footer_text="glslkit API reference",
                           search=True, show_source=True)  # fmt: skip
     pdoc.pdoc(*modules, output_directory=out)
+    (out / "cli.html").write_text(cli_reference())
     return sorted(out.rglob("*.html"))
+
+
+def cli_reference() -> str:
+    """Every verb's usage and flags, as `glslkit VERB --help` prints them: one HTML page made
+    from the parsers themselves, so it cannot drift from the tool."""
+    import html
+
+    from glslkit.cli import VERBS, create_parser, verb_parser
+
+    parser = create_parser()
+    parts = [f"<h1>glslkit command line</h1><pre>{html.escape(parser.format_help())}</pre>"]
+    for verb in VERBS:
+        sub = verb_parser(parser, verb)
+        parts.append(
+            f'<h2 id="{verb}">glslkit {verb}</h2><pre>{html.escape(sub.format_help())}</pre>'
+        )
+    nav = " · ".join(f'<a href="#{v}">{v}</a>' for v in VERBS)
+    return (
+        "<!doctype html><meta charset='utf-8'><title>glslkit CLI reference</title>"
+        "<style>body{font-family:sans-serif;max-width:60em;margin:auto}pre{white-space:pre-wrap}"
+        f"</style><p>{nav} · <a href='glslkit.html'>API</a></p>" + "".join(parts)
+    )
 
 
 if __name__ == "__main__":

@@ -22,7 +22,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("__init__", "__main__", "recipes"),  # the package face
     ("cli",),
     ("benchmarks",),  # benchmarks time the other layers' work: batch, the demos' workloads
-    ("live",),
+    ("notebook", "live"),
     ("batch",),
     ("demos",),
     ("testing",),

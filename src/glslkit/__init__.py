@@ -54,11 +54,27 @@ from .images import load_image, save_image, save_png
 from .source import load_effect, parse_effect
 
 if TYPE_CHECKING:
-    from . import batch, layout, life, pipeline, scene, testing, worker
+    from . import (
+        batch,
+        errors,
+        geometry,
+        gpu,
+        images,
+        layout,
+        life,
+        live,
+        notebook,
+        pipeline,
+        recipes,
+        scene,
+        testing,
+        worker,
+    )
     from .gpu import BlockBuffer, Capture
 
 
-_SUBMODULES = ("life", "layout", "pipeline", "worker", "testing", "batch", "scene")
+_SUBMODULES = ("life", "layout", "pipeline", "worker", "testing", "batch", "scene", "errors",
+               "geometry", "gpu", "images", "live", "notebook", "recipes")  # fmt: skip
 
 
 def __getattr__(name: str) -> Any:
@@ -100,6 +116,13 @@ __all__ = [
     "Texture",
     "TextureStack",
     "batch",
+    "errors",
+    "geometry",
+    "gpu",
+    "images",
+    "live",
+    "notebook",
+    "recipes",
     "UniformError",
     "UsageError",
     "layout",

@@ -37,8 +37,10 @@ __all__ = [
     "heatmap",
     "load_array",
     "load_image",
+    "notebook_png",
     "opaque",
     "picture",
+    "png_bytes",
     "remove_orphans",
     "save_animation",
     "save_gif",
@@ -328,6 +330,22 @@ def display(data: np.ndarray, name: str = "") -> tuple[np.ndarray, str]:
         rgb[bad] = (1.0, 0.0, 1.0)
         how += f"; {int(bad.sum())} NaN/inf pixels magenta"
     return rgb, how
+
+
+def png_bytes(image: np.ndarray, *, fast: bool = False) -> bytes:
+    """A picture (top row first; 8-bit, or floats clamped to 0..1) as PNG file bytes: what a
+    notebook shows for `_repr_png_` and the live page serves. `fast` compresses less."""
+    import io
+
+    buf = io.BytesIO()
+    _png_image(image, 8, "<memory>").save(buf, "PNG", compress_level=1 if fast else 6)
+    return buf.getvalue()
+
+
+def notebook_png(data: np.ndarray, name: str = "") -> bytes:
+    """What a notebook shows for an output (display()'s picture, opaque) as PNG bytes."""
+    rgb, _ = display(data, name)
+    return png_bytes(rgb)
 
 
 def opaque(image: np.ndarray) -> np.ndarray:
@@ -640,8 +658,9 @@ def write_depth_png(depth: np.ndarray, tmp: Path) -> None:
 
 
 def video_available() -> bool:
-    """Whether the imageio-ffmpeg package is installed, which MP4 output needs (with imageio)."""
+    """Whether imageio and imageio-ffmpeg are installed, which MP4 output needs."""
     try:
+        import imageio.v2  # noqa: F401
         import imageio_ffmpeg  # noqa: F401
     except ImportError:
         return False

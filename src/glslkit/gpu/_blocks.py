@@ -163,10 +163,21 @@ class BlockBinding:
 
     def swap_block(self, name: str, buffer: Any) -> None:
         """Put another buffer of the same size at a bound block's binding (ping-pong), without checks."""
+        if name not in self.bound_blocks:  # an instance name, or a block never bound
+            name = self.block_name(name)
+            if name not in self.bound_blocks:
+                raise UniformError(f"block '{name}' is not bound: bind_block it before swapping")
         _old, binding = self.bound_blocks[name]
         self.bound_blocks[name] = (buffer, binding)
 
     def unbind_block(self, name: str) -> None:
+        """Forget the buffer bind_block attached to block `name` (or its instance name): later
+        draws use the buffer glslkit fills from the members set by name. A no-op for a block
+        not bound."""
+        try:
+            name = self.block_name(name)
+        except UniformError:
+            return
         self.bound_blocks.pop(name, None)
         self._epoch += 1
 

@@ -89,6 +89,34 @@ class Capture:
         raise InputError(f"no output to use as positions (outputs: {', '.join(self.varyings)}); "
                          "save every varying as .npz")  # fmt: skip
 
+    def _repr_png_(self) -> bytes | None:
+        """A notebook shows what was captured: its primitives' edges (or points) seen down the
+        -z axis, fitted to 256 px (None when nothing is there to draw)."""
+        from PIL import Image, ImageDraw
+
+        from ..images import png_bytes
+
+        try:
+            p = self.positions()[:, :2]
+        except InputError:
+            return None
+        if not len(p) or not np.isfinite(p).all():
+            return None
+        lo, hi = p.min(axis=0), p.max(axis=0)
+        scale = 240.0 / max(float((hi - lo).max()), 1e-12)
+        xy = (p - lo) * scale + 8.0
+        xy[:, 1] = 256.0 - xy[:, 1]  # y up
+        img = Image.new("RGB", (256, 256), (16, 16, 20))
+        draw = ImageDraw.Draw(img)
+        n = self.vertices_per_primitive
+        for prim in xy[: len(xy) // n * n].reshape(-1, n, 2)[:20000]:
+            pts = [tuple(map(float, v)) for v in prim]
+            if n == 1:
+                draw.point(pts, fill=(255, 191, 26))
+            else:
+                draw.line([*pts, pts[0]] if n == 3 else pts, fill=(255, 191, 26))
+        return png_bytes(np.asarray(img))
+
     def positions(self) -> np.ndarray:
         """(N, 3) float64 positions a mesh file gets: the position varying (z = 0 for a vec2),
         or gl_Position un-projected through the camera glslkit supplied (else divided by w)."""

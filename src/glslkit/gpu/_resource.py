@@ -53,6 +53,8 @@ class Resource:
 
     @property
     def released(self) -> bool:
+        """Whether release() has run (on this object, or on all of its context's); a released
+        object raises ReleasedError when used."""
         return self._released
 
     def release(self) -> None:

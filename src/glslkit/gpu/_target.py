@@ -146,13 +146,20 @@ class Target(Resource):
 
     @property
     def size(self) -> tuple[int, int]:
+        """(width, height) in pixels."""
         return self.spec.size
 
     @property
     def aspect(self) -> float:
+        """width / height, what a projection matrix for this target takes."""
         return self.spec.size[0] / self.spec.size[1]
 
     def clear(self, color: Sequence[float] = (0.0, 0.0, 0.0, 1.0), depth: float = 1.0) -> None:
+        """Fill every colour attachment with `color` (RGBA 0..1; RGB gets alpha 1.0) and the
+        depth buffer with `depth` (1.0: the far plane). InputError for a colour not 3 or 4
+        long; ReleasedError for a released target."""
+        if len(color) not in (3, 4):
+            raise InputError(f"a clear colour is RGB or RGBA (0..1), got {len(color)} values")
         self._alive()
         self.context._activate()
         r, g, b, a = (tuple(color) + (1.0,))[:4] if len(color) == 3 else tuple(color)
@@ -346,6 +353,12 @@ class Target(Resource):
     def picture(self, attachment: int | str = 0) -> np.ndarray:
         """read(attachment) top row first, as image files and screens hold pictures."""
         return flip_rows(self.read(attachment))
+
+    def _repr_png_(self) -> bytes:
+        """A notebook shows the first attachment as a picture (floats stretched, images.display)."""
+        from ..images import notebook_png
+
+        return notebook_png(self.picture(0), str(self.spec.color[0][0]))
 
     def read_depth(self) -> np.ndarray:
         """Depth in [0, 1], (H, W) float32 in GL order (row 0 is y = 0). InputError without a

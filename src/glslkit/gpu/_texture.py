@@ -155,6 +155,18 @@ class Texture(Resource):
         data = self.read()
         return flip_rows(data, axis=1 if data.ndim == 4 else 0)
 
+    def _repr_png_(self) -> bytes:
+        """A notebook shows the texture as a picture (layers side by side, at most 8; floats
+        stretched, depth near black, as images.display says)."""
+        from ..images import notebook_png
+
+        pic = self.picture()
+        if pic.ndim == 4:
+            pic = np.concatenate(list(pic[:8]), axis=1)
+        elif pic.ndim == 2:  # a buffer texture: one row
+            pic = pic[None]
+        return notebook_png(pic, "depth" if self.format == "depth" else "")
+
     def use(self, unit: int) -> None:
         """Bind for sampling at texture unit `unit`."""
         self._alive()
@@ -330,6 +342,8 @@ class TextureStack(Texture):
         self._own(context, f"{kind} {fmt} {w}x{h}x{layers}")
 
     def write(self, data: np.ndarray, level: int = 0) -> None:
+        """Not possible: a TextureStack's contents are fixed when it is made; InputError (make a
+        new TextureStack)."""
         raise InputError("create a new TextureStack to change its contents")
 
     def bind_image(self, unit: int, read: bool = True, write: bool = True) -> None:

@@ -191,6 +191,12 @@ class BlockLayout:
     min_size: int = 0  # the end of the last byte of data: the least any driver may report
     dropped: frozenset[str] = frozenset()  # members the driver optimised out (packed layout)
 
+    def __repr__(self) -> str:
+        tops = ", ".join(f.name for f in self.fields[:6]) + (
+            ", ..." if len(self.fields) > 6 else ""
+        )
+        return f"<BlockLayout {self.name} {self.std}: {self.size} bytes; {tops}>"
+
     @property
     def name(self) -> str:
         """The block's name (the block name, not its instance name)."""

@@ -19,7 +19,6 @@ from __future__ import annotations
 import contextlib
 import functools
 import hmac
-import io
 import ipaddress
 import json
 import math
@@ -38,6 +37,7 @@ from typing import TYPE_CHECKING, Any
 from urllib.parse import parse_qs, unquote, urlsplit
 
 from ..errors import DriverError, GlslkitError, UsageError
+from ..images import png_bytes
 from ._session import LiveOptions
 
 if TYPE_CHECKING:
@@ -369,11 +369,8 @@ def _moved(hub: Hub, seen: int) -> bool:
 
 
 def encode_png(image: Any) -> bytes:
-    from PIL import Image
-
-    buf = io.BytesIO()
-    Image.fromarray(image).save(buf, "PNG", compress_level=1)
-    return buf.getvalue()
+    """An 8-bit picture as PNG bytes, quickly (the page asks every frame)."""
+    return png_bytes(image, fast=True)
 
 
 def serve(job: Job, options: LiveOptions, *, on_note: Callable[[str], None] | None = None) -> int:

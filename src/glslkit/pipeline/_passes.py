@@ -96,8 +96,11 @@ class Pipeline:
 
     # -- describing ---------------------------------------------------------
     def add(self, p: Pass) -> Pass:
-        """Append pass `p` and return it. InputError for a second pass of its name, or a name of
-        other than letters, digits, '_' and '-'."""
+        """Append pass `p` and return it. InputError for a second pass of its name, a name of
+        other than letters, digits, '_' and '-', or a pass added after the first run()."""
+        if self._made:
+            raise InputError(f"pass {p.name!r} added after the pipeline ran: add every pass "
+                             "before the first run() (or build a new Pipeline)")  # fmt: skip
         if any(q.name == p.name for q in self.passes):
             raise InputError(f"a second pass named {p.name!r}")
         if not re.fullmatch(r"[A-Za-z_][\w-]*", p.name):
@@ -362,6 +365,16 @@ class Pipeline:
         if tex is None:
             raise InputError(f"no output {ref!r} (outputs: {', '.join(self.textures)})")
         return tex.picture()
+
+    def _repr_png_(self) -> bytes | None:
+        """A notebook shows the last pass's first output after a run (None before any)."""
+        from ..images import notebook_png
+
+        if not self.textures:
+            return None
+        key = next((k for k in self.textures if k.startswith(f"{self.passes[-1].name}.")),
+                   next(iter(self.textures)))  # fmt: skip
+        return notebook_png(self.read(key), key)
 
     def release(self) -> None:
         """Release the textures and targets the runs made (the passes' effects and meshes are the

@@ -58,6 +58,12 @@ class Frame:
         """The first attachment: what -o writes."""
         return next(iter(self.images.values()))
 
+    def _repr_png_(self) -> bytes:
+        """A notebook shows the first attachment (floats stretched, as images.display says)."""
+        from ..images import notebook_png
+
+        return notebook_png(self.color, next(iter(self.images)))
+
 
 def _overlaid(image: np.ndarray, lines: np.ndarray) -> np.ndarray:
     """`image` with the wireframe overlay's colour (source.WIRE_COLOUR, opaque) where `lines`;

@@ -50,6 +50,8 @@ class MemberDecl:
 
 @dataclass(frozen=True)
 class StructDecl:
+    """A struct declaration as written: its name, members in order, and where it is (line, path)."""
+
     name: str
     members: tuple[MemberDecl, ...]
     line: int
@@ -121,12 +123,18 @@ class Declarations:
     functions: set[str] = field(default_factory=set)
 
     def layout_in(self, key: str) -> str | None:
+        """The value of `key` in a `layout(...) in` qualifier as written ('local_size_x' ->
+        '16'), the key itself where it stands bare (`layout(triangles) in`), None where no input
+        layout names it."""
         for q in self.layouts_in:
             if key in q:
                 return q[key] or key
         return None
 
     def layout_out(self, key: str) -> str | None:
+        """The value of `key` in a `layout(...) out` qualifier as written ('vertices' -> '3',
+        'max_vertices' -> '4'), the key itself where it stands bare, None where no output layout
+        names it."""
         for q in self.layouts_out:
             if key in q:
                 return q[key] or key
@@ -141,6 +149,8 @@ class Declarations:
         return None
 
     def out_has(self, *words: str) -> str | None:
+        """The first of `words` that appears as a bare `layout(word, ...) out` qualifier (a
+        geometry shader's 'points', 'line_strip', 'triangle_strip'), else None."""
         for q in self.layouts_out:
             for w in words:
                 if w in q and q[w] is None:
@@ -148,6 +158,8 @@ class Declarations:
         return None
 
     def block(self, name: str) -> BlockDecl | None:
+        """The uniform or buffer block declared with block name `name` (not its instance name),
+        else None."""
         return next((b for b in self.blocks if b.name == name), None)
 
     def bindings(self) -> dict[tuple[str, str], int]:

@@ -20,7 +20,8 @@ BLESS_ENV = "GLSLKIT_BLESS"
 
 
 class ImageMismatch(AssertionError):
-    pass
+    """assert_image_close's failure: how the picture differs from its golden (or that there is no
+    golden), and where the pictures to review were written."""
 
 
 def _sidecar(golden: Path) -> Path:
