@@ -217,3 +217,18 @@ def test_objects_show_themselves_in_a_notebook(gpu, tmp_path):
                       uniforms={"mvp": np.eye(4)}))  # fmt: skip
         pipe.run()
         np.testing.assert_array_equal(decoded(pipe._repr_png_()), pipe.read("cube.colour")[..., :3])
+
+
+@pytest.mark.slow
+def test_bench_life_plots_with_matplotlib(gpu, tmp_path, capsys):
+    pytest.importorskip("matplotlib", reason="make test installs matplotlib (the plot extra)")
+    from PIL import Image
+
+    from glslkit.cli import main
+
+    png = tmp_path / "life.png"
+    assert main(["bench", "life", "--size", "32", "--steps", "2", "--plot", str(png)]) == 0
+    img = np.asarray(Image.open(png).convert("RGB"))
+    assert img.shape[0] > 200 and img.shape[1] > 400
+    assert len(np.unique(img.reshape(-1, 3), axis=0)) > 8  # bars in colours, not a blank page
+    capsys.readouterr()

@@ -6,16 +6,15 @@ step, and the lecture's own arithmetic (9 texture requests of two floats per cel
 
 from __future__ import annotations
 
-import math
 import time
 from typing import Any
 
 import numpy as np
 
 from .. import life
-from ..errors import GlslkitError
+from ..errors import GlslkitError, MissingDependency
 from ..gpu import Context
-from ..images import save_png
+from ..images import atomic_path
 from ..life._gpu import PackedLife
 from ._bandwidth import measure
 
@@ -163,48 +162,32 @@ def table(result: dict[str, Any]) -> list[str]:
 
 
 def plot(results: list[dict[str, Any]], path: str) -> None:
-    """Cells/s per variant (bars, log scale) for each board size, as a PNG."""
+    """Cells/s per variant (grouped bars, log scale) for each board size, as a PNG drawn by
+    matplotlib (the optional `plot` extra; MissingDependency without it). Written to a
+    temporary file and renamed: a failed plot leaves an earlier one."""
+    try:
+        import matplotlib
 
-    from PIL import Image, ImageDraw, ImageFont
-
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise MissingDependency(
+            "bench --plot needs matplotlib: pip install 'glslkit[plot]'"
+        ) from None
     variants = [r["variant"] for r in results[0]["rows"]]
-    colors = [
-        (120, 120, 130),
-        (230, 140, 60),
-        (120, 200, 120),
-        (200, 100, 180),
-        (230, 210, 80),
-        (70, 140, 230),
-    ]
-    w, h, left, bottom = 760, 420, 70, 60
-    img = Image.new("RGB", (w, h), (250, 250, 252))
-    d = ImageDraw.Draw(img)
-    font = ImageFont.load_default(size=13)
-    values = [r["cells_per_s"] for res in results for r in res["rows"]]
-    lo, hi = math.floor(math.log10(min(values))), math.ceil(math.log10(max(values)))
-
-    def y_of(v: float) -> float:
-        return h - bottom - (math.log10(v) - lo) / max(hi - lo, 1) * (h - bottom - 40)
-
-    for e in range(lo, hi + 1):
-        y = y_of(10**e)
-        d.line((left, y, w - 20, y), fill=(220, 220, 225))
-        d.text((8, y - 7), f"1e{e}", fill=(80, 80, 80), font=font)
-    group_w = (w - left - 20) / len(results)
-    bar = group_w / (len(variants) + 1)
-    for g, res in enumerate(results):
-        x0 = left + g * group_w + bar / 2
-        for i, r in enumerate(res["rows"]):
-            x = x0 + i * bar
-            d.rectangle(
-                (x, y_of(r["cells_per_s"]), x + bar * 0.85, h - bottom),
-                fill=colors[i % len(colors)],
-            )
-        d.text((x0, h - bottom + 8), f"{res['size']}x{res['size']}", fill=(40, 40, 40), font=font)
+    fig, ax = plt.subplots(figsize=(7.6, 4.2), dpi=100)
+    width = 0.8 / max(1, len(variants))
     for i, v in enumerate(variants):
-        d.rectangle((left + i * 110, 12, left + i * 110 + 12, 24), fill=colors[i % len(colors)])
-        d.text((left + i * 110 + 16, 11), v, fill=(40, 40, 40), font=font)
-    d.text(
-        (left, h - 24), f"cells per second, {results[0]['renderer']}", fill=(40, 40, 40), font=font
-    )
-    save_png(np.asarray(img), path)
+        xs = [g + (i - (len(variants) - 1) / 2) * width for g in range(len(results))]
+        ys = [next(r["cells_per_s"] for r in res["rows"] if r["variant"] == v) for res in results]
+        ax.bar(xs, ys, width * 0.9, label=v)
+    ax.set_yscale("log")
+    ax.set_xticks(range(len(results)), [f"{res['size']}x{res['size']}" for res in results])
+    ax.set_ylabel("cells per second")
+    ax.set_title(f"Game of Life, one step per cell: {results[0]['renderer']}", fontsize=10)
+    ax.grid(axis="y", which="both", alpha=0.3)
+    ax.legend(fontsize=8, ncols=min(3, len(variants)))
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)

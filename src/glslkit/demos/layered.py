@@ -124,12 +124,27 @@ def cross(faces: np.ndarray) -> np.ndarray:
     return out
 
 
+def labelled(unfolded: np.ndarray, n: int) -> np.ndarray:
+    """The cross with each face's name (+X, -Y ...) in its top-left corner."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    img = Image.fromarray(np.ascontiguousarray(unfolded))
+    draw = ImageDraw.Draw(img)
+    font = ImageFont.load_default(size=max(10, n // 8))
+    at = {"+Y": (0, 1), "-X": (1, 0), "-Z": (1, 1), "+X": (1, 2), "+Z": (1, 3), "-Y": (2, 1)}
+    for name, (r, c) in at.items():
+        x, y = c * n + 4, r * n + 2
+        draw.text((x, y), name, fill=(255, 255, 255, 255), font=font, stroke_width=2,
+                  stroke_fill=(0, 0, 0, 255))  # fmt: skip
+    return np.asarray(img)
+
+
 def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
     out = outdir(out)
     face = max(32, size // 3)
     faces, triangles = render_layered(gpu, face)
     sheet = contact_sheet(
-        [(cross(faces), f"one draw per object into 6 layers: {triangles} triangles emitted by the geometry shader")],
+        [(labelled(cross(faces), face), f"one draw per object into 6 layers: {triangles} triangles emitted by the geometry shader")],
         1, title="layered rendering: gl_Layer picks the cube face (90-degree cameras at the centre)",
     )  # fmt: skip
     return [save_png(sheet, out / "layered.png")]

@@ -43,7 +43,7 @@ def run(gpu: Context, out: Path, size: int = 512) -> list[Path]:
         len(LEVELS),
         title="quad patch. Rows: equal, fractional_odd, fractional_even spacing. Columns: inner = outer = level",
     )
-    return [save_png(sheet, out / "quad_levels.png"), animate(gpu, out, panel, cam)]
+    return [save_png(sheet, out / "quad_levels.png"), animate(gpu, out, max(256, panel), cam)]
 
 
 def animate(gpu: Context, out: Path, size: int, cam: geometry.OrbitCamera) -> Path:
@@ -58,5 +58,7 @@ def animate(gpu: Context, out: Path, size: int, cam: geometry.OrbitCamera) -> Pa
                 camera=cam,
                 wireframe=True,
             )
-            frames.append(render(gpu, fx, mesh, spec)[0])
+            img, stats = render(gpu, fx, mesh, spec)
+            label = f"fractional_odd, inner = outer = {level:.2f}: {stats.primitives} triangles"
+            frames.append(contact_sheet([(img, label)], 1))
     return save_gif(frames + frames[::-1], out / "quad_fractional_odd.gif", fps=20)
