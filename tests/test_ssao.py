@@ -56,7 +56,22 @@ def test_ssao_correlates_with_brute_force_occlusion(gpu, reference):
     out = _run(gpu, samples=32, kernel="hemisphere")
     got = out["blurY.ao"][reference["ys"], reference["xs"], 0].astype(np.float64)
     r = np.corrcoef(reference["ao"], got)[0, 1]
-    assert r >= 0.8, f"Pearson r = {r:.3f}"  # 0.84-0.85 on llvmpipe at 192x144, 32 samples
+    assert r >= 0.85, f"Pearson r = {r:.3f}"  # 0.89-0.91 on llvmpipe at 192x144, 32 samples
+
+
+def test_the_creases_are_as_dark_as_the_brute_force_reference(gpu, reference):
+    """Where the reference is dark (an inside corner hides up to half the hemisphere), SSAO is
+    dark too, and tracks it: not only a correlation, the level and the slope. Measured on
+    llvmpipe at 192x144, 32 samples: mean 0.67 where the reference means 0.57 (0.87 with the
+    centre-weighted kernel of the tutorials), slope 0.73 (0.30), 1st percentile 0.58."""
+    out = _run(gpu, samples=32, kernel="hemisphere")["blurY.ao"][..., 0].astype(np.float64)
+    ref = reference["ao"]
+    got = out[reference["ys"], reference["xs"]]
+    dark = ref < 0.7
+    assert dark.sum() >= 5
+    assert got[dark].mean() < ref[dark].mean() + 0.15, (got[dark].mean(), ref[dark].mean())
+    assert np.polyfit(ref, got, 1)[0] > 0.55
+    assert np.percentile(got, 1) < 0.68
 
 
 def test_open_floor_is_unoccluded_and_an_inside_corner_is_dark(gpu, reference):
@@ -90,8 +105,8 @@ WALL_ONLY = geometry.Scene(boxes=(geometry.ssao_scene().boxes[0],), spheres=())
 
 
 def test_the_blur_removes_the_noise_pattern(gpu):
-    """On the floor in front of a wall (nothing else in the scene), where the wall partly
-    occludes flat ground, the raw AO carries the 4x4 rotation tile's noise; the blur removes it."""
+    """On a wall above the floor (nothing else in the scene), where the floor partly occludes
+    the flat wall, the raw AO carries the 4x4 rotation tile's noise; the blur removes it."""
     w, h = 384, 288
     pipe, made = ssao.pipeline(
         gpu, (w, h), samples=8, radius=1.5, scene=WALL_ONLY.mesh(), view=ssao.camera()
@@ -101,17 +116,22 @@ def test_the_blur_removes_the_noise_pattern(gpu):
             pipe.run()
             raw = pipe.read("ao.ao")[..., 0].astype(np.float64)
             blurred = pipe.read("blurY.ao")[..., 0].astype(np.float64)
+            normal = pipe.read("gbuffer.normal")[..., :3].astype(np.float64)
     finally:
         for obj in reversed(made):
             obj.release()
-    occluded = raw < 0.999
-    rows = np.where(occluded.sum(axis=1) > 100)[0]
-    mid = rows[len(rows) // 2]
-    r0, r1 = mid - 8, mid + 8
-    cols = np.where(occluded[r0:r1].all(axis=0))[0]
-    c0 = cols.min() + 4
-    c1 = c0 + (cols.max() - 4 - c0) // 4 * 4  # whole tiles across
-    assert c1 - c0 >= 8, (r0, r1, cols)
+    wall_n = normal[40, w - 40]  # the wall's face, above the crease (the floor sees little)
+    wall = np.linalg.norm(normal - wall_n, axis=-1) < 1e-3
+    occluded = (raw < 0.999) & wall  # the band lies on one plane: the blur mixes no edge
+    counts = occluded.sum(axis=1)  # the 16 rows most occluded all along, then their longest
+    r0 = int(np.argmax([counts[r : r + 16].min() for r in range(h - 16)]))  # run of columns
+    r1 = r0 + 16
+    every = np.concatenate([[False], occluded[r0:r1].all(axis=0), [False]]).astype(np.int8)
+    starts, ends = np.where(np.diff(every) == 1)[0], np.where(np.diff(every) == -1)[0]
+    longest = int(np.argmax(ends - starts))
+    c0 = int(starts[longest]) + 4
+    c1 = c0 + (int(ends[longest]) - 4 - c0) // 4 * 4  # whole tiles across
+    assert c1 - c0 >= 8, (r0, r1, starts, ends)
 
     def band(a: np.ndarray) -> np.ndarray:
         b = a[r0:r1, c0:c1]
@@ -128,12 +148,22 @@ def test_the_blur_removes_the_noise_pattern(gpu):
         ]
         return float(np.mean([p[k] for k in ks if k != (0, 0)]))
 
-    mean_raw = float((np.abs(np.fft.fft2(band(raw))) ** 2).mean())
-    assert band(blurred).var() < band(raw).var() / 2  # stated: about 2.3x less variance in the band
-    # the tile's frequencies carry the raw noise (about 0.7x its mean power) and are gone after
-    # the 4-wide blur (about 0.01x)
-    assert tile_power(band(raw)) > 0.3 * mean_raw
-    assert tile_power(band(blurred)) < 0.05 * mean_raw
+    def detail(b: np.ndarray) -> np.ndarray:
+        """The band less a smooth surface fitted to it (a cubic in x and y, least squares): the
+        occlusion's own gradient towards the crease is not noise."""
+        yy, xx = np.mgrid[0 : b.shape[0], 0 : b.shape[1]]
+        y, x = yy.ravel() / b.shape[0], xx.ravel() / b.shape[1]
+        basis = np.stack([x**i * y**j for i in range(4) for j in range(4 - i)], axis=1)
+        fit, *_ = np.linalg.lstsq(basis, b.ravel(), rcond=None)
+        return b - (basis @ fit).reshape(b.shape)
+
+    mean_raw = float((np.abs(np.fft.fft2(detail(band(raw)))) ** 2).mean())
+    # stated: the blur leaves about 1% of the band's detail variance (0.008x on llvmpipe)
+    assert detail(band(blurred)).var() < detail(band(raw)).var() / 2
+    # the tile's frequencies carry the raw noise (about 30x the detail's mean power) and are
+    # gone after the 4-wide blur (about 0.008x)
+    assert tile_power(detail(band(raw))) > 0.3 * mean_raw
+    assert tile_power(detail(band(blurred))) < 0.05 * mean_raw
 
 
 def test_the_compute_pass_gives_the_same_occlusion(gpu):

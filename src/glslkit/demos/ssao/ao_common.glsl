@@ -16,17 +16,18 @@ vec3 viewPosition(vec2 uv) {
     return v.xyz / v.w;
 }
 
-// Sample i of n: a golden-angle spiral over the unit sphere (hemisphere: z >= 0), pulled
-// towards the centre so that near samples weigh more (scale 0.1 .. 1, quadratic).
+// Sample i of n: directions on a golden-angle spiral, cosine-weighted over the hemisphere
+// (z = sqrt(1 - k): as many samples per unit of projected area, as ambient light arrives;
+// the sphere kernel: uniform, z = 1 - 2k), at radii that fill the ball evenly (the cube root
+// of a low-discrepancy fraction). Pulling samples towards the centre, as tutorials do, left
+// the creases half as dark as the brute-force reference (tests/test_ssao.py measures it).
 vec3 kernelSample(int i, int n, bool half_) {
     float k = (float(i) + 0.5) / float(n);
-    float z = half_ ? 1.0 - k : 1.0 - 2.0 * k;
+    float z = half_ ? sqrt(1.0 - k) : 1.0 - 2.0 * k;
     float r = sqrt(max(0.0, 1.0 - z * z));
     float a = float(i) * 2.39996323;
-    float scale = mix(0.1, 1.0, k * k);
-    // the radial length varies too, so the kernel fills the volume, not just its shell
-    float len = fract(float(i) * 0.61803399 + 0.3) * 0.8 + 0.2;
-    return vec3(cos(a) * r, sin(a) * r, z) * scale * len;
+    float len = pow(fract(float(i) * 0.61803399 + 0.3) * 0.9 + 0.1, 1.0 / 3.0);
+    return vec3(cos(a) * r, sin(a) * r, z) * len;
 }
 
 float occlusion(vec2 uv, vec2 pixel) {
