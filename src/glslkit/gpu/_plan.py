@@ -83,6 +83,7 @@ class DrawPlan:
         self.target = target
         self.context = ctx = target.context
         self.user = effect
+        """@private internal"""
         self.notes: list[str] = []
         if effect.is_compute:
             raise InputError(
@@ -100,6 +101,7 @@ class DrawPlan:
         self.patch_vertices = self._resolve_patch(effect, mesh, self.mode, patch_vertices)
         self._check_geometry_input(effect, self.mode)
         self.mode_enum = MODE_ENUMS[self.mode]
+        """@private internal"""
         overlay = wireframe == "overlay"  # the lines in glslkit's one colour, not the effect's
         program = effect._wire() if overlay else target.bind_outputs(effect)
         if varyings is not None:
@@ -118,13 +120,17 @@ class DrawPlan:
         )
         self.notes += notes
         self.binding = binding
+        """@private internal"""
         # points of an indexed mesh: each vertex once, not once per index
         self.indexed = self.mesh.indexed and not (
             self.mode == "points" and mesh.primitive != "points"
         )
+        """@private internal"""
         self.count = self.mesh.element_count if self.indexed else self.mesh.vertex_count
+        """@private internal"""
         self.vao = self.mesh.vao(program, binding) if self.indexed or not self.mesh.indexed else (
             self._unindexed_vao(program, binding))  # fmt: skip
+        """@private internal"""
         self.max_instances = self.mesh.instances_available(binding)
         self._render = self.vao.mglo.render
         self.flags = (
@@ -133,12 +139,16 @@ class DrawPlan:
             | (moderngl.BLEND if blend else 0)
             | (moderngl.PROGRAM_POINT_SIZE if program.writes_point_size else 0)
         )
+        """@private internal"""
         self.raster = (func or "<", bool(depth_write), float(point_size or 1.0))
         if self.raster == DEFAULT_RASTER:
             self.raster = DEFAULT_RASTER  # the shared tuple: state compares by identity first
+        """@private internal"""
         self.blend = BLENDS[blend]
+        """@private internal"""
         self.wireframe = bool(wireframe)
         self.flat = mesh is FULLSCREEN or mesh.name == "fullscreen"
+        """@private internal"""
         self.camera = OrbitCamera.framing(*self.mesh.bounding_sphere)
         self.conventions, self.required = self._conventions(program)
         self._checked = -1
