@@ -17,7 +17,8 @@ TITLE = "texture functions: texture, textureLod, textureOffset, texelFetch, text
 CHECK = "compare"
 PANELS = [
     (0, "texture (linear, mipmapped)"), (1, "textureLod(tex, uv, 2.0)"), (2, "textureOffset(+4, +2)"),
-    (3, "texelFetch (exact texels)"), (4, "textureGather, red of 4 -> rgb"), (5, "textureGatherOffsets"),
+    (3, "texelFetch (exact texels)"), (4, "textureGather: 4 reds, each in its texel's quarter"),
+    (5, "textureGatherOffsets (0,0) (3,0) (0,3) (3,3)"),
 ]  # fmt: skip
 MIP_TINTS = [(1, 1, 1), (1, 0.3, 0.3), (0.3, 1, 0.3), (0.3, 0.3, 1), (1, 1, 0.3), (1, 0.3, 1)]
 
