@@ -175,7 +175,7 @@ def test_defines_from_the_command_line_come_after_version():
             "compute shader cannot share",
             None,
         ),
-        ("#version 100\n-- Vertex\nvoid main(){}\n", "does not exist", 1),
+        ("#version 200\n-- Vertex\nvoid main(){}\n", "does not exist", 1),
     ],
 )
 def test_malformed_effects_give_clear_errors(text, match, line):

@@ -62,7 +62,7 @@ def test_legacy_glsl_renders_with_a_note(tmp_path, capsys):
             "-- TessEval\n#version 330\nlayout(triangles) in;\nvoid main() { gl_Position = vec4(0.0); }\n",
             "tessellation evaluation shaders came in GLSL 4.00",
         ),
-        ("#version 100\nvoid main() {}\n", "does not exist"),
+        ("#version 200\nvoid main() {}\n", "does not exist"),
     ],  # fmt: skip
 )
 def test_a_stage_its_version_lacks_is_named_with_its_line(text, message):

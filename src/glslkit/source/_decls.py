@@ -206,7 +206,8 @@ class _Reader:
     """A cursor over tokens, parsing file-scope declarations; never raises on odd code."""
 
     def __init__(self, tokens: list[Token], locate: Callable[[int], tuple[str | None, int]],
-                 constants: dict[str, int]):  # fmt: skip
+                 constants: dict[str, int], varying: str = "out"):  # fmt: skip
+        self.varying = varying  # what `varying` means here: "in" in a fragment shader
         self.toks = tokens
         self.i = 0
         self.locate = locate
@@ -482,6 +483,10 @@ class _Reader:
 
     def variables(self, type_name: str, layout: dict[str, str | None], words: set[str],
                   line: int) -> None:  # fmt: skip
+        if "attribute" in words:  # GLSL 1.10-1.20 and ES 1.00: a vertex input
+            words = words | {"in"}
+        if "varying" in words:  # a vertex output, or a fragment input
+            words = words | {self.varying}
         type_dims = self.dims()
         while True:
             name = self.take()
@@ -551,7 +556,7 @@ def _int(value: str | None) -> int | None:
 
 
 def _read(codes: list[str], macros: dict[str, object],
-          locate: Callable[[int], tuple[str | None, int]]) -> Declarations:  # fmt: skip
+          locate: Callable[[int], tuple[str | None, int]], varying: str = "out") -> Declarations:  # fmt: skip
     keep, cond = _active_lines(codes, macros)
     final = cond.macros
     tokens = _expand(codes, keep, {k: v for k, v in final.items() if v not in (UNKNOWN, FUNCTION)})
@@ -561,7 +566,7 @@ def _read(codes: list[str], macros: dict[str, object],
             value = _int(re.sub(r"(?<=\d)[uU]$", "", v.strip()))
             if value is not None:
                 constants[k] = value
-    return _Reader(tokens, locate, constants).run()
+    return _Reader(tokens, locate, constants, varying).run()
 
 
 def scan(stage: StageSource) -> Declarations:
@@ -574,7 +579,7 @@ def scan(stage: StageSource) -> Declarations:
         path, n, _ = stage.locate(line)
         return path, n or line
 
-    return _read(codes, predefined(version), locate)
+    return _read(codes, predefined(version), locate, "in" if stage.stage == "fragment" else "out")
 
 
 def read_declarations(text: str, path: str = "<string>", defines: dict[str, str] | None = None,

@@ -77,6 +77,23 @@ _MAIN_IMAGE = re.compile(r"\bvoid\s+mainImage\s*\(")
 _MAIN = re.compile(r"\bvoid\s+main\s*\(")
 MAX_INCLUDE_DEPTH = 64
 DESKTOP_VERSIONS = (110, 120, 130, 140, 150, 330, 400, 410, 420, 430, 440, 450, 460)
+# GLSL ES versions the desktop driver compiles as they are, and the extension (core since
+# GL 4.1, 4.3, 4.5 and, for 3.20, an extension Mesa and NVIDIA expose) that makes it do so
+ES_VERSIONS = {"100": "GL_ARB_ES2_compatibility", "300 es": "GL_ARB_ES3_compatibility",
+               "310 es": "GL_ARB_ES3_1_compatibility", "320 es": "GL_ARB_ES3_2_compatibility"}  # fmt: skip
+# the stages of each GLSL ES version (ES has no tessellation or geometry before 3.20)
+ES_STAGES = {"100": ("vertex", "fragment"), "300 es": ("vertex", "fragment"),
+             "310 es": ("vertex", "fragment", "compute")}  # fmt: skip
+_ES1_CODE = re.compile(r"\b(gl_FragColor|gl_FragData|texture2D|textureCube|varying|attribute)\b")
+_PRECISION = re.compile(r"^\s*precision\s+(lowp|mediump|highp)\s+\w+\s*;|\bGL_ES\b", re.M)
+
+
+def is_es(version: str) -> bool:
+    """Whether `version` (as after #version) is GLSL ES: 100, 300 es, 310 es, 320 es."""
+    parts = version.split()
+    return bool(parts) and (parts[0] == "100" or parts[1:] == ["es"])
+
+
 # The first version of each stage, and the extension that brings it to earlier ones
 _STAGE_SINCE: dict[Stage, tuple[int, str]] = {
     "geometry": (150, "GL_ARB_geometry_shader4"), "tess_control": (400, "GL_ARB_tessellation_shader"),
@@ -327,13 +344,21 @@ def _check_version(version: str, unit: _Unit, lineno: int, notes: list[str] | No
                 "other drivers may not; #version 330 core is the portable spelling")  # fmt: skip
         if note not in notes:
             notes.append(note)
-    if len(parts) > 1 and parts[1] == "es":
-        raise EffectError(
-            f"#version {version}: GLSL ES needs an ES context; glslkit runs desktop GL "
-            "(write #version 430 core: ES 3.x code is mostly valid there)",
-            path=unit.display,
-            line=lineno,
-        )
+    if len(parts) > 1 and parts[1] == "es" or number == 100:
+        spelled = f"{number} es" if number != 100 else "100"
+        if spelled not in ES_VERSIONS or (number == 100 and len(parts) > 1):
+            raise EffectError(
+                f"#version {version}: GLSL ES is 100 (WebGL 1), 300 es (WebGL 2), 310 es or 320 es",
+                path=unit.display,
+                line=lineno,
+            )
+        if notes is not None:
+            note = (f"{unit.display}: GLSL ES {number / 100:.2f}, compiled as it is by the desktop "
+                    f"driver ({ES_VERSIONS[spelled]}): ES rules hold (precision qualifiers, no "
+                    "implicit int-to-float conversion)")  # fmt: skip
+            if note not in notes:
+                notes.append(note)
+        return spelled
     if number not in DESKTOP_VERSIONS:
         raise EffectError(
             f"#version {number} does not exist; desktop GLSL is "
@@ -523,6 +548,21 @@ def _version_for(unit: _Unit, ranges: list[tuple[int, int]], options: _Options,
     default = options.default_version
     if compute and int(default.split()[0]) < 430:
         default = "430 core"
+    code = "\n".join("\n".join(unit.codes[s - 1 : e]) for s, e in ranges)
+    if _ES1_CODE.search(code) and not compute:
+        if _PRECISION.search(code):
+            note = (f"{unit.display}: no #version, written for WebGL 1 (precision statements, "
+                    "gl_FragColor, texture2D ...): compiled as GLSL ES 1.00 (#version 100), as a "
+                    "browser would")  # fmt: skip
+            if note not in notes:
+                notes.append(note)
+            return "100"
+        note = (f"{unit.display}: no #version, written in GLSL 1.10 (attribute, varying, "
+                "gl_FragColor ...): compiled as #version 110, which a file without #version "
+                "means")  # fmt: skip
+        if note not in notes:
+            notes.append(note)
+        return "110"
     note = (
         f"{unit.display}: no #version; using #version {default} "
         "(a file without #version would mean GLSL 1.10)"
@@ -822,6 +862,20 @@ def _finish(name: str, style: str, found: dict[Stage, StageSource], loader: _Loa
     _validate(found, name)
     for stage, st in found.items():
         _check_stage_version(stage, st)
+    versions = {
+        s: st.text.split("\n", 1)[0].removeprefix("#version ").strip() for s, st in found.items()
+    }
+    if (
+        len({is_es(v) for v in versions.values()}) > 1
+        or len({v for v in versions.values() if is_es(v)}) > 1
+    ):
+        es = next(s for s, v in versions.items() if is_es(v))
+        other = next(s for s, v in versions.items() if v != versions[es])
+        path, line, _ = found[other].locate(1)
+        raise EffectError(f"the {STAGE_TITLES[es]} is GLSL ES ({versions[es]}) and the "
+                          f"{STAGE_TITLES[other]} is #version {versions[other]}: GL links stages of "
+                          "one language version; write the same #version in every stage",
+                          path=path, line=line)  # fmt: skip
     ordered = {s: found[s] for s in STAGES if s in found}
     first = next(iter(ordered.values()))
     version = first.text.split("\n", 1)[0].removeprefix("#version ")
@@ -830,8 +884,18 @@ def _finish(name: str, style: str, found: dict[Stage, StageSource], loader: _Loa
 
 
 def _check_stage_version(stage: Stage, st: StageSource) -> None:
-    """EffectError for a stage its #version does not have (a geometry shader in 1.40, ...)
-    unless the extension that brings it is enabled."""
+    """EffectError for a stage its #version does not have (a geometry shader in 1.40, a
+    compute shader in GLSL ES 3.00, ...) unless the extension that brings it is enabled."""
+    version = st.text.split("\n", 1)[0].removeprefix("#version ").strip()
+    if is_es(version):
+        allowed = ES_STAGES.get(version)
+        if allowed is not None and stage not in allowed:
+            path, line, _ = st.locate(1)
+            later = "310 es" if stage == "compute" else "320 es"
+            raise EffectError(f"GLSL ES {version.split()[0]} has no {STAGE_TITLES[stage]}s: write "
+                              f"#version {later} (or desktop #version 430 core)", path=path,
+                              line=line)  # fmt: skip
+        return
     if stage not in _STAGE_SINCE:
         return
     since, extension = _STAGE_SINCE[stage]
@@ -866,6 +930,7 @@ def _fullscreen_vertex(fragment: StageSource) -> StageSource:
     """A vertex stage covering the target, feeding each fragment input something sensible."""
 
     version = fragment.text.split("\n", 1)[0].removeprefix("#version ")
+    es1 = version == "100"  # no gl_VertexID, no integer ops: positions from the mesh
     if version.split()[0] in ("110", "120", "130"):  # no gl_VertexID bit tricks there: 1.40 links
         version = "140"
     decls = scan(fragment)
@@ -876,6 +941,10 @@ def _fullscreen_vertex(fragment: StageSource) -> StageSource:
         value = {"vec2": "p", "vec3": "vec3(p * 2.0 - 1.0, 0.0)", "vec4": "vec4(p * 2.0 - 1.0, 0.0, 1.0)",
                  "float": "0.0"}.get(glsl)  # fmt: skip
         qual = "" if glsl in ("vec2", "vec3", "vec4", "float") else "flat "
+        if es1:
+            outs.append(f"varying {glsl} {name};")
+            assigns.append(f"{name} = {value or glsl + '(0)'};")
+            continue
         outs.append(f"{qual}out {glsl} {name};")
         assigns.append(f"{name} = {value or glsl + '(0)'};")
     for block in decls.in_blocks:
@@ -886,7 +955,8 @@ def _fullscreen_vertex(fragment: StageSource) -> StageSource:
         for m in block.members:
             value = {"vec2": "p", "vec3": "vec3(p * 2.0 - 1.0, 0.0)", "vec4": "vec4(p * 2.0 - 1.0, 0.0, 1.0)"}.get(m.type_name, f"{m.type_name}(0)")  # fmt: skip
             assigns.append(f"{prefix}{m.name} = {value};")
-    lib = _Unit(None, "<glslkit fullscreen.vert>", read_shader("source/fullscreen.vert"))
+    file = "fullscreen_es1.vert" if es1 else "fullscreen.vert"
+    lib = _Unit(None, f"<glslkit {file}>", read_shader(f"source/{file}"))
     b = _Builder(_Options({}, (), version, {}), (), [], version, {})
     b.emit(lib, 1, len(lib.lines), (Path.cwd(),))
     feed = " ".join(assigns) or "/* nothing to feed */"

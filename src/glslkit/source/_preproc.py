@@ -260,6 +260,10 @@ class Conditions:
 
 
 def predefined(version: str) -> dict[str, object]:
-    """What every GLSL compiler defines for a core-profile `#version`."""
-    number = version.split()[0] if version.split() else "400"
-    return {"__VERSION__": number, "GL_core_profile": "1", "__LINE__": UNKNOWN, "__FILE__": UNKNOWN}
+    """What every GLSL compiler defines for a `#version`: GL_core_profile for desktop GLSL,
+    GL_ES for GLSL ES (100, 300 es, 310 es, 320 es)."""
+    parts = version.split()
+    number = parts[0] if parts else "400"
+    es = number == "100" or parts[1:] == ["es"]
+    profile = {"GL_ES": "1"} if es else {"GL_core_profile": "1"}
+    return {"__VERSION__": number, **profile, "__LINE__": UNKNOWN, "__FILE__": UNKNOWN}

@@ -1,0 +1,155 @@
+"""Shaders written for the web and for GLSL ES run as they are: WebGL 1 (no #version,
+precision statements, gl_FragColor, texture2D, varying), GLSL ES 3.00/3.10 (#version 300 es,
+310 es), compiled by the desktop driver through GL_ARB_ES2/ES3/ES3_1_compatibility; errors
+mapped to the user's file; each checked against numpy."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from glslkit.cli import main
+
+
+def _write(tmp: Path, name: str, text: str) -> str:
+    p = tmp / name
+    p.write_text(text)
+    return str(p)
+
+
+def _render(fx: str, tmp: Path, *flags: str, size: str = "16x8") -> np.ndarray:
+    out = tmp / "out.npy"
+    assert main(["render", fx, "--size", size, "-o", str(out), *flags]) == 0
+    arr = np.load(out)  # GL order: [y, x]; the rgba8 attachment's bytes
+    return arr / 255.0 if arr.dtype == np.uint8 else arr
+
+
+def _centres(n: int) -> np.ndarray:
+    return (np.arange(n) + 0.5) / n
+
+
+BOOK = """// in the style of The Book of Shaders: no #version, a precision statement, u_ uniforms
+#ifdef GL_ES
+precision mediump float;
+#endif
+uniform vec2 u_resolution;
+uniform float u_time;
+void main() {
+    vec2 st = gl_FragCoord.xy / u_resolution.xy;
+    gl_FragColor = vec4(st.x, st.y, u_time, 1.0);
+}
+"""
+
+
+def test_a_book_of_shaders_fragment_runs_as_glsl_es_1(gpu, tmp_path, capsys):
+    fx = _write(tmp_path, "book.frag", BOOK)
+    png = tmp_path / "book.png"
+    assert main(["render", fx, "--size", "16x8", "-o", str(png)]) == 0
+    err = capsys.readouterr().err
+    assert "GLSL ES 1.00 (#version 100)" in err and "WebGL 1" in err
+    img = np.asarray(Image.open(png)).astype(np.float64) / 255  # a picture: top row first
+    np.testing.assert_allclose(img[0, :, 0], _centres(16), atol=1 / 255)
+    np.testing.assert_allclose(img[::-1, 0, 1], _centres(8), atol=1 / 255)
+    assert (img[..., 2] == 0).all()  # u_time = 0 in a still
+
+
+def test_webgl1_varyings_and_texture2d(gpu, tmp_path):
+    """A varying the supplied vertex stage feeds (0..1 across the target) and texture2D of
+    an image given for u_tex0."""
+    fx = _write(tmp_path, "tex.frag", """precision highp float;
+varying vec2 v_texcoord;
+uniform sampler2D u_tex0;
+void main() { gl_FragColor = vec4(v_texcoord, texture2D(u_tex0, v_texcoord).r, 1.0); }
+""")  # fmt: skip
+    pic = np.zeros((8, 16, 3), np.uint8)
+    pic[:4] = 255  # the picture's top half white
+    Image.fromarray(pic).save(tmp_path / "half.png")
+    got = _render(fx, tmp_path, "--texture", f"u_tex0={tmp_path / 'half.png'}")
+    np.testing.assert_allclose(got[0, :, 0], _centres(16), atol=0.6 / 255)
+    np.testing.assert_allclose(got[:, 0, 1], _centres(8), atol=0.6 / 255)
+    np.testing.assert_array_equal(got[:, 3, 2], [0, 0, 0, 0, 1, 1, 1, 1])  # top (y = 4..7) white
+
+
+def test_glsl_es_300_fragment_and_a_vertex_fragment_pair(gpu, tmp_path, capsys):
+    frag = _write(tmp_path, "es.frag", """#version 300 es
+precision highp float;
+uniform vec2 u_resolution;
+out vec4 fragColor;
+void main() { fragColor = vec4(gl_FragCoord.xy / u_resolution, 0.25, 1.0); }
+""")  # fmt: skip
+    got = _render(frag, tmp_path)
+    np.testing.assert_allclose(got[0, :, 0], _centres(16), atol=0.6 / 255)
+    assert "GLSL ES 3.00" in capsys.readouterr().err
+    pair = _write(tmp_path, "pair.glsl", """-- Vertex
+#version 300 es
+in vec3 position;
+uniform mat4 modelViewProjectionMatrix;
+void main() { gl_Position = modelViewProjectionMatrix * vec4(position, 1.0); }
+-- Fragment
+#version 300 es
+precision mediump float;
+out vec4 fragColor;
+void main() { fragColor = vec4(1.0, 0.5, 0.0, 1.0); }
+""")  # fmt: skip
+    got = _render(pair, tmp_path, "--mesh", "sphere", size="32x32")
+    lit = (got[..., 0] == 1.0) & (np.abs(got[..., 1] - 0.5) < 1 / 255)
+    assert 0.2 < lit.mean() < 0.9  # the framed sphere covers the middle
+
+
+def test_glsl_es_310_compute_writes_a_buffer(gpu, tmp_path):
+    comp = _write(tmp_path, "sq.comp", """#version 310 es
+layout(local_size_x = 8) in;
+layout(std430, binding = 0) buffer Data { highp float v[]; };
+void main() { uint i = gl_GlobalInvocationID.x; v[i] = v[i] * v[i]; }
+""")  # fmt: skip
+    data = np.arange(16, dtype=np.float32)
+    np.save(tmp_path / "d.npy", data)
+    out = tmp_path / "r.npy"
+    assert main(["dispatch", comp, "--groups", "2", "--buffer", f"Data={tmp_path / 'd.npy'}",
+                 "--out", f"Data={out}", "-q"]) == 0  # fmt: skip
+    np.testing.assert_array_equal(np.load(out), data * data)
+
+
+def test_es_errors_say_what_the_file_needs(gpu, tmp_path, capsys):
+    comp = _write(
+        tmp_path, "c.comp", "#version 300 es\nlayout(local_size_x = 1) in;\nvoid main() {}\n"
+    )
+    assert main(["check", comp]) == 1
+    assert "GLSL ES 300 has no compute shaders: write #version 310 es" in capsys.readouterr().err
+    mixed = _write(tmp_path, "m.glsl", "-- Vertex\n#version 300 es\nvoid main() { gl_Position = vec4(0.0); }\n"
+                   "-- Fragment\n#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n")  # fmt: skip
+    assert main(["check", mixed]) == 1
+    assert "GL links stages of one language version" in capsys.readouterr().err
+    bad = _write(tmp_path, "b.frag", "#version 200 es\nvoid main() {}\n")
+    assert main(["check", bad]) == 1
+    assert "GLSL ES is 100 (WebGL 1), 300 es (WebGL 2)" in capsys.readouterr().err
+    typo = _write(tmp_path, "t.frag", "#version 300 es\nprecision mediump float;\nout vec4 c;\n"
+                  "void main() {\n    c = vec4(undefinedThing);\n}\n")  # fmt: skip
+    assert main(["check", typo]) == 1
+    assert f"{typo}:5:" in capsys.readouterr().err  # the user's line, not glslkit's
+
+
+def test_an_old_desktop_shader_without_version_is_glsl_110(gpu, tmp_path, capsys):
+    fx = _write(
+        tmp_path,
+        "old.frag",
+        "varying vec2 uv;\nvoid main() { gl_FragColor = vec4(uv, 0.0, 1.0); }\n",
+    )
+    got = _render(fx, tmp_path)
+    np.testing.assert_allclose(got[0, :, 0], _centres(16), atol=0.6 / 255)
+    assert "compiled as #version 110" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("version", ["100", "300 es", "310 es"])
+def test_the_wireframe_overlay_runs_on_es_effects(gpu, tmp_path, version):
+    out = "gl_FragColor" if version == "100" else "fragColor"
+    decl = "" if version == "100" else "out vec4 fragColor;\n"
+    fx = _write(tmp_path, "w.frag", f"#version {version}\nprecision mediump float;\n{decl}"
+                f"void main() {{ {out} = vec4(0.0, 0.0, 1.0, 1.0); }}\n")  # fmt: skip
+    assert (
+        main(["render", fx, "--size", "16", "--wireframe", "-q", "-o", str(tmp_path / "w.png")])
+        == 0
+    )
