@@ -153,3 +153,44 @@ def test_the_wireframe_overlay_runs_on_es_effects(gpu, tmp_path, version):
         main(["render", fx, "--size", "16", "--wireframe", "-q", "-o", str(tmp_path / "w.png")])
         == 0
     )
+
+
+THREE_VERT = """// a three.js ShaderMaterial's vertex shader, as pasted: three.js declares the rest
+varying vec2 vUv;
+varying vec3 vNormal;
+void main() {
+    vUv = uv;
+    vNormal = normalize(normalMatrix * normal);
+    gl_Position = projectionMatrix * modelViewMatrix * vec4(position, 1.0);
+}
+"""
+THREE_FRAG = """uniform vec3 tint;
+varying vec2 vUv;
+varying vec3 vNormal;
+void main() {
+    gl_FragColor = vec4(tint * (0.5 + 0.5 * vNormal.z), vUv.x);
+}
+"""
+
+
+def test_a_three_js_shader_material_runs_with_its_built_ins(gpu, tmp_path, capsys):
+    vert = _write(tmp_path, "m.vert", THREE_VERT)
+    frag = _write(tmp_path, "m.frag", THREE_FRAG)
+    out = tmp_path / "m.npy"
+    assert main(["render", vert, frag, "--mesh", "sphere", "--set", "tint=1,0.5,0.25",
+                 "--size", "32", "--alpha", "keep", "-o", str(out)]) == 0  # fmt: skip
+    assert "three.js ShaderMaterial" in capsys.readouterr().err
+    got = np.load(out).astype(np.float64) / 255
+    centre = got[16, 16]  # the sphere's nearest point faces the camera: normal z = 1
+    np.testing.assert_allclose(centre[:3], [1.0, 0.5, 0.25], atol=0.03)
+    assert (got[0, 0, :3] == 0).all()  # the corner is background
+    # the same pair with what three.js declares written out is the same picture
+    full = _write(tmp_path, "full.vert", "#version 300 es\nuniform mat4 modelViewMatrix;\n"
+                  "uniform mat4 projectionMatrix;\nuniform mat3 normalMatrix;\nin vec3 position;\n"
+                  "in vec3 normal;\nin vec2 uv;\n" + THREE_VERT.replace("varying", "out"))  # fmt: skip
+    fullf = _write(tmp_path, "full.frag", "#version 300 es\nprecision highp float;\nout vec4 c;\n"
+                   + THREE_FRAG.replace("varying", "in").replace("gl_FragColor", "c"))  # fmt: skip
+    out2 = tmp_path / "f.npy"
+    assert main(["render", full, fullf, "--mesh", "sphere", "--set", "tint=1,0.5,0.25",
+                 "--size", "32", "--alpha", "keep", "-o", str(out2), "-q"]) == 0  # fmt: skip
+    np.testing.assert_array_equal(np.load(out2), np.load(out))

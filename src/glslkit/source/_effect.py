@@ -88,6 +88,57 @@ _ES1_CODE = re.compile(r"\b(gl_FragColor|gl_FragData|texture2D|textureCube|varyi
 _PRECISION = re.compile(r"^\s*precision\s+(lowp|mediump|highp)\s+\w+\s*;|\bGL_ES\b", re.M)
 
 
+# three.js ShaderMaterial: what three.js (WebGL 2) puts before a material's code, name -> its
+# declaration; glslkit declares the ones a stage uses and does not declare itself
+_THREE_VERTEX = {
+    "modelMatrix": "uniform mat4 modelMatrix;", "modelViewMatrix": "uniform mat4 modelViewMatrix;",
+    "projectionMatrix": "uniform mat4 projectionMatrix;", "viewMatrix": "uniform mat4 viewMatrix;",
+    "normalMatrix": "uniform mat3 normalMatrix;", "cameraPosition": "uniform vec3 cameraPosition;",
+    "isOrthographic": "uniform bool isOrthographic;", "position": "in vec3 position;",
+    "normal": "in vec3 normal;", "uv": "in vec2 uv;",
+}  # fmt: skip
+_THREE_FRAGMENT = {
+    "viewMatrix": "uniform mat4 viewMatrix;", "cameraPosition": "uniform vec3 cameraPosition;",
+    "isOrthographic": "uniform bool isOrthographic;",
+}  # fmt: skip
+_THREE_DEFINES = {
+    "vertex": ["#define attribute in", "#define varying out", "#define texture2D texture"],
+    "fragment": ["#define varying in", "layout(location = 0) out highp vec4 pc_fragColor;",
+                 "#define gl_FragColor pc_fragColor", "#define gl_FragDepthEXT gl_FragDepth",
+                 "#define texture2D texture", "#define textureCube texture",
+                 "#define texture2DProj textureProj", "#define texture2DLodEXT textureLod",
+                 "#define textureCubeLodEXT textureLod", "#define texture2DGradEXT textureGrad"],
+}  # fmt: skip
+
+
+def _declares(code: str, name: str) -> bool:
+    return bool(
+        re.search(rf"\b(uniform|attribute|in)\b[^;{{}}]*\b{name}\b\s*(\[[^]]*\])?\s*[;,=]", code)
+    )
+
+
+def _is_three(unit: _Unit) -> bool:
+    """A three.js ShaderMaterial shader: no #version, and its camera matrices used undeclared
+    (three.js declares them before the material's code)."""
+    code = "\n".join(unit.codes)
+    if _find_version(unit, 1, len(unit.lines)):
+        return False
+    return any(re.search(rf"\b{n}\b", code) and not _declares(code, n)
+               for n in ("projectionMatrix", "modelViewMatrix"))  # fmt: skip
+
+
+def three_prelude(stage: Stage, code: str) -> list[str]:
+    """The lines three.js puts before a ShaderMaterial stage (as GLSL ES 3.00): its #defines
+    for the GLSL ES 1.00 spellings, precision, and the built-in uniforms and attributes the
+    stage uses without declaring them."""
+    table = _THREE_VERTEX if stage == "vertex" else _THREE_FRAGMENT
+    lines = [*_THREE_DEFINES.get(stage, []), "precision highp float;", "precision highp int;"]
+    for name, decl in table.items():
+        if re.search(rf"\b{name}\b", code) and not _declares(code, name):
+            lines.append(decl)
+    return lines
+
+
 def is_es(version: str) -> bool:
     """Whether `version` (as after #version) is GLSL ES: 100, 300 es, 310 es, 320 es."""
     parts = version.split()
@@ -538,13 +589,20 @@ def _looks_like_vertex(code: str) -> bool:
 
 
 def _version_for(unit: _Unit, ranges: list[tuple[int, int]], options: _Options,
-                 notes: list[str], compute: bool = False) -> str:  # fmt: skip
+                 notes: list[str], compute: bool = False, three: bool = False) -> str:  # fmt: skip
     """The #version of these lines, else the default (430 core at least for a compute stage,
     which GLSL 4.30 brought), noted."""
     for start, end in ranges:
         found = _find_version(unit, start, end)
         if found:
             return _check_version(found[0], unit, found[1], notes)
+    if three:
+        note = ("a three.js ShaderMaterial (projectionMatrix, modelViewMatrix ... used "
+                "undeclared): compiled as three.js does, GLSL ES 3.00 after its #defines and the "
+                "built-in uniforms and attributes it declares")  # fmt: skip
+        if note not in notes:
+            notes.append(note)
+        return "300 es"
     default = options.default_version
     if compute and int(default.split()[0]) < 430:
         default = "430 core"
@@ -607,6 +665,7 @@ class _Loader:
         self.roots = roots
         self.notes: list[str] = []
         self.read: list[str] = []
+        self.three = False  # a three.js ShaderMaterial: its prelude before every stage
 
     def builder(self, version: str, defines: Mapping[str, str | None]) -> _Builder:
         return _Builder(self.options, self.roots, self.notes, version, defines)
@@ -615,7 +674,8 @@ class _Loader:
         self, b: _Builder, stage: Stage, version: str, defines: Mapping[str, str | None]
     ) -> StageSource:
         self.read += [r for r in b.read if r not in self.read]
-        return b.finish(stage, version, defines)
+        extra = three_prelude(stage, "\n".join(b.out)) if self.three else []
+        return b.finish(stage, version, defines, extra)
 
     def single(
         self, unit: _Unit, forced: Stage | None
@@ -625,11 +685,13 @@ class _Loader:
         sections = [] if forced else _sections(unit, self.options)
         root = unit.path.resolve() if unit.path else Path.cwd()
         user = _user_defines(self.options)
+        self.three = self.three or _is_three(unit)
         if sections:
             preamble_end = _first_header(unit) - 1
             for stage, start, end in sections:
                 version = _version_for(unit, [(start, end), (1, preamble_end)], self.options,
-                                       self.notes, compute=stage == "compute")  # fmt: skip
+                                       self.notes, compute=stage == "compute",
+                                       three=self.three)  # fmt: skip
                 b = self.builder(version, user)
                 if preamble_end >= 1:
                     b.emit(unit, 1, preamble_end, (root,))
@@ -640,7 +702,7 @@ class _Loader:
         n = len(unit.lines)
         if guards:
             version = _version_for(unit, [(1, n)], self.options, self.notes,
-                                   compute="compute" in guards)  # fmt: skip
+                                   compute="compute" in guards, three=self.three)  # fmt: skip
             for stage in guards:
                 defines: dict[str, str | None] = {macro: "1" for macro in GUARDS[stage]}
                 defines.update(user)
@@ -657,7 +719,14 @@ class _Loader:
             and not _MAIN.search("\n".join(unit.codes))
         )
         version = (
-            _version_for(unit, [(1, n)], self.options, self.notes, compute=stage == "compute")
+            _version_for(
+                unit,
+                [(1, n)],
+                self.options,
+                self.notes,
+                compute=stage == "compute",
+                three=self.three,
+            )  # fmt: skip
             if not toy or _find_version(unit, 1, n)
             else "430 core"
         )
@@ -793,10 +862,11 @@ def load_effect(
                     path=unit.display,
                 )
             by_stage.setdefault(stage, []).append(unit)
+        loader.three = any(_is_three(u) for u in units)
         for stage, group in by_stage.items():
             main, libraries = _main_and_libraries(stage, group)
             version = _version_for(main, [(1, len(main.lines))], options, loader.notes,
-                                   compute=stage == "compute")  # fmt: skip
+                                   compute=stage == "compute", three=loader.three)  # fmt: skip
             b = loader.builder(version, _user_defines(options))
             for unit in (*libraries, main):  # functions before main()'s calls; main's #version
                 b.emit(unit, 1, len(unit.lines), (Path(unit.path or ".").resolve(),))
