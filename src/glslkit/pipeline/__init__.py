@@ -3,7 +3,8 @@
 from ..scene._draw import RenderResult, RenderSpec, render, render_all
 from ..scene._scene import attachments_for
 from ._build import build, check_spec
-from ._file import PipelineSpec, load_pipeline
+from ._file import PipelineSpec
+from ._shadertoy import load_pipeline, load_shadertoy
 from ._passes import Pass, Pipeline, parse_ref
 
 __all__ = [
@@ -16,6 +17,7 @@ __all__ = [
     "build",
     "check_spec",
     "load_pipeline",
+    "load_shadertoy",
     "parse_ref",
     "render",
     "render_all",

@@ -80,6 +80,11 @@ def check_spec(spec: PipelineSpec) -> None:
                     raise fail(p.name, "inputs", f"pass {p.name!r}: input {sampler} = {ref!r}: a noise "
                                f"tile is 1..{NOISE_MAX} texels a side (SSAO uses 4x4)")  # fmt: skip
                 continue
+            if ref.startswith("zeros:"):
+                if not re.fullmatch(r"zeros:([1-9]\d{0,3})x([1-9]\d{0,3})", ref):
+                    raise fail(p.name, "inputs",
+                               f"pass {p.name!r}: input {sampler} = {ref!r}: write zeros:WxH")  # fmt: skip
+                continue
             if Path(ref).is_file():
                 continue
             if Path(ref).suffix.lower() in (".png", ".jpg", ".jpeg", ".npy", ".bmp", ".tga"):
@@ -166,8 +171,8 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                 if sampler not in fx.uniforms:
                     raise InputError(f"pass {p.name!r}: input {sampler!r} is not an active sampler of "
                                      f"{fx.source.name}", path=str(spec.path), line=line_of(spec, p.name, "inputs"))  # fmt: skip
-                if ref.startswith("noise:"):
-                    tex = noise(gpu, ref)
+                if ref.startswith(("noise:", "zeros:")):
+                    tex = noise(gpu, ref) if ref.startswith("noise:") else zeros(gpu, ref)
                     made.append(tex)
                     inputs[sampler] = tex
                 elif Path(ref).is_file():
@@ -222,6 +227,13 @@ def check_uniforms(spec: PipelineSpec, pipe: Pipeline, values: Mapping[str, Any]
         if not any(_takes(q.effect, name) for q in pipe.passes):
             raise UniformError(f"--set {name}=...: no pass of {spec.path.name} has that uniform"
                                f"{hint(name, everything)} (uniforms: {', '.join(everything) or 'none'})")  # fmt: skip
+
+
+def zeros(gpu: Context, ref: str) -> Any:
+    """'zeros:256x3': an r8 texture of zeros, nearest, clamped (Shadertoy's keyboard with no
+    key pressed)."""
+    w, h = (int(v) for v in ref.removeprefix("zeros:").split("x"))
+    return gpu.texture((w, h), "r8", np.zeros((h, w), np.uint8), filter="nearest", wrap="clamp")
 
 
 def noise(gpu: Context, ref: str) -> Any:

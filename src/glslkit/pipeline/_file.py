@@ -408,7 +408,7 @@ def _show(v: Any) -> str:
     return text if len(text) < 60 else text[:57] + "..."
 
 
-def load_pipeline(path: str | Path) -> PipelineSpec:
+def load_toml(path: str | Path) -> PipelineSpec:
     """A pipeline file read and checked against the schema (types, unknown keys, names, that
     files exist and stay inside the allowed folders). InputError with file:line: key."""
     path = Path(path)
@@ -508,7 +508,10 @@ def _pass(r: _Reader, raw: dict[str, Any], i: int, roots: list[Path], names: set
 def line_of(
     spec: PipelineSpec, pass_name: str | None, key: str, table: str | None = None
 ) -> int | None:
-    """The line of `key` in pass `pass_name` (None: the top level), for errors found later."""
+    """The line of `key` in pass `pass_name` (None: the top level), for errors found later;
+    None for a pipeline that is not a TOML file (a Shadertoy export)."""
+    if spec.path.suffix.lower() != ".toml":
+        return None
     text = spec.path.read_text(errors="replace")
     where = _Lines(text)
     if pass_name is None:

@@ -54,8 +54,9 @@ class EffectRef:
 
     @property
     def is_pipeline(self) -> bool:
-        """True for a pipeline file (.toml): its passes name their own effects."""
-        return bool(self.files) and self.files[0].lower().endswith(".toml")
+        """True for a pipeline file (.toml) or a Shadertoy export (.json): its passes name
+        their own effects."""
+        return bool(self.files) and self.files[0].lower().endswith((".toml", ".json"))
 
     @property
     def paths(self) -> list[str]:

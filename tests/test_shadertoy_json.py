@@ -1,0 +1,116 @@
+"""A Shadertoy JSON export runs as a pipeline: Common prepended, buffers before the image,
+a buffer reading itself reads its previous frame (checked against the recurrence in numpy),
+keyboard as no key pressed, unsupported inputs refused by name."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from glslkit.cli import main
+from glslkit.pipeline import build, load_pipeline
+
+BUFFER_A = """void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+    vec2 uv = fragCoord / iResolution.xy;
+    vec4 last = iFrame == 0 ? vec4(0.0) : texture(iChannel0, uv);
+    fragColor = vec4(uv * 0.5, offset(), 1.0) + last * 0.5;
+}"""
+BUFFER_B = """void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+    // Buffer A ran first this frame: its current value; the keyboard reads no key pressed
+    fragColor = texture(iChannel0, fragCoord / iResolution.xy) * 2.0
+              + vec4(texelFetch(iChannel1, ivec2(32, 0), 0).x);
+}"""
+IMAGE = """void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+    fragColor = texture(iChannel0, fragCoord / iResolution.xy);
+}"""
+
+
+def _export(tmp: Path, **changes: object) -> Path:
+    passes = [
+        {"name": "Common", "type": "common", "code": "float offset() { return 0.25; }",
+         "inputs": [], "outputs": []},
+        {"name": "Buffer A", "type": "buffer", "code": BUFFER_A,
+         "outputs": [{"id": "4dXGR8", "channel": 0}],
+         "inputs": [{"id": "4dXGR8", "ctype": "buffer", "channel": 0}]},
+        {"name": "Buffer B", "type": "buffer", "code": BUFFER_B,
+         "outputs": [{"id": "XsXGR8", "channel": 0}],
+         "inputs": [{"id": "4dXGR8", "ctype": "buffer", "channel": 0},
+                    {"id": "4dXGr8", "ctype": "keyboard", "channel": 1}]},
+        {"name": "Image", "type": "image", "code": IMAGE, "outputs": [{"id": "4dfGRr", "channel": 0}],
+         "inputs": [{"id": "XsXGR8", "ctype": "buffer", "channel": 0}]},
+    ]  # fmt: skip
+    for i, rp in changes.get("passes", {}).items():  # type: ignore[union-attr]
+        passes[i] = rp
+    p = tmp / "toy.json"
+    p.write_text(json.dumps({"Shader": {"info": {"name": "test"}, "renderpass": passes}}))
+    return p
+
+
+def test_an_export_runs_its_buffers_with_shadertoys_feedback(gpu, tmp_path):
+    w, h, frames = 8, 4, 3
+    spec = load_pipeline(_export(tmp_path))
+    assert [p.name for p in spec.passes] == ["BufferA", "BufferB", "Image"]
+    pipe, made = build(gpu, spec, size=(w, h))
+    try:
+        with pipe:
+            for f in range(frames):
+                pipe.run(time=f / 30, frame=f)
+            got = pipe.read(spec.output)[..., :3].astype(np.float64) / 255  # a picture
+    finally:
+        for obj in reversed(made):
+            obj.release()
+    y, x = np.mgrid[0:h, 0:w]
+    frame = np.stack([(x + 0.5) / w * 0.5, (y + 0.5) / h * 0.5, np.full((h, w), 0.25)], -1)
+    a = np.zeros_like(frame)
+    for _ in range(frames):  # Buffer A: this frame's term plus half of its last frame
+        a = frame + a * 0.5
+    want = np.clip(a * 2.0, 0, 1)[::-1]  # Buffer B doubles A's current frame; upright picture
+    np.testing.assert_allclose(got, want, atol=1.5 / 255)
+
+
+def test_render_takes_the_export(gpu, tmp_path, capsys):
+    out = tmp_path / "o.png"
+    assert (
+        main(["render", str(_export(tmp_path)), "--size", "16x8", "--frames", "1", "-o", str(out)])
+        == 0
+    )
+    assert out.exists() and "3 passes" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(("change", "said"), [
+    ({"ctype": "music", "id": "x", "channel": 2}, "iChannel2 is a music track"),
+    ({"ctype": "webcam", "id": "x", "channel": 3}, "iChannel3 is the webcam"),
+    ({"ctype": "texture", "id": "x", "channel": 2, "src": "/media/a/abc.png"},
+     "save it beside the JSON as abc.png"),
+])  # fmt: skip
+def test_inputs_glslkit_cannot_give_are_refused_by_name(gpu, tmp_path, capsys, change, said):
+    image = {"name": "Image", "type": "image", "code": IMAGE, "outputs": [],
+             "inputs": [{"id": "XsXGR8", "ctype": "buffer", "channel": 0}, change]}  # fmt: skip
+    path = _export(tmp_path, passes={3: image})
+    assert main(["render", str(path), "--size", "8", "-o", str(tmp_path / "o.png")]) == 1
+    err = capsys.readouterr().err
+    assert said in err and "toy.json" in err
+
+
+def test_a_texture_beside_the_export_is_its_channel(gpu, tmp_path):
+    from PIL import Image
+
+    Image.fromarray(np.full((2, 2, 3), 200, np.uint8)).save(tmp_path / "abc.png")
+    image = {"name": "Image", "type": "image", "code": IMAGE.replace("iChannel0", "iChannel2"),
+             "outputs": [], "inputs": [{"ctype": "texture", "id": "x", "channel": 2,
+                                        "src": "/media/a/abc.png"}]}  # fmt: skip
+    path = _export(tmp_path, passes={3: image})
+    out = tmp_path / "o.png"
+    assert main(["render", str(path), "--size", "8", "-q", "-o", str(out)]) == 0
+    assert (np.asarray(Image.open(out))[..., :3] == 200).all()
+
+
+def test_a_sound_pass_is_refused(gpu, tmp_path, capsys):
+    sound = {"name": "Sound", "type": "sound", "code": "vec2 mainSound(float t) { return vec2(0); }",
+             "inputs": [], "outputs": []}  # fmt: skip
+    path = _export(tmp_path, passes={0: sound})
+    assert main(["render", str(path), "-o", str(tmp_path / "o.png")]) == 1
+    assert "'Sound' is a sound pass" in capsys.readouterr().err
