@@ -4,8 +4,8 @@ from ..scene._draw import RenderResult, RenderSpec, render, render_all
 from ..scene._scene import attachments_for
 from ._build import build, check_spec
 from ._file import PipelineSpec
-from ._shadertoy import load_pipeline, load_shadertoy
 from ._passes import Pass, Pipeline, parse_ref
+from ._shadertoy import load_pipeline, load_shadertoy
 
 __all__ = [
     "RenderResult",
