@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # What some tests drive beyond the GL driver: Chromium (the live page, through Playwright),
 # Xvfb and xdotool (the native window), glslang-tools (check --reference, compile --spirv),
+# spirv-cross (Vulkan GLSL back to GL GLSL),
 # libatomic1 (Playwright's node).
 # Installed with apt-get when root (or passwordless sudo); never fatal: without them those
 # tests are skipped and say why.
@@ -10,6 +11,7 @@ command -v chromium >/dev/null || command -v chromium-browser >/dev/null || comm
 command -v Xvfb >/dev/null || need+=(xvfb)
 command -v xdotool >/dev/null || need+=(xdotool)
 command -v glslangValidator >/dev/null || need+=(glslang-tools)
+command -v spirv-cross >/dev/null || need+=(spirv-cross)
 # Playwright's bundled node needs libatomic.so.1, which a bare Debian root does not have
 { ldconfig -p 2>/dev/null | grep -q 'libatomic\.so\.1' || [ -e /usr/lib/x86_64-linux-gnu/libatomic.so.1 ]; } || need+=(libatomic1)
 if [ ${#need[@]} -eq 0 ]; then

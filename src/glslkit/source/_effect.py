@@ -949,8 +949,11 @@ def _finish(name: str, style: str, found: dict[Stage, StageSource], loader: _Loa
     ordered = {s: found[s] for s in STAGES if s in found}
     first = next(iter(ordered.values()))
     version = first.text.split("\n", 1)[0].removeprefix("#version ")
-    return EffectSource(name, style, ordered, version, tuple(loader.notes),  # type: ignore[arg-type]
-                        frozenset(supplied), toy, tuple(loader.read))  # fmt: skip
+    source = EffectSource(name, style, ordered, version, tuple(loader.notes),  # type: ignore[arg-type]
+                          frozenset(supplied), toy, tuple(loader.read))  # fmt: skip
+    from ._vulkan import from_vulkan, is_vulkan  # runs glslang and SPIRV-Cross: Vulkan GLSL only
+
+    return from_vulkan(source) if is_vulkan(source) else source
 
 
 def _check_stage_version(stage: Stage, st: StageSource) -> None:

@@ -1,0 +1,127 @@
+"""Vulkan GLSL (`layout(set = S, binding = B)`, `layout(push_constant)`, `gl_VertexIndex`) run
+on OpenGL: each stage is compiled by glslang to SPIR-V for Vulkan and turned back into GL
+GLSL 4.50 by SPIRV-Cross, then compiled by the GL driver as any stage.
+
+One mapping, documented: descriptor set S, binding B becomes GL binding 16 * S + B (B below
+16), rewritten in the stage's own text before glslang sees it (so lines stay where they are);
+a push-constant block becomes a std140 uniform block of the same name (set its members with
+--set Block.member like any block); gl_VertexIndex and gl_InstanceIndex become gl_VertexID
+and gl_InstanceID. glslang's errors are mapped to the user's file and line. No GL here.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
+from ..errors import Diagnostic, EffectError, MissingDependency, ShaderError
+from ._reference import EXTENSIONS, glslang, parse
+from ._stage import STAGE_TITLES, EffectSource, StageSource
+
+__all__ = ["SET_STRIDE", "from_vulkan", "is_vulkan", "spirv_cross"]
+
+SET_STRIDE = 16  # GL binding = SET_STRIDE * set + binding
+_MARKERS = re.compile(
+    r"\blayout\s*\([^)]*\b(set\s*=|push_constant)|\bgl_(VertexIndex|InstanceIndex)\b"
+)
+_LAYOUT = re.compile(r"\blayout\s*\(([^)]*)\)")
+
+
+def is_vulkan(source: EffectSource) -> bool:
+    """Whether any stage is written for Vulkan: descriptor sets, push constants or
+    gl_VertexIndex / gl_InstanceIndex (which GL GLSL does not have)."""
+    return any(_MARKERS.search(_code(st.text)) for st in source.stages.values())
+
+
+def _code(text: str) -> str:
+    text = re.sub(r"/\*.*?\*/", lambda m: re.sub(r"[^\n]", " ", m.group(0)), text, flags=re.S)
+    return re.sub(r"//[^\n]*", "", text)
+
+
+def spirv_cross() -> str:
+    """SPIRV-Cross's path, or MissingDependency saying how to install it."""
+    path = shutil.which("spirv-cross")
+    if path is None:
+        raise MissingDependency("Vulkan GLSL runs through glslang and SPIRV-Cross: sudo apt-get "
+                                "install -y glslang-tools spirv-cross")  # fmt: skip
+    return path
+
+
+def _flatten_sets(st: StageSource) -> str:
+    """The stage's text with every layout(set = S, binding = B) written as layout(binding =
+    16 S + B), line for line. EffectError for a binding of 16 or more in a set above 0."""
+
+    def one(m: re.Match[str]) -> str:
+        items = [i.strip() for i in m.group(1).split(",")]
+        keys = {i.split("=")[0].strip(): i.split("=", 1)[1].strip() for i in items if "=" in i}
+        if "set" not in keys:
+            return m.group(0)
+        try:
+            s, b = int(keys["set"], 0), int(keys.get("binding", "0"), 0)
+        except ValueError:
+            return m.group(0)  # a macro: glslang says what it makes of it
+        if s > 0 and b >= SET_STRIDE:
+            line = st.text.count("\n", 0, m.start()) + 1
+            path, fline, _ = st.locate(line)
+            raise EffectError(f"set = {s}, binding = {b}: glslkit maps set S, binding B to GL binding "
+                              f"{SET_STRIDE} S + B, so a binding in a set above 0 is below {SET_STRIDE}",
+                              path=path, line=fline)  # fmt: skip
+        rest = [i for i in items if i.split("=")[0].strip() not in ("set", "binding")]
+        return f"layout({', '.join([*rest, f'binding = {SET_STRIDE * s + b}'])})"
+
+    return _LAYOUT.sub(one, st.text)
+
+
+def _cross(st: StageSource, exe: str, cross: str, tmp: Path) -> str:
+    src = tmp / f"stage.{EXTENSIONS[st.stage]}"
+    src.write_text(_flatten_sets(st))
+    spv = tmp / f"stage.{EXTENSIONS[st.stage]}.spv"
+    r = subprocess.run([exe, "-V", "--target-env", "vulkan1.0", str(src), "-o", str(spv)],
+                       capture_output=True, text=True, timeout=120)  # fmt: skip
+    if r.returncode != 0:
+        diags = [d for d in parse(r.stdout + r.stderr, st) if d.severity == "error"]
+        if not diags:
+            diags = [Diagnostic("error", (r.stdout + r.stderr).strip()[-400:] or "glslang failed",
+                                stage=STAGE_TITLES[st.stage])]  # fmt: skip
+        path, _, _ = st.locate(1)
+        n = len(diags)
+        raise ShaderError(f"{path}: {n} error{'s' * (n != 1)} in the {STAGE_TITLES[st.stage]} "
+                          "(glslang, compiling Vulkan GLSL)",
+                          [replace(d, message=d.message.replace(" (glslang)", "")) for d in diags])  # fmt: skip
+    r = subprocess.run([cross, str(spv), "--version", "450", "--no-es",
+                        "--glsl-emit-push-constant-as-ubo"],
+                       capture_output=True, text=True, timeout=120)  # fmt: skip
+    if r.returncode != 0:
+        path, line, _ = st.locate(1)
+        raise EffectError(f"SPIRV-Cross could not turn the {STAGE_TITLES[st.stage]}'s SPIR-V into GL "
+                          f"GLSL: {r.stderr.strip()[-300:]}", path=path, line=line)  # fmt: skip
+    return r.stdout
+
+
+def from_vulkan(source: EffectSource) -> EffectSource:
+    """`source` with every stage compiled for Vulkan by glslang and turned back into GL GLSL
+    4.50 by SPIRV-Cross (see the module's docstring for the mapping). ShaderError with the
+    user's file and line for what glslang refuses; MissingDependency without the tools."""
+    exe, cross = glslang(), spirv_cross()
+    stages = {}
+    with tempfile.TemporaryDirectory(prefix="glslkit-vk-") as tmp:
+        for stage, st in source.stages.items():
+            if stage in source.supplied:  # glslkit's own full-screen stage is GL GLSL already
+                stages[stage] = st
+                continue
+            text = _cross(st, exe, cross, Path(tmp))
+            origin, _, _ = st.locate(1)
+            name = f"<SPIRV-Cross of {origin}>"
+            lines = tuple(text.split("\n"))
+            stages[stage] = StageSource(stage=stage, text=text + f"// glslkit: {stage} stage\n",
+                                        files=(name,), file_lines=(lines,),
+                                        line_map=tuple((0, i + 1) for i in range(len(lines) + 1)),
+                                        defines=st.defines)  # fmt: skip
+    note = (f"{source.name}: Vulkan GLSL: each stage compiled by glslang to SPIR-V and back to GL "
+            f"GLSL 4.50 by SPIRV-Cross; set S, binding B is GL binding {SET_STRIDE} S + B, push "
+            "constants a uniform block of their name")  # fmt: skip
+    return replace(source, stages=stages, version="450 core", notes=(*source.notes, note))

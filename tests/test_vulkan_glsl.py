@@ -1,0 +1,100 @@
+"""Vulkan GLSL runs on GL: descriptor sets flattened to GL bindings (16 S + B), push constants
+as a uniform block set with --set Block.member, gl_VertexIndex; glslang's errors on the
+user's file and line; checked against numpy."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from glslkit.cli import main
+
+pytestmark = pytest.mark.skipif(
+    not (shutil.which("glslangValidator") and shutil.which("spirv-cross")),
+    reason="needs glslang-tools and spirv-cross (make test installs them as root)",
+)
+
+COMPUTE = """#version 450
+layout(local_size_x = 8) in;
+layout(set = 0, binding = 1) buffer Data { float v[]; } data;
+layout(set = 1, binding = 0) buffer Extra { float add[]; } extra;
+layout(push_constant) uniform Params { float scale; uint count; } params;
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    if (i < params.count) data.v[i] = data.v[i] * params.scale + extra.add[i];
+}
+"""
+
+
+def _write(tmp: Path, name: str, text: str) -> str:
+    p = tmp / name
+    p.write_text(text)
+    return str(p)
+
+
+def test_sets_push_constants_and_buffers_in_a_compute_shader(gpu, tmp_path, capsys):
+    comp = _write(tmp_path, "k.comp", COMPUTE)
+    v, add = np.arange(16, dtype=np.float32), np.linspace(0, 1, 16, dtype=np.float32)
+    np.save(tmp_path / "v.npy", v)
+    np.save(tmp_path / "a.npy", add)
+    out = tmp_path / "r.npy"
+    assert main(["dispatch", comp, "--groups", "2", "--buffer", f"Data={tmp_path / 'v.npy'}",
+                 "--buffer", f"Extra={tmp_path / 'a.npy'}", "--set", "Params.scale=3",
+                 "--set", "Params.count=12", "--out", f"Data={out}"]) == 0  # fmt: skip
+    want = v.copy()
+    want[:12] = v[:12] * 3 + add[:12]
+    np.testing.assert_allclose(np.load(out), want, rtol=1e-6)
+    capsys.readouterr()
+
+
+GRAPHICS = """-- Vertex
+#version 450
+layout(push_constant) uniform Push { vec4 tint; } pc;
+layout(location = 0) out vec4 colour;
+void main() {
+    // a full-screen triangle from gl_VertexIndex, as Vulkan samples write it
+    vec2 p = vec2((gl_VertexIndex << 1) & 2, gl_VertexIndex & 2);
+    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+    colour = pc.tint;
+}
+-- Fragment
+#version 450
+layout(location = 0) in vec4 colour;
+layout(set = 1, binding = 2) uniform sampler2D ramp;
+layout(location = 0) out vec4 result;
+void main() { result = colour * texelFetch(ramp, ivec2(gl_FragCoord.xy), 0); }
+"""
+
+
+def test_a_vulkan_pipeline_draws_with_its_set_bound_texture(gpu, tmp_path, capsys):
+    fx = _write(tmp_path, "vk.glsl", GRAPHICS)
+    ramp = np.linspace(0, 1, 8 * 4, dtype=np.float32).reshape(4, 8)
+    np.save(tmp_path / "ramp.npy", ramp)
+    out = tmp_path / "o.npy"
+    assert main(["render", fx, "--mesh", "fullscreen", "--size", "8x4", "--set", "Push.tint=1,0.5,0.25,1",
+                 "--texture", f"ramp={tmp_path / 'ramp.npy'}", "--out", f"result={out}",
+                 "-o", str(tmp_path / "o.png")]) == 0  # fmt: skip
+    assert "GL binding 16 S + B" in capsys.readouterr().err
+    got = np.load(out).astype(np.float64)  # GL order, as the .npy texture was given
+    got = got / 255 if np.load(out).dtype == np.uint8 else got
+    np.testing.assert_allclose(got[..., 0], ramp, atol=0.6 / 255)  # tint.r x the r32f ramp
+    np.testing.assert_allclose(got[..., 1:3], 0.0, atol=0.6 / 255)  # an r32f texel is (r, 0, 0, 1)
+    np.testing.assert_allclose(got[..., 3], 1.0, atol=0.6 / 255)
+
+
+def test_glslangs_errors_name_the_users_file_and_line(gpu, tmp_path, capsys):
+    bad = _write(tmp_path, "bad.comp", COMPUTE.replace("params.scale", "params.scael"))
+    assert main(["check", bad]) == 1
+    err = capsys.readouterr().err
+    assert f"{bad}:8:" in err and "scael" in err and "Vulkan GLSL" in err
+
+
+def test_a_binding_the_mapping_cannot_hold_is_refused(gpu, tmp_path, capsys):
+    bad = _write(
+        tmp_path, "b.comp", COMPUTE.replace("set = 1, binding = 0", "set = 1, binding = 20")
+    )
+    assert main(["check", bad]) == 1
+    assert f"{bad}:4: error: set = 1, binding = 20" in capsys.readouterr().err
