@@ -86,7 +86,8 @@ def job_from_args(args: argparse.Namespace, paths: list[str] | None = None, *,
     that honours them for pipelines: debug's printf flags)."""
     ref = effect_ref(args, paths)
     if ref.is_pipeline:
-        refused = {k: v for k, v in PIPELINE_REFUSES.items() if k not in pipeline_takes}
+        takes = set(pipeline_takes) | ({"texture"} if ref.is_glslviewer else set())
+        refused = {k: v for k, v in PIPELINE_REFUSES.items() if k not in takes}
         refuse(args, refused, f"{ref.files[0]} is a pipeline file")
     else:
         refuse(args, EFFECT_REFUSES, f"{ref.files[0]} is not a pipeline file")

@@ -25,7 +25,7 @@ def run(args: argparse.Namespace, job: Job) -> int:
     job.effect.require()
     if len(job.effect.files) > 1:
         raise UsageError("a pipeline file is rendered alone (its passes name their own effects)")
-    spec = load_pipeline(job.effect.files[0])
+    spec = load_pipeline(job.effect.files[0], job.inputs.textures)
     assert job.output is not None
     out = Path(job.output)
     d = job.draw

@@ -263,9 +263,12 @@ class Target(Resource):
 
     def bind_outputs(self, effect: Effect) -> Effect:
         """Match fragment outputs to attachments: by name where the target names them, else by
-        location; an output with no attachment, or an attachment no output writes, is an error."""
+        location; an output with no attachment, or an attachment no output writes, is an error.
+        A target of one attachment named 'gl_FragColor' takes a shader that writes gl_FragColor."""
         names = [n for n, _ in self.spec.color]
         locations = effect.fragment_locations()
+        if names == ["gl_FragColor"] and not locations:  # GLSL 1.10 / ES 1.00: draw buffer 0
+            names = [""]
         if any(names):
             wanted = {n: i for i, n in enumerate(names) if n}
             for n in wanted:

@@ -193,7 +193,7 @@ class _PipelineProgram(_Program):
         from ..pipeline import build, check_spec, load_pipeline
 
         self.gpu, self.job = gpu, job
-        self.spec = spec = load_pipeline(job.effect.files[0])
+        self.spec = spec = load_pipeline(job.effect.files[0], job.inputs.textures)
         check_spec(spec)
         notes: list[str] = []
         self.pipe, self.made = build(gpu, spec, size=job.draw.size or spec.size,

@@ -137,7 +137,8 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
             effect_ref = EffectRef(tuple(str(f) for f in p.effect),
                             defines=tuple({**p.defines, **(defines or {})}.items()),
                             include_path=(*map(str, spec.include_path), *(include_path or [])),
-                            stages=tuple(p.stages.items()), sections=tuple(p.sections.items()))  # fmt: skip
+                            stages=tuple(p.stages.items()), sections=tuple(p.sections.items()),
+                            one_pass=True)  # fmt: skip
             try:
                 job = Job(effect_ref, inputs=Inputs(bind=tuple(p.bind.items())),
                           debug=debug or DebugSpec())  # fmt: skip
@@ -168,6 +169,8 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                                      line=line_of(spec, p.name, "patch_order")) from None  # fmt: skip
             inputs: dict[str, Any] = {}
             for sampler, ref in p.inputs.items():
+                if sampler not in fx.uniforms and p.optional_inputs:
+                    continue  # a glslViewer pass that does not sample this buffer
                 if sampler not in fx.uniforms:
                     raise InputError(f"pass {p.name!r}: input {sampler!r} is not an active sampler of "
                                      f"{fx.source.name}", path=str(spec.path), line=line_of(spec, p.name, "inputs"))  # fmt: skip

@@ -83,6 +83,7 @@ class PassSpec:
     depth_write: bool = True
     point_size: float | None = None
     patch_order: str | None = None
+    optional_inputs: bool = False  # inputs the pass's effect does not sample are skipped
 
 
 @dataclass

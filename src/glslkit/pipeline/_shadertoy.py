@@ -15,12 +15,14 @@ import hashlib
 import json
 import re
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from .._files import read_bytes
 from ..errors import InputError
 from ._file import PassSpec, PipelineSpec, load_toml
+from ._glslviewer import is_glslviewer, load_glslviewer
 
 __all__ = ["load_pipeline", "load_shadertoy"]
 
@@ -69,11 +71,14 @@ def _input_kind(inp: dict[str, Any]) -> str:
     return str(inp.get("ctype") or inp.get("type") or "").lower()
 
 
-def load_pipeline(path: str | Path) -> PipelineSpec:
+def load_pipeline(path: str | Path, textures: Sequence[tuple[str, str]] = ()) -> PipelineSpec:
     """A pipeline: a TOML pipeline file checked against its schema (InputError with file:line:
-    key), or a Shadertoy JSON export (a .json file; see load_shadertoy)."""
+    key), a Shadertoy JSON export (a .json file; see load_shadertoy), or a glslViewer fragment
+    file with BUFFER_N passes (see load_glslviewer; `textures`: --texture's NAME=FILE pairs)."""
     if Path(path).suffix.lower() == ".json":
         return load_shadertoy(path)
+    if is_glslviewer(path):
+        return load_glslviewer(path, textures)
     return load_toml(path)
 
 

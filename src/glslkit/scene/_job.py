@@ -51,12 +51,24 @@ class EffectRef:
     stages: tuple[tuple[str, str], ...] = ()  # file -> stage word (vert, frag, ...)
     sections: tuple[tuple[str, str], ...] = ()  # stage -> section name
     shadertoy: bool = False
+    one_pass: bool = False  # a glslViewer file compiled as one of its passes (by its defines)
 
     @property
     def is_pipeline(self) -> bool:
-        """True for a pipeline file (.toml) or a Shadertoy export (.json): its passes name
-        their own effects."""
-        return bool(self.files) and self.files[0].lower().endswith((".toml", ".json"))
+        """True for a pipeline file (.toml), a Shadertoy export (.json) or a glslViewer file
+        of BUFFER_N passes: its passes name (or are) their own effects."""
+        if not self.files:
+            return False
+        if self.files[0].lower().endswith((".toml", ".json")):
+            return True
+        return len(self.files) == 1 and not self.one_pass and self.is_glslviewer
+
+    @property
+    def is_glslviewer(self) -> bool:
+        """True for one glslViewer fragment file with BUFFER_N / DOUBLE_BUFFER_N passes."""
+        from ..source import is_glslviewer
+
+        return bool(self.files) and is_glslviewer(self.files[0])
 
     @property
     def paths(self) -> list[str]:

@@ -12,10 +12,12 @@ from ._decls import (
 )
 from ._effect import (
     EXTENSIONS,
+    GLSLVIEWER_PASS,
     GUARDS,
     STAGE_WORDS,
     WIRE_COLOUR,
     guess_stage,
+    is_glslviewer,
     load_effect,
     parse_effect,
     stage_of_file,
@@ -28,6 +30,8 @@ from ._stage import INJECTED, STAGE_TITLES, STAGES, EffectSource, Stage, StageSo
 from ._text import read_text, split_lines
 
 __all__ = [
+    "GLSLVIEWER_PASS",
+    "is_glslviewer",
     "wire_source",
     "EXTENSIONS",
     "GUARDS",

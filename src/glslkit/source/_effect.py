@@ -139,6 +139,24 @@ def three_prelude(stage: Stage, code: str) -> list[str]:
     return lines
 
 
+GLSLVIEWER_PASS = re.compile(
+    r"^[ \t]*#[ \t]*(?:ifdef|ifndef|if|elif)\b[^\n]*?\b(DOUBLE_)?BUFFER_(\d+)\b", re.M
+)
+
+
+def is_glslviewer(path: str | os.PathLike[str]) -> bool:
+    """Whether `path` is a fragment file with glslViewer's BUFFER_N / DOUBLE_BUFFER_N passes
+    (a pipeline in one file)."""
+    p = Path(path)
+    if p.suffix.lower() not in (".frag", ".fs", ".glsl", ".fsh") or not p.is_file():
+        return False
+    try:
+        text = read_text(p, str(p))
+    except EffectError:
+        return False
+    return bool(GLSLVIEWER_PASS.search(text))
+
+
 def is_es(version: str) -> bool:
     """Whether `version` (as after #version) is GLSL ES: 100, 300 es, 310 es, 320 es."""
     parts = version.split()
