@@ -92,3 +92,23 @@ def test_a_plain_glslviewer_shader_is_one_effect(gpu, tmp_path):
     out = tmp_path / "p.npy"
     assert main(["render", str(fx), "--size", "4", "-q", "-o", str(out)]) == 0
     assert np.load(out).shape == (4, 4, 4)
+
+
+def test_glslviewer_and_three_js_names_have_their_roles():
+    from glslkit.geometry._conventions import role_of
+
+    names = {  # glslViewer
+        ("u_resolution", "vec2"): "resolution", ("u_time", "float"): "time",
+        ("u_delta", "float"): "time_delta", ("u_mouse", "vec2"): "mouse",
+        ("u_date", "vec4"): "date", ("u_frame", "int"): "frame",
+        ("u_camera", "vec3"): "camera_position", ("u_cameraPosition", "vec3"): "camera_position",
+        ("u_modelViewProjectionMatrix", "mat4"): "mvp", ("u_projectionMatrix", "mat4"): "projection",
+        ("u_viewMatrix", "mat4"): "view", ("u_modelMatrix", "mat4"): "model",
+        ("u_normalMatrix", "mat3"): "normal",
+        # three.js
+        ("modelViewMatrix", "mat4"): "modelview", ("projectionMatrix", "mat4"): "projection",
+        ("modelMatrix", "mat4"): "model", ("viewMatrix", "mat4"): "view",
+        ("normalMatrix", "mat3"): "normal", ("cameraPosition", "vec3"): "camera_position",
+    }  # fmt: skip
+    wrong = {k: role_of(*k) for k, role in names.items() if role_of(*k) != role}
+    assert not wrong, wrong

@@ -54,7 +54,7 @@ _TABLE: dict[str, tuple[str, ...]] = {
     "camera_position": ("cameraposition", "campos", "eye", "eyepos", "viewpos", "camerapos",
                         "eyeposition", "viewposition", "cameraworldposition"),
     "time": ("time", "itime", "globaltime", "iglobaltime", "ftime", "elapsedtime", "seconds"),
-    "time_delta": ("itimedelta", "deltatime", "timedelta", "frametime"),
+    "time_delta": ("itimedelta", "deltatime", "timedelta", "frametime", "delta"),
     "frame": ("frame", "iframe", "framecount", "framenumber", "frameindex"),
     "frame_rate": ("iframerate", "framerate", "fps"),
     "resolution": ("resolution", "iresolution", "screensize", "viewportsize", "screenresolution",
@@ -66,6 +66,8 @@ _TABLE: dict[str, tuple[str, ...]] = {
     "channel_resolution": ("ichannelresolution",),
 }  # fmt: skip
 _BY_KEY = {name: role for role, names in _TABLE.items() for name in names}
+# a name that means another role at another type: glslViewer's vec3 u_camera is the eye
+_ALSO = {"camera": "camera_position", "cam": "camera_position"}
 _TYPES: dict[str, tuple[str, ...]] = {
     "normal": ("mat3", "mat4"),
     "camera_position": ("vec3", "vec4"),
@@ -107,6 +109,9 @@ def role_of(name: str, glsl_type: str) -> str | None:
             return role
         if role == "mvp" and glsl_type == "mat4":
             return role
+        other = _ALSO.get(key)
+        if other is not None and glsl_type in _TYPES.get(other, ("mat4",)):
+            return other
     return None
 
 
