@@ -138,9 +138,14 @@ def test_key_presses_change_the_tessellation(window):
     press(win, "w", lambda: s.view.wireframe)
     win.step()
     after = win.read_screen()
-    assert (after.sum(-1) > 30).mean() < (
-        before.sum(-1) > 30
-    ).mean()  # edges only: fewer lit pixels
+    from glslkit.source import WIRE_COLOUR
+
+    def lines(img: np.ndarray) -> np.ndarray:
+        return (np.abs(img.astype(int) - np.round(np.asarray(WIRE_COLOUR[:3]) * 255)) <= 2).all(-1)
+
+    amber = lines(after)
+    assert amber.sum() > 200 and lines(before).sum() == 0  # the overlay's edges, in its colour
+    assert (after[~amber] == before[~amber]).mean() > 0.9  # over the same shaded picture
 
 
 def test_no_display_exits_3_and_says_serve(monkeypatch, capsys):
