@@ -232,3 +232,27 @@ def test_bench_life_plots_with_matplotlib(gpu, tmp_path, capsys):
     assert img.shape[0] > 200 and img.shape[1] > 400
     assert len(np.unique(img.reshape(-1, 3), axis=0)) > 8  # bars in colours, not a blank page
     capsys.readouterr()
+
+
+def test_members_of_a_block_without_an_instance_are_set_by_their_bare_names(gpu, tmp_path):
+    from glslkit.cli import main
+
+    fx = tmp_path / "anon.glsl"
+    fx.write_text("#version 330 core\nlayout(std140) uniform Scene { vec4 tint; float exposure; };\n"
+                  "-- Vertex\nin vec3 in_Position;\nvoid main() { gl_Position = vec4(in_Position, 1.0); }\n"
+                  "-- Fragment\nout vec4 c;\nvoid main() { c = tint * exposure; }\n")  # fmt: skip
+    out = tmp_path / "a.npy"
+    assert main(["render", str(fx), "--mesh", "fullscreen", "--set", "tint=1,0.5,0,1",
+                 "--set", "exposure=0.5", "--size", "4", "-q", "-o", str(out)]) == 0  # fmt: skip
+    np.testing.assert_allclose(np.load(out)[0, 0] / 255, [0.5, 0.25, 0.0, 0.5], atol=1 / 255)
+
+
+def test_a_block_buffer_holds_every_element_of_a_runtime_array(gpu):
+    from glslkit.layout import block_layouts
+
+    layout = block_layouts("layout(std430) buffer P { float dt; vec2 positions[]; };", "p.glsl")[0]
+    values = {"dt": 0.5, "positions": np.arange(20, dtype=np.float32).reshape(10, 2)}
+    with gpu.block_buffer(layout, values) as bb:
+        back = bb.read()
+    assert back["dt"] == 0.5
+    np.testing.assert_array_equal(np.asarray(back["positions"])[:10], values["positions"])

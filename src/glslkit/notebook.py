@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 from typing import Any
 
+from ._words import plural
 from .errors import MissingDependency
 from .gpu import Context
 from .images import png_bytes
@@ -110,8 +111,9 @@ class EffectView:
             name = next(iter(frame.images))
             self.image.value = png_bytes(frame.images[name][..., :3])
             f = state["frame"]
-            self.info.value = html.escape(f"{f['width']}x{f['height']}, {f['primitives']:,} "
-                                          f"primitives, {state['renderer']}")  # fmt: skip
+            self.info.value = html.escape(f"{f['width']}x{f['height']}, "
+                                          f"{plural(f['primitives'], 'primitive')}, "
+                                          f"{state['renderer']}")  # fmt: skip
         err = state["error"]
         message = state.get("message")
         text = err["text"] if err else (message or "")

@@ -185,6 +185,19 @@ class BlockBinding:
         head = re.split(r"[.\[]", name, maxsplit=1)[0]
         return "." in name and self.block_decl(head) is not None
 
+    def _anonymous_member(self, name: str) -> str | None:
+        """The block whose member `name` is ('exposure', 'lights[1].position'), where that
+        block has no instance name (GLSL then names its members bare) and it is the only one
+        with a member of that name; else None."""
+        head = re.split(r"[.\[]", name, maxsplit=1)[0]
+        found = {b.name for d in self.declarations.values() for b in d.blocks
+                 if b.kind in ("uniform", "buffer") and not b.instance
+                 and any(m.name == head for m in b.members)}  # fmt: skip
+        if len(found) != 1:
+            return None
+        block = found.pop()
+        return block if block in self.blocks else None
+
     def _block_setter(self, name: str) -> Callable[[Any], None]:
         """`Block.member`, `instance.member` or `block[1].member`: stored for the block's buffer,
         which the draw plan makes and binds when no buffer was bound by hand."""

@@ -29,7 +29,8 @@ class BlockBuffer(Resource):
         self.layout = layout
         self.kind_of_block = layout.decl.kind
         data = layout.pack(values) if values is not None else None  # bad values fail before GL
-        self.buffer = context.mgl.buffer(reserve=max(layout.size, 16))
+        # a runtime-sized array packs as many elements as it was given: room for all of them
+        self.buffer = context.mgl.buffer(reserve=max(layout.size, len(data or b""), 16))
         if data is not None:
             self.buffer.write(data)
         self._own(context, layout.name)
@@ -41,8 +42,8 @@ class BlockBuffer(Resource):
 
     def update(self, values: Mapping[str, Any], *, partial: bool = False) -> None:
         """Write `values` (member name -> value, nested dicts and lists for structs and arrays;
-        matrices column-major) into the buffer; with `partial`, members not given keep their
-        bytes. InputError for a missing or badly shaped member."""
+        matrices column-major) into the buffer, the whole block at once: a member not given is an
+        error, or with `partial` written as zeros. InputError for a badly shaped member."""
         self._alive()
         data = self.layout.pack(values, partial=partial)
         self.context._activate()

@@ -363,6 +363,9 @@ class Effect(BlockBinding, Resource):
         if info is None:
             if self._block_member(name):
                 return self._block_setter(name)
+            block = self._anonymous_member(name)  # a member of a block without an instance
+            if block is not None:
+                return self._block_setter(f"{block}.{name}")
             struct = self._struct_members(name)
             if struct:
                 raise UniformError(

@@ -190,7 +190,7 @@ class Target(Resource):
     def draw(self, effect: Effect, mesh: Mesh, *, mode: str | None = ..., instances: int = ...,
              patch_vertices: int | None = ..., camera: OrbitCamera | None = ...,
              uniforms: Mapping[str, Any] | None = ..., cull: bool = ..., depth_test: bool | str = ...,
-             wireframe: bool = ..., blend: str | None = ..., depth_write: bool = ...,
+             wireframe: bool | str = ..., blend: str | None = ..., depth_write: bool = ...,
              point_size: float | None = ..., time: float = ..., frame: int = ...,
              fps: float = ..., mouse: Sequence[float] = ..., model: np.ndarray | None = ...,
              stats: Literal[True]) -> DrawStats: ...  # fmt: skip
@@ -199,7 +199,7 @@ class Target(Resource):
     def draw(self, effect: Effect, mesh: Mesh, *, mode: str | None = ..., instances: int = ...,
              patch_vertices: int | None = ..., camera: OrbitCamera | None = ...,
              uniforms: Mapping[str, Any] | None = ..., cull: bool = ..., depth_test: bool | str = ...,
-             wireframe: bool = ..., blend: str | None = ..., depth_write: bool = ...,
+             wireframe: bool | str = ..., blend: str | None = ..., depth_write: bool = ...,
              point_size: float | None = ..., time: float = ..., frame: int = ...,
              fps: float = ..., mouse: Sequence[float] = ..., model: np.ndarray | None = ...,
              stats: bool = ...) -> DrawStats | None: ...  # fmt: skip
@@ -207,7 +207,7 @@ class Target(Resource):
     def draw(self, effect: Effect, mesh: Mesh, *, mode: str | None = None, instances: int = 1,
              patch_vertices: int | None = None, camera: OrbitCamera | None = None,
              uniforms: Mapping[str, Any] | None = None, cull: bool = False, depth_test: bool | str = True,
-             wireframe: bool = False, blend: str | None = None, depth_write: bool = True,
+             wireframe: bool | str = False, blend: str | None = None, depth_write: bool = True,
              point_size: float | None = None, time: float = 0.0,
              frame: int = 0, fps: float = 30.0, mouse: Sequence[float] = (0, 0, 0, 0),
              model: np.ndarray | None = None, stats: bool = False) -> DrawStats | None:  # fmt: skip

@@ -12,7 +12,7 @@ import difflib
 import itertools
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -284,10 +284,17 @@ class BlockLayout:
     def unpack(self, data: bytes) -> dict[str, Any]:
         """The block's bytes -> values by member name, as pack() takes them: scalars, vectors as
         arrays, matrices as (rows, columns) arrays in math convention, arrays, dicts for structs
-        (a runtime-sized array: its first element). LayoutError for fewer than `size` bytes."""
+        (a runtime-sized array: every whole element the bytes hold, at least one). LayoutError
+        for fewer than `size` bytes."""
         if len(data) < self.size:
             raise LayoutError(f"block '{self.name}' needs {self.size} bytes, got {len(data)}")
-        return {f.name: _unpack_field(f, data, 0) for f in self.fields}
+        out = {}
+        for f in self.fields:
+            if f.dims and f.dims[0] is None and f.strides:  # runtime-sized: as many as there are
+                n = max(1, (len(data) - f.offset) // f.strides[0])
+                f = replace(f, dims=(n, *f.dims[1:]))
+            out[f.name] = _unpack_field(f, data, 0)
+        return out
 
 
 def _leaves(f: Field, prefix: str, base: int, out: list[Leaf], top_level_buffer: bool) -> None:

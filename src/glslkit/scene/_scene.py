@@ -39,7 +39,8 @@ FLAG_OF = {"values": "--set", "textures": "--texture", "buffers": "--buffer", "i
 
 @dataclass
 class Frame:
-    """What one render produced: every colour attachment by fragment output name ((H, W, C)
+    """What one render produced: every colour attachment by fragment output name ('color' for
+    an effect of one output, whatever its name) ((H, W, C)
     as the attachment's format reads, as pictures: top row first, unlike the GL order of
     `Target.read()`; `.npy` files of them are written back in GL order), the depth buffer
     ((H, W) in 0..1, top row first, when asked), the draw's counts, what printf wrote (with --debug), and the scene's notes."""

@@ -17,8 +17,9 @@ i/u forms with integer formats (r32i, rgba32ui ...).
 
 OPTIONS, after the last ':': filter=nearest|linear, wrap=repeat|clamp|mirror|border, mipmap.
 Images are 8-bit (16-bit PNGs kept as floats 0..1); .npy arrays keep their values: floats for
-float samplers, integers (uint8/16/32, int8/16/32) for isampler/usampler. Arrays are in image
-order (row 0 the top row, as PIL gives it), the same as an image file of them.
+float samplers, integers (uint8/16/32, int8/16/32) for isampler/usampler. Arrays are in GL
+order (row 0 is y = 0, the bottom, as texelFetch counts); image files are pictures (top row
+first) and are turned to GL order on load.
 
 A sampler given something of the wrong kind (a 2D image for a samplerCube that is not a cross
 or a strip, floats for an isampler) is an InputError naming both.
