@@ -112,3 +112,9 @@ def test_glslviewer_and_three_js_names_have_their_roles():
     }  # fmt: skip
     wrong = {k: role_of(*k) for k, role in names.items() if role_of(*k) != role}
     assert not wrong, wrong
+
+
+def test_check_compiles_every_pass(gpu, tmp_path, capsys):
+    assert main(["check", str(_file(tmp_path)), "-q"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("ok  ") == 3 and "pass doubleBuffer0" in out

@@ -114,3 +114,9 @@ def test_a_sound_pass_is_refused(gpu, tmp_path, capsys):
     path = _export(tmp_path, passes={0: sound})
     assert main(["render", str(path), "-o", str(tmp_path / "o.png")]) == 1
     assert "'Sound' is a sound pass" in capsys.readouterr().err
+
+
+def test_check_compiles_every_pass_of_an_export(gpu, tmp_path, capsys):
+    assert main(["check", str(_export(tmp_path)), "-q"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("ok  ") == 3 and "pass BufferB" in out

@@ -46,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
     with context(args) as gpu:
         for group in programs(args.effect, dict(args.stage)):
             label = " + ".join(group)
-            if label.lower().endswith(".toml"):
+            if len(group) == 1 and EffectRef((group[0],)).is_pipeline:  # .toml, .json, glslViewer
                 failed += _pipeline(gpu, args, group[0])
                 continue
             ref = effect_ref(args, group)
@@ -115,7 +115,8 @@ def _pipeline(gpu: Context, args: argparse.Namespace, path: str) -> int:
     for p in spec.passes:
         ref = EffectRef(tuple(str(f) for f in p.effect),
                         defines=tuple({**p.defines, **dict(args.define)}.items()),
-                        include_path=(*map(str, spec.include_path), *args.include_path))  # fmt: skip
+                        include_path=(*map(str, spec.include_path), *args.include_path),
+                        one_pass=True)  # fmt: skip
         label = " + ".join(str(f) for f in p.effect)
         failed += (_reference(gpu, ref, label) if args.reference
                    else _check(gpu, ref, label, prefix=f"{path} pass {p.name}: "))  # fmt: skip
