@@ -256,3 +256,40 @@ def test_a_block_buffer_holds_every_element_of_a_runtime_array(gpu):
         back = bb.read()
     assert back["dt"] == 0.5
     np.testing.assert_array_equal(np.asarray(back["positions"])[:10], values["positions"])
+
+
+def test_bindings_are_checked_and_take_effect_after_a_draw(gpu):
+    src = """#version 330 core
+-- Vertex
+layout(location = 0) in vec3 position;
+uniform mat4 xf;
+void main() { gl_Position = xf * vec4(position, 1.0); }
+-- Fragment
+out vec4 c;
+void main() { c = vec4(1.0); }
+"""
+    with gpu.effect(source=src) as fx, gpu.target((16, 16)) as t:
+        with pytest.raises(gk.UniformError, match="no such role.*did you mean 'mvp'"):
+            fx.bindings["xf"] = "mvpp"
+        fx["xf"] = np.zeros((4, 4))  # everything collapses to a point: nothing drawn
+        t.clear()
+        t.draw(fx, gk.meshes.cube())
+        assert t.read()[..., 0].max() == 0
+        fx.unset("xf")
+        fx.bindings["xf"] = "identity"  # after a draw: the next draw fills it by its role
+        t.clear()
+        t.draw(fx, gk.meshes.fullscreen())
+        assert t.read()[..., 0].min() == 255
+
+
+def test_an_unbound_sampler_warns_at_the_users_line(gpu):
+    import warnings
+
+    src = "#version 330 core\nuniform sampler2D tex;\nout vec4 c;\nvoid main() { c = texture(tex, vec2(0.5)); }\n"
+    with gpu.effect(source=src) as fx, gpu.target((4, 4)) as t:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            t.draw(fx, gk.meshes.fullscreen())
+    hit = [w for w in caught if issubclass(w.category, gk.GlslkitWarning)]
+    assert hit and "tex" in str(hit[0].message)
+    assert hit[0].filename == __file__  # this test's line, not glslkit's

@@ -11,6 +11,7 @@ __all__ = [
     "GLError",
     "GpuTimeout",
     "GlslkitError",
+    "GlslkitWarning",
     "InputError",
     "LayoutError",
     "MissingDependency",
@@ -223,6 +224,11 @@ class MissingDependency(DriverError):
         if self.path:
             return f"{self.path}: error: {self.message}"
         return f"{prog}: error: {self.message}" if prog else f"error: {self.message}"
+
+
+class GlslkitWarning(UserWarning):
+    """Something the user probably did not mean, that still works (a sampler with no texture,
+    a uniform the driver optimised out)."""
 
 
 def _rebuild(cls: type, args: tuple, kwargs: dict) -> GlslkitError:

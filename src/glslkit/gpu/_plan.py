@@ -18,7 +18,7 @@ import moderngl
 import numpy as np
 
 from .. import geometry
-from ..errors import InputError, UniformError
+from ..errors import GlslkitWarning, InputError, UniformError
 from ..geometry import Mesh, OrbitCamera
 from ..geometry._conventions import FrameInputs, fit, role_of, role_value
 from ..glsltypes import GLSL_TYPES
@@ -283,7 +283,7 @@ class DrawPlan:
                 f"ha{'ve' if len(unset) > 1 else 's'} no texture and read(s) zeros; bind one with "
                 f"--texture {unset[0]}=IMAGE (or fx['{unset[0]}'] = texture)",
                 _SamplerWarning,
-                stacklevel=4,
+                stacklevel=_user_level(),
             )
 
     # -- drawing ----------------------------------------------------------------
@@ -444,8 +444,20 @@ class DrawPlan:
     __call__ = draw
 
 
-class _SamplerWarning(UserWarning):
-    pass
+class _SamplerWarning(GlslkitWarning):
+    """A sampler with no texture bound (it reads zeros)."""
+
+
+def _user_level() -> int:
+    """The stacklevel of the first caller outside glslkit, for warnings that point at the
+    user's line."""
+    import sys
+
+    level, frame = 1, sys._getframe(1)
+    while frame is not None and frame.f_globals.get("__name__", "").startswith("glslkit."):
+        level += 1
+        frame = frame.f_back  # type: ignore[assignment]
+    return level
 
 
 def _fill_roles(

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 import moderngl
 import numpy as np
 
-from ..errors import Diagnostic, InputError, ShaderError, UniformError
+from ..errors import Diagnostic, GlslkitWarning, InputError, ShaderError, UniformError
 from ..glsltypes import GlslType, glsl_type
 from ..source import STAGE_TITLES, Declarations, EffectSource, Stage, parse_log
 from ..source._decls import EffectDeclarations
@@ -39,10 +39,6 @@ _MGL_STAGE_ARGS: dict[Stage, str] = {
 }
 
 
-class GlslkitWarning(UserWarning):
-    """Something the user probably did not mean, that still works."""
-
-
 @dataclass(frozen=True)
 class UniformInfo:
     name: str
@@ -57,6 +53,41 @@ class AttributeInfo:
     type: GlslType
     location: int
     array_length: int = 1
+
+
+class Bindings(dict[str, str]):
+    """An effect's `bindings`: uniform (or block member) name -> convention role, as --bind
+    gives them. A role glslkit does not have is a UniformError naming the roles; a change drops
+    the effect's cached draw plans, so the next draw fills the uniform by its new role."""
+
+    def __init__(self, effect: Effect):
+        super().__init__()
+        self._effect = effect
+
+    def __setitem__(self, name: str, role: str) -> None:
+        from ..geometry._conventions import ROLES
+
+        if role not in ROLES:
+            close = difflib.get_close_matches(str(role), ROLES, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise UniformError(f"bindings[{name!r}] = {role!r}: no such role{hint} (roles: "
+                               f"{', '.join(ROLES)})")  # fmt: skip
+        super().__setitem__(name, role)
+        self._changed()
+
+    def __delitem__(self, name: str) -> None:
+        super().__delitem__(name)
+        self._changed()
+
+    def update(self, *args: Any, **kwargs: Any) -> None:
+        """Set several bindings, each checked as one."""
+        for k, v in dict(*args, **kwargs).items():
+            self[k] = v
+
+    def _changed(self) -> None:
+        fx = self._effect
+        if not fx._released and getattr(fx, "context", None) is not None:
+            fx.context._forget_effect(fx)
 
 
 class Effect(BlockBinding, Resource):
@@ -88,7 +119,7 @@ class Effect(BlockBinding, Resource):
         self.textures: dict[
             str, tuple[Any, int, str]
         ] = {}  # sampler/image -> (Texture, unit, kind)
-        self.bindings: dict[str, str] = {}  # uniform or member name -> convention role (--bind)
+        self.bindings: dict[str, str] = Bindings(self)  # uniform or member -> role (--bind)
         self._warned: builtins.set[str] = builtins.set()  # names warned about once
         self._twins: dict[tuple[Any, ...], Effect] = {}
         self._layouts: dict[str, BlockLayout] = {}
