@@ -89,7 +89,7 @@ def _effects(ref: EffectRef, args: argparse.Namespace) -> list[tuple[str, Effect
     return [
         (f"{stem}.{p.name}",
          EffectRef(tuple(str(f) for f in p.effect), defines=tuple({**p.defines, **dict(args.define)}.items()),
-                   include_path=(*map(str, spec.include_path), *args.include_path)))
+                   include_path=(*map(str, spec.include_path), *args.include_path), one_pass=True))
         for p in spec.passes
     ]  # fmt: skip
 
