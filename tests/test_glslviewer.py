@@ -118,3 +118,20 @@ def test_check_compiles_every_pass(gpu, tmp_path, capsys):
     assert main(["check", str(_file(tmp_path)), "-q"]) == 0
     out = capsys.readouterr().out
     assert out.count("ok  ") == 3 and "pass doubleBuffer0" in out
+
+
+def test_an_unbound_sampler_is_an_error_and_texture_options_apply(gpu, tmp_path, capsys):
+    fx = _file(tmp_path)
+    assert main(["render", str(fx), "--size", "8", "-o", str(tmp_path / "o.png")]) == 1
+    assert "u_tex0 has nothing bound; give --texture u_tex0=IMAGE" in capsys.readouterr().err
+    two = tmp_path / "two.png"
+    Image.fromarray(np.array([[[0, 0, 0], [0, 0, 255]]], np.uint8)).save(two)
+    picks = {}
+    for filt in ("nearest", "linear"):
+        out = tmp_path / f"{filt}.npy"
+        assert main(["render", str(fx), "--texture", f"u_tex0={two}:filter={filt}", "--size", "3",
+                     "-q", "-o", str(out)]) == 0  # fmt: skip
+        picks[filt] = np.load(out)[..., 2].astype(int)
+    assert set(np.unique(picks["nearest"])) <= {0, 255} and not np.array_equal(
+        picks["nearest"], picks["linear"]
+    )

@@ -120,3 +120,40 @@ def test_check_compiles_every_pass_of_an_export(gpu, tmp_path, capsys):
     assert main(["check", str(_export(tmp_path)), "-q"]) == 0
     out = capsys.readouterr().out
     assert out.count("ok  ") == 3 and "pass BufferB" in out
+
+
+def test_a_channels_sampler_settings_are_honoured(gpu, tmp_path):
+    """nearest vs linear on a two-texel texture, repeat vs clamp past its edge, vflip."""
+    from PIL import Image
+
+    Image.fromarray(np.array([[[0, 0, 0], [255, 255, 255]]], np.uint8)).save(tmp_path / "two.png")
+    code = ("void mainImage(out vec4 o, in vec2 f) {\n"
+            "    o = vec4(texture(iChannel0, vec2(0.5, 0.5)).r,\n"     # the seam between the texels
+            "             texture(iChannel0, vec2(1.2, 0.5)).r, 0.0, 1.0);\n"  # past the right edge
+            "}")  # fmt: skip
+
+    def run(sampler: dict) -> np.ndarray:
+        image = {"name": "Image", "type": "image", "code": code, "outputs": [],
+                 "inputs": [{"ctype": "texture", "id": "t", "channel": 0, "src": "/media/a/two.png",
+                             "sampler": sampler}]}  # fmt: skip
+        path = _export(tmp_path, passes={3: image})
+        out = tmp_path / "o.npy"
+        assert main(["render", str(path), "--size", "1", "-q", "-o", str(out)]) == 0
+        return np.load(out)[0, 0, :2].astype(int)
+
+    nearest_repeat = run({"filter": "nearest", "wrap": "repeat"})
+    linear_clamp = run({"filter": "linear", "wrap": "clamp"})
+    assert (
+        nearest_repeat[0] in (0, 255) and 100 < linear_clamp[0] < 155
+    )  # the seam: a texel, or a blend
+    assert (
+        nearest_repeat[1] == 0 and linear_clamp[1] == 255
+    )  # x = 1.2: wraps to the black texel, or clamps
+
+
+def test_an_input_the_code_does_not_sample_is_fine(gpu, tmp_path):
+    image = {"name": "Image", "type": "image", "code": IMAGE, "outputs": [],
+             "inputs": [{"id": "XsXGR8", "ctype": "buffer", "channel": 0},
+                        {"id": "k", "ctype": "keyboard", "channel": 3}]}  # fmt: skip
+    path = _export(tmp_path, passes={3: image})
+    assert main(["render", str(path), "--size", "8", "-q", "-o", str(tmp_path / "o.png")]) == 0

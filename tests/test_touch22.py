@@ -293,3 +293,15 @@ def test_an_unbound_sampler_warns_at_the_users_line(gpu):
     hit = [w for w in caught if issubclass(w.category, gk.GlslkitWarning)]
     assert hit and "tex" in str(hit[0].message)
     assert hit[0].filename == __file__  # this test's line, not glslkit's
+
+
+def test_the_overlay_takes_a_fragment_only_block(gpu, tmp_path):
+    from glslkit.cli import main
+
+    fx = tmp_path / "blk.glsl"
+    fx.write_text("#version 330 core\n-- Vertex\nlayout(location = 0) in vec3 position;\nuniform mat4 mvp;\n"
+                  "void main() { gl_Position = mvp * vec4(position, 1.0); }\n-- Fragment\n"
+                  "layout(std140) uniform Material { vec4 tint; };\nout vec4 c;\nvoid main() { c = tint; }\n")  # fmt: skip
+    for flag in ("--wireframe", "--wireframe-own"):
+        assert main(["render", str(fx), "--mesh", "cube", "--set", "Material.tint=1,0,0,1", flag,
+                     "--size", "16", "-q", "-o", str(tmp_path / "o.png")]) == 0  # fmt: skip

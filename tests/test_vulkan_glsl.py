@@ -98,3 +98,17 @@ def test_a_binding_the_mapping_cannot_hold_is_refused(gpu, tmp_path, capsys):
     )
     assert main(["check", bad]) == 1
     assert f"{bad}:4: error: set = 1, binding = 20" in capsys.readouterr().err
+
+
+def test_pairs_that_would_share_a_gl_binding_are_refused(gpu, tmp_path, capsys):
+    clash = _write(tmp_path, "c.frag", "#version 450\n"
+                   "layout(set = 0, binding = 16) uniform A { vec4 a; };\n"
+                   "layout(set = 1, binding = 0) uniform B { vec4 b; };\n"
+                   "layout(location = 0) out vec4 o;\nvoid main() { o = a + b; }\n")  # fmt: skip
+    assert main(["check", clash]) == 1
+    assert f"{clash}:2: error: set = 0, binding = 16" in capsys.readouterr().err
+    sub = _write(tmp_path, "s.frag", "#version 450\n"
+                 "layout(input_attachment_index = 0, set = 0, binding = 0) uniform subpassInput inColor;\n"
+                 "layout(location = 0) out vec4 o;\nvoid main() { o = subpassLoad(inColor); }\n")  # fmt: skip
+    assert main(["check", sub]) == 1
+    assert "OpenGL has none" in capsys.readouterr().err

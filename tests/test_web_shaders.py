@@ -20,9 +20,11 @@ def _write(tmp: Path, name: str, text: str) -> str:
     return str(p)
 
 
-def _render(fx: str, tmp: Path, *flags: str, size: str = "16x8") -> np.ndarray:
+def _render(
+    fx: str, tmp: Path, *flags: str, size: str = "16x8", extra: list[str] = ()
+) -> np.ndarray:
     out = tmp / "out.npy"
-    assert main(["render", fx, "--size", size, "-o", str(out), *flags]) == 0
+    assert main(["render", fx, *extra, "--size", size, "-o", str(out), *flags]) == 0
     arr = np.load(out)  # GL order: [y, x]; the rgba8 attachment's bytes
     return arr / 255.0 if arr.dtype == np.uint8 else arr
 
@@ -118,7 +120,7 @@ def test_es_errors_say_what_the_file_needs(gpu, tmp_path, capsys):
         tmp_path, "c.comp", "#version 300 es\nlayout(local_size_x = 1) in;\nvoid main() {}\n"
     )
     assert main(["check", comp]) == 1
-    assert "GLSL ES 300 has no compute shaders: write #version 310 es" in capsys.readouterr().err
+    assert "GLSL ES 3.00 has no compute shaders: write #version 310 es" in capsys.readouterr().err
     mixed = _write(tmp_path, "m.glsl", "-- Vertex\n#version 300 es\nvoid main() { gl_Position = vec4(0.0); }\n"
                    "-- Fragment\n#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n")  # fmt: skip
     assert main(["check", mixed]) == 1
@@ -194,3 +196,25 @@ def test_a_three_js_shader_material_runs_with_its_built_ins(gpu, tmp_path, capsy
     assert main(["render", full, fullf, "--mesh", "sphere", "--set", "tint=1,0.5,0.25",
                  "--size", "32", "--alpha", "keep", "-o", str(out2), "-q"]) == 0  # fmt: skip
     np.testing.assert_array_equal(np.load(out2), np.load(out))
+
+
+def test_a_webgl1_pair_is_one_glsl_es_program(gpu, tmp_path):
+    """Only the fragment shader of a WebGL 1 pair has a precision statement; the vertex
+    shader is GLSL ES 1.00 all the same."""
+    vert = _write(tmp_path, "w.vert", "attribute vec3 position;\nvarying vec2 v_uv;\n"
+                  "void main() { v_uv = position.xy * 0.5 + 0.5; gl_Position = vec4(position, 1.0); }\n")  # fmt: skip
+    frag = _write(tmp_path, "w.frag", "precision mediump float;\nvarying vec2 v_uv;\n"
+                  "void main() { gl_FragColor = vec4(v_uv, 0.0, 1.0); }\n")  # fmt: skip
+    got = _render(vert, tmp_path, "--mesh", "fullscreen", extra=[frag])
+    np.testing.assert_allclose(got[0, :, 0], _centres(16), atol=0.6 / 255)
+
+
+@pytest.mark.parametrize("decl", ["#version 450\nin vec2 p;\nout vec4 c;\nvoid main() { c = vec4(p, 0.0, 1.0); }\n",
+                                  "#version 450\nlayout(location = 0) in vec2 inUV;\nlayout(location = 0) out vec4 c;\n"
+                                  "void main() { c = vec4(inUV, 0.0, 1.0); }\n",
+                                  "precision mediump float;\nvarying vec2 position;\n"
+                                  "void main() { gl_FragColor = vec4(position, 0.0, 1.0); }\n"])  # fmt: skip
+def test_the_supplied_vertex_stage_feeds_any_input_name_and_location(gpu, tmp_path, decl):
+    fx = _write(tmp_path, "f.frag", decl)
+    got = _render(fx, tmp_path)
+    np.testing.assert_allclose(got[0, :, 0], _centres(16), atol=0.6 / 255)  # runs 0..1 across

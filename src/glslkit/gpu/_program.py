@@ -538,8 +538,13 @@ class Effect(BlockBinding, Resource):
         if twin._synced == self.version and twin is not self:
             return twin
         for name, value in self.values.items():
-            if name in twin.uniforms or twin._block_member(name):
+            if name in twin.uniforms:
                 twin[name] = value
+            elif twin._block_member(name):
+                try:  # a block the twin's stages do not use (a fragment-only block: the overlay)
+                    twin[name] = value
+                except UniformError:
+                    continue
         for name, (texture, _unit, _kind) in self.textures.items():
             if name in twin.uniforms:
                 twin[name] = texture

@@ -16,6 +16,7 @@ from .. import geometry
 from ..errors import GlslkitError, InputError, ShaderError, UniformError
 from ..geometry import OrbitCamera, ssao_scene
 from ..gpu import FORMATS
+from ..images import flip_rows
 from ..scene import (
     CameraSpec,
     DebugSpec,
@@ -179,15 +180,31 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                     made.append(tex)
                     inputs[sampler] = tex
                 elif Path(ref).is_file():
-                    tex = gpu.texture_file(ref, filter="nearest", wrap="repeat")
+                    filt, wrap, flip = p.sampling.get(sampler, (None, None, False))
+                    tex = gpu.texture_file(ref, filter=filt or "nearest", wrap=wrap or "repeat")
                     made.append(tex)
+                    if flip:  # the picture's top row at y = 0 (Shadertoy's vflip = false)
+                        data = tex.read()
+                        tex.write(
+                            flip_rows(data)[..., 0] if data.shape[-1] == 1 else flip_rows(data)
+                        )
                     inputs[sampler] = tex
                 else:
                     inputs[sampler] = ref
+            if p.require_samplers:
+                unbound = [n for n, u in fx.uniforms.items()
+                           if u.type.base == "sampler" and n not in inputs]  # fmt: skip
+                if unbound:
+                    raise InputError(f"pass {p.name!r}: {fx.uniforms[unbound[0]].type.name} "
+                                     f"{unbound[0]} has nothing bound; give --texture "
+                                     f"{unbound[0]}=IMAGE", path=str(spec.path))  # fmt: skip
+            buffer_sampling = {s: (f, w) for s, (f, w, _flip) in p.sampling.items()
+                               if isinstance(inputs.get(s), str)}  # fmt: skip
             pipe.add(Pass(p.name, fx, mesh, p.outputs, inputs, tuple(p.size) if isinstance(p.size, list) else p.size,
                           {**spec.uniforms, **p.uniforms}, p.clear, p.depth_test, p.cull, p.instances, p.blend,
                           mode=p.mode, patch_vertices=p.patch_vertices, wireframe=p.wireframe,
-                          depth_write=p.depth_write, point_size=p.point_size))  # fmt: skip
+                          depth_write=p.depth_write, point_size=p.point_size,
+                          sampling=buffer_sampling))  # fmt: skip
         try:
             pipe.validate()
         except InputError as exc:

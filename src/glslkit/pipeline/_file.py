@@ -84,6 +84,9 @@ class PassSpec:
     point_size: float | None = None
     patch_order: str | None = None
     optional_inputs: bool = False  # inputs the pass's effect does not sample are skipped
+    sampling: dict[str, tuple[str | None, str | None, bool]] = field(default_factory=dict)
+    # sampler -> (filter, wrap, flip a file's rows: Shadertoy's vflip false)
+    require_samplers: bool = False  # an active sampler with no input is an error (glslViewer)
 
 
 @dataclass

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from .._files import read_bytes
 from ..errors import InputError
+from ..scene._textures import TextureSpec
 from ..source import GLSLVIEWER_PASS as _PASS_MACRO
 from ..source import is_glslviewer
 from ._file import PassSpec, PipelineSpec
@@ -46,7 +47,11 @@ def load_glslviewer(path: str | Path,
     doubles = sorted(n for double, n in found if double)
     order = [f"buffer{n}" for n in singles] + [f"doubleBuffer{n}" for n in doubles] + ["main"]
     out = _OUT.search(text).group(1) if _OUT.search(text) else "gl_FragColor"  # type: ignore[union-attr]
-    files = {name: spec.split(":", 1)[0].split(",")[0] for name, spec in textures}
+    files, sampling = {}, {}
+    for name, given in textures:
+        t = TextureSpec.parse(given, f"--texture {name}")
+        files[name] = t.files[0]
+        sampling[name] = (t.filter or "linear", t.wrap or "repeat", False)  # as a lone effect
     spec = PipelineSpec(path, None, f"main.{out}", {})
     for name in order:
         defines: dict[str, str | None] = {}
@@ -62,5 +67,6 @@ def load_glslviewer(path: str | Path,
         fmt = "rgba8" if name == "main" else "rgba32f"
         spec.passes.append(PassSpec(name, [path], None, {out: fmt}, inputs, "full", {}, defines,
                                     (0.0, 0.0, 0.0, 0.0), False, False, 1, None, 0,
-                                    optional_inputs=True))  # fmt: skip
+                                    optional_inputs=True, sampling=dict(sampling),
+                                    require_samplers=True))  # fmt: skip
     return spec

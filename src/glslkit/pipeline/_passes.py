@@ -66,6 +66,9 @@ class Pass:
     wireframe: bool = False
     depth_write: bool = True
     point_size: float | None = None  # pixels, for points the program does not size
+    sampling: Mapping[str, tuple[str | None, str | None]] = field(default_factory=dict)
+    # sampler -> (filter 'nearest'|'linear', wrap 'repeat'|'clamp'|...), set on the texture it
+    # reads before this pass draws (a pass output is sampled linear, clamped, otherwise)
 
 
 def parse_ref(ref: str) -> tuple[str, str | None, bool]:
@@ -280,7 +283,13 @@ class Pipeline:
         self._current(p, sets, frame)
         fx = p.effect
         for sampler, ref in p.inputs.items():
-            fx[sampler] = self._input(ref)
+            tex = self._input(ref)
+            filt, wrap = p.sampling.get(sampler, (None, None))
+            if filt and hasattr(tex, "set_filter"):
+                tex.set_filter(filt)
+            if wrap and hasattr(tex, "set_wrap"):
+                tex.set_wrap(wrap)
+            fx[sampler] = tex
         for name, value in {**p.uniforms, **(uniforms or {})}.items():  # --set and the page win
             if name in fx.uniforms or fx._block_member(name):
                 fx[name] = value

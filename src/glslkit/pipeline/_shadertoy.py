@@ -67,6 +67,22 @@ def _buffer_letter(rp: dict[str, Any]) -> str | None:
     return m.group(1).upper() if m else None
 
 
+def _sampling(inp: dict[str, Any], kind: str) -> tuple[str | None, str | None, bool]:
+    """(filter, wrap, flip the file's rows) from an input's `sampler`: Shadertoy's 'mipmap'
+    and 'linear' filter linearly, 'nearest' does not; wrap 'repeat' or 'clamp'; vflip false
+    keeps a picture's top row at y = 0 (glslkit's files, as vflip true, put it at the top)."""
+    given = inp.get("sampler")
+    s: dict[str, Any] = given if isinstance(given, dict) else {}
+    f = str(s.get("filter", "")).lower()
+    filt = "nearest" if f == "nearest" else "linear" if f in ("linear", "mipmap") else None
+    if filt is None:
+        filt = "linear"  # the site's default: mipmap for textures, linear for buffers
+    w = str(s.get("wrap", "")).lower()
+    wrap = w if w in ("repeat", "clamp") else ("repeat" if kind == "texture" else "clamp")
+    flip = str(s.get("vflip", "true")).lower() == "false" and kind == "texture"
+    return filt, wrap, flip
+
+
 def _input_kind(inp: dict[str, Any]) -> str:
     return str(inp.get("ctype") or inp.get("type") or "").lower()
 
@@ -92,6 +108,18 @@ def load_shadertoy(path: str | Path) -> PipelineSpec:
     except json.JSONDecodeError as exc:
         raise InputError(f"not valid JSON: {exc}", path=str(path), line=exc.lineno) from None
     name, renderpass = _passes(data, path)
+    for i, rp in enumerate(renderpass):
+        if not isinstance(rp, dict):
+            raise InputError(f"renderpass[{i}] is {type(rp).__name__}, not an object with name, "
+                             "type, code, inputs and outputs", path=str(path))  # fmt: skip
+        if not isinstance(rp.get("code", ""), str):
+            raise InputError(f"renderpass[{i}] ({rp.get('name', '?')}): 'code' is not text",
+                             path=str(path))  # fmt: skip
+        for inp in rp.get("inputs") or []:
+            ch = inp.get("channel", 0) if isinstance(inp, dict) else None
+            if not isinstance(ch, int) or isinstance(ch, bool) or not 0 <= ch <= 3:
+                raise InputError(f"renderpass[{i}] ({rp.get('name', '?')}): an input's channel is "
+                                 f"{ch!r}; Shadertoy's channels are 0..3", path=str(path))  # fmt: skip
     common = "\n".join(str(rp.get("code", "")) for rp in renderpass if _kind(rp) == "common")
     buffers: dict[str, dict[str, Any]] = {}
     image = None
@@ -126,15 +154,17 @@ def load_shadertoy(path: str | Path) -> PipelineSpec:
         if not effect.exists() or effect.read_text() != code:
             effect.write_text(code)
         inputs: dict[str, str] = {}
+        sampling: dict[str, tuple[str | None, str | None, bool]] = {}
         for inp in rp.get("inputs") or []:
             channel = int(inp.get("channel", 0))
             sampler = f"iChannel{channel}"
             kind = _input_kind(inp)
+            sampling[sampler] = _sampling(inp, kind)
             where = f"pass {rp.get('name') or pass_name!r}, iChannel{channel}"
             if kind in _REFUSED:
-                raise InputError(f"{where} is {_REFUSED[kind]}: glslkit has no such input; "
-                                 "remove it from the shader or give the channel a texture",
-                                 path=str(path))  # fmt: skip
+                raise InputError(f"{where} is {_REFUSED[kind]}: glslkit has no such input; remove "
+                                 "it from the export, or make it a texture input whose file lies "
+                                 "beside the JSON", path=str(path))  # fmt: skip
             if kind == "buffer":
                 letter = _BUFFER_IDS.get(str(inp.get("id")))
                 if letter is None or letter not in buffers:
@@ -146,7 +176,11 @@ def load_shadertoy(path: str | Path) -> PipelineSpec:
             elif kind == "keyboard":
                 inputs[sampler] = "zeros:256x3"
             elif kind == "texture":
-                file = path.parent / Path(str(inp.get("src") or inp.get("filepath") or "")).name
+                src = inp.get("src") or inp.get("filepath")
+                if not src:
+                    raise InputError(f"{where} is a texture with no 'src' (the site's file name)",
+                                     path=str(path))  # fmt: skip
+                file = path.parent / Path(str(src)).name
                 if not file.is_file():
                     raise InputError(f"{where} is the site's texture {inp.get('src')!r}: save it "
                                      f"beside the JSON as {file.name}", path=str(path))  # fmt: skip
@@ -155,7 +189,8 @@ def load_shadertoy(path: str | Path) -> PipelineSpec:
                 raise InputError(f"{where}: unknown input type {kind!r}", path=str(path))
         fmt = "rgba8" if pass_name == "Image" else "rgba32f"
         spec.passes.append(PassSpec(pass_name, [effect], None, {OUT: fmt}, inputs, "full", {},
-                                    {}, (0.0, 0.0, 0.0, 0.0), False, False, 1, None, 0))  # fmt: skip
+                                    {}, (0.0, 0.0, 0.0, 0.0), False, False, 1, None, 0,
+                                    optional_inputs=True, sampling=sampling))  # fmt: skip
     spec.camera = {}
     del name
     return spec

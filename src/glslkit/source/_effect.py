@@ -94,12 +94,12 @@ _THREE_VERTEX = {
     "modelMatrix": "uniform mat4 modelMatrix;", "modelViewMatrix": "uniform mat4 modelViewMatrix;",
     "projectionMatrix": "uniform mat4 projectionMatrix;", "viewMatrix": "uniform mat4 viewMatrix;",
     "normalMatrix": "uniform mat3 normalMatrix;", "cameraPosition": "uniform vec3 cameraPosition;",
-    "isOrthographic": "uniform bool isOrthographic;", "position": "in vec3 position;",
+    "isOrthographic": "const bool isOrthographic = false;", "position": "in vec3 position;",
     "normal": "in vec3 normal;", "uv": "in vec2 uv;",
 }  # fmt: skip
 _THREE_FRAGMENT = {
     "viewMatrix": "uniform mat4 viewMatrix;", "cameraPosition": "uniform vec3 cameraPosition;",
-    "isOrthographic": "uniform bool isOrthographic;",
+    "isOrthographic": "const bool isOrthographic = false;",  # glslkit's camera: perspective
 }  # fmt: skip
 _THREE_DEFINES = {
     "vertex": ["#define attribute in", "#define varying out", "#define texture2D texture"],
@@ -112,19 +112,35 @@ _THREE_DEFINES = {
 
 
 def _declares(code: str, name: str) -> bool:
-    return bool(
-        re.search(rf"\b(uniform|attribute|in)\b[^;{{}}]*\b{name}\b\s*(\[[^]]*\])?\s*[;,=]", code)
-    )
+    """Whether `code` declares `name` at file scope (a line that begins with uniform,
+    attribute or in, possibly after a layout qualifier); a function's `in` parameter of that
+    name is not a declaration."""
+    pattern = (rf"^[ \t]*(layout\s*\([^)]*\)\s*)?(uniform|attribute|in)\b[^;{{}}()]*\b{name}\b"
+               rf"\s*(\[[^]]*\])?\s*[;,=]")  # fmt: skip
+    return bool(re.search(pattern, code, re.M))
 
 
 def _is_three(unit: _Unit) -> bool:
     """A three.js ShaderMaterial shader: no #version, and its camera matrices used undeclared
     (three.js declares them before the material's code)."""
     code = "\n".join(unit.codes)
-    if _find_version(unit, 1, len(unit.lines)):
+    if _find_version(unit, 1, len(unit.lines)) or not _MAIN.search(code):
         return False
+    if re.search(r"\bgl_Position\b", code) and any(  # a full-screen material: its attributes
+        re.search(rf"\b{n}\b", code) and not _declares(code, n) for n in ("position", "uv")
+    ):
+        return True
     return any(re.search(rf"\b{n}\b", code) and not _declares(code, n)
                for n in ("projectionMatrix", "modelViewMatrix"))  # fmt: skip
+
+
+def _is_es1(unit: _Unit) -> bool:
+    """A WebGL 1 file: no #version, GLSL ES 1.00's spellings and a precision statement (or
+    GL_ES). One such stage makes its whole program GLSL ES 1.00 (a WebGL 1 vertex shader
+    usually has no precision statement of its own)."""
+    code = "\n".join(unit.codes)
+    return (not _find_version(unit, 1, len(unit.lines)) and bool(_ES1_CODE.search(code))
+            and bool(_PRECISION.search(code)))  # fmt: skip
 
 
 def three_prelude(stage: Stage, code: str) -> list[str]:
@@ -607,7 +623,8 @@ def _looks_like_vertex(code: str) -> bool:
 
 
 def _version_for(unit: _Unit, ranges: list[tuple[int, int]], options: _Options,
-                 notes: list[str], compute: bool = False, three: bool = False) -> str:  # fmt: skip
+                 notes: list[str], compute: bool = False, three: bool = False,
+                 es1: bool = False) -> str:  # fmt: skip
     """The #version of these lines, else the default (430 core at least for a compute stage,
     which GLSL 4.30 brought), noted."""
     for start, end in ranges:
@@ -625,8 +642,8 @@ def _version_for(unit: _Unit, ranges: list[tuple[int, int]], options: _Options,
     if compute and int(default.split()[0]) < 430:
         default = "430 core"
     code = "\n".join("\n".join(unit.codes[s - 1 : e]) for s, e in ranges)
-    if _ES1_CODE.search(code) and not compute:
-        if _PRECISION.search(code):
+    if (_ES1_CODE.search(code) or es1) and not compute:
+        if es1 or _PRECISION.search(code):
             note = (f"{unit.display}: no #version, written for WebGL 1 (precision statements, "
                     "gl_FragColor, texture2D ...): compiled as GLSL ES 1.00 (#version 100), as a "
                     "browser would")  # fmt: skip
@@ -684,6 +701,7 @@ class _Loader:
         self.notes: list[str] = []
         self.read: list[str] = []
         self.three = False  # a three.js ShaderMaterial: its prelude before every stage
+        self.es1 = False  # a WebGL 1 program: every stage without #version is GLSL ES 1.00
 
     def builder(self, version: str, defines: Mapping[str, str | None]) -> _Builder:
         return _Builder(self.options, self.roots, self.notes, version, defines)
@@ -704,12 +722,13 @@ class _Loader:
         root = unit.path.resolve() if unit.path else Path.cwd()
         user = _user_defines(self.options)
         self.three = self.three or _is_three(unit)
+        self.es1 = self.es1 or _is_es1(unit)
         if sections:
             preamble_end = _first_header(unit) - 1
             for stage, start, end in sections:
                 version = _version_for(unit, [(start, end), (1, preamble_end)], self.options,
                                        self.notes, compute=stage == "compute",
-                                       three=self.three)  # fmt: skip
+                                       three=self.three, es1=self.es1)  # fmt: skip
                 b = self.builder(version, user)
                 if preamble_end >= 1:
                     b.emit(unit, 1, preamble_end, (root,))
@@ -720,7 +739,7 @@ class _Loader:
         n = len(unit.lines)
         if guards:
             version = _version_for(unit, [(1, n)], self.options, self.notes,
-                                   compute="compute" in guards, three=self.three)  # fmt: skip
+                                   compute="compute" in guards, three=self.three, es1=self.es1)  # fmt: skip
             for stage in guards:
                 defines: dict[str, str | None] = {macro: "1" for macro in GUARDS[stage]}
                 defines.update(user)
@@ -744,6 +763,7 @@ class _Loader:
                 self.notes,
                 compute=stage == "compute",
                 three=self.three,
+                es1=self.es1,
             )  # fmt: skip
             if not toy or _find_version(unit, 1, n)
             else "430 core"
@@ -881,10 +901,12 @@ def load_effect(
                 )
             by_stage.setdefault(stage, []).append(unit)
         loader.three = any(_is_three(u) for u in units)
+        loader.es1 = any(_is_es1(u) for u in units)
         for stage, group in by_stage.items():
             main, libraries = _main_and_libraries(stage, group)
             version = _version_for(main, [(1, len(main.lines))], options, loader.notes,
-                                   compute=stage == "compute", three=loader.three)  # fmt: skip
+                                   compute=stage == "compute", three=loader.three,
+                                   es1=loader.es1)  # fmt: skip
             b = loader.builder(version, _user_defines(options))
             for unit in (*libraries, main):  # functions before main()'s calls; main's #version
                 b.emit(unit, 1, len(unit.lines), (Path(unit.path or ".").resolve(),))
@@ -983,7 +1005,7 @@ def _check_stage_version(stage: Stage, st: StageSource) -> None:
         if allowed is not None and stage not in allowed:
             path, line, _ = st.locate(1)
             later = "310 es" if stage == "compute" else "320 es"
-            raise EffectError(f"GLSL ES {version.split()[0]} has no {STAGE_TITLES[stage]}s: write "
+            raise EffectError(f"GLSL ES {int(version.split()[0]) / 100:.2f} has no {STAGE_TITLES[stage]}s: write "
                               f"#version {later} (or desktop #version 430 core)", path=path,
                               line=line)  # fmt: skip
         return
@@ -1018,7 +1040,9 @@ def wire_source(source: EffectSource) -> EffectSource:
 
 
 def _fullscreen_vertex(fragment: StageSource) -> StageSource:
-    """A vertex stage covering the target, feeding each fragment input something sensible."""
+    """A vertex stage covering the target, feeding each fragment input something sensible:
+    an output of the input's name, type, array size and location (`layout(location = N)`
+    where the input has one); vec2 inputs run 0..1 across the target."""
 
     version = fragment.text.split("\n", 1)[0].removeprefix("#version ")
     es1 = version == "100"  # no gl_VertexID, no integer ops: positions from the mesh
@@ -1026,32 +1050,38 @@ def _fullscreen_vertex(fragment: StageSource) -> StageSource:
         version = "140"
     decls = scan(fragment)
     outs, assigns = [], []
-    for name, (glsl, _loc) in decls.inputs.items():
+    feed = {"vec2": "_gk_p", "vec3": "vec3(_gk_p * 2.0 - 1.0, 0.0)",
+            "vec4": "vec4(_gk_p * 2.0 - 1.0, 0.0, 1.0)", "float": "0.0"}  # fmt: skip
+    for var in decls.inputs.values():
+        name, glsl = var.name, var.glsl_type
         if name.startswith("gl_"):  # a redeclared built-in (in vec4 gl_FragCoord): not fed
             continue
-        value = {"vec2": "p", "vec3": "vec3(p * 2.0 - 1.0, 0.0)", "vec4": "vec4(p * 2.0 - 1.0, 0.0, 1.0)",
-                 "float": "0.0"}.get(glsl)  # fmt: skip
-        qual = "" if glsl in ("vec2", "vec3", "vec4", "float") else "flat "
+        value = feed.get(glsl) or f"{glsl}(0)"
+        dims = [d for d in var.dims if isinstance(d, int)]
+        suffix = "".join(f"[{d}]" for d in dims)
         if es1:
-            outs.append(f"varying {glsl} {name};")
-            assigns.append(f"{name} = {value or glsl + '(0)'};")
-            continue
-        outs.append(f"{qual}out {glsl} {name};")
-        assigns.append(f"{name} = {value or glsl + '(0)'};")
+            outs.append(f"varying {glsl} {name}{suffix};")
+        else:
+            qual = "" if glsl in feed else "flat "
+            where = f"layout(location = {var.location}) " if var.location is not None else ""
+            outs.append(f"{where}{qual}out {glsl} {name}{suffix};")
+        if dims:
+            assigns += [f"{name}[{i}] = {value};" for i in range(dims[0])]
+        else:
+            assigns.append(f"{name} = {value};")
     for block in decls.in_blocks:
         members = " ".join(f"{m.type_name} {m.name};" for m in block.members)
         inst = f" {block.instance}" if block.instance else ""
         outs.append(f"out {block.name} {{ {members} }}{inst};")
         prefix = f"{block.instance}." if block.instance else ""
         for m in block.members:
-            value = {"vec2": "p", "vec3": "vec3(p * 2.0 - 1.0, 0.0)", "vec4": "vec4(p * 2.0 - 1.0, 0.0, 1.0)"}.get(m.type_name, f"{m.type_name}(0)")  # fmt: skip
-            assigns.append(f"{prefix}{m.name} = {value};")
+            assigns.append(f"{prefix}{m.name} = {feed.get(m.type_name) or m.type_name + '(0)'};")
     file = "fullscreen_es1.vert" if es1 else "fullscreen.vert"
     lib = _Unit(None, f"<glslkit {file}>", read_shader(f"source/{file}"))
     b = _Builder(_Options({}, (), version, {}), (), [], version, {})
     b.emit(lib, 1, len(lib.lines), (Path.cwd(),))
-    feed = " ".join(assigns) or "/* nothing to feed */"
-    return b.finish("vertex", version, {}, [*outs, f"#define GLSLKIT_FEED(p) {feed}"])
+    body = " ".join(assigns) or "/* nothing to feed */"
+    return b.finish("vertex", version, {}, [*outs, f"#define GLSLKIT_FEED(_gk_p) {body}"])
 
 
 def parse_effect(

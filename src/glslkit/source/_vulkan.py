@@ -26,7 +26,8 @@ __all__ = ["SET_STRIDE", "from_vulkan", "is_vulkan", "spirv_cross"]
 
 SET_STRIDE = 16  # GL binding = SET_STRIDE * set + binding
 _MARKERS = re.compile(
-    r"\blayout\s*\([^)]*\b(set\s*=|push_constant)|\bgl_(VertexIndex|InstanceIndex)\b"
+    r"\blayout\s*\([^)]*\b(set\s*=|push_constant|constant_id\s*=)|"
+    r"\bgl_(VertexIndex|InstanceIndex)\b|\bsubpassInput"
 )
 _LAYOUT = re.compile(r"\blayout\s*\(([^)]*)\)")
 
@@ -51,9 +52,45 @@ def spirv_cross() -> str:
     return path
 
 
+def _sets(st: StageSource) -> list[tuple[int, int, int]]:
+    """(set, binding, line) of every layout(set = ..., binding = ...) of the stage's code.
+    EffectError for a set or binding that is not a number (a macro: the mapping needs it)."""
+    out = []
+    code = _code(st.text)
+    for m in _LAYOUT.finditer(code):
+        keys = {i.split("=")[0].strip(): i.split("=", 1)[1].strip()
+                for i in m.group(1).split(",") if "=" in i}  # fmt: skip
+        if "set" not in keys:
+            continue
+        line = code.count("\n", 0, m.start()) + 1
+        try:
+            out.append((int(keys["set"], 0), int(keys.get("binding", "0"), 0), line))
+        except ValueError:
+            path, fline, _ = st.locate(line)
+            raise EffectError(f"layout({m.group(1).strip()}): glslkit maps set S, binding B to GL "
+                              f"binding {SET_STRIDE} S + B and needs both as numbers, not macros",
+                              path=path, line=fline) from None  # fmt: skip
+    return out
+
+
+def _check_sets(source: EffectSource) -> None:
+    """EffectError where two (set, binding) pairs would share a GL binding: with a set above 0
+    in the effect, every binding is below SET_STRIDE."""
+    pairs = [(s, b, line, st) for st in source.stages.values() for s, b, line in _sets(st)]
+    if not any(s > 0 for s, _b, _l, _st in pairs):
+        return
+    for s, b, line, st in pairs:
+        if b >= SET_STRIDE:
+            path, fline, _ = st.locate(line)
+            raise EffectError(f"set = {s}, binding = {b}: glslkit maps set S, binding B to GL binding "
+                              f"{SET_STRIDE} S + B, so with sets above 0 every binding is below "
+                              f"{SET_STRIDE} (else two would share a GL binding)", path=path,
+                              line=fline)  # fmt: skip
+
+
 def _flatten_sets(st: StageSource) -> str:
     """The stage's text with every layout(set = S, binding = B) written as layout(binding =
-    16 S + B), line for line. EffectError for a binding of 16 or more in a set above 0."""
+    16 S + B), line for line (checked first by _check_sets)."""
 
     def one(m: re.Match[str]) -> str:
         items = [i.strip() for i in m.group(1).split(",")]
@@ -62,14 +99,8 @@ def _flatten_sets(st: StageSource) -> str:
             return m.group(0)
         try:
             s, b = int(keys["set"], 0), int(keys.get("binding", "0"), 0)
-        except ValueError:
-            return m.group(0)  # a macro: glslang says what it makes of it
-        if s > 0 and b >= SET_STRIDE:
-            line = st.text.count("\n", 0, m.start()) + 1
-            path, fline, _ = st.locate(line)
-            raise EffectError(f"set = {s}, binding = {b}: glslkit maps set S, binding B to GL binding "
-                              f"{SET_STRIDE} S + B, so a binding in a set above 0 is below {SET_STRIDE}",
-                              path=path, line=fline)  # fmt: skip
+        except ValueError:  # in a comment (the code's own were checked)
+            return m.group(0)
         rest = [i for i in items if i.split("=")[0].strip() not in ("set", "binding")]
         return f"layout({', '.join([*rest, f'binding = {SET_STRIDE * s + b}'])})"
 
@@ -106,6 +137,15 @@ def from_vulkan(source: EffectSource) -> EffectSource:
     """`source` with every stage compiled for Vulkan by glslang and turned back into GL GLSL
     4.50 by SPIRV-Cross (see the module's docstring for the mapping). ShaderError with the
     user's file and line for what glslang refuses; MissingDependency without the tools."""
+    for st in source.stages.values():
+        m = re.search(r"\bsubpassInput\w*", _code(st.text))
+        if m:
+            line = _code(st.text).count("\n", 0, m.start()) + 1
+            path, fline, _ = st.locate(line)
+            raise EffectError(f"{m.group(0)}: a subpass input reads a Vulkan render pass's "
+                              "attachment; OpenGL has none (read the previous pass's output as a "
+                              "sampler2D in a pipeline)", path=path, line=fline)  # fmt: skip
+    _check_sets(source)
     exe, cross = glslang(), spirv_cross()
     stages = {}
     with tempfile.TemporaryDirectory(prefix="glslkit-vk-") as tmp:
