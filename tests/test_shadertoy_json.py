@@ -157,3 +157,14 @@ def test_an_input_the_code_does_not_sample_is_fine(gpu, tmp_path):
                         {"id": "k", "ctype": "keyboard", "channel": 3}]}  # fmt: skip
     path = _export(tmp_path, passes={3: image})
     assert main(["render", str(path), "--size", "8", "-q", "-o", str(tmp_path / "o.png")]) == 0
+
+
+def test_errors_name_the_export_and_the_pass_line(gpu, tmp_path, capsys):
+    broken = {"name": "Buffer A", "type": "buffer", "outputs": [{"id": "4dXGR8", "channel": 0}],
+              "code": BUFFER_A.replace("vec4 last", "vec4 oops = undefinedThing;\n    vec4 last"),
+              "inputs": [{"id": "4dXGR8", "ctype": "buffer", "channel": 0}]}  # fmt: skip
+    path = _export(tmp_path, passes={1: broken})
+    for verb in (["check", str(path)], ["render", str(path), "-o", str(tmp_path / "o.png")]):
+        assert main(verb) == 1
+        err = capsys.readouterr().err
+        assert "toy.json [Buffer A]:3:" in err and "undefinedThing" in err  # line 3 of its code

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import re
 import sys
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from ..errors import GlslkitError, InputError, ShaderError, UsageError
 from ..scene import EffectRef, Job, load_effect
@@ -57,12 +58,17 @@ def run(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
-def _check(gpu: Context, ref: EffectRef, label: str, prefix: str = "") -> int:
-    """Compile and link one effect; 1 when it fails (printed)."""
+def _check(gpu: Context, ref: EffectRef, label: str, prefix: str = "",
+           remap: Any = None) -> int:  # fmt: skip
+    """Compile and link one effect; 1 when it fails (printed). `remap` turns an error's places
+    into the user's (a generated pass of a Shadertoy export)."""
     notes: list[str] = []
     try:
-        only_declarations(ref)
-        fx = load_effect(gpu, Job(ref), notes)
+        try:
+            only_declarations(ref)
+            fx = load_effect(gpu, Job(ref), notes)
+        except GlslkitError as exc:
+            raise (remap(exc) if remap else exc) from None
     except ShaderError as exc:
         print(str(exc), file=sys.stderr)
         return 1
@@ -102,6 +108,7 @@ def only_declarations(ref: EffectRef) -> None:
 def _pipeline(gpu: Context, args: argparse.Namespace, path: str) -> int:
     """Every pass of a pipeline file, with the pass's own defines and the file's include path."""
     from ..pipeline import check_spec, load_pipeline
+    from ..pipeline._build import from_origin
 
     try:
         spec = load_pipeline(path)
@@ -118,8 +125,9 @@ def _pipeline(gpu: Context, args: argparse.Namespace, path: str) -> int:
                         include_path=(*map(str, spec.include_path), *args.include_path),
                         one_pass=True)  # fmt: skip
         label = " + ".join(str(f) for f in p.effect)
+        remap = functools.partial(from_origin, p=p) if p.origin else None
         failed += (_reference(gpu, ref, label) if args.reference
-                   else _check(gpu, ref, label, prefix=f"{path} pass {p.name}: "))  # fmt: skip
+                   else _check(gpu, ref, label, prefix=f"{path} pass {p.name}: ", remap=remap))  # fmt: skip
     return min(failed, 1)
 
 

@@ -3,6 +3,7 @@ textures made (and released together if any step fails)."""
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 import re
@@ -145,8 +146,10 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                           debug=debug or DebugSpec())  # fmt: skip
                 fx = load_effect(gpu, job, notes)
             except GlslkitError as exc:
+                if p.origin:
+                    exc = from_origin(exc, p)
                 if isinstance(exc, ShaderError) or exc.exit_code == 2:
-                    raise
+                    raise exc from None
                 raise InputError(
                     f"pass {p.name!r}: {exc}",
                     path=str(spec.path),
@@ -247,6 +250,30 @@ def check_uniforms(spec: PipelineSpec, pipe: Pipeline, values: Mapping[str, Any]
         if not any(_takes(q.effect, name) for q in pipe.passes):
             raise UniformError(f"--set {name}=...: no pass of {spec.path.name} has that uniform"
                                f"{hint(name, everything)} (uniforms: {', '.join(everything) or 'none'})")  # fmt: skip
+
+
+def from_origin(exc: GlslkitError, p: Any) -> GlslkitError:
+    """`exc` with the places in a generated effect file (p.effect[0]) named as p.origin says:
+    'toy.json [Buffer A]:3' for line 3 of that pass's code."""
+    generated = str(p.effect[0])
+
+    def place(path: str | None, line: int | None) -> tuple[str | None, int | None]:
+        if path is None or line is None or not generated.endswith(Path(path).name):
+            return path, line
+        first, label = max((o for o in p.origin if o[0] <= line), default=p.origin[0])
+        return label, line - first + 1
+
+    if isinstance(exc, ShaderError):
+        diags = []
+        for d in exc.diagnostics:
+            path, line = place(d.path, d.line)
+            diags.append(dataclasses.replace(d, path=path, line=line))
+        summary = exc.summary.replace(generated, p.origin[-1][1].split(" [")[0])
+        return ShaderError(summary, diags)
+    if isinstance(exc, InputError) and exc.path:
+        path, line = place(exc.path, exc.line)
+        return type(exc)(exc.message, path=path, line=line, column=exc.column)
+    return exc
 
 
 def zeros(gpu: Context, ref: str) -> Any:

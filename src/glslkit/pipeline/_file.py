@@ -87,6 +87,8 @@ class PassSpec:
     sampling: dict[str, tuple[str | None, str | None, bool]] = field(default_factory=dict)
     # sampler -> (filter, wrap, flip a file's rows: Shadertoy's vflip false)
     require_samplers: bool = False  # an active sampler with no input is an error (glslViewer)
+    origin: tuple[tuple[int, str], ...] = ()  # a generated effect file's parts: (first line,
+    # what to call them), so its errors name the user's file and line (a Shadertoy export)
 
 
 @dataclass

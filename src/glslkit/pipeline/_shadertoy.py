@@ -150,6 +150,9 @@ def load_shadertoy(path: str | Path) -> PipelineSpec:
     for pass_name in order:
         rp = image if pass_name == "Image" else buffers[pass_name[-1]]
         code = (common + "\n" if common else "") + str(rp.get("code", ""))
+        label = f"{path.name} [{rp.get('name') or pass_name}]"
+        origin = ((1, f"{path.name} [Common]"), (common.count("\n") + 2, label)) if common else (
+            (1, label),)  # fmt: skip
         effect = cache / f"{path.stem}.{pass_name}.glsl"
         if not effect.exists() or effect.read_text() != code:
             effect.write_text(code)
@@ -190,7 +193,7 @@ def load_shadertoy(path: str | Path) -> PipelineSpec:
         fmt = "rgba8" if pass_name == "Image" else "rgba32f"
         spec.passes.append(PassSpec(pass_name, [effect], None, {OUT: fmt}, inputs, "full", {},
                                     {}, (0.0, 0.0, 0.0, 0.0), False, False, 1, None, 0,
-                                    optional_inputs=True, sampling=sampling))  # fmt: skip
+                                    optional_inputs=True, sampling=sampling, origin=origin))  # fmt: skip
     spec.camera = {}
     del name
     return spec
