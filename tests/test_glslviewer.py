@@ -135,3 +135,15 @@ def test_an_unbound_sampler_is_an_error_and_texture_options_apply(gpu, tmp_path,
     assert set(np.unique(picks["nearest"])) <= {0, 255} and not np.array_equal(
         picks["nearest"], picks["linear"]
     )
+
+
+def test_a_samplers_resolution_uniform_is_its_textures_size(gpu, tmp_path):
+    fx = tmp_path / "res.frag"
+    fx.write_text("#ifdef GL_ES\nprecision mediump float;\n#endif\nuniform sampler2D u_tex0;\n"
+                  "uniform vec2 u_tex0Resolution;\n"
+                  "void main() { gl_FragColor = vec4(u_tex0Resolution / 255.0, texture2D(u_tex0, vec2(0.5)).r, 1.0); }\n")  # fmt: skip
+    Image.fromarray(np.zeros((3, 5, 3), np.uint8)).save(tmp_path / "five.png")
+    out = tmp_path / "r.npy"
+    assert main(["render", str(fx), "--texture", f"u_tex0={tmp_path / 'five.png'}", "--size", "2",
+                 "-q", "-o", str(out)]) == 0  # fmt: skip
+    assert np.load(out)[0, 0, :2].tolist() == [5, 3]  # (width, height) in texels

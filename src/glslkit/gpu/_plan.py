@@ -10,6 +10,7 @@ effect's own values.
 
 from __future__ import annotations
 
+import re
 import warnings
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
@@ -267,7 +268,9 @@ class DrawPlan:
         for name, info in fx.uniforms.items():
             if info.type.base in ("sampler", "image"):
                 continue
-            role = fx.bindings.get(name) or role_of(name, info.type.name)
+            role = (
+                fx.bindings.get(name) or role_of(name, info.type.name) or _size_of(fx, name, info)
+            )
             if role is not None:
                 conventions.append((name, role, info))
             elif not fx.declarations.has_initializer(name):
@@ -337,6 +340,15 @@ class DrawPlan:
         values = self.user.values
         for name, role, info in self.conventions:
             if name in values:
+                continue
+            if role.startswith(SIZE_OF):  # a texture's size: whatever is bound at this draw
+                bound = self.user.textures.get(role.removeprefix(SIZE_OF))
+                w, h = bound[0].size if bound is not None else (0, 0)
+                v = np.array([w, h, 1.0, 1.0][: info.type.components], np.float32)
+                size = (v.astype(np.int32) if info.type.base == "int" else v).tobytes()
+                if fx._overlay.get(name) != size:
+                    fx.program[name].write(size)
+                    fx._overlay[name] = size
                 continue
             data = self._overlay_bytes.get(name)
             if data is None:
@@ -442,6 +454,20 @@ class DrawPlan:
         return out
 
     __call__ = draw
+
+
+SIZE_OF = "size_of:"  # the role of glslViewer's u_tex0Resolution: the size of sampler u_tex0
+_SIZE_NAME = re.compile(r"(\w+?)_?(Resolution|resolution|Size|size)")
+
+
+def _size_of(fx: Effect, name: str, info: Any) -> str | None:
+    """'size_of:u_tex0' for a vec2/vec3 uniform named after a sampler and Resolution or Size
+    (u_tex0Resolution, texSize): the bound texture's size in texels at each draw."""
+    m = _SIZE_NAME.fullmatch(name)
+    if m is None or info.type.name not in ("vec2", "vec3", "ivec2"):
+        return None
+    sampler = fx.uniforms.get(m.group(1))
+    return SIZE_OF + m.group(1) if sampler is not None and sampler.type.base == "sampler" else None
 
 
 class _SamplerWarning(GlslkitWarning):
