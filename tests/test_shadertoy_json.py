@@ -168,3 +168,20 @@ def test_errors_name_the_export_and_the_pass_line(gpu, tmp_path, capsys):
         assert main(verb) == 1
         err = capsys.readouterr().err
         assert "toy.json [Buffer A]:3:" in err and "undefinedThing" in err  # line 3 of its code
+
+
+def test_channel_flags_on_an_export_say_where_channels_come_from(gpu, tmp_path, capsys):
+    assert (
+        main(
+            [
+                "render",
+                str(_export(tmp_path)),
+                "--channel",
+                "0=x.png",
+                "-o",
+                str(tmp_path / "o.png"),
+            ]
+        )
+        == 2
+    )
+    assert "is a Shadertoy export; a channel is an input of its pass" in capsys.readouterr().err

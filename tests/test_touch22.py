@@ -305,3 +305,14 @@ def test_the_overlay_takes_a_fragment_only_block(gpu, tmp_path):
     for flag in ("--wireframe", "--wireframe-own"):
         assert main(["render", str(fx), "--mesh", "cube", "--set", "Material.tint=1,0,0,1", flag,
                      "--size", "16", "-q", "-o", str(tmp_path / "o.png")]) == 0  # fmt: skip
+
+
+def test_a_wireframe_of_a_full_screen_triangle_says_it_shows_nothing(gpu, tmp_path, capsys):
+    from glslkit.cli import main
+
+    toy = tmp_path / "toy.glsl"
+    toy.write_text(TOY)
+    assert (
+        main(["render", str(toy), "--wireframe", "--size", "8", "-o", str(tmp_path / "o.png")]) == 0
+    )
+    assert "this wireframe shows nothing" in capsys.readouterr().err

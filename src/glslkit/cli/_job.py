@@ -88,7 +88,13 @@ def job_from_args(args: argparse.Namespace, paths: list[str] | None = None, *,
     if ref.is_pipeline:
         takes = set(pipeline_takes) | ({"texture"} if ref.is_glslviewer else set())
         refused = {k: v for k, v in PIPELINE_REFUSES.items() if k not in takes}
-        refuse(args, refused, f"{ref.files[0]} is a pipeline file")
+        what = "a pipeline file"
+        if ref.files[0].lower().endswith(".json"):  # a Shadertoy export says its own inputs
+            what = "a Shadertoy export"
+            toy = ("a channel is an input of its pass in the export: a texture input whose file "
+                   "lies beside the JSON, under the name the site gave it")  # fmt: skip
+            refused |= {"texture": toy, "channel": toy}
+        refuse(args, refused, f"{ref.files[0]} is {what}")
     else:
         refuse(args, EFFECT_REFUSES, f"{ref.files[0]} is not a pipeline file")
 

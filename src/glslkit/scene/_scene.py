@@ -436,6 +436,9 @@ class Scene:
             )
             if not fx.is_compute:
                 self.mesh = mesh_for(job, fx, self.notes)
+                if job.draw.wireframe and self.mesh.name == "fullscreen":
+                    self.notes.append("--wireframe: the full-screen triangle's edges lie outside "
+                                      "the target, so this wireframe shows nothing")  # fmt: skip
             self.images = apply_inputs(gpu, fx, job.inputs, self._own)
             unbound_or_refuse(fx)
             extra = self.extras()
@@ -507,6 +510,7 @@ class Scene:
         d = self.job.draw
         wire = d.wireframe if wireframe is None else wireframe
         overlay = wire and not d.wireframe_own
+
         plan = self.plan(False if overlay else wire)
         assert self.target is not None
         with self.values(values):
