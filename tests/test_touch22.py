@@ -316,3 +316,20 @@ def test_a_wireframe_of_a_full_screen_triangle_says_it_shows_nothing(gpu, tmp_pa
         main(["render", str(toy), "--wireframe", "--size", "8", "-o", str(tmp_path / "o.png")]) == 0
     )
     assert "this wireframe shows nothing" in capsys.readouterr().err
+
+
+def test_a_capture_needs_nothing_only_the_fragment_shader_reads(gpu, tmp_path, capsys):
+    """A texture and a uniform declared in shared text but read by the fragment shader alone:
+    the driver says so (GL_REFERENCED_BY_*), and a capture, which never rasterizes, runs
+    without them; a render still asks for both."""
+    from glslkit.cli import main
+
+    fx = tmp_path / "wtex.glsl"
+    fx.write_text("#version 330 core\nuniform sampler2D tex;\nuniform float level;\n-- Vertex\n"
+                  "layout(location = 0) in vec3 position;\nout vec3 pos;\n"
+                  "void main() { pos = position; gl_Position = vec4(position, 1.0); }\n"
+                  "-- Fragment\nin vec3 pos;\nout vec4 c;\nvoid main() { c = texture(tex, pos.xy) * level; }\n")  # fmt: skip
+    assert main(["capture", str(fx), "--mesh", "cube", "-q", "-o", str(tmp_path / "c.npz")]) == 0
+    assert "12 triangles" in capsys.readouterr().out
+    assert main(["render", str(fx), "--mesh", "cube", "-o", str(tmp_path / "o.png")]) == 1
+    assert "sampler2D tex has nothing bound" in capsys.readouterr().err

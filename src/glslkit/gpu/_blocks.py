@@ -260,6 +260,19 @@ class BlockBinding:
         if barrier:
             self.context.gl.glMemoryBarrier(0xFFFFFFFF)  # GL_ALL_BARRIER_BITS
 
+    @property
+    def fragment_only(self) -> frozenset[str]:
+        """Uniforms only the fragment shader reads (the driver's GL_REFERENCED_BY_*), which a
+        capture never needs."""
+        from ._introspect import fragment_only
+
+        if self._fragment_only is None:
+            self.context._activate()
+            self._fragment_only = fragment_only(self.context.gl, self.program.glo)
+        return self._fragment_only
+
+    _fragment_only: frozenset[str] | None = None
+
     def driver_blocks(self) -> dict[str, DriverBlock]:
         """Every active block with the driver's size and member offsets (any layout)."""
         from ._introspect import driver_blocks

@@ -68,6 +68,22 @@ def _count(gl: GL, prog: int, iface: int) -> int:
     return n.value
 
 
+# GL_REFERENCED_BY_{VERTEX, TESS_CONTROL, TESS_EVALUATION, GEOMETRY, FRAGMENT}_SHADER
+_REFERENCED_BY = [0x9306, 0x9307, 0x9308, 0x9309, 0x930A]
+
+
+def fragment_only(gl: GL, prog: int) -> frozenset[str]:
+    """The active uniforms (arrays by their name without [0]) that only the fragment shader
+    reads, as the driver reports them: what a capture, which discards the rasterizer, never
+    needs."""
+    out = set()
+    for i in range(_count(gl, prog, GL_UNIFORM)):
+        *before, frag = _props(gl, prog, GL_UNIFORM, i, _REFERENCED_BY)
+        if frag and not any(before):
+            out.add(_name(gl, prog, GL_UNIFORM, i).removesuffix("[0]"))
+    return frozenset(out)
+
+
 def driver_blocks(gl: GL, prog: int) -> dict[str, DriverBlock]:
     """Every active uniform and shader-storage block of a linked program, as the driver laid it out."""
     out: dict[str, DriverBlock] = {}

@@ -298,7 +298,8 @@ class DrawPlan:
             return
         missing = [n for n in self.required if n not in fx.values]
         if not rasterized:
-            missing = [n for n in missing if fx.declarations.uniform_stages(n) != {"fragment"}]
+            missing = [n for n in missing if fx.declarations.uniform_stages(n) != {"fragment"}
+                       and n not in fx.fragment_only]  # fmt: skip
 
         if missing:
             infos = [fx.uniforms[n] for n in missing]

@@ -301,12 +301,14 @@ def value_from_file(path: str, name: str) -> Any:
         raise InputError(f"--set {name}: not JSON ({exc})", path=path) from None
 
 
-def unbound_or_refuse(fx: Effect) -> None:
+def unbound_or_refuse(fx: Effect, rasterized: bool = True) -> None:
     """InputError for an active sampler or image uniform nothing was given for: a render
-    never reads zeros from a texture nobody bound (a black or grey picture with exit 0)."""
+    never reads zeros from a texture nobody bound (a black or grey picture with exit 0). Not
+    `rasterized` (a capture): only those the vertex-processing stages read."""
+    skip = frozenset() if rasterized else fx.fragment_only
     missing = [(n, u.type.name) for n, u in fx.uniforms.items()
                if u.type.base in ("sampler", "image") and n not in fx.textures and n not in fx.values
-               and not n.startswith("_gk_")]  # glslkit's own (overdraw counts) are bound at the draw  # fmt: skip
+               and not n.startswith("_gk_") and n not in skip]  # glslkit's own (overdraw counts) are bound at the draw  # fmt: skip
     if not missing:
         return
     flags = []
@@ -440,7 +442,7 @@ class Scene:
                     self.notes.append("--wireframe: the full-screen triangle's edges lie outside "
                                       "the target, so this wireframe shows nothing")  # fmt: skip
             self.images = apply_inputs(gpu, fx, job.inputs, self._own)
-            unbound_or_refuse(fx)
+            unbound_or_refuse(fx, rasterized=not varyings)
             extra = self.extras()
             if not fx.is_compute:
                 wanted = {n for n, _ in job.outputs if n != "depth" and n not in extra}
