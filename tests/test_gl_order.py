@@ -184,3 +184,23 @@ void main() { n = uint(v.length()); for (int i = 0; i < v.length(); ++i) v[i] = 
         with gpu.buffer(size=2) as small, pytest.raises(gk.UniformError) as err:
             fx.bind_block("Out", small)
         assert "needs 4 bytes plus 4 bytes per element" in str(err.value)
+
+
+def test_cube_face_pictures_keep_their_top_at_t_0(gpu, tmp_path, capsys):
+    """Six face pictures with the sky (top half) red: looking up a little at +X sees red, as
+    skybox images are drawn (GL's cube-map tables: t = 0 is the face's top)."""
+    faces = []
+    for i in range(6):
+        pic = np.zeros((8, 8, 3), np.uint8)
+        pic[:4] = (255, 0, 0)
+        pic[4:] = (0, 0, 255)
+        faces.append(tmp_path / f"f{i}.png")
+        Image.fromarray(pic).save(faces[-1])
+    fx = tmp_path / "sky.frag"
+    fx.write_text("#version 330 core\nuniform samplerCube sky;\nout vec4 c;\n"
+                  "void main() { c = texture(sky, normalize(vec3(1.0, 0.6, 0.0))); }\n")  # fmt: skip
+    out = tmp_path / "s.npy"
+    assert main(["render", str(fx), "--texture", "sky=" + ",".join(map(str, faces)), "--size", "1",
+                 "-q", "-o", str(out)]) == 0  # fmt: skip
+    got = np.load(out)[0, 0]
+    assert got[0] > 200 and got[2] < 50  # red: the sky

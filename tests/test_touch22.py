@@ -333,3 +333,87 @@ def test_a_capture_needs_nothing_only_the_fragment_shader_reads(gpu, tmp_path, c
     assert "12 triangles" in capsys.readouterr().out
     assert main(["render", str(fx), "--mesh", "cube", "-o", str(tmp_path / "o.png")]) == 1
     assert "sampler2D tex has nothing bound" in capsys.readouterr().err
+
+
+def test_textures_refuse_what_their_sampler_would_misread(gpu, tmp_path, capsys):
+    """An r32f texture on an isampler2D reads float bits as integers in GL: refused by name; an
+    8-bit texture given floats 0..1 scales them (0.5 -> 128), out-of-range integers refused;
+    a 3D texture past the driver's limit or of 0 layers refused; a grey PNG samples grey."""
+    from PIL import Image
+
+    from glslkit.cli import main
+
+    src = "#version 330 core\nuniform isampler2D s;\nout ivec4 c;\nvoid main() { c = texelFetch(s, ivec2(0), 0); }\n"
+    with (
+        gpu.effect(source=src) as fx,
+        gpu.texture((2, 2), "r32f", np.ones((2, 2), np.float32)) as tex,
+    ):
+        with pytest.raises(gk.UniformError, match="isampler2D, which reads signed integers"):
+            fx["s"] = tex
+    with gpu.texture((2, 1), "rgba8", np.full((1, 2, 4), 0.5, np.float32)) as t8:
+        assert (t8.read() == 128).all()
+    with pytest.raises(gk.InputError, match="holds 0..255; the array has 0..300"):
+        gpu.texture((2, 1), "r8", np.array([[0, 300]]))
+    limit = gpu.caps.limit("GL_MAX_3D_TEXTURE_SIZE")
+    with pytest.raises(gk.InputError, match="this driver allows sides up to"):
+        gpu.texture_stack("3d", np.zeros((1, 1, limit + 1, 4), np.uint8))
+    with pytest.raises(gk.InputError, match="at least 1"):
+        gpu.texture_stack("2d_array", np.zeros((0, 4, 4, 4), np.uint8))
+    Image.fromarray(np.full((2, 2), 200, np.uint8)).save(tmp_path / "grey.png")
+    fx2 = tmp_path / "g.frag"
+    fx2.write_text(
+        "#version 330 core\nuniform sampler2D src;\nout vec4 c;\nvoid main() { c = texelFetch(src, ivec2(0), 0); }\n"
+    )
+    out = tmp_path / "g.npy"
+    assert main(["render", str(fx2), "--texture", f"src={tmp_path / 'grey.png'}", "--size", "1",
+                 "-q", "-o", str(out)]) == 0  # fmt: skip
+    assert np.load(out)[0, 0].tolist() == [200, 200, 200, 255]
+
+
+def test_a_role_of_the_wrong_type_is_refused(gpu, tmp_path, capsys):
+    from glslkit.cli import main
+
+    fx = tmp_path / "lv.frag"
+    fx.write_text(
+        "#version 330 core\nuniform float level;\nout vec4 c;\nvoid main() { c = vec4(level); }\n"
+    )
+    assert (
+        main(
+            ["render", str(fx), "--bind", "level=mvp", "--size", "4", "-o", str(tmp_path / "o.png")]
+        )
+        == 1
+    )
+    assert "--bind level=mvp: mvp is a mat4; level is a float" in capsys.readouterr().err
+
+
+def test_a_layered_image_as_png_is_refused_before_any_work(gpu, tmp_path, capsys):
+    from glslkit.cli import main
+
+    comp = tmp_path / "vol.comp"
+    comp.write_text("#version 430\nlayout(local_size_x = 1) in;\nlayout(rgba8) uniform writeonly image3D vol;\n"
+                    "void main() { imageStore(vol, ivec3(gl_GlobalInvocationID), vec4(1.0)); }\n")  # fmt: skip
+    assert (
+        main(
+            [
+                "dispatch",
+                str(comp),
+                "--image",
+                "vol=4x4x2:rgba8",
+                "--out",
+                f"vol={tmp_path / 'v.png'}",
+            ]
+        )
+        == 2
+    )
+    assert "save it as .npy" in capsys.readouterr().err and not list(tmp_path.glob("*.png"))
+
+
+def test_data_attachments_keep_their_values_under_the_overlay_and_constants_show(gpu):
+    from glslkit.images import display
+
+    rgb, how = display(np.ones((2, 2, 4), np.float32), "value")
+    assert (rgb == 1.0).all() and "every value 1" in how  # shown as itself, not black
+    encoded = np.full((2, 2, 4), 0.75, np.float32)
+    assert (
+        display(encoded, "normal")[1] != "n * 0.5 + 0.5"
+    )  # already 0..1: stretched, not re-encoded

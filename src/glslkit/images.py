@@ -307,7 +307,7 @@ def display(data: np.ndarray, name: str = "") -> tuple[np.ndarray, str]:
         rgb = np.repeat(np.clip(g, 0, 1)[..., None], 3, -1)
         how = (f"depth {lo:.6g}..{hi:.6g} as black..white (background 1.0 white)" if drawn.any()
                else "depth: nothing drawn (all 1.0)")  # fmt: skip
-    elif "normal" in lname and v.shape[-1] >= 3:
+    elif "normal" in lname and v.shape[-1] >= 3 and np.nanmin(v[..., :3]) < 0:  # signed: -1..1
         rgb = np.clip(np.nan_to_num(v[..., :3]) * 0.5 + 0.5, 0, 1)
         if v.shape[-1] == 4:  # alpha 0: nothing drawn there
             rgb[v[..., 3] == 0] = 0.0
@@ -316,7 +316,10 @@ def display(data: np.ndarray, name: str = "") -> tuple[np.ndarray, str]:
         c = v[..., : min(3, v.shape[-1])]
         finite = c[np.isfinite(c)]
         lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
-        g = (np.nan_to_num(c, nan=lo, posinf=hi, neginf=lo) - lo) / (hi - lo if hi > lo else 1.0)
+        if hi > lo:
+            g = (np.nan_to_num(c, nan=lo, posinf=hi, neginf=lo) - lo) / (hi - lo)
+        else:  # one value everywhere: shown as itself (clamped to 0..1), not as black
+            g = np.nan_to_num(c, nan=lo)
         g = np.clip(g, 0, 1)
         if g.shape[-1] == 1:
             rgb = np.repeat(g, 3, -1)

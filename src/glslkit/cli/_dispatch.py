@@ -74,6 +74,11 @@ def run(args: argparse.Namespace) -> int:
                     raise UsageError(f"--dtype {args.dtype}: for storage-buffer outputs; every "
                                      "--out here is an image")  # fmt: skip
                 for name, path in job.outputs:  # every output named before any work
+                    layered = name in scene.images and getattr(scene.images[name], "layers", 1) > 1
+                    if layered and Path(path).suffix.lower() == ".png":
+                        kind = fx.uniforms[name].type.name
+                        raise UsageError(f"--out {name}={path}: {name} is an {kind} of layers; save "
+                                         "it as .npy ((layers, H, W, C) in GL order)")  # fmt: skip
                     if name not in scene.images and name not in fx.counters.names:
                         scene.read_block(name, args.dtype)
                         if Path(path).suffix.lower() == ".png":

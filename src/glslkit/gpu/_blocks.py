@@ -233,7 +233,12 @@ class BlockBinding:
         ctx = self.context
         for buffer, binding in self.bound_blocks.values():
             buffer.bind(binding)
-        for texture, unit, kind in self.textures.values():
+        for name, (texture, unit, kind) in self.textures.items():
+            if getattr(texture, "released", False):
+                from ._resource import ReleasedError
+
+                raise ReleasedError(f"{self.source.name}: the texture bound to '{name}' was "
+                                    "released; bind another before drawing")  # fmt: skip
             if kind == "image":
                 texture.bind_image(unit)
             else:

@@ -268,9 +268,10 @@ class DrawPlan:
         for name, info in fx.uniforms.items():
             if info.type.base in ("sampler", "image"):
                 continue
-            role = (
-                fx.bindings.get(name) or role_of(name, info.type.name) or _size_of(fx, name, info)
-            )
+            bound = fx.bindings.get(name)
+            if bound is not None:
+                _check_role_type(fx, name, bound, info.type.name)
+            role = bound or role_of(name, info.type.name) or _size_of(fx, name, info)
             if role is not None:
                 conventions.append((name, role, info))
             elif not fx.declarations.has_initializer(name):
@@ -455,6 +456,17 @@ class DrawPlan:
         return out
 
     __call__ = draw
+
+
+def _check_role_type(fx: Effect, name: str, role: str, glsl_type: str) -> None:
+    """UniformError for a role given to a uniform of a type the role's value cannot fill
+    (--bind level=mvp on a float)."""
+    from ..geometry._conventions import _TYPES
+
+    allowed = _TYPES.get(role, ("mat4",)) + (("mat3",) if role == "normal" else ())
+    if glsl_type not in allowed and role != "identity":
+        raise UniformError(f"{fx.source.name}: --bind {name}={role}: {role} is a "
+                           f"{'/'.join(allowed)}; {name} is a {glsl_type}")  # fmt: skip
 
 
 SIZE_OF = "size_of:"  # the role of glslViewer's u_tex0Resolution: the size of sampler u_tex0

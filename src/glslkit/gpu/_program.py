@@ -55,6 +55,27 @@ class AttributeInfo:
     array_length: int = 1
 
 
+def _check_kind(info: UniformInfo, texture: Any) -> None:
+    """UniformError where a texture's values are not the kind its sampler reads (an isampler
+    given floats reads their bits as integers: garbage, not an error, in GL)."""
+    fmt = str(getattr(texture, "format", ""))
+    if fmt in ("", "depth"):
+        return
+    has = "u" if fmt.endswith("ui") else "i" if fmt.endswith("i") else "f"
+    name = info.type.name
+    wants = "u" if name.startswith(("usampler", "uimage")) else (
+        "i" if name.startswith(("isampler", "iimage")) else "f")  # fmt: skip
+    if has != wants:
+        kinds = {
+            "f": "floats (or normalized 8/16-bit)",
+            "i": "signed integers",
+            "u": "unsigned integers",
+        }
+        raise UniformError(f"uniform '{info.name}' is {name}, which reads {kinds[wants]}; the "
+                           f"texture is {fmt} ({kinds[has]}): make it "
+                           f"{ {'f': 'rgba32f/r8/...', 'i': 'r32i/rgba32i', 'u': 'r32ui/rgba32ui'}[wants] }")  # fmt: skip
+
+
 class Bindings(dict[str, str]):
     """An effect's `bindings`: uniform (or block member) name -> convention role, as --bind
     gives them. A role glslkit does not have is a UniformError naming the roles; a change drops
@@ -419,6 +440,7 @@ class Effect(BlockBinding, Resource):
             unit = self.units[info.name]
             if hasattr(value, "tex"):  # a Texture: it goes to this sampler's own unit
                 value._alive()
+                _check_kind(info, value)
                 self.textures[info.name] = (value, unit, info.type.base)
                 self._epoch += 1
                 return

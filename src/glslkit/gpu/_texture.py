@@ -32,6 +32,22 @@ _NP_FOR = {
 }
 
 
+def _texels(arr: np.ndarray, mdtype: str, fmt: str) -> np.ndarray:
+    """`arr` as the format stores it: floats for an 8-bit normalized format are 0..1 (scaled
+    to 0..255, clamped); integers must fit the format (InputError naming the range)."""
+    a = np.asarray(arr)
+    if mdtype == "f1" and a.dtype.kind == "f":
+        return np.ascontiguousarray(np.clip(np.nan_to_num(a), 0.0, 1.0) * 255.0 + 0.5, np.uint8)
+    target = np.dtype(_NP_FOR[mdtype])
+    if a.dtype.kind in "iub" and target.kind in "iu" and a.size:
+        info = np.iinfo(str(target))
+        lo, hi = int(a.min()), int(a.max())
+        if lo < info.min or hi > info.max:
+            raise InputError(f"a {fmt} texture holds {info.min}..{info.max}; the array has "
+                             f"{lo}..{hi} (floats 0..1 for an 8-bit format)")  # fmt: skip
+    return np.ascontiguousarray(a, dtype=target)
+
+
 def _check_choice(kind: str, value: str, table: dict[str, Any]) -> None:
     if value not in table:
         raise InputError(f"unknown {kind} {value!r}; use one of {', '.join(table)}")
@@ -137,7 +153,7 @@ class Texture(Resource):
                 f"texture level {level} ({w}x{h}, {self.format}) takes an array of shape {want}, got {arr.shape}"
             )
         self.context._activate()
-        self.tex.write(np.ascontiguousarray(arr, dtype=_NP_FOR[mdtype]).tobytes(), level=level)
+        self.tex.write(_texels(arr, mdtype, self.format).tobytes(), level=level)
 
     def read(self) -> np.ndarray:
         """Level 0 as (H, W, C) in GL order: `read()[y, x]` is what `imageStore(img, ivec2(x, y))`
@@ -321,7 +337,18 @@ class TextureStack(Texture):
         layers, h, w = arr.shape[:3]
         if kind == "cube" and (layers != 6 or h != w):
             raise InputError(f"a cube map takes 6 square faces, got {layers} of {w}x{h}")
-        raw = np.ascontiguousarray(arr, dtype=_NP_FOR[mdtype]).tobytes()
+        if layers < 1 or h < 1 or w < 1:
+            raise InputError(
+                f"a {kind} texture of {layers} layers of {w}x{h}: every side is at least 1"
+            )
+        limit = context.caps.limit(
+            "GL_MAX_3D_TEXTURE_SIZE" if kind == "3d" else "GL_MAX_TEXTURE_SIZE"
+        )
+        most = context.caps.limit("GL_MAX_ARRAY_TEXTURE_LAYERS") if kind == "2d_array" else limit
+        if max(w, h) > limit or layers > most:
+            raise InputError(f"a {kind} texture of {w}x{h}x{layers}: this driver allows sides up to "
+                             f"{limit}" + (f" and {most} layers" if kind == "2d_array" else ""))  # fmt: skip
+        raw = _texels(arr, mdtype, fmt).tobytes()
         mgl = context.mgl
         tex: Any
         if kind == "2d_array":

@@ -67,9 +67,10 @@ class Frame:
 
 
 def _overlaid(image: np.ndarray, lines: np.ndarray) -> np.ndarray:
-    """`image` with the wireframe overlay's colour (source.WIRE_COLOUR, opaque) where `lines`;
-    integer attachments (ids, counts) are left as they are."""
-    if image.dtype.kind in "iu" and image.dtype != np.uint8:
+    """`image` with the wireframe overlay's colour (source.WIRE_COLOUR, opaque) where `lines`,
+    for 8-bit colour attachments (what is looked at); float and integer attachments are data
+    (normals, ids, counts) and keep their values."""
+    if image.dtype != np.uint8:
         return image
     out = image.copy()
     colour = np.asarray(WIRE_COLOUR[: out.shape[-1]], np.float64)

@@ -110,11 +110,20 @@ def _arrays(spec: TextureSpec, what: str) -> list[np.ndarray]:
             raise InputError("EXR is not read here: save it as a .npy array (np.save) or a 16-bit "
                              "PNG", path=f)  # fmt: skip
         if Path(f).suffix.lower() == ".npy":
-            out.append(load_array(f))
+            arr = load_array(f)
+            if arr.ndim == 0 or arr.size == 0:
+                raise InputError(f"a texture array has texels; this one is {arr.shape} (np.save an "
+                                 "(H, W[, C]) array)", path=f)  # fmt: skip
+            out.append(arr)
         else:
             img = np.asarray(load_image(f))
             if img.dtype == np.uint16 or img.dtype.kind == "i":  # 16-bit grey: 0..1 floats
                 img = img.astype(np.float32) / 65535.0
+            if (
+                img.ndim == 2
+            ):  # a grey picture samples as grey (r = g = b), as an image viewer shows it
+                one = np.ones_like(img) if img.dtype.kind == "f" else np.full_like(img, 255)
+                img = np.stack([img, img, img, one], axis=-1)
             out.append(flip_rows(img))  # a picture, top row first -> GL order
     del what
     return out
@@ -165,9 +174,10 @@ def _format(
 
 def _cube_faces(img: np.ndarray, where: str, name: str) -> np.ndarray:
     """Six faces (+X, -X, +Y, -Y, +Z, -Z) from a horizontal cross (4:3) or a strip (6:1, 1:6);
-    the layout is read on the picture (top row first), `img` and the faces are in GL order."""
-    faces = _cut_faces(flip_rows(img), where, name)
-    return flip_rows(faces, axis=1)
+    the layout is read on the picture (top row first, as `img` is given in GL order, flipped
+    back), and each face comes out as the picture shows it: its top row is t = 0, as the GL
+    cube-map tables put it (the convention skybox images are drawn in)."""
+    return _cut_faces(flip_rows(img), where, name)
 
 
 def _cut_faces(img: np.ndarray, where: str, name: str) -> np.ndarray:
@@ -240,8 +250,10 @@ def make_texture(gpu: Context, name: str, type_name: str, spec: TextureSpec, fla
         fmt, data = _format(_channels(data[None])[0], kind, name, type_name, where)
         return BufferTexture(gpu, fmt, data)
     if shape in ("Cube", "CubeShadow"):
-        if len(arrays) == 6:
-            faces = np.stack([_channels(a) for a in arrays])
+        pictures = [not str(f).lower().endswith(".npy") for f in spec.files]
+        if len(arrays) == 6:  # a face picture's top row is t = 0 (GL's cube-map tables)
+            faces = np.stack([_channels(flip_rows(a) if pic else a)
+                              for a, pic in zip(arrays, pictures, strict=True)])  # fmt: skip
         elif len(arrays) == 1 and (arrays[0].ndim == 4 or (shape == "CubeShadow" and arrays[0].ndim == 3
                                                               and arrays[0].shape[0] == 6)):  # fmt: skip
             faces = arrays[0]
