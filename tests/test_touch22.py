@@ -417,3 +417,20 @@ def test_data_attachments_keep_their_values_under_the_overlay_and_constants_show
     assert (
         display(encoded, "normal")[1] != "n * 0.5 + 0.5"
     )  # already 0..1: stretched, not re-encoded
+
+
+def test_the_notebook_view_follows_set_and_says_when_nothing_loads(gpu, tmp_path):
+    pytest.importorskip("ipywidgets", reason="make test installs ipywidgets")
+    import glslkit.notebook as gkn
+
+    v = gkn.view("examples/icosphere.glsl", gpu=gpu, size=32)
+    v.set("innerTess", 6.0)
+    assert v.controls["innerTess"].value == 6.0  # the slider follows
+    v.close()
+    v.close()  # twice is fine
+    with pytest.raises(gk.InputError, match="closed"):
+        v.set("innerTess", 2.0)
+    broken = tmp_path / "broken.frag"
+    broken.write_text("#version 330 core\nout vec4 c;\nvoid main() { c = vec4(oops); }\n")
+    with pytest.raises(gk.InputError, match="broken.frag:3"):
+        gkn.view(str(broken), gpu=gpu, size=8)

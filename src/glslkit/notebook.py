@@ -17,7 +17,7 @@ import os
 from typing import Any
 
 from ._words import plural
-from .errors import MissingDependency
+from .errors import InputError, MissingDependency
 from .gpu import Context
 from .images import png_bytes
 from .live import LiveSession
@@ -42,8 +42,8 @@ class EffectView:
     `widget` is the ipywidgets box (picture, controls, Reload, the error); the view shows
     itself when it is a cell's value. Values are set as on the live page: a slider's value
     is the uniform's (degrees are degrees, a colour is RGB 0..1). A context made here is
-    released by close(). UsageError / InputError / ShaderError as `glslkit render` raises
-    them for an effect that never loaded; after that a bad reload is shown, not raised."""
+    released by close(). An effect that never loads is an InputError with the mapped errors
+    (UsageError for a missing file); after that a bad reload is shown, not raised."""
 
     def __init__(self, effect: str | os.PathLike[str], *, gpu: Context | None = None,
                  size: int | tuple[int, int] = 256, **flags: Any):  # fmt: skip
@@ -51,9 +51,14 @@ class EffectView:
         self._own = gpu is None
         self.gpu = gpu if gpu is not None else Context()
         side = (size, size) if isinstance(size, int) else tuple(size)
+        self._closed = False
+        self._quiet = False  # a slider moved by set(), not by a person
         try:
             self.session = LiveSession(self.gpu, Job.make(str(effect), size=side, **flags))
             self.session.poll()
+            if self.session.program is None and self.session.error:  # it never loaded
+                self.session.close()
+                raise InputError(self.session.error["text"])
         except BaseException:
             if self._own:
                 self.gpu.release()
@@ -86,18 +91,43 @@ class EffectView:
                      for i, v in enumerate(value)]  # fmt: skip
             box = w.HBox(parts)
             for p in parts:
-                p.observe(lambda _ch, n=name, ps=parts: self.set(n, [q.value for q in ps]), "value")
+                p.observe(lambda _ch, n=name, ps=parts: self._moved(n, [q.value for q in ps]),
+                          "value")  # fmt: skip
             return box
-        box.observe(lambda ch, n=name: self.set(n, ch["new"]), "value")
+        box.observe(lambda ch, n=name: self._moved(n, ch["new"]), "value")
         return box
 
+    def _moved(self, name: str, value: Any) -> None:
+        if not self._quiet:
+            self.set(name, value)
+
     def set(self, name: str, value: Any) -> None:
-        """Set uniform `name` (a number, bool or list of numbers) and draw again."""
+        """Set uniform `name` (a number, bool or list of numbers) and draw again; its slider
+        follows. InputError after close()."""
+        self._alive()
         self.session.apply({"op": "set", "name": name, "value": value})
+        box = self.controls.get(name)
+        if box is not None and self.session.message is None:
+            self._quiet = True
+            try:
+                parts = list(getattr(box, "children", ())) or [box]
+                values = value if isinstance(value, list | tuple) else [value]
+                for part, v in zip(parts, values, strict=False):
+                    part.value = v
+            finally:
+                self._quiet = False
         self.refresh()
+
+    def _alive(self) -> None:
+        if self._closed:
+            raise InputError(
+                "this notebook view was closed; make another with glslkit.notebook.view"
+            )
 
     def reload(self) -> None:
         """Read the effect's files again (a bad save shows its error, keeping the picture)."""
+        self._alive()
+        self.session.message = None  # a refused set's message is from before the reload
         self.session.reload()
         self.refresh()
 
@@ -128,7 +158,10 @@ class EffectView:
         return self.widget._repr_mimebundle_(**kwargs)
 
     def close(self) -> None:
-        """Release the session (and the context, when the view made it)."""
+        """Release the session (and the context, when the view made it); safe twice."""
+        if self._closed:
+            return
+        self._closed = True
         self.session.close()
         if self._own:
             self.gpu.release()
