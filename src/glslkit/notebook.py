@@ -31,7 +31,7 @@ def _widgets() -> Any:
         import ipywidgets
     except ImportError:
         raise MissingDependency(
-            "the notebook view needs ipywidgets: pip install ipywidgets"
+            "the notebook view needs ipywidgets: pip install 'glslkit[notebook]' (or pip install ipywidgets)"
         ) from None
     return ipywidgets
 
