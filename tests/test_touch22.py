@@ -434,3 +434,20 @@ def test_the_notebook_view_follows_set_and_says_when_nothing_loads(gpu, tmp_path
     broken.write_text("#version 330 core\nout vec4 c;\nvoid main() { c = vec4(oops); }\n")
     with pytest.raises(gk.InputError, match="broken.frag:3"):
         gkn.view(str(broken), gpu=gpu, size=8)
+
+
+def test_a_runtime_sized_array_of_no_elements_has_length_zero(gpu):
+    from glslkit.layout import block_layouts
+
+    src = ("#version 430\nlayout(local_size_x = 1) in;\n"
+           "layout(std430) buffer Particles { float dt; vec2 positions[]; };\n"
+           "void main() { dt = float(positions.length()); }\n")  # fmt: skip
+    layout = block_layouts("layout(std430) buffer Particles { float dt; vec2 positions[]; };", "p")[
+        0
+    ]
+    with gpu.effect(source=src) as fx:
+        for n in (0, 1, 3):
+            with gpu.block_buffer(layout, {"dt": -1.0, "positions": np.zeros((n, 2))}) as bb:
+                fx.bind_block("Particles", bb)
+                fx.dispatch(1)
+                assert bb.read()["dt"] == n  # the shader's positions.length()

@@ -30,7 +30,7 @@ class BlockBuffer(Resource):
         self.kind_of_block = layout.decl.kind
         data = layout.pack(values) if values is not None else None  # bad values fail before GL
         # a runtime-sized array packs as many elements as it was given: room for all of them
-        self.buffer = context.mgl.buffer(reserve=max(layout.size, len(data or b""), 16))
+        self.buffer = context.mgl.buffer(reserve=len(data) if data else max(layout.size, 16))
         if data is not None:
             self.buffer.write(data)
         self._own(context, layout.name)

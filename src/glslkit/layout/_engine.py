@@ -218,13 +218,19 @@ class BlockLayout:
 
     # -- packing -----------------------------------------------------------------
     def pack(self, values: Mapping[str, Any] | np.ndarray, *, partial: bool = False) -> bytes:
-        """Values by member name (nested dicts/lists for structs and arrays) -> the block's bytes."""
+        """Values by member name (nested dicts/lists for structs and arrays) -> the block's bytes
+        (a runtime-sized array given: the fixed part and exactly its elements, none included)."""
         if isinstance(values, np.ndarray | np.void) and values.dtype.names:
             values = _from_structured(values)
         buf = bytearray(self.size)
         if self.dropped and isinstance(values, Mapping):
             values = {k: v for k, v in values.items() if k not in self.dropped}
         _pack_fields(self.fields, values, buf, 0, self.name, partial)
+        last = self.fields[-1] if self.fields else None
+        if (last is not None and last.dims and last.dims[0] is None and last.strides
+                and isinstance(values, Mapping) and last.name in values):  # fmt: skip
+            n = len(values[last.name])  # a runtime-sized array holds what it was given: no more
+            return bytes(buf[: last.offset + n * last.strides[0]])
         return bytes(buf)
 
     def pack_paths(self, values: Mapping[str, Any], base: bytes | None = None) -> bytes:
@@ -284,14 +290,19 @@ class BlockLayout:
     def unpack(self, data: bytes) -> dict[str, Any]:
         """The block's bytes -> values by member name, as pack() takes them: scalars, vectors as
         arrays, matrices as (rows, columns) arrays in math convention, arrays, dicts for structs
-        (a runtime-sized array: every whole element the bytes hold, at least one). LayoutError
-        for fewer than `size` bytes."""
-        if len(data) < self.size:
-            raise LayoutError(f"block '{self.name}' needs {self.size} bytes, got {len(data)}")
+        (a runtime-sized array: every whole element the bytes hold, none included). LayoutError
+        for fewer bytes than the block's fixed part."""
+        last = self.fields[-1] if self.fields else None
+        runtime = (
+            last is not None and bool(last.dims) and last.dims[0] is None and bool(last.strides)
+        )
+        need = last.offset if runtime and last is not None else self.size
+        if len(data) < need:
+            raise LayoutError(f"block '{self.name}' needs {need} bytes, got {len(data)}")
         out = {}
         for f in self.fields:
             if f.dims and f.dims[0] is None and f.strides:  # runtime-sized: as many as there are
-                n = max(1, (len(data) - f.offset) // f.strides[0])
+                n = max(0, (len(data) - f.offset) // f.strides[0])
                 f = replace(f, dims=(n, *f.dims[1:]))
             out[f.name] = _unpack_field(f, data, 0)
         return out
@@ -468,7 +479,7 @@ def _unpack_field(f: Field, data: bytes, base: int) -> Any:
     offset = base + f.offset
     if not f.dims:
         return _unpack_element(f, data, offset)
-    shape = [d or 1 for d in f.dims]
+    shape = [1 if d is None else d for d in f.dims]
 
     def rec(dim: int, at: int) -> Any:
         if dim == len(shape):
