@@ -45,17 +45,23 @@ def test_red(gl, tmp_path):
     _run(pytester, body).assert_outcomes(passed=1)
 
 
-def test_a_failing_image_test_writes_the_diff_and_gives_numbers(pytester):
-    body = """
+def _changed_after_bless(pytester, golden: str, side: int, tint: tuple[int, ...]):
+    """A golden blessed red, then compared with a `tint` picture: (the test file, that run)."""
+    body = f"""
 def test_bless(gl):
-    assert_image_close(render(gl, SRC, "fullscreen", (16, 16), {"tint": (1, 0, 0, 1)}), "golden/c.png")
+    assert_image_close(render(gl, SRC, "fullscreen", ({side}, {side}), {{"tint": (1, 0, 0, 1)}}), "golden/{golden}")
 
 def test_changed(gl):
-    assert_image_close(render(gl, SRC, "fullscreen", (16, 16), {"tint": (0, 0, 1, 1)}), "golden/c.png")
+    assert_image_close(render(gl, SRC, "fullscreen", ({side}, {side}), {{"tint": {tint}}}), "golden/{golden}")
 """
     _run(pytester, body, "--glslkit-bless", "-k", "bless").assert_outcomes(passed=1, deselected=1)
     result = _run(pytester, body, "-k", "changed")
     result.assert_outcomes(failed=1, deselected=1)
+    return body, result
+
+
+def test_a_failing_image_test_writes_the_diff_and_gives_numbers(pytester):
+    _body, result = _changed_after_bless(pytester, "c.png", 16, (0, 0, 1, 1))
     out = result.stdout.str()
     assert "100.00% of pixels differ by more than 4" in out and "worst 255" in out
     failures = pytester.path / "golden" / "_failures"
@@ -126,16 +132,7 @@ def test_present(gl):
 
 
 def test_a_failure_is_reported_at_the_test_and_blessing_clears_its_pictures(pytester):
-    body = """
-def test_bless(gl):
-    assert_image_close(render(gl, SRC, "fullscreen", (8, 8), {"tint": (1, 0, 0, 1)}), "golden/d.png")
-
-def test_changed(gl):
-    assert_image_close(render(gl, SRC, "fullscreen", (8, 8), {"tint": (0, 1, 0, 1)}), "golden/d.png")
-"""
-    _run(pytester, body, "--glslkit-bless", "-k", "bless").assert_outcomes(passed=1, deselected=1)
-    result = _run(pytester, body, "-k", "changed")
-    result.assert_outcomes(failed=1, deselected=1)
+    body, result = _changed_after_bless(pytester, "d.png", 8, (0, 1, 0, 1))
     out = result.stdout.str()
     assert "_images.py" not in out  # the helper's own frames are hidden
     stale = pytester.path / "golden" / "_failures" / "d.actual.png"

@@ -23,22 +23,8 @@ def test_the_table_names_every_verb():
     assert {v for v, _ in ROWS} == verbs
 
 
-@pytest.mark.parametrize(("verb", "command"), ROWS, ids=[v for v, _ in ROWS])
-def test_readme_command_runs(gpu, verb, command, tmp_path, monkeypatch):
-    argv = shlex.split(command)[1:]
-    assert argv[0] == verb
-    argv = [str(ROOT / a) if a.startswith("examples/") else a for a in argv]
-    if verb == "bench":
-        argv[argv.index("--size") + 1] = "64"
-        argv += ["--steps", "4"]
-    if verb == "watch":
-        argv[argv.index("--serve") + 1] = "0"
-        argv += ["--duration", "0.5"]
-    monkeypatch.chdir(tmp_path)
-    assert main(argv) == 0
-
-
 def _bounded(verb: str, argv: list[str]) -> list[str]:
+    """A command as written, on the repository's examples, with the two long ones bounded."""
     argv = [str(ROOT / a) if a.startswith("examples/") else a for a in argv]
     if verb == "bench":
         argv[argv.index("--size") + 1] = "64"
@@ -47,6 +33,14 @@ def _bounded(verb: str, argv: list[str]) -> list[str]:
         argv[argv.index("--serve") + 1] = "0"
         argv += ["--duration", "0.5"]
     return argv
+
+
+@pytest.mark.parametrize(("verb", "command"), ROWS, ids=[v for v, _ in ROWS])
+def test_readme_command_runs(gpu, verb, command, tmp_path, monkeypatch):
+    argv = shlex.split(command)[1:]
+    assert argv[0] == verb
+    monkeypatch.chdir(tmp_path)
+    assert main(_bounded(verb, argv)) == 0
 
 
 def _examples() -> list[tuple[str, str]]:

@@ -91,9 +91,10 @@ def run(args: argparse.Namespace) -> int:
                     counted = fx.read_counters()
                     print("atomic counters: " + ", ".join(f"{k} = {v}" for k, v in counted.items()))
                 worker.status("reading back")
+                extras = scene.extras()
                 for name, path in job.outputs:
                     suffix = Path(path).suffix.lower()
-                    kind = scene.extras().get(name, "data")
+                    kind = extras.get(name, "data")
                     if name in scene.images:
                         data = scene.images[name].picture()
                         if suffix == ".png":

@@ -168,14 +168,11 @@ def draw_all(scene: Scene, outputs: Outputs) -> tuple[DrawStats, Any]:
             img = png_ready(frame.images[name], path, d.alpha)
             outputs.save(path, img)
         else:  # an image the shader stored into, a storage block, an atomic counter
-            data = scene.extra(name)
-            if s == ".png" and scene.extras()[name] != "image":
-                raise UsageError(f"--out {name}={path}: a {scene.extras()[name]} is saved as .npy")
-            outputs.save(
-                path,
-                png_ready(data, path, "keep") if s == ".png" else data,
-                picture=scene.extras()[name] == "image",
-            )
+            data, kind = scene.extra(name), scene.extras()[name]
+            if s == ".png" and kind != "image":
+                raise UsageError(f"--out {name}={path}: a {kind} is saved as .npy")
+            outputs.save(path, png_ready(data, path, "keep") if s == ".png" else data,
+                         picture=kind == "image")  # fmt: skip
     if frame.counters:
         note(
             "atomic counters after the draw: "

@@ -84,6 +84,11 @@ _TYPES: dict[str, tuple[str, ...]] = {
 }
 
 
+def role_types(role: str) -> tuple[str, ...]:
+    """The GLSL types a uniform of `role` may have (a matrix role: mat4; normal: mat3 or mat4)."""
+    return _TYPES.get(role, ("mat4",))
+
+
 def _key(name: str) -> list[str]:
     """Spellings to look up: 'u_ModelViewProjection' -> ['u_modelviewprojection', 'modelviewprojection']; the
     prefixes are u_ m_ g_ c_ (uniforms, members, globals, constants), v_ f_ s_ (the stage)."""
@@ -104,13 +109,13 @@ def role_of(name: str, glsl_type: str) -> str | None:
         role = _BY_KEY.get(key) or _BY_KEY.get(key.replace("_", ""))
         if role is None:
             continue
-        allowed = _TYPES.get(role, ("mat4",))
+        allowed = role_types(role)
         if glsl_type in allowed:
             return role
         if role == "mvp" and glsl_type == "mat4":
             return role
         other = _ALSO.get(key)
-        if other is not None and glsl_type in _TYPES.get(other, ("mat4",)):
+        if other is not None and glsl_type in role_types(other):
             return other
     return None
 

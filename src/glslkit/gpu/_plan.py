@@ -21,7 +21,7 @@ import numpy as np
 from .. import geometry
 from ..errors import GlslkitWarning, InputError, UniformError
 from ..geometry import Mesh, OrbitCamera
-from ..geometry._conventions import FrameInputs, fit, role_of, role_value
+from ..geometry._conventions import FrameInputs, fit, role_of, role_types, role_value
 from ..glsltypes import GLSL_TYPES
 from ._bind import MODES, assembled_primitive, match_attributes
 from ._context import Context
@@ -461,9 +461,7 @@ class DrawPlan:
 def _check_role_type(fx: Effect, name: str, role: str, glsl_type: str) -> None:
     """UniformError for a role given to a uniform of a type the role's value cannot fill
     (--bind level=mvp on a float)."""
-    from ..geometry._conventions import _TYPES
-
-    allowed = _TYPES.get(role, ("mat4",)) + (("mat3",) if role == "normal" else ())
+    allowed = role_types(role)
     if glsl_type not in allowed and role != "identity":
         raise UniformError(f"{fx.source.name}: --bind {name}={role}: {role} is a "
                            f"{'/'.join(allowed)}; {name} is a {glsl_type}")  # fmt: skip

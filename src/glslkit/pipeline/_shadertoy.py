@@ -35,9 +35,9 @@ _REFUSED = {"music": "a music track", "musicstream": "a SoundCloud stream", "mic
             "cubemap": "a cube map"}  # fmt: skip
 
 
-def _passes(data: Any, path: Path) -> tuple[str, list[dict[str, Any]]]:
-    """(the shader's name, its renderpass list) from any of the export shapes: {"Shader":
-    {...}}, a list of shaders (the first), or the shader object itself."""
+def _passes(data: Any, path: Path) -> list[Any]:
+    """The shader's renderpass list from any of the export shapes: {"Shader": {...}}, a list
+    of shaders (the first), or the shader object itself."""
     if isinstance(data, list) and data:
         data = data[0]
     if isinstance(data, dict) and isinstance(data.get("Shader"), dict):
@@ -45,9 +45,7 @@ def _passes(data: Any, path: Path) -> tuple[str, list[dict[str, Any]]]:
     if not isinstance(data, dict) or not isinstance(data.get("renderpass"), list):
         raise InputError("not a Shadertoy export: no 'renderpass' list (export the shader as "
                          "JSON from the site or its API)", path=str(path))  # fmt: skip
-    info = data.get("info")
-    title = info.get("name") if isinstance(info, dict) else None
-    return str(title or path.stem), data["renderpass"]
+    return list(data["renderpass"])
 
 
 def _kind(rp: dict[str, Any]) -> str:
@@ -107,7 +105,7 @@ def load_shadertoy(path: str | Path) -> PipelineSpec:
         data = json.loads(raw.decode("utf-8", errors="replace"))
     except json.JSONDecodeError as exc:
         raise InputError(f"not valid JSON: {exc}", path=str(path), line=exc.lineno) from None
-    name, renderpass = _passes(data, path)
+    renderpass = _passes(data, path)
     for i, rp in enumerate(renderpass):
         if not isinstance(rp, dict):
             raise InputError(f"renderpass[{i}] is {type(rp).__name__}, not an object with name, "
@@ -194,6 +192,4 @@ def load_shadertoy(path: str | Path) -> PipelineSpec:
         spec.passes.append(PassSpec(pass_name, [effect], None, {OUT: fmt}, inputs, "full", {},
                                     {}, (0.0, 0.0, 0.0, 0.0), False, False, 1, None, 0,
                                     optional_inputs=True, sampling=sampling, origin=origin))  # fmt: skip
-    spec.camera = {}
-    del name
     return spec

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 from collections.abc import Mapping, Sequence
@@ -166,8 +167,14 @@ def is_glslviewer(path: str | os.PathLike[str]) -> bool:
     p = Path(path)
     if p.suffix.lower() not in (".frag", ".fs", ".glsl", ".fsh") or not p.is_file():
         return False
+    st = p.stat()  # a job asks several times; the file is read once per version of it
+    return _has_glslviewer_passes(str(p.resolve()), st.st_mtime_ns, st.st_size)
+
+
+@functools.lru_cache(maxsize=64)
+def _has_glslviewer_passes(path: str, _mtime_ns: int, _size: int) -> bool:
     try:
-        text = read_text(p, str(p))
+        text = read_text(Path(path), path)
     except EffectError:
         return False
     return bool(GLSLVIEWER_PASS.search(text))
@@ -275,8 +282,7 @@ class _Builder:
                 f"{unit.display}: #line directives are dropped; glslkit maps every line "
                 "back to its file itself"
             )
-            if note not in self.notes:
-                self.notes.append(note)
+            _note(self.notes, note)
 
     def include(self, unit: _Unit, n: int, lineno: int, arg: str, chain: tuple[Path, ...]) -> None:
         active = self.cond.active
@@ -427,8 +433,7 @@ def _check_version(version: str, unit: _Unit, lineno: int, notes: list[str] | No
         note = (f"{unit.display}: #version {number} is GLSL from before core profiles (attribute, "
                 "varying, gl_FragColor): Mesa compiles it in glslkit's core context, "
                 "other drivers may not; #version 330 core is the portable spelling")  # fmt: skip
-        if note not in notes:
-            notes.append(note)
+        _note(notes, note)
     if len(parts) > 1 and parts[1] == "es" or number == 100:
         spelled = f"{number} es" if number != 100 else "100"
         if spelled not in ES_VERSIONS or (number == 100 and len(parts) > 1):
@@ -441,8 +446,7 @@ def _check_version(version: str, unit: _Unit, lineno: int, notes: list[str] | No
             note = (f"{unit.display}: GLSL ES {number / 100:.2f}, compiled as it is by the desktop "
                     f"driver ({ES_VERSIONS[spelled]}): ES rules hold (precision qualifiers, no "
                     "implicit int-to-float conversion)")  # fmt: skip
-            if note not in notes:
-                notes.append(note)
+            _note(notes, note)
         return spelled
     if number not in DESKTOP_VERSIONS:
         raise EffectError(
@@ -622,6 +626,12 @@ def _looks_like_vertex(code: str) -> bool:
     return vertex > fragment
 
 
+def _note(notes: list[str], text: str) -> None:
+    """Add `text` to `notes` once (a note is said once a load, however many stages share it)."""
+    if text not in notes:
+        notes.append(text)
+
+
 def _version_for(unit: _Unit, ranges: list[tuple[int, int]], options: _Options,
                  notes: list[str], compute: bool = False, three: bool = False,
                  es1: bool = False) -> str:  # fmt: skip
@@ -635,8 +645,7 @@ def _version_for(unit: _Unit, ranges: list[tuple[int, int]], options: _Options,
         note = ("a three.js ShaderMaterial (projectionMatrix, modelViewMatrix ... used "
                 "undeclared): compiled as three.js does, GLSL ES 3.00 after its #defines and the "
                 "built-in uniforms and attributes it declares")  # fmt: skip
-        if note not in notes:
-            notes.append(note)
+        _note(notes, note)
         return "300 es"
     default = options.default_version
     if compute and int(default.split()[0]) < 430:
@@ -647,21 +656,18 @@ def _version_for(unit: _Unit, ranges: list[tuple[int, int]], options: _Options,
             note = (f"{unit.display}: no #version, written for WebGL 1 (precision statements, "
                     "gl_FragColor, texture2D ...): compiled as GLSL ES 1.00 (#version 100), as a "
                     "browser would")  # fmt: skip
-            if note not in notes:
-                notes.append(note)
+            _note(notes, note)
             return "100"
         note = (f"{unit.display}: no #version, written in GLSL 1.10 (attribute, varying, "
                 "gl_FragColor ...): compiled as #version 110, which a file without #version "
                 "means")  # fmt: skip
-        if note not in notes:
-            notes.append(note)
+        _note(notes, note)
         return "110"
     note = (
         f"{unit.display}: no #version; using #version {default} "
         "(a file without #version would mean GLSL 1.10)"
     )
-    if note not in notes:
-        notes.append(note)
+    _note(notes, note)
     return default
 
 
@@ -786,8 +792,7 @@ class _Loader:
             lib = _Unit(None, f"<glslkit {part}>", text)
             b.emit(lib, 1, len(lib.lines), (root,))
         note = f"{unit.display}: Shadertoy-style mainImage(); iTime, iResolution, iMouse, iChannel0..3 ... are provided"
-        if note not in self.notes:
-            self.notes.append(note)
+        _note(self.notes, note)
 
 
 def _first_header(unit: _Unit) -> int:
