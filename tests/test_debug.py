@@ -320,25 +320,29 @@ def _compute(gpu, body: str):
 
 
 def test_the_record_counters_cannot_wrap(gpu):
-    """Item 6 of issue 26: started 6 words short of 2^32, the word counter must not wrap into
-    the counters and record 0; the calls are still counted."""
+    """Item 6 of issue 26: started one uvec4 short of 2^32, the slot counter must not wrap round
+    and overwrite record 0: it stops counting at the capacity, and the calls are counted as
+    dropped. The drop count stops short of wrapping too."""
     with _compute(gpu, 'printf("i=%u", i);') as fx, gpu.buffer(size=64) as data:
         fx.bind_block("Data", data)
-        cap = fx._debug.capacity
-        fx._debug.buffer.write(np.array([0, 2**32 - 6, cap], np.uint32))
+        dbg = fx._debug
+        marker = np.full(dbg.buffer.size // 4, 7, np.uint32)
+        marker[:4] = (0, 2**32 - 1, 0, 0)
+        dbg.buffer.write(marker)
         fx.dispatch(1)
-        words = fx._debug.buffer.read(np.uint32)
-        assert words[2] == cap and words[1] == 2**32 - 6  # nothing written past the cap
-        assert words[0] == 8  # every call counted
+        words = dbg.buffer.read(np.uint32)
+        assert words[1] == 2**32 - 1  # not advanced, not wrapped
+        assert words[0] == 8  # every call counted as dropped
+        assert (words[4:] == 7).all()  # nothing written
         out = fx.debug_records()
-        assert len(out) == 0 and out.dropped == 8
+        assert len(out) == 0 and out.dropped == 8 and not out.saturated
         fx.dispatch(1)  # the reset put the counters back: records again
         out = fx.debug_records()
-        assert sorted(r.values[0] for r in out.records) == list(range(8))
-        fx._debug.buffer.write(np.array([0xF0000000 - 3, 0, cap], np.uint32))
+        assert sorted(r.values[0] for r in out.records) == list(range(8)) and out.dropped == 0
+        dbg.buffer.write(np.array([0xF0000000 - 3, dbg.capacity], np.uint32))
         fx.dispatch(1)
-        calls = int(fx._debug.buffer.read(np.uint32)[0])
-        assert 0xF0000000 <= calls < 0xF0000000 + 64  # it stops (by at most the invocations
+        dropped = int(dbg.buffer.read(np.uint32)[0])
+        assert 0xF0000000 <= dropped < 0xF0000000 + 64  # it stops (by at most the invocations
         # that passed the check together), far from wrapping
         out = fx.debug_records()
         assert out.saturated and "at least" in out.text()
@@ -366,3 +370,88 @@ def test_printf_text_escapes_shapes_and_dead_code(gpu, tmp_path, capsys):
     assert (
         main(["dispatch", str(comp), "--buffer", "Data=32", "--out", f"Data={out}", "--debug"]) == 0
     )
+
+
+ES_PAIR = """-- Vertex
+#version VERSION
+in vec3 position;
+out highp vec2 vUv;
+void main() {
+    vUv = position.xy * 0.5 + 0.5;
+    printf("corner %v2f", position.xy);
+    gl_Position = vec4(position, 1.0);
+}
+-- Fragment
+#version VERSION
+precision mediump float;
+in highp vec2 vUv;
+out vec4 fragColor;
+void main() {
+    printf("uv %v2.3f at %v2f", vUv, gl_FragCoord.xy);
+    fragColor = vec4(vUv, 0.0, 1.0);
+}
+"""
+
+
+@pytest.mark.parametrize("version", ["300 es", "310 es"])
+def test_printf_in_glsl_es_stages(tmp_path, capsys, version):
+    """GLSL ES has no storage buffers before 3.10: a 3.00 program is debugged as 3.10 (both
+    stages: ES links one version), and a fragment stage before 3.20 has no gl_PrimitiveID.
+    The pixel's uv is what the triangle interpolates there (the full-screen mesh's corners)."""
+    fx = tmp_path / "es.glsl"
+    fx.write_text(ES_PAIR.replace("VERSION", version))
+    size = 8
+    assert main(["debug", str(fx), "--mesh", "fullscreen", "--size", str(size),
+                 "--pixel", "2,5", "-q"]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    u, v = 2.5 / size, 5.5 / size
+    assert f"{fx}:16: uv ({u:.3f}, {v:.3f}) at (2.500000, 5.500000)" in out
+    corners = [line for line in out.splitlines() if ": corner (" in line]
+    assert len(corners) == 3  # the vertex stage printed too, once a vertex
+    # only the vertex stage prints: the fragment stage, untouched, is made 3.10 with it
+    fx.write_text(ES_PAIR.replace("VERSION", version).replace('printf("uv', '// printf("uv'))
+    assert main(["debug", str(fx), "--mesh", "fullscreen", "--size", "4", "-q"]) == 0
+    assert capsys.readouterr().out.count(": corner (") == 3
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("#version 120\nvoid main() {\n    printf(\"x=%f\", 1.0);\n    gl_FragColor = vec4(1.0);\n}\n",
+         "GLSL 1.30 or later (this stage is 1.20)"),
+        ("precision mediump float;\nvoid main() {\n    printf(\"x=%f\", 1.0);\n"
+         "    gl_FragColor = vec4(1.0);\n}\n", "GLSL ES 1.00 (WebGL 1)"),
+    ],
+)  # fmt: skip
+def test_printf_before_unsigned_integers_is_a_clear_error(tmp_path, capsys, text, words):
+    """No uint before GLSL 1.30 (or in ES 1.00): said at the file's first line, exit 1, and
+    without --debug the same file renders (its printf stripped)."""
+    frag = tmp_path / "old.frag"
+    frag.write_text(text)
+    assert main(["debug", str(frag), "--size", "4"]) == 1
+    err = capsys.readouterr().err
+    assert f"{frag}:1:" in err and words in err and "Traceback" not in err
+    assert main(["render", str(frag), "--size", "4", "-o", str(tmp_path / "a.png"), "-q"]) == 0
+
+
+def test_each_call_adds_the_same_code_and_many_calls_get_a_note():
+    """Compile time: a call is one slot atomic and one store a uvec4 of its record (plus the
+    guarded load and the drop count), whatever else the stage holds, so the code grows linearly
+    in the calls; from MANY_CALLS on, the note says what llvmpipe makes of them."""
+    from glslkit.source import parse_effect
+    from glslkit.source._printf import MANY_CALLS, instrument
+
+    def stage(n: int) -> str:
+        body = "\n".join(f'    printf("i=%d c=%v3f", {i}, c);' for i in range(n))
+        src = f"#version 430\nout vec4 o;\nvoid main() {{\n    vec3 c = vec3(1.0);\n{body}\n    o = vec4(c, 1.0);\n}}\n"
+        inst, _ = instrument(parse_effect(src))
+        return inst.stages["fragment"].text, inst.notes
+
+    (one, _), (many, notes) = stage(1), stage(MANY_CALLS)
+    code = one.split("\n", 2)[2]  # after #version and the preamble
+    assert code.count("atomicAdd(") == 1 and code.count("_gk_data[") == 2  # 1 + 3 + 4 words
+    assert code.count("_gk_drop()") == 1
+    body = many.split("\n", 2)[2]
+    assert body.count("atomicAdd(") == MANY_CALLS and body.count("_gk_data[") == 2 * MANY_CALLS
+    assert any(f"{MANY_CALLS} printf calls" in n and "#if 0" in n for n in notes)
+    assert not any("printf calls" in n for n in stage(MANY_CALLS - 1)[1])

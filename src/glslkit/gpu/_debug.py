@@ -1,5 +1,5 @@
-"""printf and probes on the GPU side: the record buffer an instrumented effect writes, and the
-records read back (source._printf rewrites the text and decodes the words)."""
+"""printf and probes on the GPU side: the storage buffer an instrumented effect writes its
+records to, and the records read back (source._printf rewrites the text and decodes the words)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..source._printf import BLOCK, SATURATED, DebugTable, Record, decode
+from ..source._printf import BLOCK, CAPACITY, HEADER, SATURATED, DebugTable, Record, decode
 
 if TYPE_CHECKING:
     from ._program import Effect
@@ -33,8 +33,8 @@ class DebugOutput:
 
     @property
     def saturated(self) -> bool:
-        """The call counter stopped counting (over 4e9 calls): `dropped` is a lower bound."""
-        return self.dropped + len(self.records) >= SATURATED
+        """The drop counter stopped counting (over 4e9 calls): `dropped` is a lower bound."""
+        return self.dropped >= SATURATED
 
     def text(self) -> str:
         """The records grouped by where they ran, as `glslkit debug` prints them."""
@@ -56,22 +56,30 @@ class DebugOutput:
 
 
 class DebugBuffer:
-    """The storage buffer of an instrumented effect: 3 counters, then the record words."""
+    """The storage buffer of an instrumented effect: calls dropped, uvec4s used, two words of
+    padding, then room for `cap` of its longest record (`capacity` uvec4s)."""
 
     def __init__(self, effect: Effect, table: DebugTable, cap: int = DEFAULT_CAP):
         self.effect, self.table, self.cap = effect, table, cap
-        longest = max((c.words for c in table.calls.values()), default=1)
-        self.capacity = cap * longest
-        self.buffer = effect.context.buffer(size=4 * (3 + self.capacity))
+        longest = max((c.texels for c in table.calls.values()), default=1)
+        self.capacity = cap * longest  # uvec4s
+        self.buffer = effect.context.buffer(size=4 * (HEADER + 4 * self.capacity))
         self.reset()
         if BLOCK in effect.blocks:
             effect.bind_block(BLOCK, self.buffer)
+        if CAPACITY in effect.uniforms:
+            effect[CAPACITY] = self.capacity
+        for name, everything in (("_gk_pixel", (-1, -1)), ("_gk_vertex", -1),
+                                 ("_gk_patch", -1), ("_gk_invocation", (-1, -1, -1))):  # fmt: skip
+            if name in effect.uniforms:  # every invocation prints until told otherwise
+                effect[name] = everything
 
     def reset(self) -> None:
-        self.buffer.write(np.array([0, 0, self.capacity], np.uint32))
+        self.buffer.write(np.zeros(HEADER, np.uint32))
 
     def read(self) -> DebugOutput:
-        records, dropped = decode(self.buffer.read(np.uint32), self.table)
+        words = self.buffer.read(np.uint32)
+        records, dropped = decode(words[:2], words[HEADER:], self.capacity, self.table)
         self.reset()
         return DebugOutput(records, dropped, self.cap)
 

@@ -4,9 +4,11 @@
 
 Each call becomes, on the same line (line numbers do not move), a guarded write of one record
 to a storage buffer glslkit binds: the call's id, where it ran (the pixel, vertex, patch, ...)
-and the bits of its arguments; slots come from an atomic counter and a cap keeps a 1080p frame
-from writing two million records. `decode` turns the buffer back into records. A probe
-(`FILE:LINE:EXPR`) is a call added at the end of that line that writes EXPR whatever its type.
+and the bits of its arguments, four words a uvec4; slots come from an atomic counter and a cap
+keeps a 1080p frame from writing two million records. A call adds a fixed amount of code (a
+load, an atomic, a store a uvec4, and the drop count), but llvmpipe turns each storage access
+into a loop over its SIMD lanes and LLVM's time grows faster than the shader: see
+`compile_note`.
 Without debugging, `strip` removes the calls: the shader compiles as if they were not there.
 
 Formats: %d %i %u %x %X %c %f %F %e %E %g %G %% with flags, width and precision, and vector
@@ -28,7 +30,9 @@ from ._preproc import predefined
 from ._stage import EffectSource, Stage, StageSource
 from ._text import code_lines, split_lines
 
-BLOCK = "_glslkit_debug"
+BLOCK = "_glslkit_debug"  # dropped calls, used uvec4s, 2 words of padding, the records
+CAPACITY = "_gk_capacity"  # uniform uint: the uvec4s the buffer holds for records
+HEADER = 4  # words in front of the records
 _SPEC = re.compile(r"%([-+ 0#]*)(v[234])?(\d*)(?:\.(\d+))?(v[234])?([diuxXcfFeEgG%])")
 _KIND = {"d": "i", "i": "i", "c": "i", "u": "u", "x": "u", "X": "u"}  # else "f"
 _TYPES = {("f", 1): "float", ("i", 1): "int", ("u", 1): "uint"}
@@ -102,6 +106,11 @@ class Call:
         if self.probe is not None:
             return 1 + where + 2 + 4
         return 1 + where + sum(s.count for s in self.specs)
+
+    @property
+    def texels(self) -> int:
+        """uvec4s of one record: its words, four a uvec4, the last padded."""
+        return -(-self.words // 4)
 
 
 @dataclass(frozen=True)
@@ -284,65 +293,72 @@ def _where(stage: Stage, text: str) -> tuple[str, ...]:
         and not re.search(r"#\s*extension\s+GL_ARB_gpu_shader5\b", text)
     ):
         where = tuple("0u" if "gl_InvocationID" in w else w for w in where)
+    if (
+        stage == "fragment"
+        and _is_es(text.split("\n", 1))
+        and _version_number(text.split("\n", 1)) < 320
+    ):
+        where = tuple("0u" if "gl_PrimitiveID" in w else w for w in where)  # ES 3.2's
     return where
 
 
+def _record(words: list[str], select: str) -> str:
+    """A record of these uint words (the call id first): a slot from the counter while there
+    is room (the counter stops near the capacity: no wrap), one store a uvec4; a call that
+    finds no room is counted by _gk_drop()."""
+    words = words + ["0u"] * (-len(words) % 4)
+    n = len(words) // 4
+    puts = " ".join(
+        f"_gk_data[_gk_at{f' + {t}u' if t else ''}] = uvec4({', '.join(words[4 * t : 4 * t + 4])});"
+        for t in range(n)
+    )
+    # `_gk_at <= capacity - n`: no sum to wrap (the capacity holds the longest record)
+    return (f"if ({select}) {{ uint _gk_at = {CAPACITY}; "
+            f"if (_gk_used < {CAPACITY}) _gk_at = atomicAdd(_gk_used, {n}u); "
+            f"if (_gk_at <= {CAPACITY} - {n}u) {{ {puts} }} else _gk_drop(); }}")  # fmt: skip
+
+
 def _record_code(call: Call, args: list[str], where: tuple[str, ...]) -> str:
-    temps, writes = [], []
-    k = 1
-    for w in where:
-        writes.append(f"_gk_data[_gk_at + {k}u] = {w};")
-        k += 1
+    temps, words = [], [f"{call.id}u", *where]
     for a, (spec, arg) in enumerate(zip(call.specs, args, strict=True)):
         t = _TYPES[(spec.kind, spec.count)]
         temps.append(f"{t} _gk_a{a} = _gk_{spec.kind}{spec.count}({arg.strip()});")
         for c in range(spec.count):
             comp = f"_gk_a{a}" + (f"[{c}]" if spec.count > 1 else "")
-            writes.append(f"_gk_data[_gk_at + {k}u] = {_BITS[spec.kind].format(comp)};")
-            k += 1
-    body = " ".join(writes)
-    return (f"{{ {' '.join(temps)} if {_SELECT[call.stage]} {{ {_COUNT} "
-            f"if (_gk_used < _gk_capacity) {{ uint _gk_at = atomicAdd(_gk_used, {k}u); "
-            f"if (_gk_at + {k}u <= _gk_capacity) {{ _gk_data[_gk_at] = {call.id}u; {body} }} }} }} }}")  # fmt: skip
+            words.append(_BITS[spec.kind].format(comp))
+    return f"{{ {' '.join(temps)} {_record(words, _SELECT[call.stage])} }}"
 
 
-# calls are counted up to 0xF0000000 and then stop (no wrap: 2^28 of headroom for the
-# invocations that pass the check together); words stop at the capacity: _gk_used is only
-# advanced while below it, so it cannot wrap round 2^32 into the counters in front
-_COUNT = "if (_gk_calls < 0xF0000000u) atomicAdd(_gk_calls, 1u);"
-SATURATED = 0xF0000000
+SATURATED = 0xF0000000  # the drop count stops here (no wrap: 2^28 of headroom for the
+# invocations that pass the check together); the uvec4 count stops near the capacity likewise
 
 
-def _preamble(stage: Stage, version: int = 430, where: tuple[str, ...] | None = None) -> str:
-    """One line: the buffer, the selection uniforms, the probe writers and the argument
-    checkers of this stage (doubles from GLSL 4.00 on)."""
+def _preamble(stage: Stage, version: int = 430, where: tuple[str, ...] | None = None,
+              es: bool = False) -> str:  # fmt: skip
+    """One line: the record buffer, the selection uniforms, the probe writers and the argument
+    checkers of this stage (doubles from GLSL 4.00 on). No uniform initializers (GLSL ES has
+    none): the DebugBuffer sets the selection to 'everything'."""
     where = where if where is not None else _WHERE[stage][0]
     parts = [
-        f"layout(std430) buffer {BLOCK} {{ uint _gk_calls; uint _gk_used; uint _gk_capacity; uint _gk_data[]; }};",
-        "uniform ivec2 _gk_pixel = ivec2(-1);", "uniform int _gk_vertex = -1;",
-        "uniform int _gk_patch = -1;", "uniform ivec3 _gk_invocation = ivec3(-1);",
+        f"layout(std430) buffer {BLOCK} {{ uint _gk_dropped; uint _gk_used; uvec2 _gk_pad; "
+        "uvec4 _gk_data[]; };",
+        f"uniform highp uint {CAPACITY};",
+        "uniform highp ivec2 _gk_pixel;", "uniform highp int _gk_vertex;",
+        "uniform highp int _gk_patch;", "uniform highp ivec3 _gk_invocation;",
+        f"void _gk_drop() {{ if (_gk_dropped < {SATURATED:#x}u) atomicAdd(_gk_dropped, 1u); }}",
     ]  # fmt: skip
-    nw = len(where)
+    if es:  # GLSL ES: precision for what the preamble declares
+        parts.insert(0, "precision highp float; precision highp int;")
     for glsl, kind, count in _PROBE_TYPES:
         bits = {"f": "floatBitsToUint(v{})", "i": "uint(v{})", "u": "v{}", "b": "uint(v{})"}[kind]
-        vals = " ".join(
-            f"_gk_data[_gk_at + {nw + 3 + c}u] = {bits.format(f'[{c}]' if count > 1 else '')};"
-            for c in range(count)
-        )
-        whr = " ".join(f"_gk_data[_gk_at + {1 + i}u] = {w};" for i, w in enumerate(where))
-        total = 1 + nw + 2 + 4
-        parts.append(
-            f"void _gk_probe(uint id, {glsl} v) {{ if ({_SELECT[stage]}) {{ {_COUNT} "
-            f"if (_gk_used < _gk_capacity) {{ uint _gk_at = atomicAdd(_gk_used, {total}u); "
-            f"if (_gk_at + {total}u <= _gk_capacity) {{ "
-            f"_gk_data[_gk_at] = id; {whr} _gk_data[_gk_at + {nw + 1}u] = {_TAGS[kind]}u; "
-            f"_gk_data[_gk_at + {nw + 2}u] = {count}u; {vals} }} }} }} }}"
-        )
+        vals = [bits.format(f"[{c}]" if count > 1 else "") for c in range(count)]
+        words = ["id", *where, f"{_TAGS[kind]}u", f"{count}u", *vals, *["0u"] * (4 - count)]
+        parts.append(f"void _gk_probe(uint id, {glsl} v) {{ {_record(words, _SELECT[stage])} }}")
     for kind in ("f", "i", "u"):
         for count, sources in _SOURCES.items():
             target = _TYPES[(kind, count)]
             for source_type in sources:
-                if source_type.startswith("d") and version < 400:
+                if source_type.startswith("d") and (version < 400 or es):
                     continue
                 parts.append(
                     f"{target} _gk_{kind}{count}({source_type} v) {{ return {target}(v); }}"
@@ -442,12 +458,23 @@ def instrument(
                 lines[n - 1] += f" _gk_probe({next_id}u, {probe.expr});"
                 next_id += 1
         at = _insert_at(st)
-        added = [_preamble(name, _version_number(lines), where)]
-        if _version_number(lines) < 430:  # storage buffers and their atomics came in 4.30
-            added.insert(0, "#extension GL_ARB_shader_storage_buffer_object : require")
+        version, es = _version_number(lines), _is_es(lines)
+        _check_version(st, name, version, es)
+        if es and version == 300:  # no storage buffers in ES 3.00: 3.10 compiles its shaders too
+            lines[0] = re.sub(r"\b300\s+es\b", "310 es", lines[0], count=1)
+            version = 310
+        added = [_preamble(name, version, where, es)]
+        if not es:  # storage buffers came in 4.30, float bits in 3.30
+            if version < 330:
+                added.insert(0, "#extension GL_ARB_shader_bit_encoding : require")
+            if version < 430:
+                added.insert(0, "#extension GL_ARB_shader_storage_buffer_object : require")
         lines[at:at] = added
         line_map = st.line_map[:at] + ((0, 0),) * len(added) + st.line_map[at:]
         stages[name] = dataclasses.replace(st, text="\n".join(lines), line_map=line_map)
+    if any(_is_es(st.text.split("\n", 1)) for st in stages.values()):
+        stages = _same_es_version(stages)
+    notes = source.notes + compile_note(source.name, table)
     for probe, placed in table.probes_placed.items():
         if not placed:
             raise EffectError(
@@ -455,7 +482,63 @@ def instrument(
                 "(give a line that ends a statement in a function body)",
                 path=probe.path, line=probe.line,
             )  # fmt: skip
-    return dataclasses.replace(source, stages=stages), table
+    return dataclasses.replace(source, stages=stages, notes=notes), table
+
+
+MANY_CALLS = 64  # from here a stage's calls get a note on compile time
+
+
+def compile_note(name: str, table: DebugTable) -> tuple[str, ...]:
+    """A note for each stage with MANY_CALLS calls or more: what they cost to compile on
+    llvmpipe, which turns every storage-buffer access into a loop over its SIMD lanes (and
+    LLVM's time grows about with the square of a shader's size), and what to do about it."""
+    per_stage: dict[Stage, int] = {}
+    for call in table.calls.values():
+        per_stage[call.stage] = per_stage.get(call.stage, 0) + 1
+    return tuple(
+        f"{name}: {n} printf calls and probes in the {stage.replace('_', ' ')} stage; on "
+        "llvmpipe (the CPU renderer) compiling them takes seconds a hundred and grows with the "
+        "square of the count: put the ones you do not need under #if 0 (never compiled)"
+        for stage, n in per_stage.items()
+        if n >= MANY_CALLS
+    )
+
+
+def _check_version(st: StageSource, stage: Stage, version: int, es: bool) -> None:
+    """EffectError where the stage's GLSL has no unsigned integers to write records with,
+    naming the stage's first line the user wrote (its #version, or the code glslkit gave one)."""
+    if (not es or version >= 300) and (es or version >= 130):
+        return
+    first = next((n for n in range(1, len(st.line_map) + 1)
+                  if not st.locate(n)[0].startswith("<glslkit>")), 1)  # fmt: skip
+    path, origin, _ = st.locate(first)
+    where = {"path": path, "line": origin or 1}
+    name = stage.replace("_", " ")
+    if es:
+        raise EffectError(
+            f"printf and probes in the {name} stage need unsigned integers and storage buffers, "
+            "which GLSL ES 1.00 (WebGL 1) has not: debug a #version 300 es copy of it", **where
+        )  # fmt: skip
+    raise EffectError(
+        f"printf and probes in the {name} stage need unsigned integers: GLSL 1.30 or later "
+        f"(this stage is {version // 100}.{version % 100:02d}); write #version 130 or later to "
+        "debug it", **where
+    )  # fmt: skip
+
+
+def _same_es_version(stages: dict[Stage, StageSource]) -> dict[Stage, StageSource]:
+    """Every ES 3.00 stage made 3.10 where one became 3.10: ES links one version only."""
+    versions = {_version_number(st.text.split("\n", 1)) for st in stages.values()}
+    if not (300 in versions and 310 in versions):
+        return stages
+    out = {}
+    for name, st in stages.items():
+        head, sep, rest = st.text.partition("\n")
+        if _is_es([head]) and _version_number([head]) == 300:
+            head = re.sub(r"\b300\s+es\b", "310 es", head, count=1)
+            st = dataclasses.replace(st, text=head + sep + rest)
+        out[name] = st
+    return out
 
 
 def _compiled_lines(st: StageSource, path: str, line: int) -> list[int]:
@@ -522,16 +605,18 @@ def _fmt_value(python: str, v: Any) -> str:
         return str(v)
 
 
-def decode(words: Any, table: DebugTable) -> tuple[list[Record], int]:
-    """(records in a stable order, calls dropped by the cap) from the debug buffer's words."""
-    calls, used, capacity = (int(w) for w in words[:3])
-    body = [int(w) for w in words[3 : 3 + min(used, capacity)]]
+def decode(counts: Any, words: Any, capacity: int, table: DebugTable) -> tuple[list[Record], int]:
+    """(records in a stable order, calls dropped by the cap) from the debug buffer: `counts`
+    its first two words (calls dropped, uvec4s used), `words` the records' words after the
+    header, `capacity` uvec4s of them. A drop count of SATURATED or more is a lower bound."""
+    dropped, used = int(counts[0]), int(counts[1])
+    body = [int(w) for w in words[: 4 * min(used, capacity)]]
     records = []
     i = 0
     while i < len(body):
         call = table.calls.get(body[i])
         if call is None or i + call.words > len(body):
-            break  # a torn tail: the cap cut it
+            break  # not a record glslkit wrote: nothing after it can be trusted
         where_names = _WHERE[call.stage][1]
         raw_where = body[i + 1 : i + 1 + len(where_names)]
         where = {
@@ -570,7 +655,7 @@ def decode(words: Any, table: DebugTable) -> tuple[list[Record], int]:
             pairs = iter(zip(call.specs, values, strict=True))
             text = _SPEC.sub(functools.partial(_sub, it=pairs), call.format)
             records.append(Record(call.stage, call.path, call.line, where, tuple(values), text))
-        i += call.words
+        i += 4 * call.texels
     order = {
         s: k
         for k, s in enumerate(
@@ -578,7 +663,7 @@ def decode(words: Any, table: DebugTable) -> tuple[list[Record], int]:
         )
     }
     records.sort(key=lambda r: (order[r.stage], tuple(r.where.values()), r.line))
-    return records, max(0, calls - len(records))  # calls >= SATURATED: "at least" that many
+    return records, dropped
 
 
 def _sub(m: re.Match[str], it: Any) -> str:
@@ -600,6 +685,11 @@ def _active(text: str) -> list[bool]:
     )
     keep, _ = _active_lines(code_lines(lines), predefined(version))
     return keep
+
+
+def _is_es(lines: list[str]) -> bool:
+    """Whether the stage's #version line is GLSL ES (100 is ES 1.00, WebGL 1)."""
+    return bool(lines) and re.match(r"#version\s+(\d+\s+es|100)\b", lines[0]) is not None
 
 
 def _version_number(lines: list[str]) -> int:
