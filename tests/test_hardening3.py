@@ -53,7 +53,7 @@ def test_messages_name_the_file_and_the_fix(gpu, tmp_path, capsys):
         == 1
     )
     err = capsys.readouterr().err
-    assert "g.gltf: error: cannot read mesh: not a valid GLTF file" in err
+    assert "g.gltf:1: error: not a glTF file: not valid JSON" in err and "NoneType" not in err
     assert main(["demo", "life", "--pattern", "/dev/zero", "--steps", "1", "--size", "8",
                  "-o", str(tmp_path / "life")]) == 1  # fmt: skip
     assert "/dev/zero: error: is a device" in capsys.readouterr().err

@@ -530,3 +530,106 @@ def test_a_long_frame_neither_freezes_the_page_nor_outlives_the_timeout(tmp_path
         assert time.monotonic() - t0 < 2.0
     finally:
         w.close()
+
+
+def _until(w: Watch, ok, timeout: float = 30.0) -> dict:
+    """The page's state once ok(state) holds (or the last one after `timeout` seconds)."""
+    deadline = time.monotonic() + timeout
+    s = w.state()
+    while time.monotonic() < deadline and not ok(s):
+        time.sleep(0.1)
+        s = w.state()
+    return s
+
+
+PASS_FX = """#version 330
+uniform float gain;
+out vec4 colour;
+void main() { colour = vec4(gain * 0.5, 0.5, BLUE, 1.0); }
+"""
+PASS_TOML = """size = [8, 8]
+[[pass]]
+name = "p"
+effect = "p.frag"
+outputs = { colour = "rgba8" }
+uniforms = { gain = 1.0 }
+"""
+
+
+def _blue(w: Watch) -> int:
+    from io import BytesIO
+
+    return int(np.asarray(Image.open(BytesIO(w.get("/frame/p.colour.png")[1])))[4, 4, 2])
+
+
+def test_a_served_pipeline_refuses_bad_values_and_outlives_bad_saves(tmp_path):
+    """Items 7 and 8 of issue 26 on a pipeline file: a value of the wrong type was kept and
+    failed every frame (its error stayed after good ones, and the next save never loaded); a
+    saved pipeline file with an unknown key must be shown, not end the session."""
+    fx, toml = tmp_path / "p.frag", tmp_path / "p.toml"
+    fx.write_text(PASS_FX.replace("BLUE", "0.25"))
+    toml.write_text(PASS_TOML)
+    w = Watch([str(toml), "--serve", "0"], tmp_path)
+    try:
+        s = _until(w, lambda s: (s.get("frame") or {}).get("id"))
+        assert s["error"] is None and abs(_blue(w) - 64) <= 1
+        assert _post(w, {"op": "set", "name": "gain", "value": [1, 2, 3]}) == 204
+        s = _until(w, lambda s: s["message"])
+        assert "gain" in s["message"] and "expected 1" in s["message"] and s["error"] is None
+        fx.write_text(PASS_FX.replace("BLUE", "0.75"))  # the next save loads and draws
+        s = _until(w, lambda s: abs(_blue(w) - 191) <= 1)
+        assert abs(_blue(w) - 191) <= 1 and s["error"] is None
+        toml.write_text(PASS_TOML.replace("outputs =", "outptus ="))
+        s = _until(w, lambda s: s["error"])
+        assert "did you mean 'outputs'" in s["error"]["text"] and w.proc.poll() is None
+        toml.write_text(PASS_TOML)
+        assert _until(w, lambda s: s["error"] is None)["error"] is None
+    finally:
+        w.close()
+    assert "Traceback" not in w.proc.stderr.read()
+
+
+def test_a_save_that_draws_too_long_is_stopped_and_the_next_save_loads(tmp_path):
+    """Item 10 of issue 26: a frame made long by a save (not by a page command) was stopped
+    once, then the fresh renderer drew it again with no timeout: the page never heard, and
+    neither the fix nor any command reached it."""
+    ico = (ROOT / "examples" / "icosphere.glsl").read_text()
+    fx = tmp_path / "ico.glsl"
+    fx.write_text(ico)
+    w = Watch([str(fx), "--size", "32", "--instances", "20000", "--set", "innerTess=1",
+               "--set", "outerTess=1", "--serve", "0", "--timeout", "3"], tmp_path)  # fmt: skip
+    try:
+        first = _until(w, lambda s: (s.get("frame") or {}).get("id"))["frame"]["id"]
+        slow = ico.replace("= innerTess;", "= 64.0;").replace("= outerTess;", "= 64.0;")
+        assert slow != ico
+        fx.write_text(slow)
+        s = _until(w, lambda s: "longer than 3 s" in ((s.get("error") or {}).get("text") or ""))
+        assert "no change undone" in s["error"]["text"] and w.proc.poll() is None
+        time.sleep(4)  # the fresh renderer waits for a save: no frame, no second stop
+        assert "longer than 3 s" in (w.state().get("error") or {}).get("text", "")
+        fx.write_text(ico)
+        s = _until(w, lambda s: s["error"] is None and (s.get("frame") or {}).get("id", 0) > first)
+        assert s["error"] is None and s["frame"]["id"] > first
+        assert _post(w, {"op": "set", "name": "innerTess", "value": 2}) == 204  # commands flow
+        _until(w, lambda s: s["frame"]["id"] > first + 1)
+        assert w.state()["frame"]["id"] > first + 1
+    finally:
+        w.close()
+    err = w.proc.stderr.read()
+    assert err.count("longer than 3 s") == 1, err  # stopped once, not in a loop
+
+
+def test_a_default_of_infinity_or_nan_still_gets_a_slider(tmp_path):
+    """Found beside item 7: `uniform float big = 1.0e38 * 1.0e38;` never loaded in watch (an
+    OverflowError drawing its slider's range) though render draws it."""
+    fx = tmp_path / "inf.frag"
+    fx.write_text("#version 330\nuniform float big = 1.0e38 * 1.0e38;\nuniform float nn = 0.0 / 0.0;\n"
+                  "out vec4 c;\nvoid main() { c = vec4(min(big, 1.0), nn * 0.0, 0.0, 1.0); }\n")  # fmt: skip
+    w = Watch([str(fx), "--size", "8", "--serve", "0"], tmp_path)
+    try:
+        s = _until(w, lambda s: (s.get("frame") or {}).get("id"))
+        assert s["error"] is None and s["frame"]["id"]
+        names = {c["name"] for c in s["controls"]}
+        assert "big" in names
+    finally:
+        w.close()

@@ -94,6 +94,13 @@ def check_writable(path: str | os.PathLike, suffixes: tuple[str, ...] | None = N
         raise InputError(f"cannot write the {what}: {probe} is not a folder", path=str(path))
     if not os.access(probe, os.W_OK | os.X_OK):
         raise InputError(f"cannot write the {what}: {probe} is not writable", path=str(path))
+    try:  # access() passes root on a read-only or kernel file system (/sys, /proc): try it
+        fd, tmp = tempfile.mkstemp(prefix=f".{final.name}{TEMP_TAG}{os.getpid()}.", dir=probe)
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as exc:
+        raise InputError(f"cannot create a file in {probe} for the {what}: {exc.strerror or exc}",
+                         path=str(path)) from None  # fmt: skip
     if final.exists() and not stat.S_ISREG(final.stat().st_mode):
         raise InputError(
             "is not a regular file (a device or FIFO); glslkit writes files", path=str(path)

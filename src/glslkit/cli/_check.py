@@ -111,7 +111,7 @@ def _pipeline(gpu: Context, args: argparse.Namespace, path: str) -> int:
     from ..pipeline._build import from_origin
 
     try:
-        spec = load_pipeline(path)
+        spec = load_pipeline(path, include_path=args.include_path)
         check_spec(spec)
     except GlslkitError as exc:
         if exc.exit_code == 2:

@@ -84,7 +84,7 @@ def _effects(ref: EffectRef, args: argparse.Namespace) -> list[tuple[str, Effect
         return [(stem, ref)]
     from ..pipeline import check_spec, load_pipeline
 
-    spec = load_pipeline(ref.paths[0])
+    spec = load_pipeline(ref.paths[0], include_path=ref.include_path)
     check_spec(spec)
     return [
         (f"{stem}.{p.name}",

@@ -143,7 +143,7 @@ def _pipeline(args: argparse.Namespace, job: Job) -> int:
     if args.groups:
         raise UsageError("--groups: a pipeline's compute passes cover their own outputs")
     job.effect.require()
-    spec = load_pipeline(job.effect.files[0], job.inputs.textures)
+    spec = load_pipeline(job.effect.files[0], job.inputs.textures, job.effect.include_path)
     check_spec(spec)
     said: list[str] = []
     with Outputs(pipeline_files(spec)) as outputs:

@@ -25,7 +25,7 @@ def run(args: argparse.Namespace, job: Job) -> int:
     job.effect.require()
     if len(job.effect.files) > 1:
         raise UsageError("a pipeline file is rendered alone (its passes name their own effects)")
-    spec = load_pipeline(job.effect.files[0], job.inputs.textures)
+    spec = load_pipeline(job.effect.files[0], job.inputs.textures, job.effect.include_path)
     assert job.output is not None
     out = Path(job.output)
     d = job.draw
@@ -70,6 +70,7 @@ def run(args: argparse.Namespace, job: Job) -> int:
                     worker.status("frame 1 of 1")
                     pipe.run(time=0.0, frame=0, fps=d.fps, uniforms=uniforms)
                     image = pipe.read(final)
+                    shape = (image.shape[1], image.shape[0])
                     outputs.save(
                         out, image if out.suffix.lower() == ".npy" else opaque(picture(image))
                     )
@@ -81,7 +82,7 @@ def run(args: argparse.Namespace, job: Job) -> int:
                     obj.release()
     for line in lines:
         print(line)
-    what = f"{d.frames} frames" if animated else f"{pipe.size[0]}x{pipe.size[1]}"
+    what = f"{d.frames} frames" if animated else f"{shape[0]}x{shape[1]}"  # the output's own
     print(f"wrote {out} ({what}, {plural(len(pipe.passes), 'pass')}, output {final}; {renderer})")
     return 0
 

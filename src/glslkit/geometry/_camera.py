@@ -50,6 +50,9 @@ def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
     return m
 
 
+_FAR = 1e15  # beyond this a float32 position cannot tell a mesh's vertices apart
+
+
 @dataclass(frozen=True)
 class OrbitCamera:
     """Looks at `target` from `distance`, at `azimuth`/`elevation` degrees around `up`."""
@@ -60,6 +63,28 @@ class OrbitCamera:
     elevation: float = 20.0
     fov_y: float = 45.0
     up: tuple[float, float, float] = (0.0, 1.0, 0.0)
+
+    def __post_init__(self) -> None:
+        """InputError for a camera no picture can come from: a field of view outside
+        0 < fov_y < 180 degrees, a distance not above 0, an up vector zero or not finite, or a
+        target or distance beyond +-1e15 (float32 positions there cannot resolve a mesh).
+        `up` is kept normalised: [0, 1e-300, 0] is +y."""
+        if not (math.isfinite(self.fov_y) and 0 < self.fov_y < 180):
+            raise InputError(f"camera fov {self.fov_y:g}: a vertical field of view in degrees, "
+                             "more than 0 and less than 180 (45 is usual)")  # fmt: skip
+        if not (math.isfinite(self.distance) and 0 < self.distance <= _FAR):
+            raise InputError(f"camera distance {self.distance:g}: more than 0 and at most {_FAR:g}")
+        target = tuple(float(c) for c in self.target)
+        if len(target) != 3 or not all(math.isfinite(c) and abs(c) <= _FAR for c in target):
+            raise InputError(f"camera target {self.target}: three numbers within +-{_FAR:g}")
+        up = np.asarray(self.up, dtype=np.float64)
+        scale = np.abs(up).max() if up.shape == (3,) else 0.0
+        if not np.isfinite(scale) or scale == 0:
+            raise InputError(f"camera up {tuple(self.up)}: three finite numbers, not all zero")
+        up = up / scale
+        up /= np.linalg.norm(up)
+        object.__setattr__(self, "up", tuple(float(c) for c in up))
+        object.__setattr__(self, "target", target)
 
     @classmethod
     def framing(
@@ -73,7 +98,14 @@ class OrbitCamera:
         fov_y: float = 45.0,
         up: tuple[float, float, float] = (0.0, 1.0, 0.0),
     ) -> OrbitCamera:
-        """A camera whose view of a sphere of `radius` spans `fill` of the image height."""
+        """A camera whose view of a sphere of `radius` spans `fill` of the image height.
+        InputError for a radius not above 0 (or beyond 1e15) and the cases OrbitCamera
+        refuses."""
+        if not (math.isfinite(radius) and 0 < radius <= _FAR):
+            raise InputError(f"camera frame {radius:g}: the radius to frame, more than 0")
+        if not (math.isfinite(fov_y) and 0 < fov_y < 180):
+            raise InputError(f"camera fov {fov_y:g}: a vertical field of view in degrees, "
+                             "more than 0 and less than 180 (45 is usual)")  # fmt: skip
         half = math.radians(fov_y) / 2
         # Silhouette of a sphere seen from d: tan(asin(r/d)) = fill * tan(half)
         alpha = math.atan(fill * math.tan(half))

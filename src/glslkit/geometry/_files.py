@@ -41,21 +41,53 @@ def load_mesh_file(path: str | Path) -> Mesh:
         raise MissingDependency(
             "reading mesh files needs trimesh: pip install 'glslkit[mesh]'", path=str(path)
         ) from None
+    if suffix == ".gltf":
+        _check_gltf(data, path)
     logging.getLogger("trimesh").setLevel(logging.CRITICAL)  # its fallbacks print tracebacks
+    kind = {".gltf": "glTF", ".glb": "GLB"}.get(suffix, suffix[1:].upper())
     try:
-        loaded = trimesh.load(
-            io.BytesIO(data), file_type=suffix[1:], process=False, maintain_order=True
-        )
+        resolver = trimesh.resolvers.FilePathResolver(str(path.parent.resolve()) + "/")
+        loaded = trimesh.load(io.BytesIO(data), file_type=suffix[1:], process=False,
+                              maintain_order=True, resolver=resolver)  # fmt: skip
         meshes = _meshes(trimesh, loaded)
-    except KeyError as exc:
-        raise InputError(f"malformed {suffix[1:].upper()}: missing {exc}", path=str(path)) from None
     except Exception as exc:  # trimesh raises many kinds; all mean "bad file"
-        kind = suffix[1:].upper()
-        raise InputError(f"cannot read mesh: not a valid {kind} file ({type(exc).__name__}: {exc}); "
-                         f"export it again, or try .obj/.ply", path=str(path)) from None  # fmt: skip
+        # its own ValueErrors say what is wrong; a TypeError or KeyError is its code tripping
+        # on a file it did not expect, which says nothing to the user
+        why = f" ({exc})" if type(exc) in (ValueError, OSError) and str(exc) else ""
+        raise InputError(f"cannot read mesh: not a {kind} file trimesh can read{why}; export "
+                         "it again, or try .obj/.ply", path=str(path)) from None  # fmt: skip
     if not meshes:
         raise InputError("the file holds no triangle mesh", path=str(path))
     return _combine(path.stem, meshes)
+
+
+def _check_gltf(data: bytes, path: Path) -> None:
+    """What a .gltf must be before trimesh reads it: a JSON object with an asset, whose buffers'
+    files exist next to it. InputError naming what is wrong (the line for bad JSON)."""
+    import json
+
+    try:
+        doc = json.loads(data.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise InputError("not a glTF file: a .gltf is JSON text (a binary one is .glb)",
+                         path=str(path)) from None  # fmt: skip
+    except ValueError as exc:
+        line = getattr(exc, "lineno", None)
+        raise InputError(f"not a glTF file: not valid JSON ({getattr(exc, 'msg', exc)})",
+                         path=str(path), line=line) from None  # fmt: skip
+    if not isinstance(doc, dict) or not isinstance(doc.get("asset"), dict):
+        raise InputError('not a glTF file: no "asset" object (a glTF 2.0 file starts '
+                         '{"asset": {"version": "2.0"}, ...})', path=str(path))  # fmt: skip
+    buffers = doc.get("buffers", [])
+    for i, buf in enumerate(buffers if isinstance(buffers, list) else []):
+        uri = buf.get("uri") if isinstance(buf, dict) else None
+        if isinstance(uri, str) and not uri.startswith("data:"):
+            from urllib.parse import unquote
+
+            file = path.parent / unquote(uri)
+            if not file.is_file():
+                raise InputError(f"buffer {i}: its file {uri!r} is not next to the .gltf (looked "
+                                 f"for {file}); copy it there, or export a .glb", path=str(path))  # fmt: skip
 
 
 def _meshes(trimesh, loaded) -> list:

@@ -697,9 +697,19 @@ def _printf_argument(d: Any) -> Any:
         return d
     kind, n, given = _KINDS[m.group(1)], int(m.group(2)), m.group(3)
     want = kind if n == 1 else f"{n} components of {kind} (%v{n}...)"
+    given_n = int(given[-1]) if given[-1].isdigit() and "vec" in given else 1
+    given_kind = (
+        "float"
+        if given.startswith(("float", "double", "vec", "dvec", "mat", "dmat"))
+        else "integer"
+    )
+    if given_n == n and (given_kind == "float") != (kind == "float"):
+        fix = ("%d for an int, %u or %x for a uint, %f, %e or %g for a float; or convert the "
+               f"value: {kind}(x)")  # fmt: skip
+    else:
+        fix = "give one conversion per value: %f for a float, %v3f for a vec3"
     return dataclasses.replace(d, detail=(), message=f"printf: this conversion takes {want}, but the "
-                               f"argument is a {given} (give one conversion per value: %f for a float, "
-                               "%v3f for a vec3)")  # fmt: skip
+                               f"argument is {'an' if given[0] in 'aeiou' else 'a'} {given} ({fix})")  # fmt: skip
 
 
 def _probe_errors(exc: ShaderError) -> ShaderError:
@@ -707,6 +717,8 @@ def _probe_errors(exc: ShaderError) -> ShaderError:
     about glslkit's probe writer dropped, or said in the probe's terms."""
 
     diags = [_printf_argument(d) for d in exc.diagnostics]
+    if any(d.message.startswith("printf: ") for d in diags):  # knock-on warnings about the
+        diags = [d for d in diags if d.severity == "error" or "_gk_" not in d.message]  # temps
     own = [d for d in diags if "_gk_probe" not in d.message]
     if own and len(own) < len(diags):
         diags = own

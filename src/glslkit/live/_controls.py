@@ -129,6 +129,9 @@ def control_for(name: str, glsl_type: str, base: str, components: int, value: An
                        False, False)  # fmt: skip
     integer = base in ("int", "uint")
     values = np.asarray(value, dtype=np.float64).ravel()[:components]
+    # a default of NaN or infinity (1e38 * 1e38 in the shader) starts the slider at 0, and a
+    # huge one is clamped: a range must be finite to be drawn
+    values = np.clip(np.where(np.isfinite(values), values, 0.0), -1e30, 1e30)
     if values.size < components:
         values = np.pad(values, (0, components - values.size))
     stated = parse_range(comment)

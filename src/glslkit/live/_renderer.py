@@ -4,10 +4,11 @@ the process the user started and draws here, so a long frame (a tessellation lev
 by ending this process, and Ctrl-C ends everything at once.
 
 Started as `python -m glslkit.live._renderer` (never re-running the caller's __main__), it
-reads the Job from stdin, then commands, and writes messages (length-prefixed pickles) on
+reads (Job, LiveOptions, hold) from stdin (hold: draw only after a save or a command), then
+commands, and writes messages (length-prefixed pickles) on
 stdout:
 
-    ("ready", renderer)                       the context is made
+    ("ready", renderer)                       the context is made, the first load tried
     ("fatal", exit code, message)             the first load was a usage error
     ("note", text)                            a note of a (re)load
     ("busy", commands applied, seconds)       a frame is being drawn
@@ -53,7 +54,7 @@ def main() -> None:
     os.dup2(2, 1)  # a stray print goes to the terminal, not into the messages
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the server process decides
     _die_with_parent()
-    job, options = _receive(inp)
+    job, options, hold = _receive(inp)
     assert isinstance(options, LiveOptions)
     try:
         gpu = Context(device=job.device)
@@ -78,9 +79,16 @@ def main() -> None:
             for command in commands:
                 session.apply(command)
                 applied += 1
+                hold = False
             commands.clear()
             with contextlib.suppress(OSError):
-                session.poll()
+                if session.poll():
+                    hold = False
+            if hold:  # the last renderer was stopped drawing this: wait for a save or a change
+                if session.version != published:
+                    _send(out, ("state", session.state(), None, applied))
+                    published = session.version
+                continue
             if session.dirty or session.view.playing or session.version != published:
                 frame = None
                 if session.dirty or session.view.playing:

@@ -30,6 +30,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
@@ -420,6 +421,16 @@ def serve(job: Job, options: LiveOptions, *, on_note: Callable[[str], None] | No
     return 0
 
 
+@dataclass
+class _Born:
+    """What one renderer process said as it started: its renderer string, or its fatal error."""
+
+    ready: threading.Event = field(default_factory=threading.Event)
+    first: threading.Event = field(default_factory=threading.Event)  # its first state is in
+    renderer: str = ""
+    fatal: GlslkitError | None = None
+
+
 class _Renderer:
     """The renderer process and what the server knows of it: the commands it was sent (to
     replay into a fresh one), the frames it sent (renumbered across restarts), and whether a
@@ -439,50 +450,35 @@ class _Renderer:
         self.lock = threading.Lock()
 
     # -- the process
-    def start(self, replay: int = 0) -> str:
-        """Start a renderer (replaying the first `replay` commands); its renderer string.
-        UsageError/DriverError where the first load or the context fails."""
+    def start(self, replay: int = 0, hold: bool = False) -> str:
+        """Start a renderer (replaying the first `replay` commands; with `hold`, it draws only
+        after a file changes or a command comes: what it would draw now was just stopped);
+        its renderer string, once its first frame is there or --timeout has passed (the
+        supervisor stops that frame then). UsageError/DriverError where the first load or the
+        context fails."""
         import subprocess
 
-        from ..worker import _receive, _send
+        from ..worker import _send
 
         env = dict(os.environ)
         here = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
         env["PYTHONPATH"] = os.pathsep.join([here, *filter(None, [env.get("PYTHONPATH")])])
         self.proc = subprocess.Popen([sys.executable, "-m", "glslkit.live._renderer"],
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)  # fmt: skip
-        _send(self.proc.stdin, (self.job, self.options))
+        _send(self.proc.stdin, (self.job, self.options, hold))
         for command in self.sent[:replay]:
             _send(self.proc.stdin, ("command", command))
-        renderer = ""
-        while True:
-            try:
-                message = _receive(self.proc.stdout)
-            except EOFError:
-                code = self.proc.wait()
-                raise DriverError(
-                    f"the renderer process ended before its first frame (exit {code})"
-                ) from None
-            if message[0] == "fatal":
-                _, code, text = message
-                self.proc.wait()
-                error = UsageError if code == 2 else DriverError if code == 3 else GlslkitError
-                raise error(text.split(": error: ", 1)[-1])
-            if message[0] == "note":
-                if self.on_note:
-                    self.on_note(message[1])
-                continue
-            if message[0] == "busy":
-                continue
-            if message[0] == "ready":
-                renderer = str(message[1])
-            if message[0] == "state":  # the first state is there before the URL is printed
-                self._handle(message)
-                break
-        self.reader = threading.Thread(target=self._read, args=(self.proc,), daemon=True,
+        born = _Born()
+        self.reader = threading.Thread(target=self._read, args=(self.proc, born), daemon=True,
                                        name="glslkit-renderer")  # fmt: skip
         self.reader.start()
-        return renderer
+        born.ready.wait()  # the context made and the first load tried (or the process gone)
+        if born.fatal is None and not hold:  # the first state before the URL is printed
+            born.first.wait(self.options.timeout or None)
+        if born.fatal is not None:
+            self.proc.wait()
+            raise born.fatal
+        return born.renderer
 
     def stop(self) -> None:
         if self.proc is not None:
@@ -495,7 +491,7 @@ class _Renderer:
                     f.close()
             self.proc = None
 
-    def _read(self, proc: Any) -> None:
+    def _read(self, proc: Any, born: _Born) -> None:
         """The renderer's messages into the hub (a thread; ends when the process does)."""
         from ..worker import _receive
 
@@ -503,12 +499,28 @@ class _Renderer:
             try:
                 message = _receive(proc.stdout)
             except (EOFError, OSError, ValueError):
+                if not born.ready.is_set():
+                    code = proc.wait()
+                    born.fatal = DriverError(
+                        f"the renderer process ended before its first frame (exit {code})"
+                    )
+                born.ready.set()
+                born.first.set()
                 return
-            self._handle(message)
+            self._handle(message, born)
 
-    def _handle(self, message: tuple[Any, ...]) -> None:
+    def _handle(self, message: tuple[Any, ...], born: _Born) -> None:
         kind = message[0]
-        if kind == "note":
+        if kind == "fatal":
+            _, code, text = message
+            error = UsageError if code == 2 else DriverError if code == 3 else GlslkitError
+            born.fatal = error(text.split(": error: ", 1)[-1])
+            born.ready.set()
+            born.first.set()
+        elif kind == "ready":
+            born.renderer = str(message[1])
+            born.ready.set()
+        elif kind == "note":
             if self.on_note:
                 self.on_note(message[1])
         elif kind == "busy":
@@ -522,9 +534,10 @@ class _Renderer:
                     self.frame_id += 1
                     frame.id = self.frame_id
                     self.good = applied
-                    if applied > self.problem_until:  # a new change drew: the stop is old news
-                        self.problem = None
+                    if applied > self.problem_until or state.get("reloads", 0) > 1:
+                        self.problem = None  # a new change or a save drew: the stop is old news
                 self._publish(state, frame)
+            born.first.set()
 
     def _publish(self, state: dict[str, Any], frame: Any) -> None:
         self.version += 1
@@ -567,8 +580,8 @@ class _Renderer:
             self.busy = None
             self.problem = GlslkitError(text).to_json()
             self.problem_until = self.good
-        try:
-            self.start(replay=self.good)
+        try:  # the file drew too long (no change to undo): wait for its next save
+            self.start(replay=self.good, hold=not undone)
         except GlslkitError as exc:
             self.problem = exc.to_json()
         with self.lock, self.hub.cond:

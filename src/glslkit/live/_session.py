@@ -193,7 +193,9 @@ class _PipelineProgram(_Program):
         from ..pipeline import build, check_spec, load_pipeline
 
         self.gpu, self.job = gpu, job
-        self.spec = spec = load_pipeline(job.effect.files[0], job.inputs.textures)
+        self.spec = spec = load_pipeline(
+            job.effect.files[0], job.inputs.textures, job.effect.include_path
+        )
         check_spec(spec)
         notes: list[str] = []
         self.pipe, self.made = build(gpu, spec, size=job.draw.size or spec.size,
@@ -204,6 +206,11 @@ class _PipelineProgram(_Program):
         self.made.insert(0, self.pipe)
         self.defaulted = []
         self.notes = notes
+        for name, value in list(view.values.items()):  # the viewer's values outlive a reload
+            try:  # where they still fit
+                self.set(name, value)
+            except GlslkitError:
+                del view.values[name]
         try:
             self.pipe.run(time=view.time, frame=0, uniforms=self._uniforms(view))
         except BaseException:
@@ -242,8 +249,14 @@ class _PipelineProgram(_Program):
         return {**dict(self.job.inputs.values), **view.values}
 
     def set(self, name: str, value: Any) -> None:
-        if not any(name in p.effect.uniforms for p in self.pipe.passes):
+        """The value on every pass that has the uniform: UniformError where none has it or it
+        does not fit (then the page's value is refused, never kept to fail each frame)."""
+        takers = [p.effect for p in self.pipe.passes
+                  if name in p.effect.uniforms or p.effect._block_member(name)]  # fmt: skip
+        if not takers:
             raise UniformError(f"no pass of {self.spec.path} has a uniform {name!r}")
+        for fx in takers:
+            fx[name] = value
 
     def draw(
         self, view: View, frame: int, fps: float
@@ -489,6 +502,7 @@ class LiveSession:
             "defaulted": [] if p is None else p.defaulted,
             "printed": None if p is None else p.printed,
             "files": [str(x) for x in self.files()],
+            "reloads": self.reloads,  # loads that succeeded, the first included
         }  # fmt: skip
 
     def close(self) -> None:

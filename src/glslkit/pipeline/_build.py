@@ -156,6 +156,7 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                     line=line_of(spec, p.name, "effect"),
                 ) from None
             made.append(fx)
+            _check_outputs(spec, p, fx)
             for block, given in p.buffers.items():
                 try:
                     made.append(bind_buffer(gpu, fx, block, given))
@@ -212,6 +213,13 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
             pipe.validate()
         except InputError as exc:
             raise InputError(exc.message, path=str(spec.path)) from None
+        if spec.output is not None:
+            try:
+                pipe.key(spec.output)
+            except InputError as exc:
+                why = exc.message.removeprefix(f"{spec.output!r}: ")
+                raise InputError(f"output = {spec.output!r}: {why}", path=str(spec.path),
+                                 line=line_of(spec, None, "output")) from None  # fmt: skip
         check_uniforms(spec, pipe, values or {})
         pipe.camera = camera or _camera(spec, pipe, camera_spec or CameraSpec())
         return pipe, made
@@ -221,13 +229,41 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
         raise
 
 
+def _check_outputs(spec: PipelineSpec, p: Any, fx: Any) -> None:
+    """Every output a pass names is its effect's: a fragment output (or depth), or for a
+    compute pass an image uniform. InputError at the outputs line, with the closest name."""
+    if fx.is_compute:
+        have = sorted(n for n, u in fx.uniforms.items() if u.type.base == "image")
+        kind = "image uniform"
+    else:
+        d = fx.declarations.get("fragment")
+        have = sorted(d.outputs) if d is not None else []
+        kind = "fragment output"
+    if not have:  # gl_FragColor / gl_FragData (GLSL 1.x, ES 1.00): the outputs are by position
+        return
+    for out in p.outputs:
+        if out == "depth" and not fx.is_compute or out in have or out.startswith("gl_"):
+            continue
+        close = difflib.get_close_matches(out, have, n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise InputError(f"pass {p.name!r}: outputs: {fx.source.name} has no {kind} {out!r}{hint} "
+                         f"(its {kind}s: {', '.join(have) or 'none'})", path=str(spec.path),
+                         line=line_of(spec, p.name, out, inside="outputs"))  # fmt: skip
+
+
 def _takes(fx: Any, name: str) -> bool:
-    return name in fx.uniforms or bool(fx._block_member(name))
+    return (
+        name in fx.uniforms
+        or bool(fx._block_member(name))
+        or name in fx.declarations.declared_uniforms()  # declared, optimised out: a note
+    )
 
 
 def check_uniforms(spec: PipelineSpec, pipe: Pipeline, values: Mapping[str, Any]) -> None:
     """A pass's `uniforms` must be its effect's; top-level [uniforms] and --set values some
-    pass's. UniformError (file:line for the file's own) with the closest name."""
+    pass's; each value of the uniform's type (set once here, so a wrong one is refused before
+    the first frame) and none a sampler's (a pass binds textures with `inputs`). UniformError
+    (file:line for the file's own) with the closest name."""
 
     everything = sorted({n for q in pipe.passes for n in q.effect.uniforms})
 
@@ -235,21 +271,42 @@ def check_uniforms(spec: PipelineSpec, pipe: Pipeline, values: Mapping[str, Any]
         close = difflib.get_close_matches(name, names, n=1)
         return f"; did you mean {close[0]!r}?" if close else ""
 
+    def try_set(fx: Any, name: str, value: Any, what: str, line: int | None) -> None:
+        info = fx.uniforms.get(name)
+        if info is not None and info.type.base in ("sampler", "image"):
+            raise UniformError(f"{what}: {name!r} is a {info.type.name}: a pass binds it with "
+                               f"inputs = {{ {name} = \"pass.output\" or a file }}",
+                               path=str(spec.path) if line else None, line=line)  # fmt: skip
+        try:
+            fx[name] = value
+        except GlslkitError as exc:
+            raise UniformError(f"{what}: {name} = {value!r}: {exc.message}",
+                               path=str(spec.path) if line else None, line=line) from None  # fmt: skip
+
     for p, q in zip(spec.passes, pipe.passes, strict=True):
-        for name in p.uniforms:
+        for name, value in p.uniforms.items():
+            line = line_of(spec, p.name, name, inside="uniforms")
             if not _takes(q.effect, name):
                 own = sorted(q.effect.uniforms)
                 raise UniformError(f"pass {p.name!r}: uniforms: {q.effect.source.name} has no uniform "
                                    f"{name!r}{hint(name, own)} (its uniforms: {', '.join(own) or 'none'})",
-                                   path=str(spec.path), line=line_of(spec, p.name, name))  # fmt: skip
-    for name in spec.uniforms:
+                                   path=str(spec.path), line=line)  # fmt: skip
+            try_set(q.effect, name, value, f"pass {p.name!r}: uniforms", line)
+    for name, value in spec.uniforms.items():
+        line = line_of(spec, None, name, "uniforms")
         if not any(_takes(q.effect, name) for q in pipe.passes):
             raise UniformError(f"[uniforms] {name!r}: no pass has that uniform{hint(name, everything)}",
-                               path=str(spec.path), line=line_of(spec, None, name, "uniforms"))  # fmt: skip
-    for name in values:
+                               path=str(spec.path), line=line)  # fmt: skip
+        for p, q in zip(spec.passes, pipe.passes, strict=True):
+            if _takes(q.effect, name) and name not in p.uniforms:
+                try_set(q.effect, name, value, f"[uniforms] (pass {p.name!r})", line)
+    for name, value in values.items():
         if not any(_takes(q.effect, name) for q in pipe.passes):
             raise UniformError(f"--set {name}=...: no pass of {spec.path.name} has that uniform"
                                f"{hint(name, everything)} (uniforms: {', '.join(everything) or 'none'})")  # fmt: skip
+        for q in pipe.passes:
+            if _takes(q.effect, name):
+                try_set(q.effect, name, value, f"--set (pass {q.name!r})", None)
 
 
 def from_origin(exc: GlslkitError, p: Any) -> GlslkitError:
@@ -301,10 +358,12 @@ def _mesh(spec: PipelineSpec, pass_name: str, name: str) -> Any:
 
     if name in geometry.BUILTIN or name in SCENES:
         return SCENES[name]() if name in SCENES else geometry.BUILTIN[name]()
-    path = spec.path.parent / name
-    if not path.exists():
-        raise InputError(f"pass {pass_name!r}: mesh {name!r}: not a built-in mesh ({', '.join(geometry.BUILTIN)}) "
-                         "nor a file next to the pipeline", path=str(spec.path), line=line_of(spec, pass_name, "mesh"))  # fmt: skip
+    path = Path(name)  # as the file's checks found it: next to the file or in include_path
+    if not path.is_file():
+        close = difflib.get_close_matches(path.name, [*geometry.BUILTIN, *SCENES], n=1)
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        raise InputError(f"pass {pass_name!r}: mesh {path.name!r}: not a built-in mesh nor a file next to "
+                         f"the pipeline; {hint}(built-in: {', '.join([*geometry.BUILTIN, *SCENES])})", path=str(spec.path), line=line_of(spec, pass_name, "mesh"))  # fmt: skip
     return geometry.mesh(path)
 
 
@@ -341,6 +400,17 @@ def _camera(spec: PipelineSpec, pipe: Pipeline, flags: CameraSpec) -> OrbitCamer
     az, el = flags.orbit or cam.get("orbit", (30.0, 20.0))
     up = flags.up or up_axis(cam.get("up", "y")) or (0.0, 1.0, 0.0)
     target = cam.get("target")
+    try:
+        return _framing(cam, flags, centre, radius, target, az, el, up)
+    except InputError as exc:
+        word = exc.message.split()[1] if exc.message.startswith("camera ") else ""
+        key = {"distance": "frame"}.get(word, word)
+        line = line_of(spec, None, key, "camera") if key in cam else None
+        raise InputError(exc.message, path=str(spec.path), line=line) from None
+
+
+def _framing(cam: dict[str, Any], flags: CameraSpec, centre: Any, radius: float, target: Any,
+             az: float, el: float, up: Any) -> OrbitCamera:  # fmt: skip
     return OrbitCamera.framing(np.asarray(target if target is not None else centre, float),
                                float(flags.radius or cam.get("frame", radius)),
                                azimuth=float(az), elevation=float(el), up=up,

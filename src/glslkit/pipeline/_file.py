@@ -32,8 +32,11 @@ A pass also takes the keys a render does, with the same meaning as the flags: `d
 `bind` ({ u_world = "model" }) and `buffers` ({ Block = "data.npy" or a byte count }).
 
 The file is checked against this schema before any GL work: every key's type, unknown keys
-(with "did you mean"), and paths, which stay inside the file's folder and its include_path
-folders as #include paths do. Every error names the file, the line and the key.
+(with "did you mean"), and paths, which stay inside the file's folder, its include_path
+folders and the -I folders, as written and through links, as #include paths do; include_path
+itself lies below the file's folder, its git work tree or the current folder (a file cannot
+widen what it may read).
+Every error names the file, the line and the key.
 """
 
 from __future__ import annotations
@@ -43,14 +46,14 @@ import math
 import os
 import re
 import tomllib
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from .._files import read_bytes
 from ..errors import InputError
-from ..geometry import PATCH_ORDERS
+from ..geometry import BUILTIN, PATCH_ORDERS
 from ..geometry._conventions import ROLES
 from ..gpu import BLENDS, DEPTH_FUNCTIONS, MODES
 
@@ -113,7 +116,11 @@ class _Lines:
             i + 1 for i, ln in enumerate(self.lines) if re.match(r"\s*\[\[\s*pass\s*\]\]", ln)
         ]
 
-    def key(self, key: str, index: int | None = None, table: str | None = None) -> int | None:
+    def key(self, key: str, index: int | None = None, table: str | None = None,
+            inside: str | None = None) -> int | None:  # fmt: skip
+        """The line of `key` in pass `index` (None: the top level) or in its [table], and
+        within its `inside` table (uniforms = { key = ... }) when given; None if not found at
+        the top level, the pass's first line in a pass."""
         start = self.passes[index] if index is not None and index < len(self.passes) else 1
         end = (
             self.passes[index + 1]
@@ -127,6 +134,11 @@ class _Lines:
             found = next((n for n in range(start, end) if head.match(self.lines[n - 1])), None)
             if found is not None:
                 start = found
+        if inside is not None:
+            sub = re.compile(
+                rf"^\s*{re.escape(inside)}\s*=|^\s*\[\s*(pass\s*\.\s*)?{re.escape(inside)}\s*\]"
+            )
+            start = next((n for n in range(start, end) if sub.search(self.lines[n - 1])), start)
         pattern = re.compile(rf"^\s*{re.escape(key)}\s*=|[{{,]\s*{re.escape(key)}\s*=")
         for n in range(start, end):
             if pattern.search(self.lines[n - 1]):
@@ -319,8 +331,29 @@ def _effect(v: Any) -> list[str]:
     return files
 
 
+def _between(low: float, high: float, what: str) -> Callable[[Any], float]:
+    """A finite number with low < v < high (open at both ends)."""
+
+    def check(v: Any) -> float:
+        x = _number(v)
+        if not low < x < high:
+            raise _Bad(what)
+        return x
+
+    return check
+
+
+def _target(v: Any) -> list[float]:
+    xyz = _numbers(3)(v)
+    if any(abs(c) > 1e15 for c in xyz):
+        raise _Bad("[X, Y, Z] within +-1e15 (float32 positions further out cannot resolve a mesh)")
+    return xyz
+
+
 CAMERA: dict[str, Callable[[Any], Any]] = {
-    "orbit": _numbers(2), "frame": _number, "up": _up, "target": _numbers(3), "fov": _number,
+    "orbit": _numbers(2), "frame": _between(0, 1e15, "the radius to frame, more than 0"),
+    "up": _up, "target": _target,
+    "fov": _between(0, 180, "a vertical field of view in degrees, more than 0 and less than 180"),
 }  # fmt: skip
 TOP: dict[str, Callable[[Any], Any]] = {
     "size": _size, "output": _str, "camera": _table(lambda v: v), "pass": lambda v: v,
@@ -344,9 +377,10 @@ HELP = {
 class _Reader:
     """Checks a parsed file key by key; every error with the file, the line and the key."""
 
-    def __init__(self, path: Path, text: str):
+    def __init__(self, path: Path, text: str, extra: list[Path]):
         self.path = path
         self.where = _Lines(text)
+        self.extra = extra  # folders given on the command line (-I): the user's own
 
     def fail(self, message: str, key: str | None = None, index: int | None = None,
              table: str | None = None) -> InputError:  # fmt: skip
@@ -379,8 +413,9 @@ class _Reader:
             ) from None
 
     def inside(self, relative: str, roots: list[Path], key: str, index: int, what: str) -> Path:
-        """`relative` found next to the file or in an include_path folder, and inside one of
-        them (as #include paths are): the first that exists, else the path next to the file."""
+        """`relative` found next to the file, in an include_path folder or a -I folder, and
+        inside one of them as written and through links (as #include paths are): the first
+        that exists, else the path next to the file."""
         base = (
             relative.split("#", 1)[0]
             if "#" in relative and not (self.path.parent / relative).exists()
@@ -389,18 +424,32 @@ class _Reader:
         if os.path.isabs(base):
             raise self.fail(f"{what}: {base!r} is an absolute path; paths in a pipeline file are relative "
                             "to its folder (or an include_path folder)", key, index)  # fmt: skip
-        candidates = [self.path.parent, *roots]
+        candidates = [self.path.parent, *roots, *self.extra]
         allowed = []
         for root in candidates:
             p = Path(os.path.normpath(root / base))
             if any(_within(p, r) for r in candidates):
                 allowed.append(p)
                 if p.exists():
+                    real = os.path.realpath(p)
+                    if not any(_within(Path(real), Path(os.path.realpath(r))) for r in candidates):
+                        raise self.fail(f"{what}: {relative!r} resolves to {real}, outside the pipeline's "
+                                        "folder and its include_path folders (add its folder with -I "
+                                        "if it is meant to be read)", key, index)  # fmt: skip
                     return Path(str(p) + relative[len(base) :])
         if not allowed:
             raise self.fail(f"{what}: {relative!r} leaves the pipeline's folder and its include_path "
-                            "folders (add the folder to include_path to allow it)", key, index)  # fmt: skip
+                            "folders (give its folder on the command line, -I DIR, to allow it)", key, index)  # fmt: skip
         return Path(str(allowed[0]) + relative[len(base) :])
+
+
+def _repository(folder: Path) -> list[Path]:
+    """The git work tree `folder` lies in (the nearest folder above with a .git), if any: a
+    project's pipelines may name its shaders folder beside theirs ("../shaders")."""
+    for up in (folder, *folder.parents):
+        if (up / ".git").exists():
+            return [up] if up != up.parent else []
+    return []
 
 
 def _within(p: Path, root: Path) -> bool:
@@ -414,12 +463,15 @@ def _show(v: Any) -> str:
     return text if len(text) < 60 else text[:57] + "..."
 
 
-def load_toml(path: str | Path) -> PipelineSpec:
+def load_toml(path: str | Path, include_path: Sequence[str | Path] = ()) -> PipelineSpec:
     """A pipeline file read and checked against the schema (types, unknown keys, names, that
-    files exist and stay inside the allowed folders). InputError with file:line: key."""
+    files exist and stay inside the allowed folders: the file's own, its include_path folders,
+    which lie inside it, its git work tree or the current folder, and `include_path`, the -I
+    folders the user gave; through links too). InputError with file:line: key."""
     path = Path(path)
     text = read_bytes(path, "pipeline").decode("utf-8", errors="replace")
-    r = _Reader(path, text)
+    extra = [Path(os.path.normpath(os.path.abspath(p))) for p in include_path]
+    r = _Reader(path, text, extra)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -433,9 +485,16 @@ def load_toml(path: str | Path) -> PipelineSpec:
     r.keys(camera, CAMERA, "[camera]", table="camera")
     camera = {k: r.value(camera, k, CAMERA, "[camera]", table="camera") for k in camera}
     roots = [Path(os.path.normpath(path.parent / p)) for p in top.get("include_path", [])]
+    trusted = [Path(os.path.realpath(p)) for p in (path.parent, Path.cwd(), *extra)]
+    trusted += _repository(trusted[0])
     for root, given in zip(roots, top.get("include_path", []), strict=True):
         if not root.is_dir():
             raise r.fail(f"include_path {given!r}: no such folder (paths are relative to the pipeline file)",
+                         "include_path")  # fmt: skip
+        if not any(_within(Path(os.path.realpath(root)), t) for t in trusted):
+            raise r.fail(f"include_path {given!r}: outside the pipeline's folder, its repository "
+                         "and the current folder; a pipeline file reads only below those, so name a "
+                         f"folder elsewhere on the command line instead (-I {os.path.relpath(root)})",
                          "include_path")  # fmt: skip
     passes = data.get("pass")
     if not isinstance(passes, list) or not passes or not all(isinstance(p, dict) for p in passes):
@@ -496,6 +555,8 @@ def _pass(r: _Reader, raw: dict[str, Any], i: int, roots: list[Path], names: set
             else str(r.inside(spec, roots, "buffers", i, f"{label}: buffer {block}"))
         )
     mesh = v.get("mesh")
+    if mesh is not None and mesh not in BUILTIN and mesh != "ssao-scene":
+        mesh = str(r.inside(mesh, roots, "mesh", i, f"{label}: mesh"))
     stages = {}
     for f, word in v.get("stage", {}).items():
         stages[str(r.inside(f, roots, "stage", i, label))] = word
@@ -511,9 +572,8 @@ def _pass(r: _Reader, raw: dict[str, Any], i: int, roots: list[Path], names: set
     )  # fmt: skip
 
 
-def line_of(
-    spec: PipelineSpec, pass_name: str | None, key: str, table: str | None = None
-) -> int | None:
+def line_of(spec: PipelineSpec, pass_name: str | None, key: str, table: str | None = None,
+            inside: str | None = None) -> int | None:  # fmt: skip
     """The line of `key` in pass `pass_name` (None: the top level), for errors found later;
     None for a pipeline that is not a TOML file (a Shadertoy export)."""
     if spec.path.suffix.lower() != ".toml":
@@ -521,6 +581,6 @@ def line_of(
     text = spec.path.read_text(errors="replace")
     where = _Lines(text)
     if pass_name is None:
-        return where.key(key, None, table)
+        return where.key(key, None, table, inside)
     index = next((i for i, p in enumerate(spec.passes) if p.name == pass_name), None)
-    return where.key(key, index) if index is not None else None
+    return where.key(key, index, None, inside) if index is not None else None

@@ -85,15 +85,18 @@ def _input_kind(inp: dict[str, Any]) -> str:
     return str(inp.get("ctype") or inp.get("type") or "").lower()
 
 
-def load_pipeline(path: str | Path, textures: Sequence[tuple[str, str]] = ()) -> PipelineSpec:
+def load_pipeline(path: str | Path, textures: Sequence[tuple[str, str]] = (),
+                  include_path: Sequence[str | Path] = ()) -> PipelineSpec:  # fmt: skip
     """A pipeline: a TOML pipeline file checked against its schema (InputError with file:line:
-    key), a Shadertoy JSON export (a .json file; see load_shadertoy), or a glslViewer fragment
-    file with BUFFER_N passes (see load_glslviewer; `textures`: --texture's NAME=FILE pairs)."""
+    key; its paths stay inside its folder, its include_path and `include_path`, the user's -I
+    folders), a Shadertoy JSON export (a .json file; see load_shadertoy), or a glslViewer
+    fragment file with BUFFER_N passes (see load_glslviewer; `textures`: --texture's NAME=FILE
+    pairs)."""
     if Path(path).suffix.lower() == ".json":
         return load_shadertoy(path)
     if is_glslviewer(path):
         return load_glslviewer(path, textures)
-    return load_toml(path)
+    return load_toml(path, include_path)
 
 
 def load_shadertoy(path: str | Path) -> PipelineSpec:

@@ -85,7 +85,8 @@ def load_effect(gpu: Context, job: Job, notes: list[str], **overrides: Any) -> E
     if ref.is_pipeline:
         raise UsageError(f"{ref.files[0]} is a pipeline file; this takes an effect")
     ref.require()
-    options = ref.options() | {"debug": dbg.active, "probes": dbg.probes, "debug_cap": dbg.cap}
+    options: dict[str, Any] = ref.options() | {"debug": dbg.active, "probes": dbg.probes,
+                                               "debug_cap": dbg.cap}  # fmt: skip
     options |= overrides
     fx = gpu.effect(ref.target(), **options)
     try:
@@ -281,8 +282,20 @@ def apply_inputs(
         fx[name] = tex
         images[name] = tex
     for name, value in inputs.values:
-        fx[name] = value_from_file(value, name) if isinstance(value, str) else value
+        set_value(fx, name, value_from_file(value, name) if isinstance(value, str) else value)
     return images
+
+
+def set_value(fx: Effect, name: str, value: Any) -> None:
+    """fx[name] = value for a --set (or a sweep's, a page's value): UsageError for a sampler or
+    image uniform, whose number is the texture unit glslkit binds (give it a texture instead),
+    and the effect's UniformError for a wrong value."""
+    info = fx.uniforms.get(name)
+    if info is not None and info.type.base in ("sampler", "image"):
+        flag = "--image" if info.type.base == "image" else _flag("textures", name)
+        raise UsageError(f"--set {name}=...: {name!r} is a {info.type.name}; give it a texture "
+                         f"({flag}=FILE), not a number")  # fmt: skip
+    fx[name] = value
 
 
 def value_from_file(path: str, name: str) -> Any:
@@ -494,7 +507,7 @@ class Scene:
         base = dict(fx.values)
         try:
             for name, value in values.items():
-                fx[name] = value
+                set_value(fx, name, value)
             yield
         finally:
             for name in values:

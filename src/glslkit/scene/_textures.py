@@ -231,7 +231,10 @@ def make_texture(gpu: Context, name: str, type_name: str, spec: TextureSpec, fla
             return tex
         fmt, data = _format(_channels(arr), kind, name, type_name, where)
         # floats filter linearly by default; integers cannot be filtered (GL: nearest only)
-        defaults = {"filter": "linear" if kind == "f" else "nearest", "wrap": "repeat"}
+        defaults: dict[str, Any] = {
+            "filter": "linear" if kind == "f" else "nearest",
+            "wrap": "repeat",
+        }
         texels = data[..., 0] if data.shape[-1] == 1 else data
         return Texture(
             gpu,
@@ -275,14 +278,15 @@ def make_texture(gpu: Context, name: str, type_name: str, spec: TextureSpec, fla
                 depth = depth / 255.0
             return DepthCube(gpu, depth)
         fmt, data = _format(_channels(faces), kind, name, type_name, where)
-        return TextureStack(gpu, "cube", data, fmt, **({"filter": "linear"} | sampling))
+        cube: dict[str, Any] = {"filter": "linear"} | sampling
+        return TextureStack(gpu, "cube", data, fmt, **cube)
     layers = np.stack([_channels(a) for a in arrays]) if len(arrays) > 1 else _channels(arrays[0])
     if layers.ndim != 4:
         raise InputError(f"{type_name} {name} takes layers: an (L, H, W[, C]) .npy or several images; "
                          f"got one {layers.shape[:2]} image", path=where)  # fmt: skip
     fmt, data = _format(layers, kind, name, type_name, where)
-    return TextureStack(gpu, "3d" if shape == "3D" else "2d_array", data, fmt,
-                        **({"filter": "linear" if kind == "f" else "nearest"} | sampling))  # fmt: skip
+    stack: dict[str, Any] = {"filter": "linear" if kind == "f" else "nearest"} | sampling
+    return TextureStack(gpu, "3d" if shape == "3D" else "2d_array", data, fmt, **stack)
 
 
 IMAGE_SHAPES = ("2D", "3D", "2DArray", "Cube", "Buffer")

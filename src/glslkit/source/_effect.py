@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import functools
 import os
 import re
@@ -14,7 +15,7 @@ from typing import cast
 from .._files import display_path
 from .._resources import read_shader
 from ..errors import EffectError
-from ._decls import scan
+from ._decls import _active_lines, scan
 from ._preproc import Conditions, predefined
 from ._stage import GUARDS, INJECTED, STAGE_TITLES, STAGES, EffectSource, Stage, StageSource
 from ._text import (
@@ -514,7 +515,6 @@ def _sections(unit: _Unit, options: _Options) -> list[tuple[Stage, int, int]]:
     for i, (stage, name, lineno) in enumerate(heads):
         end = heads[i + 1][2] - 1 if i + 1 < len(heads) else len(unit.lines)
         ranges.append((stage, name, lineno, end))
-    wanted = {(_stage_word(k) or k): v for k, v in options.sections.items()}
     names = [name for _, name, _, _ in ranges]
     for stage_word, given in options.sections.items():
         if given not in names:
@@ -523,12 +523,15 @@ def _sections(unit: _Unit, options: _Options) -> list[tuple[Stage, int, int]]:
                 f"{', '.join(names)})",
                 path=unit.display,
             )
+        if _stage_word(stage_word) is None:
+            raise EffectError(_not_a_stage(stage_word, given), path=unit.display)
+    wanted = {cast(Stage, _stage_word(k)): v for k, v in options.sections.items()}
     out: list[tuple[Stage, int, int]] = []
     by_stage: dict[Stage, list[tuple[str, int, int]]] = {}
     for stage, name, lineno, end in ranges:
         if stage is None:
             if name in wanted.values():
-                stage = cast(Stage, next(s for s, v in wanted.items() if v == name))
+                stage = next(s for s, v in wanted.items() if v == name)
             else:
                 raise EffectError(
                     f"unknown stage '-- {name}'; sections are -- Vertex, -- TessControl, "
@@ -543,7 +546,17 @@ def _sections(unit: _Unit, options: _Options) -> list[tuple[Stage, int, int]]:
         if pick is not None:
             chosen = [f for f in found if f[0] == pick]
             if not chosen:
-                continue
+                other = next(r for r in ranges if r[1] == pick)
+                word = _HEADER_WORDS[stage]
+                what = (
+                    f"a {_HEADER_WORDS[other[0]]} section" if other[0] else "taken by another stage"
+                )
+                raise EffectError(
+                    f"--section {word}={pick}: '-- {pick}' is {what}, not a {word} one (the "
+                    f"{word} sections: {', '.join(f[0] for f in found)})",
+                    path=unit.display,
+                    line=other[2],
+                )
         else:
             plain = [f for f in found if re.sub(r"[_\s]", "", f[0].lower()) in _SECTION_NAMES]
             if len(plain) > 1:
@@ -563,6 +576,23 @@ def _sections(unit: _Unit, options: _Options) -> list[tuple[Stage, int, int]]:
         out.append((stage, lineno + 1, end))
     out.sort(key=lambda r: r[1])
     return out
+
+
+_HEADER_WORDS: dict[Stage, str] = {
+    "vertex": "Vertex", "tess_control": "TessControl", "tess_eval": "TessEval",
+    "geometry": "Geometry", "fragment": "Fragment", "compute": "Compute",
+}  # fmt: skip
+
+
+def _not_a_stage(word: str, given: str) -> str:
+    """The message for a section choice keyed by a word that names no stage."""
+    if word == given:  # FILE#Variant of a section whose name says no stage
+        return (f"'#{given}': '-- {given}' names no stage; name it after the stage it replaces "
+                f"('-- Fragment.{given}') or say which: --section Fragment={given}")  # fmt: skip
+    words = list(_HEADER_WORDS.values())
+    close = difflib.get_close_matches(word, words, n=1, cutoff=0.5)
+    hint = f"did you mean {close[0]!r}? " if close else ""
+    return f"--section {word}={given}: {word!r} is not a stage; {hint}(stages: {', '.join(words)})"
 
 
 def _stage_word(word: str) -> Stage | None:
@@ -964,9 +994,29 @@ def _forced_stages(files: list[Path], stages: Mapping[str, str]) -> dict[int, St
     return out
 
 
+def _has_code(st: StageSource) -> bool:
+    """Whether the stage has a line the preprocessor keeps that is more than a directive."""
+    lines = split_lines(st.text)
+    codes = code_lines(lines)
+    version = lines[0].removeprefix("#version ").strip() if lines else "400"
+    keep, _ = _active_lines(codes, predefined(version))
+    return any(k and c.strip() for k, c in zip(keep, codes, strict=True))
+
+
 def _finish(name: str, style: str, found: dict[Stage, StageSource], loader: _Loader,
             toy: bool) -> EffectSource:  # fmt: skip
     supplied: set[Stage] = set()
+    for stage, st in found.items():
+        if not _has_code(st):
+            places = (st.locate(n)[0] for n in range(1, len(st.line_map) + 1))
+            path = next((p for p in places if p and p != "<glslkit>"), name)
+            what = (
+                ""
+                if len(found) == 1 and style != "sections"
+                else f"the {_HEADER_WORDS[stage]} stage: "
+            )
+            raise EffectError(f"{what}empty, no shader code (only #version, #extension, #define, "
+                              "lines under #if 0 or comments)", path=path)  # fmt: skip
     if set(found) == {"fragment"}:
         found["vertex"] = _fullscreen_vertex(found["fragment"])
         supplied.add("vertex")

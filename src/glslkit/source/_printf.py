@@ -40,11 +40,16 @@ for _n in (2, 3, 4):
     _TYPES |= {("f", _n): f"vec{_n}", ("i", _n): f"ivec{_n}", ("u", _n): f"uvec{_n}"}
 _BITS = {"f": "floatBitsToUint({})", "i": "uint({})", "u": "{}"}
 _ESCAPES = {"n": "\n", "t": "\t", "\\": "\\", '"': '"', "r": "\r", "0": "\0"}
-# a value of the wrong shape for its conversion (%f of a vec3, %v3f of a float) does not
-# compile: each argument goes through one of these, overloaded for the right count only
-_SOURCES = {1: ("float", "int", "uint", "bool", "double")}
-for _n in (2, 3, 4):
-    _SOURCES[_n] = (f"vec{_n}", f"ivec{_n}", f"uvec{_n}", f"bvec{_n}", f"dvec{_n}")
+# a value of the wrong shape or kind for its conversion (%f of a vec3, %v3f of a float, %d of
+# a float) does not compile: each argument goes through one of these, overloaded for the
+# right count and kind only (%f takes float and double; %d and %u any integer or bool)
+_BASES = {"f": ("", "d"), "i": ("i", "u", "b"), "u": ("u", "i", "b")}
+_SCALARS = {"": "float", "d": "double", "i": "int", "u": "uint", "b": "bool"}
+_SOURCES = {
+    (kind, n): tuple(_SCALARS[b] if n == 1 else f"{b}vec{n}" for b in bases)
+    for kind, bases in _BASES.items()
+    for n in (1, 2, 3, 4)
+}
 _CONVERT = re.compile(r"_gk_([fiu])(\d)\(([^)]*)\)")
 
 # where a record ran: (GLSL expressions written as uint words, names for the decoder)
@@ -354,15 +359,12 @@ def _preamble(stage: Stage, version: int = 430, where: tuple[str, ...] | None = 
         vals = [bits.format(f"[{c}]" if count > 1 else "") for c in range(count)]
         words = ["id", *where, f"{_TAGS[kind]}u", f"{count}u", *vals, *["0u"] * (4 - count)]
         parts.append(f"void _gk_probe(uint id, {glsl} v) {{ {_record(words, _SELECT[stage])} }}")
-    for kind in ("f", "i", "u"):
-        for count, sources in _SOURCES.items():
-            target = _TYPES[(kind, count)]
-            for source_type in sources:
-                if source_type.startswith("d") and (version < 400 or es):
-                    continue
-                parts.append(
-                    f"{target} _gk_{kind}{count}({source_type} v) {{ return {target}(v); }}"
-                )
+    for (kind, count), sources in _SOURCES.items():
+        target = _TYPES[(kind, count)]
+        for source_type in sources:
+            if source_type.startswith("d") and (version < 400 or es):
+                continue
+            parts.append(f"{target} _gk_{kind}{count}({source_type} v) {{ return {target}(v); }}")
     return " ".join(parts)
 
 
@@ -512,7 +514,7 @@ def _check_version(st: StageSource, stage: Stage, version: int, es: bool) -> Non
     first = next((n for n in range(1, len(st.line_map) + 1)
                   if not st.locate(n)[0].startswith("<glslkit>")), 1)  # fmt: skip
     path, origin, _ = st.locate(first)
-    where = {"path": path, "line": origin or 1}
+    where: dict[str, Any] = {"path": path, "line": origin or 1}
     name = stage.replace("_", " ")
     if es:
         raise EffectError(

@@ -1,0 +1,247 @@
+"""Hardening, third round (issue 26), what an audit of the fixes still found: through the CLI,
+each case a user reaches with the documented flags and file format."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from glslkit.cli import main
+
+VARIANTS = """#version 330
+-- Vertex
+in vec3 in_Position;
+void main() { gl_Position = vec4(in_Position, 1.0); }
+-- Fragment
+out vec4 colour;
+void main() { colour = vec4(1.0, 0.0, 0.0, 1.0); }
+-- Fragment.Green
+out vec4 colour;
+void main() { colour = vec4(0.0, 1.0, 0.0, 1.0); }
+"""
+LOOSE = """#version 330
+-- Fragment
+out vec4 colour;
+void main() { colour = vec4(0.25); }
+-- Bright
+out vec4 colour;
+void main() { colour = vec4(1.0); }
+"""
+SOLID = """#version 330
+-- Vertex
+in vec3 in_Position; uniform mat4 projMatrix, modelviewMatrix;
+void main() { gl_Position = projMatrix * modelviewMatrix * vec4(in_Position, 1.0); }
+-- Fragment
+out vec4 colour; void main() { colour = vec4(1.0); }
+"""
+TYPED = """#version 330
+uniform vec3 tint;
+uniform int count;
+uniform float unused;
+uniform sampler2D src;
+out vec4 colour;
+void main() { colour = vec4(tint * float(count), 1.0) + texture(src, vec2(0.5)); }
+"""
+
+
+def _run(capsys, *argv: str) -> tuple[int, str]:
+    code = main(list(argv))
+    err = capsys.readouterr().err
+    assert "Traceback" not in err, err
+    return code, err
+
+
+def _pass(folder: Path, body: str, top: str = "", effect: str = "fx.glsl") -> Path:
+    f = folder / "p.toml"
+    f.write_text(f'size = [8, 8]\n{top}\n[[pass]]\nname = "p"\neffect = "{effect}"\n{body}\n')
+    return f
+
+
+def test_a_section_choice_names_a_stage_and_a_section_of_that_stage(gpu, tmp_path, capsys):
+    """Item 5: a stage word that names no stage, or a section of another stage, was ignored
+    (the plain section drawn, or the vertex stage dropped for glslkit's) or a KeyError."""
+    fx, loose, out = tmp_path / "fx.glsl", tmp_path / "loose.glsl", str(tmp_path / "o.png")
+    fx.write_text(VARIANTS)
+    loose.write_text(LOOSE)
+    code, err = _run(capsys, "render", str(fx), "--section", "Fragmnt=Fragment.Green", "-o", out)
+    assert code == 1 and "'Fragmnt' is not a stage; did you mean 'Fragment'?" in err
+    code, err = _run(capsys, "render", str(fx), "--section", "Vertex=Fragment.Green", "-o", out)
+    assert code == 1 and "fx.glsl:8: error:" in err and "is a Fragment section, not a Vertex" in err
+    code, err = _run(capsys, "render", f"{loose}#Bright", "-o", out)
+    assert code == 1 and "'-- Bright' names no stage" in err and "--section Fragment=Bright" in err
+    assert _run(capsys, "render", str(loose), "--section", "Fragment=Bright", "-o", out)[0] == 0
+    assert np.asarray(Image.open(out))[0, 0, 0] == 255  # the chosen section drew
+    code, err = _run(capsys, "render", str(_pass(tmp_path, 'section = { Fragmnt = "Bright" }',
+                                                 effect="loose.glsl")), "-o", out)  # fmt: skip
+    assert code == 1 and "p.toml:" in err and "'Fragmnt' is not a stage" in err
+
+
+def test_pipeline_uniform_values_are_checked_at_their_line(gpu, tmp_path, capsys):
+    """Item 14: a uniform of the wrong type failed at the first draw with no file:line; a
+    sampler given a number silently unbound its input; an unused uniform was refused as
+    unknown (one effect accepts it with a warning)."""
+    (tmp_path / "fx.glsl").write_text(TYPED)
+    out = str(tmp_path / "o.png")
+    inputs = 'inputs = { src = "noise:4x4" }'
+    for given, want in (("tint = [1, 2]", "tint = [1, 2]: uniform 'tint' is vec3"),
+                        ("count = 1.5, tint = [1, 1, 1]", "count = 1.5: uniform 'count' is int"),
+                        ("src = 3", "'src' is a sampler2D: a pass binds it with inputs")):  # fmt: skip
+        f = _pass(tmp_path, f"{inputs}\nuniforms = {{ {given} }}")
+        code, err = _run(capsys, "render", str(f), "-o", out)
+        assert code == 1 and "p.toml:7: error: pass 'p': uniforms: " in err and want in err, err
+    f = _pass(tmp_path, inputs, top="[uniforms]\ncount = 2.5")
+    code, err = _run(capsys, "render", str(f), "-o", out)
+    assert code == 1 and "p.toml:3: error: [uniforms]" in err and "non-integer 2.5" in err
+    f = _pass(tmp_path, f"{inputs}\nuniforms = {{ count = 1, tint = [1, 1, 1], unused = 2 }}")
+    code, err = _run(capsys, "render", str(f), "-o", out)
+    assert code == 0 and "uniform 'unused' is declared in source but inactive" in err
+    code, err = _run(capsys, "render", str(f), "--set", "tint=1,2", "-o", out)
+    assert code == 1 and "--set (pass 'p'): tint" in err and "expected 3" in err
+    single = tmp_path / "one.frag"
+    single.write_text(TYPED)
+    code, err = _run(capsys, "render", str(single), "--set", "src=3", "-o", out)
+    assert code == 2 and "'src' is a sampler2D; give it a texture (--texture src=FILE)" in err
+
+
+def test_pipeline_output_names_are_checked_at_their_line(gpu, tmp_path, capsys):
+    (tmp_path / "fx.glsl").write_text(SOLID)
+    out = str(tmp_path / "o.png")
+    f = _pass(tmp_path, 'outputs = { color = "rgba8" }')
+    code, err = _run(capsys, "render", str(f), "-o", out)
+    assert code == 1 and "p.toml:6: error: pass 'p': outputs: " in err
+    assert "fx.glsl has no fragment output 'color'; did you mean 'colour'?" in err
+    f = _pass(tmp_path, 'outputs = { colour = "rgba8" }', top='output = "p.ghost"')
+    code, err = _run(capsys, "render", str(f), "-o", out)
+    assert code == 1 and "p.toml:2: error: output = 'p.ghost': pass 'p' writes colour" in err
+
+
+def test_pipeline_paths_stay_inside_through_links_and_include_path(gpu, tmp_path, capsys,
+                                                                  monkeypatch):  # fmt: skip
+    """Item 14: an effect linked to /etc/passwd, include_path = ["/etc"] and mesh paths outside
+    the folder were read (the error printed the file's first line)."""
+    monkeypatch.chdir(tmp_path)
+    sub = tmp_path / "sub"
+    sub.mkdir()
+    (sub / "fx.glsl").write_text(SOLID)
+    secret = tmp_path / "secret.txt"
+    secret.write_text("the-secret-line\n")
+    os.symlink(secret, sub / "link.glsl")
+    (tmp_path / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    out = str(tmp_path / "o.png")
+    code, err = _run(capsys, "render", str(_pass(sub, "", effect="link.glsl")), "-o", out)
+    assert code == 1 and "resolves to" in err and "the-secret-line" not in err
+    code, err = _run(capsys, "render", str(_pass(sub, "", top='include_path = ["/etc"]',
+                                                 effect="passwd")), "-o", out)  # fmt: skip
+    assert code == 1 and "include_path '/etc': outside the pipeline's folder" in err
+    assert "root:" not in err
+    f = _pass(sub, 'mesh = "../tri.obj"')
+    code, err = _run(capsys, "render", str(f), "-o", out)
+    assert code == 1 and "mesh: '../tri.obj' leaves the pipeline's folder" in err
+    assert _run(capsys, "render", str(f), "-I", str(tmp_path), "-o", out)[0] == 0  # the user's
+    code, err = _run(capsys, "render", str(_pass(sub, 'mesh = "teapt"')), "-o", out)
+    assert code == 1 and "did you mean 'teapot'?" in err
+    (sub / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    code, err = _run(capsys, "render", str(_pass(sub, 'mesh = "tri.obj"')), "-o", out)
+    assert code == 0, err
+
+
+def test_pipeline_cameras_that_show_nothing_are_refused(gpu, tmp_path, capsys):
+    """Item 14: fov 0 was a ZeroDivisionError; fov 180, frame 0 and a far target wrote black
+    pictures with exit 0; an up vector of any length framed the mesh differently."""
+    (tmp_path / "fx.glsl").write_text(SOLID)
+    body = 'mesh = "cube"\noutputs = { colour = "rgba8" }'
+    out = tmp_path / "o.png"
+    for line, want in (("fov = 0", "fov = 0: write a vertical field of view"),
+                       ("fov = 180", "fov = 180: write a vertical"), ("frame = 0", "frame = 0: write the radius"),
+                       ("target = [1e308, 0, 0]", "target = [1e+308, 0, 0]: write [X, Y, Z] within")):  # fmt: skip
+        code, err = _run(capsys, "render", str(_pass(tmp_path, body, top=f"[camera]\n{line}")),
+                         "-o", str(out))  # fmt: skip
+        assert code == 1 and f"p.toml:3: error: [camera]: {want}" in err, err
+    pictures = []
+    for up in ("[0, 1, 0]", "[0, 2, 0]", "[0, 1e-300, 0]"):
+        f = _pass(tmp_path, body, top=f"size = [32, 32]\n[camera]\nup = {up}")
+        f.write_text(f.read_text().replace("size = [8, 8]\n", "", 1))
+        assert _run(capsys, "render", str(f), "-o", str(out))[0] == 0
+        pictures.append(np.asarray(Image.open(out)))
+    assert (pictures[0][..., 0] > 0).sum() > 50
+    assert all(np.array_equal(pictures[0], p) for p in pictures[1:])
+
+
+def test_a_pass_of_its_own_size_says_that_size(gpu, tmp_path, capsys):
+    (tmp_path / "fx.glsl").write_text(SOLID)
+    f = _pass(tmp_path, 'outputs = { colour = "rgba8" }\nsize = [8, 4]')
+    f.write_text(f.read_text().replace("size = [8, 8]", "size = [64, 64]", 1))
+    out = tmp_path / "o.png"
+    assert main(["render", str(f), "-o", str(out)]) == 0
+    said = capsys.readouterr().out
+    assert Image.open(out).size == (8, 4) and f"wrote {out} (8x4," in said
+
+
+def test_printf_of_the_wrong_kind_says_which_conversion_fits(gpu, tmp_path, capsys):
+    """Item 9: %d of a float printed 1 for 1.5; the shape errors came with the driver's
+    warnings about glslkit's own temporaries."""
+    f = tmp_path / "p.frag"
+    for call, want in (('printf("%d", v.x)', "takes int, but the argument is a float"),
+                       ('printf("%u", v.x)', "takes uint, but the argument is a float"),
+                       ('printf("%f", v)', "takes float, but the argument is a vec3"),
+                       ('printf("%f", true)', "takes float, but the argument is a bool")):  # fmt: skip
+        f.write_text("#version 430\nout vec4 c;\nvoid main() {\n    vec3 v = vec3(1.5);\n"
+                     f"    {call};\n    c = vec4(v, 1.0);\n}}\n")  # fmt: skip
+        code, err = _run(capsys, "debug", str(f), "--size", "4", "--pixel", "1,1")
+        assert code == 1 and "p.frag:5:" in err and want in err and "_gk_" not in err, err
+    f.write_text('#version 430\nout vec4 c;\nvoid main() { int i = 3; printf("%d %f", i, i); '
+                 "c = vec4(1.0); }\n")  # fmt: skip
+    code = main(["debug", str(f), "--size", "4", "--pixel", "1,1"])
+    assert code == 0 and "3 3.000000" in capsys.readouterr().out  # GLSL's int -> float stands
+
+
+@pytest.mark.parametrize("name, text, stage", [
+    ("version.frag", "#version 430 core\n", ""),
+    ("dead.frag", "#version 430\n#if 0\nvoid main() {}\n#endif\n", ""),
+    ("noverts.glsl", "-- Vertex\n-- Fragment\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n",
+     "the Vertex stage: "),
+])  # fmt: skip
+def test_a_stage_without_code_says_so(gpu, tmp_path, capsys, name, text, stage):
+    """Item 16: a file of only #version or of code under #if 0 was a syntax error blamed on
+    <glslkit>."""
+    f = tmp_path / name
+    f.write_text(text)
+    code, err = _run(capsys, "render", str(f), "-o", str(tmp_path / "o.png"))
+    assert code == 1 and f"{name}: error: {stage}empty, no shader code" in err, err
+    assert "<glslkit>" not in err
+
+
+def test_gltf_files_say_what_is_wrong(gpu, tmp_path, capsys):
+    """Item 15: a bad glTF showed trimesh's TypeError; one whose buffer file is missing said
+    the same instead of naming the file."""
+    trimesh = pytest.importorskip("trimesh")
+    fx = tmp_path / "fx.glsl"
+    fx.write_text(SOLID)
+    out = str(tmp_path / "o.png")
+    (tmp_path / "bad.gltf").write_text("garbage")
+    code, err = _run(capsys, "render", str(fx), "--mesh", str(tmp_path / "bad.gltf"), "-o", out)
+    assert code == 1 and "bad.gltf:1: error: not a glTF file: not valid JSON" in err
+    (tmp_path / "list.gltf").write_text("[1, 2]")
+    code, err = _run(capsys, "render", str(fx), "--mesh", str(tmp_path / "list.gltf"), "-o", out)
+    assert code == 1 and 'no "asset" object' in err
+    files = trimesh.exchange.gltf.export_gltf(trimesh.Scene(trimesh.creation.box()))
+    for name, data in files.items():
+        (tmp_path / name).write_bytes(data)
+    model = str(tmp_path / "model.gltf")
+    assert _run(capsys, "render", str(fx), "--mesh", model, "-o", out)[0] == 0  # beside it
+    bins = sorted(n for n in files if n.endswith(".bin"))
+    (tmp_path / bins[0]).unlink()
+    code, err = _run(capsys, "render", str(fx), "--mesh", model, "-o", out)
+    assert code == 1 and f"buffer 0: its file '{bins[0]}' is not next to the .gltf" in err
+    assert "NoneType" not in err
+
+
+@pytest.mark.skipif(not Path("/sys/kernel").is_dir(), reason="needs Linux's /sys")
+def test_an_output_in_a_kernel_folder_is_refused_before_the_work(gpu, tmp_path, capsys):
+    """Item 15: access() passes root on /sys, so bench ran its 20 s before failing to write."""
+    code, err = _run(capsys, "bench", "life", "--plot", "/sys/kernel/x.png")
+    assert code == 1 and "/sys/kernel/x.png: error: cannot create a file in /sys/kernel" in err
