@@ -114,9 +114,9 @@ ICO = str(Path(__file__).resolve().parents[1] / "src" / "glslkit" / "demos" / "i
 def test_sweeps_are_bounded_and_their_point_files_checked(gpu, tmp_path, capsys, monkeypatch):
     out = str(tmp_path / "s.png")
     code = main(
-        ["render", ICO, "--sweep", "innerTess=0..99999", "--sweep", "outerTess=0..99999", "-o", out]
+        ["render", ICO, "--sweep", "innerTess=0..9999", "--sweep", "outerTess=0..9999", "-o", out]
     )
-    assert code == 2 and "10,000,000,000 points" in capsys.readouterr().err
+    assert code == 2 and "100,000,000 points" in capsys.readouterr().err
     cases = {"slash.json": '[{"inner/Tess": 1}]', "empty.json": "[]", "blank.json": "[{}]",
              "bytes.csv": b"innerTess\n\xff\n", "wide.csv": "innerTess\n1,2\n"}  # fmt: skip
     for name, body in cases.items():
@@ -124,10 +124,8 @@ def test_sweeps_are_bounded_and_their_point_files_checked(gpu, tmp_path, capsys,
         f.write_bytes(body if isinstance(body, bytes) else body.encode())
         code = main(["render", ICO, "--size", "8", "--sweep-list", str(f), "-o", out])
         err = capsys.readouterr().err
-        assert code in (1, 2) and "Traceback" not in err and name in err or "inner/Tess" in err, (
-            name,
-            err,
-        )
+        named = name in err or "inner/Tess" in err  # the file, or the bad name in it
+        assert code in (1, 2) and "Traceback" not in err and named, (name, err)
     monkeypatch.setenv("GLSLKIT_MAX_POINTS_BYTES", "64")
     (tmp_path / "big.json").write_text("[" + ",".join('{"innerTess": 1}' for _ in range(20)) + "]")
     assert (
@@ -178,11 +176,14 @@ def _tagged(tag: str) -> list[int]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("how", ["workers", "cluster"])
-def test_no_process_outlives_a_stopped_batch(gpu, tmp_path, how):
-    """Item 11: a timeout ends every process the run started: the pool's workers, and a local
-    Ray cluster's daemons (Ray's shutdown runs: the worker is told with SIGINT first)."""
+@pytest.mark.parametrize("how, stop", [("workers", "6"), ("workers", "SIGINT"), ("workers", "SIGTERM"),
+                                       ("cluster", "15"), ("cluster", "2"), ("cluster", "SIGINT")])  # fmt: skip
+def test_no_process_outlives_a_stopped_batch(gpu, tmp_path, how, stop):
+    """Item 11: a timeout, Ctrl-C or SIGTERM ends every process the run started: the pool's
+    workers, and a local Ray cluster's daemons, also when it is stopped while Ray starts
+    ("2": DashboardAgent and RuntimeEnvAgent were left behind)."""
     import os
+    import signal
     import subprocess
     import sys
     import time
@@ -193,11 +194,20 @@ def test_no_process_outlives_a_stopped_batch(gpu, tmp_path, how):
     tag = f"GLSLKIT_TREE_{uuid.uuid4().hex}"
     env = dict(os.environ, **{tag: "1"})
     extra = ["--workers", "2"] if how == "workers" else ["--cluster", "local"]
-    r = subprocess.run([sys.executable, "-m", "glslkit", "render", ICO, "--size", "16", "--instances", "20000",
-                        "--set", "innerTess=64", "--set", "outerTess=64", "--frames", "6", *extra,
-                        "-o", str(tmp_path / "r.gif"), "--timeout", "15" if how == "cluster" else "6"],
-                       env=env, capture_output=True, text=True, timeout=120)  # fmt: skip
-    assert r.returncode == 1 and "did not finish" in r.stderr, r.stderr
+    timeout = stop if stop.isdigit() else "600"  # the default: the run is isolated
+    p = subprocess.Popen([sys.executable, "-m", "glslkit", "render", ICO, "--size", "16", "--instances", "20000",
+                          "--set", "innerTess=64", "--set", "outerTess=64", "--frames", "6", *extra,
+                          "-o", str(tmp_path / "r.gif"), "--timeout", timeout],
+                         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    if not stop.isdigit():
+        time.sleep(4)  # workers drawing, or Ray still starting
+        p.send_signal(getattr(signal, stop))
+    _, err = p.communicate(timeout=120)
+    want = {"SIGINT": (130, "interrupted"), "SIGTERM": (143, "stopped")}.get(
+        stop, (1, "did not finish")
+    )
+    assert (p.returncode, want[1] in err) == (want[0], True), err
+    assert err.count("interrupted") <= 1, err  # the worker does not say it too
     deadline = time.monotonic() + 15
     while time.monotonic() < deadline and _tagged(tag):
         time.sleep(0.25)

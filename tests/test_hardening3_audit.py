@@ -245,3 +245,125 @@ def test_an_output_in_a_kernel_folder_is_refused_before_the_work(gpu, tmp_path, 
     """Item 15: access() passes root on /sys, so bench ran its 20 s before failing to write."""
     code, err = _run(capsys, "bench", "life", "--plot", "/sys/kernel/x.png")
     assert code == 1 and "/sys/kernel/x.png: error: cannot create a file in /sys/kernel" in err
+
+
+BUFFERS = """#version 430
+layout(local_size_x = 1) in;
+layout(std430, binding = 0) buffer V { float v[]; };
+layout(std430, binding = 1) buffer N { uint n[]; };
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    if (i < uint(v.length())) v[i] = v[i] * 2.0;
+    if (i < uint(n.length())) n[i] = i * 3u;
+}
+"""
+
+
+def test_dispatch_buffers_are_converted_to_the_block_type_and_saved_in_it(gpu, tmp_path, capsys):
+    """Item 4: a float64 or int64 .npy was copied as raw bytes into a float block (garbage,
+    exit 0), a block given by size saved as float32; now values are converted (refused where
+    that would lose them) and each block is saved in its own element type."""
+    comp = tmp_path / "b.comp"
+    comp.write_text(BUFFERS)
+    given = np.array([1.5, -2.25, 3.0, 8.0])  # float64, numpy's default
+    np.save(tmp_path / "f64.npy", given)
+    np.save(tmp_path / "i64.npy", np.arange(4, dtype=np.int64))
+    v, n = tmp_path / "v.npy", tmp_path / "n.npy"
+    for src in ("f64.npy", "i64.npy"):
+        code, _ = _run(capsys, "dispatch", str(comp), "--groups", "4", "--buffer",
+                       f"V={tmp_path / src}", "--buffer", "N=16", "--out", f"V={v}",
+                       "--out", f"N={n}")  # fmt: skip
+        assert code == 0
+        want = (given if src == "f64.npy" else np.arange(4)) * 2.0
+        out_v, out_n = np.load(v), np.load(n)
+        assert out_v.dtype == np.float32 and np.array_equal(out_v[:4], want.astype(np.float32))
+        assert out_n.dtype == np.uint32 and out_n.tolist() == [0, 3, 6, 9]
+    for values, dtype, want in (([1.5], np.float64, "1.5 is not a whole number"),
+                                ([-1], np.int64, "-1 does not fit the block's uint32"),
+                                ([2**33], np.int64, "does not fit the block's uint32")):  # fmt: skip
+        np.save(tmp_path / "bad.npy", np.array(values, dtype))
+        code, err = _run(capsys, "dispatch", str(comp), "--groups", "1", "--buffer", "V=16",
+                         "--buffer", f"N={tmp_path / 'bad.npy'}", "--out", f"N={n}")  # fmt: skip
+        assert code == 1 and want in err and "np." not in err, err
+    np.save(tmp_path / "big.npy", np.array([16777217], np.int64))  # 2^24 + 1: no float32 holds it
+    code, err = _run(capsys, "dispatch", str(comp), "--groups", "1", "--buffer",
+                     f"V={tmp_path / 'big.npy'}", "--buffer", "N=16", "--out", f"V={v}")  # fmt: skip
+    assert code == 1 and "16777217 is not exactly a float32" in err
+    for dtype in ("foo", "object"):
+        code, err = _run(capsys, "dispatch", str(comp), "--groups", "1", "--buffer", "V=16",
+                         "--buffer", "N=16", "--out", f"V={v}", "--dtype", dtype)  # fmt: skip
+        assert code == 2 and f"'{dtype}'" in err
+
+
+def test_sweep_point_files_are_distinct_and_lists_are_read_as_people_save_them(gpu, tmp_path,
+                                                                              capsys):  # fmt: skip
+    """Item 13: points that differ past %g's six digits shared a file name and the sweep was
+    refused; a CSV with a byte-order mark named its first column '\\ufeffk'; a list of
+    millions of rows was parsed whole before the count was refused."""
+    fx = tmp_path / "k.frag"
+    fx.write_text("#version 330\nuniform float k;\nout vec4 c;\nvoid main() { c = vec4(k); }\n")
+    out = tmp_path / "s.png"
+    code, _ = _run(capsys, "render", str(fx), "--size", "4", "--sweep", "k=1..1.000004:0.000001",
+                   "-o", str(out))  # fmt: skip
+    assert code == 0
+    names = sorted(p.name for p in tmp_path.glob("s.k=*.png"))
+    assert len(names) == 5 and "s.k=1.000001.png" in names
+    (tmp_path / "bom.csv").write_bytes(b"\xef\xbb\xbfk\n0.1\n0.1000001\n")
+    assert _run(capsys, "render", str(fx), "--size", "4", "--sweep-list",
+                str(tmp_path / "bom.csv"), "-o", str(tmp_path / "b.png"))[0] == 0  # fmt: skip
+    assert sorted(p.name for p in tmp_path.glob("b.k=*.png")) == [
+        "b.k=0.1.png",
+        "b.k=0.1000001.png",
+    ]
+    (tmp_path / "many.csv").write_text("k\n" + "1\n" * 200_000)
+    code, err = _run(capsys, "render", str(fx), "--size", "4", "--sweep-list",
+                     str(tmp_path / "many.csv"), "-o", str(tmp_path / "m.png"))  # fmt: skip
+    assert code == 2 and "more than 10,000 points" in err
+    code, err = _run(capsys, "render", str(fx), "--sweep", "k=0..200000", "-o", str(out))
+    assert code == 2 and "200,001 values; a sweep holds at most 10,000" in err
+
+
+def test_a_chunk_of_a_batch_holds_a_bounded_number_of_pictures():
+    """Item 13: with --workers a chunk (a quarter of a worker's share) held every picture it
+    rendered until it returned: 1.8 GB for 800 points at 1024^2."""
+    from glslkit import batch
+    from glslkit.scene import DrawSpec, EffectRef, Job
+
+    units = batch.sweep_units([("k", list(range(800)))])
+    job = Job(EffectRef(("k.frag",)), draw=DrawSpec(size=(1024, 1024)))
+    chunks = batch._chunks(units, 8, job)
+    assert sum(map(len, chunks)) == 800 and [u for c in chunks for u in c] == units
+    assert max(len(c) for c in chunks) * 1024 * 1024 * 4 <= batch.CHUNK_BYTES
+
+
+def test_a_video_the_encoder_could_not_finish_is_not_written(gpu, tmp_path, capsys, monkeypatch):
+    """Found beside item 13: on a full disk ffmpeg wrote a 4 KiB MP4 without its index and
+    glslkit said 'wrote' with exit 0."""
+    pytest.importorskip("imageio_ffmpeg")
+    import imageio.v2 as imageio
+
+    real = imageio.get_writer
+
+    def cut_short(path, *args, **kw):  # as ffmpeg leaves a file when the disk fills
+        writer = real(path, *args, **kw)
+        close = writer.close
+
+        def closed() -> None:
+            close()
+            with open(path, "r+b") as f:
+                f.truncate(64)
+
+        writer.close = closed
+        return writer
+
+    monkeypatch.setattr(imageio, "get_writer", cut_short)
+    fx = tmp_path / "k.frag"
+    fx.write_text(
+        "#version 330\nuniform float time;\nout vec4 c;\nvoid main() { c = vec4(fract(time)); }\n"
+    )
+    out = tmp_path / "v.mp4"
+    out.write_bytes(b"an earlier good video")
+    code, err = _run(capsys, "render", str(fx), "--size", "16", "--frames", "4", "-o", str(out),
+                     "--timeout", "0")  # fmt: skip
+    assert code == 1 and "the encoder could not finish the file" in err
+    assert out.read_bytes() == b"an earlier good video" and list(tmp_path.glob(".v.mp4*")) == []

@@ -136,9 +136,15 @@ def render_units(
     Ray task; an error in one unit is its result, not the end of the others."""
 
     with tempfile.TemporaryDirectory(prefix="glslkit-batch-") as tmp:
-        if files:
-            job = _unpack(job, files, Path(tmp))
-        return _render_units(job, units, f"{socket.gethostname()}:{os.getpid()}")
+        if not files:
+            return _render_units(job, units, f"{socket.gethostname()}:{os.getpid()}")
+        job = _unpack(job, files, Path(tmp))
+        results = _render_units(job, units, f"{socket.gethostname()}:{os.getpid()}")
+    root = os.path.commonpath([os.path.dirname(f) for f in files])
+    for r in results:  # messages name the user's files, not this task's copies of them
+        r.error = r.error.replace(tmp, root) if r.error else r.error
+        r.notes = r.notes.replace(tmp, root) if r.notes else r.notes
+    return results
 
 
 def _render_units(job: Job, units: Sequence[Unit], who: str) -> list[Result]:
@@ -173,10 +179,18 @@ def _render_units(job: Job, units: Sequence[Unit], who: str) -> list[Result]:
 
 
 # -- running: in order, on workers or a cluster --------------------------------------------------
-def _chunks(units: Sequence[Unit], parts: int) -> list[list[Unit]]:
-    """Contiguous runs, a few per worker so a slow one does not hold the end back."""
+CHUNK_BYTES = 64 << 20  # the pictures one chunk sends back at most (all held until it returns)
+
+
+def _chunks(units: Sequence[Unit], parts: int, job: Job | None = None) -> list[list[Unit]]:
+    """Contiguous runs, a few per worker so a slow one does not hold the end back, and none
+    whose pictures (RGBA8 at the job's size) pass CHUNK_BYTES: a 10,000-point sweep at 1024^2
+    is 40 GB of pictures, which must arrive a few at a time, not a quarter at once."""
     n = max(1, min(len(units), parts))
     size = max(1, math.ceil(len(units) / n))
+    if job is not None:
+        w, h = job.draw.pixels
+        size = min(size, max(1, CHUNK_BYTES // (w * h * 4)))
     return [list(units[i : i + size]) for i in range(0, len(units), size)]
 
 
@@ -199,7 +213,7 @@ def run(job: Job, units: Sequence[Unit], *, workers: int = 1, cluster: str | Non
         results = _run_ray(job, units, cluster, workers, arrived)
     elif workers <= 1:
         results = []
-        for chunk in _chunks(units, max(1, len(units) // 8)):
+        for chunk in _chunks(units, max(1, len(units) // 8), job):
             part = render_units(job, chunk)
             arrived(part)
             results += part
@@ -235,7 +249,7 @@ def _run_pool(job: Job, units: Sequence[Unit], workers: int,
     works from a REPL, a notebook or a script without the __main__ guard). A chunk whose
     worker dies is tried once more in a fresh one (said in `lost`); lost twice, its units
     carry the reason."""
-    chunks = _chunks(units, workers * 4)
+    chunks = _chunks(units, workers * 4, job)
     chunk_of = {id(c): c for c in chunks}
     results: list[Result] = []
 
@@ -265,24 +279,24 @@ def _run_ray(job: Job, units: Sequence[Unit], address: str, workers: int,
             "--cluster needs Ray: pip install 'glslkit[cluster]' (or pip install ray)"
         ) from None
     started = False
-    if not ray.is_initialized():
-        kwargs: dict[str, Any] = {"ignore_reinit_error": True, "log_to_driver": False,
-                                  "logging_level": "ERROR"}  # fmt: skip
-        if address not in ("local",):
-            kwargs["address"] = address
-        try:
-            ray.init(**kwargs)
-        except Exception as exc:
-            raise UsageError(f"--cluster {address}: cannot connect to Ray ({exc})") from None
-        started = True
     try:
+        if not ray.is_initialized():
+            kwargs: dict[str, Any] = {"ignore_reinit_error": True, "log_to_driver": False,
+                                      "logging_level": "ERROR"}  # fmt: skip
+            if address not in ("local",):
+                kwargs["address"] = address
+            started = True  # before init: a stop while Ray starts shuts down what it started
+            try:
+                ray.init(**kwargs)
+            except Exception as exc:
+                raise UsageError(f"--cluster {address}: cannot connect to Ray ({exc})") from None
         gpus = ray.cluster_resources().get("GPU", 0)
         files = bundle(job)
         task = ray.remote(num_gpus=1 if gpus else 0, max_retries=1, retry_exceptions=True)(
             render_units
         )
         parts = max(workers, int(ray.cluster_resources().get("CPU", 1))) * 2
-        pending = {task.remote(job, c, files): c for c in _chunks(units, parts)}  # type: ignore[call-arg]
+        pending = {task.remote(job, c, files): c for c in _chunks(units, parts, job)}  # type: ignore[call-arg]
         results: list[Result] = []
         while pending:
             done, _ = ray.wait(list(pending), num_returns=1)
@@ -292,6 +306,10 @@ def _run_ray(job: Job, units: Sequence[Unit], address: str, workers: int,
                 part = ray.get(ref)
             except Exception as exc:
                 part = [Result(u, None, error=f"the Ray task failed twice: {exc}") for u in chunk]
+            here = os.getcwd().rstrip(os.sep) + os.sep  # the task names absolute paths: as given
+            for r in part:
+                r.error = r.error.replace(here, "") if r.error else r.error
+                r.notes = r.notes.replace(here, "") if r.notes else r.notes
             results += part
             progress(part)
         return results
@@ -315,15 +333,17 @@ def sweep_units(
     return units
 
 
-def read_points(path: str | os.PathLike) -> list[dict[str, Any]]:
-    """Sweep points from a file: JSON (a list of {name: value}) or CSV (a header of names)."""
+def read_points(path: str | os.PathLike, limit: int | None = None) -> list[dict[str, Any]]:
+    """Sweep points from a file: JSON (a list of {name: value}) or CSV (a header of names),
+    UTF-8 (a byte-order mark allowed). InputError for a bad file; UsageError for more than
+    `limit` points, found before the rest is read."""
 
     p = Path(path)
     if not p.exists():
         raise UsageError(f"--sweep-list {path}: no such file")
     raw = read_bytes(p, "points")  # a regular file within its size limit
     try:
-        text = raw.decode("utf-8")
+        text = raw.decode("utf-8-sig")  # a BOM (Excel's CSV) is not part of the first name
     except UnicodeDecodeError as exc:
         raise InputError(f"not UTF-8 text (byte {exc.start}: {raw[exc.start:exc.start + 1]!r}); "
                          "save it as UTF-8", path=str(p)) from None  # fmt: skip
@@ -338,10 +358,11 @@ def read_points(path: str | os.PathLike) -> list[dict[str, Any]]:
             )
         if not data or not all(data):
             raise InputError('no points: write at least one {"name": value}', path=str(p))
+        _limit(len(data), limit, p)
         return data
-    rows = list(csv.DictReader(text.splitlines()))
-    out = []
-    for n, row in enumerate(rows, 2):
+    out: list[dict[str, Any]] = []
+    for n, row in enumerate(csv.DictReader(text.splitlines()), 2):
+        _limit(len(out) + 1, limit, p)
         point = {}
         for k, v in row.items():
             if k is None:
@@ -362,13 +383,20 @@ def read_points(path: str | os.PathLike) -> list[dict[str, Any]]:
     return out
 
 
-def point_name(values: Mapping[str, Any]) -> str:
-    """innerTess=2,outerTess=4: a file name fragment for a sweep point."""
+def _limit(count: int, limit: int | None, p: Path) -> None:
+    if limit is not None and count > limit:
+        raise UsageError(f"--sweep-list {p}: more than {limit:,} points; at most {limit:,} a run "
+                         "(split the list over several runs)")  # fmt: skip
+
+
+def point_name(values: Mapping[str, Any], digits: int = 6) -> str:
+    """innerTess=2,outerTess=4: a file name fragment for a sweep point, floats to `digits`
+    significant digits (%g)."""
 
     def fmt(v: Any) -> str:
         if isinstance(v, list | tuple):
             return "_".join(fmt(x) for x in v)
-        return f"{v:g}" if isinstance(v, float) else str(v)
+        return f"{v:.{digits}g}" if isinstance(v, float) else str(v)
 
     return ",".join(f"{k}={fmt(v)}" for k, v in values.items())
 

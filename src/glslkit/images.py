@@ -599,7 +599,11 @@ class Animation:
         ph, pw = h + (h % 2), w + (w % 2)  # yuv420p needs even sides; pad by one pixel
         if (ph, pw) != (h, w):
             rgb = np.pad(rgb, ((0, ph - h), (0, pw - w), (0, 0)), mode="edge")
-        self._writer.append_data(rgb)
+        try:
+            self._writer.append_data(rgb)
+        except (OSError, RuntimeError) as exc:  # ffmpeg gone: the disk full, killed
+            raise InputError(f"cannot write the video: {_why(exc) if isinstance(exc, OSError) else exc}",
+                             path=str(self.path)) from None  # fmt: skip
 
     def _open(self, tmp: Path) -> None:
         self._tmp = tmp
@@ -618,8 +622,16 @@ class Animation:
             self._outputs.write(self.path, write)
             self._gif = []
         elif self._writer is not None:
-            self._writer.close()
-            self._writer = None
+            writer, self._writer = self._writer, None
+            try:
+                writer.close()
+            except (OSError, RuntimeError) as exc:
+                raise InputError(f"cannot write the video: {_why(exc) if isinstance(exc, OSError) else exc}",
+                                 path=str(self.path)) from None  # fmt: skip
+            assert self._tmp is not None
+            if not _mp4_complete(self._tmp):  # ffmpeg says nothing when it cannot finish
+                raise InputError("cannot write the video: the encoder could not finish the file "
+                                 "(is the disk full?)", path=str(self.path))  # fmt: skip
         if self._own_outputs:
             self._outputs.commit()
 
@@ -631,6 +643,29 @@ class Animation:
                 self._writer.close()
             self._writer = None
         self._outputs.abort()
+
+
+def _mp4_complete(path: Path) -> bool:
+    """Whether an MP4 file holds its 'moov' box (the index a player needs; ffmpeg writes it
+    last): its top-level boxes walked, each 'size type' header read."""
+    try:
+        with open(path, "rb") as f:
+            size_total = os.fstat(f.fileno()).st_size
+            at = 0
+            while at + 8 <= size_total:
+                f.seek(at)
+                head = f.read(16)
+                size, kind = int.from_bytes(head[:4], "big"), head[4:8]
+                if size == 1 and len(head) >= 16:
+                    size = int.from_bytes(head[8:16], "big")
+                if kind == b"moov":
+                    return at + size <= size_total
+                if size < 8:
+                    return False
+                at += size
+    except OSError:
+        return False
+    return False
 
 
 def save_gif(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 20.0) -> Path:

@@ -74,6 +74,11 @@ def _wait(pid: int, timeout: float | None) -> int | None:
             os.close(pidfd)
 
 
+def isolated() -> bool:
+    """Whether this process is the child isolate() forked: its parent says how it ended."""
+    return _STATUS_FD[0] is not None
+
+
 GRACE = 3.0  # seconds a stopped worker has to run its `finally`s before SIGKILL
 
 
@@ -99,6 +104,34 @@ def _kill(pid: int) -> None:
         os.waitpid(pid, 0)
 
 
+RUN_TAG = "GLSLKIT_RUN"  # in the environment of everything an isolated run starts
+
+
+def _end_tagged(tag: str) -> list[int]:
+    """SIGKILL every process of this user whose environment carries RUN_TAG=tag: what the run
+    started and left behind (a pool's workers, a local Ray cluster's agents once Ray's own
+    shutdown had no time to run), whoever their parent is by now. The pids ended."""
+    mark = f"{RUN_TAG}={tag}".encode() + b"\0"
+    ended: list[int] = []
+    try:
+        entries = os.listdir("/proc")
+    except OSError:
+        return ended
+    for entry in entries:
+        if not entry.isdigit() or int(entry) == os.getpid():
+            continue
+        try:
+            with open(f"/proc/{entry}/environ", "rb") as f:
+                env = f.read() + b"\0"
+        except OSError:
+            continue
+        if mark in env:
+            with contextlib.suppress(ProcessLookupError, PermissionError):
+                os.kill(int(entry), signal.SIGKILL)
+                ended.append(int(entry))
+    return ended
+
+
 def _last_status(fd: int) -> str:
     text = b""
     with contextlib.suppress(OSError):
@@ -120,9 +153,11 @@ def isolate(work: Callable[[], int], *, timeout: float | None, outputs: Sequence
     sys.stderr.flush()
     read_fd, write_fd = os.pipe()
     os.set_blocking(read_fd, False)
+    tag = f"{os.getpid()}.{time.monotonic_ns()}"
     pid = os.fork()
     if pid == 0:  # the worker
         os.close(read_fd)
+        os.environ[RUN_TAG] = tag  # inherited by all it starts: found and ended after the run
         _die_with_parent()
         signal.signal(signal.SIGTERM, _terminated)  # a stop runs the `finally`s (Ray's shutdown)
         _STATUS_FD[0] = write_fd
@@ -144,6 +179,15 @@ def isolate(work: Callable[[], int], *, timeout: float | None, outputs: Sequence
                 sys.stderr.flush()
             os._exit(status_code)
     os.close(write_fd)
+    try:
+        return _supervise(pid, read_fd, timeout=timeout, outputs=outputs, label=label)
+    finally:
+        _end_tagged(tag)
+
+
+def _supervise(pid: int, read_fd: int, *, timeout: float | None, outputs: Sequence[str],
+               label: str) -> int:  # fmt: skip
+    """isolate()'s parent half: the worker's exit code, its deadline and Ctrl-C enforced."""
     code: int | None
     previous = signal.signal(signal.SIGTERM, _terminated)  # `kill PID` stops the worker too
     try:

@@ -16,6 +16,7 @@ from typing import Any
 from .._version import __version__
 from ..errors import GlslkitError, UsageError
 from ..worker import isolate as run_isolated
+from ..worker import isolated
 
 EXIT_OK, EXIT_INPUT, EXIT_USAGE, EXIT_DRIVER = 0, 1, 2, 3
 
@@ -164,7 +165,8 @@ def _run(args: argparse.Namespace) -> int:
     except GlslkitError as exc:
         return report(args.verb, exc)
     except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
+        if not isolated():  # in the isolated worker, the parent says why it stopped
+            print("interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:  # `glslkit info | head`: the reader left; that is not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -329,7 +329,12 @@ def sweep(text: str) -> tuple[str, list[float]]:
             if step <= 0 or not all(map(math.isfinite, (a, b, step))):
                 raise ValueError
             n = int(math.floor((b - a) / step + 1e-9)) + 1
-            if n < 1 or n > 100_000:
+            if n > 10_000:  # a run holds at most 10,000 points (cli/_batch.py MAX_POINTS)
+                raise argparse.ArgumentTypeError(
+                    f"{text!r}: {n:,} values; a sweep holds at most 10,000 points: narrow the "
+                    "range or take a larger :STEP"
+                )
+            if n < 1:
                 raise ValueError
             values = [a + i * step for i in range(n)]
         else:

@@ -48,12 +48,13 @@ def run(args: argparse.Namespace, job: Job) -> int:
         if count > MAX_POINTS:
             sizes = " x ".join(f"{len(v)} {n}" for n, v in args.sweep)
             raise UsageError(f"--sweep: {count:,} points ({sizes}); at most {MAX_POINTS:,} a run: "
-                             "narrow a range, take a larger :STEP, or list the points with --sweep-list")  # fmt: skip
+                             "narrow a range or take a larger :STEP (or list the points you need "
+                             "with --sweep-list, which holds as many)")  # fmt: skip
         if len(set(names)) != len(names):
             raise UsageError(
                 f"--sweep {names[0]}: each uniform once (the points are the cross product)"
             )
-        points = batch.read_points(args.sweep_list) if args.sweep_list else []
+        points = batch.read_points(args.sweep_list, limit=MAX_POINTS) if args.sweep_list else []
         if count + len(points) > MAX_POINTS:
             raise UsageError(f"{count + len(points):,} sweep points: at most {MAX_POINTS:,} a run")
         swept = dict.fromkeys([*names, *(k for p in points for k in p)])
@@ -162,7 +163,7 @@ def _sweep(args: argparse.Namespace, job: Job, units: list) -> int:
     inputs = [*job.files(), *([args.sweep_list] if args.sweep_list else [])]
     with Outputs(inputs) as outputs:
         outputs.check(out, (".png",), "contact sheet")
-        files = {u.index: out.with_name(f"{out.stem}.{_file_part(u)}.png") for u in units}
+        files = {u.index: out.with_name(f"{out.stem}.{part}.png") for u, part in _file_parts(units)}
         index_path = out.with_suffix(".json")
         for f in files.values():
             outputs.check(f, (".png",), "sweep point")
@@ -189,12 +190,26 @@ def _sweep(args: argparse.Namespace, job: Job, units: list) -> int:
     return code
 
 
-def _file_part(unit: Any) -> str:
-    """A sweep point's part of its file name: name=value pairs, safe on any file system."""
+def _file_parts(units: list) -> list[tuple[Any, str]]:
+    """Each sweep point's part of its file name: name=value pairs, safe on any file system,
+    at most 120 characters, and different for different points: floats get the digits that
+    tell them apart (k=0.1 and k=0.1000001), and points still alike (a long name cut short)
+    end in their index."""
     from .. import batch
 
-    text = batch.point_name(dict(unit.values))
-    return re.sub(r"[^\w.,=+-]", "_", text)[:120] or f"point{unit.index}"
+    def part(unit: Any, digits: int) -> str:
+        text = re.sub(r"[^\w.,=+-]", "_", batch.point_name(dict(unit.values), digits))
+        return text[:120].rstrip(".") or f"point{unit.index}"
+
+    for digits in (6, 9, 12, 17):
+        parts = [part(u, digits) for u in units]
+        if len(set(parts)) == len(parts):
+            return list(zip(units, parts, strict=True))
+    seen: dict[str, int] = {}
+    for p in parts:
+        seen[p] = seen.get(p, 0) + 1
+    return [(u, p if seen[p] == 1 else f"{p[:110].rstrip('.')}.{u.index}")
+            for u, p in zip(units, parts, strict=True)]  # fmt: skip
 
 
 def _sheet(args: argparse.Namespace, job: Job, results: list, summary: Any, files: dict,

@@ -69,16 +69,24 @@ def _converted(arr: np.ndarray, dtype: np.dtype, what: str, path: str | None) ->
             finite = np.isfinite(arr)
             if not finite.all() or not np.array_equal(arr, np.round(arr)):
                 bad = arr[~finite] if not finite.all() else arr[arr != np.round(arr)]
-                raise InputError(f"{what}: {bad.flat[0]!r} is not a whole number; the block holds "
+                raise InputError(f"{what}: {bad.flat[0].item()!r} is not a whole number; the block holds "
                                  f"{np.dtype(dtype).name} (convert it, or round it yourself)",
                                  path=path)  # fmt: skip
         info = np.iinfo(dtype)
         if arr.size and (arr.min() < info.min or arr.max() > info.max):
-            v = arr.min() if arr.min() < info.min else arr.max()
+            v = (arr.min() if arr.min() < info.min else arr.max()).item()
             raise InputError(f"{what}: {v!r} does not fit the block's {np.dtype(dtype).name} "
                              f"({info.min}..{info.max})", path=path)  # fmt: skip
         return arr.astype(dtype)
     out = arr.astype(dtype)
+    if arr.dtype.kind in "iu" and arr.size:  # float32 holds integers exactly to 2^24 only
+        back = out.astype(np.float64)
+        exact = back == arr.astype(np.float64)
+        if not exact.all() or np.abs(arr).max() > 2**53:
+            v = arr[~exact].flat[0].item() if not exact.all() else int(np.abs(arr).max())
+            raise InputError(f"{what}: the integer {v} is not exactly a {np.dtype(dtype).name} "
+                             f"(it holds whole numbers exactly up to 2^{np.finfo(dtype).nmant + 1}); "
+                             "convert the array yourself if rounding is meant", path=path)  # fmt: skip
     if arr.dtype.kind == "f" and np.isinf(out).sum() > np.isinf(arr).sum():
         raise InputError(f"{what}: values beyond {np.dtype(dtype).name}'s range "
                          f"(largest {np.abs(arr[np.isfinite(arr)]).max():g})", path=path)  # fmt: skip

@@ -373,7 +373,12 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
     key = fx.block_name(name)
     need = fx.driver_blocks()[key].size
     if re.fullmatch(r"\s*\d+\s*", spec):
-        buf = gpu.buffer(size=max(int(spec), need, 4))
+        size, fmt = int(spec), array_format(fx, key)
+        if fmt is not None and size > need and (size - fmt.offset) % fmt.stride:
+            raise UsageError(f"--buffer {name}={size}: {size} bytes is not a whole number of "
+                             f"{fmt.describe()} elements ({fmt.stride} bytes each"
+                             f"{f' after {fmt.offset}' if fmt.offset else ''}); give a multiple")  # fmt: skip
+        buf = gpu.buffer(size=max(size, need, 4))
     else:
         from ..images import load_array
 
@@ -625,7 +630,11 @@ class Scene:
         if dtype is None and fmt is not None:
             return from_bytes(raw, fmt)
         dt = np.dtype(dtype or np.uint8)
-        return np.frombuffer(raw[: len(raw) // dt.itemsize * dt.itemsize], dt).copy()
+        if len(raw) % dt.itemsize:
+            raise UsageError(f"--dtype {dt.name}: block '{key}' holds {len(raw)} bytes, not a "
+                             f"whole number of {dt.itemsize}-byte {dt.name}s; choose a dtype "
+                             "whose size divides it")  # fmt: skip
+        return np.frombuffer(raw, dt).copy()
 
     def _cover(self) -> tuple[int, int, int]:
         if not self.images:
