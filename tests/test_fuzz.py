@@ -256,3 +256,45 @@ def test_any_command_json_leaves_the_live_session_drawing(gpu):
         send()
     finally:
         session.close()
+
+
+def test_any_request_body_leaves_the_live_server_serving(tmp_path):
+    """The server's own half (HTTP, the body's bytes, its JSON, the depth check) under hostile
+    POSTs: each is answered 204, 400, 403 or 413, never a dropped connection, and the page is
+    still served and drawn after all of them."""
+    import json
+    import random
+
+    from tests.test_live_page import Watch
+
+    rng = random.Random(26)
+    atoms = [b"NaN", b"Infinity", b"-Infinity", b"1e999", b"-0", b"null", b"true", b'"\\ud800"',
+             b"9" * 400, b'"set"', b'"camera"', b'"op"', b"[", b"]", b"{", b"}", b":", b",",
+             b'"\\u0000"', b"\xff\xfe", b"\x00"]  # fmt: skip
+
+    def body() -> bytes:
+        kind = rng.randrange(4)
+        if kind == 0:  # random bytes
+            return bytes(rng.randrange(256) for _ in range(rng.randrange(64)))
+        if kind == 1:  # a token soup
+            return b"".join(rng.choice(atoms) for _ in range(rng.randrange(1, 24)))
+        if kind == 2:  # deep nesting, cut anywhere
+            depth = rng.choice([3, 17, 200, 5000])
+            text = b"[" * depth + b"1" + b"]" * depth
+            return text[: rng.randrange(len(text) + 1)]
+        command = {"op": rng.choice(["set", "camera", "mouse", "time", "play", "reset", "x"]),
+                   "name": rng.choice(["speed", "", "a" * 300, None]),
+                   "value": rng.choice([0.5, [1, 2], {"a": 1}, "x", 10**30, -1, True])}  # fmt: skip
+        return json.dumps(command).encode()
+
+    w = Watch([str(ROOT / "examples" / "rings.frag"), "--size", "8", "--serve", "0"], tmp_path)
+    try:
+        for i in range(300):
+            status = w.get("/command", {"Content-Type": "application/json"}, "POST", body())[0]
+            assert status in (204, 400, 403, 413), (i, status)
+        assert w.proc.poll() is None
+        s = w.state()
+        assert s["frame"] and w.get(f"/frame/{s['outputs'][0]}.png")[0] == 200
+    finally:
+        w.close()
+    assert "Traceback" not in w.proc.stderr.read()

@@ -367,3 +367,51 @@ def test_a_video_the_encoder_could_not_finish_is_not_written(gpu, tmp_path, caps
                      "--timeout", "0")  # fmt: skip
     assert code == 1 and "the encoder could not finish the file" in err
     assert out.read_bytes() == b"an earlier good video" and list(tmp_path.glob(".v.mp4*")) == []
+
+
+def _workers_of(tag: str) -> list[int]:
+    """glslkit.worker processes whose environment carries `tag`."""
+    found = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/environ", "rb") as f:
+                env = f.read()
+            with open(f"/proc/{entry}/cmdline", "rb") as f:
+                cmd = f.read()
+        except OSError:
+            continue
+        if tag.encode() in env and b"glslkit.worker" in cmd:
+            found.append(int(entry))
+    return found
+
+
+@pytest.mark.slow
+def test_a_killed_worker_is_said_and_its_frames_rendered_again(gpu, tmp_path):
+    """Item 12 through the CLI: a worker killed mid-batch (SIGKILL, as the OOM killer does)
+    ended the run with BrokenProcessPool's traceback and exit 70; now its frames are rendered
+    again in a fresh worker, the note names them, and the animation is written."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    import uuid
+
+    ico = str(Path(__file__).resolve().parents[1] / "examples" / "icosphere.glsl")
+    tag = f"GLSLKIT_KILL_{uuid.uuid4().hex}"
+    out = tmp_path / "k.gif"
+    p = subprocess.Popen([sys.executable, "-m", "glslkit", "render", ico, "--mesh", "icosahedron",
+                          "--size", "32", "--instances", "150", "--set", "innerTess=32", "--set",
+                          "outerTess=32", "--frames", "8", "--workers", "2", "-o", str(out)],
+                         env=dict(os.environ, **{tag: "1"}), stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)  # fmt: skip
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and len(_workers_of(tag)) < 2:
+        time.sleep(0.05)
+    time.sleep(1.0)  # drawing now
+    os.kill(_workers_of(tag)[0], signal.SIGKILL)
+    stdout, err = p.communicate(timeout=300)
+    assert p.returncode == 0, err
+    assert "died (signal 9); they were rendered again in a fresh one" in err
+    assert "Traceback" not in err and out.is_file() and f"wrote {out}" in stdout

@@ -82,10 +82,30 @@ def _threads(pid: int) -> int:
     return len(os.listdir(f"/proc/{pid}/task"))
 
 
+def _renderer_of(pid: int) -> int:
+    """The live server's renderer process (python -m glslkit.live._renderer, its child)."""
+    import os
+
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as f:
+                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+            with open(f"/proc/{entry}/cmdline", "rb") as f:
+                cmd = f.read()
+        except OSError:
+            continue
+        if ppid == pid and b"glslkit.live._renderer" in cmd:
+            return int(entry)
+    raise AssertionError("no renderer process")
+
+
 def test_the_live_server_under_two_clients_1000_commands_and_100_saves(tmp_path, capsys):
-    """Issue 26's soak: two clients send 1,000 commands between them and fetch every frame
-    announced while the effect is saved 100 times; the server's memory stays flat, every
-    announced frame is served, and its threads come back to what they were."""
+    """Issue 26's soak: two clients send 1,000 commands between them, each fetching the frame
+    the state names after every command, while the effect is saved 100 times; the server's
+    and the renderer's memory stay flat, every frame asked for is served, the saves are
+    loaded, and the server's threads come back to what they were."""
     import json
     import threading
     import time
@@ -99,7 +119,10 @@ def test_the_live_server_under_two_clients_1000_commands_and_100_saves(tmp_path,
     try:
         pid = w.proc.pid
         time.sleep(1.0)
-        rss0, threads0 = _rss_of(pid), _threads(pid)
+        renderer = _renderer_of(pid)
+        rss0, threads0, drawn0 = _rss_of(pid), _threads(pid), _rss_of(renderer)
+        reloads0 = w.state()["reloads"]
+        served = [0]
         failures: list[str] = []
 
         def client(n: int, offset: int) -> None:
@@ -110,14 +133,13 @@ def test_the_live_server_under_two_clients_1000_commands_and_100_saves(tmp_path,
                 code = w.get("/command", {"Content-Type": "application/json"}, "POST", body)[0]
                 if code != 204:
                     failures.append(f"command {i}: {code}")
-                if i % 10 == 0:
-                    s = json.loads(w.get("/state")[1])
-                    name = s["outputs"][0] if s.get("outputs") else "color"
-                    if (
-                        s.get("frame")
-                        and w.get(f"/frame/{name}.png?id={s['frame']['id']}")[0] != 200
-                    ):
-                        failures.append(f"frame {s['frame']['id']} not served")
+                s = json.loads(w.get("/state")[1])
+                name = s["outputs"][0] if s.get("outputs") else "color"
+                if s.get("frame"):
+                    status, png = w.get(f"/frame/{name}.png?id={s['frame']['id']}")
+                    if status != 200 or png[:4] != b"\x89PNG":
+                        failures.append(f"frame {s['frame']['id']} not served ({status})")
+                    served[0] += 1
 
         clients = [threading.Thread(target=client, args=(500, k)) for k in range(2)]
         for c in clients:
@@ -131,12 +153,14 @@ def test_the_live_server_under_two_clients_1000_commands_and_100_saves(tmp_path,
         time.sleep(2.0)  # the last commands drawn, the HTTP threads finished
         s = w.state()
         assert s["frame"]["id"] > 10 and s["error"] is None
-        growth = _rss_of(pid) - rss0
-        print(
-            f"\n  soak (live server): 1000 commands, 100 saves, server RSS {growth:+d} KiB, "
-            f"threads {threads0} -> {_threads(pid)}"
-        )
-        assert growth < 40_000
+        growth, drawn = _rss_of(pid) - rss0, _rss_of(renderer) - drawn0
+        loads = s["reloads"] - reloads0
+        with capsys.disabled():
+            print(f"\n  soak (live server): 1000 commands, 100 saves ({loads} loads), "
+                  f"{served[0]} frames fetched, server RSS {growth:+d} KiB, renderer RSS "
+                  f"{drawn:+d} KiB, threads {threads0} -> {_threads(pid)}")  # fmt: skip
+        assert served[0] >= 1000 and loads >= 10  # saves close together load as one
+        assert growth < 40_000 and drawn < 80_000
         assert _threads(pid) <= threads0 + 2
     finally:
         w.close()
