@@ -415,3 +415,22 @@ def test_a_killed_worker_is_said_and_its_frames_rendered_again(gpu, tmp_path):
     assert p.returncode == 0, err
     assert "died (signal 9); they were rendered again in a fresh one" in err
     assert "Traceback" not in err and out.is_file() and f"wrote {out}" in stdout
+
+
+def test_draw_counts_read_later_come_from_their_own_context(gpu):
+    """Found looking for the NVIDIA failures: a draw's counts are read lazily, and a read
+    made while another Context was current asked that context about query names it does not
+    have (0 primitives, no error)."""
+    import glslkit as gk
+
+    ico = Path(__file__).resolve().parents[1] / "examples" / "icosphere.glsl"
+    other = gk.Context()
+    try:
+        with gpu.effect(ico) as fx, gpu.target((16, 16)) as t:
+            stats = t.draw(fx, gk.meshes.icosahedron(), uniforms={"innerTess": 2, "outerTess": 2},
+                           stats=True)  # fmt: skip
+            other._activate()
+            assert stats.primitives == 20 * (3 * 2 * 2 // 2)  # floor(3 n^2 / 2) a patch
+    finally:
+        other.release()
+        gpu._activate()

@@ -349,7 +349,7 @@ class Context:
         if self._queries is None:
             from ._query import QueryRing
 
-            self._queries = QueryRing(self.gl)
+            self._queries = QueryRing(self.gl, activate=self._activate)
         return self._queries
 
     def finish(self) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ctypes
 import weakref
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -77,8 +78,10 @@ class QueryRing:
     with counts neither makes GL objects nor waits: its DrawStats reads the pair when asked.
     A pair about to be reused first hands its result to the stats that still hold it."""
 
-    def __init__(self, gl: GL, size: int = 1024):
+    def __init__(self, gl: GL, size: int = 1024, activate: Callable[[], None] | None = None):
         self.gl, self.size = gl, size
+        self.activate = activate  # makes the ring's context current: a stats read later,
+        # with another context current, would ask that context about names it does not have
         self.ids = (ctypes.c_uint * (2 * size))()
         gl.glGenQueries(2 * size, self.ids)
         self.owners: list[weakref.ref[DrawStats] | None] = [None] * size  # who still wants a result
@@ -104,6 +107,8 @@ class QueryRing:
         self.owners[slot] = weakref.ref(stats)
 
     def read(self, slot: int) -> tuple[int, int]:
+        if self.activate is not None:
+            self.activate()
         values = []
         for i in (2 * slot, 2 * slot + 1):
             v = ctypes.c_uint64(0)
