@@ -9,6 +9,7 @@ import pytest
 from PIL import Image
 
 from glslkit.cli import main
+from tests._procs import tagged
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SOLID = """-- Vertex
@@ -155,26 +156,6 @@ def test_a_full_disk_during_a_sweep_leaves_nothing_behind(gpu, tmp_path, capsys,
     assert list(tmp_path.iterdir()) == []  # no point file, no sheet, no temporary left
 
 
-def _tagged(tag: str) -> list[int]:
-    """Live processes whose environment carries `tag` (every process a run started inherits it)."""
-    import os
-
-    out = []
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            with open(f"/proc/{entry}/environ", "rb") as f:
-                env = f.read()
-            with open(f"/proc/{entry}/stat") as f:
-                state = f.read().rsplit(")", 1)[1].split()[0]
-        except OSError:
-            continue
-        if tag.encode() in env and state != "Z":
-            out.append(int(entry))
-    return out
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("how, stop", [("workers", "6"), ("workers", "SIGINT"), ("workers", "SIGTERM"),
                                        ("cluster", "15"), ("cluster", "2"), ("cluster", "SIGINT")])  # fmt: skip
@@ -209,7 +190,7 @@ def test_no_process_outlives_a_stopped_batch(gpu, tmp_path, how, stop):
     assert (p.returncode, want[1] in err) == (want[0], True), err
     assert err.count("interrupted") <= 1, err  # the worker does not say it too
     deadline = time.monotonic() + 15
-    while time.monotonic() < deadline and _tagged(tag):
+    while time.monotonic() < deadline and tagged(tag):
         time.sleep(0.25)
-    assert _tagged(tag) == [], "processes left behind"
+    assert tagged(tag) == [], "processes left behind"
     assert not (tmp_path / "r.gif").exists()

@@ -11,6 +11,7 @@ import pytest
 from PIL import Image
 
 from glslkit.cli import main
+from tests._procs import tagged
 
 VARIANTS = """#version 330
 -- Vertex
@@ -369,24 +370,6 @@ def test_a_video_the_encoder_could_not_finish_is_not_written(gpu, tmp_path, caps
     assert out.read_bytes() == b"an earlier good video" and list(tmp_path.glob(".v.mp4*")) == []
 
 
-def _workers_of(tag: str) -> list[int]:
-    """glslkit.worker processes whose environment carries `tag`."""
-    found = []
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            with open(f"/proc/{entry}/environ", "rb") as f:
-                env = f.read()
-            with open(f"/proc/{entry}/cmdline", "rb") as f:
-                cmd = f.read()
-        except OSError:
-            continue
-        if tag.encode() in env and b"glslkit.worker" in cmd:
-            found.append(int(entry))
-    return found
-
-
 @pytest.mark.slow
 def test_a_killed_worker_is_said_and_its_frames_rendered_again(gpu, tmp_path):
     """Item 12 through the CLI: a worker killed mid-batch (SIGKILL, as the OOM killer does)
@@ -407,10 +390,10 @@ def test_a_killed_worker_is_said_and_its_frames_rendered_again(gpu, tmp_path):
                          env=dict(os.environ, **{tag: "1"}), stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True)  # fmt: skip
     deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and len(_workers_of(tag)) < 2:
+    while time.monotonic() < deadline and len(tagged(tag, b"glslkit.worker")) < 2:
         time.sleep(0.05)
     time.sleep(1.0)  # drawing now
-    os.kill(_workers_of(tag)[0], signal.SIGKILL)
+    os.kill(tagged(tag, b"glslkit.worker")[0], signal.SIGKILL)
     stdout, err = p.communicate(timeout=300)
     assert p.returncode == 0, err
     assert "died (signal 9); they were rendered again in a fresh one" in err
