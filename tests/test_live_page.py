@@ -633,3 +633,22 @@ def test_a_default_of_infinity_or_nan_still_gets_a_slider(tmp_path):
         assert "big" in names
     finally:
         w.close()
+
+
+def test_a_first_frame_too_long_still_serves_the_page(tmp_path):
+    """Item 10 at start: a file whose first frame runs past --timeout never printed the URL
+    (the server waited on that frame with no limit); now the page comes up with the stop on
+    it, and the next save draws."""
+    ico = (ROOT / "examples" / "icosphere.glsl").read_text()
+    fx = tmp_path / "ico.glsl"
+    fx.write_text(ico.replace("= innerTess;", "= 64.0;").replace("= outerTess;", "= 64.0;"))
+    w = Watch([str(fx), "--size", "32", "--instances", "20000", "--set", "innerTess=1",
+               "--set", "outerTess=1", "--serve", "0", "--timeout", "3"], tmp_path)  # fmt: skip
+    try:
+        s = _until(w, lambda s: "longer than 3 s" in ((s.get("error") or {}).get("text") or ""))
+        assert "longer than 3 s" in s["error"]["text"] and w.proc.poll() is None
+        fx.write_text(ico)
+        s = _until(w, lambda s: s["error"] is None and (s.get("frame") or {}).get("id"))
+        assert s["error"] is None and s["frame"]["id"]
+    finally:
+        w.close()
