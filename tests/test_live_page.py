@@ -411,6 +411,12 @@ def test_pipeline_file_is_served_with_every_pass(watch, tmp_path):
         and "ao.ao" in s["outputs"]
         and "gbuffer.depth" in s["outputs"]
     )
+    from glslkit.geometry import ssao_scene
+
+    triangles = (
+        len(ssao_scene().mesh().indices) // 3
+    )  # the gbuffer's mesh, then 4 full-screen passes
+    assert s["frame"]["primitives"] == triangles + 4  # was always 0 for a pipeline
     names = [c["name"] for c in s["controls"]]
     assert "samples" in names and "radius" in names
     assert "direction" not in names  # set per pass by the file (blurX, blurY): not one control

@@ -266,11 +266,11 @@ class _PipelineProgram(_Program):
             distance=self.base_camera.distance * view.zoom,
         )  # fmt: skip
         self.pipe.run(time=view.time, frame=frame, fps=fps, uniforms=self._uniforms(view),
-                      timed=self.gpu.caps.timer_trustworthy)  # fmt: skip
+                      timed=True)  # a sync a pass: the page shows the frame's primitives  # fmt: skip
         self.shown = {}
         images = {k: _shown(self.pipe.read(k), k, self.shown) for k in self.outputs}
         gpu_ms = sum(self.pipe.timings.values()) * 1e3 if self.gpu.caps.timer_trustworthy else None
-        return images, 0, gpu_ms
+        return images, sum(self.pipe.primitives.values()), gpu_ms
 
     def release(self) -> None:
         for obj in reversed(self.made):

@@ -255,12 +255,14 @@ class Pipeline:
             uniforms: Mapping[str, Any] | None = None, timed: bool = False) -> dict[str, Any]:  # fmt: skip
         """Draw every pass once; the current textures by 'pass.output'. With `timed`, each
         pass's seconds go to `self.timings` (GPU timer where trustworthy, else wall clock
-        with finish(): a sync per pass, for benchmarks)."""
+        with finish(): a sync per pass, for benchmarks and the live page) and its primitives
+        (GL_PRIMITIVES_GENERATED) to `self.primitives`."""
         if not self._made:
             self._make()
         frame = self.frame if frame is None else frame
         camera = self.camera or self._default_camera()
         self.timings: dict[str, float] = {}
+        self.primitives: dict[str, int] = {}
         for p in self.passes:
             if timed:
                 self.gpu.finish()
@@ -271,6 +273,7 @@ class Pipeline:
                 wall = _clock.perf_counter() - t0
                 trusted = self.gpu.caps.timer_trustworthy and q.elapsed_ns
                 self.timings[p.name] = q.elapsed_ns / 1e9 if trusted else wall
+                self.primitives[p.name] = q.primitives
             else:
                 self._run_pass(p, frame, camera, time, fps, uniforms)
         self.frame = frame + 1
