@@ -417,3 +417,20 @@ def test_draw_counts_read_later_come_from_their_own_context(gpu):
     finally:
         other.release()
         gpu._activate()
+
+
+def test_block_members_are_checked_when_set_and_named_when_wrong(gpu, tmp_path, capsys):
+    """Left from round 2: `--set Scene.tnt=...` failed at the draw saying 'no value for tint';
+    a bare member's typo said 'uniforms: none'; a member's wrong shape named no file."""
+    fx = tmp_path / "blk.frag"
+    fx.write_text("#version 330\nlayout(std140) uniform Scene { vec4 tint; float gain; };\n"
+                  "out vec4 c;\nvoid main() { c = tint * gain; }\n")  # fmt: skip
+    out = str(tmp_path / "b.png")
+    for given, want in (("Scene.tnt=1,0,0,1", "block 'Scene' has no member 'tnt'; did you mean 'Scene.tint'?"),
+                        ("tnt=1,0,0,1", "no uniform 'tnt'; did you mean 'tint'?"),
+                        ("Scene.tint=1,0,0", "blk.frag: block 'Scene': 'tint' is vec4")):  # fmt: skip
+        code, err = _run(capsys, "render", str(fx), "--set", given, "--set", "gain=1", "-o", out)
+        assert code == 1 and want in err, err
+    assert _run(capsys, "render", str(fx), "--set", "Scene.tint=1,0,0,1", "--set", "gain=0.5",
+                "-o", out)[0] == 0  # fmt: skip
+    assert np.asarray(Image.open(out))[0, 0, 0] == 128

@@ -205,6 +205,14 @@ class BlockBinding:
         if not m:
             raise UniformError(f"{self.source.name}: cannot read '{name}' as BLOCK.MEMBER")
         key = self.block_name(m.group(1) + (m.group(2) or ""))
+        found = self.block_decl(m.group(1))
+        head = re.split(r"[.\[]", m.group(3), maxsplit=1)[0]
+        members = [mm.name for mm in found[1].members] if found is not None else []
+        if members and head not in members:  # a typo found now, not at the draw
+            close = difflib.get_close_matches(head, members, n=1)
+            hint = f"; did you mean '{m.group(1)}.{close[0]}'?" if close else ""
+            raise UniformError(f"{self.source.name}: block '{m.group(1)}' has no member '{head}'"
+                               f"{hint} (members: {', '.join(members)})")  # fmt: skip
 
         def set_member(value: Any) -> None:
             self.block_values.setdefault(key, {})[m.group(3)] = value

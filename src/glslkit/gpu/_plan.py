@@ -19,7 +19,7 @@ import moderngl
 import numpy as np
 
 from .. import geometry
-from ..errors import GlslkitWarning, InputError, UniformError
+from ..errors import GlslkitWarning, InputError, LayoutError, UniformError
 from ..geometry import Mesh, OrbitCamera
 from ..geometry._conventions import FrameInputs, fit, role_of, role_types, role_value
 from ..glsltypes import GLSL_TYPES
@@ -573,7 +573,10 @@ def auto_blocks(effect: Effect, inputs: FrameInputs | None = None) -> None:
                 f"{', '.join(missing)}; set {'them' if len(missing) > 1 else 'it'} with "
                 f"--set {name}.{missing[0]}=VALUE (or fx['{name}.{missing[0]}'] = ...)"
             )
-        data = layout.pack_paths(given)
+        try:
+            data = layout.pack_paths(given)
+        except LayoutError as exc:  # a member's value of the wrong shape: say whose
+            raise UniformError(f"{effect.source.name}: block '{name}': {exc}") from None
         if auto is None or auto.size < len(data):
             if auto is not None:
                 auto.release()

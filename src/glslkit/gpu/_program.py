@@ -503,7 +503,9 @@ class Effect(BlockBinding, Resource):
             )
 
     def _unknown(self, name: str) -> str:
-        names = sorted(set(self.uniforms) | set(self.declarations.declared_uniforms()))
+        bare = {m.name for d in self.declarations.values() for b in d.blocks
+                if b.kind in ("uniform", "buffer") and not b.instance for m in b.members}  # fmt: skip
+        names = sorted(set(self.uniforms) | set(self.declarations.declared_uniforms()) | bare)
         close = difflib.get_close_matches(name, names, n=1)
         hint = f"; did you mean '{close[0]}'?" if close else ""
         known = ", ".join(names) or "none"
