@@ -434,3 +434,20 @@ def test_block_members_are_checked_when_set_and_named_when_wrong(gpu, tmp_path, 
     assert _run(capsys, "render", str(fx), "--set", "Scene.tint=1,0,0,1", "--set", "gain=0.5",
                 "-o", out)[0] == 0  # fmt: skip
     assert np.asarray(Image.open(out))[0, 0, 0] == 128
+
+
+def test_a_pipeline_depth_shown_is_the_picture_render_writes(gpu, tmp_path, capsys):
+    """Left from round 2: `--show PASS.depth` wrote raw 0..1 (a near-white picture) while
+    `render --out depth=` stretches what was drawn; one depth picture now, raw values in .npy."""
+    (tmp_path / "fx.glsl").write_text(SOLID)
+    f = _pass(tmp_path, 'mesh = "cube"\noutputs = { colour = "rgba8", depth = "depth" }')
+    f.write_text(f.read_text().replace("size = [8, 8]", "size = [32, 32]"))
+    assert main(["render", str(f), "-o", str(tmp_path / "p.png"), "--show", "p.depth",
+                 "--show", f"p.depth={tmp_path / 'raw.npy'}"]) == 0  # fmt: skip
+    assert main(["render", str(tmp_path / "fx.glsl"), "--mesh", "cube", "--size", "32", "-o",
+                 str(tmp_path / "r.png"), "--out", f"depth={tmp_path / 'r.depth.png'}"]) == 0  # fmt: skip
+    shown = np.asarray(Image.open(tmp_path / "p.p.depth.png")).astype(int)
+    written = np.asarray(Image.open(tmp_path / "r.depth.png")).astype(int)
+    raw = np.load(tmp_path / "raw.npy")[..., 0]
+    assert shown.min() == 0 and shown.max() == 65535 and np.abs(shown - written).max() <= 1
+    assert 0.5 < raw[raw < 1].min() < 1  # the .npy keeps the depths as GL wrote them

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import functools
 from pathlib import Path
 
 import numpy as np
 
 from .. import worker
 from ..errors import UsageError
-from ..images import Animation, Outputs, contact_sheet, display, opaque, picture
+from ..images import Animation, Outputs, contact_sheet, display, opaque, picture, write_depth_png
 from ..scene import Job
 from ._build import context, note, pipeline_files, plural
 
@@ -119,6 +120,11 @@ def _write_shows(pipe, shows: list[str], out: Path, outputs: Outputs) -> list[st
         if path.suffix.lower() == ".npy":
             outputs.save(path, data)
             lines.append(f"wrote {path} ({key}: the raw values, {data.dtype}, shape {data.shape})")
+        elif key.endswith(".depth"):  # as render --out depth= writes it: to look at, not to measure
+            outputs.write(path, functools.partial(write_depth_png, data[..., 0]))
+            lines.append(f"wrote {path} ({key}: 16-bit grey, the depths drawn stretched near black "
+                         "to far white, the background white; the raw values: --show "
+                         f"{key}=FILE.npy)")  # fmt: skip
         elif data.dtype != np.uint8 and data.shape[-1] == 1:
             v = np.clip(np.nan_to_num(data[..., 0].astype(np.float64)), 0, 1)
             outputs.save(path, v, bits=16)
