@@ -45,6 +45,22 @@ def test_red(gl, tmp_path):
     _run(pytester, body).assert_outcomes(passed=1)
 
 
+def test_a_relative_golden_is_beside_the_test_file_wherever_pytest_starts(pytester):
+    """A leftover of round 2: "golden/red.png" was looked for under the folder pytest was
+    started in, so a suite run from its parent folder failed (or blessed a second copy)."""
+    body = """
+def test_red(gl):
+    img = render(gl, SRC, "fullscreen", (16, 16), {"tint": (1, 0, 0, 1)})
+    assert_image_close(img, "golden/red.png", context=gl)
+"""
+    sub = pytester.mkdir("suite")
+    (sub / "test_user.py").write_text(HEADER + body)
+    args = ("-p", "no:cacheprovider", "suite/test_user.py")
+    pytester.runpytest_inprocess(*args, "--glslkit-bless").assert_outcomes(passed=1)
+    assert (sub / "golden" / "red.png").exists() and not (pytester.path / "golden").exists()
+    pytester.runpytest_inprocess(*args).assert_outcomes(passed=1)
+
+
 def _changed_after_bless(pytester, golden: str, side: int, tint: tuple[int, ...]):
     """A golden blessed red, then compared with a `tint` picture: (the test file, that run)."""
     body = f"""

@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -43,9 +44,15 @@ def assert_image_close(
     Pass the `gl` fixture as `context` (or a `renderer` string) so that blessing records the
     renderer and driver version, and a comparison on another renderer says so and loosens.
     Blessing, like a pass, removes the failure pictures an earlier run left for this golden.
+    A relative `golden_path` is relative to the folder of the file that calls this (the test
+    file), not to where pytest was started, so `"golden/x.png"` works from any folder.
     """
     __tracebackhide__ = True  # a failure is reported at the test's call, not in here
     golden = Path(golden_path)
+    if not golden.is_absolute():
+        caller = Path(sys._getframe(1).f_code.co_filename)
+        if caller.is_file():
+            golden = caller.resolve().parent / golden
     version = None
     if context is not None:
         renderer = context.caps.renderer  # type: ignore[attr-defined]
