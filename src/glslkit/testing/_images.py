@@ -70,7 +70,7 @@ def assert_image_close(
         where.mkdir(parents=True, exist_ok=True)
         save_png(actual, where / f"{stem}.actual.png")
         raise ImageMismatch(
-            f"no golden image {golden}; the picture to review is {where / (stem + '.actual.png')}. "
+            f"no golden image {golden_path}; the picture to review is {where / (stem + '.actual.png')}. "
             f"If it is right, create the golden with {BLESS_ENV}=1 pytest ... (or pytest --glslkit-bless)"
         )
     meta = json.loads(_sidecar(golden).read_text()) if _sidecar(golden).exists() else {}
