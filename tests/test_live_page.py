@@ -658,3 +658,34 @@ def test_a_first_frame_too_long_still_serves_the_page(tmp_path):
         assert s["error"] is None and s["frame"]["id"]
     finally:
         w.close()
+
+
+def test_a_stop_after_a_page_change_neither_loops_nor_misses_the_fix(tmp_path):
+    """From the review of item 10's fix: the fresh renderer replayed the page's earlier change
+    and took it for a new one (the slow file drawn again: a stop every --timeout), and a fix
+    saved while the slow frame still ran was read at its first load but never drawn."""
+    ico = (ROOT / "examples" / "icosphere.glsl").read_text()
+    fx = tmp_path / "ico.glsl"
+    fx.write_text(ico)
+    w = Watch([str(fx), "--size", "32", "--instances", "20000", "--set", "innerTess=1",
+               "--set", "outerTess=1", "--serve", "0", "--timeout", "3"], tmp_path)  # fmt: skip
+    try:
+        first = _until(w, lambda s: (s.get("frame") or {}).get("id"))["frame"]["id"]
+        assert _post(w, {"op": "set", "name": "innerTess", "value": 2}) == 204
+        changed = _until(w, lambda s: s["frame"]["id"] > first)["frame"]["id"]
+        assert changed > first
+        fx.write_text(ico.replace("= innerTess;", "= 64.0;").replace("= outerTess;", "= 64.0;"))
+        _until(w, lambda s: "longer than 3 s" in ((s.get("error") or {}).get("text") or ""))
+        time.sleep(8)  # two more --timeouts: a loop would stop it twice more
+        s = w.state()
+        assert "longer than 3 s" in (s["error"] or {}).get("text", ""), s
+        assert s["frame"]["id"] == changed, s
+        slow_again = ico.replace("= outerTess;", "= 64.0;").replace("= innerTess;", "= 64.0;")
+        fx.write_text(slow_again + "\n")  # a second slow save; the fix comes while it draws
+        time.sleep(1.0)
+        fx.write_text(ico)
+        s = _until(w, lambda s: s["error"] is None and s["frame"]["id"] > changed, timeout=40)
+        assert s["error"] is None and s["frame"]["id"] > changed
+    finally:
+        w.close()
+    assert w.proc.stderr.read().count("longer than 3 s") == 2  # once for each slow save

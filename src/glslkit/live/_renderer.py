@@ -4,14 +4,16 @@ the process the user started and draws here, so a long frame (a tessellation lev
 by ending this process, and Ctrl-C ends everything at once.
 
 Started as `python -m glslkit.live._renderer` (never re-running the caller's __main__), it
-reads (Job, LiveOptions, hold) from stdin (hold: draw only after a save or a command), then
-commands, and writes messages (length-prefixed pickles) on
+reads (Job, LiveOptions, hold_since, replayed) from stdin (hold_since: the wall-clock time a
+frame the last renderer was stopped drawing began, None if none; the first `replayed` commands
+are the last good frame's), then commands, and writes messages (length-prefixed pickles) on
 stdout:
 
     ("ready", renderer)                       the context is made, the first load tried
     ("fatal", exit code, message)             the first load was a usage error
     ("note", text)                            a note of a (re)load
     ("busy", commands applied, seconds)       a frame is being drawn
+    ("resumed",)                              a file was saved since the stopped frame began
     ("state", state, frame or None, applied)  the state after a frame (and its pictures)
 """
 
@@ -48,13 +50,22 @@ def _pump(inp: Any, commands: list[dict[str, Any]], wait: float) -> bool:
                 commands.append(command)
 
 
+def _saved_since(session: LiveSession, since: float) -> bool:
+    """Whether a file the session reads was modified after `since` (time.time() seconds)."""
+    for path in session.files():
+        with contextlib.suppress(OSError):
+            if path.stat().st_mtime > since:
+                return True
+    return False
+
+
 def main() -> None:
     inp = os.fdopen(os.dup(0), "rb", buffering=0)  # unbuffered: select() sees what is there
     out = os.fdopen(os.dup(1), "wb")
     os.dup2(2, 1)  # a stray print goes to the terminal, not into the messages
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the server process decides
     _die_with_parent()
-    job, options, hold = _receive(inp)
+    job, options, hold_since, replayed = _receive(inp)
     assert isinstance(options, LiveOptions)
     try:
         gpu = Context(device=job.device)
@@ -69,6 +80,11 @@ def main() -> None:
             _send(out, ("fatal", exc.exit_code, exc.format("glslkit watch")))
             return
         _send(out, ("ready", gpu.caps.renderer))
+        # hold: the last renderer was stopped drawing this; draw once a file was saved after
+        # that frame began (perhaps the fix, read by the load above), or a new command comes
+        hold = hold_since is not None and not _saved_since(session, hold_since)
+        if hold_since is not None and not hold:
+            _send(out, ("resumed",))  # saved since: the stop is old news once this draws
         applied = 0
         published = -1
         commands: list[dict[str, Any]] = []
@@ -79,7 +95,8 @@ def main() -> None:
             for command in commands:
                 session.apply(command)
                 applied += 1
-                hold = False
+                if applied > replayed:  # the replayed commands are the last good frame's
+                    hold = False
             commands.clear()
             with contextlib.suppress(OSError):
                 if session.poll():

@@ -447,15 +447,16 @@ class _Renderer:
         self.version = 0
         self.problem: dict[str, Any] | None = None  # a stopped frame's error, until a good one
         self.problem_until = 0  # ... drawn with a change made after the stop
+        self.last_frame: dict[str, Any] | None = None  # what the page shows, across restarts
         self.lock = threading.Lock()
 
     # -- the process
-    def start(self, replay: int = 0, hold: bool = False) -> str:
-        """Start a renderer (replaying the first `replay` commands; with `hold`, it draws only
-        after a file changes or a command comes: what it would draw now was just stopped);
-        its renderer string, once its first frame is there or --timeout has passed (the
-        supervisor stops that frame then). UsageError/DriverError where the first load or the
-        context fails."""
+    def start(self, replay: int = 0, hold_since: float | None = None) -> str:
+        """Start a renderer (replaying the first `replay` commands; with `hold_since`, the
+        wall-clock start of a frame that was just stopped, it draws only once a file is saved
+        after that or a new command comes); its renderer string, once its first frame is there
+        or --timeout has passed (the supervisor stops that frame then). UsageError/DriverError
+        where the first load or the context fails."""
         import subprocess
 
         from ..worker import _send
@@ -465,7 +466,7 @@ class _Renderer:
         env["PYTHONPATH"] = os.pathsep.join([here, *filter(None, [env.get("PYTHONPATH")])])
         self.proc = subprocess.Popen([sys.executable, "-m", "glslkit.live._renderer"],
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)  # fmt: skip
-        _send(self.proc.stdin, (self.job, self.options, hold))
+        _send(self.proc.stdin, (self.job, self.options, hold_since, replay))
         for command in self.sent[:replay]:
             _send(self.proc.stdin, ("command", command))
         born = _Born()
@@ -473,7 +474,7 @@ class _Renderer:
                                        name="glslkit-renderer")  # fmt: skip
         self.reader.start()
         born.ready.wait()  # the context made and the first load tried (or the process gone)
-        if born.fatal is None and not hold:  # the first state before the URL is printed
+        if born.fatal is None and hold_since is None:  # the first state before the URL is printed
             born.first.wait(self.options.timeout or None)
         if born.fatal is not None:
             self.proc.wait()
@@ -495,19 +496,21 @@ class _Renderer:
         """The renderer's messages into the hub (a thread; ends when the process does)."""
         from ..worker import _receive
 
-        while True:
-            try:
-                message = _receive(proc.stdout)
-            except (EOFError, OSError, ValueError):
-                if not born.ready.is_set():
-                    code = proc.wait()
-                    born.fatal = DriverError(
-                        f"the renderer process ended before its first frame (exit {code})"
-                    )
-                born.ready.set()
-                born.first.set()
-                return
-            self._handle(message, born)
+        try:
+            while True:
+                try:
+                    message = _receive(proc.stdout)
+                except (EOFError, OSError, ValueError):
+                    if not born.ready.is_set():
+                        code = proc.wait()
+                        born.fatal = DriverError(
+                            f"the renderer process ended before its first frame (exit {code})"
+                        )
+                    return
+                self._handle(message, born)
+        finally:  # whatever ended the reading, start() does not wait on it
+            born.ready.set()
+            born.first.set()
 
     def _handle(self, message: tuple[Any, ...], born: _Born) -> None:
         kind = message[0]
@@ -526,6 +529,9 @@ class _Renderer:
         elif kind == "busy":
             with self.lock:
                 self.busy = (message[1], time.monotonic())
+        elif kind == "resumed":  # the file changed since the stop: the next good frame clears it
+            with self.lock:
+                self.problem_until = -1
         elif kind == "state":
             _, state, frame, applied = message
             with self.lock:
@@ -543,7 +549,9 @@ class _Renderer:
         self.version += 1
         state = dict(state, version=self.version)
         if state.get("frame"):
-            state["frame"] = dict(state["frame"], id=self.frame_id)
+            state["frame"] = self.last_frame = dict(state["frame"], id=self.frame_id)
+        elif self.last_frame is not None:  # a fresh renderer holding: the last picture stands
+            state["frame"] = self.last_frame
         if self.problem is not None:
             state["error"] = self.problem
         self.hub.publish(state, frame)
@@ -580,13 +588,14 @@ class _Renderer:
             self.busy = None
             self.problem = GlslkitError(text).to_json()
             self.problem_until = self.good
+        began = time.time() - (time.monotonic() - busy[1]) if busy is not None else time.time()
         try:  # the file drew too long (no change to undo): wait for its next save
-            self.start(replay=self.good, hold=not undone)
+            self.start(replay=self.good, hold_since=None if undone else began)
         except GlslkitError as exc:
             self.problem = exc.to_json()
-        with self.lock, self.hub.cond:
-            state = json.loads(self.hub.state or b"{}")
-        with self.lock:
+        with self.lock:  # one section: a state the new renderer sends meanwhile is not undone
+            with self.hub.cond:
+                state = json.loads(self.hub.state or b"{}")
             self._publish(state, None)
 
 

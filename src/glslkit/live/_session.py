@@ -206,12 +206,12 @@ class _PipelineProgram(_Program):
         self.made.insert(0, self.pipe)
         self.defaulted = []
         self.notes = notes
-        for name, value in list(view.values.items()):  # the viewer's values outlive a reload
-            try:  # where they still fit
-                self.set(name, value)
-            except GlslkitError:
-                del view.values[name]
         try:
+            for name, value in list(view.values.items()):  # the viewer's values outlive a
+                try:  # reload where they still fit
+                    self.set(name, value)
+                except GlslkitError:
+                    del view.values[name]
             self.pipe.run(time=view.time, frame=0, uniforms=self._uniforms(view))
         except BaseException:
             self.release()
