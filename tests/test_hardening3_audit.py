@@ -451,3 +451,54 @@ def test_a_pipeline_depth_shown_is_the_picture_render_writes(gpu, tmp_path, caps
     raw = np.load(tmp_path / "raw.npy")[..., 0]
     assert shown.min() == 0 and shown.max() == 65535 and np.abs(shown - written).max() <= 1
     assert 0.5 < raw[raw < 1].min() < 1  # the .npy keeps the depths as GL wrote them
+
+
+def test_what_the_first_fixes_refused_that_they_should_not(gpu, tmp_path, capsys, monkeypatch):
+    """From the review of the fixes: a mesh of radius 1e16 (the camera's bound was 1e15), real
+    code under `#ifdef GL_...` (taken for an empty stage), a link into the pipeline's own
+    repository, `layout` of a pipeline whose include_path needs -I, and a glTF with a BOM."""
+    trimesh = pytest.importorskip("trimesh")
+    fx = tmp_path / "fx.glsl"
+    fx.write_text(SOLID)
+    out = str(tmp_path / "o.png")
+    big = tmp_path / "big.obj"
+    big.write_text("v -1e16 -1e16 0\nv 1e16 -1e16 0\nv 0 1e16 0\nf 1 2 3\n")
+    assert _run(capsys, "render", str(fx), "--mesh", str(big), "--size", "32", "-o", out)[0] == 0
+    assert (np.asarray(Image.open(out))[..., 0] > 0).sum() > 50
+    for name, text in (("ext.frag", "#version 330\n#extension GL_ARB_explicit_uniform_location : enable\n"
+                                    "#ifdef GL_ARB_explicit_uniform_location\nout vec4 c;\n"
+                                    "void main() { c = vec4(1.0); }\n#endif\n"),
+                       ("hp.frag", "#version 300 es\n#ifdef GL_FRAGMENT_PRECISION_HIGH\n"
+                                   "precision highp float;\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
+                                   "#endif\n")):  # fmt: skip
+        (tmp_path / name).write_text(text)
+        assert _run(capsys, "render", str(tmp_path / name), "--size", "4", "-o", out)[0] == 0, name
+    repo = tmp_path / "repo"
+    (repo / ".git" / "objects").mkdir(parents=True)
+    (repo / ".git" / "objects" / "fx.glsl").write_text(SOLID)
+    (repo / "pipes").mkdir()
+    os.symlink("../.git/objects/fx.glsl", repo / "pipes" / "fx.glsl")  # as git-annex keeps files
+    (repo / "shaders").mkdir()
+    (repo / "shaders" / "ramp.frag").write_text(
+        "#version 330\nout vec4 colour;\nvoid main() { colour = vec4(1.0); }\n"
+    )
+    f = _pass(repo / "pipes", 'mesh = "cube"\noutputs = { colour = "rgba8" }')
+    monkeypatch.chdir(tmp_path)
+    assert _run(capsys, "render", str(f), "-o", out)[0] == 0  # the link stays in the repository
+    outside = tmp_path / "elsewhere"
+    (outside / "pipes").mkdir(parents=True)
+    (outside / "shaders").mkdir()
+    (outside / "shaders" / "blk.glsl").write_text("layout(std140) uniform U { vec4 a; float b; };\n"
+                                                 "out vec4 colour;\nvoid main() { colour = a * b; }\n")  # fmt: skip
+    p = _pass(outside / "pipes", "", top='include_path = ["../shaders"]', effect="blk.glsl")
+    monkeypatch.chdir(outside / "pipes")
+    code, err = _run(capsys, "layout", str(p))
+    assert code == 1 and "-I ../shaders" in err
+    code, err = _run(capsys, "layout", str(p), "-I", "../shaders")
+    assert code == 0, err
+    files = trimesh.exchange.gltf.export_gltf(trimesh.Scene(trimesh.creation.box()))
+    for name, data in files.items():
+        (tmp_path / name).write_bytes(b"\xef\xbb\xbf" + data if name.endswith(".gltf") else data)
+    assert (
+        _run(capsys, "render", str(fx), "--mesh", str(tmp_path / "model.gltf"), "-o", out)[0] == 0
+    )

@@ -31,12 +31,17 @@ def effect(p: argparse.ArgumentParser, *, many: bool = True) -> None:
                         "FILE#Variant to pick a section variant, or a pipeline .toml")  # fmt: skip
     p.add_argument("-D", "--define", type=_args.define, action="append", default=[],
                    metavar="NAME[=VALUE]", help="a preprocessor macro for every stage")  # fmt: skip
-    p.add_argument("-I", "--include-path", action="append", default=[], metavar="DIR",
-                   help="another folder to search for #include files")  # fmt: skip
+    include_path(p)
     p.add_argument("--stage", type=_args.file_stage, action="append", default=[], metavar="FILE=STAGE",
                    help="say which stage a file is (vert, tesc, tese, geom, frag, comp)")  # fmt: skip
     p.add_argument("--section", type=_args.section, action="append", default=[], metavar="STAGE=NAME",
                    help="use section '-- NAME' for STAGE, e.g. TessEval=FlatTessEval")  # fmt: skip
+
+
+def include_path(p: argparse.ArgumentParser) -> None:
+    p.add_argument("-I", "--include-path", action="append", default=[], metavar="DIR",
+                   help="another folder to search for #include files (and, for a pipeline "
+                        "file, one its paths may lead to)")  # fmt: skip
 
 
 def mesh(p: argparse.ArgumentParser) -> None:

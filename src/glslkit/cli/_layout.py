@@ -44,17 +44,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="compile the blocks on the driver and diff its offsets",
     )
     p.add_argument("--json", action="store_true", help="machine-readable output")
+    _flags.include_path(p)
     _flags.device(p)
     _flags.timeout(p)
 
 
-def _files(path: str) -> list[str]:
+def _files(path: str, include_path: list[str]) -> list[str]:
     """The file, or every effect file of a pipeline's passes (each once)."""
     if not path.lower().endswith(".toml"):
         return [path]
     from ..pipeline import load_pipeline
 
-    spec = load_pipeline(path)
+    spec = load_pipeline(path, include_path=include_path)
     return list(dict.fromkeys(str(f) for p in spec.passes for f in p.effect))
 
 
@@ -64,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
             "--device: layout uses a GPU only to --verify; add --verify, or drop --device"
         )
     require_files([args.file])
-    files = _files(args.file)
+    files = _files(args.file, args.include_path)
     found = {f: _blocks(args, f) for f in files}
     if args.block and not any(found.values()):
         names = ", ".join(b.name for f in files for b in _blocks(args, f, every=True)) or "none"

@@ -50,7 +50,7 @@ def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
     return m
 
 
-_FAR = 1e15  # beyond this a float32 position cannot tell a mesh's vertices apart
+_FAR = 1e30  # beyond this the matrices leave float32 (a far plane of 10 x distance, squared terms)
 
 
 @dataclass(frozen=True)
@@ -67,7 +67,7 @@ class OrbitCamera:
     def __post_init__(self) -> None:
         """InputError for a camera no picture can come from: a field of view outside
         0 < fov_y < 180 degrees, a distance not above 0, an up vector zero or not finite, or a
-        target or distance beyond +-1e15 (float32 positions there cannot resolve a mesh).
+        target or distance beyond +-1e30 (the matrices would leave float32).
         `up` is kept normalised: [0, 1e-300, 0] is +y."""
         if not (math.isfinite(self.fov_y) and 0 < self.fov_y < 180):
             raise InputError(f"camera fov {self.fov_y:g}: a vertical field of view in degrees, "
@@ -99,10 +99,11 @@ class OrbitCamera:
         up: tuple[float, float, float] = (0.0, 1.0, 0.0),
     ) -> OrbitCamera:
         """A camera whose view of a sphere of `radius` spans `fill` of the image height.
-        InputError for a radius not above 0 (or beyond 1e15) and the cases OrbitCamera
+        InputError for a radius not above 0 (or beyond 1e30) and the cases OrbitCamera
         refuses."""
         if not (math.isfinite(radius) and 0 < radius <= _FAR):
-            raise InputError(f"camera frame {radius:g}: the radius to frame, more than 0")
+            raise InputError(f"camera frame {radius:g}: the radius to frame, more than 0 and at "
+                             f"most {_FAR:g}")  # fmt: skip
         if not (math.isfinite(fov_y) and 0 < fov_y < 180):
             raise InputError(f"camera fov {fov_y:g}: a vertical field of view in degrees, "
                              "more than 0 and less than 180 (45 is usual)")  # fmt: skip

@@ -42,6 +42,7 @@ def load_mesh_file(path: str | Path) -> Mesh:
             "reading mesh files needs trimesh: pip install 'glslkit[mesh]'", path=str(path)
         ) from None
     if suffix == ".gltf":
+        data = data.removeprefix(b"\xef\xbb\xbf")  # a BOM (some exporters write one)
         _check_gltf(data, path)
     logging.getLogger("trimesh").setLevel(logging.CRITICAL)  # its fallbacks print tracebacks
     kind = {".gltf": "glTF", ".glb": "GLB"}.get(suffix, suffix[1:].upper())

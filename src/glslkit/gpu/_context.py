@@ -709,7 +709,7 @@ def _printf_argument(d: Any) -> Any:
     else:
         fix = "give one conversion per value: %f for a float, %v3f for a vec3"
     return dataclasses.replace(d, detail=(), message=f"printf: this conversion takes {want}, but the "
-                               f"argument is {'an' if given[0] in 'aeiou' else 'a'} {given} ({fix})")  # fmt: skip
+                               f"argument is {'an' if given.startswith(('int', 'ivec')) else 'a'} {given} ({fix})")  # fmt: skip
 
 
 def _probe_errors(exc: ShaderError) -> ShaderError:

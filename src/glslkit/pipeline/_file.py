@@ -345,13 +345,13 @@ def _between(low: float, high: float, what: str) -> Callable[[Any], float]:
 
 def _target(v: Any) -> list[float]:
     xyz = _numbers(3)(v)
-    if any(abs(c) > 1e15 for c in xyz):
-        raise _Bad("[X, Y, Z] within +-1e15 (float32 positions further out cannot resolve a mesh)")
+    if any(abs(c) > 1e30 for c in xyz):
+        raise _Bad("[X, Y, Z] within +-1e30 (further out the matrices leave float32)")
     return xyz
 
 
 CAMERA: dict[str, Callable[[Any], Any]] = {
-    "orbit": _numbers(2), "frame": _between(0, 1e15, "the radius to frame, more than 0"),
+    "orbit": _numbers(2), "frame": _between(0, 1e30, "the radius to frame, more than 0 and at most 1e30"),
     "up": _up, "target": _target,
     "fov": _between(0, 180, "a vertical field of view in degrees, more than 0 and less than 180"),
 }  # fmt: skip
@@ -381,6 +381,7 @@ class _Reader:
         self.path = path
         self.where = _Lines(text)
         self.extra = extra  # folders given on the command line (-I): the user's own
+        self.trusted: list[Path] = []  # where a link may lead: the file's folder and repository, -I
 
     def fail(self, message: str, key: str | None = None, index: int | None = None,
              table: str | None = None) -> InputError:  # fmt: skip
@@ -432,7 +433,8 @@ class _Reader:
                 allowed.append(p)
                 if p.exists():
                     real = os.path.realpath(p)
-                    if not any(_within(Path(real), Path(os.path.realpath(r))) for r in candidates):
+                    roots_real = [Path(os.path.realpath(r)) for r in candidates] + self.trusted
+                    if not any(_within(Path(real), r) for r in roots_real):
                         raise self.fail(f"{what}: {relative!r} resolves to {real}, outside the pipeline's "
                                         "folder and its include_path folders (add its folder with -I "
                                         "if it is meant to be read)", key, index)  # fmt: skip
@@ -446,9 +448,10 @@ class _Reader:
 def _repository(folder: Path) -> list[Path]:
     """The git work tree `folder` lies in (the nearest folder above with a .git), if any: a
     project's pipelines may name its shaders folder beside theirs ("../shaders")."""
+    home = Path(os.path.realpath(Path.home()))
     for up in (folder, *folder.parents):
-        if (up / ".git").exists():
-            return [up] if up != up.parent else []
+        if (up / ".git").exists():  # a dotfiles repository at ~ (or /) would trust it all
+            return [up] if up != up.parent and up != home else []
     return []
 
 
@@ -487,6 +490,7 @@ def load_toml(path: str | Path, include_path: Sequence[str | Path] = ()) -> Pipe
     roots = [Path(os.path.normpath(path.parent / p)) for p in top.get("include_path", [])]
     trusted = [Path(os.path.realpath(p)) for p in (path.parent, Path.cwd(), *extra)]
     trusted += _repository(trusted[0])
+    r.trusted = [t for i, t in enumerate(trusted) if i != 1]  # a link may not lead into the cwd
     for root, given in zip(roots, top.get("include_path", []), strict=True):
         if not root.is_dir():
             raise r.fail(f"include_path {given!r}: no such folder (paths are relative to the pipeline file)",
