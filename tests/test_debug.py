@@ -435,9 +435,10 @@ def test_printf_before_unsigned_integers_is_a_clear_error(tmp_path, capsys, text
 
 
 def test_each_call_adds_the_same_code_and_many_calls_get_a_note():
-    """Compile time: a call is one slot atomic and one store a uvec4 of its record (plus the
-    guarded load and the drop count), whatever else the stage holds, so the code grows linearly
-    in the calls; from MANY_CALLS on, the note says what llvmpipe makes of them."""
+    """Compile time: a call is one slot atomic and one store a uvec4 of its record, the last
+    only of the words it has (the counter is read once where main starts, the drop count
+    added once where an invocation ends), whatever else the stage holds, so the code grows
+    linearly in the calls; from MANY_CALLS on, the note says what llvmpipe makes of them."""
     from glslkit.source import parse_effect
     from glslkit.source._printf import MANY_CALLS, instrument
 
@@ -450,8 +451,51 @@ def test_each_call_adds_the_same_code_and_many_calls_get_a_note():
     (one, _), (many, notes) = stage(1), stage(MANY_CALLS)
     code = one.split("\n", 2)[2]  # after #version and the preamble
     assert code.count("atomicAdd(") == 1 and code.count("_gk_data[") == 2  # 1 + 3 + 4 words
-    assert code.count("_gk_drop()") == 1
+    assert "_gk_drop()" not in code and "_gk_used <" not in code  # no load a call
+    assert code.count("_gk_used >=") == 1 and code.count("_gk_settle()") == 1
+    assert "_gk_data[_gk_at + 1u] = uvec4(" in code  # 8 words: two whole uvec4s
     body = many.split("\n", 2)[2]
     assert body.count("atomicAdd(") == MANY_CALLS and body.count("_gk_data[") == 2 * MANY_CALLS
     assert any(f"{MANY_CALLS} printf calls" in n and "#if 0" in n for n in notes)
     assert not any("printf calls" in n for n in stage(MANY_CALLS - 1)[1])
+
+
+EXITS = """
+#version 430
+-- Vertex
+in vec3 in_Position;
+void main() { gl_Position = vec4(in_Position.xy, 0.0, 1.0); }
+-- Fragment
+out vec4 colour;
+void cut(float x) { if (x < 4.0) discard; }
+void ENTRY() {
+    printf("a %f", gl_FragCoord.x);
+    cut(gl_FragCoord.x);  // x < 4 ends here, in a function
+    printf("b %f", gl_FragCoord.y);
+    if (gl_FragCoord.y < 8.0) { colour = vec4(1.0); return; }
+    if (gl_FragCoord.x > 12.0) discard;
+    printf("c %d", 1);
+    colour = vec4(0.5);
+}
+"""
+
+
+@pytest.mark.parametrize("entry", ["main", "MAIN\n#define MAIN main"], ids=["settled", "per-call"])
+def test_drops_are_counted_however_an_invocation_ends(gpu, entry):
+    """A call's drop is counted where its invocation ends (main's end, a return of main, a
+    discard in any function), or, when no single `void main() {` is in the text, by the call
+    itself: the same counts either way. 16x16 pixels: 'a' in all 256, 'b' in the 192 with x
+    from 4, 'c' in the 64 with x in 4..12 and y from 8."""
+    name, _, define = entry.partition("\n")
+    source = EXITS.replace("void ENTRY", f"{define}\nvoid {name}" if define else "void main")
+    want = {"a": 256, "b": 192, "c": 64}
+    with gpu.effect(source=source, debug=True) as fx, gpu.target((16, 16)) as t:
+        assert ("_gk_settle(); return;" in fx.source.stages["fragment"].text) == (not define)
+        t.draw(fx, gk.meshes.fullscreen())
+        out = fx.debug_records()
+        assert out.dropped == 0
+        assert {k: sum(r.text.startswith(k) for r in out.records) for k in want} == want
+    with gpu.effect(source=source, debug=True, debug_cap=10) as fx, gpu.target((16, 16)) as t:
+        t.draw(fx, gk.meshes.fullscreen())
+        out = fx.debug_records()
+        assert len(out) == 10 and out.dropped == sum(want.values()) - 10

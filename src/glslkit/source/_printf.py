@@ -307,23 +307,38 @@ def _where(stage: Stage, text: str) -> tuple[str, ...]:
     return where
 
 
-def _record(words: list[str], select: str) -> str:
-    """A record of these uint words (the call id first): a slot from the counter while there
-    is room (the counter stops near the capacity: no wrap), one store a uvec4; a call that
-    finds no room is counted by _gk_drop()."""
-    words = words + ["0u"] * (-len(words) % 4)
-    n = len(words) // 4
-    puts = " ".join(
-        f"_gk_data[_gk_at{f' + {t}u' if t else ''}] = uvec4({', '.join(words[4 * t : 4 * t + 4])});"
-        for t in range(n)
-    )
+def _record(words: list[str], select: str, settled: bool = True) -> str:
+    """A record of these uint words (the call id first) in a slot of whole uvec4s from the
+    counter; the last uvec4 gets only the words the record has (each stored word costs
+    llvmpipe a branch, and its compile time grows with their square).
+
+    `settled` (main found): a failed call sets the invocation's `_gk_full` (no more atomics:
+    the counter passes the capacity by at most a record an invocation, never near a wrap)
+    and adds to its private `_gk_lost`, which _gk_settle() adds to the drop count where the
+    invocation ends: per call one atomic and the stores. Else the old way: the counter read
+    before each atomic, a failed call counted by _gk_drop() at once."""
+    n = (len(words) + 3) // 4
+    puts = []
+    for t in range(n):
+        w, at = words[4 * t : 4 * t + 4], f"_gk_data[_gk_at{f' + {t}u' if t else ''}]"
+        if len(w) == 4:
+            puts.append(f"{at} = uvec4({', '.join(w)});")
+        elif len(w) == 1:
+            puts.append(f"{at}.x = {w[0]};")
+        else:
+            puts.append(f"{at}.{'xyz'[: len(w)]} = uvec{len(w)}({', '.join(w)});")
+    stores = " ".join(puts)
     # `_gk_at <= capacity - n`: no sum to wrap (the capacity holds the longest record)
+    if settled:
+        return (f"if ({select}) {{ bool _gk_in = false; if (!_gk_full) {{ "
+                f"uint _gk_at = atomicAdd(_gk_used, {n}u); _gk_in = _gk_at <= {CAPACITY} - {n}u; "
+                f"if (_gk_in) {{ {stores} }} }} if (!_gk_in) {{ _gk_full = true; _gk_lost += 1u; }} }}")  # fmt: skip
     return (f"if ({select}) {{ uint _gk_at = {CAPACITY}; "
             f"if (_gk_used < {CAPACITY}) _gk_at = atomicAdd(_gk_used, {n}u); "
-            f"if (_gk_at <= {CAPACITY} - {n}u) {{ {puts} }} else _gk_drop(); }}")  # fmt: skip
+            f"if (_gk_at <= {CAPACITY} - {n}u) {{ {stores} }} else _gk_drop(); }}")  # fmt: skip
 
 
-def _record_code(call: Call, args: list[str], where: tuple[str, ...]) -> str:
+def _record_code(call: Call, args: list[str], where: tuple[str, ...], settled: bool) -> str:
     temps, words = [], [f"{call.id}u", *where]
     for a, (spec, arg) in enumerate(zip(call.specs, args, strict=True)):
         t = _TYPES[(spec.kind, spec.count)]
@@ -331,7 +346,7 @@ def _record_code(call: Call, args: list[str], where: tuple[str, ...]) -> str:
         for c in range(spec.count):
             comp = f"_gk_a{a}" + (f"[{c}]" if spec.count > 1 else "")
             words.append(_BITS[spec.kind].format(comp))
-    return f"{{ {' '.join(temps)} {_record(words, _SELECT[call.stage])} }}"
+    return f"{{ {' '.join(temps)} {_record(words, _SELECT[call.stage], settled)} }}"
 
 
 SATURATED = 0xF0000000  # the drop count stops here (no wrap: 2^28 of headroom for the
@@ -339,7 +354,7 @@ SATURATED = 0xF0000000  # the drop count stops here (no wrap: 2^28 of headroom f
 
 
 def _preamble(stage: Stage, version: int = 430, where: tuple[str, ...] | None = None,
-              es: bool = False) -> str:  # fmt: skip
+              es: bool = False, settled: bool = True) -> str:  # fmt: skip
     """One line: the record buffer, the selection uniforms, the probe writers and the argument
     checkers of this stage (doubles from GLSL 4.00 on). No uniform initializers (GLSL ES has
     none): the DebugBuffer sets the selection to 'everything'."""
@@ -351,6 +366,11 @@ def _preamble(stage: Stage, version: int = 430, where: tuple[str, ...] | None = 
         "uniform highp ivec2 _gk_pixel;", "uniform highp int _gk_vertex;",
         "uniform highp int _gk_patch;", "uniform highp ivec3 _gk_invocation;",
         f"void _gk_drop() {{ if (_gk_dropped < {SATURATED:#x}u) atomicAdd(_gk_dropped, 1u); }}",
+        # an invocation's failed calls, added once where it ends (at most 2^27 of them: no
+        # wrap past the saturation mark's 2^28 of headroom)
+        "bool _gk_full = false; uint _gk_lost = 0u;",
+        f"void _gk_settle() {{ if (_gk_lost > 0u) {{ if (_gk_dropped < {SATURATED:#x}u) "
+        "atomicAdd(_gk_dropped, min(_gk_lost, 0x8000000u)); _gk_lost = 0u; } }",
     ]  # fmt: skip
     if es:  # GLSL ES: precision for what the preamble declares
         parts.insert(0, "precision highp float; precision highp int;")
@@ -358,7 +378,9 @@ def _preamble(stage: Stage, version: int = 430, where: tuple[str, ...] | None = 
         bits = {"f": "floatBitsToUint(v{})", "i": "uint(v{})", "u": "v{}", "b": "uint(v{})"}[kind]
         vals = [bits.format(f"[{c}]" if count > 1 else "") for c in range(count)]
         words = ["id", *where, f"{_TAGS[kind]}u", f"{count}u", *vals, *["0u"] * (4 - count)]
-        parts.append(f"void _gk_probe(uint id, {glsl} v) {{ {_record(words, _SELECT[stage])} }}")
+        parts.append(
+            f"void _gk_probe(uint id, {glsl} v) {{ {_record(words, _SELECT[stage], settled)} }}"
+        )
     for (kind, count), sources in _SOURCES.items():
         target = _TYPES[(kind, count)]
         for source_type in sources:
@@ -366,6 +388,43 @@ def _preamble(stage: Stage, version: int = 430, where: tuple[str, ...] | None = 
                 continue
             parts.append(f"{target} _gk_{kind}{count}({source_type} v) {{ return {target}(v); }}")
     return " ".join(parts)
+
+
+_MAIN = re.compile(r"\bvoid\s+main\s*\(\s*(?:void\s*)?\)\s*\{")
+_RETURN = re.compile(r"\breturn\s*;")
+_DISCARD = re.compile(r"\bdiscard\s*;")
+
+
+def _settle_exits(text: str, stage: Stage, active: list[bool]) -> str | None:
+    """The stage with its invocations' drop counts settled where they end: main's start reads
+    the counter once (`_gk_full`), _gk_settle() runs before each `return` of main, each
+    `discard` and main's closing brace. None when the compiled text has no single main body
+    (then each call counts its drops itself). Lines and line numbers stay as they were."""
+    lines = _mask_comments(text).split("\n")
+    masked = "\n".join(ln if i >= len(active) or active[i] else " " * len(ln)
+                       for i, ln in enumerate(lines))  # fmt: skip
+    depth, level = 0, []  # brace depth before each character
+    for c in masked:
+        level.append(depth)
+        depth += (c == "{") - (c == "}")
+    mains = [m for m in _MAIN.finditer(masked) if level[m.start()] == 0]
+    if len(mains) != 1:
+        return None
+    open_at = mains[0].end() - 1
+    close_at = next((i for i in range(open_at + 1, len(masked))
+                     if masked[i] == "}" and level[i] == 1), None)  # fmt: skip
+    if close_at is None:
+        return None
+    edits = [(open_at + 1, open_at + 1, f" _gk_full = _gk_used >= {CAPACITY};")]
+    edits += [(m.start(), m.end(), "{ _gk_settle(); return; }")
+              for m in _RETURN.finditer(masked, open_at, close_at)]  # fmt: skip
+    if stage == "fragment":
+        edits += [(m.start(), m.end(), "{ _gk_settle(); discard; }")
+                  for m in _DISCARD.finditer(masked)]  # fmt: skip
+    edits.append((close_at, close_at, "_gk_settle(); "))
+    for start, end, new in sorted(edits, reverse=True):
+        text = text[:start] + new + text[end:]
+    return text
 
 
 def _insert_at(stage: StageSource) -> int:
@@ -431,7 +490,8 @@ def instrument(
             stages[name] = st
             continue
         pieces, pos = [], 0
-        active = _active(text) if found else []
+        active = _active(text)
+        settled = _settle_exits(text, name, active) is not None
         for start, end, fmt, args in found:
             line = _line_of(text, start)
             if line - 1 < len(active) and not active[line - 1]:
@@ -447,11 +507,14 @@ def instrument(
             next_id += 1
             pieces += [
                 text[pos:start],
-                _keep_lines(text[start:end], _record_code(call, args, where)),
+                _keep_lines(text[start:end], _record_code(call, args, where, settled)),
             ]
             pos = end
         pieces.append(text[pos:])
-        lines = "".join(pieces).split("\n")
+        code = "".join(pieces)
+        if settled:
+            code = _settle_exits(code, name, active) or code
+        lines = code.split("\n")
         for n, ps in line_probes.items():
             for probe in ps:
                 path, origin, _ = st.locate(n)
@@ -465,7 +528,7 @@ def instrument(
         if es and version == 300:  # no storage buffers in ES 3.00: 3.10 compiles its shaders too
             lines[0] = re.sub(r"\b300\s+es\b", "310 es", lines[0], count=1)
             version = 310
-        added = [_preamble(name, version, where, es)]
+        added = [_preamble(name, version, where, es, settled)]
         if not es:  # storage buffers came in 4.30, float bits in 3.30
             if version < 330:
                 added.insert(0, "#extension GL_ARB_shader_bit_encoding : require")
@@ -499,8 +562,9 @@ def compile_note(name: str, table: DebugTable) -> tuple[str, ...]:
         per_stage[call.stage] = per_stage.get(call.stage, 0) + 1
     return tuple(
         f"{name}: {n} printf calls and probes in the {stage.replace('_', ' ')} stage; on "
-        "llvmpipe (the CPU renderer) compiling them takes seconds a hundred and grows with the "
-        "square of the count: put the ones you do not need under #if 0 (never compiled)"
+        "llvmpipe (the CPU renderer) compiling them takes about a second a hundred and grows "
+        "faster than the count (500: about ten seconds): put the ones you do not need under "
+        "#if 0 (never compiled)"
         for stage, n in per_stage.items()
         if n >= MANY_CALLS
     )
