@@ -499,3 +499,43 @@ def test_drops_are_counted_however_an_invocation_ends(gpu, entry):
         t.draw(fx, gk.meshes.fullscreen())
         out = fx.debug_records()
         assert len(out) == 10 and out.dropped == sum(want.values()) - 10
+
+
+HOSTILE_EXITS = {  # fragment body -> calls made on 16x16 pixels (x, y the pixel centres)
+    # a discard inside a macro: each call counts its own drop (256 a + 128 b)
+    '#define KILL discard\nout vec4 o;\nvoid main() {\n printf("a %f", gl_FragCoord.x);\n'
+    ' if (gl_FragCoord.x < 8.0) KILL;\n printf("b %f", gl_FragCoord.y);\n o = vec4(1.0);\n}\n': 384,
+    # a brace from a macro would end main early
+    '#define BEGIN {\nout vec4 o;\nvoid main() {\n printf("a %f", gl_FragCoord.x);\n'
+    ' if (gl_FragCoord.x < 8.0) BEGIN o = vec4(0.0); }\n printf("b %f", gl_FragCoord.y);\n'
+    " if (gl_FragCoord.y < 4.0) return;\n o = vec4(1.0);\n}\n": 512,
+    # which main the driver compiles depends on its extension macro
+    'out vec4 o;\nvoid report(float x) { printf("x %f", x); }\n#ifdef GL_ARB_gpu_shader5\n'
+    "void main() { report(gl_FragCoord.x); o = vec4(1.0); }\n#else\n"
+    "void main() { report(gl_FragCoord.y); o = vec4(0.0); }\n#endif\n": 256,
+    # braces and a main in a format string
+    '#define MAIN main\nout vec4 o;\nvoid f(float x) { printf("} void main() { %f", x); }\n'
+    "void MAIN() { f(gl_FragCoord.x); o = vec4(1.0); }\n": 256,
+    # a newline before the ';' of discard and of return (a comment across lines too)
+    'out vec4 o;\nvoid main() {\n printf("a %f", gl_FragCoord.x);\n'
+    " if (gl_FragCoord.x < 8.0) discard\n  ;\n if (gl_FragCoord.y < 2.0) return /* early\n"
+    '  out */ ;\n printf("b %f", gl_FragCoord.y);\n o = vec4(1.0);\n}\n': 256 + 8 * 14,
+}
+
+
+@pytest.mark.parametrize("body", list(HOSTILE_EXITS), ids=["macro-discard", "macro-brace",
+                         "driver-macro-mains", "format-braces", "split-statements"])  # fmt: skip
+def test_drops_are_exact_when_exits_hide_in_macros_strings_and_lines(gpu, body):
+    """From the review of the settled drop count: exits behind macros, braces in a format,
+    a main chosen by a driver macro and statements split over lines keep the drop count
+    exact (such stages count each call's drop) and every line where it was."""
+    source = "#version 430\n" + body
+    with gpu.effect(source=source, debug=True, debug_cap=10) as fx, gpu.target((16, 16)) as t:
+        t.draw(fx, gk.meshes.fullscreen())
+        out = fx.debug_records()
+        assert len(out) == 10 and out.dropped == HOSTILE_EXITS[body] - 10
+    broken = source.replace("o = vec4(1.0);", "o = vec4(1.0) + undefined_thing;", 1)
+    with pytest.raises(gk.ShaderError) as err:
+        gpu.effect(source=broken, debug=True)
+    want = next(i for i, ln in enumerate(broken.split("\n"), 1) if "undefined_thing" in ln)
+    assert {d.line for d in err.value.errors} == {want}

@@ -16,7 +16,7 @@ from .._files import display_path
 from .._resources import read_shader
 from ..errors import EffectError
 from ._decls import _active_lines, scan
-from ._preproc import UNKNOWN, Conditions, predefined
+from ._preproc import Conditions, driver_macros, predefined
 from ._stage import GUARDS, INJECTED, STAGE_TITLES, STAGES, EffectSource, Stage, StageSource
 from ._text import (
     block_comment_starts,
@@ -999,10 +999,7 @@ def _has_code(st: StageSource) -> bool:
     lines = split_lines(st.text)
     codes = code_lines(lines)
     version = lines[0].removeprefix("#version ").strip() if lines else "400"
-    macros = predefined(version)
-    for word in set(re.findall(r"\bGL_\w+", st.text)):  # the driver's extension macros,
-        macros.setdefault(word, UNKNOWN)  # GL_FRAGMENT_PRECISION_HIGH ...: perhaps defined
-    keep, _ = _active_lines(codes, macros)
+    keep, _ = _active_lines(codes, driver_macros(version, st.text))
     return any(k is not False and c.strip() for k, c in zip(keep, codes, strict=True))
 
 

@@ -267,3 +267,13 @@ def predefined(version: str) -> dict[str, object]:
     es = number == "100" or parts[1:] == ["es"]
     profile = {"GL_ES": "1"} if es else {"GL_core_profile": "1"}
     return {"__VERSION__": number, **profile, "__LINE__": UNKNOWN, "__FILE__": UNKNOWN}
+
+
+def driver_macros(version: str, text: str) -> dict[str, object]:
+    """predefined(version), and every other GL_* word of `text` as UNKNOWN: the driver's
+    extension macros (GL_ARB_gpu_shader5, GL_FRAGMENT_PRECISION_HIGH...) are perhaps defined,
+    so a branch on one is neither kept nor dropped for sure."""
+    macros = predefined(version)
+    for word in set(re.findall(r"\bGL_\w+", text)):
+        macros.setdefault(word, UNKNOWN)
+    return macros

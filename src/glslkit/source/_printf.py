@@ -26,7 +26,7 @@ from typing import Any
 
 from ..errors import EffectError
 from ._decls import _active_lines
-from ._preproc import predefined
+from ._preproc import driver_macros
 from ._stage import EffectSource, Stage, StageSource
 from ._text import code_lines, split_lines
 
@@ -392,15 +392,22 @@ def _preamble(stage: Stage, version: int = 430, where: tuple[str, ...] | None = 
 
 _MAIN = re.compile(r"\bvoid\s+main\s*\(\s*(?:void\s*)?\)\s*\{")
 _RETURN = re.compile(r"\breturn\s*;")
-_DISCARD = re.compile(r"\bdiscard\s*;")
+_ENDS = re.compile(r"\b(discard|demote)\s*;")  # a fragment's end as a writer (after demote
+# an invocation is a helper: its stores and atomics do nothing)
+_MACRO_EXIT = re.compile(r"[{}]|\b(return|discard|demote)\b")
+_STRING = re.compile(r'"(?:[^"\\\n]|\\.)*"')
 
 
 def _settle_exits(text: str, stage: Stage, active: list[bool]) -> str | None:
     """The stage with its invocations' drop counts settled where they end: main's start reads
-    the counter once (`_gk_full`), _gk_settle() runs before each `return` of main, each
-    `discard` and main's closing brace. None when the compiled text has no single main body
-    (then each call counts its drops itself). Lines and line numbers stay as they were."""
-    lines = _mask_comments(text).split("\n")
+    the counter once (`_gk_full`), _gk_settle() runs before each `return;` of main, each
+    `discard;` (and `demote;`) and main's closing brace. None when that cannot be sure:
+    the compiled text (comments, strings and untaken branches masked, a branch on a driver
+    macro taken both ways) has no single main body, or a #define holds a brace, `return` or
+    `discard` (then each call counts its drops itself). Lines stay where they were."""
+    lines = _STRING.sub(lambda m: " " * len(m.group()), _mask_comments(text)).split("\n")
+    if any(_MACRO_EXIT.search(ln) for ln in _define_bodies(lines)):
+        return None
     masked = "\n".join(ln if i >= len(active) or active[i] else " " * len(ln)
                        for i, ln in enumerate(lines))  # fmt: skip
     depth, level = 0, []  # brace depth before each character
@@ -419,12 +426,23 @@ def _settle_exits(text: str, stage: Stage, active: list[bool]) -> str | None:
     edits += [(m.start(), m.end(), "{ _gk_settle(); return; }")
               for m in _RETURN.finditer(masked, open_at, close_at)]  # fmt: skip
     if stage == "fragment":
-        edits += [(m.start(), m.end(), "{ _gk_settle(); discard; }")
-                  for m in _DISCARD.finditer(masked)]  # fmt: skip
+        edits += [(m.start(), m.end(), f"{{ _gk_settle(); {m.group(1)}; }}")
+                  for m in _ENDS.finditer(masked)]  # fmt: skip
     edits.append((close_at, close_at, "_gk_settle(); "))
     for start, end, new in sorted(edits, reverse=True):
-        text = text[:start] + new + text[end:]
+        text = text[:start] + new + "\n" * text.count("\n", start, end) + text[end:]
     return text
+
+
+def _define_bodies(lines: list[str]) -> list[str]:
+    """The #define lines (with their continuation lines), after the macro's name."""
+    out, going = [], False
+    for ln in lines:
+        m = re.match(r"\s*#\s*define\s+\w+(?:\([^)]*\))?", ln)
+        if m or going:
+            out.append(ln[m.end() :] if m else ln)
+        going = (m is not None or going) and ln.rstrip().endswith("\\")
+    return out
 
 
 def _insert_at(stage: StageSource) -> int:
@@ -465,6 +483,19 @@ def _depth_at_end(text: str) -> list[int]:
     return out
 
 
+def _with_records(text: str, placed: list[tuple[int, int, Call, list[str]]],
+                  where: tuple[str, ...], settled: bool) -> str:  # fmt: skip
+    """The text with each placed call (start, end, call, arguments) replaced by its record."""
+    pieces, pos = [], 0
+    for start, end, call, args in placed:
+        pieces += [
+            text[pos:start],
+            _keep_lines(text[start:end], _record_code(call, args, where, settled)),
+        ]
+        pos = end
+    return "".join(pieces) + text[pos:]
+
+
 def instrument(
     source: EffectSource, probes: tuple[Probe, ...] = ()
 ) -> tuple[EffectSource, DebugTable]:
@@ -489,9 +520,8 @@ def instrument(
         if not found and not line_probes:
             stages[name] = st
             continue
-        pieces, pos = [], 0
         active = _active(text)
-        settled = _settle_exits(text, name, active) is not None
+        placed: list[tuple[int, int, Call, list[str]]] = []
         for start, end, fmt, args in found:
             line = _line_of(text, start)
             if line - 1 < len(active) and not active[line - 1]:
@@ -505,15 +535,13 @@ def instrument(
             call = Call(next_id, name, path, origin or line, literal, specs)
             table.calls[next_id] = call
             next_id += 1
-            pieces += [
-                text[pos:start],
-                _keep_lines(text[start:end], _record_code(call, args, where, settled)),
-            ]
-            pos = end
-        pieces.append(text[pos:])
-        code = "".join(pieces)
-        if settled:
-            code = _settle_exits(code, name, active) or code
+            placed.append((start, end, call, args))
+        settled = _settle_exits(text, name, active) is not None
+        code = _with_records(text, placed, where, settled)
+        if settled:  # the calls' code is in: main's exits again, through the code as compiled
+            exits = _settle_exits(code, name, active)
+            settled = exits is not None
+            code = exits if exits is not None else _with_records(text, placed, where, False)
         lines = code.split("\n")
         for n, ps in line_probes.items():
             for probe in ps:
@@ -540,8 +568,8 @@ def instrument(
     if any(_is_es(st.text.split("\n", 1)) for st in stages.values()):
         stages = _same_es_version(stages)
     notes = source.notes + compile_note(source.name, table)
-    for probe, placed in table.probes_placed.items():
-        if not placed:
+    for probe, stages_placed in table.probes_placed.items():
+        if not stages_placed:
             raise EffectError(
                 f"--probe {probe.path}:{probe.line}: no stage runs that line inside a function "
                 "(give a line that ends a statement in a function body)",
@@ -749,7 +777,7 @@ def _active(text: str) -> list[bool]:
         if lines and lines[0].startswith("#version")
         else "400"
     )
-    keep, _ = _active_lines(code_lines(lines), predefined(version))
+    keep, _ = _active_lines(code_lines(lines), driver_macros(version, text))
     return keep
 
 
