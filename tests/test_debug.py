@@ -539,3 +539,25 @@ def test_drops_are_exact_when_exits_hide_in_macros_strings_and_lines(gpu, body):
         gpu.effect(source=broken, debug=True)
     want = next(i for i, ln in enumerate(broken.split("\n"), 1) if "undefined_thing" in ln)
     assert {d.line for d in err.value.errors} == {want}
+
+
+def test_the_settled_drop_count_reads_at_least_once_it_passes_two_to_the_32(gpu):
+    """From the review of the settled drop count: invocations that each lost 2^31 calls add
+    them at once (8 a SIMD group on llvmpipe, 32 a warp); the sum passes 2^32, and the count
+    must read "at least" the saturation mark, not the sum modulo 2^32. Small losses add up
+    exactly. The preamble's own _gk_settle() runs, on a real buffer."""
+    from glslkit.source._printf import BLOCK, SATURATED, _preamble
+
+    src = ("#version 430\nlayout(local_size_x = 8) in;\n" + _preamble("compute")
+           + "\nuniform uint lost;\nvoid main() { _gk_lost = lost; _gk_settle(); }\n")  # fmt: skip
+    with gpu.effect(source=src) as fx, gpu.buffer(size=64) as buf:
+        fx.bind_block(BLOCK, buf)
+        for lost, groups, want in ((5, 3, 5 * 24), (2**31, 1, None), (2**31 + 7, 4, None)):
+            buf.write(np.zeros(16, np.uint32))
+            fx["lost"] = lost
+            fx.dispatch(groups)
+            dropped = int(buf.read(np.uint32)[0])
+            if want is not None:
+                assert dropped == want
+            else:  # 8 x 2^31 and 32 x (2^31 + 7) wrap round 2^32
+                assert dropped >= SATURATED, hex(dropped)

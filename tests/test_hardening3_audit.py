@@ -502,3 +502,81 @@ def test_what_the_first_fixes_refused_that_they_should_not(gpu, tmp_path, capsys
     assert (
         _run(capsys, "render", str(fx), "--mesh", str(tmp_path / "model.gltf"), "-o", out)[0] == 0
     )
+
+
+def test_what_the_last_verification_pass_found(gpu, tmp_path, capsys):
+    """A verification pass over items 2, 4 and 5: `watch -o` wrote over its own texture and a
+    pipeline pass's input; a raw buffer for a uniform block was bound as a storage block (a
+    black picture, exit 0); a float64 file for a block of several members was taken as raw
+    bytes; a section picked for a stage the effect lacks, and a --bind or `bind` typo, were
+    accepted and never applied."""
+    tex = tmp_path / "in.png"
+    Image.fromarray(np.full((4, 4, 3), 200, np.uint8)).save(tex)
+    frag = tmp_path / "tex.frag"
+    frag.write_text("#version 330\nuniform sampler2D t;\nout vec4 o;\n"
+                    "void main() { o = texture(t, vec2(0.5)) * 0.5; }\n")  # fmt: skip
+    before = tex.read_bytes()
+    code, err = _run(capsys, "watch", str(frag), "--texture", f"t={tex}", "--size", "8",
+                     "-o", str(tmp_path / "sub" / ".." / "in.png"), "--duration", "2")  # fmt: skip
+    assert code == 2 and "would overwrite" in err and tex.read_bytes() == before
+    toml = tmp_path / "tp.toml"
+    toml.write_text('size = [8, 8]\n[[pass]]\nname = "a"\neffect = "tex.frag"\n'
+                    'inputs = { t = "in.png" }\n')  # fmt: skip
+    code, err = _run(capsys, "watch", str(toml), "-o", str(tex), "--duration", "3")
+    assert code == 2 and "would overwrite" in err and tex.read_bytes() == before
+
+    ubo = tmp_path / "ubo.frag"
+    ubo.write_text("#version 330\nlayout(std140) uniform Params { vec4 c; };\nout vec4 colour;\n"
+                   "void main() { colour = c; }\n")  # fmt: skip
+    np.save(tmp_path / "c32.npy", np.array([0.2, 0.4, 0.6, 0.8], np.float32))
+    np.save(tmp_path / "c64.npy", np.array([0.2, 0.4, 0.6, 0.8]))
+    out = tmp_path / "o.png"
+    code, _ = _run(capsys, "render", str(ubo), "--size", "1", "--buffer",
+                   f"Params={tmp_path / 'c32.npy'}", "-o", str(out))  # fmt: skip
+    want = np.round(np.array([0.2, 0.4, 0.6]) * 255)  # alpha is written opaque
+    assert code == 0 and np.abs(np.asarray(Image.open(out))[0, 0, :3] - want).max() <= 1
+    code, err = _run(capsys, "render", str(ubo), "--size", "1", "--buffer",
+                     f"Params={tmp_path / 'c64.npy'}", "-o", str(out))  # fmt: skip
+    assert code == 1 and "c64.npy" in err and "a float64 array's bytes are not GLSL's" in err
+
+    fx = tmp_path / "fx.glsl"
+    fx.write_text(VARIANTS)
+    code, err = _run(
+        capsys, "render", str(fx), "--section", "Geometry=Fragment.Green", "-o", str(out)
+    )
+    assert code == 1 and "fx.glsl:8:" in err and "has no Geometry section to replace" in err
+    code, err = _run(capsys, "render", f"{fx}#Green", "-o", str(out))
+    assert code == 1 and "did you mean 'Fragment.Green'?" in err
+    f = _pass(tmp_path, 'section = { TessControl = "Fragment.Green" }')
+    code, err = _run(capsys, "render", str(f), "-o", str(out))
+    assert code == 1 and "p.toml:" in err and "no TessControl section" in err
+
+    gain = tmp_path / "g.frag"
+    gain.write_text(
+        "#version 330\nuniform float gain;\nout vec4 o;\nvoid main() { o = vec4(gain); }\n"
+    )
+    code, err = _run(capsys, "render", str(gain), "--bind", "gian=time", "-o", str(out))
+    assert code == 1 and "no uniform 'gian'; did you mean 'gain'?" in err
+    f = _pass(tmp_path, 'bind = { gian = "time" }', effect="g.frag")
+    code, err = _run(capsys, "render", str(f), "-o", str(out))
+    assert code == 1 and "p.toml:" in err and "did you mean 'gain'?" in err
+    assert _run(capsys, "render", str(gain), "--bind", "gain=time", "-o", str(out))[0] == 0
+
+
+def test_remote_serving_answers_to_the_interfaces_addresses():
+    """Item 1: with a hostname that resolves to 127.0.0.1 only, a bare --allow-remote left
+    out the machine's own addresses (403 for http://ADDRESS:PORT/)."""
+    import socket
+
+    from glslkit.live._server import _interface_addresses, own_names
+
+    names = own_names("0.0.0.0")
+    found = _interface_addresses()
+    assert found <= names and {"localhost", "127.0.0.1", "::1"} <= names
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        try:
+            s.connect(("192.0.2.1", 9))  # no packet is sent: the route's source address
+            primary = s.getsockname()[0]
+        except OSError:
+            pytest.skip("no IPv4 route on this machine")
+    assert primary in names

@@ -481,12 +481,24 @@ def test_the_server_lives_through_bad_commands_and_bad_saves(tmp_path):
         raw = [b'{"op": "camera", "azimuth": NaN}', b'{"op": "time", "value": 1e999}',
                b'{"op": "set", "name": "brightness", "value": NaN}',
                b'{"op": "mouse", "value": [Infinity, 0]}']  # fmt: skip
-        for body in raw:
-            assert _post(w, None, body) == 204
-            deadline = time.monotonic() + 10
-            while time.monotonic() < deadline and not w.state()["message"]:
-                time.sleep(0.05)
-            assert "finite" in w.state()["message"], body
+        for body in raw:  # refused with 400 and why, before the session sees them
+            status, why = w.get("/command", {"Content-Type": "application/json"}, "POST", body)
+            assert status == 400 and b"finite" in why, (body, why)
+        for command in ({"op": "play", "value": "false"}, {"op": "wireframe", "value": {"x": 1}},
+                        {"op": "bogus"}, {"op": "set", "value": 1}, {"op": "mouse", "value": [1e300, 0]}):  # fmt: skip
+            status, why = w.get("/command", {"Content-Type": "application/json"}, "POST",
+                                json.dumps(command).encode())  # fmt: skip
+            assert status == 400 and why.startswith(b"400 Bad Request: "), (command, why)
+        assert _post(w, {"op": "time", "value": 1e9}) == 204  # kept where iFrame is an int32
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and w.state()["time"] == 0:
+            time.sleep(0.05)
+        assert 0 < w.state()["time"] * 30 < 2**31 and not w.state()["playing"]  # 30 fps
+        assert _post(w, {"op": "set", "name": "brightness", "value": [1.0, 2.0]}) == 204
+        deadline = time.monotonic() + 10  # the right shape is the program's to judge: on the page
+        while time.monotonic() < deadline and not w.state()["message"]:
+            time.sleep(0.05)
+        assert "brightness" in w.state()["message"]
         assert _post(w, None, b"[" * 60000) == 400  # refused by depth, no traceback
         assert w.proc.poll() is None
         fx.write_text(CUBE.replace("FragColor = vec4(", "FragColor = vec4(undefined_thing, "))

@@ -49,6 +49,37 @@ def _die_with_parent() -> None:
         libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
 
 
+_PR_SET_CHILD_SUBREAPER = 36
+
+
+def _subreaper(on: bool) -> None:
+    """Whether this process adopts its descendants' orphans (Linux) instead of init: a local
+    Ray cluster's agents outlive the raylet, and are found as this process's children then."""
+    with contextlib.suppress(Exception):
+        ctypes.CDLL(None).prctl(_PR_SET_CHILD_SUBREAPER, int(on))
+
+
+def _children(pid: int) -> set[int]:
+    return {p for p, pp in _parents().items() if pp == pid}
+
+
+def _parents() -> dict[int, int]:
+    """pid -> parent pid for every process this user can see."""
+    out = {}
+    try:
+        entries = [int(e) for e in os.listdir("/proc") if e.isdigit()]
+    except OSError:
+        return out
+    for pid in entries:
+        try:
+            with open(f"/proc/{pid}/stat", "rb") as f:
+                stat = f.read()
+            out[pid] = int(stat[stat.rindex(b")") + 2 :].split()[1])
+        except (OSError, ValueError, IndexError):
+            continue
+    return out
+
+
 def _wait(pid: int, timeout: float | None) -> int | None:
     """The child's exit status, or None if it is still running at the deadline."""
     deadline = None if not timeout else time.monotonic() + timeout
@@ -107,29 +138,44 @@ def _kill(pid: int) -> None:
 RUN_TAG = "GLSLKIT_RUN"  # in the environment of everything an isolated run starts
 
 
-def _end_tagged(tag: str) -> list[int]:
-    """SIGKILL every process of this user whose environment carries RUN_TAG=tag: what the run
-    started and left behind (a pool's workers, a local Ray cluster's agents once Ray's own
-    shutdown had no time to run), whoever their parent is by now. The pids ended."""
+def _end_tagged(tag: str, known: frozenset[int] = frozenset()) -> list[int]:
+    """SIGKILL every process of this user whose environment carries RUN_TAG=tag, every
+    descendant of one, and every child of this process not in `known` (its children before the
+    run) with theirs: what the run started and left behind (a pool's workers; a local Ray
+    cluster's agents, which retitle themselves over their environment and, once the raylet
+    is gone, are adopted by this process as a subreaper). Looked for again until a look finds
+    nothing new (a process that was starting during a look). The pids ended (and reaped)."""
     mark = f"{RUN_TAG}={tag}".encode() + b"\0"
+    me = os.getpid()
     ended: list[int] = []
-    try:
-        entries = os.listdir("/proc")
-    except OSError:
-        return ended
-    for entry in entries:
-        if not entry.isdigit() or int(entry) == os.getpid():
-            continue
-        try:
-            with open(f"/proc/{entry}/environ", "rb") as f:
-                env = f.read() + b"\0"
-        except OSError:
-            continue
-        if mark in env:
+    for _ in range(5):
+        parent = _parents()
+        roots = {p for p in parent if p != me and _has(p, mark)}
+        roots |= {p for p, pp in parent.items() if pp == me and p not in known}
+        found, grew = set(roots), True
+        while grew:
+            more = {p for p, pp in parent.items() if pp in found and p not in found and p != me}
+            grew, found = bool(more), found | more
+        found -= set(ended)
+        if not found:
+            break
+        for pid in sorted(found):
             with contextlib.suppress(ProcessLookupError, PermissionError):
-                os.kill(int(entry), signal.SIGKILL)
-                ended.append(int(entry))
+                os.kill(pid, signal.SIGKILL)
+                ended.append(pid)
+        time.sleep(0.05)
+    for pid in ended:  # those adopted are this process's to reap
+        with contextlib.suppress(ChildProcessError, OSError):
+            os.waitpid(pid, os.WNOHANG)
     return ended
+
+
+def _has(pid: int, mark: bytes) -> bool:
+    try:
+        with open(f"/proc/{pid}/environ", "rb") as f:
+            return mark in f.read() + b"\0"
+    except OSError:
+        return False
 
 
 def _last_status(fd: int) -> str:
@@ -154,6 +200,8 @@ def isolate(work: Callable[[], int], *, timeout: float | None, outputs: Sequence
     read_fd, write_fd = os.pipe()
     os.set_blocking(read_fd, False)
     tag = f"{os.getpid()}.{time.monotonic_ns()}"
+    known = frozenset(_children(os.getpid()))
+    _subreaper(True)
     pid = os.fork()
     if pid == 0:  # the worker
         os.close(read_fd)
@@ -182,7 +230,8 @@ def isolate(work: Callable[[], int], *, timeout: float | None, outputs: Sequence
     try:
         return _supervise(pid, read_fd, timeout=timeout, outputs=outputs, label=label)
     finally:
-        _end_tagged(tag)
+        _end_tagged(tag, known)
+        _subreaper(False)
 
 
 def _supervise(pid: int, read_fd: int, *, timeout: float | None, outputs: Sequence[str],

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 from typing import Any
 
 from .._words import plural
@@ -30,9 +29,4 @@ def context(args: argparse.Namespace) -> Context:
 
 def pipeline_files(spec: Any) -> list[str]:
     """A pipeline file and every file its passes read (effects, input images, buffers)."""
-    out = [str(spec.path)]
-    for p in spec.passes:
-        out += [str(f) for f in p.effect]
-        out += [r for r in p.inputs.values() if Path(r).is_file()]
-        out += [b for b in p.buffers.values() if not b.isdigit()]
-    return out
+    return spec.files()

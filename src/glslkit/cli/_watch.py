@@ -82,7 +82,7 @@ def _to_file(job: Job, options: LiveOptions) -> int:
 
     out = options.save
     assert out is not None
-    with Outputs() as check:
+    with Outputs(job.files()) as check:
         check.check(out, (".png",), "image")
     deadline = time.monotonic() + options.duration if options.duration else None
     with Context(device=job.device) as gpu:
@@ -110,7 +110,8 @@ def _write(session: Any, out: str) -> None:
               f"[{stamp}] {out} is unchanged", file=sys.stderr, flush=True)  # fmt: skip
         return
     image = next(iter(frame.images.values()))
-    with Outputs() as outputs:
+    with Outputs(session.inputs()) as outputs:  # a pipeline's inputs are known once loaded
+        outputs.check(out, (".png",), "image")
         outputs.save(out, image)
     n = frame.primitives
     print(f"[{stamp}] rendered {out} ({plural(n, 'primitive')})", flush=True)

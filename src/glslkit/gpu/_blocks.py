@@ -239,8 +239,9 @@ class BlockBinding:
                 f"ha{'ve' if len(missing) > 1 else 's'} no buffer bound; {how}"
             )
         ctx = self.context
-        for buffer, binding in self.bound_blocks.values():
-            buffer.bind(binding)
+        blocks = self.driver_blocks()
+        for name, (buffer, binding) in self.bound_blocks.items():
+            buffer.bind(binding, blocks[name].kind)
         for name, (texture, unit, kind) in self.textures.items():
             if getattr(texture, "released", False):
                 from ._resource import ReleasedError

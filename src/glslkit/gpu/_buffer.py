@@ -59,8 +59,9 @@ class BlockBuffer(Resource):
         self.context.mgl.memory_barrier()  # shader writes visible to the read
         return self.layout.unpack(self.buffer.read())
 
-    def bind(self, binding: int) -> None:
-        """Bind at uniform-block or storage-block binding point `binding` (by the block's kind)."""
+    def bind(self, binding: int, kind: str | None = None) -> None:
+        """Bind at uniform-block or storage-block binding point `binding` (by the block's kind;
+        `kind` is the block's as the effect sees it, the same)."""
         if self.kind_of_block == "buffer":
             self.buffer.bind_to_storage_buffer(binding)
         else:

@@ -533,7 +533,8 @@ class _AutoBuffer:
     def size(self) -> int:
         return self.buffer.size
 
-    def bind(self, binding: int) -> None:
+    def bind(self, binding: int, kind: str | None = None) -> None:
+        """Bind at the block's binding point, as its kind (the same as `kind`)."""
         if self.kind == "buffer":
             self.buffer.bind_to_storage_buffer(binding)
         else:

@@ -78,7 +78,8 @@ def _check_kind(info: UniformInfo, texture: Any) -> None:
 
 class Bindings(dict[str, str]):
     """An effect's `bindings`: uniform (or block member) name -> convention role, as --bind
-    gives them. A role glslkit does not have is a UniformError naming the roles; a change drops
+    gives them. A role glslkit does not have, or a name the effect does not declare, is a
+    UniformError naming the roles (or with "did you mean"); a change drops
     the effect's cached draw plans, so the next draw fills the uniform by its new role."""
 
     def __init__(self, effect: Effect):
@@ -93,6 +94,12 @@ class Bindings(dict[str, str]):
             hint = f"; did you mean {close[0]!r}?" if close else ""
             raise UniformError(f"bindings[{name!r}] = {role!r}: no such role{hint} (roles: "
                                f"{', '.join(ROLES)})")  # fmt: skip
+        fx = self._effect
+        known = (name in fx.uniforms or fx._block_member(name)
+                 or fx._anonymous_member(name) is not None
+                 or name in fx.declarations.declared_uniforms())  # fmt: skip
+        if not known:  # a typo would leave the uniform unfilled, silently
+            raise UniformError(f"bindings[{name!r}] = {role!r}: {fx._unknown(name)}")
         super().__setitem__(name, role)
         self._changed()
 

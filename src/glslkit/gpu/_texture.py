@@ -448,10 +448,14 @@ class Buffer(Resource):
         self.context.mgl.memory_barrier()  # shader writes (SSBO, image stores) visible to the read
         return np.frombuffer(self.buf.read(), dtype=dtype).copy()
 
-    def bind(self, binding: int) -> None:
-        """Bind at storage-block binding point `binding`."""
+    def bind(self, binding: int, kind: str = "buffer") -> None:
+        """Bind at storage-block binding point `binding`, or uniform-block point for `kind`
+        "uniform" (a raw buffer bound to a uniform block holds its std140 bytes)."""
         self._alive()
-        self.buf.bind_to_storage_buffer(binding)
+        if kind == "uniform":
+            self.buf.bind_to_uniform_block(binding)
+        else:
+            self.buf.bind_to_storage_buffer(binding)
 
     def _free(self) -> None:
         self.buf.release()

@@ -34,12 +34,13 @@ from dataclasses import dataclass, field
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 from urllib.parse import parse_qs, unquote, urlsplit
 
 from ..errors import DriverError, GlslkitError, UsageError
 from ..images import png_bytes
-from ._session import LiveOptions
+from ._session import LiveOptions, command_error
 
 if TYPE_CHECKING:
     from ..scene import Job
@@ -161,7 +162,36 @@ def own_names(bound: str) -> set[str]:
                     names.add(str(info[4][0]))
             except OSError:
                 pass
+    names |= _interface_addresses()
     return {n.lower() for n in names if n}
+
+
+def _interface_addresses() -> set[str]:
+    """The addresses of this machine's network interfaces (Linux): IPv4 by SIOCGIFADDR, IPv6
+    from /proc/net/if_inet6; a hostname that resolves only to 127.0.0.1 misses them."""
+    out: set[str] = set()
+    try:
+        import fcntl
+        import struct
+
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+            for _, name in socket.if_nameindex():
+                try:
+                    packed = fcntl.ioctl(probe.fileno(), 0x8915,  # SIOCGIFADDR
+                                         struct.pack("256s", name[:15].encode()))  # fmt: skip
+                    out.add(socket.inet_ntoa(packed[20:24]))
+                except OSError:
+                    continue  # an interface without an IPv4 address
+    except (OSError, ImportError):
+        pass
+    try:
+        for line in Path("/proc/net/if_inet6").read_text().splitlines():
+            word = line.split()[0] if line.split() else ""
+            if len(word) == 32:
+                out.add(str(ipaddress.IPv6Address(bytes.fromhex(word))))
+    except (OSError, ValueError):
+        pass
+    return out
 
 
 class _Server(ThreadingHTTPServer):
@@ -305,8 +335,9 @@ class _Handler(BaseHTTPRequestHandler):
         except (ValueError, UnicodeDecodeError, RecursionError):
             self._refuse(HTTPStatus.BAD_REQUEST, "not JSON")
             return
-        if not isinstance(command, dict) or not isinstance(command.get("op"), str):
-            self._refuse(HTTPStatus.BAD_REQUEST, 'a command is {"op": ..., ...}')
+        why = command_error(command)
+        if why is not None:  # malformed: refused here, the page's session untouched
+            self._refuse(HTTPStatus.BAD_REQUEST, why)
             return
         self.server.hub.commands.put(command)
         self.send_response(HTTPStatus.NO_CONTENT)

@@ -8,6 +8,7 @@ call `apply`, `poll` and `render` from that thread and read the results.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import sys
 import time
@@ -134,6 +135,8 @@ class _EffectProgram(_Program):
             for name, info in fx.uniforms.items():
                 if roles.get(name) in _DRIVEN or info.array_length > 1 or info.type.is_matrix:
                     continue
+                if name.startswith("_gk_"):  # printf's capacity and selection: glslkit's own
+                    continue
                 if info.type.base in ("sampler", "image"):
                     continue
                 value = view.values.get(name, fx[name])
@@ -235,6 +238,8 @@ class _PipelineProgram(_Program):
             for name, info in fx.uniforms.items():
                 role = fx.bindings.get(name) or role_of(name, info.type.name)
                 if name in seen or name in p.inputs or role in _DRIVEN or info.type.is_matrix:
+                    continue
+                if name.startswith("_gk_"):  # printf's capacity and selection: glslkit's own
                     continue
                 if info.array_length > 1 or info.type.base in ("sampler", "image"):
                     continue
@@ -359,6 +364,15 @@ class LiveSession:
             names += self.program.files
         return list(dict.fromkeys(Path(n) for n in [*names, *map(str, self._failed)]))
 
+    def inputs(self) -> list[str]:
+        """Every file the session reads (the job's inputs, the watched files, a pipeline's
+        passes' images and buffers): what its output may never be."""
+        out = [*self.job.files(), *map(str, self.files())]
+        spec = getattr(self.program, "spec", None)
+        if spec is not None:
+            out += spec.files()
+        return out
+
     def _stamps(self) -> dict[Path, int]:
         return stamps(self.files())
 
@@ -412,6 +426,9 @@ class LiveSession:
         v = self.view
         self.message = None
         try:
+            why = command_error(command)
+            if why is not None:
+                raise ValueError(why)
             if op == "set":
                 name, value = str(command["name"]), _finite_value(command["value"])
                 if self.program is not None:
@@ -427,12 +444,13 @@ class LiveSession:
                     raise ValueError("a mouse value is [x, y] .. [x, y, click x, click y]")
                 v.mouse = tuple([*(_number(x) for x in values), 0.0, 0.0][:4])  # type: ignore[assignment]
             elif op == "wireframe":
-                v.wireframe = bool(command.get("value", not v.wireframe))
+                v.wireframe = command.get("value", not v.wireframe) is True
             elif op == "play":
-                v.playing = bool(command.get("value", not v.playing))
+                v.playing = command.get("value", not v.playing) is True
                 self._clock = time.monotonic() - v.time
-            elif op == "time":
-                v.time = min(max(0.0, _number(command["value"])), 1e9)  # seconds
+            elif op == "time":  # seconds, at most what keeps the frame number an int32
+                latest = min(1e9, (2**31 - 1) / max(self.job.draw.fps, 1e-9) - 1.0)
+                v.time = min(max(0.0, _number(command["value"])), latest)
                 self._clock = time.monotonic() - v.time
             elif op == "reset":
                 az, el = self.job.camera.orbit or (30.0, 20.0)
@@ -510,6 +528,61 @@ class LiveSession:
         if self.program is not None:
             self.program.release()
             self.program = None
+
+
+COMMANDS = ("set", "camera", "mouse", "wireframe", "play", "time", "reset")
+_BIGGEST = 1e15  # a command's number (pixels, degrees, seconds) is at most this in size
+
+
+def command_error(command: Any) -> str | None:
+    """Why a viewer's command is malformed (the server answers 400 with it), or None. Only its
+    shape: a value the program refuses (a vec3 for a float) is said on the page instead."""
+    if not isinstance(command, dict) or not isinstance(command.get("op"), str):
+        return 'a command is {"op": ..., ...}'
+    op = command["op"]
+    if op not in COMMANDS:
+        return f"unknown command {op!r} (commands: {', '.join(COMMANDS)})"
+
+    def number(key: str, required: bool = False) -> str | None:
+        if key not in command:
+            return f"{op} needs {key!r}" if required else None
+        value = command[key]
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            return f"{op}: {key} is a number, not {_brief(value)}"
+        if not math.isfinite(float(value)) or abs(value) > _BIGGEST:
+            return f"{op}: {key} = {_brief(value)}: a finite number up to 1e15 in size, please"
+        return None
+
+    if op == "set":
+        if not isinstance(command.get("name"), str) or not command["name"]:
+            return 'set needs "name", a uniform\'s name'
+        if "value" not in command:
+            return 'set needs "value"'
+        try:
+            _finite_value(command["value"])
+        except ValueError as exc:
+            return f"set {command['name']}: {exc}"
+    elif op == "camera":
+        return number("azimuth") or number("elevation") or number("zoom")
+    elif op == "mouse":
+        values = command.get("value")
+        if not isinstance(values, list) or not 2 <= len(values) <= 4:
+            return "mouse: value is [x, y] .. [x, y, click x, click y]"
+        for x in values:
+            if isinstance(x, bool) or not isinstance(x, int | float) or not math.isfinite(x) \
+                    or abs(x) > _BIGGEST:  # fmt: skip
+                return f"mouse: {_brief(x)} is not a finite number up to 1e15 in size"
+    elif op in ("wireframe", "play"):
+        if "value" in command and not isinstance(command["value"], bool):
+            return f"{op}: value is true or false (JSON), not {_brief(command['value'])}"
+    elif op == "time":
+        return number("value", required=True)
+    return None
+
+
+def _brief(value: Any) -> str:
+    text = json.dumps(value) if not isinstance(value, float) or math.isfinite(value) else str(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _number(value: Any) -> float:

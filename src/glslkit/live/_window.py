@@ -22,9 +22,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._words import plural
-from ..errors import DriverError, MissingDependency
+from ..errors import DriverError, GlslkitError, MissingDependency
 from ..gpu import Context
-from ..images import save_png
+from ..images import Outputs
 from ._session import LiveOptions, LiveSession
 
 if TYPE_CHECKING:
@@ -346,13 +346,21 @@ class LiveWindow:
             self.glfw.make_context_current(None)
 
     def save(self) -> Path | None:
+        """S: the shown output as a PNG at -o (else glslkit-NAME-FRAME.png); None when nothing
+        is drawn yet or the path is refused (an input of the session: said on stderr)."""
 
         s = self.session
         if s.frame is None or s.program is None:
             return None
         name = s.program.outputs[self.output % len(s.program.outputs)]
         path = Path(self.options.save or f"glslkit-{name}-{s.frame.id}.png")
-        save_png(s.frame.images[name], path)
+        try:
+            with Outputs(s.inputs()) as outputs:  # never over a file the session reads
+                outputs.check(path, (".png",), "image")
+                outputs.save(path, s.frame.images[name])
+        except GlslkitError as exc:
+            print(f"not saved: {exc}", file=sys.stderr, flush=True)
+            return None
         print(f"wrote {path} ({name}, frame {s.frame.id})", flush=True)
         return path
 

@@ -106,6 +106,16 @@ class PipelineSpec:
     uniforms: dict[str, Any] = field(default_factory=dict)
     include_path: list[Path] = field(default_factory=list)
 
+    def files(self) -> list[str]:
+        """The pipeline file and every file its passes read (effects, input images, buffers),
+        as given: what no output of a command that runs it may be."""
+        out = [str(self.path)]
+        for p in self.passes:
+            out += [str(f) for f in p.effect]
+            out += [r for r in p.inputs.values() if Path(r).is_file()]
+            out += [b for b in p.buffers.values() if not b.isdigit()]
+        return out
+
 
 class _Lines:
     """Where each [[pass]], [table] and key is in the file (tomllib keeps no positions)."""

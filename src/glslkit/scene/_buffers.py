@@ -5,7 +5,9 @@ numpy array of any numeric dtype: it is converted to the element type (refused w
 would lose values: fractions into integers, out-of-range integers, finite floats that
 overflow) and each row padded to the array stride (a std430 `vec3` takes 16 bytes). Read
 back, the same block comes out in its element type, one row per element. Any other block
-(structs, several members) takes the array's raw bytes, as a structured .npy holds them.
+(structs, several members) takes the array's raw bytes, as a structured .npy holds them, or
+as a plain array of 4-byte scalars or bytes (uint8) does; other dtypes (numpy's float64) are
+refused there.
 """
 
 from __future__ import annotations
@@ -98,6 +100,11 @@ def to_bytes(arr: np.ndarray, fmt: ArrayFormat | None, what: str, path: str | No
     the raw bytes where `fmt` is None or `arr` is structured. InputError where the values do
     not fit (the message names the element type and the array length)."""
     arr = np.asarray(arr)
+    if fmt is None and not arr.dtype.names and arr.dtype.itemsize not in (1, 4):
+        raise InputError(f"{what}: the block is not one array, so it takes the file's bytes as "
+                         f"they are, and a {arr.dtype} array's bytes are not GLSL's: save it as "
+                         "float32, int32 or uint32 (the 4-byte scalars), as a structured array "
+                         "of the block's members, or as raw bytes (uint8)", path=path)  # fmt: skip
     if fmt is None or arr.dtype.names:
         return np.ascontiguousarray(arr).tobytes()
     comps = fmt.components

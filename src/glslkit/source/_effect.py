@@ -518,9 +518,12 @@ def _sections(unit: _Unit, options: _Options) -> list[tuple[Stage, int, int]]:
     names = [name for _, name, _, _ in ranges]
     for stage_word, given in options.sections.items():
         if given not in names:
+            close = [n for n in names if n.split(".")[-1] == given]
+            close = close or difflib.get_close_matches(given, names, n=1)
+            hint = f"did you mean '{close[0]}'? " if close else ""
+            asked = f"'#{given}'" if stage_word == given else f"--section {stage_word}={given}"
             raise EffectError(
-                f"--section {stage_word}={given}: no section '-- {given}' (sections: "
-                f"{', '.join(names)})",
+                f"{asked}: no section '-- {given}' ({hint}sections: {', '.join(names)})",
                 path=unit.display,
             )
         if _stage_word(stage_word) is None:
@@ -541,6 +544,15 @@ def _sections(unit: _Unit, options: _Options) -> list[tuple[Stage, int, int]]:
                     line=lineno,
                 )
         by_stage.setdefault(stage, []).append((name, lineno, end))
+    for stage, wanted_name in wanted.items():
+        if stage not in by_stage:  # the pick is another stage's section: never applied
+            other = next(r for r in ranges if r[1] == wanted_name)
+            word = _HEADER_WORDS[stage]
+            raise EffectError(
+                f"--section {word}={wanted_name}: '-- {wanted_name}' is a {_HEADER_WORDS[cast(Stage, other[0])]} "
+                f"section, not a {word} one, and {unit.display} has no {word} section to replace",
+                path=unit.display, line=other[2],
+            )  # fmt: skip
     for stage, found in by_stage.items():
         pick = wanted.get(stage)
         if pick is not None:

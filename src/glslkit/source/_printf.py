@@ -332,7 +332,7 @@ def _record(words: list[str], select: str, settled: bool = True) -> str:
     if settled:
         return (f"if ({select}) {{ bool _gk_in = false; if (!_gk_full) {{ "
                 f"uint _gk_at = atomicAdd(_gk_used, {n}u); _gk_in = _gk_at <= {CAPACITY} - {n}u; "
-                f"if (_gk_in) {{ {stores} }} }} if (!_gk_in) {{ _gk_full = true; _gk_lost += 1u; }} }}")  # fmt: skip
+                f"if (_gk_in) {{ {stores} }} }} if (!_gk_in) {{ _gk_full = true; _gk_lost += _gk_lost < 0xffffffffu ? 1u : 0u; }} }}")  # fmt: skip
     return (f"if ({select}) {{ uint _gk_at = {CAPACITY}; "
             f"if (_gk_used < {CAPACITY}) _gk_at = atomicAdd(_gk_used, {n}u); "
             f"if (_gk_at <= {CAPACITY} - {n}u) {{ {stores} }} else _gk_drop(); }}")  # fmt: skip
@@ -366,11 +366,12 @@ def _preamble(stage: Stage, version: int = 430, where: tuple[str, ...] | None = 
         "uniform highp ivec2 _gk_pixel;", "uniform highp int _gk_vertex;",
         "uniform highp int _gk_patch;", "uniform highp ivec3 _gk_invocation;",
         f"void _gk_drop() {{ if (_gk_dropped < {SATURATED:#x}u) atomicAdd(_gk_dropped, 1u); }}",
-        # an invocation's failed calls, added once where it ends (at most 2^27 of them: no
-        # wrap past the saturation mark's 2^28 of headroom)
+        # an invocation's failed calls (saturating), added once where it ends: an add that
+        # wraps round (any number of invocations may add at once) puts the count back at the
+        # saturation mark, so a count that passed 2^32 reads "at least", never small again
         "bool _gk_full = false; uint _gk_lost = 0u;",
-        f"void _gk_settle() {{ if (_gk_lost > 0u) {{ if (_gk_dropped < {SATURATED:#x}u) "
-        "atomicAdd(_gk_dropped, min(_gk_lost, 0x8000000u)); _gk_lost = 0u; } }",
+        "void _gk_settle() { if (_gk_lost > 0u) { uint _gk_was = atomicAdd(_gk_dropped, _gk_lost); "
+        f"if (_gk_was + _gk_lost < _gk_was) atomicMax(_gk_dropped, {SATURATED:#x}u); _gk_lost = 0u; }} }}",
     ]  # fmt: skip
     if es:  # GLSL ES: precision for what the preamble declares
         parts.insert(0, "precision highp float; precision highp int;")
