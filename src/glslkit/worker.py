@@ -65,7 +65,7 @@ def _children(pid: int) -> set[int]:
 
 def _parents() -> dict[int, int]:
     """pid -> parent pid for every process this user can see."""
-    out = {}
+    out: dict[int, int] = {}
     try:
         entries = [int(e) for e in os.listdir("/proc") if e.isdigit()]
     except OSError:
