@@ -561,3 +561,36 @@ def test_the_settled_drop_count_reads_at_least_once_it_passes_two_to_the_32(gpu)
                 assert dropped == want
             else:  # 8 x 2^31 and 32 x (2^31 + 7) wrap round 2^32
                 assert dropped >= SATURATED, hex(dropped)
+
+
+@pytest.mark.parametrize("value", ["-1", "0x110000", "0xD800", "66"])
+def test_printf_of_any_character_code_prints(tmp_path, capsys, value):
+    """From the verification pass (item 9): %c of a value that is no character was an
+    OverflowError or a UnicodeEncodeError traceback (exit 70): it prints U+FFFD."""
+    f = tmp_path / "chr.frag"
+    f.write_text(f"#version 430 core\nout vec4 c;\nvoid main() {{ int i = int({value}); "
+                 'printf("[%c]", i); c = vec4(1.0); }\n')  # fmt: skip
+    assert main(["debug", str(f), "--size", "1"]) == 0
+    out = capsys.readouterr().out
+    assert ("[B]" if value == "66" else "[\ufffd]") in out
+
+
+def test_printf_widths_are_bounded(tmp_path, capsys):
+    """A width of 10^8 wrote 1.6 GB for a 4x4 target: widths and precisions stop at 64."""
+    from glslkit.source._printf import MAX_WIDTH
+
+    f = tmp_path / "wide.frag"
+    for fmt, ok in (
+        ("%100000000d", False),
+        ("%.65f", False),
+        (f"%{MAX_WIDTH}d", True),
+        ("%s", False),
+    ):
+        f.write_text(
+            f'#version 430 core\nout vec4 c;\nvoid main() {{ printf("{fmt}", 1); c = vec4(1.0); }}\n'
+        )
+        code = main(["debug", str(f), "--size", "1"])
+        err = capsys.readouterr().err
+        assert (code == 0) == ok, (fmt, err)
+        if not ok:
+            assert "wide.frag:3:" in err and ("at most 64" in err or "conversions:" in err)

@@ -580,3 +580,67 @@ def test_remote_serving_answers_to_the_interfaces_addresses():
         except OSError:
             pytest.skip("no IPv4 route on this machine")
     assert primary in names
+
+
+def test_ctrl_c_ends_watch_to_a_file_during_a_long_frame(tmp_path):
+    """Item 10 for `watch -o` (from the verification pass): a frame drawn in this process held
+    Ctrl-C until it finished (23 s); now SIGINT ends it meanwhile, and no picture is written."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    ico = (Path(__file__).parent.parent / "examples" / "icosphere.glsl").read_text()
+    fx = tmp_path / "slow.glsl"
+    fx.write_text(ico.replace("= innerTess;", "= 64.0;").replace("= outerTess;", "= 64.0;"))
+    out = tmp_path / "live.png"
+    env = dict(os.environ, PYTHONUNBUFFERED="1", GLSLKIT_DEVICE="llvmpipe")
+    p = subprocess.Popen([sys.executable, "-m", "glslkit", "watch", str(fx), "--size", "32",
+                          "--instances", "400000", "--set", "innerTess=1", "--set", "outerTess=1",
+                          "-o", str(out)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                         text=True, env=env)  # fmt: skip
+    try:
+        assert "watching" in p.stdout.readline()
+        time.sleep(3)  # inside the first frame (it takes minutes on llvmpipe)
+        p.send_signal(signal.SIGINT)
+        p.wait(20)
+    finally:
+        p.kill()
+        p.wait()
+    assert p.returncode == -signal.SIGINT and not out.exists()
+
+
+def test_what_the_last_verification_pass_found_in_lists_counts_and_empty_files(
+    gpu, tmp_path, capsys
+):
+    """Items 13, 14 and 16 from the verification pass: a CSV field over csv's limit and a
+    megabyte point value were tracebacks (exit 70); --instances 2^32 drew nothing and 2^32+1
+    one instance (GLsizei wraps), in a pipeline too; code only under #ifdef GL_ES in a desktop
+    stage gave the driver's syntax error at a line the user never wrote."""
+    frag = tmp_path / "u.frag"
+    frag.write_text("#version 330\nuniform float a;\nout vec4 o;\nvoid main() { o = vec4(a); }\n")
+    out = str(tmp_path / "o.png")
+    wide = tmp_path / "f.csv"
+    wide.write_text("a\n" + "1" * 131073 + "\n")
+    code, err = _run(capsys, "render", str(frag), "--sweep-list", str(wide), "-o", out)
+    assert code == 1 and "f.csv:2: error:" in err and "field larger than field limit" in err
+    short = tmp_path / "s.csv"
+    short.write_text("a,b\n1\n")
+    code, err = _run(capsys, "render", str(frag), "--sweep-list", str(short), "-o", out)
+    assert code == 1 and "s.csv:2: error: column 'b': no value" in err
+    big = tmp_path / "big.json"
+    big.write_text('[{"a": "' + "x" * 1_000_001 + '"}, {"a": 0.5}]')
+    code, err = _run(capsys, "render", str(frag), "--sweep-list", str(big), "-o", out)
+    assert code == 1 and "1 of 2 points failed" in err and len(err) < 10_000
+    for n in ("4294967296", "4294967297", "2147483648"):
+        code, err = _run(capsys, "render", str(frag), "--instances", n, "-o", out)
+        assert code == 2 and "at most 2147483647" in err
+    f = _pass(tmp_path, "instances = 4294967297", effect="u.frag")
+    code, err = _run(capsys, "render", str(f), "-o", out)
+    assert code == 1 and "p.toml:6:" in err and "to 2147483647" in err
+    es_only = tmp_path / "es.frag"
+    es_only.write_text(
+        "#version 430 core\n#ifdef GL_ES\nout vec4 c; void main() { c = vec4(1); }\n#endif\n"
+    )
+    code, err = _run(capsys, "render", str(es_only), "-o", out)
+    assert code == 1 and "es.frag: error: empty, no shader code" in err

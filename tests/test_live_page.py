@@ -701,3 +701,30 @@ def test_a_stop_after_a_page_change_neither_loops_nor_misses_the_fix(tmp_path):
     finally:
         w.close()
     assert w.proc.stderr.read().count("longer than 3 s") == 2  # once for each slow save
+
+
+def test_a_slow_first_frame_does_not_hold_the_page_back(tmp_path):
+    """From the verification pass (item 10): the URL came only once the first frame was
+    drawn or --timeout (600 s by default) passed; now the page is served after a few seconds,
+    saying the first frame is being drawn, and the frame (or its stop) follows."""
+    from glslkit.live._server import FIRST_WAIT
+
+    ico = (ROOT / "examples" / "icosphere.glsl").read_text()
+    fx = tmp_path / "ico.glsl"
+    fx.write_text(ico.replace("= innerTess;", "= 64.0;").replace("= outerTess;", "= 64.0;"))
+    began = time.monotonic()
+    w = Watch([str(fx), "--size", "32", "--instances", "60000", "--set", "innerTess=1",
+               "--set", "outerTess=1", "--serve", "0", "--timeout", str(FIRST_WAIT + 20)], tmp_path)  # fmt: skip
+    try:
+        s = w.state()
+        assert time.monotonic() - began < FIRST_WAIT + 15  # long before the frame's stop
+        if s.get("starting"):  # as on this 2-core box: the frame takes longer than FIRST_WAIT
+            assert s["error"] is None and "first frame" in s["message"]
+        else:  # a machine fast enough to draw it first
+            assert s["frame"] and s["frame"]["render_ms"] < FIRST_WAIT * 1000
+        page = w.get("/")[1].decode()
+        assert "glslkit-token" in page
+        s = _until(w, lambda s: not s.get("starting"), 60)
+        assert s.get("frame") or "longer than" in (s["error"] or {}).get("text", "")
+    finally:
+        w.close()

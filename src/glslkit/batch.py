@@ -361,21 +361,32 @@ def read_points(path: str | os.PathLike, limit: int | None = None) -> list[dict[
         _limit(len(data), limit, p)
         return data
     out: list[dict[str, Any]] = []
-    for n, row in enumerate(csv.DictReader(text.splitlines()), 2):
-        _limit(len(out) + 1, limit, p)
-        point = {}
-        for k, v in row.items():
-            if k is None:
-                raise InputError("more values than the header has names", path=str(p), line=n)
-            try:
-                values = [float(x) for x in v.split(";")]
-            except (ValueError, AttributeError):
-                raise InputError(
-                    f"column {k!r}: {v!r} is not a number", path=str(p), line=n
-                ) from None
-            values = [int(x) if x.is_integer() else x for x in values]
-            point[k.strip()] = values[0] if len(values) == 1 else values
-        out.append(point)
+    rows = csv.DictReader(text.splitlines())
+    n = 1
+    try:
+        for n, row in enumerate(rows, 2):
+            _limit(len(out) + 1, limit, p)
+            point = {}
+            for k, v in row.items():
+                if k is None:
+                    raise InputError("more values than the header has names", path=str(p), line=n)
+                if v is None:
+                    raise InputError(f"column {k!r}: no value (the row has fewer values than the "
+                                     "header has names)", path=str(p), line=n)  # fmt: skip
+                try:
+                    values = [float(x) for x in v.split(";")]
+                except (ValueError, AttributeError):
+                    shown = repr(v) if len(v) <= 40 else repr(v[:37]) + "..."
+                    raise InputError(
+                        f"column {k!r}: {shown} is not a number", path=str(p), line=n
+                    ) from None
+                values = [int(x) if x.is_integer() else x for x in values]
+                point[k.strip()] = values[0] if len(values) == 1 else values
+            out.append(point)
+    except csv.Error as exc:
+        raise InputError(
+            f"not CSV as a points list reads it: {exc}", path=str(p), line=n + 1
+        ) from None
     if not out:
         raise InputError(
             "no points (a header line of uniform names, then one row per point)", path=str(p)

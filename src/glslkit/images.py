@@ -528,6 +528,8 @@ def contact_sheet(
 
 
 def _wrap(text: str, font: object, width: int) -> list[str]:
+    if len(text) > 200:  # a label is read at a glance; PIL refuses a megabyte of it
+        text = text[:197] + "..."
     words = text.split()
     lines: list[str] = []
     cur = ""

@@ -96,7 +96,12 @@ def _whole(text: str, least: int) -> int:
         raise argparse.ArgumentTypeError(
             f"{n}: must be {'at least 1' if least == 1 else '0 or more'}"
         )
+    if n > GL_INT_MAX:  # every count reaches GL as a 32-bit GLint/GLsizei: it would wrap
+        raise argparse.ArgumentTypeError(f"{n}: at most {GL_INT_MAX} (2^31 - 1, GL's counts)")
     return n
+
+
+GL_INT_MAX = 2**31 - 1
 
 
 def positive(text: str) -> int:

@@ -233,7 +233,9 @@ def _sheet(args: argparse.Namespace, job: Job, results: list, summary: Any, file
             grey = np.full(shape, 60, np.uint8)
             grey[..., 3] = 255
             panels.append((grey, f"{label}: FAILED: {_reason(r.error)}"))
-            print(f"point {label}: {r.error}", file=sys.stderr)
+            shown = label if len(label) <= 120 else label[:117] + "..."
+            error = str(r.error) if len(str(r.error)) <= 2000 else str(r.error)[:1997] + "..."
+            print(f"point {shown}: {error}", file=sys.stderr)
         index.append(entry)
     columns = max(1, min(len(panels), int(np.ceil(np.sqrt(len(panels))))))
     sheet = contact_sheet(panels, columns, title=f"{' '.join(args.effect)}: {len(results)} points")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
 from typing import TYPE_CHECKING, Any
@@ -103,7 +104,13 @@ def _to_file(job: Job, options: LiveOptions) -> int:
 
 def _write(session: Any, out: str) -> None:
     before = session.frame.id if session.frame is not None else 0
-    frame = session.render()
+    # a long draw holds the main thread in the driver, where KeyboardInterrupt cannot reach
+    # it: Ctrl-C ends the process at once meanwhile (the shell's 130), nothing being written
+    previous = signal.signal(signal.SIGINT, signal.SIG_DFL)
+    try:
+        frame = session.render()
+    finally:
+        signal.signal(signal.SIGINT, previous)
     stamp = time.strftime("%H:%M:%S")
     if frame is None or frame.id == before:  # the draw failed: the session printed why
         print(f"[{stamp}] {session.error['text'] if session.error else 'nothing drawn'}\n"

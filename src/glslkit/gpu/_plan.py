@@ -416,8 +416,8 @@ class DrawPlan:
         if self._checked != fx.keys_version:
             self.check()
         if instances != 1:
-            if instances < 1:
-                raise InputError(f"instances must be at least 1, got {instances}")
+            if not 1 <= instances <= 2**31 - 1:  # GLsizei: a larger count wraps round
+                raise InputError(f"instances must be 1..2147483647, got {instances}")
             if self.max_instances is not None and instances > self.max_instances:
                 raise InputError(
                     f"{instances} instances, but the per-instance attributes hold {self.max_instances} rows"

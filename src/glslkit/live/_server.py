@@ -428,6 +428,10 @@ def serve(job: Job, options: LiveOptions, *, on_note: Callable[[str], None] | No
     renderer = _Renderer(job, options, hub, on_note)
     try:
         first = renderer.start()
+        with hub.cond:
+            starting = hub.state == b"{}"
+        if starting:  # a slow first frame: the page is served meanwhile, and says so
+            hub.publish(_starting_state(job.effect.name, first))
         try:
             server = _Server((host, port), hub, remote=not is_loopback(host), hosts=hosts)
         except OSError as exc:
@@ -450,6 +454,18 @@ def serve(job: Job, options: LiveOptions, *, on_note: Callable[[str], None] | No
     finally:
         renderer.stop()
     return 0
+
+
+FIRST_WAIT = 5.0  # seconds serve() waits for the first frame before it serves the page anyway
+
+
+def _starting_state(effect: str, renderer: str) -> dict[str, Any]:
+    """The page's state while the first frame is drawn: every key a state has, nothing yet."""
+    return {"starting": True, "effect": effect, "renderer": renderer, "version": 0, "frame": None,
+            "outputs": [], "shown": {}, "controls": [], "wireframe": False, "playing": False,
+            "camera": {"kind": "none", "azimuth": 0.0, "elevation": 0.0, "zoom": 1.0},
+            "time": 0.0, "error": None, "message": "drawing the first frame...", "defaulted": [],
+            "printed": None, "files": [], "reloads": 0}  # fmt: skip
 
 
 @dataclass
@@ -505,8 +521,8 @@ class _Renderer:
                                        name="glslkit-renderer")  # fmt: skip
         self.reader.start()
         born.ready.wait()  # the context made and the first load tried (or the process gone)
-        if born.fatal is None and hold_since is None:  # the first state before the URL is printed
-            born.first.wait(self.options.timeout or None)
+        if born.fatal is None and hold_since is None:  # the first state before the URL is printed,
+            born.first.wait(min(self.options.timeout or FIRST_WAIT, FIRST_WAIT))  # if it comes soon
         if born.fatal is not None:
             self.proc.wait()
             raise born.fatal

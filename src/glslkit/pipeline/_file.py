@@ -175,8 +175,8 @@ def _bool(v: Any) -> bool:
 
 def _whole(least: int) -> Callable[[Any], int]:
     def check(v: Any) -> int:
-        if isinstance(v, bool) or not isinstance(v, int) or v < least:
-            raise _Bad(f"a whole number >= {least}")
+        if isinstance(v, bool) or not isinstance(v, int) or not least <= v <= 2**31 - 1:
+            raise _Bad(f"a whole number from {least} to 2147483647 (GL's counts are 32-bit)")
         return v
 
     return check

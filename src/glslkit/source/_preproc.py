@@ -266,6 +266,8 @@ def predefined(version: str) -> dict[str, object]:
     number = parts[0] if parts else "400"
     es = number == "100" or parts[1:] == ["es"]
     profile = {"GL_ES": "1"} if es else {"GL_core_profile": "1"}
+    if parts[1:] == ["compatibility"]:
+        profile["GL_compatibility_profile"] = "1"
     return {"__VERSION__": number, **profile, "__LINE__": UNKNOWN, "__FILE__": UNKNOWN}
 
 
@@ -274,6 +276,9 @@ def driver_macros(version: str, text: str) -> dict[str, object]:
     extension macros (GL_ARB_gpu_shader5, GL_FRAGMENT_PRECISION_HIGH...) are perhaps defined,
     so a branch on one is neither kept nor dropped for sure."""
     macros = predefined(version)
-    for word in set(re.findall(r"\bGL_\w+", text)):
+    for word in set(re.findall(r"\bGL_\w+", text)) - _PROFILE_WORDS:  # those say what they are
         macros.setdefault(word, UNKNOWN)
     return macros
+
+
+_PROFILE_WORDS = {"GL_ES", "GL_core_profile", "GL_compatibility_profile"}  # as predefined() says

@@ -169,6 +169,9 @@ class Record:
         return f"invocation ({w['x']}, {w['y']}, {w['z']})"
 
 
+MAX_WIDTH = 64  # a conversion's width or precision: no record prints a megabyte
+
+
 def parse_format(fmt: str, path: str, line: int) -> tuple[Spec, ...]:
     specs, pos = [], 0
     for m in _SPEC.finditer(fmt):
@@ -182,11 +185,15 @@ def parse_format(fmt: str, path: str, line: int) -> tuple[Spec, ...]:
         if conv == "%":
             continue
         kind = _KIND.get(conv, "f")
+        if int(width or 0) > MAX_WIDTH or int(prec or 0) > MAX_WIDTH:
+            raise EffectError(f"printf format {fmt!r}: {m.group(0)!r}: a width or precision of at most "
+                              f"{MAX_WIDTH} (each record is printed)", path=path, line=line)  # fmt: skip
         python = f"%{flags}{width}{'.' + prec if prec else ''}{conv}"
         specs.append(Spec(m.group(0), kind, int(vec[1]) if vec else 1, python))
     if "%" in fmt[pos:]:
-        raise EffectError(f"printf format {fmt!r}: a '%' with no conversion after it",
-                          path=path, line=line)  # fmt: skip
+        rest = fmt[pos:][fmt[pos:].index("%") :][:6]
+        raise EffectError(f"printf format {fmt!r}: cannot read {rest!r} (conversions: %d %i %u %x "
+                          "%X %c %f %F %e %E %g %G %%, with %vNf for vectors)", path=path, line=line)  # fmt: skip
     return tuple(specs)
 
 
@@ -694,9 +701,17 @@ def _value(kind: str, word: int) -> Any:
 
 
 def _fmt_value(python: str, v: Any) -> str:
+    """One value by its C conversion; %c of a value that is no character (negative, past
+    U+10FFFF, a surrogate) is U+FFFD, as a decoder shows a bad byte."""
+    if (
+        python.endswith("c")
+        and isinstance(v, int)
+        and not (0 <= v <= 0x10FFFF and not 0xD800 <= v <= 0xDFFF)
+    ):
+        v = 0xFFFD
     try:
         return str(python % v)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         return str(v)
 
 

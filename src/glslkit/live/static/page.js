@@ -65,8 +65,13 @@ function loadFrame() {
 
 // ---- state
 function update(s) {
-  live.state = s;
   $("effect").textContent = s.effect;
+  if (s.starting) {  // the renderer is still drawing its first frame
+    $("message").hidden = false;
+    $("message").textContent = s.message;
+    return;
+  }
+  live.state = s;
   document.title = `glslkit · ${s.effect}`;
   // outputs
   const key = s.outputs.join("\n");
