@@ -644,3 +644,5 @@ def test_what_the_last_verification_pass_found_in_lists_counts_and_empty_files(
     )
     code, err = _run(capsys, "render", str(es_only), "-o", out)
     assert code == 1 and "es.frag: error: empty, no shader code" in err
+    code, err = _run(capsys, "render", f"{frag}#Nope", "-o", out)  # was drawn, '#Nope' ignored
+    assert code == 1 and "'#Nope': the file has no '-- Stage' sections" in err

@@ -607,18 +607,34 @@ def test_a_served_pipeline_refuses_bad_values_and_outlives_bad_saves(tmp_path):
     assert "Traceback" not in w.proc.stderr.read()
 
 
+ICO = ROOT / "examples" / "icosphere.glsl"
+
+
+def _slowed(ico: str) -> str:
+    """The icosphere at tessellation 64 whatever the page sets: seconds a frame on llvmpipe."""
+    return ico.replace("= innerTess;", "= 64.0;").replace("= outerTess;", "= 64.0;")
+
+
+def _ico_watch(
+    tmp_path: Path, text: str, instances: str = "20000", timeout: str = "3"
+) -> tuple[Path, Watch]:
+    """`watch --serve` of the icosphere file `text` at 32x32, tessellation 1 from the page."""
+    fx = tmp_path / "ico.glsl"
+    fx.write_text(text)
+    w = Watch([str(fx), "--size", "32", "--instances", instances, "--set", "innerTess=1",
+               "--set", "outerTess=1", "--serve", "0", "--timeout", timeout], tmp_path)  # fmt: skip
+    return fx, w
+
+
 def test_a_save_that_draws_too_long_is_stopped_and_the_next_save_loads(tmp_path):
     """Item 10 of issue 26: a frame made long by a save (not by a page command) was stopped
     once, then the fresh renderer drew it again with no timeout: the page never heard, and
     neither the fix nor any command reached it."""
-    ico = (ROOT / "examples" / "icosphere.glsl").read_text()
-    fx = tmp_path / "ico.glsl"
-    fx.write_text(ico)
-    w = Watch([str(fx), "--size", "32", "--instances", "20000", "--set", "innerTess=1",
-               "--set", "outerTess=1", "--serve", "0", "--timeout", "3"], tmp_path)  # fmt: skip
+    ico = ICO.read_text()
+    fx, w = _ico_watch(tmp_path, ico)
     try:
         first = _until(w, lambda s: (s.get("frame") or {}).get("id"))["frame"]["id"]
-        slow = ico.replace("= innerTess;", "= 64.0;").replace("= outerTess;", "= 64.0;")
+        slow = _slowed(ico)
         assert slow != ico
         fx.write_text(slow)
         s = _until(w, lambda s: "longer than 3 s" in ((s.get("error") or {}).get("text") or ""))
@@ -657,11 +673,8 @@ def test_a_first_frame_too_long_still_serves_the_page(tmp_path):
     """Item 10 at start: a file whose first frame runs past --timeout never printed the URL
     (the server waited on that frame with no limit); now the page comes up with the stop on
     it, and the next save draws."""
-    ico = (ROOT / "examples" / "icosphere.glsl").read_text()
-    fx = tmp_path / "ico.glsl"
-    fx.write_text(ico.replace("= innerTess;", "= 64.0;").replace("= outerTess;", "= 64.0;"))
-    w = Watch([str(fx), "--size", "32", "--instances", "20000", "--set", "innerTess=1",
-               "--set", "outerTess=1", "--serve", "0", "--timeout", "3"], tmp_path)  # fmt: skip
+    ico = ICO.read_text()
+    fx, w = _ico_watch(tmp_path, _slowed(ico))
     try:
         s = _until(w, lambda s: "longer than 3 s" in ((s.get("error") or {}).get("text") or ""))
         assert "longer than 3 s" in s["error"]["text"] and w.proc.poll() is None
@@ -676,17 +689,14 @@ def test_a_stop_after_a_page_change_neither_loops_nor_misses_the_fix(tmp_path):
     """From the review of item 10's fix: the fresh renderer replayed the page's earlier change
     and took it for a new one (the slow file drawn again: a stop every --timeout), and a fix
     saved while the slow frame still ran was read at its first load but never drawn."""
-    ico = (ROOT / "examples" / "icosphere.glsl").read_text()
-    fx = tmp_path / "ico.glsl"
-    fx.write_text(ico)
-    w = Watch([str(fx), "--size", "32", "--instances", "20000", "--set", "innerTess=1",
-               "--set", "outerTess=1", "--serve", "0", "--timeout", "3"], tmp_path)  # fmt: skip
+    ico = ICO.read_text()
+    fx, w = _ico_watch(tmp_path, ico)
     try:
         first = _until(w, lambda s: (s.get("frame") or {}).get("id"))["frame"]["id"]
         assert _post(w, {"op": "set", "name": "innerTess", "value": 2}) == 204
         changed = _until(w, lambda s: s["frame"]["id"] > first)["frame"]["id"]
         assert changed > first
-        fx.write_text(ico.replace("= innerTess;", "= 64.0;").replace("= outerTess;", "= 64.0;"))
+        fx.write_text(_slowed(ico))
         _until(w, lambda s: "longer than 3 s" in ((s.get("error") or {}).get("text") or ""))
         time.sleep(8)  # two more --timeouts: a loop would stop it twice more
         s = w.state()
@@ -709,12 +719,8 @@ def test_a_slow_first_frame_does_not_hold_the_page_back(tmp_path):
     saying the first frame is being drawn, and the frame (or its stop) follows."""
     from glslkit.live._server import FIRST_WAIT
 
-    ico = (ROOT / "examples" / "icosphere.glsl").read_text()
-    fx = tmp_path / "ico.glsl"
-    fx.write_text(ico.replace("= innerTess;", "= 64.0;").replace("= outerTess;", "= 64.0;"))
     began = time.monotonic()
-    w = Watch([str(fx), "--size", "32", "--instances", "60000", "--set", "innerTess=1",
-               "--set", "outerTess=1", "--serve", "0", "--timeout", str(FIRST_WAIT + 20)], tmp_path)  # fmt: skip
+    _, w = _ico_watch(tmp_path, _slowed(ICO.read_text()), "60000", str(FIRST_WAIT + 20))
     try:
         s = w.state()
         assert time.monotonic() - began < FIRST_WAIT + 15  # long before the frame's stop

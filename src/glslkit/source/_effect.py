@@ -510,6 +510,10 @@ def _sections(unit: _Unit, options: _Options) -> list[tuple[Stage, int, int]]:
         if head is not None:
             heads.append((*head, lineno))
     if not heads:
+        named = [v for k, v in options.sections.items() if k == v]  # FILE#Variant
+        if named:
+            raise EffectError(f"'#{named[0]}': the file has no '-- Stage' sections to pick from "
+                              "(drop the '#...', or split the file into sections)", path=unit.display)  # fmt: skip
         return []
     ranges = []
     for i, (stage, name, lineno) in enumerate(heads):
