@@ -594,3 +594,15 @@ def test_printf_widths_are_bounded(tmp_path, capsys):
         assert (code == 0) == ok, (fmt, err)
         if not ok:
             assert "wide.frag:3:" in err and ("at most 64" in err or "conversions:" in err)
+
+
+def test_printf_joins_string_literals_side_by_side(gpu):
+    """From the verification pass: printf("a" "b") printed `a" "b`; C joins the literals."""
+    with _compute(gpu, 'if (i == 0u) printf("a, " "b=%d"  "\\t!", 7);') as fx:
+        with gpu.buffer(size=64) as data:
+            fx.bind_block("Data", data)
+            fx.dispatch(1)
+            (r,) = fx.debug_records().records
+    assert r.text == "a, b=7\t!"
+    with pytest.raises(gk.EffectError, match="needs a string literal first"):
+        _compute(gpu, 'printf("x" y);')

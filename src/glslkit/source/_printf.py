@@ -270,10 +270,21 @@ def _arguments(text: str, open_at: int) -> tuple[int, list[str]] | None:
     return None
 
 
+_LITERALS = re.compile(r'\s*(?:"(?:[^"\\\n]|\\.)*"\s*)+')
+
+
 def _literal(fmt: str, path: str, line: int) -> str:
-    if len(fmt) < 2 or fmt[0] != '"' or fmt[-1] != '"':
+    """The format's text: one string literal, or several side by side joined (as C joins
+    them), escapes read; EffectError for anything else."""
+    if not _LITERALS.fullmatch(fmt):
         raise EffectError(f'printf needs a string literal first, got {fmt[:30]!r}; write printf("x=%f", x)',
                           path=path, line=line)  # fmt: skip
+    pieces = re.findall(r'"((?:[^"\\\n]|\\.)*)"', fmt)
+    return "".join(_escaped(p, fmt, path, line) for p in pieces)
+
+
+def _escaped(text: str, fmt: str, path: str, line: int) -> str:
+    """One literal's text with its C escapes read (an unknown one is an EffectError)."""
 
     def escape(m: re.Match[str]) -> str:
         c = m.group(1)
@@ -282,7 +293,7 @@ def _literal(fmt: str, path: str, line: int) -> str:
         raise EffectError(f"printf {fmt}: unknown escape '\\{c}' (write \\n, \\t, \\\\ or \\\")",
                           path=path, line=line)  # fmt: skip
 
-    return re.sub(r"\\(.)", escape, fmt[1:-1])  # the text stays as written: UTF-8 kept
+    return re.sub(r"\\(.)", escape, text)  # the text stays as written: UTF-8 kept
 
 
 # -- rewriting -------------------------------------------------------------------------------
