@@ -252,10 +252,12 @@ def _run_pool(job: Job, units: Sequence[Unit], workers: int,
     chunks = _chunks(units, workers * 4, job)
     chunk_of = {id(c): c for c in chunks}
     results: list[Result] = []
+    failed: set[int] = set()  # chunks whose last try failed too
 
     def done(item: tuple[Job, list[Unit]], part: Any) -> None:
         chunk = chunk_of[id(item[1])]
         if isinstance(part, BaseException):
+            failed.add(id(item[1]))
             part = [
                 Result(u, None, error=f"{part} while rendering {_describe(chunk)}") for u in chunk
             ]
@@ -265,8 +267,9 @@ def _run_pool(job: Job, units: Sequence[Unit], workers: int,
     with Pool(workers) as pool:
         pool.map(_share, [(job, c) for c in chunks], done=done)
         for i, why in pool.retried:
-            lost.append(f"the worker rendering {_describe(chunks[i])} died ({why}); "
-                        "they were rendered again in a fresh one")  # fmt: skip
+            again = ("tried again in a fresh one, which failed too" if id(chunks[i]) in failed
+                     else "they were rendered again in a fresh one")  # fmt: skip
+            lost.append(f"the worker rendering {_describe(chunks[i])} died ({why}); {again}")
     return results
 
 
