@@ -644,5 +644,8 @@ def test_what_the_last_verification_pass_found_in_lists_counts_and_empty_files(
     )
     code, err = _run(capsys, "render", str(es_only), "-o", out)
     assert code == 1 and "es.frag: error: empty, no shader code" in err
+    for sweep, want in (("a=1,,2", "write NAME=A..B"), ("a=1,1,1.1", "1 is given twice")):
+        code, err = _run(capsys, "render", str(frag), "--sweep", sweep, "-o", out)
+        assert code == 2 and want in err  # were 2 points, and 3 whose names mixed 1 and 1.1 up
     code, err = _run(capsys, "render", f"{frag}#Nope", "-o", out)  # was drawn, '#Nope' ignored
     assert code == 1 and "'#Nope': the file has no '-- Stage' sections" in err

@@ -343,9 +343,18 @@ def sweep(text: str) -> tuple[str, list[float]]:
                 raise ValueError
             values = [a + i * step for i in range(n)]
         else:
-            values = [float(v) for v in spec.split(",") if v.strip()]
+            words = spec.split(",")
+            if words and not words[-1].strip():
+                words.pop()  # a trailing comma
+            values = [float(v) for v in words]  # an empty value between commas: refused
             if not values or not all(map(math.isfinite, values)):
                 raise ValueError
+            twice = next((v for i, v in enumerate(values) if v in values[:i]), None)
+            if twice is not None:  # two points of one name: a file of each, told apart how?
+                raise argparse.ArgumentTypeError(
+                    f"{text!r}: {int(twice) if twice.is_integer() else twice} is given twice; "
+                    "give each value once"
+                )
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"{text!r}: write NAME=A..B[:STEP] (A <= B, STEP > 0) or NAME=V1,V2,..."
