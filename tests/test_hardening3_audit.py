@@ -644,6 +644,10 @@ def test_what_the_last_verification_pass_found_in_lists_counts_and_empty_files(
     )
     code, err = _run(capsys, "render", str(es_only), "-o", out)
     assert code == 1 and "es.frag: error: empty, no shader code" in err
+    nan = tmp_path / "nan.json"
+    nan.write_text('[{"a": 1}, {"a": NaN}]')
+    code, err = _run(capsys, "render", str(frag), "--sweep-list", str(nan), "-o", out)
+    assert code == 1 and "nan.json: error: point 2: a = nan: finite numbers only" in err
     for sweep, want in (("a=1,,2", "write NAME=A..B"), ("a=1,1,1.1", "1 is given twice")):
         code, err = _run(capsys, "render", str(frag), "--sweep", sweep, "-o", out)
         assert code == 2 and want in err  # were 2 points, and 3 whose names mixed 1 and 1.1 up

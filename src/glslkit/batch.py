@@ -362,6 +362,12 @@ def read_points(path: str | os.PathLike, limit: int | None = None) -> list[dict[
         if not data or not all(data):
             raise InputError('no points: write at least one {"name": value}', path=str(p))
         _limit(len(data), limit, p)
+        for i, point in enumerate(data, 1):
+            for k, v in point.items():
+                flat = v if isinstance(v, list) else [v]
+                if any(isinstance(x, float) and not math.isfinite(x) for x in flat):
+                    raise InputError(f"point {i}: {k} = {v}: finite numbers only (JSON's NaN "
+                                     "and Infinity are Python's, not JSON)", path=str(p))  # fmt: skip
         return data
     out: list[dict[str, Any]] = []
     rows = csv.DictReader(text.splitlines())
