@@ -606,3 +606,19 @@ def test_printf_joins_string_literals_side_by_side(gpu):
     assert r.text == "a, b=7\t!"
     with pytest.raises(gk.EffectError, match="needs a string literal first"):
         _compute(gpu, 'printf("x" y);')
+
+
+def test_printf_in_a_macro_prints_at_each_use(gpu):
+    """From the verification pass: a printf inside a #define was left as written (the driver's
+    'unexpected invalid token'); it is rewritten in the macro, each use printing (at the
+    #define's line). Under #if 0 it is still never checked."""
+    body = '#if 0\n#define BAD printf("%d", 1.5)\n#endif\n#define P(v) printf("p=%u", v)\n'
+    src = COMPUTE.replace("void main() {", body + "void main() {").replace(
+        "PRINT", "if (i < 2u) { P(i); P(i + 10u); }"
+    )
+    with gpu.effect(source=src, debug=True) as fx, gpu.buffer(size=64) as data:
+        fx.bind_block("Data", data)
+        fx.dispatch(1)
+        out = fx.debug_records()
+    assert sorted(r.values[0] for r in out.records) == [0, 1, 10, 11]
+    assert {r.line for r in out.records} == {7}

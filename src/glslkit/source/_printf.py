@@ -26,9 +26,9 @@ from typing import Any
 
 from ..errors import EffectError
 from ._decls import _active_lines
-from ._preproc import driver_macros
+from ._preproc import Conditions, driver_macros
 from ._stage import EffectSource, Stage, StageSource
-from ._text import code_lines, split_lines
+from ._text import code_lines, directive, split_lines
 
 BLOCK = "_glslkit_debug"  # dropped calls, used uvec4s, 2 words of padding, the records
 CAPACITY = "_gk_capacity"  # uniform uint: the uvec4s the buffer holds for records
@@ -804,7 +804,16 @@ def _active(text: str) -> list[bool]:
         if lines and lines[0].startswith("#version")
         else "400"
     )
-    keep, _ = _active_lines(code_lines(lines), driver_macros(version, text))
+    codes = code_lines(lines)
+    keep, _ = _active_lines(codes, driver_macros(version, text))
+    # a #define in kept code holds code too (a printf in a macro is rewritten where it stands)
+    cond = Conditions(driver_macros(version, text))
+    for i, code in enumerate(codes):
+        d = directive(code)
+        if d is not None:
+            if d[0] == "define" and cond.active is not False:
+                keep[i] = True
+            cond.feed(*d)
     return keep
 
 
