@@ -450,10 +450,10 @@ def test_each_call_adds_the_same_code_and_many_calls_get_a_note():
 
     (one, _), (many, notes) = stage(1), stage(MANY_CALLS)
     code = one.split("\n", 2)[2]  # after #version and the preamble
-    assert code.count("atomicAdd(") == 1 and code.count("_gk_data[") == 2  # 1 + 3 + 4 words
+    assert code.count("atomicAdd(") == 1 and code.count("_gk_data[") == 2  # 1 + 2 + 4 words
     assert "_gk_drop()" not in code and "_gk_used <" not in code  # no load a call
     assert code.count("_gk_used >=") == 1 and code.count("_gk_settle()") == 1
-    assert "_gk_data[_gk_at + 1u] = uvec4(" in code  # 8 words: two whole uvec4s
+    assert "_gk_data[_gk_at + 1u].xyz = uvec3(" in code  # 7 words: a uvec4 and 3 more
     body = many.split("\n", 2)[2]
     assert body.count("atomicAdd(") == MANY_CALLS and body.count("_gk_data[") == 2 * MANY_CALLS
     assert any(f"{MANY_CALLS} printf calls" in n and "#if 0" in n for n in notes)
@@ -622,3 +622,16 @@ def test_printf_in_a_macro_prints_at_each_use(gpu):
         out = fx.debug_records()
     assert sorted(r.values[0] for r in out.records) == [0, 1, 10, 11]
     assert {r.line for r in out.records} == {7}
+
+
+def test_a_fragment_record_says_its_pixel_at_the_far_edge_of_a_wide_target(gpu):
+    """A fragment record holds its pixel in one word (half-pixel steps, 16 bits each): exact
+    pixel centres to the last column of the widest target llvmpipe makes."""
+    width = min(16384, gpu.caps.limit("GL_MAX_TEXTURE_SIZE"))
+    with gpu.effect(source=FRAG, debug=True) as fx, gpu.target((width, 2)) as t:
+        for x, y in ((width - 1, 1), (width // 2 + 1, 0)):
+            fx.debug_select(pixel=(x, y))
+            t.draw(fx, gk.meshes.fullscreen())
+            (r,) = fx.debug_records().records
+            assert (r.where["x"], r.where["y"]) == (x + 0.5, y + 0.5)
+            assert r.values[1] == (x + 0.5, y + 0.5) and r.location() == f"pixel ({x}, {y})"

@@ -60,12 +60,14 @@ _WHERE: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
                    "floatBitsToUint(gl_TessCoord.y)", "floatBitsToUint(gl_TessCoord.z)"),
                   ("patch", "u", "v", "w")),
     "geometry": (("uint(gl_PrimitiveIDIn)", "uint(gl_InvocationID)"), ("primitive", "invocation")),
-    "fragment": (("floatBitsToUint(gl_FragCoord.x)", "floatBitsToUint(gl_FragCoord.y)",
-                  "uint(gl_PrimitiveID)"), ("x", "y", "primitive")),
+    # the pixel as half-pixel steps, x and y 16 bits each (to 32767.5: every viewport): one
+    # word, so a one-value record is one uvec4 (each stored word costs llvmpipe's compile)
+    "fragment": (("((uint(gl_FragCoord.x * 2.0) & 0xffffu) | (uint(gl_FragCoord.y * 2.0) << 16u))",
+                  "uint(gl_PrimitiveID)"), ("xy", "primitive")),
     "compute": (("gl_GlobalInvocationID.x", "gl_GlobalInvocationID.y", "gl_GlobalInvocationID.z"),
                 ("x", "y", "z")),
 }  # fmt: skip
-_FLOAT_WHERE = {"fragment": {"x", "y"}, "tess_eval": {"u", "v", "w"}}  # written as float bits
+_FLOAT_WHERE = {"tess_eval": {"u", "v", "w"}}  # written as float bits
 _SELECT = {
     "vertex": "(_gk_vertex < 0 || gl_VertexID == _gk_vertex)",
     "tess_control": "(_gk_patch < 0 || gl_PrimitiveID == _gk_patch)",
@@ -610,7 +612,7 @@ def compile_note(name: str, table: DebugTable) -> tuple[str, ...]:
     return tuple(
         f"{name}: {n} printf calls and probes in the {stage.replace('_', ' ')} stage; on "
         "llvmpipe (the CPU renderer) compiling them takes about a second a hundred and grows "
-        "faster than the count (500: about ten seconds): put the ones you do not need under "
+        "faster than the count (500: several seconds): put the ones you do not need under "
         "#if 0 (never compiled)"
         for stage, n in per_stage.items()
         if n >= MANY_CALLS
@@ -744,6 +746,9 @@ def decode(counts: Any, words: Any, capacity: int, table: DebugTable) -> tuple[l
             k: (_float(w) if k in _FLOAT_WHERE.get(call.stage, ()) else w)
             for k, w in zip(where_names, raw_where, strict=True)
         }
+        if "xy" in where:  # the fragment's pixel, in half-pixel steps
+            xy = int(where.pop("xy"))
+            where = {"x": (xy & 0xFFFF) / 2.0, "y": (xy >> 16) / 2.0, **where}
         j = i + 1 + len(where_names)
         if call.probe is not None:
             tag, count = body[j], body[j + 1]
