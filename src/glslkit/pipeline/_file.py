@@ -512,6 +512,11 @@ def load_toml(path: str | Path, include_path: Sequence[str | Path] = ()) -> Pipe
                          "include_path")  # fmt: skip
     passes = data.get("pass")
     if not isinstance(passes, list) or not passes or not all(isinstance(p, dict) for p in passes):
+        if isinstance(passes, dict):  # [pass]: one table, where the format has an array of them
+            line = next((i for i, ln in enumerate(r.where.lines, 1)
+                         if re.match(r"\s*\[\s*pass\s*\]", ln)), None)  # fmt: skip
+            raise InputError("[pass] is one table; a pass is written [[pass]] (double brackets: "
+                             "each one adds a pass)", path=str(path), line=line)  # fmt: skip
         raise r.fail("no passes: add at least one [[pass]] with name and effect")
     output = top.get("output")
     spec = PipelineSpec(path, top.get("size"), output, camera, uniforms=top.get("uniforms", {}),
