@@ -9,7 +9,7 @@ import re
 import numpy as np
 
 from ..geometry._conventions import ROLES
-from ..gpu import BLENDS, DEPTH_FUNCTIONS, FORMATS
+from ..gpu import BLENDS, DEPTH_FUNCTIONS, FORMATS, GL_INT_MAX
 from ..source import STAGE_WORDS
 
 MAX_SIDE = 1 << 15
@@ -99,9 +99,6 @@ def _whole(text: str, least: int) -> int:
     if n > GL_INT_MAX:  # every count reaches GL as a 32-bit GLint/GLsizei: it would wrap
         raise argparse.ArgumentTypeError(f"{n}: at most {GL_INT_MAX} (2^31 - 1, GL's counts)")
     return n
-
-
-GL_INT_MAX = 2**31 - 1
 
 
 def positive(text: str) -> int:

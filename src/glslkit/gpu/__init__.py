@@ -5,7 +5,7 @@ from typing import TYPE_CHECKING, Any
 from ._bind import MODES
 from ._context import Caps, Context, describe_probe
 from ._mesh import GpuMesh
-from ._plan import BLENDS, DEPTH_FUNCTIONS, DrawPlan
+from ._plan import BLENDS, DEPTH_FUNCTIONS, GL_INT_MAX, DrawPlan
 from ._program import AttributeInfo, Effect, GlslkitWarning, UniformInfo
 from ._query import DrawStats
 from ._resource import ReleasedError
@@ -37,6 +37,7 @@ def __getattr__(name: str) -> Any:
 
 __all__ = [
     "BLENDS",
+    "GL_INT_MAX",
     "DEPTH_FUNCTIONS",
     "FORMATS",
     "MODES",

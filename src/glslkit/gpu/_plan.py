@@ -37,6 +37,8 @@ MODE_ENUMS = {
     "triangle_fan": 6, "lines_adjacency": 10, "line_strip_adjacency": 11, "triangles_adjacency": 12,
     "triangle_strip_adjacency": 13, "patches": 14,
 }  # fmt: skip
+GL_INT_MAX = 2**31 - 1  # GLint/GLsizei: a count past it wraps round (instances, sizes)
+
 BLENDS = {
     None: None,
     "add": (moderngl.ONE, moderngl.ONE),
@@ -416,8 +418,8 @@ class DrawPlan:
         if self._checked != fx.keys_version:
             self.check()
         if instances != 1:
-            if not 1 <= instances <= 2**31 - 1:  # GLsizei: a larger count wraps round
-                raise InputError(f"instances must be 1..2147483647, got {instances}")
+            if not 1 <= instances <= GL_INT_MAX:
+                raise InputError(f"instances must be 1..{GL_INT_MAX}, got {instances}")
             if self.max_instances is not None and instances > self.max_instances:
                 raise InputError(
                     f"{instances} instances, but the per-instance attributes hold {self.max_instances} rows"

@@ -55,7 +55,7 @@ from .._files import read_bytes
 from ..errors import InputError
 from ..geometry import BUILTIN, PATCH_ORDERS
 from ..geometry._conventions import ROLES
-from ..gpu import BLENDS, DEPTH_FUNCTIONS, MODES
+from ..gpu import BLENDS, DEPTH_FUNCTIONS, GL_INT_MAX, MODES
 
 
 @dataclass
@@ -175,8 +175,8 @@ def _bool(v: Any) -> bool:
 
 def _whole(least: int) -> Callable[[Any], int]:
     def check(v: Any) -> int:
-        if isinstance(v, bool) or not isinstance(v, int) or not least <= v <= 2**31 - 1:
-            raise _Bad(f"a whole number from {least} to 2147483647 (GL's counts are 32-bit)")
+        if isinstance(v, bool) or not isinstance(v, int) or not least <= v <= GL_INT_MAX:
+            raise _Bad(f"a whole number from {least} to {GL_INT_MAX} (GL's counts are 32-bit)")
         return v
 
     return check
@@ -498,9 +498,10 @@ def load_toml(path: str | Path, include_path: Sequence[str | Path] = ()) -> Pipe
     r.keys(camera, CAMERA, "[camera]", table="camera")
     camera = {k: r.value(camera, k, CAMERA, "[camera]", table="camera") for k in camera}
     roots = [Path(os.path.normpath(path.parent / p)) for p in top.get("include_path", [])]
-    trusted = [Path(os.path.realpath(p)) for p in (path.parent, Path.cwd(), *extra)]
-    trusted += _repository(trusted[0])
-    r.trusted = [t for i, t in enumerate(trusted) if i != 1]  # a link may not lead into the cwd
+    folder = Path(os.path.realpath(path.parent))
+    r.trusted = [folder, *(Path(os.path.realpath(p)) for p in extra), *_repository(folder)]
+    trusted = [*r.trusted, Path(os.path.realpath(Path.cwd()))]  # include_path may be in the cwd;
+    # a link may not lead there
     for root, given in zip(roots, top.get("include_path", []), strict=True):
         if not root.is_dir():
             raise r.fail(f"include_path {given!r}: no such folder (paths are relative to the pipeline file)",

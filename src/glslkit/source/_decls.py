@@ -189,14 +189,17 @@ def _expand(codes: list[str], lines_active: list[bool], macros: dict[str, object
     return out
 
 
-def _active_lines(codes: list[str], macros: dict[str, object]) -> tuple[list[bool], Conditions]:
+def _active_lines(codes: list[str], macros: dict[str, object],
+                  defines: bool = False) -> tuple[list[bool], Conditions]:  # fmt: skip
+    """Per line whether the preprocessor may keep it (a branch it cannot decide counts as
+    kept); a directive is not kept, unless `defines` and it is a #define in kept code."""
     cond = Conditions(macros)
     keep: list[bool] = []
     for code in codes:
         d = directive(code)
         if d is not None:
+            keep.append(defines and d[0] == "define" and cond.active is not False)
             cond.feed(*d)
-            keep.append(False)
             continue
         keep.append(cond.active is not False)
     return keep, cond

@@ -26,9 +26,9 @@ from typing import Any
 
 from ..errors import EffectError
 from ._decls import _active_lines
-from ._preproc import Conditions, driver_macros
+from ._preproc import driver_macros
 from ._stage import EffectSource, Stage, StageSource
-from ._text import code_lines, directive, split_lines
+from ._text import code_lines, split_lines
 
 BLOCK = "_glslkit_debug"  # dropped calls, used uvec4s, 2 words of padding, the records
 CAPACITY = "_gk_capacity"  # uniform uint: the uvec4s the buffer holds for records
@@ -557,13 +557,10 @@ def instrument(
             table.calls[next_id] = call
             next_id += 1
             placed.append((start, end, call, args))
-        settled = _settle_exits(text, name, active) is not None
-        code = _with_records(text, placed, where, settled)
-        if settled:  # the calls' code is in: main's exits again, through the code as compiled
-            exits = _settle_exits(code, name, active)
-            settled = exits is not None
-            code = exits if exits is not None else _with_records(text, placed, where, False)
-        lines = code.split("\n")
+        # main's exits found in the code as compiled (the calls' records in); else per call
+        code = _settle_exits(_with_records(text, placed, where, True), name, active)
+        settled = code is not None
+        lines = (code or _with_records(text, placed, where, False)).split("\n")
         for n, ps in line_probes.items():
             for probe in ps:
                 path, origin, _ = st.locate(n)
@@ -809,16 +806,8 @@ def _active(text: str) -> list[bool]:
         if lines and lines[0].startswith("#version")
         else "400"
     )
-    codes = code_lines(lines)
-    keep, _ = _active_lines(codes, driver_macros(version, text))
     # a #define in kept code holds code too (a printf in a macro is rewritten where it stands)
-    cond = Conditions(driver_macros(version, text))
-    for i, code in enumerate(codes):
-        d = directive(code)
-        if d is not None:
-            if d[0] == "define" and cond.active is not False:
-                keep[i] = True
-            cond.feed(*d)
+    keep, _ = _active_lines(code_lines(lines), driver_macros(version, text), defines=True)
     return keep
 
 
