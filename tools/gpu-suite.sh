@@ -40,7 +40,10 @@ nvidia-smi -L 2>/dev/null | tee "$OUT/gpu.txt"
 python3 -m glslkit info | tee -a "$OUT/gpu.txt" | head -8
 start=$(date +%s)
 par=""; python3 -c "import xdist" 2>/dev/null && par="-n ${JOBS:-8}"
-python3 -m pytest -q -p no:cacheprovider $par tests examples/tests 2>&1 | tee "$OUT/suite.log" | tail -25
+# TESTS picks files (default: all); SUITE_TIMEOUT (s) stops the suite early so $OUT still comes back.
+timeout "${SUITE_TIMEOUT:-540}" python3 -m pytest -v -p no:cacheprovider --durations=30 -rfE $par ${TESTS:-tests examples/tests} \
+  > "$OUT/suite.log" 2>&1
+grep -E "FAILED|ERROR|passed|failed" "$OUT/suite.log" | tail -60
 echo "suite: $(( $(date +%s) - start )) s" | tee -a "$OUT/suite.log"
 if [ "${BENCH:-0}" = "1" ]; then
   python3 -m glslkit bench life --size "${LIFE_SIZE:-16384}" ${LIFE_ARGS:-} --timeout 0 --json > "$OUT/life.json" \
