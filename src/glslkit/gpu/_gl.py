@@ -79,6 +79,9 @@ _SIGNATURES: dict[str, tuple[object, list[object]]] = {
     "glBindImageTexture": (None, [_u, _u, _i, ctypes.c_ubyte, _i, _u, _u]),
     "glGetProgramiv": (None, [_u, _u, _ip]),
     "glGetActiveAtomicCounterBufferiv": (None, [_u, _u, _u, _ip]),
+    "glClearTexImage": (None, [_u, _i, _u, _u, _p]),
+    "glBindBuffer": (None, [_u, _u]),
+    "glClearBufferData": (None, [_u, _u, _u, _u, _p]),
 }
 
 

@@ -29,7 +29,10 @@ class GLState:
         self.patch: int | None = None
         self.wire: bool | None = None
         self.blend: tuple[int, ...] | None = None
-        self.units: dict[int, int] = {}  # texture unit -> the GL texture bound there
+        # texture unit -> the texture object bound there, compared by identity: GL names are
+        # reused once freed (NVIDIA hands out the lowest free one), so a name could match a
+        # texture deleted behind the shadow; the object cannot
+        self.units: dict[int, Any] = {}
 
     def forget(self) -> None:
         """Everything unknown: the next draw sets it all."""
@@ -85,10 +88,10 @@ class GLState:
 
     def use_texture(self, unit: int, texture: Any) -> None:
         """Bind a glslkit Texture to `unit` unless it is bound there already."""
-        glo = texture.tex.glo
-        if self.units.get(unit) != glo:
-            texture.tex.use(unit)
-            self.units[unit] = glo
+        tex = texture.tex
+        if self.units.get(unit) is not tex:
+            tex.use(unit)
+            self.units[unit] = tex
 
     def touched_unit(self, unit: int = 0) -> None:
         """Something bound a texture to `unit` behind the shadow (parameter changes)."""

@@ -53,6 +53,44 @@ def _check_choice(kind: str, value: str, table: dict[str, Any]) -> None:
         raise InputError(f"unknown {kind} {value!r}; use one of {', '.join(table)}")
 
 
+def _start_clean(context: Context, tex: Any, fmt: str) -> None:
+    """Fill level 0 of a texture made without data: GL leaves such storage undefined (llvmpipe
+    happens to zero it, a GPU hands back whatever the memory held). Colors and integers start
+    at 0, depth at 1.0 (the far plane, as a cleared depth buffer)."""
+    gl = context.gl
+    one = np.ones(1, np.float32)
+    if fmt == "depth":
+        fmt_type: tuple[int, int, Any] = (0x1902, 0x1406, one.ctypes.data)  # DEPTH_COMPONENT, FLOAT
+    elif FORMATS[fmt][1][0] == "u":
+        fmt_type = (0x8D99, 0x1405, None)  # GL_RGBA_INTEGER, GL_UNSIGNED_INT: zeros
+    elif FORMATS[fmt][1][0] == "i":
+        fmt_type = (0x8D99, 0x1404, None)  # GL_RGBA_INTEGER, GL_INT (signedness must match)
+    else:
+        fmt_type = (0x1908, 0x1406, None)  # GL_RGBA, GL_FLOAT: zeros
+    if context.caps.version >= (4, 4):  # glClearTexImage: on the GPU, no upload
+        gl.glClearTexImage(tex.glo, 0, *fmt_type)
+    elif fmt == "depth":  # a GL 4.0-4.3 driver: draw-free fallback through a framebuffer
+        fbo = context.mgl.framebuffer(depth_attachment=tex)
+        fbo.clear(depth=1.0)
+        fbo.release()
+        context.state.unknown(fbo=True)
+    else:
+        comps, mdtype, _ = FORMATS[fmt]
+        w, h = tex.size
+        tex.write(bytes(w * h * comps * BYTES[mdtype]))
+
+
+def _zero_buffer(context: Context, buf: Any) -> None:
+    """Zero a buffer made without data (GL leaves its contents undefined)."""
+    if context.caps.version >= (4, 3):
+        gl = context.gl
+        gl.glBindBuffer(0x8F37, buf.glo)  # GL_COPY_WRITE_BUFFER: no draw state uses it
+        gl.glClearBufferData(0x8F37, 0x8232, 0x8D94, 0x1401, None)  # R8UI, RED_INTEGER, UBYTE
+        gl.glBindBuffer(0x8F37, 0)
+    else:
+        buf.clear()
+
+
 class Texture(Resource):
     """A 2D texture owned by a Context; `fx["sampler"] = texture` binds it to the sampler's unit.
 
@@ -84,6 +122,9 @@ class Texture(Resource):
             raise InputError(
                 f"a {w}x{h} texture: sides must be 1..{limit} on this driver (GL_MAX_TEXTURE_SIZE)"
             )
+        if mipmaps and mdtype[0] in "iu":
+            raise InputError(f"a {fmt} texture has no mipmaps: GL filters no integer format "
+                             "(read it with texelFetch at level 0, or use a float format)")  # fmt: skip
         context.check_memory(
             w * h * comps * BYTES[mdtype] * (2 if mipmaps else 1), f"a {w}x{h} {fmt} texture"
         )
@@ -93,6 +134,8 @@ class Texture(Resource):
             self.set_wrap(wrap)
             if data is not None:
                 self.write(data)
+            else:
+                _start_clean(context, self.tex, fmt)
             if mipmaps:
                 self.tex.build_mipmaps()
                 self.tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR if filter == "linear" else moderngl.NEAREST_MIPMAP_NEAREST,
@@ -258,6 +301,7 @@ class DepthTexture(Texture):
             )
         context.check_memory(w * h * 4, f"a {w}x{h} depth texture")
         self.tex = context.mgl.depth_texture(self.size)
+        _start_clean(context, self.tex, "depth")
         self.tex.compare_func = ""  # sampled as values, not as shadow comparisons
         f = _FILTER[filter]
         self.tex.filter = (f, f)
@@ -425,6 +469,7 @@ class Buffer(Resource):
                 raise InputError(f"buffer size {size!r}: give a number of bytes, at least 1")
             context.check_memory(int(size), f"a buffer of {int(size)} bytes")
             self.buf = context.mgl.buffer(reserve=int(size))
+            _zero_buffer(context, self.buf)
         self._own(context, f"{self.buf.size} bytes")
 
     @property
