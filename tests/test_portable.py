@@ -34,7 +34,9 @@ def driver(gpu, request):
         gpu._caps = real
 
 
-@pytest.mark.parametrize("fmt", ["rgba8", "rgb8", "r16f", "rgba32f", "r8ui", "r32ui", "rgba32i", "rgba16ui"])
+@pytest.mark.parametrize(
+    "fmt", ["rgba8", "rgb8", "r16f", "rgba32f", "r8ui", "r32ui", "rgba32i", "rgba16ui"]
+)
 def test_a_texture_made_without_data_reads_zeros(driver, fmt):
     old = driver.texture((8, 8), fmt, _fill(fmt))  # leave something behind for the next one
     old.release()

@@ -218,3 +218,41 @@ def test_the_supplied_vertex_stage_feeds_any_input_name_and_location(gpu, tmp_pa
     fx = _write(tmp_path, "f.frag", decl)
     got = _render(fx, tmp_path)
     np.testing.assert_allclose(got[0, :, 0], _centres(16), atol=0.6 / 255)  # runs 0..1 across
+
+
+TOY_ES = """#version 300 es
+precision highp float;
+void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+    fragColor = vec4(fragCoord / iResolution.xy, 0.25, 1.0);
+}
+"""
+
+TOY_OWN_UNIFORMS = """precision mediump float;
+uniform vec3 iResolution;   // a WebGL port declares Shadertoy's inputs itself
+uniform float iTime;
+void mainImage(out vec4 fragColor, in vec2 fragCoord) {
+    fragColor = vec4(fragCoord / iResolution.xy, sin(iTime), 1.0);
+}
+"""
+
+
+@pytest.mark.parametrize("text", [TOY_ES, TOY_OWN_UNIFORMS], ids=["es300", "own-uniforms"])
+def test_shadertoy_code_in_es_or_with_its_own_uniforms_runs_as_it_is(gpu, tmp_path, text):
+    fx = _write(tmp_path, "toy.frag", text)
+    got = _render(fx, tmp_path, "--set", "iTime=0.5")
+    want_x, want_y = _centres(16), _centres(8)
+    np.testing.assert_allclose(got[..., 0], np.broadcast_to(want_x, (8, 16)), atol=1.5 / 255)
+    np.testing.assert_allclose(
+        got[..., 1], np.broadcast_to(want_y[:, None], (8, 16)), atol=1.5 / 255
+    )
+    blue = 0.25 if "300 es" in text else np.sin(0.5)
+    np.testing.assert_allclose(got[..., 2], blue, atol=1.5 / 255)
+
+
+def test_a_flag_prefix_is_not_taken_for_a_longer_flag(gpu, tmp_path, capsys):
+    """`--time 1` once meant `--timeout 1` (argparse's prefixes): now it is an unknown flag."""
+    fx = _write(tmp_path, "toy.frag", TOY_ES)
+    assert main(["render", fx, "--time", "1", "-o", str(tmp_path / "o.png")]) == 2
+    err = capsys.readouterr().err
+    assert "unknown flag --time" in err and "--timeout" in err
+    assert not (tmp_path / "o.png").exists()

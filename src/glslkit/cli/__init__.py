@@ -54,11 +54,14 @@ def create_parser(only: str | None = None) -> argparse.ArgumentParser:
         epilog="Exit codes: 0 ok, 1 shader or input error, 2 usage error, 3 no usable OpenGL 4 driver. "
         "Examples:\n  " + "\n  ".join(m.EXAMPLE for m in verbs.values()),
         formatter_class=argparse.RawDescriptionHelpFormatter,
+        allow_abbrev=False,
     )
     parser.add_argument("--version", action="version", version=f"glslkit {__version__}")
     sub = parser.add_subparsers(dest="verb", metavar="VERB", required=True)
     for name, mod in verbs.items():
-        p = sub.add_parser(name, help=mod.HELP, description=f"{mod.HELP}. Example: {mod.EXAMPLE}")
+        # no prefixes: `--time 1` must not quietly mean `--timeout 1`
+        p = sub.add_parser(name, help=mod.HELP, description=f"{mod.HELP}. Example: {mod.EXAMPLE}",
+                           allow_abbrev=False)  # fmt: skip
         p.add_argument("-q", "--quiet", action="store_true",
                        help="no notes, warnings or progress bars: only results and errors")  # fmt: skip
         mod.add_arguments(p)
@@ -94,7 +97,7 @@ def _unknown_flag(verb: str, argv: list[str]) -> str | None:
             continue
         flag = arg.split("=", 1)[0]
         known = sub._option_string_actions
-        if flag in known or any(k.startswith(flag) for k in known):  # argparse takes prefixes
+        if flag in known:
             continue
         others = [v for v in takers(flag) if v != verb]
         if others:
@@ -171,6 +174,10 @@ def _run(args: argparse.Namespace) -> int:
     except BrokenPipeError:  # `glslkit info | head`: the reader left; that is not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except MemoryError:  # numpy's buffer for a read-back or a picture did not fit
+        print(f"glslkit {args.verb}: error: out of memory; try a smaller --size (or fewer "
+              "--frames, --samples, outputs)", file=sys.stderr)  # fmt: skip
+        return EXIT_INPUT
     except OSError as exc:  # a write to stdout on a full disk, /dev/full ...
         if exc.errno is not None:
             print(f"glslkit {args.verb}: error: {exc.strerror}", file=sys.stderr)

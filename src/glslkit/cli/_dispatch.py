@@ -12,7 +12,7 @@ from ..errors import UsageError
 from ..images import Outputs, opaque
 from ..scene import Scene
 from . import _args, _flags
-from ._build import context
+from ._build import context, note
 from ._job import job_from_args
 
 HELP = "run a compute shader: --groups X,Y,Z, storage buffers and images in, .npy/.png out"
@@ -59,12 +59,8 @@ def run(args: argparse.Namespace) -> int:
             outputs.check(path, (".npy", ".png"), f"'{name}' output")
         with context(args) as gpu:
             worker.status("compiling")
-            with Scene(gpu, job) as scene:
+            with Scene(gpu, job, compute=True) as scene:
                 fx = scene.effect
-                if not fx.is_compute:
-                    raise UsageError(
-                        f"{fx.source.name} has no compute shader; render it with glslkit render"
-                    )
                 blocks = [
                     n
                     for n, _ in job.outputs
@@ -85,6 +81,8 @@ def run(args: argparse.Namespace) -> int:
                             raise UsageError(f"--out {name}={path}: a buffer is saved as .npy")
                 worker.status(f"dispatching {args.repeat} time{'s' * (args.repeat != 1)}")
                 groups = scene.dispatch(args.groups, args.repeat)
+                for text in scene.notes:
+                    note(text)
                 if fx._debug is not None:
                     print(fx.debug_records().text() or "printf: nothing printed")
                 if fx.counters:

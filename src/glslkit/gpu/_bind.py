@@ -72,7 +72,8 @@ def match_attributes(
         key = attribute_key(name)
         if key is None and location == 0:
             key = "position"
-            notes.append(f"vertex input '{name}' at location 0 is fed the mesh's positions")
+            if not name.startswith("_gk_"):  # glslkit's own input needs no word
+                notes.append(f"vertex input '{name}' at location 0 is fed the mesh's positions")
         has = ", ".join(f"{k} ({v.shape[1]})" for k, v in mesh.attributes.items())
         if key is None:
             raise InputError(

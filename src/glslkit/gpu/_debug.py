@@ -41,7 +41,8 @@ class DebugOutput:
         lines = []
         last = None
         for r in self.records:
-            head = f"{r.stage.replace('_', ' ')} {r.location()}"
+            stage, where = r.stage.replace("_", " "), r.location()
+            head = where if where.startswith(stage) else f"{stage} {where}"  # not "vertex vertex 1"
             if head != last:
                 lines.append(head)
                 last = head

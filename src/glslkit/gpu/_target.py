@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any, Literal, overload
 import moderngl
 import numpy as np
 
-from ..errors import InputError
+from ..errors import GLError, InputError
 from ..geometry import Mesh, OrbitCamera
 from ..images import flip_rows
 from ._query import DrawStats
@@ -138,9 +138,14 @@ class Target(Resource):
                 context.gl.glClear(0x100)  # GL_DEPTH_BUFFER_BIT only
                 context.state.unknown(flags=True)
             context.check_gl(f"creating a {label} target")
-        except BaseException:
+        except BaseException as exc:
             release_all(*reversed(made))
             context.state.unknown(fbo=True)
+            if isinstance(exc, moderngl.Error):  # the driver refused (memory, its own limits)
+                w, h = spec.size
+                many = f" with {spec.samples} samples" if spec.samples else ""
+                raise GLError(f"the driver could not make a {w}x{h} target{many} ({exc}); "
+                              "try a smaller size or fewer samples") from None  # fmt: skip
             raise
         self._own(context, label)
 

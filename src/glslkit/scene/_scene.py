@@ -434,12 +434,12 @@ def attachments(fx: Effect, wanted: set[str], notes: list[str]) -> list[Any]:
 class Scene:
     """A Job made on one context: its effect, mesh, inputs and target, owned together (one
     ExitStack) and released by `release()` or `with`. A compute job has no mesh or target:
-    `dispatch()` runs it. Errors: UsageError for a wrong invocation (a missing file, a flag
+    `dispatch()` runs it (`compute=True`: a job that must be one). Errors: UsageError for a wrong invocation (a missing file, a flag
     the effect cannot take), ShaderError / InputError / UniformError for the effect and its
     inputs; nothing is left allocated when the constructor raises."""
 
     def __init__(self, gpu: Context, job: Job, *, overdraw: bool = False,
-                 varyings: Sequence[str] = ()):  # fmt: skip
+                 varyings: Sequence[str] = (), compute: bool = False):  # fmt: skip
         self.gpu, self.job = gpu, job
         self.notes: list[str] = []
         self._own = contextlib.ExitStack()
@@ -455,6 +455,10 @@ class Scene:
             self.effect = fx = self._own.enter_context(
                 load_effect(gpu, job, self.notes, **overrides)
             )
+            if compute and not fx.is_compute:  # before its outputs are taken for attachments
+                raise UsageError(
+                    f"{fx.source.name} has no compute shader; render it with glslkit render"
+                )
             if not fx.is_compute:
                 self.mesh = mesh_for(job, fx, self.notes)
                 if job.draw.wireframe and self.mesh.name == "fullscreen":
@@ -637,11 +641,33 @@ class Scene:
         return np.frombuffer(raw, dt).copy()
 
     def _cover(self) -> tuple[int, int, int]:
-        if not self.images:
-            return (1, 1, 1)
-        w, h = next(iter(self.images.values())).size
-        lx, ly, _ = self.effect.declarations.local_size()
-        return (-(-w // lx), -(-h // ly), 1)
+        """One invocation a texel of the first image; else one a element of the first bound
+        runtime-sized storage array (--buffer Particles=p.npy); else one group. Says which."""
+        fx = self.effect
+        lx, ly, lz = fx.declarations.local_size()
+        if self.images:
+            name, image = next(iter(self.images.items()))
+            w, h = image.size
+            groups = (-(-w // lx), -(-h // ly), 1)
+            self.notes.append(f"no --groups: {groups[0]}x{groups[1]} groups, an invocation a "
+                              f"texel of {name} ({w}x{h})")  # fmt: skip
+            return groups
+        for name, (buffer, _) in fx.bound_blocks.items():
+            try:
+                layout = fx.block_layout(name)
+            except Exception:  # a block glslkit cannot lay out: no element count to cover
+                continue
+            last = layout.fields[-1] if layout.fields else None
+            if last is None or not last.dims or last.dims[0] is not None or not last.strides:
+                continue
+            n = max(0, (buffer.size - last.offset) // last.strides[0])
+            if n:
+                per = lx * ly * lz
+                self.notes.append(f"no --groups: {-(-n // per)} groups of {per}, an invocation an "
+                                  f"element of {name}.{last.name} ({n} elements)")  # fmt: skip
+                return (-(-n // per), 1, 1)
+        self.notes.append("no --groups: one work group (give --groups X,Y,Z for more)")
+        return (1, 1, 1)
 
     # -- owning -------------------------------------------------------------
     def own(self, obj: Any) -> Any:

@@ -822,23 +822,34 @@ class _Loader:
         )
         b = self.builder(version, user)
         if toy:
-            self._shadertoy(b, unit, root)
+            self._shadertoy(b, unit, root, version)
         else:
             b.emit(unit, 1, n, (root,))
         stages[stage] = self.done(b, stage, version, user)
         return "single", stages, toy
 
-    def _shadertoy(self, b: _Builder, unit: _Unit, root: Path) -> None:
-        """mainImage(out vec4, in vec2) between Shadertoy's uniforms and a main() that calls it."""
+    def _shadertoy(self, b: _Builder, unit: _Unit, root: Path, version: str) -> None:
+        """mainImage(out vec4, in vec2) between Shadertoy's uniforms and a main() that calls it.
+        Uniforms the file declares itself (a WebGL or glslViewer port) are not declared again;
+        an ES file gets a default precision ahead of them (its own statements follow)."""
+        own = set(_UNIFORM_NAME.findall("\n".join(unit.codes)))
         for part in ("shadertoy_prelude.glsl", "user", "shadertoy_main.glsl"):
             if part == "user":
                 b.emit(unit, 1, len(unit.lines), (root,))
                 continue
-            text = read_shader(f"source/{part}")
-            lib = _Unit(None, f"<glslkit {part}>", text)
+            lines = read_shader(f"source/{part}").split("\n")
+            if part == "shadertoy_prelude.glsl":
+                lines = ["// declared by the shader" if _UNIFORM_NAME.findall(line) and
+                         set(_UNIFORM_NAME.findall(line)) <= own else line for line in lines]  # fmt: skip
+                if version.endswith(" es"):
+                    lines[0] = "precision highp float; precision highp int;"
+            lib = _Unit(None, f"<glslkit {part}>", "\n".join(lines))
             b.emit(lib, 1, len(lib.lines), (root,))
         note = f"{unit.display}: Shadertoy-style mainImage(); iTime, iResolution, iMouse, iChannel0..3 ... are provided"
         _note(self.notes, note)
+
+
+_UNIFORM_NAME = re.compile(r"\buniform\s+(?:(?:lowp|mediump|highp)\s+)?\w+\s+(\w+)\s*[\[;]")
 
 
 def _first_header(unit: _Unit) -> int:

@@ -27,8 +27,10 @@ def programs(
     main. When stages have several mains (`glslkit check shaders/*`), each main of those
     stages starts a program, paired by the files' stems (a.vert with a.frag); a program
     missing one of them takes the file whose stem is the longest start of its own
-    (`9.ssao_blur.fs` takes `9.ssao.vs`); the files of stages with one main, and libraries,
-    join every program.
+    (`9.ssao_blur.fs` takes `9.ssao.vs`); the file of a stage with one main joins every
+    program of its folder (one quad.vert beside many post-processing .frag files; a lone
+    fragment shader elsewhere gets glslkit's full-screen vertex stage), libraries join every
+    program.
     A file that cannot be read counts as a main (its error comes when it is loaded).
     """
     forced = {os.fspath(k): v for k, v in (stages or {}).items()}
@@ -50,6 +52,7 @@ def programs(
         together = [(i, [p for _, p, _, _ in staged])] if staged else []
         return [group for _, group in sorted(alone + together)]
     shared = [(i, p) for i, p, s, main in staged if not main or s not in varying]
+    libraries = {p for _, p, _, main in staged if not main}
     by_stem: dict[str, dict[Stage, tuple[int, str]]] = {}
     for s in varying:
         for i, p in mains[s]:
@@ -62,7 +65,9 @@ def programs(
                 donor = _longest_prefix(stem, [(stage_stem(p), (i, p)) for i, p in mains[s]])
                 if donor is not None:
                     files[s] = donor
-        members = sorted([*files.values(), *shared])
+        folders = {os.path.dirname(p) for _, p in own.values()}
+        members = sorted([*files.values(), *(f for f in shared
+                          if f[1] in libraries or os.path.dirname(f[1]) in folders)])  # fmt: skip
         out.append((min(i for i, _ in own.values()), [p for _, p in members]))
     return [group for _, group in sorted(out)]
 

@@ -1,0 +1,143 @@
+"""What a newcomer's first hour found, through the CLI: a lone fragment shader beside an
+unrelated program, a fragment shader given to dispatch, dispatch's default groups, printf's
+heading, glslkit's own names in notes, and a target or a read-back too large for the
+machine: each a clear message and a contract exit code, never a traceback."""
+
+from __future__ import annotations
+
+import os
+import resource
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from glslkit.cli import main
+
+LEARN_VS = """#version 330 core
+layout (location = 0) in vec3 aPos;
+uniform mat4 model;
+uniform mat4 view;
+uniform mat4 projection;
+void main() { gl_Position = projection * view * model * vec4(aPos, 1.0); }
+"""
+LEARN_FS = """#version 330 core
+out vec4 FragColor;
+void main() { FragColor = vec4(1.0, 0.5, 0.2, 1.0); }
+"""
+BOOK = """#ifdef GL_ES
+precision mediump float;
+#endif
+uniform vec2 u_resolution;
+void main() { gl_FragColor = vec4(gl_FragCoord.xy / u_resolution, 0.0, 1.0); }
+"""
+
+
+def _write(path: Path, text: str) -> str:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    return str(path)
+
+
+def test_check_of_two_folders_pairs_a_vertex_shader_only_within_its_folder(tmp_path, capsys):
+    vs = _write(tmp_path / "learn" / "shader.vs", LEARN_VS)
+    fs = _write(tmp_path / "learn" / "shader.fs", LEARN_FS)
+    book = _write(tmp_path / "book" / "waves.frag", BOOK)
+    assert main(["check", vs, fs, book]) == 0
+    out = capsys.readouterr().out
+    assert f"ok  {vs} + {fs}" in out
+    assert f"ok  {book}  (vertex (supplied), fragment" in out
+
+
+def test_one_vertex_shader_still_serves_every_fragment_shader_of_its_folder(tmp_path, capsys):
+    quad = _write(tmp_path / "post" / "quad.vert", "#version 330 core\nin vec2 pos;\nout vec2 uv;\n"
+                  "void main() { uv = pos * 0.5 + 0.5; gl_Position = vec4(pos, 0.0, 1.0); }\n")  # fmt: skip
+    blur = _write(tmp_path / "post" / "blur.frag", "#version 330 core\nin vec2 uv;\nout vec4 c;\n"
+                  "void main() { c = vec4(uv, 0.0, 1.0); }\n")  # fmt: skip
+    tint = _write(tmp_path / "post" / "tint.frag", "#version 330 core\nin vec2 uv;\nout vec4 c;\n"
+                  "void main() { c = vec4(1.0, uv, 1.0); }\n")  # fmt: skip
+    assert main(["check", quad, blur, tint]) == 0
+    out = capsys.readouterr().out
+    assert f"ok  {quad} + {blur}" in out and f"ok  {quad} + {tint}" in out
+
+
+def test_dispatch_of_a_fragment_shader_says_to_render_it(gpu, tmp_path, capsys):
+    book = _write(tmp_path / "waves.frag", BOOK)
+    assert main(["dispatch", book, "--out", f"x={tmp_path / 'x.npy'}"]) == 2
+    err = capsys.readouterr().err
+    assert "has no compute shader; render it with glslkit render" in err
+    assert "outputs: )" not in err
+
+
+def test_dispatch_without_groups_covers_the_elements_of_the_buffer_given(gpu, tmp_path, capsys):
+    comp = _write(tmp_path / "double.comp", """#version 430
+layout(local_size_x = 64) in;
+layout(std430, binding = 0) buffer Data { float values[]; };
+void main() { uint i = gl_GlobalInvocationID.x; if (i < uint(values.length())) values[i] *= 2.0; }
+""")  # fmt: skip
+    data = np.arange(300, dtype=np.float32)  # not a multiple of 64: the last group is partial
+    np.save(tmp_path / "d.npy", data)
+    out = tmp_path / "o.npy"
+    assert (
+        main(["dispatch", comp, "--buffer", f"Data={tmp_path / 'd.npy'}", "--out", f"Data={out}"])
+        == 0
+    )
+    np.testing.assert_array_equal(np.load(out), data * 2)
+    captured = capsys.readouterr()
+    assert "dispatched 5x1x1 groups" in captured.out
+    assert "an invocation an element of Data.values (300 elements)" in captured.err
+
+
+def test_printf_heads_a_vertex_record_once_with_its_stage(gpu, tmp_path, capsys):
+    fx = _write(tmp_path / "v.glsl", """#version 430
+-- Vertex
+in vec3 position;
+void main() { printf("p=%v3f", position); gl_Position = vec4(position, 1.0); }
+-- Fragment
+out vec4 c;
+void main() { c = vec4(1.0); }
+""")  # fmt: skip
+    assert main(["debug", fx, "--vertex", "1", "--size", "8"]) == 0
+    out = capsys.readouterr().out
+    assert "\nvertex 1\n" in f"\n{out}" and "vertex vertex" not in out
+
+
+def test_glslkit_s_own_vertex_input_is_not_a_note(gpu, tmp_path, capsys):
+    book = _write(tmp_path / "waves.frag", BOOK)
+    assert main(["render", book, "--size", "8", "-o", str(tmp_path / "w.png")]) == 0
+    assert "_gk_" not in capsys.readouterr().err
+
+
+def test_a_target_the_driver_cannot_make_is_an_error_not_a_traceback(gpu, tmp_path, capsys):
+    book = _write(tmp_path / "waves.frag", BOOK)
+    out = tmp_path / "w.png"
+    out.write_bytes(b"earlier")
+    code = main(["render", book, "--size", "16384", "--samples", "4", "-o", str(out)])
+    err = capsys.readouterr().err
+    assert code == 1, err
+    # either glslkit's memory check or the driver's refusal, said in one line
+    assert "could not make a 16384x16384 target with 4 samples" in err or "GiB is free on" in err, (
+        err
+    )
+    assert "Traceback" not in err
+    assert out.read_bytes() == b"earlier"
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="address-space limit (RLIMIT_AS) on Linux")
+def test_running_out_of_memory_is_a_one_line_error(tmp_path):
+    book = _write(tmp_path / "waves.frag", BOOK)
+
+    def limit() -> (
+        None
+    ):  # 4 GiB of address space: the GL driver starts, a 1 GiB read-back does not fit
+        resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
+    run = subprocess.run([sys.executable, "-m", "glslkit", "render", book, "--size", "16384",
+                          "-o", str(tmp_path / "w.png")], capture_output=True, text=True,
+                         preexec_fn=limit, env=env, timeout=600)  # fmt: skip
+    assert run.returncode == 1, run.stderr
+    assert "Traceback" not in run.stderr
+    assert "out of memory" in run.stderr or "GiB is free on" in run.stderr, run.stderr
