@@ -112,3 +112,47 @@ def test_pairs_that_would_share_a_gl_binding_are_refused(gpu, tmp_path, capsys):
                  "layout(location = 0) out vec4 o;\nvoid main() { o = subpassLoad(inColor); }\n")  # fmt: skip
     assert main(["check", sub]) == 1
     assert "OpenGL has none" in capsys.readouterr().err
+
+
+def _spirv_words(path: Path) -> np.ndarray:
+    return np.frombuffer(path.read_bytes(), dtype=np.uint32)
+
+
+def _decorations(words: np.ndarray) -> set[tuple[int, int, int]]:
+    """(target id, decoration, value) of every OpDecorate with one operand (SPIR-V 3.32.2)."""
+    found, i = set(), 5  # the header is 5 words
+    while i < len(words):
+        count, op = int(words[i]) >> 16, int(words[i]) & 0xFFFF
+        if op == 71 and count == 4:  # OpDecorate %target Decoration value
+            found.add((int(words[i + 1]), int(words[i + 2]), int(words[i + 3])))
+        i += max(count, 1)
+    return found
+
+
+def test_compile_spirv_keeps_vulkan_sets_and_push_constants_as_written(tmp_path, capsys):
+    comp = _write(tmp_path, "k.comp", COMPUTE)
+    out = tmp_path / "spv"
+    assert main(["compile", comp, "--spirv", str(out)]) == 0  # Vulkan GLSL: -V without asking
+    assert "Vulkan SPIR-V (glslang -V)" in capsys.readouterr().err
+    words = _spirv_words(out / "k.comp.spv")
+    assert words[0] == 0x07230203
+    decorations = _decorations(words)
+    sets = {(d, v) for _, d, v in decorations if d in (33, 34)}  # Binding 33, DescriptorSet 34
+    assert {(34, 0), (33, 1), (34, 1), (33, 0)} <= sets  # set 0 binding 1, set 1 binding 0
+    # a push-constant variable: OpVariable (59) with storage class PushConstant (9)
+    i, classes = 5, set()
+    while i < len(words):
+        count, op = int(words[i]) >> 16, int(words[i]) & 0xFFFF
+        if op == 59:
+            classes.add(int(words[i + 3]))
+        i += max(count, 1)
+    assert 9 in classes
+
+
+def test_compile_spirv_errors_in_vulkan_glsl_name_the_users_line(tmp_path, capsys):
+    bad = COMPUTE.replace("params.scale +", "params.scael +")
+    comp = _write(tmp_path, "k.comp", bad)
+    assert main(["compile", comp, "--spirv", str(tmp_path / "spv")]) == 1
+    err = capsys.readouterr().err
+    assert f"{comp}:8" in err and "SPIRV-Cross" not in err
+    assert not (tmp_path / "spv" / "k.comp.spv").exists()

@@ -15,7 +15,7 @@ from ..images import Outputs
 from ..scene import EffectRef
 from ..source import EffectSource, Stage, stage_stem
 from . import _flags
-from ._build import require_files
+from ._build import note, require_files
 from ._job import effect_ref
 
 HELP = "SPIR-V for each stage (glslang), for GL_ARB_gl_spirv or Vulkan; errors mapped to your files"
@@ -36,6 +36,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..source._reference import glslang, spirv
+    from ..source._vulkan import is_vulkan
 
     require_files(args.effect)
     glslang()
@@ -47,8 +48,12 @@ def run(args: argparse.Namespace) -> int:
     diags = []
     with tempfile.TemporaryDirectory(prefix="glslkit-spirv-") as tmp:
         for stem, each in _effects(ref, args):
-            source = each.source()
-            files, found = spirv(source, Path(tmp), _stems(source, stem), vulkan=args.vulkan,
+            source = each.source(vulkan=True)  # Vulkan GLSL to glslang as written
+            vulkan = args.vulkan or is_vulkan(source)
+            if vulkan and not args.vulkan:
+                note(f"{source.name}: Vulkan GLSL (sets, push constants or gl_VertexIndex): "
+                     "Vulkan SPIR-V (glslang -V), as --vulkan")  # fmt: skip
+            files, found = spirv(source, Path(tmp), _stems(source, stem), vulkan=vulkan,
                                  auto_map=args.auto_map)  # fmt: skip
             written += files
             diags += found

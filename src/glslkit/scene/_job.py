@@ -96,13 +96,14 @@ class EffectRef:
         """UsageError (exit 2) for a file that does not exist."""
         require_files(self.files)
 
-    def source(self) -> Any:
+    def source(self, vulkan: bool = False) -> Any:
         """The stages as glslkit assembles them for the driver (printf calls removed), without
-        compiling: for other compilers (glslang). EffectError on a bad file."""
+        compiling: for other compilers (glslang); with `vulkan`, Vulkan GLSL as written (not
+        translated to GL). EffectError on a bad file."""
         from ..source._printf import strip
 
         self.require()
-        return strip(load_effect(self.target(), **self.options()))
+        return strip(load_effect(self.target(), **self.options(), vulkan=vulkan))
 
     def included(self) -> list[str]:
         """Every file the effect reads (its own files, then its includes); [] where the source

@@ -909,11 +909,14 @@ def load_effect(
     default_version: str = "400 core",
     stages: Mapping[str, str] | None = None,
     sections: Mapping[str, str] | None = None,
+    vulkan: bool = False,
 ) -> EffectSource:
     """Read an effect: one file (sections, guards, or one stage), or one file per stage.
 
     stages: file -> stage word for files whose name does not say it ('tesc', 'fragment'...);
     sections: stage -> section name, to pick a variant ('TessEval': 'FlatTessEval').
+    Vulkan GLSL (sets, push constants, gl_VertexIndex) is turned into GL GLSL for the driver,
+    unless `vulkan`: then it stays as written (for glslang -V).
     """
     if isinstance(paths, str | os.PathLike):
         paths = [paths]
@@ -974,7 +977,7 @@ def load_effect(
                 b.emit(unit, 1, len(unit.lines), (Path(unit.path or ".").resolve(),))
             found[stage] = loader.done(b, stage, version, _user_defines(options))
             toy = toy or (stage == "fragment" and _is_toy(main))
-    return _finish(units[0].display, style, found, loader, toy)
+    return _finish(units[0].display, style, found, loader, toy, vulkan=vulkan)
 
 
 def _main_and_libraries(stage: Stage, units: list[_Unit]) -> tuple[_Unit, list[_Unit]]:
@@ -1031,7 +1034,7 @@ def _has_code(st: StageSource) -> bool:
 
 
 def _finish(name: str, style: str, found: dict[Stage, StageSource], loader: _Loader,
-            toy: bool) -> EffectSource:  # fmt: skip
+            toy: bool, *, vulkan: bool = False) -> EffectSource:  # fmt: skip
     supplied: set[Stage] = set()
     for stage, st in found.items():
         if not _has_code(st):
@@ -1075,7 +1078,7 @@ def _finish(name: str, style: str, found: dict[Stage, StageSource], loader: _Loa
                           frozenset(supplied), toy, tuple(loader.read))  # fmt: skip
     from ._vulkan import from_vulkan, is_vulkan  # runs glslang and SPIRV-Cross: Vulkan GLSL only
 
-    return from_vulkan(source) if is_vulkan(source) else source
+    return from_vulkan(source) if is_vulkan(source) and not vulkan else source
 
 
 def _check_stage_version(stage: Stage, st: StageSource) -> None:

@@ -163,5 +163,7 @@ def from_vulkan(source: EffectSource) -> EffectSource:
                                         defines=st.defines)  # fmt: skip
     note = (f"{source.name}: Vulkan GLSL: each stage compiled by glslang to SPIR-V and back to GL "
             f"GLSL 4.50 by SPIRV-Cross; set S, binding B is GL binding {SET_STRIDE} S + B, push "
-            "constants a uniform block of their name")  # fmt: skip
+            "constants a uniform block of their name; drawn with GL's conventions (clip-space y "
+            "up, z -1..1, gl_FragCoord from the bottom left), so Vulkan's y-down clip space comes "
+            "out upside down")  # fmt: skip
     return replace(source, stages=stages, version="450 core", notes=(*source.notes, note))
