@@ -239,3 +239,22 @@ def test_release_is_safe_twice(gpu):
         fx["TessLevelInner"] = 1.0
     with pytest.raises(gk.ReleasedError, match="was released"):
         t.read()
+
+
+def test_a_geometry_shader_of_points_draws_the_mesh_vertices_as_points(gpu):
+    """Sprites and billboards: layout(points) in, no mode given: the vertices, as points."""
+    src = (
+        "-- Vertex\nin vec3 in_Position; void main() { gl_Position = vec4(in_Position, 1); }\n"
+        "-- Geometry\nlayout(points) in; layout(points, max_vertices = 1) out;\n"
+        "void main() { gl_Position = gl_in[0].gl_Position; EmitVertex(); EndPrimitive(); }\n"
+        "-- Fragment\nout vec4 c; void main() { c = vec4(1); }\n"
+    )
+    mesh = gk.meshes.icosahedron()
+    with gpu.effect(source=src) as fx, gpu.target((8, 8)) as t:
+        stats = t.draw(fx, mesh, stats=True)
+        assert stats.mode == "points" and stats.primitives == len(
+            mesh.positions
+        )  # each vertex once
+        assert any("takes points" in n for n in stats.notes)
+        with pytest.raises(gk.InputError, match="gives it triangles; draw with --mode points"):
+            t.draw(fx, mesh, mode="triangles")

@@ -386,14 +386,16 @@ def test_a_killed_worker_is_said_and_its_frames_rendered_again(gpu, tmp_path):
     out = tmp_path / "k.gif"
     p = subprocess.Popen([sys.executable, "-m", "glslkit", "render", ico, "--mesh", "icosahedron",
                           "--size", "32", "--instances", "150", "--set", "innerTess=32", "--set",
-                          "outerTess=32", "--frames", "8", "--workers", "2", "-o", str(out)],
+                          "outerTess=32", "--frames", "16", "--workers", "2", "-o", str(out)],
                          env=dict(os.environ, **{tag: "1"}), stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True)  # fmt: skip
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and len(tagged(tag, b"glslkit.worker")) < 2:
         time.sleep(0.05)
-    time.sleep(1.0)  # drawing now
-    os.kill(tagged(tag, b"glslkit.worker")[0], signal.SIGKILL)
+    time.sleep(0.3)  # compiled by now, or nearly: either way its frames must come again
+    workers = tagged(tag, b"glslkit.worker")
+    assert workers, "the workers finished before one could be killed: make the work longer"
+    os.kill(workers[0], signal.SIGKILL)
     stdout, err = p.communicate(timeout=300)
     assert p.returncode == 0, err
     assert "died (signal 9); they were rendered again in a fresh one" in err

@@ -141,3 +141,88 @@ def test_running_out_of_memory_is_a_one_line_error(tmp_path):
     assert run.returncode == 1, run.stderr
     assert "Traceback" not in run.stderr
     assert "out of memory" in run.stderr or "GiB is free on" in run.stderr, run.stderr
+
+
+def test_a_folder_given_as_an_effect_is_a_usage_error_like_a_missing_file(tmp_path, capsys):
+    (tmp_path / "shaders").mkdir()
+    assert main(["render", str(tmp_path / "shaders"), "-o", str(tmp_path / "o.png")]) == 2
+    err = capsys.readouterr().err
+    assert "is a folder; give its files" in err
+    assert main(["render", str(tmp_path / "nothing.frag"), "-o", str(tmp_path / "o.png")]) == 2
+
+
+def test_an_unset_uniform_or_unbound_sampler_points_at_the_file_and_line_declaring_it(
+    gpu, tmp_path, capsys
+):
+    vs = _write(tmp_path / "lit.vs", LEARN_VS)
+    fs = _write(tmp_path / "lit.fs", """#version 330 core
+out vec4 FragColor;
+uniform sampler2D texture_diffuse1;
+uniform float shininess;
+layout(std140) uniform Light { vec4 colour; };
+void main() { FragColor = texture(texture_diffuse1, vec2(0.5)) * shininess * colour; }
+""")  # fmt: skip
+    out = str(tmp_path / "o.png")
+    assert main(["render", vs, fs, "-o", out]) == 1
+    assert f"{fs}:3: error: sampler2D texture_diffuse1 has nothing bound" in capsys.readouterr().err
+    np.save(tmp_path / "t.npy", np.ones((2, 2, 4), np.float32))
+    tex = ["--texture", f"texture_diffuse1={tmp_path / 't.npy'}"]
+    assert main(["render", vs, fs, "-o", out, *tex]) == 1
+    assert f"{fs}:4: error: uniform not set: float shininess" in capsys.readouterr().err
+    assert main(["render", vs, fs, "-o", out, *tex, "--set", "shininess=2"]) == 1
+    err = capsys.readouterr().err
+    assert f"{fs}:5: error: uniform block Light has no buffer bound" in err, err
+
+
+PARTICLES = """#version 430
+layout(local_size_x = 32) in;
+struct Particle { vec3 pos; float mass; vec3 vel; uint id; };
+layout(std430, binding = 0) buffer Particles { Particle particles[]; };
+layout(std430, binding = 1) buffer Stats { uint count; float totalMass; };
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= uint(particles.length())) return;
+    particles[i].pos += particles[i].vel * particles[i].mass;
+    particles[i].id = i * 10u;
+    atomicAdd(count, 1u);
+}
+"""
+
+
+@pytest.mark.parametrize("order", ["as-declared", "shuffled-float64"])
+def test_a_structured_npy_fills_an_array_of_structs_and_comes_back_as_records(
+    gpu, tmp_path, capsys, order
+):
+    comp = _write(tmp_path / "p.comp", PARTICLES)
+    if order == "as-declared":
+        dt = np.dtype([("pos", "<f4", (3,)), ("mass", "<f4"), ("vel", "<f4", (3,)), ("id", "<u4")])
+    else:  # numpy's defaults and another order: packed at the block's offsets all the same
+        dt = np.dtype([("id", "<i8"), ("vel", "<f8", (3,)), ("mass", "<f8"), ("pos", "<f8", (3,))])
+    n = 45
+    p = np.zeros(n, dt)
+    p["pos"] = np.arange(3 * n).reshape(n, 3)
+    p["vel"] = np.linspace(-1, 1, 3 * n).reshape(n, 3)
+    p["mass"] = np.arange(n) % 4
+    np.save(tmp_path / "p.npy", p)
+    out, stats = tmp_path / "o.npy", tmp_path / "s.npy"
+    assert main(["dispatch", comp, "--buffer", f"Particles={tmp_path / 'p.npy'}", "--buffer", "Stats=8",
+                 "--out", f"Particles={out}", "--out", f"Stats={stats}"]) == 0  # fmt: skip
+    got = np.load(out)
+    assert got.shape == (n,) and got.dtype.names == ("pos", "mass", "vel", "id")
+    assert [got.dtype.fields[k][1] for k in got.dtype.names] == [0, 12, 16, 28]  # std430 offsets
+    want = p["pos"] + p["vel"] * p["mass"][:, None]
+    np.testing.assert_allclose(got["pos"], want, rtol=1e-6, atol=1e-6)
+    np.testing.assert_array_equal(got["id"], np.arange(n) * 10)
+    np.testing.assert_allclose(got["mass"], p["mass"])
+    s = np.load(stats)
+    assert s.shape == (1,) and s["count"][0] == n and s["totalMass"][0] == 0.0
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def test_a_structured_npy_of_other_fields_names_the_members_it_needs(gpu, tmp_path, capsys):
+    comp = _write(tmp_path / "p.comp", PARTICLES)
+    np.save(tmp_path / "w.npy", np.zeros(4, [("position", "<f4", (3,)), ("mass", "<f4")]))
+    assert main(["dispatch", comp, "--buffer", f"Particles={tmp_path / 'w.npy'}", "--buffer", "Stats=8",
+                 "--out", f"Stats={tmp_path / 's.npy'}"]) == 1  # fmt: skip
+    err = capsys.readouterr().err
+    assert "fields position, mass" in err and "the members of Particle (pos, mass, vel, id)" in err

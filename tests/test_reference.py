@@ -29,7 +29,7 @@ def test_driver_accepts_what_the_spec_forbids(gpu, tmp_path, capsys):
     assert main(["check", "--reference", str(f)]) == 1
     err = capsys.readouterr().err
     assert "fragment shader: the driver accepts it, glslang rejects it" in err
-    assert f"{f}:2: error: 'early_fragment_tests'" in err and "(glslang)" in err
+    assert f"{f}:2:8: error: 'early_fragment_tests'" in err and "(glslang)" in err
 
 
 def test_reference_accepts_what_the_driver_cannot_link(gpu, tmp_path, capsys):
@@ -74,7 +74,9 @@ def test_spirv_per_stage(gpu, tmp_path, capsys):
     capsys.readouterr()
     assert main(["compile", str(g), "--spirv", str(out)]) == 1
     err = capsys.readouterr().err
-    assert f"{g}:3: error:" in err and "--auto-map" in err
+    assert (
+        f"{g}:3:15: error:" in err and "--auto-map" in err
+    )  # the column of the name glslang quotes
     assert main(["compile", str(g), "--spirv", str(out), "--auto-map"]) == 0
 
 

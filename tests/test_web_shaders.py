@@ -256,3 +256,17 @@ def test_a_flag_prefix_is_not_taken_for_a_longer_flag(gpu, tmp_path, capsys):
     err = capsys.readouterr().err
     assert "unknown flag --time" in err and "--timeout" in err
     assert not (tmp_path / "o.png").exists()
+
+
+def test_a_missing_uniform_suggests_a_default_only_where_glsl_has_initializers(
+    gpu, tmp_path, capsys
+):
+    es1 = _write(tmp_path, "es1.frag", "precision mediump float;\nuniform float u_light;\n"
+                 "void main() { gl_FragColor = vec4(u_light); }\n")  # fmt: skip
+    core = _write(tmp_path, "core.frag", "#version 330 core\nuniform float u_light;\nout vec4 c;\n"
+                  "void main() { c = vec4(u_light); }\n")  # fmt: skip
+    for fx, default in ((es1, False), (core, True)):
+        assert main(["render", fx, "--size", "4", "-o", str(tmp_path / "o.png")]) == 1
+        err = capsys.readouterr().err
+        assert "uniform not set: float u_light" in err and "--set u_light=VALUE" in err
+        assert ("uniform float x = 1.0;" in err) is default, err

@@ -229,14 +229,19 @@ class BlockBinding:
             storage = getattr(block, "kind", None) == "buffer" or isinstance(
                 block, moderngl.StorageBlock
             )
-            how = (f"give it data (--buffer {first}=FILE.npy, or a size in bytes: --buffer {first}=1024; "
-                   f"fx.bind_block('{first}', buffer))" if storage else
-                   f"set its members (--set {first}.MEMBER=VALUE, or fx['{first}.member'] = ...) or "
-                   f"bind one with fx.bind_block('{first}', buffer)")  # fmt: skip
+            many = len(missing) > 1
+            whose = "each one's" if many else "its"
+            how = (f"give {'each' if many else 'it'} data (--buffer {first}=FILE.npy, or a size in "
+                   f"bytes: --buffer {first}=1024; fx.bind_block('{first}', buffer))" if storage else
+                   f"set {whose} members (--set {first}.MEMBER=VALUE, or "
+                   f"fx['{first}.member'] = ...) or bind one with fx.bind_block('{first}', buffer)")  # fmt: skip
             kind = "storage block" if storage else "uniform block"
+            path, line = self.declarations.declared_at(first)
             raise UniformError(
-                f"{self.source.name}: {kind}{'s' * (len(missing) > 1)} {', '.join(missing)} "
-                f"ha{'ve' if len(missing) > 1 else 's'} no buffer bound; {how}"
+                f"{kind}{'s' * (len(missing) > 1)} {', '.join(missing)} "
+                f"ha{'ve' if len(missing) > 1 else 's'} no buffer bound; {how}",
+                path=path or self.source.name,
+                line=line,
             )
         ctx = self.context
         blocks = self.driver_blocks()

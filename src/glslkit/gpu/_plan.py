@@ -71,6 +71,13 @@ def depth_function(test: bool | str) -> str | None:
 FULLSCREEN = geometry.fullscreen()  # kept alive here, so it stays resident
 
 
+def _es_or_110(version: str) -> bool:
+    """GLSL ES, or desktop GLSL 1.10: no `uniform float x = 1.0;` initializers."""
+    from ..source._effect import is_es
+
+    return is_es(version) or version.split()[:1] == ["110"]
+
+
 class DrawPlan:
     """A validated draw of one effect and mesh into one target; `draw()` submits it."""
 
@@ -180,6 +187,11 @@ class DrawPlan:
                         "draw a triangle mesh (sphere, cube, plane, a mesh file), mode 'points' to "
                         f"see the control points{quads}"
                     )
+            wants = effect.declarations.geometry_input()
+            if wants == "points" and assembled_primitive(mode) != "points":
+                mode = "points"  # a geometry shader of points (sprites, billboards): the vertices
+                self.notes.append(f"{effect.source.name}: the geometry shader takes points: the "
+                                  f"mesh's vertices drawn as points (give a mode to change it)")  # fmt: skip
         if mode not in MODES:
             raise InputError(f"unknown draw mode {mode!r}; use one of {', '.join(MODES)}")
         if effect.has_tessellation and mode != "patches":
@@ -242,6 +254,7 @@ class DrawPlan:
             raise InputError(
                 f"{effect.source.name}: the geometry shader takes layout({wants}) in, but {origin} "
                 f"gives it {gets}"
+                + ("" if effect.has_tessellation else f"; draw with --mode {wants}")  # fmt: skip
             )
         limit = self.context.caps.limit("GL_MAX_GEOMETRY_OUTPUT_VERTICES")
         declared = effect.declarations["geometry"].layout_out("max_vertices")
@@ -308,12 +321,18 @@ class DrawPlan:
             infos = [fx.uniforms[n] for n in missing]
             listed = ", ".join(f"{u.type.name} {u.name}" for u in infos)
             first = missing[0]
+            them = "them" if len(missing) > 1 else "it"
+            # GLSL ES has no uniform initializers; desktop GLSL from 1.20 does
+            default = "" if _es_or_110(fx.source.version) else (
+                ", or a default in the shader (uniform float x = 1.0;)")  # fmt: skip
+            path, line = fx.declarations.declared_at(first)
             raise UniformError(
-                f"{fx.source.name}: uniform{'s' * (len(missing) > 1)} not set: {listed}. "
-                f"Set {'them' if len(missing) > 1 else 'it'} (--set {first}=VALUE, or "
-                f"fx['{first}'] = ...), give {'them' if len(missing) > 1 else 'it'} a meaning "
-                f"(--bind {first}=mvp|model|time|...), or a default in the shader "
-                "(uniform float x = 1.0;)"
+                f"uniform{'s' * (len(missing) > 1)} not set: {listed}. "
+                f"Set {them} (--set {first}=VALUE, or fx['{first}'] = ...)"
+                f"{',' if default else ' or'} give {them} a meaning "
+                f"(--bind {first}=mvp|model|time|...){default}",
+                path=path or fx.source.name,
+                line=line,
             )
         if rasterized:
             self._checked = fx.keys_version

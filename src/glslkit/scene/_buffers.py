@@ -4,20 +4,24 @@ A block that is one array of a basic type (`float v[];`, `uint n[64];`, `vec4 p[
 numpy array of any numeric dtype: it is converted to the element type (refused where that
 would lose values: fractions into integers, out-of-range integers, finite floats that
 overflow) and each row padded to the array stride (a std430 `vec3` takes 16 bytes). Read
-back, the same block comes out in its element type, one row per element. Any other block
-(structs, several members) takes the array's raw bytes, as a structured .npy holds them, or
-as a plain array of 4-byte scalars or bytes (uint8) does; other dtypes (numpy's float64) are
-refused there.
+back, the same block comes out in its element type, one row per element. A structured .npy
+fills any block member by member at the block's own offsets: one record of its members, or
+one record an element of its one array of structs (`Particle particles[];` from records with
+pos, mass, vel, id, in any field order and numeric types); read back, such a block comes out as
+records at GL's offsets where numpy can view them. Any other block takes a plain array's raw
+bytes, of 4-byte scalars or bytes (uint8); other dtypes (numpy's float64) are refused there.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import GlslkitError, InputError
+from ..layout import BlockLayout, Field
 
 if TYPE_CHECKING:
     from ..gpu import Effect
@@ -131,3 +135,82 @@ def from_bytes(raw: bytes, fmt: ArrayFormat) -> np.ndarray:
         n = min(n, fmt.length)
     rows = np.frombuffer(data[: n * fmt.stride], fmt.dtype).reshape(n, per)[:, : fmt.components]
     return rows[:, 0].copy() if fmt.components == 1 else rows.copy()
+
+
+def _element_dtype(f: Field) -> np.dtype | None:
+    """One element of member `f` as numpy lays it out, or None where GL's padding inside it
+    (a std140 float[] at 16 bytes, a mat3's 16-byte columns) has no numpy subarray."""
+    if f.children:
+        return records_dtype(f.children, f.strides[-1] if f.strides else f.size)
+    t = f.type
+    if t is None or t.base not in _DTYPES:
+        return None
+    base = np.dtype(_DTYPES[t.base])
+    if t.is_matrix:
+        if f.row_major or f.matrix_stride != t.rows * base.itemsize:
+            return None
+        return np.dtype((base, (t.columns, t.rows)))  # column-major: [column][row], GL order
+    return base if t.components == 1 else np.dtype((base, (t.components,)))
+
+
+def records_dtype(fields: Sequence[Field], itemsize: int) -> np.dtype | None:
+    """A structured dtype with GL's offsets for `fields` (a block's members, or a struct's),
+    records `itemsize` bytes apart: `np.frombuffer(raw, records_dtype(...))` reads them in
+    place. None where a member has no such view (a runtime-sized array, padded arrays or
+    matrix columns)."""
+    names, formats, offsets = [], [], []
+    for f in fields:
+        element = _element_dtype(f)
+        if element is None or any(d is None for d in f.dims):
+            return None
+        dims = tuple(int(d) for d in f.dims)  # type: ignore[arg-type]
+        if dims:
+            if f.strides[-1] != element.itemsize or any(
+                f.strides[i] != f.strides[i + 1] * dims[i + 1] for i in range(len(dims) - 1)
+            ):
+                return None
+            element = np.dtype((element, dims))
+        names.append(f.name)
+        formats.append(element)
+        offsets.append(f.offset)
+    return np.dtype({"names": names, "formats": formats, "offsets": offsets, "itemsize": itemsize})
+
+
+def struct_values(arr: np.ndarray, layout: BlockLayout, what: str, path: str | None) -> Any:
+    """What a structured array gives a block: one record of the block's members, or one
+    record an element of the block's one array of structs (`Particle particles[];` from
+    records with pos, mass, vel, id). InputError naming both where the fields are neither."""
+    names = list(arr.dtype.names or ())
+    fields = layout.fields
+    one = fields[0] if len(fields) == 1 else None
+    if one is not None and one.children and one.dims:
+        members = [c.name for c in one.children]
+        if sorted(names) == sorted(members):
+            return {one.name: [{n: r[n] for n in names} for r in arr.reshape(-1)]}
+    block = [f.name for f in fields]
+    if sorted(names) == sorted(block) and arr.size == 1:
+        return {n: arr.reshape(-1)[0][n] for n in names}
+    wanted = (f"the members of {one.struct} ({', '.join(c.name for c in one.children)}), one "
+              "record an element" if one is not None and one.children and one.dims else
+              f"the block's members ({', '.join(block)}), one record")  # fmt: skip
+    raise InputError(f"{what}: a structured array with fields {', '.join(names)}; give {wanted}",
+                     path=path)  # fmt: skip
+
+
+def block_records(layout: BlockLayout, raw: bytes) -> np.ndarray | None:
+    """A block's bytes as records (see records_dtype): (N,) of the struct where the block is
+    one array of structs (N: its length, or as many as the bytes hold when runtime-sized), (1,)
+    of the block's members where none is runtime-sized; None where numpy has no such view."""
+    fields = layout.fields
+    one = fields[0] if len(fields) == 1 else None
+    if one is not None and one.children and len(one.dims) == 1 and one.strides:
+        rec = records_dtype(one.children, one.strides[0])
+        if rec is None:
+            return None
+        n = one.dims[0] if one.dims[0] is not None else (len(raw) - one.offset) // one.strides[0]
+        n = max(0, min(int(n), (len(raw) - one.offset) // one.strides[0]))
+        return np.frombuffer(raw, rec, count=n, offset=one.offset).copy()
+    rec = records_dtype(fields, layout.size)
+    if rec is None or len(raw) < layout.size:
+        return None
+    return np.frombuffer(raw, rec, count=1).copy()

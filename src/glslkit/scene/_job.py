@@ -331,7 +331,11 @@ _PAIRED = {"define", "stage", "section", "set", "bind", "buffer", "attr", "image
 
 
 def require_files(paths: Sequence[str]) -> None:
-    """UsageError (exit 2) naming the first path that does not exist ('#Variant' ignored)."""
+    """UsageError (exit 2) naming the first path that does not exist or is a folder
+    ('#Variant' ignored)."""
     for p in paths:
-        if not Path(_base(p)).exists():
+        base = Path(_base(p))
+        if not base.exists():
             raise UsageError(f"no such file: {p}")
+        if base.is_dir():
+            raise UsageError(f"{p}: is a folder; give its files ({p}/*.vert {p}/*.frag, ...)")

@@ -23,11 +23,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .. import geometry
-from ..errors import InputError, UsageError
+from ..errors import InputError, LayoutError, UsageError
 from ..geometry._conventions import role_of
 from ..images import flip_rows
 from ..source import WIRE_COLOUR
-from ._buffers import array_format, from_bytes, to_bytes
+from ._buffers import array_format, block_records, from_bytes, struct_values, to_bytes
 from ._job import CameraSpec, Inputs, Job, require_files
 from ._textures import IMAGE_SHAPES, TextureSpec, image_shape, make_image, make_texture, supplied
 
@@ -344,8 +344,9 @@ def unbound_or_refuse(fx: Effect, rasterized: bool = True) -> None:
         else:
             flags.append(f"--texture {name}={_example(type_name)}")
     listed = ", ".join(f"{t} {n}" for n, t in missing)
-    raise InputError(f"{fx.source.name}: {listed} ha{'ve' if len(missing) > 1 else 's'} nothing bound; "
-                     f"give {' and '.join(flags)}")  # fmt: skip
+    path, line = fx.declarations.declared_at(missing[0][0])
+    raise InputError(f"{listed} ha{'ve' if len(missing) > 1 else 's'} nothing bound; "
+                     f"give {' and '.join(flags)}", path=path or fx.source.name, line=line)  # fmt: skip
 
 
 def _image_example(type_name: str) -> str:
@@ -383,7 +384,16 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
         from ..images import load_array
 
         require_files([spec])
-        data = to_bytes(load_array(spec), array_format(fx, key), f"--buffer {name}", spec)
+        arr = load_array(spec, structured=True)
+        if arr.dtype.names:  # records: packed member by member at the block's own offsets
+            layout = fx.block_layout(key)
+            values = struct_values(arr, layout, f"--buffer {name}", spec)
+            try:
+                data = layout.pack(values)
+            except LayoutError as exc:
+                raise InputError(f"--buffer {name}: {exc.message}", path=spec) from None
+        else:
+            data = to_bytes(arr, array_format(fx, key), f"--buffer {name}", spec)
         if len(data) < need:
             data += bytes(need - len(data))
         buf = gpu.buffer(data)
@@ -619,8 +629,10 @@ class Scene:
 
     def read_block(self, name: str, dtype: Any = None) -> np.ndarray:
         """A storage block's contents now: in its element type, one row per element, where it
-        is one array of a basic type; else (or with `dtype`) the raw bytes viewed as `dtype`
-        (default uint8). UsageError where the block has no buffer."""
+        is one array of a basic type; records (a structured array at GL's offsets), one an
+        element of its one array of structs or one for a block of fixed members; else (or with
+        `dtype`) the raw bytes viewed as `dtype` (default uint8). UsageError where the block has
+        no buffer."""
 
         fx = self.effect
         key = fx.block_name(name)
@@ -633,6 +645,10 @@ class Scene:
         fmt = array_format(fx, key)
         if dtype is None and fmt is not None:
             return from_bytes(raw, fmt)
+        if dtype is None:
+            records = block_records(fx.block_layout(key), raw)
+            if records is not None:
+                return records
         dt = np.dtype(dtype or np.uint8)
         if len(raw) % dt.itemsize:
             raise UsageError(f"--dtype {dt.name}: block '{key}' holds {len(raw)} bytes, not a "
@@ -641,7 +657,7 @@ class Scene:
         return np.frombuffer(raw, dt).copy()
 
     def _cover(self) -> tuple[int, int, int]:
-        """One invocation a texel of the first image; else one a element of the first bound
+        """One invocation a texel of the first image; else one an element of the first bound
         runtime-sized storage array (--buffer Particles=p.npy); else one group. Says which."""
         fx = self.effect
         lx, ly, lz = fx.declarations.local_size()

@@ -629,6 +629,20 @@ class EffectDeclarations(dict[Stage, Declarations]):
         base = re.split(r"[.\[]", name, maxsplit=1)[0]
         return frozenset(s for s, d in self.items() if base in d.uniforms)
 
+    def declared_at(self, name: str) -> tuple[str | None, int | None]:
+        """(file, line) where the first stage that declares uniform or block `name` declares it
+        (struct members by their struct's name); (None, None) when none does: where an error
+        about that uniform points (not at the effect's first file)."""
+        base = re.split(r"[.\[]", name, maxsplit=1)[0]
+        for d in self.values():
+            u = d.uniforms.get(base)
+            if u is not None and u.path:
+                return u.path, u.line or None
+            b = next((b for b in d.blocks if base in (b.name, b.instance)), None)
+            if b is not None and b.path:
+                return b.path, b.line or None
+        return None, None
+
     def has_initializer(self, name: str) -> bool:
         """Whether a stage gives uniform `name` an initializer (uniform float r = 1.0;)."""
         return any(name in d.uniforms and d.uniforms[name].has_initializer for d in self.values())

@@ -54,6 +54,50 @@ class Verdict:
         return any(UNIMPLEMENTED in d.message for d in self.diagnostics if d.severity == "error")
 
 
+_TOKENS = {"LEFT_PAREN": "'('", "RIGHT_PAREN": "')'", "LEFT_BRACKET": "'['",
+           "RIGHT_BRACKET": "']'", "LEFT_BRACE": "'{'", "RIGHT_BRACE": "'}'", "COMMA": "','",
+           "SEMICOLON": "';'", "DOT": "'.'", "EQUAL": "'='", "COLON": "':'",
+           "FLOATCONSTANT": "a float constant", "INTCONSTANT": "an int constant",
+           "UINTCONSTANT": "a uint constant", "DOUBLECONSTANT": "a double constant",
+           "BOOLCONSTANT": "a bool constant", "IDENTIFIER": "an identifier",
+           "TYPE_NAME": "a type name", "end of file": "the end of the file"}  # fmt: skip
+_CONSTANT = {"FLOATCONSTANT": r"\d*\.\d+(?:[eE][-+]?\d+)?[fF]?|\d+\.(?:[eE][-+]?\d+)?[fF]?|\d+[eE][-+]?\d+[fF]?",
+             "INTCONSTANT": r"\b\d+\b(?![.eEuU])", "UINTCONSTANT": r"\b\d+[uU]\b"}  # fmt: skip
+
+
+def tidy(message: str, source: str | None) -> tuple[str, int | None]:
+    """glslang's message in words ("'' :  syntax error, unexpected FLOATCONSTANT, expecting
+    RIGHT_PAREN or COMMA" -> "syntax error: unexpected a float constant, expecting ')' or ','"),
+    and the 1-based column of what it names in `source` (its line) where that is one place."""
+    m = re.match(r"'(.*?)'\s*:\s*(.*)$", message)
+    subject, rest = (m.group(1), m.group(2)) if m else ("", message)
+    words = re.sub(
+        r"\b[A-Z][A-Z_]+[A-Z]\b|end of file", lambda t: _TOKENS.get(t.group(0), t.group(0)), rest
+    )
+    words = words.replace("unexpected a", "unexpected: a").replace(
+        "unexpected an", "unexpected: an"
+    )
+    words = words.replace("unexpected '", "unexpected: '").replace(
+        "unexpected the", "unexpected: the"
+    )
+    text = f"'{subject}' : {words}" if subject else words
+    column = None
+    if source:
+        hits: list[int] = []
+        if subject and re.fullmatch(r"[A-Za-z_]\w*", subject):
+            hits = [h.start() for h in re.finditer(rf"\b{re.escape(subject)}\b", source)]
+        else:
+            token = re.search(r"unexpected (\w+)", rest)
+            pattern = _CONSTANT.get(token.group(1)) if token else None
+            if token and token.group(1) in _TOKENS and _TOKENS[token.group(1)].startswith("'"):
+                pattern = re.escape(_TOKENS[token.group(1)][1])
+            if pattern:
+                hits = [h.start() for h in re.finditer(pattern, source)]
+        if len(hits) == 1:
+            column = hits[0] + 1
+    return text, column
+
+
 def parse(output: str, stage: StageSource | None) -> list[Diagnostic]:
     out = []
     title = STAGE_TITLES[stage.stage] if stage else None
@@ -65,8 +109,9 @@ def parse(output: str, stage: StageSource | None) -> list[Diagnostic]:
         if m and stage is not None:
             severity, line, message = m.group(1).lower(), int(m.group(2)), m.group(3)
             path, fline, source = stage.locate(line)
-            out.append(Diagnostic(severity, f"{message} (glslang)", path, fline or line, None, title,
-                                  source, raw_line=line))  # fmt: skip
+            message, column = tidy(message, source)
+            out.append(Diagnostic(severity, f"{message} (glslang)", path, fline or line, column,
+                                  title, source, raw_line=line))  # fmt: skip
         elif text.startswith(("ERROR:", "WARNING:")):
             severity = "error" if text.startswith("ERROR") else "warning"
             out.append(
