@@ -226,3 +226,57 @@ def test_a_structured_npy_of_other_fields_names_the_members_it_needs(gpu, tmp_pa
                  "--out", f"Stats={tmp_path / 's.npy'}"]) == 1  # fmt: skip
     err = capsys.readouterr().err
     assert "fields position, mass" in err and "the members of Particle (pos, mass, vel, id)" in err
+
+
+def test_layout_takes_a_programs_stage_files_like_the_other_verbs(tmp_path, capsys):
+    vert = _write(tmp_path / "lit.vert", "#version 430\nlayout(std140) uniform Camera { mat4 view; vec3 eye; };\n"
+                  "in vec3 p;\nvoid main() { gl_Position = view * vec4(p + eye, 1.0); }\n")  # fmt: skip
+    frag = _write(tmp_path / "lit.frag", "#version 430\nlayout(std430) buffer Lights { vec4 c[]; };\n"
+                  "out vec4 o;\nvoid main() { o = c[0]; }\n")  # fmt: skip
+    assert main(["layout", vert, frag]) == 0
+    out = capsys.readouterr().out
+    assert f"== {vert}" in out and f"== {frag}" in out
+    assert (
+        "uniform block Camera (std140), 80 bytes" in out and "buffer block Lights (std430)" in out
+    )
+
+
+def test_matrices_in_a_uniform_block_get_a_sphere_and_the_camera(gpu, tmp_path, capsys):
+    """SuperBible style: proj_matrix and mv_matrix in a std140 block, normals read: with no
+    --mesh that is a lit object, not a full-screen triangle without normals."""
+    vert = _write(tmp_path / "lit.vert", """#version 410 core
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+layout(std140) uniform Transforms { mat4 proj_matrix; mat4 mv_matrix; };
+out vec3 vNormal;
+void main() { vNormal = mat3(mv_matrix) * normal; gl_Position = proj_matrix * mv_matrix * vec4(position, 1.0); }
+""")  # fmt: skip
+    frag = _write(tmp_path / "lit.frag", "#version 410 core\nin vec3 vNormal;\nout vec4 color;\n"
+                  "void main() { color = vec4(normalize(vNormal) * 0.5 + 0.5, 1.0); }\n")  # fmt: skip
+    out = tmp_path / "l.npy"
+    assert main(["render", vert, frag, "--size", "64", "-o", str(out)]) == 0
+    assert "drawing the 'sphere' mesh" in capsys.readouterr().err
+    img = np.load(out).astype(float) / 255  # GL order, [y, x]
+    assert (img[0, 0, :3] == 0).all()  # the corner is background: the sphere is framed
+    np.testing.assert_allclose(img[32, 32, :3], [0.5, 0.5, 1.0], atol=0.08)  # facing the camera
+
+
+def test_printf_at_a_pixel_that_two_fragments_cover_says_why_it_prints_twice(gpu, tmp_path, capsys):
+    fx = _write(tmp_path / "s.glsl", """#version 430
+-- Vertex
+in vec3 position;
+uniform mat4 mvp;
+void main() { gl_Position = mvp * vec4(position, 1.0); }
+-- Fragment
+out vec4 c;
+void main() { printf("z=%f", gl_FragCoord.z); c = vec4(1.0); }
+""")  # fmt: skip
+    assert main(["debug", fx, "--mesh", "sphere", "--pixel", "16,16", "--size", "32"]) == 0
+    out = capsys.readouterr().out
+    assert out.count(f"{fx}:8: z=") == 2  # the sphere's front and back
+    assert "every fragment there runs it, hidden ones too" in out
+    assert (
+        main(["debug", fx, "--mesh", "sphere", "--pixel", "16,16", "--size", "32", "--cull"]) == 0
+    )
+    out = capsys.readouterr().out
+    assert out.count(f"{fx}:8: z=") == 1 and "hidden ones too" not in out

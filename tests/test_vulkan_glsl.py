@@ -156,3 +156,53 @@ def test_compile_spirv_errors_in_vulkan_glsl_name_the_users_line(tmp_path, capsy
     err = capsys.readouterr().err
     assert f"{comp}:8" in err and "SPIRV-Cross" not in err
     assert not (tmp_path / "spv" / "k.comp.spv").exists()
+
+
+VK_BLOCKS = """#version 450
+layout(push_constant) uniform P { float arr[2]; vec3 tint; float gain; } p;
+layout(set = 0, binding = 0) uniform Scene { float weights[2]; vec3 light; mat3 turn; } scene;
+layout(set = 0, binding = 1) buffer Out { vec2 a; float b[3]; vec3 c; } outs;
+layout(location = 0) out vec4 color;
+void main() {
+    color = vec4(p.tint * p.arr[1] * scene.weights[0] * scene.light * scene.turn, p.gain);
+    outs.b[2] = outs.a.x + outs.c.z;
+}
+"""
+
+
+def _member_offsets(words: np.ndarray) -> list[list[int]]:
+    """Per struct id, its members' Offset decorations (OpMemberDecorate 72, Offset 35), in
+    member order: what glslang lays out for Vulkan."""
+    found: dict[int, dict[int, int]] = {}
+    i = 5
+    while i < len(words):
+        count, op = int(words[i]) >> 16, int(words[i]) & 0xFFFF
+        if op == 72 and int(words[i + 3]) == 35:
+            found.setdefault(int(words[i + 1]), {})[int(words[i + 2])] = int(words[i + 4])
+        i += max(count, 1)
+    return sorted([v[k] for k in sorted(v)] for v in found.values())
+
+
+def test_layout_of_vulkan_glsl_follows_vulkans_rules_as_glslang_does(tmp_path, capsys):
+    import json
+
+    f = _write(tmp_path, "pc.frag", VK_BLOCKS)
+    assert main(["layout", f, "--json"]) == 0
+    blocks = json.loads(capsys.readouterr().out)
+    assert {b["block"]: b["layout"] for b in blocks} == {
+        "P": "std430",
+        "Scene": "std140",
+        "Out": "std430",
+    }
+    ours = sorted(
+        sorted(
+            {m["name"].split(".", 1)[1].split("[")[0]: m["offset"] for m in b["members"]}.values()
+        )
+        for b in blocks
+    )
+    assert main(["compile", f, "--spirv", str(tmp_path / "spv")]) == 0
+    theirs = _member_offsets(_spirv_words(tmp_path / "spv" / "pc.frag.spv"))
+    assert ours == theirs, (ours, theirs)
+    capsys.readouterr()
+    assert main(["layout", f, "--verify"]) == 2
+    assert "Vulkan GLSL; --verify compares with the GL driver" in capsys.readouterr().err

@@ -270,3 +270,33 @@ def test_a_missing_uniform_suggests_a_default_only_where_glsl_has_initializers(
         err = capsys.readouterr().err
         assert "uniform not set: float u_light" in err and "--set u_light=VALUE" in err
         assert ("uniform float x = 1.0;" in err) is default, err
+
+
+SANDBOX_FEEDBACK = """// in the style of GLSL Sandbox: time, resolution, and its own last frame as backbuffer
+#ifdef GL_ES
+precision mediump float;
+#endif
+uniform float time;
+uniform vec2 resolution;
+uniform sampler2D backbuffer;
+void main() {
+    vec2 uv = gl_FragCoord.xy / resolution;
+    gl_FragColor = vec4(texture2D(backbuffer, uv).rgb + vec3(0.1, 0.05, 0.0), 1.0);
+}
+"""
+
+
+def test_glsl_sandbox_backbuffer_is_the_last_frame_shown(gpu, tmp_path, capsys):
+    import imageio.v3 as iio
+
+    fx = _write(tmp_path, "feedback.frag", SANDBOX_FEEDBACK)
+    out = tmp_path / "f.gif"
+    assert main(["render", fx, "--size", "8", "--frames", "4", "-o", str(out)]) == 0
+    frames = iio.imread(out, index=None)[..., :3].astype(float)
+    assert frames.shape[0] == 4
+    centre = frames[:, 4, 4]
+    for k in range(4):  # black before the first frame; each frame adds 0.1 and 0.05 (rgba8 steps)
+        np.testing.assert_allclose(
+            centre[k, :2], [(k + 1) * 25.5, (k + 1) * 12.75], atol=1.0 * (k + 1)
+        )
+    assert (frames == frames[:, :1, :1]).all()  # every pixel the same

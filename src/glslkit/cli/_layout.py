@@ -20,8 +20,9 @@ EXAMPLE = "glslkit layout examples/blocks.glsl --verify"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", metavar="FILE",
-                   help="a GLSL or effect file with uniform/buffer blocks, or a pipeline .toml (every pass)")  # fmt: skip
+    p.add_argument("files", metavar="FILE", nargs="+",
+                   help="GLSL or effect files with uniform/buffer blocks (the stage files of a "
+                        "program, each reported), or a pipeline .toml (every pass)")  # fmt: skip
     p.add_argument("--block", metavar="NAME", help="only this block")
     std = p.add_mutually_exclusive_group()
     std.add_argument(
@@ -64,14 +65,24 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(
             "--device: layout uses a GPU only to --verify; add --verify, or drop --device"
         )
-    require_files([args.file])
-    files = _files(args.file, args.include_path)
+    require_files(args.files)
+    files = list(dict.fromkeys(f for given in args.files for f in _files(given, args.include_path)))
+    given = ", ".join(args.files)
+    if args.verify:
+        from ..source._vulkan import is_vulkan_text
+
+        for f in files:
+            if is_vulkan_text(read_text(Path(f), f)):
+                raise UsageError(f"{f}: Vulkan GLSL; --verify compares with the GL driver, which "
+                                 "does not take it as written (the offsets shown follow Vulkan's "
+                                 "rules: uniform blocks std140, buffer blocks and push constants "
+                                 "std430); drop --verify")  # fmt: skip
     found = {f: _blocks(args, f) for f in files}
     if args.block and not any(found.values()):
         names = ", ".join(b.name for f in files for b in _blocks(args, f, every=True)) or "none"
-        raise UsageError(f"no block {args.block!r} in {args.file} (blocks: {names})")
+        raise UsageError(f"no block {args.block!r} in {given} (blocks: {names})")
     if not any(found.values()):
-        print(f"{args.file}: no uniform or buffer blocks")
+        print(f"{given}: no uniform or buffer blocks")
         return 0
     code = 0
     for f, blocks in found.items():

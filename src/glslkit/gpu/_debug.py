@@ -47,6 +47,15 @@ class DebugOutput:
                 lines.append(head)
                 last = head
             lines.append(f"  {r.path}:{r.line}: {r.text}")
+        seen, again = set(), False
+        for r in self.records:
+            if r.stage == "fragment":
+                key = (r.path, r.line, r.location())
+                again = again or key in seen
+                seen.add(key)
+        if again:  # two triangles over one pixel (a sphere's front and back): say which shows
+            lines.append("(a call printed more than once at one pixel: every fragment there runs "
+                         "it, hidden ones too, or a loop does; the depth test keeps the nearest)")  # fmt: skip
         if self.dropped:
             many = f"at least {self.dropped:,}" if self.saturated else str(self.dropped)
             lines.append(

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from ..errors import LayoutError
 from ._engine import BlockLayout, Field, Leaf, driver_layout, layout_block
 from ._parse import BlockDecl, Declarations, MemberDecl, StructDecl, parse_declarations
@@ -13,10 +15,22 @@ def block_layouts(
     *,
     std: str | None = None,
     driver_chosen: list[BlockDecl] | None = None,
+    vulkan: bool | None = None,
 ) -> list[BlockLayout]:
     """Every std140/std430 block in `text` laid out. A shared or packed block needs the
-    driver: LayoutError, unless `driver_chosen` is a list, which then collects it."""
+    driver: LayoutError, unless `driver_chosen` is a list, which then collects it. Vulkan GLSL
+    (`vulkan`, None: told by its sets, push constants, gl_VertexIndex) has no shared layout:
+    a uniform block is std140 and a buffer block or push constants std430 unless it says."""
+    from ..source._vulkan import is_vulkan_text, push_constant_blocks
+
     decls = parse_declarations(text, path)
+    if vulkan is None:
+        vulkan = is_vulkan_text(text)
+    if vulkan:
+        push = push_constant_blocks(text)
+        decls.blocks = [b if b.layout in ("std140", "std430") else dataclasses.replace(
+            b, layout="std430" if b.kind == "buffer" or b.name in push else "std140")
+            for b in decls.blocks]  # fmt: skip
     out = []
     for b in decls.blocks:
         if driver_chosen is not None and std is None and b.layout not in ("std140", "std430"):

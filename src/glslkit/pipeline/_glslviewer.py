@@ -7,6 +7,8 @@ BUFFER_0, 1, ... then DOUBLE_BUFFER_0, 1, ... then main; a pass reading a buffer
 not run yet this frame (itself included) reads that buffer's previous frame. Textures given
 with --texture (u_tex0=img.png, ...) go to every pass that samples them. glslViewer's 3D
 scene passes (POSTPROCESSING with u_scene, BACKGROUND, FLOOR) are refused by name.
+GLSL Sandbox's `uniform sampler2D backbuffer;` is the main pass's own previous frame (black
+at the first).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from .._files import read_bytes
 from ..errors import InputError
 from ..scene._textures import TextureSpec
 from ..source import GLSLVIEWER_PASS as _PASS_MACRO
+from ..source import SANDBOX_BACKBUFFER
 from ..source import is_glslviewer
 from ._file import PassSpec, PipelineSpec
 
@@ -64,6 +67,8 @@ def load_glslviewer(path: str | Path,
             sampler = f"u_{other}"  # u_buffer0, u_doubleBuffer0
             later = order.index(other) >= order.index(name)
             inputs[sampler] = f"{other}.{out}" + ("@previous" if later else "")
+        if name == "main" and SANDBOX_BACKBUFFER.search(text):
+            inputs["backbuffer"] = f"main.{out}@previous"  # GLSL Sandbox: the last frame shown
         fmt = "rgba8" if name == "main" else "rgba32f"
         spec.passes.append(PassSpec(name, [path], None, {out: fmt}, inputs, "full", {}, defines,
                                     (0.0, 0.0, 0.0, 0.0), False, False, 1, None, 0,

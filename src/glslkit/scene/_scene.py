@@ -204,8 +204,9 @@ def with_attributes(mesh: geometry.Mesh, attrs: Sequence[tuple[str, str, int]]) 
 
 
 def default_mesh(fx: Effect) -> geometry.Mesh:
-    """A mesh that suits the effect: a patch of the TCS's size, a sphere for a camera-using
-    vertex stage, else a full-screen triangle."""
+    """A mesh that suits the effect: a patch of the TCS's size, a sphere for a vertex stage
+    that uses a camera (uniforms or block members) or reads normals, else a full-screen
+    triangle."""
     if fx.has_tessellation:
         n = fx.declarations.tcs_vertices()
         return {4: geometry.quad_patch, 16: geometry.bezier_patch}.get(
@@ -214,8 +215,18 @@ def default_mesh(fx: Effect) -> geometry.Mesh:
 
     if not fx.attributes:
         return geometry.fullscreen()
-    if any(role_of(n, u.type.name) in ("projection", "mvp", "modelview", "view", "viewprojection")
-           for n, u in fx.uniforms.items()):  # fmt: skip
+    from ..gpu._bind import attribute_key
+
+    camera = ("projection", "mvp", "modelview", "view", "viewprojection")
+    named = [(n, u.type.name) for n, u in fx.uniforms.items()]
+    for block in fx.blocks:  # matrices in a uniform block (Transforms { mat4 proj_matrix; })
+        with contextlib.suppress(Exception):
+            named += [(leaf.name.rsplit(".", 1)[-1], leaf.type)
+                      for leaf in fx.block_layout(block).leaves()]  # fmt: skip
+    if any(role_of(n, t) in camera for n, t in named) or any(
+        attribute_key(a) == "normal"
+        for a in fx.attributes  # lighting needs a mesh's normals
+    ):
         return geometry.uv_sphere()
     return geometry.fullscreen()
 

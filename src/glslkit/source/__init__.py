@@ -14,6 +14,7 @@ from ._effect import (
     EXTENSIONS,
     GLSLVIEWER_PASS,
     GUARDS,
+    SANDBOX_BACKBUFFER,
     STAGE_WORDS,
     WIRE_COLOUR,
     guess_stage,
@@ -31,6 +32,7 @@ from ._text import read_text, split_lines
 
 __all__ = [
     "GLSLVIEWER_PASS",
+    "SANDBOX_BACKBUFFER",
     "is_glslviewer",
     "wire_source",
     "EXTENSIONS",

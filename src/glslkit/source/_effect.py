@@ -162,9 +162,16 @@ GLSLVIEWER_PASS = re.compile(
 )
 
 
+# GLSL Sandbox's previous frame of the picture itself: a one-pass pipeline with feedback
+SANDBOX_BACKBUFFER = re.compile(
+    r"^[ \t]*uniform\s+(?:(?:lowp|mediump|highp)\s+)?sampler2D\s+backbuffer\s*;", re.M
+)
+
+
 def is_glslviewer(path: str | os.PathLike[str]) -> bool:
-    """Whether `path` is a fragment file with glslViewer's BUFFER_N / DOUBLE_BUFFER_N passes
-    (a pipeline in one file)."""
+    """Whether `path` is a fragment file with glslViewer's BUFFER_N / DOUBLE_BUFFER_N passes,
+    or GLSL Sandbox's `uniform sampler2D backbuffer;` (its own last frame): a pipeline in one
+    file."""
     p = Path(path)
     if p.suffix.lower() not in (".frag", ".fs", ".glsl", ".fsh") or not p.is_file():
         return False
@@ -178,7 +185,7 @@ def _has_glslviewer_passes(path: str, _mtime_ns: int, _size: int) -> bool:
         text = read_text(Path(path), path)
     except EffectError:
         return False
-    return bool(GLSLVIEWER_PASS.search(text))
+    return bool(GLSLVIEWER_PASS.search(text) or SANDBOX_BACKBUFFER.search(text))
 
 
 def is_es(version: str) -> bool:

@@ -154,12 +154,15 @@ def check_link(source: EffectSource, exe: str | None = None) -> Verdict:
 def spirv(source: EffectSource, out_dir: Path, stem: str | Mapping[Stage, str], *, vulkan: bool = False,
           auto_map: bool = False, exe: str | None = None) -> tuple[list[Path], list[Diagnostic]]:  # fmt: skip
     """SPIR-V per stage (OpenGL's, or Vulkan's with `vulkan`) as STEM.STAGE.spv, `stem` one for
-    every stage or each stage's own: (files written, diagnostics)."""
+    every stage or each stage's own, stages glslkit supplied left out: (files written,
+    diagnostics)."""
     exe = exe or glslang()
     written, diags = [], []
     out_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="glslkit-spv-") as tmp:
         for st in source.stages.values():
+            if st.stage in source.supplied:  # glslkit's own full-screen stage: not the user's
+                continue
             ext = EXTENSIONS[st.stage]
             f = Path(tmp) / f"stage.{ext}"
             f.write_text(st.text)

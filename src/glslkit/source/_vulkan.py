@@ -22,7 +22,14 @@ from ..errors import Diagnostic, EffectError, MissingDependency, ShaderError
 from ._reference import EXTENSIONS, glslang, parse
 from ._stage import STAGE_TITLES, EffectSource, StageSource
 
-__all__ = ["SET_STRIDE", "from_vulkan", "is_vulkan", "spirv_cross"]
+__all__ = [
+    "SET_STRIDE",
+    "from_vulkan",
+    "is_vulkan",
+    "is_vulkan_text",
+    "push_constant_blocks",
+    "spirv_cross",
+]
 
 SET_STRIDE = 16  # GL binding = SET_STRIDE * set + binding
 _MARKERS = re.compile(
@@ -35,7 +42,19 @@ _LAYOUT = re.compile(r"\blayout\s*\(([^)]*)\)")
 def is_vulkan(source: EffectSource) -> bool:
     """Whether any stage is written for Vulkan: descriptor sets, push constants or
     gl_VertexIndex / gl_InstanceIndex (which GL GLSL does not have)."""
-    return any(_MARKERS.search(_code(st.text)) for st in source.stages.values())
+    return any(is_vulkan_text(st.text) for st in source.stages.values())
+
+
+def is_vulkan_text(text: str) -> bool:
+    """Whether GLSL `text` is written for Vulkan (see is_vulkan), comments aside."""
+    return bool(_MARKERS.search(_code(text)))
+
+
+def push_constant_blocks(text: str) -> set[str]:
+    """The block names of `layout(push_constant) uniform NAME { ... }` in `text`."""
+    return set(
+        re.findall(r"\blayout\s*\([^)]*\bpush_constant\b[^)]*\)\s*uniform\s+(\w+)", _code(text))
+    )
 
 
 def _code(text: str) -> str:
