@@ -21,8 +21,7 @@ from .._files import read_bytes
 from ..errors import InputError
 from ..scene._textures import TextureSpec
 from ..source import GLSLVIEWER_PASS as _PASS_MACRO
-from ..source import SANDBOX_BACKBUFFER
-from ..source import is_glslviewer
+from ..source import SANDBOX_BACKBUFFER, is_glslviewer
 from ._file import PassSpec, PipelineSpec
 
 __all__ = ["is_glslviewer", "load_glslviewer"]
