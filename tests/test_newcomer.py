@@ -147,7 +147,7 @@ def test_a_folder_given_as_an_effect_is_a_usage_error_like_a_missing_file(tmp_pa
     (tmp_path / "shaders").mkdir()
     assert main(["render", str(tmp_path / "shaders"), "-o", str(tmp_path / "o.png")]) == 2
     err = capsys.readouterr().err
-    assert "is a folder; give its files" in err
+    assert "is a folder; give the files in it" in err
     assert main(["render", str(tmp_path / "nothing.frag"), "-o", str(tmp_path / "o.png")]) == 2
 
 
@@ -239,6 +239,14 @@ def test_layout_takes_a_programs_stage_files_like_the_other_verbs(tmp_path, caps
     assert (
         "uniform block Camera (std140), 80 bytes" in out and "buffer block Lights (std430)" in out
     )
+    # a Vulkan program: Vulkan's rules for every file, also one that alone looks like GL GLSL
+    (tmp_path / "lit.vert").write_text("#version 450\nlayout(push_constant) uniform P { mat4 mvp; } p;\n"
+                                       "void main() { gl_Position = p.mvp * vec4(0.0); }\n")  # fmt: skip
+    (tmp_path / "lit.frag").write_text("#version 450\nlayout(binding = 0) uniform U { float a[2]; };\n"
+                                       "layout(location = 0) out vec4 c;\nvoid main() { c = vec4(a[1]); }\n")  # fmt: skip
+    assert main(["layout", vert, frag]) == 0
+    out = capsys.readouterr().out
+    assert "uniform block U (std140)" in out and "driver's" not in out
 
 
 def test_matrices_in_a_uniform_block_get_a_sphere_and_the_camera(gpu, tmp_path, capsys):
@@ -280,3 +288,285 @@ void main() { printf("z=%f", gl_FragCoord.z); c = vec4(1.0); }
     )
     out = capsys.readouterr().out
     assert out.count(f"{fx}:8: z=") == 1 and "hidden ones too" not in out
+
+
+def test_structured_matrices_are_column_row_both_ways_and_lossy_values_are_refused(
+    gpu, tmp_path, capsys
+):
+    comp = _write(tmp_path / "m.comp", """#version 430
+layout(local_size_x = 1) in;
+layout(std430, binding = 0) buffer B { mat4 m; vec4 col1; uint id; };
+void main() { col1 = m[1]; id += 1u; }
+""")  # fmt: skip
+    dt = np.dtype([("m", "<f4", (4, 4)), ("col1", "<f4", (4,)), ("id", "<u4")])
+    rec = np.zeros(1, dt)
+    rec["m"][0] = np.arange(16).reshape(4, 4)  # [column][row]: column 1 is 4, 5, 6, 7
+    rec["id"] = 41
+    np.save(tmp_path / "b.npy", rec)
+    out = tmp_path / "o.npy"
+    assert main(["dispatch", comp, "--buffer", f"B={tmp_path / 'b.npy'}", "--out", f"B={out}"]) == 0
+    got = np.load(out)
+    np.testing.assert_array_equal(got["m"][0], rec["m"][0])  # unchanged, not transposed
+    np.testing.assert_array_equal(got["col1"][0], [4, 5, 6, 7])
+    assert got["id"][0] == 42
+    for field, bad, word in (("id", 1.7, "not a whole number"), ("id", -1, "does not fit")):
+        wrong = np.zeros(1, [("m", "<f4", (4, 4)), ("col1", "<f4", (4,)), (field, "<f8")])
+        wrong[field] = bad
+        np.save(tmp_path / "w.npy", wrong)
+        assert (
+            main(["dispatch", comp, "--buffer", f"B={tmp_path / 'w.npy'}", "--out", f"B={out}"])
+            == 1
+        )
+        err = capsys.readouterr().err
+        assert word in err and "id" in err, err
+
+
+def test_review_mends_backbuffer_pairing_groups_and_declarators(gpu, tmp_path, capsys):
+    """What a review of the above found: each a regression the first version had."""
+    # a backbuffer only in a comment is no pipeline; a --texture backbuffer is the user's texture
+    post = _write(tmp_path / "post.frag", "#version 330 core\n/* uniform sampler2D backbuffer; */\n"
+                  "uniform sampler2D backbuffer;\nout vec4 color;\n"
+                  "void main() { color = texelFetch(backbuffer, ivec2(0), 0); }\n")  # fmt: skip
+    commented = _write(tmp_path / "c.frag", "#version 330 core\n// uniform sampler2D backbuffer;\n"
+                       "out vec4 color;\nvoid main() { color = vec4(1.0); }\n")  # fmt: skip
+    assert (
+        main(
+            [
+                "render",
+                commented,
+                "--mesh",
+                "fullscreen",
+                "--size",
+                "4",
+                "-o",
+                str(tmp_path / "c.png"),
+            ]
+        )
+        == 0
+    )
+    np.save(tmp_path / "t.npy", np.full((2, 2, 4), 0.75, np.float32))
+    out = tmp_path / "p.npy"
+    assert (
+        main(
+            [
+                "render",
+                post,
+                "--size",
+                "4",
+                "--texture",
+                f"backbuffer={tmp_path / 't.npy'}",
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    np.testing.assert_allclose(np.load(out)[..., 0] / 255, 0.75, atol=1 / 255)
+    # ./quad.vert and blur.frag are one folder however they are written
+    _write(tmp_path / "pr" / "quad.vert", "#version 330 core\nin vec2 pos;\nout vec2 uv;\n"
+                  "void main() { uv = pos; gl_Position = vec4(pos, 0.0, 1.0); }\n")  # fmt: skip
+    for name in ("blur", "tone"):
+        _write(tmp_path / "pr" / f"{name}.frag", "#version 330 core\nin vec2 uv;\nout vec4 c;\n"
+               "void main() { c = vec4(uv, 0.0, 1.0); }\n")  # fmt: skip
+    cwd = os.getcwd()
+    os.chdir(tmp_path / "pr")
+    try:
+        capsys.readouterr()
+        assert main(["check", "./quad.vert", "blur.frag", "tone.frag"]) == 0
+        text = capsys.readouterr().out
+    finally:
+        os.chdir(cwd)
+    assert "./quad.vert + blur.frag" in text and "./quad.vert + tone.frag" in text
+    # Shadertoy inputs declared two to a line
+    toy = _write(tmp_path / "two.frag", "uniform float iTime, iTimeDelta;\nuniform vec3 iResolution;\n"
+                 "void mainImage(out vec4 c, in vec2 p) { c = vec4(p / iResolution.xy, iTime + iTimeDelta, 1.0); }\n")  # fmt: skip
+    assert main(["render", toy, "--size", "4", "-o", str(tmp_path / "t.png")]) == 0
+
+
+def test_a_two_dimensional_work_group_is_not_guessed_over_a_buffer(gpu, tmp_path, capsys):
+    comp = _write(tmp_path / "sq.comp", """#version 430
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(std430, binding = 0) buffer Data { float v[]; };
+void main() { uint i = gl_GlobalInvocationID.x; if (i < uint(v.length())) v[i] += 1.0; }
+""")  # fmt: skip
+    np.save(tmp_path / "d.npy", np.zeros(200, np.float32))
+    assert (
+        main(
+            [
+                "dispatch",
+                comp,
+                "--buffer",
+                f"Data={tmp_path / 'd.npy'}",
+                "--out",
+                f"Data={tmp_path / 'o.npy'}",
+            ]
+        )
+        == 0
+    )
+    assert "no --groups: one work group (give --groups X,Y,Z for more)" in capsys.readouterr().err
+
+
+def test_tessellation_in_point_mode_still_feeds_a_geometry_shader_of_points(gpu, tmp_path):
+    fx = _write(tmp_path / "tp.glsl", """#version 410 core
+-- Vertex
+in vec3 position;
+void main() { gl_Position = vec4(position, 1.0); }
+-- TessControl
+layout(vertices = 3) out;
+void main() { gl_out[gl_InvocationID].gl_Position = gl_in[gl_InvocationID].gl_Position;
+              gl_TessLevelOuter[0] = gl_TessLevelOuter[1] = gl_TessLevelOuter[2] = 2.0; gl_TessLevelInner[0] = 2.0; }
+-- TessEval
+layout(triangles, point_mode) in;
+void main() { gl_Position = gl_TessCoord.x * gl_in[0].gl_Position + gl_TessCoord.y * gl_in[1].gl_Position + gl_TessCoord.z * gl_in[2].gl_Position; }
+-- Geometry
+layout(points) in;
+layout(points, max_vertices = 1) out;
+void main() { gl_Position = gl_in[0].gl_Position; EmitVertex(); }
+-- Fragment
+out vec4 c;
+void main() { c = vec4(1.0); }
+""")  # fmt: skip
+    assert (
+        main(["render", fx, "--mesh", "icosahedron", "--size", "8", "-o", str(tmp_path / "t.png")])
+        == 0
+    )
+
+
+ONE_EACH = """#version 430
+layout(local_size_x = 1) in;
+layout(std430, binding = 0) buffer Data { float v[]; };
+void main() { v[gl_GlobalInvocationID.x] += 1.0; }
+"""
+
+
+def test_a_buffer_of_few_elements_comes_back_as_given_and_too_many_groups_are_named(
+    gpu, tmp_path, capsys
+):
+    comp = _write(tmp_path / "one.comp", ONE_EACH)
+    np.save(tmp_path / "one.npy", np.array([3.0], np.float32))  # fewer bytes than a block's minimum
+    out = tmp_path / "o.npy"
+    assert (
+        main(["dispatch", comp, "--buffer", f"Data={tmp_path / 'one.npy'}", "--out", f"Data={out}"])
+        == 0
+    )
+    np.testing.assert_array_equal(np.load(out), [4.0])  # one in, one out: not the padding
+    assert "1 group of 1, an invocation an element of Data.v (1 element)" in capsys.readouterr().err
+    np.save(tmp_path / "many.npy", np.zeros(70000, np.float32))
+    assert (
+        main(
+            ["dispatch", comp, "--buffer", f"Data={tmp_path / 'many.npy'}", "--out", f"Data={out}"]
+        )
+        == 2
+    )
+    assert "70000 work groups along x: this driver runs at most" in capsys.readouterr().err
+
+
+def test_structured_input_takes_nested_records_and_one_field_records(gpu, tmp_path, capsys):
+    comp = _write(tmp_path / "n.comp", """#version 430
+layout(local_size_x = 1) in;
+struct In { vec2 a; float w; };
+struct P { In in0; vec4 c; };
+layout(std430, binding = 0) buffer Data { uint count; float scale; P items[]; };
+layout(std430, binding = 1) buffer Flat { float f[]; };
+void main() { uint i = gl_GlobalInvocationID.x; items[i].c *= scale * items[i].in0.w; f[i] = items[i].in0.a.y; }
+""")  # fmt: skip
+    inner = np.dtype([("a", "<f4", (2,)), ("w", "<f4")])
+    rec = np.zeros(
+        1,
+        [("count", "<u4"), ("scale", "<f4"), ("items", [("in0", inner), ("c", "<f4", (4,))], (3,))],
+    )
+    rec["scale"] = 2
+    rec["items"][0]["c"] = np.arange(12).reshape(3, 4)
+    rec["items"][0]["in0"]["w"] = [1, 2, 3]
+    rec["items"][0]["in0"]["a"] = [[0, 5], [0, 6], [0, 7]]
+    np.save(tmp_path / "n.npy", rec)
+    np.save(tmp_path / "f.npy", np.zeros(3, [("f", "<f4")]))  # records of the block's one array
+    data, flat = tmp_path / "d.npy", tmp_path / "f_out.npy"
+    assert main(["dispatch", comp, "--buffer", f"Data={tmp_path / 'n.npy'}", "--buffer", f"Flat={tmp_path / 'f.npy'}",
+                 "--out", f"Data={data}", "--out", f"Flat={flat}"]) == 0  # fmt: skip
+    np.testing.assert_array_equal(np.load(flat), [5, 6, 7])
+    raw = np.load(data)  # no numpy view of fixed members before a runtime array: bytes, said so
+    assert (
+        raw.dtype == np.uint8
+        and "raw bytes (uint8): numpy has no view of block 'Data'" in capsys.readouterr().err
+    )
+    c = raw[16:].view(np.float32).reshape(3, 8)[:, 4:]  # items at 16, 32 bytes each, c at 16
+    np.testing.assert_array_equal(c, np.arange(12).reshape(3, 4) * 2 * np.array([1, 2, 3])[:, None])
+
+
+def test_shadertoy_in_es_1_and_preprocessed_declarations(gpu, tmp_path):
+    es1 = _write(tmp_path / "es1.frag", "#version 100\nprecision highp float;\n"
+                 "void mainImage(out vec4 c, in vec2 p) { c = vec4(p / iResolution.xy, 0.5, 1.0); }\n")  # fmt: skip
+    dead = _write(tmp_path / "dead.frag", "#if 0\nuniform float iTime;\n#endif\n"
+                  "void mainImage(out vec4 c, in vec2 p) { c = vec4(fract(iTime)); }\n")  # fmt: skip
+    for fx in (es1, dead):
+        out = tmp_path / "o.npy"
+        assert main(["render", fx, "--size", "4", "-o", str(out)]) == 0
+    assert (
+        main(["compile", dead, "--spirv", str(tmp_path / "spv")]) == 0
+    )  # its uniforms auto-mapped
+
+
+def test_check_pairs_a_shared_vertex_shader_only_with_its_own_language(tmp_path, capsys):
+    quad = _write(tmp_path / "quad.vert", "#version 330 core\nin vec2 pos;\nout vec2 uv;\n"
+                  "void main() { uv = pos; gl_Position = vec4(pos, 0.0, 1.0); }\n")  # fmt: skip
+    post = _write(
+        tmp_path / "post.frag",
+        "#version 330 core\nin vec2 uv;\nout vec4 c;\nvoid main() { c = vec4(uv, 0.0, 1.0); }\n",
+    )
+    book = _write(tmp_path / "circle.frag", BOOK)
+    assert main(["check", book, post, quad]) == 0
+    out = capsys.readouterr().out
+    assert f"ok  {book}  (vertex (supplied)" in out and f"ok  {post} + {quad}" in out
+
+
+def test_an_error_at_the_very_end_of_a_file_is_on_its_last_line(gpu, tmp_path, capsys):
+    open_comment = _write(
+        tmp_path / "oc.frag",
+        "#version 330 core\nout vec4 o;\nvoid main() { o = vec4(1.0); }\n/* open",
+    )
+    no_end = _write(
+        tmp_path / "nl.frag", "#version 330 core\nout vec4 o;\nvoid main() { o = vec4(1)"
+    )
+    assert main(["check", open_comment]) == 1
+    assert f"{open_comment}:4" in capsys.readouterr().err
+    assert main(["check", no_end]) == 1
+    err = capsys.readouterr().err
+    assert f"{no_end}:3" in err and "<glslkit>" not in err
+
+
+def test_layout_json_of_several_files_is_one_document_and_vulkan_only_layouts_are_refused(
+    tmp_path, capsys
+):
+    import json
+
+    a = _write(tmp_path / "a.vert", "#version 430\nlayout(std140) uniform Cam { mat4 view; };\n"
+               "void main() { gl_Position = view[0]; }\n")  # fmt: skip
+    b = _write(
+        tmp_path / "b.frag",
+        "#version 430\nlayout(std430) buffer L { vec4 c[]; };\nout vec4 o;\nvoid main() { o = c[0]; }\n",
+    )
+    assert main(["layout", a, b, "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert [(d["file"], [x["block"] for x in d["blocks"]]) for d in doc] == [
+        (a, ["Cam"]),
+        (b, ["L"]),
+    ]
+    for qual in ("scalar", "shared"):
+        vk = _write(tmp_path / f"{qual}.comp", f"#version 450\nlayout(local_size_x = 1) in;\n"
+                    f"layout(set = 0, binding = 0, {qual}) buffer S {{ vec3 a; float b; }} s;\nvoid main() {{ s.b = 1.0; }}\n")  # fmt: skip
+        assert main(["layout", vk]) == 1
+        err = capsys.readouterr().err
+        assert f"{vk}:3" in err and "block S" in err and qual in err
+
+
+def test_layout_table_shows_every_row_of_an_array_of_arrays(tmp_path, capsys):
+    comp = _write(
+        tmp_path / "two.comp",
+        "#version 430\nlayout(std430) buffer Data { float f[2][3]; vec4 t; };\nvoid main() {}\n",
+    )
+    assert main(["layout", comp]) == 0
+    out = capsys.readouterr().out
+    assert (
+        "float f[1][0]" in out and "      24     8" in out
+    )  # bytes 12..24 are f[1][*]; 24..32 padding

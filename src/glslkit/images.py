@@ -479,16 +479,29 @@ def load_array(path: str | os.PathLike, *, structured: bool = False) -> np.ndarr
     if not isinstance(arr, np.ndarray):
         raise InputError("holds no numeric array", path=str(path))
     if structured and arr.dtype.names:
-        bad = [n for n in arr.dtype.names if arr.dtype[n].base.kind not in "biuf"]
+        bad = _non_numeric(arr.dtype)
         if bad:
-            raise InputError(
-                f"field {bad[0]!r} is {arr.dtype[bad[0]]}, not numbers", path=str(path)
-            )
+            raise InputError(f"field {bad!r} holds neither numbers nor records of numbers",
+                             path=str(path))  # fmt: skip
         return arr
     if arr.dtype.kind not in "biuf":
         raise InputError("holds no numeric array" + (" (a structured array is for a struct uniform)"
                          if arr.dtype.names else ""), path=str(path))  # fmt: skip
     return arr
+
+
+def _non_numeric(dtype: np.dtype, prefix: str = "") -> str | None:
+    """The first field (dotted path) of a structured dtype that is neither numbers nor records
+    of numbers (nested structs are records within records), else None."""
+    for name in dtype.names or ():
+        base = dtype[name].base
+        if base.names:
+            bad = _non_numeric(base, f"{prefix}{name}.")
+            if bad:
+                return bad
+        elif base.kind not in "biuf":
+            return f"{prefix}{name}"
+    return None
 
 
 def contact_sheet(

@@ -175,8 +175,8 @@ def _run(args: argparse.Namespace) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except MemoryError:  # numpy's buffer for a read-back or a picture did not fit
-        print(f"glslkit {args.verb}: error: out of memory; try a smaller --size (or fewer "
-              "--frames, --samples, outputs)", file=sys.stderr)  # fmt: skip
+        print(f"glslkit {args.verb}: error: out of memory: a size, count or file too large for "
+              "this machine; make it smaller", file=sys.stderr)  # fmt: skip
         return EXIT_INPUT
     except OSError as exc:  # a write to stdout on a full disk, /dev/full ...
         if exc.errno is not None:

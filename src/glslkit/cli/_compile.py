@@ -53,8 +53,15 @@ def run(args: argparse.Namespace) -> int:
             if vulkan and not args.vulkan:
                 note(f"{source.name}: Vulkan GLSL (sets, push constants or gl_VertexIndex): "
                      "Vulkan SPIR-V (glslang -V), as --vulkan")  # fmt: skip
+            auto_map = args.auto_map
+            if (
+                source.shadertoy and not auto_map
+            ):  # Shadertoy's uniforms are glslkit's: no locations
+                auto_map = True
+                note(f"{source.name}: Shadertoy-style: glslang assigns the locations of the "
+                     "uniforms glslkit declares (as --auto-map)")  # fmt: skip
             files, found = spirv(source, Path(tmp), _stems(source, stem), vulkan=vulkan,
-                                 auto_map=args.auto_map)  # fmt: skip
+                                 auto_map=auto_map)  # fmt: skip
             written += files
             diags += found
         errors = [d for d in diags if d.severity == "error"]

@@ -81,8 +81,6 @@ def run(args: argparse.Namespace) -> int:
                             raise UsageError(f"--out {name}={path}: a buffer is saved as .npy")
                 worker.status(f"dispatching {args.repeat} time{'s' * (args.repeat != 1)}")
                 groups = scene.dispatch(args.groups, args.repeat)
-                for text in scene.notes:
-                    note(text)
                 if fx._debug is not None:
                     print(fx.debug_records().text() or "printf: nothing printed")
                 if fx.counters:
@@ -104,6 +102,8 @@ def run(args: argparse.Namespace) -> int:
                     else:
                         data = scene.read_block(name, args.dtype)
                     outputs.save(path, data, picture=kind == "image")
+                for text in dict.fromkeys(scene.notes):  # the read-backs' notes too, each once
+                    note(text)
                 local = fx.declarations.local_size()
             renderer = gpu.caps.renderer
     print(f"dispatched {groups[0]}x{groups[1]}x{groups[2]} groups of {local[0]}x{local[1]}x{local[2]} "

@@ -89,6 +89,10 @@ def job_from_args(args: argparse.Namespace, paths: list[str] | None = None, *,
         takes = set(pipeline_takes) | ({"texture"} if ref.is_glslviewer else set())
         refused = {k: v for k, v in PIPELINE_REFUSES.items() if k not in takes}
         what = "a pipeline file"
+        if ref.is_glslviewer:  # one fragment file whose passes (or backbuffer) make it one
+            what = (
+                "a pipeline in one file (glslViewer's BUFFER_N passes or GLSL Sandbox's backbuffer)"
+            )
         if ref.files[0].lower().endswith(".json"):  # a Shadertoy export says its own inputs
             what = "a Shadertoy export"
             toy = ("a channel is an input of its pass in the export: a texture input whose file "

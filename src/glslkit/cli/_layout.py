@@ -12,6 +12,7 @@ from ..gpu import verify_layouts
 from ..gpu._introspect import shared_layouts
 from ..layout import BlockDecl, block_layouts
 from ..source import read_text
+from ..source._vulkan import is_vulkan_text
 from . import _flags
 from ._build import context, require_files
 
@@ -68,28 +69,32 @@ def run(args: argparse.Namespace) -> int:
     require_files(args.files)
     files = list(dict.fromkeys(f for given in args.files for f in _files(given, args.include_path)))
     given = ", ".join(args.files)
-    if args.verify:
-        from ..source._vulkan import is_vulkan_text
-
-        for f in files:
-            if is_vulkan_text(read_text(Path(f), f)):
-                raise UsageError(f"{f}: Vulkan GLSL; --verify compares with the GL driver, which "
-                                 "does not take it as written (the offsets shown follow Vulkan's "
-                                 "rules: uniform blocks std140, buffer blocks and push constants "
-                                 "std430); drop --verify")  # fmt: skip
+    vulkan = [f for f in files if is_vulkan_text(read_text(Path(f), f))]
+    args.vulkan = bool(vulkan)  # one program: Vulkan's rules for every file of it
+    if args.verify and vulkan:
+        raise UsageError(f"{vulkan[0]}: Vulkan GLSL; --verify compares with the GL driver, which "
+                         "does not take it as written (the offsets shown follow Vulkan's rules: "
+                         "uniform blocks std140, buffer blocks and push constants std430); drop "
+                         "--verify")  # fmt: skip
     found = {f: _blocks(args, f) for f in files}
     if args.block and not any(found.values()):
-        names = ", ".join(b.name for f in files for b in _blocks(args, f, every=True)) or "none"
+        names = (
+            ", ".join(dict.fromkeys(b.name for f in files for b in _blocks(args, f, every=True)))
+            or "none"
+        )
         raise UsageError(f"no block {args.block!r} in {given} (blocks: {names})")
     if not any(found.values()):
         print(f"{given}: no uniform or buffer blocks")
         return 0
     code = 0
+    sink: list[Any] = []  # --json of several files: one document, each entry naming its file
     for f, blocks in found.items():
         if blocks:
             if len(files) > 1 and not args.json:
                 print(f"== {f}")
-            code |= _report(args, f, blocks)
+            code |= _report(args, f, blocks, sink if len(files) > 1 else None)
+    if sink:
+        print(json.dumps(sink, indent=2))
     return code
 
 
@@ -98,7 +103,8 @@ def _blocks(args: argparse.Namespace, path: str, every: bool = False) -> list:
     offsets only the driver knows), filtered by --block."""
     text = read_text(Path(path), path)
     chosen: list = []
-    blocks = block_layouts(text, path, std=args.std, driver_chosen=chosen)
+    blocks = block_layouts(text, path, std=args.std, driver_chosen=chosen,
+                           vulkan=getattr(args, "vulkan", None))  # fmt: skip
     blocks += chosen
     if args.block and not every:
         blocks = [b for b in blocks if args.block in (b.name, _decl(b).instance)]
@@ -109,7 +115,9 @@ def _decl(b: Any) -> Any:
     return b if isinstance(b, BlockDecl) else b.decl
 
 
-def _report(args: argparse.Namespace, path: str, blocks: list) -> int:
+def _report(args: argparse.Namespace, path: str, blocks: list, sink: list | None = None) -> int:
+    """Print the blocks' tables (or JSON, into `sink` when given: one document for several
+    files); 1 where --verify found differences."""
 
     text = read_text(Path(path), path)
     mismatches = None
@@ -136,11 +144,15 @@ def _report(args: argparse.Namespace, path: str, blocks: list) -> int:
         out = [
             {"block": b.name, "kind": b.decl.kind, "layout": b.decl.layout if b in drivers else b.std,
              "size": b.size, "memory": sorted(b.decl.memory), "instance": b.decl.instance,
-             "members": [vars(leaf) for leaf in b.leaves()], "offsets": "driver" if b in drivers else "glslkit"}
+             "members": [vars(leaf) for leaf in b.leaves(every_element=True)], "offsets": "driver" if b in drivers else "glslkit"}
             for b in [*blocks, *drivers]
         ]  # fmt: skip
-        print(json.dumps(out if mismatches is None else {"blocks": out, "mismatches": mismatches,
-                                                         "renderer": renderer}, indent=2))  # fmt: skip
+        doc: Any = out if mismatches is None else {"blocks": out, "mismatches": mismatches,
+                                                   "renderer": renderer}  # fmt: skip
+        if sink is None:
+            print(json.dumps(doc, indent=2))
+        else:
+            sink.append({"file": path, **({"blocks": doc} if isinstance(doc, list) else doc)})
     else:
         for b in blocks:
             print("\n".join(table(b)))
@@ -174,7 +186,7 @@ def table(b) -> list[str]:
         f"  {'offset':>6} {'size':>5} {'align':>5} {'array':>5} {'stride':>6} {'mstride':>7}  member"
     )
     end = 0
-    for leaf in sorted(b.leaves(), key=lambda lf: lf.offset):
+    for leaf in sorted(b.leaves(every_element=True), key=lambda lf: lf.offset):  # f[1][0] too
         if leaf.offset > end:
             lines.append(
                 f"  {end:>6} {leaf.offset - end:>5} {'':>5} {'':>5} {'':>6} {'':>7}  (padding)"

@@ -188,7 +188,11 @@ class DrawPlan:
                         f"see the control points{quads}"
                     )
             wants = effect.declarations.geometry_input()
-            if wants == "points" and assembled_primitive(mode) != "points":
+            if (
+                wants == "points"
+                and not effect.has_tessellation
+                and assembled_primitive(mode) != "points"
+            ):
                 mode = "points"  # a geometry shader of points (sprites, billboards): the vertices
                 self.notes.append(f"{effect.source.name}: the geometry shader takes points: the "
                                   f"mesh's vertices drawn as points (give a mode to change it)")  # fmt: skip

@@ -449,6 +449,9 @@ class Buffer(Resource):
     empty buffer or a write past its end."""
 
     kind = "Buffer"
+    filled: int | None = None
+    """Bytes of it that are the caller's data where the rest is padding (a runtime-sized
+    array given fewer bytes than the block's minimum); None: all of it."""
 
     def __init__(
         self, context: Context, data: bytes | np.ndarray | None = None, *, size: int | None = None

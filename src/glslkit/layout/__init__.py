@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 
 from ..errors import LayoutError
 from ._engine import BlockLayout, Field, Leaf, driver_layout, layout_block
@@ -28,6 +29,18 @@ def block_layouts(
         vulkan = is_vulkan_text(text)
     if vulkan:
         push = push_constant_blocks(text)
+        for quals, name in re.findall(r"\blayout\s*\(([^)]*)\)\s*(?:readonly\s+|writeonly\s+|coherent\s+|"
+                                      r"restrict\s+|volatile\s+)*(?:uniform|buffer)\s+(\w+)", text):  # fmt: skip
+            words = set(re.findall(r"\w+", quals))
+            b = next((b for b in decls.blocks if b.name == name), None)
+            line = b.line if b is not None else None
+            if "scalar" in words:
+                raise LayoutError(f"block {name}: the scalar layout (GL_EXT_scalar_block_layout); "
+                                  "glslkit lays out std140 and std430 only", path=path, line=line)  # fmt: skip
+            if words & {"shared", "packed"}:
+                raise LayoutError(f"block {name}: '{sorted(words & {'shared', 'packed'})[0]}' is not "
+                                  "allowed in Vulkan GLSL (glslang refuses it for SPIR-V); use std140 "
+                                  "or std430", path=path, line=line)  # fmt: skip
         decls.blocks = [b if b.layout in ("std140", "std430") else dataclasses.replace(
             b, layout="std430" if b.kind == "buffer" or b.name in push else "std140")
             for b in decls.blocks]  # fmt: skip

@@ -148,6 +148,9 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
             except GlslkitError as exc:
                 if p.origin:
                     exc = from_origin(exc, p)
+                elif isinstance(exc, ShaderError) and len(spec.passes) > 1:  # which pass failed:
+                    # a glslViewer file compiles once a pass, with BUFFER_N defined
+                    exc = ShaderError(f"{exc.summary} (pass {p.name!r})", exc.diagnostics)
                 if isinstance(exc, ShaderError) or exc.exit_code == 2:
                     raise exc from None
                 raise InputError(

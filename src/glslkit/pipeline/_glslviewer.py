@@ -8,7 +8,7 @@ not run yet this frame (itself included) reads that buffer's previous frame. Tex
 with --texture (u_tex0=img.png, ...) go to every pass that samples them. glslViewer's 3D
 scene passes (POSTPROCESSING with u_scene, BACKGROUND, FLOOR) are refused by name.
 GLSL Sandbox's `uniform sampler2D backbuffer;` is the main pass's own previous frame (black
-at the first).
+at the first), unless --texture backbuffer=FILE gives it.
 """
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ def load_glslviewer(path: str | Path,
             sampler = f"u_{other}"  # u_buffer0, u_doubleBuffer0
             later = order.index(other) >= order.index(name)
             inputs[sampler] = f"{other}.{out}" + ("@previous" if later else "")
-        if name == "main" and SANDBOX_BACKBUFFER.search(text):
+        if name == "main" and "backbuffer" not in files and SANDBOX_BACKBUFFER.search(text):
             inputs["backbuffer"] = f"main.{out}@previous"  # GLSL Sandbox: the last frame shown
         fmt = "rgba8" if name == "main" else "rgba32f"
         spec.passes.append(PassSpec(name, [path], None, {out: fmt}, inputs, "full", {}, defines,

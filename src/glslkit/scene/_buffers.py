@@ -14,6 +14,7 @@ bytes, of 4-byte scalars or bytes (uint8); other dtypes (numpy's float64) are re
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -179,22 +180,61 @@ def records_dtype(fields: Sequence[Field], itemsize: int) -> np.dtype | None:
 def struct_values(arr: np.ndarray, layout: BlockLayout, what: str, path: str | None) -> Any:
     """What a structured array gives a block: one record of the block's members, or one
     record an element of the block's one array of structs (`Particle particles[];` from
-    records with pos, mass, vel, id). InputError naming both where the fields are neither."""
+    records with pos, mass, vel, id). Each value is converted as a plain array is (refused
+    where that loses values); a matrix field is [column][row], as records come out.
+    InputError naming both where the fields are neither."""
     names = list(arr.dtype.names or ())
     fields = layout.fields
     one = fields[0] if len(fields) == 1 else None
-    if one is not None and one.children and one.dims:
-        members = [c.name for c in one.children]
-        if sorted(names) == sorted(members):
-            return {one.name: [{n: r[n] for n in names} for r in arr.reshape(-1)]}
+    if one is not None and one.children and sorted(names) == sorted(c.name for c in one.children):
+        if not one.dims:  # one struct: one record
+            if arr.size != 1:
+                raise InputError(f"{what}: {arr.size} records for one {one.struct}; give one",
+                                 path=path)  # fmt: skip
+            return {one.name: _member_values(arr.reshape(-1)[0], one.children, what, path)}
+        value = arr.reshape(-1) if len(one.dims) == 1 else arr  # P items[2][3]: (2, 3) records
+        return {one.name: _field_values(value, one, what, path)}
     block = [f.name for f in fields]
     if sorted(names) == sorted(block) and arr.size == 1:
-        return {n: arr.reshape(-1)[0][n] for n in names}
+        return _member_values(arr.reshape(-1)[0], fields, what, path)
     wanted = (f"the members of {one.struct} ({', '.join(c.name for c in one.children)}), one "
-              "record an element" if one is not None and one.children and one.dims else
+              "record an element" if one is not None and one.children else
               f"the block's members ({', '.join(block)}), one record")  # fmt: skip
     raise InputError(f"{what}: a structured array with fields {', '.join(names)}; give {wanted}",
                      path=path)  # fmt: skip
+
+
+def _member_values(
+    record: Any, fields: Sequence[Field], what: str, path: str | None
+) -> dict[str, Any]:
+    """One record (np.void) as the packer's values: per member, converted and checked."""
+    out = {}
+    for f in fields:
+        try:
+            value = record[f.name]
+        except (KeyError, ValueError, IndexError):
+            raise InputError(f"{what}: a record has no field {f.name!r}", path=path) from None
+        out[f.name] = _field_values(value, f, f"{what}: {f.name}", path)
+    return out
+
+
+def _field_values(value: Any, f: Field, what: str, path: str | None) -> Any:
+    if f.children:  # a struct, or an array of them: records all the way down
+        arr = np.asarray(value)
+        if arr.dtype.names is None:
+            raise InputError(f"{what}: give records with the fields of {f.struct}", path=path)
+        if arr.ndim == 0:
+            return _member_values(arr[()], f.children, what, path)
+        return [_field_values(v, dataclasses.replace(f, dims=f.dims[1:]), what, path)
+                if arr.ndim > 1 else _member_values(v, f.children, what, path) for v in arr]  # fmt: skip
+    t = f.type
+    arr = np.asarray(value)
+    if t is None or t.base not in _DTYPES or arr.dtype.names is not None:
+        return value
+    converted = _converted(arr, np.dtype(_DTYPES[t.base]), what, path)
+    if t.is_matrix and converted.ndim >= 2:  # [column][row] -> the packer's (rows, columns)
+        converted = np.swapaxes(converted, -1, -2)
+    return converted
 
 
 def block_records(layout: BlockLayout, raw: bytes) -> np.ndarray | None:

@@ -338,4 +338,4 @@ def require_files(paths: Sequence[str]) -> None:
         if not base.exists():
             raise UsageError(f"no such file: {p}")
         if base.is_dir():
-            raise UsageError(f"{p}: is a folder; give its files ({p}/*.vert {p}/*.frag, ...)")
+            raise UsageError(f"{p}: is a folder; give the files in it")

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .. import geometry
-from ..errors import InputError, LayoutError, UsageError
+from ..errors import GlslkitError, InputError, LayoutError, UsageError
 from ..geometry._conventions import role_of
 from ..images import flip_rows
 from ..source import WIRE_COLOUR
@@ -396,6 +396,11 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
 
         require_files([spec])
         arr = load_array(spec, structured=True)
+        fmt = array_format(fx, key)
+        if arr.dtype.names and fmt is not None and len(arr.dtype.names) == 1:
+            arr = arr[
+                arr.dtype.names[0]
+            ]  # records of one field for a block of one array: its values
         if arr.dtype.names:  # records: packed member by member at the block's own offsets
             layout = fx.block_layout(key)
             values = struct_values(arr, layout, f"--buffer {name}", spec)
@@ -404,16 +409,28 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
             except LayoutError as exc:
                 raise InputError(f"--buffer {name}: {exc.message}", path=spec) from None
         else:
-            data = to_bytes(arr, array_format(fx, key), f"--buffer {name}", spec)
+            data = to_bytes(arr, fmt, f"--buffer {name}", spec)
+        given = len(data)
         if len(data) < need:
             data += bytes(need - len(data))
-        buf = gpu.buffer(data)
+        buf = gpu.buffer(data or bytes(4))
+        if given < buf.size:
+            buf.filled = given  # what was given; the rest pads to the block's minimum
     try:
         fx.bind_block(key, buf)
     except BaseException:
         buf.release()
         raise
     return buf
+
+
+def _runtime_offset(fx: Effect, key: str) -> int | None:
+    """Where block `key`'s runtime-sized array starts, or None when it has none."""
+    try:
+        last = fx.block_layout(key).fields[-1]
+    except (GlslkitError, IndexError):
+        return None
+    return last.offset if last.dims and last.dims[0] is None else None
 
 
 def attachments_for(effect: Effect) -> list[tuple[str, str]]:
@@ -631,6 +648,12 @@ class Scene:
         if not fx.is_compute:
             raise UsageError(f"{self.job.effect.name} has no compute shader; render it")
         groups = groups or self._cover()
+        limit = tuple(self.gpu.mgl.info.get("GL_MAX_COMPUTE_WORK_GROUP_COUNT") or (65535,) * 3)
+        for axis, (n, most) in enumerate(zip(groups, limit, strict=False)):
+            if n > most:
+                raise UsageError(f"{n} work groups along {'xyz'[axis]}: this driver runs at most {most} "
+                                 "(GL_MAX_COMPUTE_WORK_GROUP_COUNT); raise the shader's local_size or "
+                                 "spread the groups over --groups X,Y,Z")  # fmt: skip
         fx.reset_counters()
         for _ in range(repeat):
             fx.dispatch(*groups)
@@ -653,6 +676,13 @@ class Scene:
                              f"--buffer {name}=FILE.npy|BYTES")  # fmt: skip
         obj = bound[0]
         raw = (obj.buffer if hasattr(obj, "buffer") else obj.buf).read()
+        filled = getattr(obj, "filled", None)
+        if (
+            filled is not None
+            and _runtime_offset(fx, key) is not None
+            and filled >= _runtime_offset(fx, key)
+        ):
+            raw = raw[:filled]  # a runtime array's padding to the block's minimum is not data
         fmt = array_format(fx, key)
         if dtype is None and fmt is not None:
             return from_bytes(raw, fmt)
@@ -660,6 +690,10 @@ class Scene:
             records = block_records(fx.block_layout(key), raw)
             if records is not None:
                 return records
+            self.notes.append(f"--out {name}: raw bytes (uint8): numpy has no view of block "
+                              f"'{key}' (padding inside an array or matrix, or a runtime array "
+                              "after other members); `glslkit layout` shows its offsets, --dtype "
+                              "views the bytes")  # fmt: skip
         dt = np.dtype(dtype or np.uint8)
         if len(raw) % dt.itemsize:
             raise UsageError(f"--dtype {dt.name}: block '{key}' holds {len(raw)} bytes, not a "
@@ -668,8 +702,9 @@ class Scene:
         return np.frombuffer(raw, dt).copy()
 
     def _cover(self) -> tuple[int, int, int]:
-        """One invocation a texel of the first image; else one an element of the first bound
-        runtime-sized storage array (--buffer Particles=p.npy); else one group. Says which."""
+        """One invocation a texel of the first image; else, for a 1-D work group, one an element
+        of the first bound runtime-sized storage array (--buffer Particles=p.npy); else one
+        group. Says which."""
         fx = self.effect
         lx, ly, lz = fx.declarations.local_size()
         if self.images:
@@ -687,12 +722,19 @@ class Scene:
             last = layout.fields[-1] if layout.fields else None
             if last is None or not last.dims or last.dims[0] is not None or not last.strides:
                 continue
-            n = max(0, (buffer.size - last.offset) // last.strides[0])
-            if n:
-                per = lx * ly * lz
-                self.notes.append(f"no --groups: {-(-n // per)} groups of {per}, an invocation an "
-                                  f"element of {name}.{last.name} ({n} elements)")  # fmt: skip
-                return (-(-n // per), 1, 1)
+            size = buffer.size if getattr(buffer, "filled", None) is None else buffer.filled
+            n = max(0, (size - last.offset) // last.strides[0])
+            if not n:
+                self.notes.append(
+                    f"no --groups: {name}.{last.name} holds no elements; nothing to run"
+                )
+                return (0, 1, 1)
+            if ly == lz == 1:  # a 2-D or 3-D group: which axis walks the array is the shader's
+                g = -(-n // lx)
+                self.notes.append(f"no --groups: {g} group{'s' * (g != 1)} of {lx}, an invocation an "
+                                  f"element of {name}.{last.name} ({n} element{'s' * (n != 1)})")  # fmt: skip
+                return (-(-n // lx), 1, 1)
+            break
         self.notes.append("no --groups: one work group (give --groups X,Y,Z for more)")
         return (1, 1, 1)
 

@@ -185,7 +185,15 @@ def _has_glslviewer_passes(path: str, _mtime_ns: int, _size: int) -> bool:
         text = read_text(Path(path), path)
     except EffectError:
         return False
-    return bool(GLSLVIEWER_PASS.search(text) or SANDBOX_BACKBUFFER.search(text))
+    if GLSLVIEWER_PASS.search(text):
+        return True
+    from ._decls import _active_lines
+
+    codes = code_lines(split_lines(text))
+    active, _ = _active_lines(codes, {"GL_ES": 1})  # GLSL Sandbox's files are WebGL's
+    return bool(
+        SANDBOX_BACKBUFFER.search("\n".join(c for c, on in zip(codes, active, strict=True) if on))
+    )
 
 
 def is_es(version: str) -> bool:
@@ -399,7 +407,13 @@ class _Builder:
             text="\n".join(lines) + "\n",
             files=tuple(self.files),
             file_lines=tuple(self.file_lines),
-            line_map=tuple([at for _, at in head] + self.map + [(0, len(self.file_lines[0]))]),
+            # an error the tail shows (an unterminated comment, a missing `;` at the very end)
+            # belongs to the user's last line
+            line_map=tuple(
+                [at for _, at in head]
+                + self.map
+                + [self.map[-1] if self.map else (0, len(self.file_lines[0]))]
+            ),  # fmt: skip
             defines=frozenset(defines),
             comment_starts=tuple(self.comments),
         )
@@ -839,16 +853,24 @@ class _Loader:
         """mainImage(out vec4, in vec2) between Shadertoy's uniforms and a main() that calls it.
         Uniforms the file declares itself (a WebGL or glslViewer port) are not declared again;
         an ES file gets a default precision ahead of them (its own statements follow)."""
-        own = set(_UNIFORM_NAME.findall("\n".join(unit.codes)))
+        from ._decls import _active_lines
+        from ._preproc import predefined
+
+        active, _ = _active_lines(unit.codes, {**predefined(version), **self.options.defines})
+        own = _uniform_names("\n".join(c for c, on in zip(unit.codes, active, strict=True) if on))
+        es1 = version.split()[:1] == ["100"] or version.split()[:1] in (["110"], ["120"])
         for part in ("shadertoy_prelude.glsl", "user", "shadertoy_main.glsl"):
             if part == "user":
                 b.emit(unit, 1, len(unit.lines), (root,))
                 continue
             lines = read_shader(f"source/{part}").split("\n")
+            if part == "shadertoy_main.glsl" and es1:  # no `out` variables: gl_FragColor
+                lines = [line.replace("out vec4 glslkit_FragColor;", "").replace(
+                    "glslkit_FragColor = color;", "gl_FragColor = color;") for line in lines]  # fmt: skip
             if part == "shadertoy_prelude.glsl":
-                lines = ["// declared by the shader" if _UNIFORM_NAME.findall(line) and
-                         set(_UNIFORM_NAME.findall(line)) <= own else line for line in lines]  # fmt: skip
-                if version.endswith(" es"):
+                lines = ["// declared by the shader" if _uniform_names(line) and
+                         _uniform_names(line) <= own else line for line in lines]  # fmt: skip
+                if is_es(version):
                     lines[0] = "precision highp float; precision highp int;"
             lib = _Unit(None, f"<glslkit {part}>", "\n".join(lines))
             b.emit(lib, 1, len(lib.lines), (root,))
@@ -856,7 +878,13 @@ class _Loader:
         _note(self.notes, note)
 
 
-_UNIFORM_NAME = re.compile(r"\buniform\s+(?:(?:lowp|mediump|highp)\s+)?\w+\s+(\w+)\s*[\[;]")
+_UNIFORM_DECL = re.compile(r"\buniform\s+(?:(?:lowp|mediump|highp)\s+)?\w+\s+([^;{}()]+);")
+
+
+def _uniform_names(code: str) -> set[str]:
+    """The names `uniform TYPE a, b[4];` declarations in `code` declare (no blocks)."""
+    return {m.group(1) for decl in _UNIFORM_DECL.findall(code)
+            for m in [re.match(r"\s*(\w+)", part) for part in decl.split(",")] if m}  # fmt: skip
 
 
 def _first_header(unit: _Unit) -> int:

@@ -29,8 +29,9 @@ def programs(
     missing one of them takes the file whose stem is the longest start of its own
     (`9.ssao_blur.fs` takes `9.ssao.vs`); the file of a stage with one main joins every
     program of its folder (one quad.vert beside many post-processing .frag files; a lone
-    fragment shader elsewhere gets glslkit's full-screen vertex stage), libraries join every
-    program.
+    fragment shader elsewhere gets glslkit's full-screen vertex stage), or every program where
+    its folder has none, and only programs of its language (GLSL ES and desktop GLSL never
+    link); libraries join every program.
     A file that cannot be read counts as a main (its error comes when it is loaded).
     """
     forced = {os.fspath(k): v for k, v in (stages or {}).items()}
@@ -57,6 +58,8 @@ def programs(
     for s in varying:
         for i, p in mains[s]:
             by_stem.setdefault(stage_stem(p), {})[s] = (i, p)
+    mains_at = {_folder(p) for own in by_stem.values() for _, p in own.values()}
+    homeless = {p for _, p in shared if p not in libraries and _folder(p) not in mains_at}
     out = list(alone)
     for stem, own in by_stem.items():
         files = dict(own)
@@ -65,11 +68,29 @@ def programs(
                 donor = _longest_prefix(stem, [(stage_stem(p), (i, p)) for i, p in mains[s]])
                 if donor is not None:
                     files[s] = donor
-        folders = {os.path.dirname(p) for _, p in own.values()}
-        members = sorted([*files.values(), *(f for f in shared
-                          if f[1] in libraries or os.path.dirname(f[1]) in folders)])  # fmt: skip
+        folders = {_folder(p) for _, p in own.values()}
+        families = {_family(p) for _, p in own.values()}
+        members = sorted([*files.values(), *(f for f in shared if f[1] in libraries or (
+            (_folder(f[1]) in folders or f[1] in homeless) and _family(f[1]) in families))])  # fmt: skip
         out.append((min(i for i, _ in own.values()), [p for _, p in members]))
     return [group for _, group in sorted(out)]
+
+
+def _family(path: str) -> str:
+    """'es' for GLSL ES (`#version 300 es`, or no #version and a precision statement: WebGL),
+    else 'desktop': stages of the two never link, so a shared stage joins its own kind."""
+    try:
+        code = "\n".join(code_lines(split_lines(read_text(Path(path), path))))
+    except (GlslkitError, OSError):
+        return "desktop"
+    m = re.search(r"^\s*#\s*version\s+(\d+)(\s+es)?", code, re.M)
+    if m:
+        return "es" if m.group(2) or m.group(1) == "100" else "desktop"
+    return "es" if re.search(r"\bprecision\s+(lowp|mediump|highp)\s+float\b", code) else "desktop"
+
+
+def _folder(path: str) -> str:
+    return os.path.dirname(os.path.abspath(path))
 
 
 def _longest_prefix(

@@ -52,7 +52,10 @@ class StageSource:
     comment_starts: tuple[tuple[bool, ...], ...] = ()  # file -> lines that begin in /* */
 
     def locate(self, line: int) -> tuple[str, int | None, str | None]:
-        """(display path, line in that file, its text) for a line number of the compiled text."""
+        """(display path, line in that file, its text) for a line number of the compiled text
+        (the line after the last, where a compiler puts the end of the file, is the last)."""
+        if line == len(self.line_map) + 1 and self.line_map:
+            line -= 1
         if 1 <= line <= len(self.line_map):
             f, n = self.line_map[line - 1]
             lines = self.file_lines[f]
