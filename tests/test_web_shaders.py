@@ -250,12 +250,28 @@ def test_shadertoy_code_in_es_or_with_its_own_uniforms_runs_as_it_is(gpu, tmp_pa
 
 
 def test_a_flag_prefix_is_not_taken_for_a_longer_flag(gpu, tmp_path, capsys):
-    """`--time 1` once meant `--timeout 1` (argparse's prefixes): now it is an unknown flag."""
+    """`--time 1` once meant `--timeout 1` (argparse's prefixes); a prefix is now unknown."""
     fx = _write(tmp_path, "toy.frag", TOY_ES)
-    assert main(["render", fx, "--time", "1", "-o", str(tmp_path / "o.png")]) == 2
+    assert main(["render", fx, "--timeo", "1", "-o", str(tmp_path / "o.png")]) == 2
     err = capsys.readouterr().err
-    assert "unknown flag --time" in err and "--timeout" in err
+    assert "unknown flag --timeo" in err and "did you mean" in err
     assert not (tmp_path / "o.png").exists()
+
+
+@pytest.mark.parametrize("workers", [None, "2"])
+def test_time_sets_the_clock_of_a_still_and_of_the_first_frame(gpu, tmp_path, workers):
+    import imageio.v3 as iio
+
+    fx = _write(tmp_path, "toy.frag", TOY_OWN_UNIFORMS)
+    still = tmp_path / "still.npy"
+    assert main(["render", fx, "--size", "16x8", "--time", "0.5", "-o", str(still)]) == 0
+    np.testing.assert_allclose(np.load(still)[..., 2] / 255, np.sin(0.5), atol=1.5 / 255)
+    anim = tmp_path / "a.gif"
+    extra = ["--workers", workers] if workers else []
+    assert main(["render", fx, "--size", "16x8", "--time", "0.5", "--frames", "3", "--fps", "2",
+                 "-o", str(anim), *extra]) == 0  # fmt: skip
+    blue = iio.imread(anim, index=None)[:, 4, 8, 2] / 255
+    np.testing.assert_allclose(blue, np.sin([0.5, 1.0, 1.5]), atol=1.5 / 255)  # time + i / fps
 
 
 def test_a_missing_uniform_suggests_a_default_only_where_glsl_has_initializers(

@@ -163,7 +163,7 @@ def _render_units(job: Job, units: Sequence[Unit], who: str) -> list[Result]:
             for u in units:
                 t0 = time.perf_counter()
                 try:
-                    frame = scene.render(time=u.frame / job.draw.fps, frame=u.frame,
+                    frame = scene.render(time=job.draw.time_of(u.frame), frame=u.frame,
                                          values=dict(u.values))  # fmt: skip
                     image = to_uint8(frame.color)
                     if job.draw.alpha == "opaque":

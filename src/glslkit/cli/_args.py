@@ -140,6 +140,17 @@ def seconds(text: str) -> float:
     return v
 
 
+def clock(text: str) -> float:
+    """Seconds on a shader's clock: any finite number, 0 or more."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not math.isfinite(v) or v < 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: the clock starts at 0 seconds or later")
+    return v
+
+
 def device(text: str) -> str:
     t = text.strip().lower()
     if t in ("auto", "llvmpipe", "software", "cpu", "nvidia", "gpu", "hardware") or t.isdigit():

@@ -160,6 +160,9 @@ def frames(p: argparse.ArgumentParser, help: str | None = None) -> None:
     p.add_argument(
         "--fps", type=_args.fps, default=30.0, help="frames per second of an animation (default 30)"
     )
+    p.add_argument("--time", type=_args.clock, default=0.0, metavar="SECONDS",
+                   help="the time uniforms' value at the first frame (iTime, u_time, time ...; "
+                        "default 0): a still at t = 2.5 s, or an animation from there")  # fmt: skip
 
 
 def stats(p: argparse.ArgumentParser) -> None:

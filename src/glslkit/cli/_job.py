@@ -118,7 +118,7 @@ def job_from_args(args: argparse.Namespace, paths: list[str] | None = None, *,
                     wireframe_own=bool(get("wireframe_own", False)), cull=bool(get("cull", False)),
                     background=tuple(get("background", (0.0, 0.0, 0.0, 1.0))),
                     samples=get("samples", 0), alpha=get("alpha", "opaque"),
-                    frames=get("frames", 1), fps=get("fps", 30.0),
+                    frames=get("frames", 1), fps=get("fps", 30.0), time=get("time", 0.0),
                     depth_test=get("depth_test", "less"), depth_write=get("depth_write", True),
                     blend=get("blend"), point_size=get("point_size"),
                     patch_order=get("patch_order"))  # fmt: skip

@@ -61,7 +61,7 @@ def run(args: argparse.Namespace, job: Job) -> int:
                     try:
                         for i in range(d.frames):
                             worker.status(f"frame {i + 1} of {d.frames}")
-                            pipe.run(time=i / d.fps, frame=i, fps=d.fps, uniforms=uniforms)
+                            pipe.run(time=d.time_of(i), frame=i, fps=d.fps, uniforms=uniforms)
                             anim.add(picture(pipe.read(final)))
                         anim.close()
                     except BaseException:
@@ -69,7 +69,7 @@ def run(args: argparse.Namespace, job: Job) -> int:
                         raise
                 else:
                     worker.status("frame 1 of 1")
-                    pipe.run(time=0.0, frame=0, fps=d.fps, uniforms=uniforms)
+                    pipe.run(time=d.time, frame=0, fps=d.fps, uniforms=uniforms)
                     image = pipe.read(final)
                     shape = (image.shape[1], image.shape[0])
                     outputs.save(

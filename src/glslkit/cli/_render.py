@@ -139,7 +139,7 @@ def draw_all(scene: Scene, outputs: Outputs) -> tuple[DrawStats, Any]:
             with progress(d.frames, f"rendering {Path(job.output).name}") as advance:
                 for i in range(d.frames):
                     worker.status(f"drawing frame {i + 1} of {d.frames}")
-                    frame = scene.render(time=i / d.fps, frame=i)
+                    frame = scene.render(time=d.time_of(i), frame=i)
                     first = first or frame
                     anim.add(frame.color)
                     advance()
@@ -152,7 +152,7 @@ def draw_all(scene: Scene, outputs: Outputs) -> tuple[DrawStats, Any]:
         return first.stats, first.printed
     del plan
     worker.status("drawing frame 1 of 1")
-    frame = scene.render(depth=want_depth)
+    frame = scene.render(time=d.time, depth=want_depth)
     worker.status("writing the outputs")
     image = png_ready(frame.color, job.output, d.alpha)
     outputs.save(job.output, image)

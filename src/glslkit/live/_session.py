@@ -353,7 +353,8 @@ class LiveSession:
         self._failed: set[Path] = set()
         self._said: set[str] = set()
         self._draw_failed = False
-        self._clock = time.monotonic()
+        self.view.time = job.draw.time  # --time: where the clock starts
+        self._clock = time.monotonic() - self.view.time
 
     # -- files
     def files(self) -> list[Path]:

@@ -167,7 +167,7 @@ class CameraSpec:
 class DrawSpec:
     """How the draw is made: the target size in pixels (None: 512x512, or a pipeline file's own),
     mode, patch size, instances, state, clear colour, MSAA samples, PNG alpha, and the clock of
-    an animation (frames at fps).
+    an animation (frames at fps, the first at `time` seconds).
 
     State: depth_test 'less' (default), 'off', 'lequal', 'always' ... (gpu DEPTH_FUNCTIONS);
     depth_write False leaves the depth buffer unwritten; blend None, 'add', 'alpha',
@@ -193,10 +193,15 @@ class DrawSpec:
     alpha: Alpha = "opaque"
     frames: int = 1
     fps: float = 30.0
+    time: float = 0.0  # seconds on the clock at the first frame
 
     def __post_init__(self) -> None:
         if self.wireframe_own and not self.wireframe:  # the effect's own lines are a wireframe
             object.__setattr__(self, "wireframe", True)
+
+    def time_of(self, frame: int) -> float:
+        """The clock at frame `frame`, in seconds: time + frame / fps."""
+        return self.time + frame / self.fps
 
     @property
     def pixels(self) -> tuple[int, int]:
@@ -318,7 +323,7 @@ _OPTION: dict[str, tuple[str, str]] = {
     "instances": ("draw", "instances"), "wireframe": ("draw", "wireframe"), "cull": ("draw", "cull"),
     "wireframe_own": ("draw", "wireframe_own"),
     "background": ("draw", "background"), "samples": ("draw", "samples"), "alpha": ("draw", "alpha"),
-    "frames": ("draw", "frames"), "fps": ("draw", "fps"), "depth_test": ("draw", "depth_test"),
+    "frames": ("draw", "frames"), "fps": ("draw", "fps"), "time": ("draw", "time"), "depth_test": ("draw", "depth_test"),
     "depth_write": ("draw", "depth_write"), "blend": ("draw", "blend"),
     "point_size": ("draw", "point_size"), "patch_order": ("draw", "patch_order"),
     "debug": ("debug", "enabled"), "probe": ("debug", "probes"), "pixel": ("debug", "pixel"),
