@@ -191,7 +191,7 @@ def _samples(tmp: Path) -> dict[str, list[str]]:
         "patch_order": ["--patch-order", "0,2,1"],
         "background": ["--background", "0,0,1"], "samples": ["--samples", "4"],
         "shadertoy": ["--shadertoy"], "outputs": ["--out", f"depth={tmp / 'd.png'}"],
-        "alpha": ["--alpha", "keep"], "frames": ["--frames", "2"], "fps": ["--fps", "10"],
+        "alpha": ["--alpha", "keep"], "frames": ["--frames", "2"], "fps": ["--fps", "10"], "time": ["--time", "1.5"],
         "stats": ["--stats"], "show": ["--show", "all"], "sweep": ["--sweep", "innerTess=1,2"],
         "sweep_list": ["--sweep-list", str(tmp / "points.json")], "workers": ["--workers", "2"],
         "cluster": ["--cluster", "local"], "debug": ["--debug"], "pixel": ["--pixel", "1,1"],
