@@ -570,3 +570,72 @@ def test_layout_table_shows_every_row_of_an_array_of_arrays(tmp_path, capsys):
     assert (
         "float f[1][0]" in out and "      24     8" in out
     )  # bytes 12..24 are f[1][*]; 24..32 padding
+
+
+def test_probes_in_a_pipeline_go_to_the_passes_compiling_their_file(gpu, tmp_path, capsys):
+    _write(
+        tmp_path / "scene.frag",
+        "#version 330 core\nout vec4 col;\nvoid main() { col = vec4(gl_FragCoord.xy / 8.0, 0.0, 1.0); }\n",
+    )
+    _write(tmp_path / "comp.frag", "#version 330 core\nuniform sampler2D src;\nout vec4 o;\nvoid main() {\n"
+           "    vec4 z = texelFetch(src, ivec2(gl_FragCoord.xy), 0);\n    o = z * 0.5;\n}\n")  # fmt: skip
+    toml = _write(tmp_path / "post.toml", 'size = [8, 8]\n[[pass]]\nname = "scene"\neffect = "scene.frag"\n'
+                  'outputs = { col = "rgba8" }\n[[pass]]\nname = "composite"\neffect = "comp.frag"\n'
+                  'inputs = { src = "scene.col" }\noutputs = { o = "rgba8" }\n')  # fmt: skip
+    assert main(["debug", toml, "--pixel", "3,3", "--probe", "comp.frag:5:z"]) == 0
+    out = capsys.readouterr().out
+    assert "== pass composite" in out and "== pass scene" not in out
+    assert "comp.frag:5: z = (0.439216, 0.439216, 0, 1)" in out  # (3.5 / 8) in rgba8
+    assert main(["debug", toml, "--probe", "nofile.frag:5:z"]) == 2
+    assert "no pass of post.toml compiles nofile.frag" in capsys.readouterr().err
+    assert main(["debug", toml, "--probe", "comp.frag:abc:z"]) == 2
+    assert "write FILE:LINE:EXPR" in capsys.readouterr().err
+
+
+def test_a_pipeline_pass_that_writes_an_output_it_does_not_list_says_where_to_add_it(
+    gpu, tmp_path, capsys
+):
+    _write(tmp_path / "trail.frag", "#version 330 core\nlayout(location = 0) out vec4 color;\n"
+           "layout(location = 1) out vec4 age;\nvoid main() { color = vec4(1.0); age = vec4(0.5); }\n")  # fmt: skip
+    toml = _write(tmp_path / "e.toml", 'size = [4, 4]\n[[pass]]\nname = "trail"\neffect = "trail.frag"\n'
+                  'outputs = { color = "rgba16f" }\n')  # fmt: skip
+    assert main(["render", toml, "-o", str(tmp_path / "e.png")]) == 1
+    err = capsys.readouterr().err
+    assert (
+        f"{toml}:5: error: pass 'trail': outputs: " in err
+        and "trail.frag also writes 'age'; add it" in err
+    )
+
+
+def test_gif_frame_delays_are_what_gif_can_hold(gpu, tmp_path, capsys):
+    from PIL import Image
+
+    toy = _write(
+        tmp_path / "t.frag",
+        "void mainImage(out vec4 c, in vec2 p) { c = vec4(fract(iTime * 7.0)); }\n",
+    )
+    for fps, delay in ((12, 80), (1000, 20)):
+        out = tmp_path / f"t{fps}.gif"
+        assert (
+            main(["render", toy, "--size", "4", "--frames", "3", "--fps", str(fps), "-o", str(out)])
+            == 0
+        )
+        with Image.open(out) as im:
+            assert im.info["duration"] == delay
+    assert "a GIF holds at most 50 frames a second" in capsys.readouterr().err
+    assert (
+        main(["render", toy, "--size", "4", "--frames", "1", "-o", str(tmp_path / "one.gif")]) == 2
+    )
+    assert "need --frames N of 2 or more" in capsys.readouterr().err
+
+
+def test_a_selection_that_cannot_match_is_a_usage_error(gpu, tmp_path, capsys):
+    fx = _write(tmp_path / "f.glsl", "#version 430\n-- Vertex\nin vec3 position;\n"
+                "void main() { gl_Position = vec4(position, 1.0); }\n-- Fragment\nout vec4 c;\n"
+                "void main() { printf(\"x=%f\", gl_FragCoord.x); c = vec4(1.0); }\n")  # fmt: skip
+    assert main(["debug", fx, "--size", "64", "--pixel", "100,100"]) == 2
+    assert "--pixel 100,100: outside the 64x64 target" in capsys.readouterr().err
+    assert main(["debug", fx, "--size", "64", "--invocation", "0,0,0"]) == 2
+    assert "has no compute shader" in capsys.readouterr().err
+    assert main(["debug", fx, "--size", "64", "--pixel", "63,0", "--mesh", "fullscreen"]) == 0
+    assert "x=63.5" in capsys.readouterr().out

@@ -199,3 +199,61 @@ def test_the_ssao_example_pipeline_runs(gpu, tmp_path):
 
     img = np.asarray(Image.open(out))
     assert img.shape == (72, 96, 4) and img[..., :3].std() > 10
+
+
+def _write_all(tmp: Path, files: dict[str, str]) -> None:
+    for name, text in files.items():
+        (tmp / name).write_text(text)
+
+
+def test_feedback_across_passes_compute_and_integer_outputs(gpu, tmp_path, capsys):
+    """A pass reading a later pass's @previous gets last frame's (was two frames back); a
+    compute pass reads its own image's last frame (was a KeyError); an integer output reaches
+    the next pass (was a linear-filtered, incomplete texture: zeros)."""
+    _write_all(tmp_path, {
+        "pa.frag": "#version 330 core\nuniform int iFrame;\nuniform sampler2D bprev;\nout vec4 o;\n"
+                   "void main() { o = vec4(float(iFrame), texelFetch(bprev, ivec2(0), 0).x, 0, 1); }\n",
+        "pb.frag": "#version 330 core\nuniform sampler2D acur;\nout vec4 o;\n"
+                   "void main() { vec4 a = texelFetch(acur, ivec2(0), 0); o = vec4(a.x * 10.0, a.y, 0, 1); }\n",
+        "ab.toml": 'size = [4, 4]\n[[pass]]\nname = "a"\neffect = "pa.frag"\ninputs = { bprev = "b.o@previous" }\n'
+                   'outputs = { o = "rgba32f" }\n[[pass]]\nname = "b"\neffect = "pb.frag"\n'
+                   'inputs = { acur = "a.o" }\noutputs = { o = "rgba32f" }\n',
+        "step.comp": "#version 430\nlayout(local_size_x = 8, local_size_y = 8) in;\n"
+                     "layout(r32f) uniform writeonly image2D state;\nuniform sampler2D last;\n"
+                     "void main() { ivec2 p = ivec2(gl_GlobalInvocationID.xy);\n"
+                     "  imageStore(state, p, vec4(texelFetch(last, p, 0).r + 1.0)); }\n",
+        "cs.toml": 'size = [8, 8]\n[[pass]]\nname = "st"\neffect = "step.comp"\n'
+                   'inputs = { last = "st.state@previous" }\noutputs = { state = "r32f" }\n',
+        "ids.frag": "#version 330 core\nlayout(location = 0) out uint objId;\n"
+                    "void main() { objId = uint(gl_FragCoord.x) * 1000u + uint(gl_FragCoord.y); }\n",
+        "show.frag": "#version 330 core\nuniform usampler2D ids;\nout vec4 c;\n"
+                     "void main() { c = vec4(float(texelFetch(ids, ivec2(gl_FragCoord.xy), 0).r), 0, 0, 1); }\n",
+        "ids.toml": 'size = [8, 8]\n[[pass]]\nname = "g"\neffect = "ids.frag"\noutputs = { objId = "r32ui" }\n'
+                    '[[pass]]\nname = "s"\neffect = "show.frag"\ninputs = { ids = "g.objId" }\n'
+                    'outputs = { c = "rgba32f" }\n',
+    })  # fmt: skip
+    for frames in (3, 4):  # frame f: a = (f, b of frame f-1 = 10 (f-1)), b = 10 a
+        a = tmp_path / "a.npy"
+        assert main(["render", str(tmp_path / "ab.toml"), "--frames", str(frames), "-o",
+                     str(tmp_path / "ab.gif"), "--show", f"a.o={a}"]) == 0  # fmt: skip
+        np.testing.assert_array_equal(np.load(a)[0, 0, :2], [frames - 1, 10 * (frames - 2)])
+    st = tmp_path / "st.npy"
+    assert main(["render", str(tmp_path / "cs.toml"), "--frames", "5", "-o", str(tmp_path / "cs.gif"),
+                 "--show", f"st.state={st}"]) == 0  # fmt: skip
+    np.testing.assert_array_equal(np.load(st), 5.0)  # +1 a frame from black
+    c = tmp_path / "c.npy"
+    assert (
+        main(
+            [
+                "render",
+                str(tmp_path / "ids.toml"),
+                "-o",
+                str(tmp_path / "ids.png"),
+                "--show",
+                f"s.c={c}",
+            ]
+        )
+        == 0
+    )
+    y, x = np.mgrid[0:8, 0:8]
+    np.testing.assert_array_equal(np.load(c)[..., 0], x * 1000 + y)  # .npy in GL order: [y, x]

@@ -185,3 +185,22 @@ def test_channel_flags_on_an_export_say_where_channels_come_from(gpu, tmp_path, 
         == 2
     )
     assert "is a Shadertoy export; a channel is an input of its pass" in capsys.readouterr().err
+
+
+def test_passes_answer_to_shadertoys_names_and_old_pass_code_is_pruned(gpu, tmp_path, capsys):
+    import os
+    import tempfile
+    import time
+
+    root = Path(tempfile.gettempdir()) / "glslkit-shadertoy"
+    stale = root / "0000stale0000000"
+    stale.mkdir(parents=True, exist_ok=True)
+    (stale / "x.glsl").write_text("// an export loaded long ago")
+    week = time.time() - 8 * 24 * 3600
+    os.utime(stale, (week, week))
+    path = _export(tmp_path)
+    out = tmp_path / "a.npy"
+    assert main(["render", str(path), "--size", "8", "-o", str(tmp_path / "i.png"),
+                 "--show", f"Buffer A={out}"]) == 0  # fmt: skip
+    assert out.is_file()
+    assert not stale.exists()

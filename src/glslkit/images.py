@@ -15,6 +15,7 @@ import io
 import os
 import stat
 import tempfile
+import warnings
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
@@ -22,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ._files import read_bytes
-from .errors import InputError, MissingDependency, UsageError
+from .errors import GlslkitWarning, InputError, MissingDependency, UsageError
 
 TEMP_TAG = ".glslkit-"
 
@@ -573,6 +574,10 @@ class Animation:
         if not (0.1 <= fps <= 1000):
             raise InputError(f"{fps:g} frames per second: use 0.1..1000", path=str(path))
         self.fps = fps
+        if self.suffix == ".gif" and fps > 50:
+            warnings.warn(f"{path}: a GIF holds at most 50 frames a second (delays in hundredths, "
+                          f"players slow shorter ones down): {fps:g} fps plays at "
+                          f"{1000 / self.gif_delay_ms():g}; write .mp4 for more", GlslkitWarning, stacklevel=2)  # fmt: skip
         self.count = 0
         self._gif: list = []
         self._writer: Any = None
@@ -623,6 +628,11 @@ class Animation:
     def _open(self, tmp: Path) -> None:
         self._tmp = tmp
 
+    def gif_delay_ms(self) -> int:
+        """A GIF frame's delay: 1/fps to the nearest hundredth of a second (what GIF stores),
+        at least 20 ms: players show shorter delays (0 or 1 hundredth) slowly, at 10 fps."""
+        return max(20, round(100 / self.fps) * 10)
+
     def close(self) -> None:
         """Finish the file (committed now if this animation owns its Outputs)."""
         if self.count == 0:
@@ -632,7 +642,7 @@ class Animation:
 
             def write(tmp: Path) -> None:
                 first.save(tmp, format="GIF", save_all=True, append_images=rest,
-                           duration=max(1, int(1000 / self.fps)), loop=0)  # fmt: skip
+                           duration=self.gif_delay_ms(), loop=0)  # fmt: skip
 
             self._outputs.write(self.path, write)
             self._gif = []

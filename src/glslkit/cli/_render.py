@@ -55,7 +55,7 @@ def check_outputs(job: Job, outputs: Outputs) -> None:
     if Path(job.output).suffix.lower() not in main:
         raise UsageError(
             f"-o {job.output}: use {' or '.join(main)}"
-            + ("" if animated else " (.gif/.mp4 need --frames N)")
+            + ("" if animated else " (.gif/.mp4 need --frames N of 2 or more)")
         )
     outputs.check(job.output, main, "image")
     for name, path in job.outputs:

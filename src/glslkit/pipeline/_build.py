@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .. import geometry
-from ..errors import GlslkitError, InputError, ShaderError, UniformError
+from ..errors import GlslkitError, InputError, ShaderError, UniformError, UsageError
 from ..geometry import OrbitCamera, ssao_scene
 from ..gpu import FORMATS
 from ..images import flip_rows
@@ -28,6 +28,7 @@ from ..scene import (
     drawable_mesh,
     load_effect,
 )
+from ..source._printf import Probe, names_file
 from ._file import PipelineSpec, line_of
 from ._passes import _SCALES, Pass, Pipeline, parse_ref
 
@@ -131,6 +132,7 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
 
     check_spec(spec)
     made: list[Any] = []
+    probed: set[str] = set()
     notes = notes if notes is not None else []
     try:
         pipe = Pipeline(gpu, size or spec.size or (512, 512))
@@ -141,9 +143,16 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                             include_path=(*map(str, spec.include_path), *(include_path or [])),
                             stages=tuple(p.stages.items()), sections=tuple(p.sections.items()),
                             one_pass=True)  # fmt: skip
+            pass_debug = debug or DebugSpec()
+            if pass_debug.probes:  # a probe goes to the passes that compile its file
+                files = effect_ref.included()
+                mine = tuple(q for q in pass_debug.probes
+                             if any(names_file(str(f), Probe.parse(q).path) for f in files))  # fmt: skip
+                probed.update(mine)
+                pass_debug = dataclasses.replace(pass_debug, probes=mine)
             try:
                 job = Job(effect_ref, inputs=Inputs(bind=tuple(p.bind.items())),
-                          debug=debug or DebugSpec())  # fmt: skip
+                          debug=pass_debug)  # fmt: skip
                 fx = load_effect(gpu, job, notes)
             except GlslkitError as exc:
                 if p.origin:
@@ -212,6 +221,10 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                           mode=p.mode, patch_vertices=p.patch_vertices, wireframe=p.wireframe,
                           depth_write=p.depth_write, point_size=p.point_size,
                           sampling=buffer_sampling))  # fmt: skip
+        unplaced = [q for q in (debug.probes if debug else ()) if q not in probed]
+        if unplaced:
+            raise UsageError(f"--probe {unplaced[0]}: no pass of {spec.path.name} compiles "
+                             f"{Probe.parse(unplaced[0]).path}")  # fmt: skip
         try:
             pipe.validate()
         except InputError as exc:
@@ -252,6 +265,14 @@ def _check_outputs(spec: PipelineSpec, p: Any, fx: Any) -> None:
         raise InputError(f"pass {p.name!r}: outputs: {fx.source.name} has no {kind} {out!r}{hint} "
                          f"(its {kind}s: {', '.join(have) or 'none'})", path=str(spec.path),
                          line=line_of(spec, p.name, out, inside="outputs"))  # fmt: skip
+    if not fx.is_compute and p.outputs:  # a written output with no texture: say where to add it
+        written = sorted((loc, n) for n, loc in fx.fragment_locations().items() if loc >= 0)
+        missing = [n for _, n in written if n not in p.outputs]
+        if missing:
+            raise InputError(f"pass {p.name!r}: outputs: {fx.source.name} also writes {missing[0]!r}; "
+                             f"add it (outputs = {{ ..., {missing[0]} = \"rgba16f\" }}): every output a "
+                             "pass writes needs a texture", path=str(spec.path),
+                             line=line_of(spec, p.name, "outputs"))  # fmt: skip
 
 
 def _takes(fx: Any, name: str) -> bool:

@@ -197,10 +197,12 @@ class Pipeline:
     def key(self, ref: str) -> str:
         """'gbuffer' -> 'gbuffer.normal' (its first output); InputError for a pass or an
         output the pipeline does not have."""
+        head, dot, tail = ref.partition(".")
+        if " " in head.strip():  # Shadertoy's 'Buffer A' is the pass BufferA: names have no spaces
+            ref = head.replace(" ", "") + dot + tail
         src, out, _ = parse_ref(ref)
         if not hasattr(self, "_first"):
             self.validate()
-        if src not in self._first:
             raise InputError(f"{ref!r}: no pass {src!r} (passes: {', '.join(self._first)})")
         outs = [k.split(".", 1)[1] for k in self._keys() if k.startswith(src + ".")]
         if out is not None and outs and out not in outs:
@@ -221,16 +223,15 @@ class Pipeline:
                 w, h = self.pass_size(p)
                 outs = self.outputs_of(p)
                 color = [(n, f) for n, f in outs.items() if n != "depth"]
-                if p.effect.is_compute:  # images the compute shader writes, no framebuffer
-                    texs = [gpu.texture((w, h), f, filter="linear", wrap="clamp") for _, f in color]
-                    self._targets[p.name] = [(texs, None, None)]
-                    for (n, _), t in zip(color, texs, strict=True):
-                        self.textures[f"{p.name}.{n}"] = t
-                    continue
-                wants_depth = "depth" in outs or p.mesh is not None
-                sets = []
+                wants_depth = ("depth" in outs or p.mesh is not None) and not p.effect.is_compute
+                sets: list[tuple[Any, Any, Any]] = []
                 for _ in range(2 if any(f"{p.name}.{n}" in feedback for n in outs) else 1):
-                    texs = [gpu.texture((w, h), f, filter="linear", wrap="clamp") for _, f in color]
+                    # integer formats cannot be filtered (GL calls them incomplete: zeros)
+                    texs = [gpu.texture((w, h), f, filter="nearest" if _integer(f) else "linear",
+                                        wrap="clamp") for _, f in color]  # fmt: skip
+                    if p.effect.is_compute:  # images the compute shader writes, no framebuffer
+                        sets.append((texs, None, None))
+                        continue
                     depth = gpu.depth_texture((w, h)) if wants_depth else None
                     target = gpu.target_for(*texs, depth=depth if depth is not None else False,
                                             names=[n for n, _ in color])  # fmt: skip
@@ -260,6 +261,9 @@ class Pipeline:
         if not self._made:
             self._make()
         frame = self.frame if frame is None else frame
+        for p in self.passes:  # every pass's current and previous set for this frame, first:
+            # a pass that reads a later pass's @previous gets what it wrote last frame
+            self._current(p, self._targets[p.name], frame)
         camera = self.camera or self._default_camera()
         self.timings: dict[str, float] = {}
         self.primitives: dict[str, int] = {}
@@ -283,13 +287,18 @@ class Pipeline:
                   uniforms: Mapping[str, Any] | None) -> None:  # fmt: skip
         sets = self._targets[p.name]
         texs, _depth, target = sets[frame % len(sets)] if len(sets) > 1 else sets[0]
-        self._current(p, sets, frame)
         fx = p.effect
         for sampler, ref in p.inputs.items():
             tex = self._input(ref)
             filt, wrap = p.sampling.get(sampler, (None, None))
-            if filt and hasattr(tex, "set_filter"):
-                tex.set_filter(filt)
+            if (
+                filt
+                and hasattr(tex, "set_filter")
+                and not (filt == "linear" and _integer(getattr(tex, "format", "")))
+            ):
+                tex.set_filter(
+                    filt
+                )  # an integer texture stays unfiltered: GL reads zeros otherwise
             if wrap and hasattr(tex, "set_wrap"):
                 tex.set_wrap(wrap)
             fx[sampler] = tex
@@ -409,3 +418,8 @@ class Pipeline:
 
     def __exit__(self, *exc: object) -> None:
         self.release()
+
+
+def _integer(fmt: str) -> bool:
+    """Whether `fmt` holds integers (r32ui, rgba8ui, r32i ...): sampled unfiltered only."""
+    return fmt in FORMATS and FORMATS[fmt][1][0] in "iu"

@@ -11,10 +11,14 @@ refused by name.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
+import os
 import re
+import shutil
 import tempfile
+import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -99,6 +103,20 @@ def load_pipeline(path: str | Path, textures: Sequence[tuple[str, str]] = (),
     return load_toml(path, include_path)
 
 
+STALE_S = 7 * 24 * 3600  # a pass-code folder unused this long is removed
+
+
+def _prune(root: Path, keep: Path) -> None:
+    """Remove the pass-code folders of exports not loaded for a week (each load touches its
+    own), so /tmp does not fill with them; errors (another user's, one in use) are ignored."""
+    now = time.time()
+    with contextlib.suppress(OSError):
+        for d in root.iterdir():
+            with contextlib.suppress(OSError):
+                if d != keep and d.is_dir() and now - d.stat().st_mtime > STALE_S:
+                    shutil.rmtree(d, ignore_errors=True)
+
+
 def load_shadertoy(path: str | Path) -> PipelineSpec:
     """The pipeline a Shadertoy JSON export describes (see the module's docstring). InputError
     naming the pass and channel for what glslkit cannot run."""
@@ -145,8 +163,11 @@ def load_shadertoy(path: str | Path) -> PipelineSpec:
     if image is None:
         raise InputError("no Image pass in the export", path=str(path))
     order = [f"Buffer{k}" for k in sorted(buffers)] + ["Image"]
-    cache = Path(tempfile.gettempdir()) / "glslkit-shadertoy" / hashlib.sha1(raw).hexdigest()[:16]
+    root = Path(tempfile.gettempdir()) / "glslkit-shadertoy"
+    cache = root / hashlib.sha1(raw).hexdigest()[:16]
     cache.mkdir(parents=True, exist_ok=True)
+    os.utime(cache)  # in use: the pruning below keeps it
+    _prune(root, keep=cache)
     spec = PipelineSpec(path, None, f"Image.{OUT}", {})
     for pass_name in order:
         rp = image if pass_name == "Image" else buffers[pass_name[-1]]

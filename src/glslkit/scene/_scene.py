@@ -92,6 +92,13 @@ def load_effect(gpu: Context, job: Job, notes: list[str], **overrides: Any) -> E
     try:
         notes += fx.source.notes
         if options["debug"] or options["probes"]:
+            w, h = job.draw.pixels
+            if dbg.pixel is not None and not (0 <= dbg.pixel[0] < w and 0 <= dbg.pixel[1] < h):
+                raise UsageError(f"--pixel {dbg.pixel[0]},{dbg.pixel[1]}: outside the {w}x{h} target "
+                                 f"(x 0..{w - 1}, y 0..{h - 1}, from the bottom left)")  # fmt: skip
+            if dbg.invocation is not None and not fx.is_compute:
+                raise UsageError(f"--invocation picks a compute invocation; {fx.source.name} has no "
+                                 "compute shader (--pixel, --vertex or --patch pick the others)")  # fmt: skip
             fx.debug_select(pixel=dbg.pixel, vertex=dbg.vertex, patch=dbg.patch,
                             invocation=dbg.invocation)  # fmt: skip
             if not fx._debug.table.calls:

@@ -21,10 +21,11 @@ import dataclasses
 import functools
 import re
 import struct
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..errors import EffectError
+from ..errors import EffectError, UsageError
 from ._decls import _active_lines
 from ._preproc import driver_macros
 from ._stage import EffectSource, Stage, StageSource
@@ -132,7 +133,7 @@ class Probe:
     def parse(cls, text: str) -> Probe:
         m = re.fullmatch(r"(.+?):(\d+):(.+)", text.strip())
         if not m or not m.group(3).strip():
-            raise EffectError(f"--probe {text!r}: write FILE:LINE:EXPR, e.g. shader.frag:12:normal")
+            raise UsageError(f"--probe {text!r}: write FILE:LINE:EXPR, e.g. shader.frag:12:normal")
         return cls(m.group(1), int(m.group(2)), m.group(3).strip())
 
 
@@ -586,7 +587,11 @@ def instrument(
     if any(_is_es(st.text.split("\n", 1)) for st in stages.values()):
         stages = _same_es_version(stages)
     notes = source.notes + compile_note(source.name, table)
+    files = {f for st in source.stages.values() for f in st.files if not f.startswith("<")}
     for probe, stages_placed in table.probes_placed.items():
+        if not any(names_file(f, probe.path) for f in files):
+            raise UsageError(f"--probe {probe.path}:{probe.line}: {probe.path} is not a file of "
+                             f"{source.name} (its files: {', '.join(sorted(files))})")  # fmt: skip
         if not stages_placed:
             raise EffectError(
                 f"--probe {probe.path}:{probe.line}: no stage runs that line inside a function "
@@ -659,11 +664,23 @@ def _compiled_lines(st: StageSource, path: str, line: int) -> list[int]:
     for i, (f, n) in enumerate(st.line_map):
         if n != line:
             continue
-        shown = st.files[f]
-        if shown == path or shown.endswith("/" + path) or path.endswith("/" + shown) or \
-                shown.rsplit("/", 1)[-1] == path:  # fmt: skip
+        if names_file(st.files[f], path):
             out.append(i + 1)
     return out
+
+
+def names_file(shown: str, path: str) -> bool:
+    """Whether a probe's `path` names the file a stage shows as `shown` (the same path, one
+    ending the other, or its file name)."""
+    return (shown == path or shown.endswith("/" + path) or path.endswith("/" + shown)
+            or shown.rsplit("/", 1)[-1] == path)  # fmt: skip
+
+
+def probes_for(source: EffectSource, probes: Sequence[str]) -> list[str]:
+    """The probes (FILE:LINE:EXPR) whose file `source` compiles: a pipeline's pass takes those
+    of its own files."""
+    files = {f for st in source.stages.values() for f in st.files}
+    return [p for p in probes if any(names_file(f, Probe.parse(p).path) for f in files)]
 
 
 def strip(source: EffectSource) -> EffectSource:
