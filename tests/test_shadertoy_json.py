@@ -119,7 +119,7 @@ def test_a_sound_pass_is_refused(gpu, tmp_path, capsys):
 def test_check_compiles_every_pass_of_an_export(gpu, tmp_path, capsys):
     assert main(["check", str(_export(tmp_path)), "-q"]) == 0
     out = capsys.readouterr().out
-    assert out.count("ok  ") == 3 and "pass BufferB" in out
+    assert out.count("ok  ") == 3 and "toy.json [Buffer B]" in out
 
 
 def test_a_channels_sampler_settings_are_honoured(gpu, tmp_path):
@@ -204,3 +204,16 @@ def test_passes_answer_to_shadertoys_names_and_old_pass_code_is_pruned(gpu, tmp_
                  "--show", f"Buffer A={out}"]) == 0  # fmt: skip
     assert out.is_file()
     assert not stale.exists()
+
+
+def test_check_and_notes_name_the_exports_passes_not_glslkits_files(gpu, tmp_path, capsys):
+    import tempfile
+
+    path = _export(tmp_path)
+    assert main(["check", str(path)]) == 0
+    captured = capsys.readouterr()
+    assert "ok  toy.json [Image]" in captured.out
+    assert tempfile.gettempdir() not in captured.out + captured.err
+    assert main(["render", str(path), "--size", "8", "-o", str(tmp_path / "i.png")]) == 0
+    err = capsys.readouterr().err
+    assert "note: toy.json [Image]:" in err and "glslkit-shadertoy" not in err

@@ -78,7 +78,7 @@ def _check(gpu: Context, ref: EffectRef, label: str, prefix: str = "",
         print(exc.format(), file=sys.stderr)
         return 1
     for text in notes:
-        note(text)
+        note(text.replace(ref.paths[0], label) if remap else text)  # a generated file: its pass
     stages = ", ".join(
         STAGE_TITLES[s].removesuffix(" shader") + (" (supplied)" if s in fx.source.supplied else "")
         for s in fx.stages
@@ -124,10 +124,11 @@ def _pipeline(gpu: Context, args: argparse.Namespace, path: str) -> int:
                         defines=tuple({**p.defines, **dict(args.define)}.items()),
                         include_path=(*map(str, spec.include_path), *args.include_path),
                         one_pass=True)  # fmt: skip
-        label = " + ".join(str(f) for f in p.effect)
+        label = p.origin[-1][1] if p.origin else " + ".join(str(f) for f in p.effect)
         remap = functools.partial(from_origin, p=p) if p.origin else None
+        prefix = "" if p.origin else f"{path} pass {p.name}: "  # 'toy.json [Buffer A]' says both
         failed += (_reference(gpu, ref, label) if args.reference
-                   else _check(gpu, ref, label, prefix=f"{path} pass {p.name}: ", remap=remap))  # fmt: skip
+                   else _check(gpu, ref, label, prefix=prefix, remap=remap))  # fmt: skip
     return min(failed, 1)
 
 

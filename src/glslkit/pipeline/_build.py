@@ -153,7 +153,12 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
             try:
                 job = Job(effect_ref, inputs=Inputs(bind=tuple(p.bind.items())),
                           debug=pass_debug)  # fmt: skip
+                before = len(notes)
                 fx = load_effect(gpu, job, notes)
+                if p.origin:  # a generated pass file: its notes name the export's pass
+                    notes[before:] = [
+                        n.replace(str(p.effect[0]), p.origin[-1][1]) for n in notes[before:]
+                    ]
             except GlslkitError as exc:
                 if p.origin:
                     exc = from_origin(exc, p)

@@ -203,6 +203,7 @@ class Pipeline:
         src, out, _ = parse_ref(ref)
         if not hasattr(self, "_first"):
             self.validate()
+        if src not in self._first:
             raise InputError(f"{ref!r}: no pass {src!r} (passes: {', '.join(self._first)})")
         outs = [k.split(".", 1)[1] for k in self._keys() if k.startswith(src + ".")]
         if out is not None and outs and out not in outs:
