@@ -316,3 +316,15 @@ def test_glsl_sandbox_backbuffer_is_the_last_frame_shown(gpu, tmp_path, capsys):
             centre[k, :2], [(k + 1) * 25.5, (k + 1) * 12.75], atol=1.0 * (k + 1)
         )
     assert (frames == frames[:, :1, :1]).all()  # every pixel the same
+
+
+def test_glsl_sandbox_surface_position_is_centred_and_one_unit_high(gpu, tmp_path):
+    fx = _write(tmp_path, "surf.frag", "#ifdef GL_ES\nprecision mediump float;\n#endif\n"
+                "uniform vec2 resolution;\nvarying vec2 surfacePosition;\n"
+                "void main() { gl_FragColor = vec4(surfacePosition * 0.5 + 0.5, 0.0, 1.0); }\n")  # fmt: skip
+    got = _render(fx, tmp_path)  # 16x8: aspect 2, so x runs -1..1 and y -0.5..0.5
+    x, y = (_centres(16) - 0.5) * 2.0, _centres(8) - 0.5
+    np.testing.assert_allclose(got[..., 0], np.broadcast_to(x * 0.5 + 0.5, (8, 16)), atol=1.5 / 255)
+    np.testing.assert_allclose(
+        got[..., 1], np.broadcast_to((y * 0.5 + 0.5)[:, None], (8, 16)), atol=1.5 / 255
+    )

@@ -15,7 +15,7 @@ from typing import cast
 from .._files import display_path
 from .._resources import read_shader
 from ..errors import EffectError
-from ._decls import _active_lines, scan
+from ._decls import Declarations, _active_lines, scan
 from ._preproc import Conditions, driver_macros, predefined
 from ._stage import GUARDS, INJECTED, STAGE_TITLES, STAGES, EffectSource, Stage, StageSource
 from ._text import (
@@ -187,8 +187,6 @@ def _has_glslviewer_passes(path: str, _mtime_ns: int, _size: int) -> bool:
         return False
     if GLSLVIEWER_PASS.search(text):
         return True
-    from ._decls import _active_lines
-
     codes = code_lines(split_lines(text))
     active, _ = _active_lines(codes, {"GL_ES": 1})  # GLSL Sandbox's files are WebGL's
     return bool(
@@ -853,7 +851,6 @@ class _Loader:
         """mainImage(out vec4, in vec2) between Shadertoy's uniforms and a main() that calls it.
         Uniforms the file declares itself (a WebGL or glslViewer port) are not declared again;
         an ES file gets a default precision ahead of them (its own statements follow)."""
-        from ._decls import _active_lines
         from ._preproc import predefined
 
         active, _ = _active_lines(unit.codes, {**predefined(version), **self.options.defines})
@@ -1159,6 +1156,23 @@ def wire_source(source: EffectSource) -> EffectSource:
     return _replace(source, stages=stages, supplied=source.supplied | {"fragment"})
 
 
+def _sandbox_surface(
+    fragment: StageSource, decls: Declarations, es1: bool
+) -> tuple[str, list[str]]:
+    """GLSL Sandbox's `varying vec2 surfacePosition`: the surface centred on 0, one unit high
+    and as wide as the aspect ratio (x in -aspect/2..aspect/2, y in -0.5..0.5); the aspect
+    from the fragment's `uniform vec2 resolution` where it has one (the same precision)."""
+    u = decls.uniforms.get("resolution")
+    if u is None or u.glsl_type != "vec2" or u.dims:
+        return "_gk_p - 0.5", []
+    found = re.findall(r"\bprecision\s+(lowp|mediump|highp)\s+float\s*;", fragment.text)
+    prec = f"{found[-1]} " if es1 and found else ""
+    return (
+        "(_gk_p - 0.5) * vec2(resolution.x / resolution.y, 1.0)",
+        [f"uniform {prec}vec2 resolution;"],
+    )
+
+
 def _fullscreen_vertex(fragment: StageSource) -> StageSource:
     """A vertex stage covering the target, feeding each fragment input something sensible:
     an output of the input's name, type, array size and location (`layout(location = N)`
@@ -1177,6 +1191,9 @@ def _fullscreen_vertex(fragment: StageSource) -> StageSource:
         if name.startswith("gl_"):  # a redeclared built-in (in vec4 gl_FragCoord): not fed
             continue
         value = feed.get(glsl) or f"{glsl}(0)"
+        if name == "surfacePosition" and glsl == "vec2" and not var.dims:
+            value, extra = _sandbox_surface(fragment, decls, es1)  # GLSL Sandbox's surface
+            outs += extra
         dims = [d for d in var.dims if isinstance(d, int)]
         suffix = "".join(f"[{d}]" for d in dims)
         if es1:
