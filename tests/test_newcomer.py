@@ -456,7 +456,7 @@ def test_a_buffer_of_few_elements_comes_back_as_given_and_too_many_groups_are_na
         main(
             ["dispatch", comp, "--buffer", f"Data={tmp_path / 'many.npy'}", "--out", f"Data={out}"]
         )
-        == 2
+        == 1
     )
     assert "70000 work groups along x: this driver runs at most" in capsys.readouterr().err
 
@@ -639,3 +639,42 @@ def test_a_selection_that_cannot_match_is_a_usage_error(gpu, tmp_path, capsys):
     assert "has no compute shader" in capsys.readouterr().err
     assert main(["debug", fx, "--size", "64", "--pixel", "63,0", "--mesh", "fullscreen"]) == 0
     assert "x=63.5" in capsys.readouterr().out
+
+
+def test_zero_elements_run_nothing(gpu, tmp_path, capsys):
+    comp = _write(tmp_path / "one.comp", ONE_EACH)
+    np.save(tmp_path / "none.npy", np.zeros(0, np.float32))
+    out = tmp_path / "o.npy"
+    assert (
+        main(
+            ["dispatch", comp, "--buffer", f"Data={tmp_path / 'none.npy'}", "--out", f"Data={out}"]
+        )
+        == 0
+    )
+    assert "holds no elements; nothing to run" in capsys.readouterr().err
+    assert np.load(out).shape == (0,)
+
+
+def test_python_api_misuse_is_named(gpu):
+    import glslkit as gk
+
+    other = gk.Context()
+    try:
+        src = "#version 430\n-- Fragment\nuniform sampler2D src;\nout vec4 c;\nvoid main() { c = texelFetch(src, ivec2(0), 0); }\n"
+        with gpu.effect(source=src) as fx, other.texture((2, 2), "rgba8") as theirs:
+            with pytest.raises(gk.UniformError, match="belongs to another Context"):
+                fx["src"] = theirs
+        with other.effect(source=src) as theirs_fx, gpu.target((2, 2)) as t:
+            with pytest.raises(gk.InputError, match="different Contexts"):
+                t.fullscreen(theirs_fx)
+    finally:
+        other.release()
+    comp = "#version 430\nlayout(local_size_x = 1) in;\nlayout(std430) buffer Vals { float v[]; };\nvoid main() { v[0] = 1.0; }\n"
+    with gpu.effect(source=comp) as cs:
+        with pytest.raises(gk.UniformError, match="takes a BlockBuffer or a Buffer"):
+            cs.bind_block("Vals", np.zeros(4))
+        for bad in ((2.5,), (100000,), (-1,)):
+            with pytest.raises(gk.InputError):
+                cs.dispatch(*bad)
+    with pytest.raises(gk.InputError, match="give bytes or a numpy array"):
+        gpu.buffer([1, 2, 3])

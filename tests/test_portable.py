@@ -105,3 +105,25 @@ def test_the_unit_shadow_rebinds_a_texture_that_took_a_freed_name(gpu):
         gpu.state.use_texture(3, SameName)  # bound now: no second call
         assert SameName.calls == [3]
     gpu.state.forget()
+
+
+def _gl_objects(gpu) -> tuple[int, int]:
+    gl = gpu.gl
+    top = gl.names_from()[0] + 64
+    return (sum(bool(gl.glIsProgram(n)) for n in range(1, top)),
+            sum(bool(gl.glIsShader(n)) for n in range(1, top)))  # fmt: skip
+
+
+@pytest.mark.parametrize("broken", [
+    "-- Vertex\nvoid main() { gl_Position = vec4(0.0); }\n-- Fragment\nout vec4 c;\nvoid main() { c = vec4(nope); }\n",
+    "-- Vertex\nout vec3 v;\nvoid main() { gl_Position = vec4(0.0); }\n-- Fragment\nin vec4 v;\nout vec4 c;\nvoid main() { c = v; }\n",
+    "layout(local_size_x = 1) in;\nvoid main() { nope(); }\n",
+], ids=["compile", "link", "compute"])  # fmt: skip
+def test_a_failed_build_leaves_no_program_or_shader_behind(gpu, broken):
+    """moderngl keeps the program and shaders of a failed build; the live view rebuilds every
+    broken save, so they would pile up."""
+    before = _gl_objects(gpu)
+    for _ in range(10):
+        with pytest.raises(gk.ShaderError):
+            gpu.effect(source="#version 430\n" + broken)
+    assert _gl_objects(gpu) == before

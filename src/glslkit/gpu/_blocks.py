@@ -11,6 +11,7 @@ from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import moderngl
+import numpy as np
 
 from ..errors import InputError, UniformError
 
@@ -106,10 +107,18 @@ class BlockBinding:
         return layout
 
     def bind_block(self, name: str, buffer: Any) -> None:
-        """Attach a BlockBuffer (or a raw Buffer) to the block `name` at its binding point."""
+        """Attach a BlockBuffer (or a raw Buffer) to the block `name` at its binding point;
+        UniformError for anything else or one of another Context."""
         self._alive()
         self.context._activate()
         key = self.block_name(name)
+        if not hasattr(buffer, "bind") or not hasattr(buffer, "size"):
+            raise UniformError(f"{self.source.name}: block '{key}' takes a BlockBuffer or a Buffer "
+                               f"(gpu.buffer(data)), not {type(buffer).__name__}")  # fmt: skip
+        other = getattr(buffer, "context", None)
+        if other is not None and other is not self.context:
+            raise UniformError(f"{self.source.name}: block '{key}': this buffer belongs to another "
+                               "Context; make it in the effect's own")  # fmt: skip
         info = self.driver_blocks()[key]
         need, per = self._bytes_needed(key, info)
         if buffer.size < need:
@@ -261,16 +270,28 @@ class BlockBinding:
             self.counters.bind()
 
     def dispatch(self, x: int, y: int = 1, z: int = 1, *, barrier: bool = True) -> None:
-        """Run a compute effect over x * y * z work groups, with its textures and blocks bound."""
+        """Run a compute effect over x * y * z work groups (0 along any axis runs nothing), with
+        its textures and blocks bound. InputError for a count that is not a whole number, is
+        negative or is past GL_MAX_COMPUTE_WORK_GROUP_COUNT on its axis."""
         self._alive()
         if not self.is_compute:
             raise InputError(
                 f"{self.source.name} has no compute shader; draw it into a target instead"
             )
+        if any(isinstance(n, bool) or not isinstance(n, int | np.integer) for n in (x, y, z)):
+            raise InputError(f"dispatch({x!r}, {y!r}, {z!r}): work-group counts are whole numbers")
         groups = (int(x), int(y), int(z))
-        if min(groups) < 1:
-            raise InputError(f"dispatch {x}x{y}x{z}: every work-group count must be at least 1")
+        if min(groups) < 0:
+            raise InputError(f"dispatch {x}x{y}x{z}: a work-group count cannot be negative")
         self.context._activate()
+        limit = tuple(self.context.mgl.info.get("GL_MAX_COMPUTE_WORK_GROUP_COUNT") or (65535,) * 3)
+        for axis, (n, most) in enumerate(zip(groups, limit, strict=False)):
+            if n > most:
+                raise InputError(f"{n} work groups along {'xyz'[axis]}: this driver runs at most {most} "
+                                 "(GL_MAX_COMPUTE_WORK_GROUP_COUNT); raise the shader's local_size, or "
+                                 "spread the groups over the other axes")  # fmt: skip
+        if 0 in groups:
+            return
         from ._plan import auto_blocks
 
         auto_blocks(self)  # type: ignore[arg-type]  # self is an Effect

@@ -463,6 +463,11 @@ class Context:
             src = parse_effect(
                 source, defines=defines, include_path=include_path, sections=sections
             )
+            if varyings and src.style == "single" and "fragment" in src.stages and (
+                    "vertex" in src.supplied):  # fmt: skip
+                # captured outputs come from a vertex-processing stage: read it as one
+                src = parse_effect(source, defines=defines, include_path=include_path,
+                                   sections=sections, stage="vertex")  # fmt: skip
         elif path is not None:
             src = load_effect(path, defines=defines, include_path=include_path, stages=stages,
                               sections=sections)  # fmt: skip
@@ -676,6 +681,8 @@ def available_memory(ctx: Context) -> int | None:
 
 
 def describe_probe() -> dict[str, Any]:
+    """What the EGL probe found, JSON-ready (`glslkit info --json`): the EGL and GL libraries
+    loaded, the glvnd vendor files, each device described, and the error when none works."""
     found = probe()
     return {
         "libEGL": found.library,

@@ -20,6 +20,8 @@ GL_SHADER_TYPES = {
     "compute": 0x91B9,
 }
 
+REAP_WINDOW = 32  # names after a failed build's first that may be its leftovers
+
 _u = ctypes.c_uint
 _i = ctypes.c_int
 _p = ctypes.c_void_p
@@ -80,6 +82,10 @@ _SIGNATURES: dict[str, tuple[object, list[object]]] = {
     "glGetProgramiv": (None, [_u, _u, _ip]),
     "glGetActiveAtomicCounterBufferiv": (None, [_u, _u, _u, _ip]),
     "glClearTexImage": (None, [_u, _i, _u, _u, _p]),
+    "glCreateProgram": (_u, []),
+    "glDeleteProgram": (None, [_u]),
+    "glIsProgram": (ctypes.c_ubyte, [_u]),
+    "glIsShader": (ctypes.c_ubyte, [_u]),
     "glBindBuffer": (None, [_u, _u]),
     "glClearBufferData": (None, [_u, _u, _u, _u, _p]),
 }
@@ -122,6 +128,31 @@ class GL:
         self.glGetShaderInfoLog(shader, len(buf), None, buf)
         self.glDeleteShader(shader)
         return bool(status.value), buf.value.decode(errors="replace")
+
+    def names_from(self) -> tuple[int, set[int]]:
+        """Where the next program or shader name will come from, and which names of the
+        window after it are in use now: see reap()."""
+        first = self.glCreateProgram()  # the next name (programs and shaders share names)
+        self.glDeleteProgram(first)
+        return first, {n for n in range(first, first + REAP_WINDOW)
+                       if self.glIsProgram(n) or self.glIsShader(n)}  # fmt: skip
+
+    def reap(self, mark: tuple[int, set[int]]) -> int:
+        """Delete the programs and shaders a failed build left behind (moderngl keeps them on
+        a compile error): the names of the window from `mark` in use now and not then.
+        Returns how many."""
+        first, before = mark
+        n = 0
+        for name in range(first, first + REAP_WINDOW):
+            if name in before:
+                continue
+            if self.glIsProgram(name):
+                self.glDeleteProgram(name)
+                n += 1
+            elif self.glIsShader(name):
+                self.glDeleteShader(name)
+                n += 1
+        return n
 
     def get_string(self, pname: int) -> str:
         value = self.glGetString(pname)

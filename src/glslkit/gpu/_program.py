@@ -55,6 +55,16 @@ class AttributeInfo:
     array_length: int = 1
 
 
+def _same_context(effect: Any, obj: Any, what: str) -> None:
+    """UniformError for an object of another Context: GL names are per context, so it would
+    read whatever that name means here."""
+    other = getattr(obj, "context", None)
+    if other is not None and other is not effect.context:
+        kind = getattr(obj, "kind", type(obj).__name__)
+        raise UniformError(f"{effect.source.name}: {what}: this {kind} belongs to another "
+                           "Context; make it in the effect's own")  # fmt: skip
+
+
 def _check_kind(info: UniformInfo, texture: Any) -> None:
     """UniformError where a texture's values are not the kind its sampler reads (an isampler
     given floats reads their bits as integers: garbage, not an error, in GL)."""
@@ -194,6 +204,7 @@ class Effect(BlockBinding, Resource):
         mgl = self.context.mgl
         stages = self.source.stages
         self.context._activate()
+        mark = self.context.gl.names_from()
         try:
             if "compute" in stages:
                 return mgl.compute_shader(stages["compute"].text)
@@ -204,6 +215,7 @@ class Effect(BlockBinding, Resource):
                 kwargs["fragment_outputs"] = dict(fragment_outputs)
             return mgl.program(**kwargs)
         except moderngl.Error as exc:
+            self.context.gl.reap(mark)  # moderngl leaves the failed program and its shaders
             raise self._diagnose(str(exc)) from None
         except KeyError as exc:  # moderngl's own #include handling, should a line reach it
             raise ShaderError(f"{self.source.name}: {exc.args[0]}", []) from None
@@ -373,6 +385,9 @@ class Effect(BlockBinding, Resource):
             return self.values[name]
         if name in self.uniforms:
             return self.program[name].value
+        if name in self.declarations.declared_uniforms():
+            raise UniformError(f"{self.source.name}: uniform '{name}' is declared but the driver "
+                               "optimised it out (no stage reads it): it has no value to read")  # fmt: skip
         raise UniformError(self._unknown(name))
 
     def __setitem__(self, name: str, value: Any) -> None:
@@ -447,6 +462,7 @@ class Effect(BlockBinding, Resource):
             unit = self.units[info.name]
             if hasattr(value, "tex"):  # a Texture: it goes to this sampler's own unit
                 value._alive()
+                _same_context(self, value, f"uniform '{info.name}'")
                 _check_kind(info, value)
                 self.textures[info.name] = (value, unit, info.type.base)
                 self._epoch += 1

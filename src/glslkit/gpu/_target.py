@@ -46,6 +46,9 @@ class TargetSpec:
     @classmethod
     def make(cls, size: tuple[int, int], color: Sequence[str | tuple[str, str]], depth: bool,
              samples: int) -> TargetSpec:  # fmt: skip
+        """A checked spec: size (width, height) in pixels, colour attachments as formats or
+        (output name, format) pairs, depth on or off, MSAA samples (0: none). InputError for
+        a size under 1x1, an unknown format or negative samples."""
         try:
             w, h = (int(size[0]), int(size[1]))
         except (TypeError, ValueError, IndexError):
@@ -185,7 +188,11 @@ class Target(Resource):
         wireframe: True draws the effect's own fragments on polygon edges, 'overlay' the edges
         alone in glslkit's one colour (source.WIRE_COLOUR; the target's first attachment).
         InputError for a mode, blend or depth test glslkit does not know, and for a patch mesh
-        of more than 3 points a patch drawn without tessellation stages."""
+        of more than 3 points a patch drawn without tessellation stages, and for an effect of
+        another Context."""
+        if effect.context is not self.context:
+            raise InputError(f"{effect.source.name}: the effect and the target belong to different "
+                             "Contexts; make both in one")  # fmt: skip
         return self.context.plan(self, effect, mesh, mode=mode, patch_vertices=patch_vertices, cull=cull,
                                  depth_test=depth_test, wireframe=wireframe, varyings=varyings,
                                  blend=blend, depth_write=depth_write,

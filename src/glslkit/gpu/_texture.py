@@ -457,6 +457,9 @@ class Buffer(Resource):
         self, context: Context, data: bytes | np.ndarray | None = None, *, size: int | None = None
     ):
         self.context = context
+        if data is not None and not isinstance(data, bytes | bytearray | memoryview | np.ndarray):
+            raise InputError(f"a buffer from a {type(data).__name__}: give bytes or a numpy array "
+                             "in the block's types (np.array(values, np.float32)), or size=BYTES")  # fmt: skip
         if data is not None:
             raw = (
                 np.ascontiguousarray(data).tobytes()

@@ -655,12 +655,6 @@ class Scene:
         if not fx.is_compute:
             raise UsageError(f"{self.job.effect.name} has no compute shader; render it")
         groups = groups or self._cover()
-        limit = tuple(self.gpu.mgl.info.get("GL_MAX_COMPUTE_WORK_GROUP_COUNT") or (65535,) * 3)
-        for axis, (n, most) in enumerate(zip(groups, limit, strict=False)):
-            if n > most:
-                raise UsageError(f"{n} work groups along {'xyz'[axis]}: this driver runs at most {most} "
-                                 "(GL_MAX_COMPUTE_WORK_GROUP_COUNT); raise the shader's local_size or "
-                                 "spread the groups over --groups X,Y,Z")  # fmt: skip
         fx.reset_counters()
         for _ in range(repeat):
             fx.dispatch(*groups)

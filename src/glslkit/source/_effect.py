@@ -675,6 +675,8 @@ def _looks_like_vertex(code: str) -> bool:
     feedback vertex shader) by its inputs and outputs: attribute-like inputs with locations or
     in_/a_ names, outputs that are not colours; a fragment shader samples, writes vec4s."""
     vertex = fragment = 0
+    if not any(m.group(2) == "in" for m in _IO.finditer(code)):
+        return False  # no inputs and no gl_VertexID: every vertex the same, a fragment shader
     for m in _IO.finditer(code):
         layout, way, glsl, name = m.groups()
         located = bool(layout and "location" in layout)
@@ -818,9 +820,11 @@ class _Loader:
                 b.emit(unit, 1, n, (root,))
                 stages[stage] = self.done(b, stage, version, defines)
             return "guards", stages, False
-        stage = (
-            forced or (stage_of_file(unit.path) if unit.path else None) or guess_stage(unit.text)
-        )
+        named = forced or (stage_of_file(unit.path) if unit.path else None)
+        stage = named or guess_stage(unit.text)
+        if named is None:
+            _note(self.notes, f"{unit.display}: read as a {STAGE_TITLES[stage]} from its code (a name "
+                              "like .frag/.vert, or a `-- Fragment` section, says it outright)")  # fmt: skip
         toy = (
             stage == "fragment"
             and bool(_MAIN_IMAGE.search("\n".join(unit.codes)))
