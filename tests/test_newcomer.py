@@ -6,6 +6,7 @@ machine: each a clear message and a contract exit code, never a traceback."""
 from __future__ import annotations
 
 import os
+import re
 import resource
 import subprocess
 import sys
@@ -678,3 +679,54 @@ def test_python_api_misuse_is_named(gpu):
                 cs.dispatch(*bad)
     with pytest.raises(gk.InputError, match="give bytes or a numpy array"):
         gpu.buffer([1, 2, 3])
+    with gpu.pipeline_statistics():
+        with pytest.raises(gk.InputError, match="inside another"):
+            gpu.pipeline_statistics().__enter__()
+
+
+def test_a_texture_of_the_wrong_shape_or_image_format_is_refused(gpu):
+    import glslkit as gk
+
+    comp = ("#version 430\nlayout(local_size_x = 4, local_size_y = 4) in;\nlayout(r32f) uniform image2D img;\n"
+            "void main() { ivec2 p = ivec2(gl_GlobalInvocationID.xy); imageStore(img, p, vec4(p.x * 10 + p.y)); }\n")  # fmt: skip
+    frag = "#version 430\n-- Fragment\nuniform sampler2D s;\nout vec4 c;\nvoid main() { c = texture(s, vec2(0.5)); }\n"
+    with (
+        gpu.effect(source=comp) as cs,
+        gpu.texture((4, 4), "rgba8") as wrong,
+        gpu.texture((4, 4), "r32f") as right,
+    ):
+        with pytest.raises(gk.UniformError, match=r"layout\(r32f\); this texture is rgba8"):
+            cs["img"] = wrong
+        cs["img"] = right
+        cs.dispatch(1)
+        y, x = np.mgrid[0:4, 0:4]
+        np.testing.assert_array_equal(right.read()[..., 0], x * 10 + y)
+    layers = np.full((2, 4, 4, 4), 200, np.uint8)
+    with gpu.effect(source=frag) as fx, gpu.texture_stack("2d_array", layers) as stack:
+        with pytest.raises(gk.UniformError, match="is sampler2D; this texture is 2DArray"):
+            fx["s"] = stack
+
+
+@pytest.mark.parametrize(("fmt", "values", "said"), [
+    ("r32ui", 1.7, "holds whole numbers"), ("r32i", float("nan"), "holds whole numbers"),
+    ("r16f", 70000.0, "half floats (to 65504)"), ("r8ui", 300, "holds 0..255"),
+])  # fmt: skip
+def test_texture_data_that_the_format_cannot_hold_is_refused(gpu, fmt, values, said):
+    import glslkit as gk
+
+    with pytest.raises(gk.InputError, match=re.escape(said)) as caught:
+        gpu.texture((2, 2), fmt, np.full((2, 2), values))
+    assert "8-bit format" not in str(caught.value)  # that hint is for rgba8 and its kin only
+
+
+def test_a_mip_level_or_offset_that_is_not_there_is_named(gpu):
+    import glslkit as gk
+
+    with gpu.texture((4, 4), "rgba8") as flat, gpu.texture((4, 4), "rgba8", mipmaps=True) as mipped:
+        with pytest.raises(gk.InputError, match=r"levels 0\.\.0 \(make it with mipmaps=True"):
+            flat.write(np.zeros((2, 2, 4), np.uint8), level=1)
+        mipped.write(np.full((1, 1, 4), 9, np.uint8), level=2)
+        with pytest.raises(gk.InputError, match=r"levels 0\.\.2"):
+            mipped.write(np.zeros((1, 1, 4), np.uint8), level=3)
+    with gpu.buffer(size=16) as buf, pytest.raises(gk.InputError, match="a byte offset, 0 or more"):
+        buf.write(b"1234", offset=-4)

@@ -226,6 +226,14 @@ class DrawPlan:
             )
         else:
             pv = mesh.patch_size if mesh.primitive == "patches" or tcs is None else tcs
+            if (
+                mesh.primitive != "patches"
+                and tcs is not None
+                and tcs != {"triangles": 3, "lines": 2}.get(mesh.primitive)
+            ):
+                self.notes.append(f"mesh '{mesh.name}' holds {mesh.primitive}; drawn as patches of "
+                                  f"{pv} vertices, as the control shader's layout(vertices = {tcs}) "
+                                  "says (--patch-vertices to choose another)")  # fmt: skip
         limit = self.context.caps.limit("GL_MAX_PATCH_VERTICES")
         if not 1 <= pv <= limit:
             raise InputError(

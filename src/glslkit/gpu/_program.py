@@ -65,6 +65,54 @@ def _same_context(effect: Any, obj: Any, what: str) -> None:
                            "Context; make it in the effect's own")  # fmt: skip
 
 
+_SHAPES = {"2d_array": "2DArray", "3d": "3D", "cube": "Cube"}
+
+
+def _texture_shape(texture: Any) -> str | None:
+    """'2D', '2DArray', '3D', 'Cube' or 'Buffer' for a glslkit texture, None when unknown."""
+    if hasattr(texture, "stack_kind"):
+        return _SHAPES.get(texture.stack_kind)
+    name = type(texture).__name__
+    return {
+        "Texture": "2D",
+        "DepthTexture": "2D",
+        "DepthCube": "Cube",
+        "BufferTexture": "Buffer",
+    }.get(name)
+
+
+def _check_shape_and_format(info: UniformInfo, texture: Any, stages: Any) -> None:
+    """UniformError where a texture is not the shape its sampler or image takes (a sampler2D
+    given an array texture reads nothing), or not the format an image's layout() names (GL
+    leaves a mismatched image undefined)."""
+    m = re.fullmatch(r"[iu]?(?:sampler|image)(2DArray|2D|3D|Cube|Buffer)(Shadow)?", info.type.name)
+    has = _texture_shape(texture)
+    if m and has and m.group(1) != has:
+        what = {"2D": "gpu.texture", "2DArray": "gpu.texture_stack('2d_array', ...)",
+                "3D": "gpu.texture_stack('3d', ...)", "Cube": "gpu.texture_stack('cube', ...)",
+                "Buffer": "a texture buffer"}[m.group(1)]  # fmt: skip
+        raise UniformError(f"uniform '{info.name}' is {info.type.name}; this texture is {has}: "
+                           f"give it {what}")  # fmt: skip
+    if info.type.base != "image":
+        return
+    fmt = str(getattr(texture, "format", ""))
+    for st in stages.values():
+        decl = re.search(r"\blayout\s*\(([^)]*)\)[^;{}]*?\buniform\b[^;{}]*?\b" + re.escape(info.name)
+                         + r"\s*(?:\[[^\]]*\]\s*)?;", st.text)  # fmt: skip
+        if decl is None:
+            continue
+        words = set(re.findall(r"\w+", decl.group(1)))
+        named = sorted(
+            w
+            for w in words
+            if re.fullmatch(r"r(g(ba?)?)?(8|16|32)(f|i|ui|_snorm)?|r11f_g11f_b10f|rgb10_a2(ui)?", w)
+        )
+        if named and fmt and named[0] != fmt:
+            raise UniformError(f"uniform '{info.name}' is layout({named[0]}); this texture is {fmt}: "
+                               f"make it {named[0]} (GL leaves an image of another format undefined)")  # fmt: skip
+        return
+
+
 def _check_kind(info: UniformInfo, texture: Any) -> None:
     """UniformError where a texture's values are not the kind its sampler reads (an isampler
     given floats reads their bits as integers: garbage, not an error, in GL)."""
@@ -464,6 +512,7 @@ class Effect(BlockBinding, Resource):
                 value._alive()
                 _same_context(self, value, f"uniform '{info.name}'")
                 _check_kind(info, value)
+                _check_shape_and_format(info, value, self.source.stages)
                 self.textures[info.name] = (value, unit, info.type.base)
                 self._epoch += 1
                 return

@@ -175,6 +175,7 @@ class PipelineStatistics:
     invariants across drivers."""
 
     def __init__(self, context: object):
+        self.context = context
         self.gl = context.gl  # type: ignore[attr-defined]
         caps = context.caps  # type: ignore[attr-defined]
         self.supported = (
@@ -187,12 +188,21 @@ class PipelineStatistics:
             self.gl.glGenQueries(n, self.ids)
 
     def __enter__(self) -> PipelineStatistics:
+        """Start counting. InputError inside another `pipeline_statistics()` of the same
+        context: GL runs one query of each kind at a time (the inner one would count 0)."""
+        if getattr(self.context, "_counting", False):
+            from ..errors import InputError
+
+            raise InputError("pipeline_statistics() inside another: GL counts with one query of "
+                             "each kind at a time; end the outer block first")  # fmt: skip
+        self.context._counting = True  # type: ignore[attr-defined]
         if self.supported:
             for i, target in enumerate(PIPELINE_STATISTICS.values()):
                 self.gl.glBeginQuery(target, self.ids[i])
         return self
 
     def __exit__(self, *exc: object) -> None:
+        self.context._counting = False  # type: ignore[attr-defined]
         if not self.supported:
             return
         for target in PIPELINE_STATISTICS.values():

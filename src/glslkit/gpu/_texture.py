@@ -34,17 +34,30 @@ _NP_FOR = {
 
 def _texels(arr: np.ndarray, mdtype: str, fmt: str) -> np.ndarray:
     """`arr` as the format stores it: floats for an 8-bit normalized format are 0..1 (scaled
-    to 0..255, clamped); integers must fit the format (InputError naming the range)."""
+    to 0..255, clamped, as GL clamps them); an integer format takes whole numbers that fit and
+    a half-float one finite values below 65504 (InputError naming the range otherwise)."""
     a = np.asarray(arr)
     if mdtype == "f1" and a.dtype.kind == "f":
         return np.ascontiguousarray(np.clip(np.nan_to_num(a), 0.0, 1.0) * 255.0 + 0.5, np.uint8)
     target = np.dtype(_NP_FOR[mdtype])
-    if a.dtype.kind in "iub" and target.kind in "iu" and a.size:
+    hint = " (floats 0..1 for an 8-bit format)" if mdtype == "f1" else ""
+    if target.kind in "iu" and a.dtype.kind == "f" and a.size:
+        whole = np.isfinite(a) & (a == np.round(a))
+        if not whole.all():
+            bad = a[~whole].flat[0].item()
+            raise InputError(f"a {fmt} texture holds whole numbers; the array has {bad!r}{hint}")
+        a = a.astype(np.float64)
+    if a.dtype.kind in "iubf" and target.kind in "iu" and a.size:
         info = np.iinfo(str(target))
-        lo, hi = int(a.min()), int(a.max())
+        lo, hi = a.min().item(), a.max().item()
         if lo < info.min or hi > info.max:
             raise InputError(f"a {fmt} texture holds {info.min}..{info.max}; the array has "
-                             f"{lo}..{hi} (floats 0..1 for an 8-bit format)")  # fmt: skip
+                             f"{lo:g}..{hi:g}{hint}")  # fmt: skip
+    if target == np.float16 and a.dtype.kind == "f" and a.size:
+        finite = a[np.isfinite(a)]
+        if finite.size and np.abs(finite).max() > 65504:
+            raise InputError(f"a {fmt} texture holds half floats (to 65504); the array has "
+                             f"{np.abs(finite).max():g}: use a 32-bit float format")  # fmt: skip
     return np.ascontiguousarray(a, dtype=target)
 
 
@@ -136,6 +149,7 @@ class Texture(Resource):
                 self.write(data)
             else:
                 _start_clean(context, self.tex, fmt)
+            self.mipmaps = mipmaps
             if mipmaps:
                 self.tex.build_mipmaps()
                 self.tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR if filter == "linear" else moderngl.NEAREST_MIPMAP_NEAREST,
@@ -185,9 +199,18 @@ class Texture(Resource):
 
     def write(self, data: np.ndarray, level: int = 0) -> None:
         """Replace mip `level` with `data`, (H, W[, C]) in GL order (`data[y, x]` is texel (x, y));
-        converted to the format's type. InputError for another shape."""
+        converted to the format's type. InputError for another shape, or a level the texture
+        has not (a texture made without mipmaps has level 0 only)."""
         self._alive()
         arr = np.asarray(data)
+        top = max(self.size).bit_length() - 1 if getattr(self, "mipmaps", False) else 0
+        if (
+            isinstance(level, bool)
+            or not isinstance(level, int | np.integer)
+            or not 0 <= level <= top
+        ):
+            raise InputError(f"texture level {level!r}: this texture has levels 0..{top}"
+                             + ("" if top else " (make it with mipmaps=True for more)"))  # fmt: skip
         w, h = max(1, self.size[0] >> level), max(1, self.size[1] >> level)
         comps, mdtype, _ = FORMATS[self.format]
         want = (h, w) if comps == 1 else (h, w, comps)
@@ -487,6 +510,8 @@ class Buffer(Resource):
         """Copy `data` (bytes, or an array's bytes in its own dtype) in at byte `offset`."""
         self._alive()
         raw = np.ascontiguousarray(data).tobytes() if isinstance(data, np.ndarray) else bytes(data)
+        if isinstance(offset, bool) or not isinstance(offset, int | np.integer) or offset < 0:
+            raise InputError(f"buffer offset {offset!r}: a byte offset, 0 or more")
         if offset + len(raw) > self.size:
             raise InputError(f"writing {len(raw)} bytes at {offset} into a buffer of {self.size}")
         self.context._activate()
