@@ -730,3 +730,30 @@ def test_a_mip_level_or_offset_that_is_not_there_is_named(gpu):
             mipped.write(np.zeros((1, 1, 4), np.uint8), level=3)
     with gpu.buffer(size=16) as buf, pytest.raises(gk.InputError, match="a byte offset, 0 or more"):
         buf.write(b"1234", offset=-4)
+
+
+def test_transform_feedback_checks_its_sizes_and_layout(gpu):
+    import glslkit as gk
+
+    src = ("#version 430\nin vec4 pos;\nin vec4 vel;\nout vec4 opos;\nout vec4 ovel;\n"
+           "void main() { opos = pos + vel; ovel = vel; }\n")  # fmt: skip
+    records = np.arange(80, dtype=np.float32).reshape(10, 8)
+    with gpu.effect(source=src, varyings=["opos", "ovel"]) as fx, gpu.buffer(records) as source:
+        tf = gpu.transform(fx, "4f 4f", ["pos", "vel"])
+        with (
+            gpu.buffer(size=16) as small,
+            pytest.raises(gk.InputError, match="the destination holds 16"),
+        ):
+            tf.run(source, small, 10)
+        with gpu.buffer(size=320) as dest:
+            with pytest.raises(gk.InputError, match="the source holds 320"):
+                tf.run(source, dest, 11)
+            tf.run(source, dest, 10)
+            got = dest.read(np.float32).reshape(10, 8)
+        np.testing.assert_array_equal(got[:, :4], records[:, :4] + records[:, 4:])
+        np.testing.assert_array_equal(got[:, 4:], records[:, 4:])
+        bad = gpu.transform(fx, "4f", ["pos", "vel"])
+        with gpu.buffer(size=320) as dest, pytest.raises(gk.InputError, match="one format each"):
+            bad.run(source, dest, 10)
+        tf.release()
+        bad.release()
