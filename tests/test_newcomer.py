@@ -757,3 +757,21 @@ def test_transform_feedback_checks_its_sizes_and_layout(gpu):
             bad.run(source, dest, 10)
         tf.release()
         bad.release()
+
+
+def test_sampling_the_texture_a_draw_writes_is_refused(gpu):
+    import glslkit as gk
+
+    src = "#version 430\n-- Fragment\nuniform sampler2D src;\nout vec4 c;\nvoid main() { c = texelFetch(src, ivec2(0), 0) + 0.25; }\n"
+    with (
+        gpu.effect(source=src) as fx,
+        gpu.texture((4, 4), "rgba8") as a,
+        gpu.texture((4, 4), "rgba8") as b,
+    ):
+        with gpu.target_for(a, depth=False) as t:
+            fx["src"] = a
+            with pytest.raises(gk.InputError, match="feedback loop"):
+                t.fullscreen(fx)
+            fx["src"] = b  # the other texture of a ping-pong pair: fine
+            t.fullscreen(fx)
+            np.testing.assert_allclose(t.read()[..., 0] / 255, 0.25, atol=1 / 255)

@@ -461,6 +461,12 @@ class DrawPlan:
                 self._apply_overlay(program, inputs)
             if program.blocks:
                 auto_blocks(program, inputs)
+        if program.textures and not self.target._owns:  # drawing into textures the caller made
+            for name, (tex, _unit, kind) in program.textures.items():
+                if kind != "image" and any(tex is a for a in self.target.attachments):
+                    raise InputError(f"{fx.source.name}: '{name}' samples a texture this draw writes "
+                                     "(a feedback loop GL leaves undefined); read last frame's from a "
+                                     "second texture and swap them (ping-pong)")  # fmt: skip
         if program.blocks or program.textures or program.counters:
             program._use_blocks()
         ctx.state.apply(
