@@ -775,3 +775,64 @@ def test_sampling_the_texture_a_draw_writes_is_refused(gpu):
             fx["src"] = b  # the other texture of a ping-pong pair: fine
             t.fullscreen(fx)
             np.testing.assert_allclose(t.read()[..., 0] / 255, 0.25, atol=1 / 255)
+
+
+def test_second_review_mends(gpu, tmp_path, capsys):
+    """A stage-less generator stays a vertex shader for capture; an image's format is read from
+    live code only; a picture fills a layout(rgba32f) image; a pipeline's --pixel is checked
+    against the pipeline's size; --groups past the limit is a usage error; GIF 40 fps is 30 ms."""
+    from PIL import Image
+
+    gen = _write(
+        tmp_path / "gen.glsl",
+        "#version 330\nout vec3 p;\nout float w;\nvoid main() { p = vec3(1, 2, 3); w = 4.0; }\n",
+    )
+    assert main(["capture", gen, "-o", str(tmp_path / "g.npz")]) == 0
+    got = np.load(tmp_path / "g.npz")
+    assert got["p"][0].tolist() == [1, 2, 3] and got["w"][0].tolist() == [4]
+    # layout(format) from live code only
+    src = ("#version 430\nlayout(local_size_x = 4, local_size_y = 4) in;\n// was: layout(rgba8) uniform image2D img;\n"
+           "#ifdef HALF\nlayout(rgba16f) uniform image2D img;\n#else\nlayout(binding = 0) uniform layout(RGBA32F) writeonly image2D img;\n"
+           "#endif\nvoid main() { imageStore(img, ivec2(gl_GlobalInvocationID.xy), vec4(1.0)); }\n")  # fmt: skip
+    with gpu.effect(source=src) as cs, gpu.texture((4, 4), "rgba32f") as t:
+        cs["img"] = t
+    # a PNG into a layout(rgba32f) image: its 0..1 values as floats
+    comp = _write(tmp_path / "img.comp", "#version 430\nlayout(local_size_x = 4, local_size_y = 4) in;\n"
+                  "layout(rgba32f, binding = 0) readonly uniform image2D src;\n"
+                  "layout(rgba32f, binding = 1) writeonly uniform image2D dst;\n"
+                  "void main() { ivec2 p = ivec2(gl_GlobalInvocationID.xy); imageStore(dst, p, imageLoad(src, p) * 2.0); }\n")  # fmt: skip
+    Image.fromarray(np.full((4, 4, 3), 128, np.uint8)).save(tmp_path / "in.png")
+    out = tmp_path / "d.npy"
+    assert main(["dispatch", comp, "--groups", "1,1", "--texture", f"src={tmp_path / 'in.png'}",
+                 "--image", "dst=4x4:rgba32f", "--out", f"dst={out}"]) == 0  # fmt: skip
+    np.testing.assert_allclose(np.load(out)[..., :3], 2 * 128 / 255, rtol=1e-6)
+    assert main(["dispatch", comp, "--groups", "70000,1", "--texture", f"src={tmp_path / 'in.png'}",
+                 "--image", "dst=4x4:rgba32f", "--out", f"dst={out}"]) == 2  # fmt: skip
+    assert "--groups 70000,1,1: 70000 work groups along x" in capsys.readouterr().err
+    # a 640x480 pipeline takes --pixel 600,400 (not a 512x512 default)
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    assert main(["debug", str(examples / "ssao.toml"), "--pixel", "600,400", "-q"]) == 0
+    capsys.readouterr()
+    toy = _write(
+        tmp_path / "t.frag",
+        "void mainImage(out vec4 c, in vec2 p) { c = vec4(fract(iTime * 7.0)); }\n",
+    )
+    assert (
+        main(
+            [
+                "render",
+                toy,
+                "--size",
+                "4",
+                "--frames",
+                "3",
+                "--fps",
+                "40",
+                "-o",
+                str(tmp_path / "t.gif"),
+            ]
+        )
+        == 0
+    )
+    with Image.open(tmp_path / "t.gif") as im:
+        assert im.info["duration"] == 30

@@ -631,7 +631,7 @@ class Animation:
     def gif_delay_ms(self) -> int:
         """A GIF frame's delay: 1/fps to the nearest hundredth of a second (what GIF stores),
         at least 20 ms: players show shorter delays (0 or 1 hundredth) slowly, at 10 fps."""
-        return max(20, round(100 / self.fps) * 10)
+        return max(20, int(100 / self.fps + 0.5) * 10)  # half up: 40 fps is 30 ms, not 20
 
     def close(self) -> None:
         """Finish the file (committed now if this animation owns its Outputs)."""

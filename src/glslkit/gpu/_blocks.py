@@ -278,18 +278,8 @@ class BlockBinding:
             raise InputError(
                 f"{self.source.name} has no compute shader; draw it into a target instead"
             )
-        if any(isinstance(n, bool) or not isinstance(n, int | np.integer) for n in (x, y, z)):
-            raise InputError(f"dispatch({x!r}, {y!r}, {z!r}): work-group counts are whole numbers")
-        groups = (int(x), int(y), int(z))
-        if min(groups) < 0:
-            raise InputError(f"dispatch {x}x{y}x{z}: a work-group count cannot be negative")
         self.context._activate()
-        limit = tuple(self.context.mgl.info.get("GL_MAX_COMPUTE_WORK_GROUP_COUNT") or (65535,) * 3)
-        for axis, (n, most) in enumerate(zip(groups, limit, strict=False)):
-            if n > most:
-                raise InputError(f"{n} work groups along {'xyz'[axis]}: this driver runs at most {most} "
-                                 "(GL_MAX_COMPUTE_WORK_GROUP_COUNT); raise the shader's local_size, or "
-                                 "spread the groups over the other axes")  # fmt: skip
+        groups = check_groups(self.context, (x, y, z))
         if 0 in groups:
             return
         from ._plan import auto_blocks
@@ -331,3 +321,21 @@ class BlockBinding:
         return {
             name: gl.glGetFragDataLocation(self.program.glo, name.encode()) for name in d.outputs
         }
+
+
+def check_groups(context: Any, groups: Any) -> tuple[int, int, int]:
+    """(x, y, z) work-group counts as ints: whole, 0 or more, within the driver's
+    GL_MAX_COMPUTE_WORK_GROUP_COUNT on each axis; InputError naming the one that is not."""
+    x, y, z = groups
+    if any(isinstance(n, bool) or not isinstance(n, int | np.integer) for n in (x, y, z)):
+        raise InputError(f"dispatch({x!r}, {y!r}, {z!r}): work-group counts are whole numbers")
+    out = (int(x), int(y), int(z))
+    if min(out) < 0:
+        raise InputError(f"dispatch {x}x{y}x{z}: a work-group count cannot be negative")
+    limit = tuple(context.mgl.info.get("GL_MAX_COMPUTE_WORK_GROUP_COUNT") or (65535,) * 3)
+    for axis, (n, most) in enumerate(zip(out, limit, strict=False)):
+        if n > most:
+            raise InputError(f"{n} work groups along {'xyz'[axis]}: this driver runs at most {most} "
+                             "(GL_MAX_COMPUTE_WORK_GROUP_COUNT); raise the shader's local_size, or "
+                             "spread the groups over the other axes")  # fmt: skip
+    return out

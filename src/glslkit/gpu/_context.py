@@ -471,6 +471,16 @@ class Context:
         elif path is not None:
             src = load_effect(path, defines=defines, include_path=include_path, stages=stages,
                               sections=sections)  # fmt: skip
+            one = (
+                path
+                if isinstance(path, str | os.PathLike)
+                else (path[0] if len(path) == 1 else None)
+            )
+            if varyings and one is not None and not stages and src.style == "single" and (
+                    "vertex" in src.supplied):  # fmt: skip
+                # a stage-less file read as a fragment shader: captured outputs say vertex
+                src = load_effect(one, defines=defines, include_path=include_path,
+                                  stages={os.fspath(one): "vertex"}, sections=sections)  # fmt: skip
         else:
             raise TypeError("effect() needs a path or source=")
         table = None

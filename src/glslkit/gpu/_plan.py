@@ -463,7 +463,11 @@ class DrawPlan:
                 auto_blocks(program, inputs)
         if program.textures and not self.target._owns:  # drawing into textures the caller made
             for name, (tex, _unit, kind) in program.textures.items():
-                if kind != "image" and any(tex is a for a in self.target.attachments):
+                depth = (
+                    self.target.depth is not None and getattr(tex, "tex", None) is self.target.depth
+                )
+                if kind != "image" and (any(tex is a for a in self.target.attachments)
+                                        or depth and self.raster[1]):  # fmt: skip
                     raise InputError(f"{fx.source.name}: '{name}' samples a texture this draw writes "
                                      "(a feedback loop GL leaves undefined); read last frame's from a "
                                      "second texture and swap them (ping-pong)")  # fmt: skip

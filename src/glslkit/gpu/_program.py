@@ -96,21 +96,34 @@ def _check_shape_and_format(info: UniformInfo, texture: Any, stages: Any) -> Non
     if info.type.base != "image":
         return
     fmt = str(getattr(texture, "format", ""))
+    declared = image_format(stages, info.name)
+    if declared and fmt and declared != fmt:
+        raise UniformError(f"uniform '{info.name}' is layout({declared}); this texture is {fmt}: "
+                           f"make it {declared} (GL leaves an image of another format undefined)")  # fmt: skip
+
+
+_IMAGE_FORMAT = re.compile(r"r(g(ba?)?)?(8|16|32)(f|i|ui|_snorm)?|r11f_g11f_b10f|rgb10_a2(ui)?")
+
+
+def image_format(stages: Any, name: str) -> str | None:
+    """The format qualifier (`layout(r32f)`, lower-cased) of image uniform `name` in the code
+    the stages compile (comments and inactive #if branches aside), or None."""
+    from ..source._decls import _active_lines
+    from ..source._preproc import predefined
+    from ..source._text import code_lines, split_lines
+
     for st in stages.values():
-        decl = re.search(r"\blayout\s*\(([^)]*)\)[^;{}]*?\buniform\b[^;{}]*?\b" + re.escape(info.name)
-                         + r"\s*(?:\[[^\]]*\]\s*)?;", st.text)  # fmt: skip
-        if decl is None:
-            continue
-        words = set(re.findall(r"\w+", decl.group(1)))
-        named = sorted(
-            w
-            for w in words
-            if re.fullmatch(r"r(g(ba?)?)?(8|16|32)(f|i|ui|_snorm)?|r11f_g11f_b10f|rgb10_a2(ui)?", w)
-        )
-        if named and fmt and named[0] != fmt:
-            raise UniformError(f"uniform '{info.name}' is layout({named[0]}); this texture is {fmt}: "
-                               f"make it {named[0]} (GL leaves an image of another format undefined)")  # fmt: skip
-        return
+        codes = code_lines(split_lines(st.text))
+        version = st.text.split("\n", 1)[0].removeprefix("#version ").strip()
+        active, _ = _active_lines(codes, {**predefined(version), **{d: 1 for d in st.defines}})
+        code = "\n".join(c for c, on in zip(codes, active, strict=True) if on)
+        for statement in re.split(r"[;{}]", code):
+            if re.search(rf"\buniform\b.*\b{re.escape(name)}\s*(\[[^\]]*\]\s*)?$", statement, re.S):
+                words = {w.lower() for q in re.findall(r"\blayout\s*\(([^)]*)\)", statement)
+                         for w in re.findall(r"\w+", q)}  # fmt: skip
+                named = sorted(w for w in words if _IMAGE_FORMAT.fullmatch(w))
+                return named[0] if named else None
+    return None
 
 
 def _check_kind(info: UniformInfo, texture: Any) -> None:

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import moderngl
+import numpy as np
 
 from ..errors import InputError
 from ._resource import Resource
@@ -60,7 +61,7 @@ class Transform(Resource):
         dest._alive()
         if source is dest:
             raise InputError("Transform.run: source and destination must be different buffers")
-        if isinstance(count, bool) or not isinstance(count, int) or count < 0:
+        if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 0:
             raise InputError(f"Transform.run: count {count!r}: a number of records, 0 or more")
         stride = _layout_bytes(self.layout)
         if stride and count * stride > source.size:

@@ -154,7 +154,7 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                 job = Job(effect_ref, inputs=Inputs(bind=tuple(p.bind.items())),
                           debug=pass_debug)  # fmt: skip
                 before = len(notes)
-                fx = load_effect(gpu, job, notes)
+                fx = load_effect(gpu, job, notes, size=pipe.size)
                 if p.origin:  # a generated pass file: its notes name the export's pass
                     notes[before:] = [
                         n.replace(str(p.effect[0]), p.origin[-1][1]) for n in notes[before:]
@@ -226,6 +226,10 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                           mode=p.mode, patch_vertices=p.patch_vertices, wireframe=p.wireframe,
                           depth_write=p.depth_write, point_size=p.point_size,
                           sampling=buffer_sampling))  # fmt: skip
+        if debug is not None and debug.invocation is not None and not any(
+                q.effect.is_compute for q in pipe.passes):  # fmt: skip
+            raise UsageError(f"--invocation picks a compute invocation; no pass of {spec.path.name} "
+                             "is a compute shader (--pixel, --vertex or --patch pick the others)")  # fmt: skip
         unplaced = [q for q in (debug.probes if debug else ()) if q not in probed]
         if unplaced:
             raise UsageError(f"--probe {unplaced[0]}: no pass of {spec.path.name} compiles "

@@ -78,9 +78,12 @@ def _overlaid(image: np.ndarray, lines: np.ndarray) -> np.ndarray:
     return out
 
 
-def load_effect(gpu: Context, job: Job, notes: list[str], **overrides: Any) -> Effect:
+def load_effect(gpu: Context, job: Job, notes: list[str], *, size: tuple[int, int] | None = None,
+                **overrides: Any) -> Effect:  # fmt: skip
     """The job's effect compiled, printf selection and --bind roles applied; its source notes
-    appended to `notes`. `overrides` go to Context.effect (overdraw=True, debug=False)."""
+    appended to `notes`. `overrides` go to Context.effect (overdraw=True, debug=False). A
+    --pixel must lie in `size` (default: the job's); an --invocation needs a compute shader
+    unless `size` is given (a pipeline's pass: the pipeline checks its passes together)."""
     ref, dbg = job.effect, job.debug
     if ref.is_pipeline:
         raise UsageError(f"{ref.files[0]} is a pipeline file; this takes an effect")
@@ -92,11 +95,11 @@ def load_effect(gpu: Context, job: Job, notes: list[str], **overrides: Any) -> E
     try:
         notes += fx.source.notes
         if options["debug"] or options["probes"]:
-            w, h = job.draw.pixels
+            w, h = size or job.draw.pixels
             if dbg.pixel is not None and not (0 <= dbg.pixel[0] < w and 0 <= dbg.pixel[1] < h):
                 raise UsageError(f"--pixel {dbg.pixel[0]},{dbg.pixel[1]}: outside the {w}x{h} target "
                                  f"(x 0..{w - 1}, y 0..{h - 1}, from the bottom left)")  # fmt: skip
-            if dbg.invocation is not None and not fx.is_compute:
+            if dbg.invocation is not None and not fx.is_compute and size is None:
                 raise UsageError(f"--invocation picks a compute invocation; {fx.source.name} has no "
                                  "compute shader (--pixel, --vertex or --patch pick the others)")  # fmt: skip
             fx.debug_select(pixel=dbg.pixel, vertex=dbg.vertex, patch=dbg.patch,
@@ -284,6 +287,7 @@ def apply_inputs(
         else:  # an image uniform from a file (compute shaders read and write it): as its sampler
             as_sampler = info.type.name.replace("image", "sampler")
             tex = make_texture(gpu, name, as_sampler, TextureSpec.parse(path, flag), flag)
+            tex = _as_image_format(gpu, fx, name, tex, flag)
         own.callback(tex.release)
         fx[name] = tex
         images[name] = tex
@@ -365,6 +369,40 @@ def unbound_or_refuse(fx: Effect, rasterized: bool = True) -> None:
     path, line = fx.declarations.declared_at(missing[0][0])
     raise InputError(f"{listed} ha{'ve' if len(missing) > 1 else 's'} nothing bound; "
                      f"give {' and '.join(flags)}", path=path or fx.source.name, line=line)  # fmt: skip
+
+
+def _as_image_format(gpu: Context, fx: Effect, name: str, tex: Any, flag: str) -> Any:
+    """A file's texture in the format its image uniform's layout() declares (a PNG is rgba8:
+    for `layout(rgba32f)` its values 0..1 as floats, its first channels for fewer); the
+    texture itself where they agree or nothing is declared. UsageError for an integer format
+    from a normalized file."""
+    from ..gpu import FORMATS
+    from ..gpu._program import image_format
+
+    declared = image_format(fx.source.stages, name)
+    if (
+        declared is None
+        or declared == tex.format
+        or declared not in FORMATS
+        or tex.__class__.__name__ != "Texture"
+    ):
+        return tex
+    comps, mdtype, _ = FORMATS[declared]
+    data = tex.read()
+    if FORMATS[tex.format][1] == "f1":  # normalized 8-bit: the 0..1 values GL would read
+        if mdtype[0] in "iu":
+            tex.release()
+            raise UsageError(f"{flag}=...: '{name}' is layout({declared}), integers; a picture holds "
+                             "0..1 colours: give a .npy of integers")  # fmt: skip
+        data = data.astype(np.float32) / 255.0
+    out = np.zeros((*data.shape[:2], comps), data.dtype)
+    n = min(comps, data.shape[-1])
+    out[..., :n] = data[..., :n]
+    if comps == 4 and n < 4:
+        out[..., 3] = 1.0 if mdtype[0] == "f" else 0
+    made = gpu.texture(tex.size, declared, out if comps > 1 else out[..., 0])
+    tex.release()
+    return made
 
 
 def _image_example(type_name: str) -> str:
@@ -654,6 +692,13 @@ class Scene:
         fx = self.effect
         if not fx.is_compute:
             raise UsageError(f"{self.job.effect.name} has no compute shader; render it")
+        if groups is not None:  # the flag's value: a usage error (exit 2) where it cannot run
+            from ..gpu._blocks import check_groups
+
+            try:
+                check_groups(self.gpu, groups)
+            except InputError as exc:
+                raise UsageError(f"--groups {','.join(map(str, groups))}: {exc.message}") from None
         groups = groups or self._cover()
         fx.reset_counters()
         for _ in range(repeat):

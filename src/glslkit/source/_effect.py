@@ -675,8 +675,10 @@ def _looks_like_vertex(code: str) -> bool:
     feedback vertex shader) by its inputs and outputs: attribute-like inputs with locations or
     in_/a_ names, outputs that are not colours; a fragment shader samples, writes vec4s."""
     vertex = fragment = 0
-    if not any(m.group(2) == "in" for m in _IO.finditer(code)):
-        return False  # no inputs and no gl_VertexID: every vertex the same, a fragment shader
+    ios = [m.groups() for m in _IO.finditer(code)]
+    if not any(way == "in" for _, way, _, _ in ios) and all(
+            glsl in ("vec4", "ivec4", "uvec4") for _, way, glsl, _ in ios):  # fmt: skip
+        return False  # no inputs, vec4 outputs: a fragment shader writing uniforms' values
     for m in _IO.finditer(code):
         layout, way, glsl, name = m.groups()
         located = bool(layout and "location" in layout)

@@ -21,7 +21,6 @@ import dataclasses
 import functools
 import re
 import struct
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -674,13 +673,6 @@ def names_file(shown: str, path: str) -> bool:
     ending the other, or its file name)."""
     return (shown == path or shown.endswith("/" + path) or path.endswith("/" + shown)
             or shown.rsplit("/", 1)[-1] == path)  # fmt: skip
-
-
-def probes_for(source: EffectSource, probes: Sequence[str]) -> list[str]:
-    """The probes (FILE:LINE:EXPR) whose file `source` compiles: a pipeline's pass takes those
-    of its own files."""
-    files = {f for st in source.stages.values() for f in st.files}
-    return [p for p in probes if any(names_file(f, Probe.parse(p).path) for f in files)]
 
 
 def strip(source: EffectSource) -> EffectSource:
