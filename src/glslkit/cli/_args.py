@@ -130,25 +130,24 @@ def fps(text: str) -> float:
     return v
 
 
-def seconds(text: str) -> float:
+def _seconds(text: str, why: str) -> float:
     try:
         v = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
     if not math.isfinite(v) or v < 0:
-        raise argparse.ArgumentTypeError(f"{text!r}: seconds must be 0 or more (0: no limit)")
+        raise argparse.ArgumentTypeError(f"{text!r}: {why}")
     return v
+
+
+def seconds(text: str) -> float:
+    """A time limit in seconds, 0 or more (0: none)."""
+    return _seconds(text, "seconds must be 0 or more (0: no limit)")
 
 
 def clock(text: str) -> float:
     """Seconds on a shader's clock: any finite number, 0 or more."""
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
-    if not math.isfinite(v) or v < 0:
-        raise argparse.ArgumentTypeError(f"{text!r}: the clock starts at 0 seconds or later")
-    return v
+    return _seconds(text, "the clock starts at 0 seconds or later")
 
 
 def device(text: str) -> str:
