@@ -836,3 +836,16 @@ def test_second_review_mends(gpu, tmp_path, capsys):
     )
     with Image.open(tmp_path / "t.gif") as im:
         assert im.info["duration"] == 30
+
+
+def test_capture_without_a_position_like_output_writes_the_varyings_to_npz(gpu, tmp_path, capsys):
+    gen = _write(
+        tmp_path / "w.glsl",
+        "#version 330\nout float w;\nvoid main() { w = float(gl_VertexID) + 4.0; }\n",
+    )
+    assert main(["capture", gen, "-o", str(tmp_path / "w.npz")]) == 0
+    got = np.load(tmp_path / "w.npz")
+    np.testing.assert_array_equal(got["w"].ravel(), [4, 5, 6])  # the fullscreen mesh's 3 vertices
+    assert "no position-like output" in capsys.readouterr().out
+    assert main(["capture", gen, "-o", str(tmp_path / "w.obj")]) == 1
+    assert "save every varying as .npz" in capsys.readouterr().err

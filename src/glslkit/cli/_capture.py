@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from .. import geometry, worker
-from ..errors import UsageError
+from ..errors import InputError, UsageError
 from ..gpu._capture import feedback_varyings
 from ..images import Outputs
 from ..scene import Scene
@@ -65,13 +69,33 @@ def run(args: argparse.Namespace) -> int:
         for text in cap.notes:
             note(text)
         notes: list[str] = []
-        positions, faces = cap.positions(), cap.faces()
-        outputs.write(out, lambda tmp: geometry.write_mesh(tmp, positions, faces,
-                                                                  extra=cap.varyings, notes=notes))  # fmt: skip
+        faces = cap.faces()
+        try:
+            positions = cap.positions()
+        except InputError:
+            if Path(out).suffix.lower() != ".npz":
+                raise
+            positions = None  # no position-like output: an .npz keeps the varyings as they are
+        if positions is None:
+            outputs.write(out, lambda tmp: _varyings_npz(tmp, cap.varyings, faces))
+        else:
+            outputs.write(out, lambda tmp: geometry.write_mesh(tmp, positions, faces,
+                                                                      extra=cap.varyings, notes=notes))  # fmt: skip
     for text in notes:
         note(text)
-    name = cap.position_name()
+    where = (f"{cap.position_name()}, {cap.position_space}" if positions is not None
+             else "no position-like output: the varyings as written")  # fmt: skip
     print(f"wrote {job.output}: {plural(cap.primitives, cap.primitive.rstrip('s'))}, "
-          f"{plural(cap.vertex_count, 'vertex')} ({name}, {cap.position_space}; {renderer})")  # fmt: skip
+          f"{plural(cap.vertex_count, 'vertex')} ({where}; {renderer})")  # fmt: skip
     print(f"  varyings: {', '.join(f'{k} ({v.shape[1]})' for k, v in cap.varyings.items())}")
     return 0
+
+
+def _varyings_npz(tmp: Path, varyings: dict[str, np.ndarray], faces: np.ndarray) -> None:
+    """Every varying, one row a vertex, and the faces (vertex indices a primitive)."""
+    arrays: dict[str, Any] = {
+        k if k != "faces" else "varying_faces": v for k, v in varyings.items()
+    }
+    arrays["faces"] = faces
+    with open(tmp, "wb") as f:
+        np.savez(f, **arrays)
