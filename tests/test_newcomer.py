@@ -849,3 +849,18 @@ def test_capture_without_a_position_like_output_writes_the_varyings_to_npz(gpu, 
     assert "no position-like output" in capsys.readouterr().out
     assert main(["capture", gen, "-o", str(tmp_path / "w.obj")]) == 1
     assert "save every varying as .npz" in capsys.readouterr().err
+
+
+def test_layout_of_a_programs_stages_says_where_one_block_is_laid_out_two_ways(tmp_path, capsys):
+    vert = _write(tmp_path / "cam.vert", "#version 430\nlayout(std140) uniform Cam { mat4 view; vec3 eye; float t; };\n"
+                  "in vec3 p;\nvoid main() { gl_Position = view * vec4(p + eye * t, 1.0); }\n")  # fmt: skip
+    frag = _write(tmp_path / "cam.frag", "#version 430\nlayout(std140) uniform Cam { mat4 view; vec4 eye; float t; };\n"
+                  "out vec4 o;\nvoid main() { o = eye * t; }\n")  # fmt: skip
+    assert main(["layout", vert, frag]) == 1
+    out = capsys.readouterr().out
+    assert f"MISMATCH uniform block Cam: {vert} makes it 80 bytes, {frag} 96" in out
+    assert "eye vec3 at 64" in out and "eye vec4 at 64" in out
+    same = _write(tmp_path / "cam2.frag", "#version 430\nlayout(std140) uniform Cam { mat4 view; vec3 eye; float t; };\n"
+                  "out vec4 o;\nvoid main() { o = vec4(eye * t, 1.0) * view; }\n")  # fmt: skip
+    assert main(["layout", vert, same]) == 0
+    assert "MISMATCH" not in capsys.readouterr().out

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -95,7 +96,40 @@ def run(args: argparse.Namespace) -> int:
             code |= _report(args, f, blocks, sink if len(files) > 1 else None)
     if sink:
         print(json.dumps(sink, indent=2))
+    if not any(f.lower().endswith(".toml") for f in args.files):
+        for line in _disagreements(found):
+            print(f"MISMATCH {line}", file=sys.stderr if args.json else sys.stdout)
+            code = 1
     return code
+
+
+def _disagreements(found: dict[str, list]) -> list[str]:
+    """Blocks of one name laid out differently by the stage files of one program (the stages
+    would not link): 'Cam: a.vert makes it 80 bytes, b.frag 96; first difference: eye ...'."""
+    from ..source import programs
+
+    out = []
+    for group in programs(list(found)):
+        seen: dict[str, tuple[str, Any]] = {}
+        for f in group:
+            for b in found.get(f, []):
+                if isinstance(b, BlockDecl):
+                    continue  # shared/packed: the driver's offsets, nothing to compare here
+                key = f"{b.decl.kind} {b.name}"
+                if key not in seen:
+                    seen[key] = (f, b)
+                    continue
+                first, a = seen[key]
+                mine = [(leaf.name, leaf.offset, leaf.type) for leaf in a.leaves()]
+                theirs = [(leaf.name, leaf.offset, leaf.type) for leaf in b.leaves()]
+                if a.size == b.size and mine == theirs:
+                    continue
+                diff = next((f"{x[0]} {x[2]} at {x[1]} in {first}, {y[0]} {y[2]} at {y[1]} in {f}"
+                             for x, y in zip(mine, theirs, strict=False) if x != y),
+                            "one has more members")  # fmt: skip
+                out.append(f"{b.decl.kind} block {b.name}: {first} makes it {a.size} bytes, {f} "
+                           f"{b.size}; first difference: {diff} (the stages will not link)")  # fmt: skip
+    return out
 
 
 def _blocks(args: argparse.Namespace, path: str, every: bool = False) -> list:
