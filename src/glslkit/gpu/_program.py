@@ -65,28 +65,12 @@ def _same_context(effect: Any, obj: Any, what: str) -> None:
                            "Context; make it in the effect's own")  # fmt: skip
 
 
-_SHAPES = {"2d_array": "2DArray", "3d": "3D", "cube": "Cube"}
-
-
-def _texture_shape(texture: Any) -> str | None:
-    """'2D', '2DArray', '3D', 'Cube' or 'Buffer' for a glslkit texture, None when unknown."""
-    if hasattr(texture, "stack_kind"):
-        return _SHAPES.get(texture.stack_kind)
-    name = type(texture).__name__
-    return {
-        "Texture": "2D",
-        "DepthTexture": "2D",
-        "DepthCube": "Cube",
-        "BufferTexture": "Buffer",
-    }.get(name)
-
-
-def _check_shape_and_format(info: UniformInfo, texture: Any, stages: Any) -> None:
+def _check_shape_and_format(info: UniformInfo, texture: Any, declarations: Any) -> None:
     """UniformError where a texture is not the shape its sampler or image takes (a sampler2D
     given an array texture reads nothing), or not the format an image's layout() names (GL
     leaves a mismatched image undefined)."""
     m = re.fullmatch(r"[iu]?(?:sampler|image)(2DArray|2D|3D|Cube|Buffer)(Shadow)?", info.type.name)
-    has = _texture_shape(texture)
+    has = getattr(texture, "shape", None)
     if m and has and m.group(1) != has:
         what = {"2D": "gpu.texture", "2DArray": "gpu.texture_stack('2d_array', ...)",
                 "3D": "gpu.texture_stack('3d', ...)", "Cube": "gpu.texture_stack('cube', ...)",
@@ -96,34 +80,10 @@ def _check_shape_and_format(info: UniformInfo, texture: Any, stages: Any) -> Non
     if info.type.base != "image":
         return
     fmt = str(getattr(texture, "format", ""))
-    declared = image_format(stages, info.name)
+    declared = declarations.image_format(info.name)
     if declared and fmt and declared != fmt:
         raise UniformError(f"uniform '{info.name}' is layout({declared}); this texture is {fmt}: "
                            f"make it {declared} (GL leaves an image of another format undefined)")  # fmt: skip
-
-
-_IMAGE_FORMAT = re.compile(r"r(g(ba?)?)?(8|16|32)(f|i|ui|_snorm)?|r11f_g11f_b10f|rgb10_a2(ui)?")
-
-
-def image_format(stages: Any, name: str) -> str | None:
-    """The format qualifier (`layout(r32f)`, lower-cased) of image uniform `name` in the code
-    the stages compile (comments and inactive #if branches aside), or None."""
-    from ..source._decls import _active_lines
-    from ..source._preproc import predefined
-    from ..source._text import code_lines, split_lines
-
-    for st in stages.values():
-        codes = code_lines(split_lines(st.text))
-        version = st.text.split("\n", 1)[0].removeprefix("#version ").strip()
-        active, _ = _active_lines(codes, {**predefined(version), **{d: 1 for d in st.defines}})
-        code = "\n".join(c for c, on in zip(codes, active, strict=True) if on)
-        for statement in re.split(r"[;{}]", code):
-            if re.search(rf"\buniform\b.*\b{re.escape(name)}\s*(\[[^\]]*\]\s*)?$", statement, re.S):
-                words = {w.lower() for q in re.findall(r"\blayout\s*\(([^)]*)\)", statement)
-                         for w in re.findall(r"\w+", q)}  # fmt: skip
-                named = sorted(w for w in words if _IMAGE_FORMAT.fullmatch(w))
-                return named[0] if named else None
-    return None
 
 
 def _check_kind(info: UniformInfo, texture: Any) -> None:
@@ -525,7 +485,7 @@ class Effect(BlockBinding, Resource):
                 value._alive()
                 _same_context(self, value, f"uniform '{info.name}'")
                 _check_kind(info, value)
-                _check_shape_and_format(info, value, self.source.stages)
+                _check_shape_and_format(info, value, self.declarations)
                 self.textures[info.name] = (value, unit, info.type.base)
                 self._epoch += 1
                 return

@@ -113,6 +113,7 @@ class Texture(Resource):
     Sizes are (width, height) in texels. Errors are InputError."""
 
     kind = "Texture"
+    shape = "2D"  # what a sampler of its kind names: sampler2D, sampler2DArray ...
 
     def __init__(self, context: Context, size: tuple[int, int], fmt: str, data: np.ndarray | None = None,
                  *, filter: Filter = "nearest", wrap: Wrap = "repeat", mipmaps: bool = False,
@@ -349,6 +350,7 @@ class DepthCube(Texture):
     default)."""
 
     kind = "Texture"
+    shape = "Cube"
 
     def __init__(self, context: Context, faces: np.ndarray, *, compare: str = "<="):
         arr = np.asarray(faces, dtype=np.float32)
@@ -386,6 +388,11 @@ class TextureStack(Texture):
     """
 
     kind = "Texture"
+
+    @property
+    def shape(self) -> str:  # type: ignore[override]
+        """'2DArray', '3D' or 'Cube', as its sampler names it."""
+        return {"2d_array": "2DArray", "3d": "3D", "cube": "Cube"}[self.stack_kind]
 
     def __init__(self, context: Context, kind: str, data: np.ndarray, fmt: str,
                  *, filter: Filter = "nearest", wrap: Wrap = "clamp"):  # fmt: skip

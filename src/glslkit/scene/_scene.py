@@ -377,14 +377,14 @@ def _as_image_format(gpu: Context, fx: Effect, name: str, tex: Any, flag: str) -
     texture itself where they agree or nothing is declared. UsageError for an integer format
     from a normalized file."""
     from ..gpu import FORMATS
-    from ..gpu._program import image_format
 
-    declared = image_format(fx.source.stages, name)
+    declared = fx.declarations.image_format(name)
     if (
         declared is None
         or declared == tex.format
         or declared not in FORMATS
-        or tex.__class__.__name__ != "Texture"
+        or tex.shape != "2D"
+        or tex.format not in FORMATS
     ):
         return tex
     comps, mdtype, _ = FORMATS[declared]
@@ -469,13 +469,14 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
     return buf
 
 
-def _runtime_offset(fx: Effect, key: str) -> int | None:
-    """Where block `key`'s runtime-sized array starts, or None when it has none."""
+def _runtime_array(fx: Effect, key: str) -> Any:
+    """Block `key`'s runtime-sized array (its last member, a layout Field), or None when it has
+    none or glslkit cannot lay the block out."""
     try:
         last = fx.block_layout(key).fields[-1]
     except (GlslkitError, IndexError):
         return None
-    return last.offset if last.dims and last.dims[0] is None else None
+    return last if last.dims and last.dims[0] is None and last.strides else None
 
 
 def attachments_for(effect: Effect) -> list[tuple[str, str]]:
@@ -723,11 +724,8 @@ class Scene:
         obj = bound[0]
         raw = (obj.buffer if hasattr(obj, "buffer") else obj.buf).read()
         filled = getattr(obj, "filled", None)
-        if (
-            filled is not None
-            and _runtime_offset(fx, key) is not None
-            and filled >= _runtime_offset(fx, key)
-        ):
+        runtime = _runtime_array(fx, key) if filled is not None else None
+        if runtime is not None and filled >= runtime.offset:
             raw = raw[:filled]  # a runtime array's padding to the block's minimum is not data
         fmt = array_format(fx, key)
         if dtype is None and fmt is not None:
@@ -761,12 +759,8 @@ class Scene:
                               f"texel of {name} ({w}x{h})")  # fmt: skip
             return groups
         for name, (buffer, _) in fx.bound_blocks.items():
-            try:
-                layout = fx.block_layout(name)
-            except Exception:  # a block glslkit cannot lay out: no element count to cover
-                continue
-            last = layout.fields[-1] if layout.fields else None
-            if last is None or not last.dims or last.dims[0] is not None or not last.strides:
+            last = _runtime_array(fx, name)
+            if last is None:
                 continue
             size = buffer.size if getattr(buffer, "filled", None) is None else buffer.filled
             n = max(0, (size - last.offset) // last.strides[0])

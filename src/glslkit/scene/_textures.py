@@ -351,6 +351,7 @@ class BufferTexture:
     moderngl has none, so the GL texture object is made here; it binds like a Texture."""
 
     kind = "Texture"
+    shape = "Buffer"
 
     def __init__(self, gpu: Context, fmt: str, data: np.ndarray):
         self.context, self.format = gpu, fmt

@@ -88,6 +88,11 @@ class UniformDecl:
     binding: int | None = None
     line: int = 0
     path: str | None = None
+    format: str | None = None  # an image's layout format qualifier, lower-cased: 'r32f'
+
+
+# the format qualifiers of image uniforms (GLSL 4.60 4.4.7)
+IMAGE_FORMAT = re.compile(r"r(g(ba?)?)?(8|16|32)(f|i|ui|_snorm)?|r11f_g11f_b10f|rgb10_a2(ui)?")
 
 
 @dataclass(frozen=True)
@@ -525,6 +530,7 @@ class _Reader:
                     _int(layout.get("binding")),
                     n,
                     path,
+                    next((k.lower() for k in layout if IMAGE_FORMAT.fullmatch(k.lower())), None),
                 )
             elif "in" in words:
                 self.decls.inputs[name] = VarDecl(
@@ -628,6 +634,11 @@ class EffectDeclarations(dict[Stage, Declarations]):
         """The stages that declare uniform `name` (struct members by their struct's name)."""
         base = re.split(r"[.\[]", name, maxsplit=1)[0]
         return frozenset(s for s, d in self.items() if base in d.uniforms)
+
+    def image_format(self, name: str) -> str | None:
+        """The format qualifier (`layout(r32f)`) a stage gives image uniform `name`, or None."""
+        return next((d.uniforms[name].format for d in self.values()
+                     if name in d.uniforms and d.uniforms[name].format), None)  # fmt: skip
 
     def declared_at(self, name: str) -> tuple[str | None, int | None]:
         """(file, line) where the first stage that declares uniform or block `name` declares it
