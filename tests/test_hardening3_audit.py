@@ -596,7 +596,7 @@ def test_ctrl_c_ends_watch_to_a_file_during_a_long_frame(tmp_path):
     fx = tmp_path / "slow.glsl"
     fx.write_text(ico.replace("= innerTess;", "= 64.0;").replace("= outerTess;", "= 64.0;"))
     out = tmp_path / "live.png"
-    env = dict(os.environ, PYTHONUNBUFFERED="1", GLSLKIT_DEVICE="llvmpipe")
+    env = dict(os.environ, PYTHONUNBUFFERED="1")  # the device the suite runs on (GLSLKIT_DEVICE)
     p = subprocess.Popen([sys.executable, "-m", "glslkit", "watch", str(fx), "--size", "32",
                           "--instances", "400000", "--set", "innerTess=1", "--set", "outerTess=1",
                           "-o", str(out)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,

@@ -115,13 +115,17 @@ def test_a_target_the_driver_cannot_make_is_an_error_not_a_traceback(gpu, tmp_pa
     book = _write(tmp_path / "waves.frag", BOOK)
     out = tmp_path / "w.png"
     out.write_bytes(b"earlier")
-    code = main(["render", book, "--size", "16384", "--samples", "4", "-o", str(out)])
+    # the largest side and the most samples the driver allows: gigabytes past any card (an
+    # H200's 139 GiB too: 32768^2 x 32 samples x 8 bytes is 256 GiB), past llvmpipe's RAM
+    side = min(gpu.caps.limit("GL_MAX_TEXTURE_SIZE"), gpu.caps.limit("GL_MAX_RENDERBUFFER_SIZE"))
+    samples = max(4, gpu.caps.limit("GL_MAX_SAMPLES"))
+    code = main(["render", book, "--size", str(side), "--samples", str(samples), "-o", str(out)])
     err = capsys.readouterr().err
     assert code == 1, err
     # either glslkit's memory check or the driver's refusal, said in one line
-    assert "could not make a 16384x16384 target with 4 samples" in err or "GiB is free on" in err, (
-        err
-    )
+    assert f"could not make a {side}x{side} target with {samples} samples" in err or (
+        "GiB is free on" in err
+    ), err
     assert "Traceback" not in err
     assert out.read_bytes() == b"earlier"
 

@@ -127,3 +127,78 @@ def test_a_failed_build_leaves_no_program_or_shader_behind(gpu, broken):
         with pytest.raises(gk.ShaderError):
             gpu.effect(source="#version 430\n" + broken)
     assert _gl_objects(gpu) == before
+
+
+def test_stage_interfaces_that_disagree_are_named_without_a_driver():
+    """GL makes `out vec3 v;` then `in vec4 v;` a link error; Mesa refuses it, NVIDIA links it.
+    glslkit's own check says so on every driver (here without GL)."""
+    from glslkit.source import parse_effect
+    from glslkit.source._decls import EffectDeclarations
+    from glslkit.source._lint import interface_mismatches
+
+    def found(text: str) -> list:
+        source = parse_effect("#version 430 core\n" + text, "fx.glsl")
+        return interface_mismatches(source, EffectDeclarations.of(source))
+
+    bad = found("-- Vertex\nout vec3 vColor;\nvoid main() { vColor = vec3(1); gl_Position = vec4(0); }\n"
+                "-- Fragment\nin vec4 vColor;\nout vec4 c;\nvoid main() { c = vColor; }\n")  # fmt: skip
+    assert len(bad) == 1
+    d = bad[0]
+    assert (d.path, d.line, d.stage) == ("fx.glsl", 6, "fragment shader")
+    assert "input vColor is vec4" in d.message and "output is vec3 (fx.glsl:3)" in d.message
+    assert d.source_line == "in vec4 vColor;"
+    # arrays of the per-vertex kind, patch outputs, locations and matching types are fine
+    assert not found("""-- Vertex
+out vec3 p; out float w[2];
+void main() { p = vec3(0); w[0] = w[1] = 0.0; gl_Position = vec4(0); }
+-- TessControl
+layout(vertices = 3) out;
+in vec3 p[]; in float w[][2];
+out vec3 q[]; patch out float level;
+void main() { q[gl_InvocationID] = p[gl_InvocationID]; level = w[0][1]; gl_TessLevelOuter[0] = 1.0; }
+-- TessEval
+layout(triangles) in;
+in vec3 q[]; patch in float level;
+out vec2 uv;
+void main() { uv = q[0].xy * level; gl_Position = vec4(0); }
+-- Geometry
+layout(triangles) in; layout(points, max_vertices = 1) out;
+in vec2 uv[3];
+out vec2 uv2;
+void main() { uv2 = uv[0]; EmitVertex(); }
+-- Fragment
+layout(location = 0) in vec4 uv2;
+out vec4 c;
+void main() { c = uv2; }
+""")
+    bad = found("-- Vertex\nout vec3 p;\nvoid main() { p = vec3(0); gl_Position = vec4(0); }\n"
+                "-- Geometry\nlayout(points) in; layout(points, max_vertices = 1) out;\n"
+                "in vec2 p[];\nvoid main() { EmitVertex(); }\n-- Fragment\nout vec4 c;\nvoid main() { c = vec4(1); }\n")  # fmt: skip
+    assert [b.line for b in bad] == [7] and "input p is vec2" in bad[0].message
+
+
+def test_a_struct_member_the_driver_dropped_is_a_warning_not_an_unknown_name(gpu):
+    """NVIDIA drops struct members no stage reads (`lights[0].position` of a shader that sums
+    colours); Mesa keeps them. Setting a declared member the driver dropped warns, as a
+    dropped uniform does; a misspelt member or an index past the array is still an error."""
+    src = """#version 410 core
+-- Vertex
+in vec3 in_Position;
+void main() { gl_Position = vec4(in_Position, 1.0); }
+-- Fragment
+struct Light { vec3 position; vec3 color; };
+uniform Light lights[3];
+uniform Light spare;
+out vec4 c;
+void main() { c = vec4(lights[0].color, 1.0); }
+"""
+    with gpu.effect(source=src) as fx:
+        assert not any(n.startswith("spare") for n in fx.uniforms)  # unused: every driver drops it
+        with pytest.warns(gk.GlslkitWarning, match="spare.position' is declared in source but inactive"):
+            fx["spare.position"] = (1, 2, 3)
+        with pytest.warns(gk.GlslkitWarning, match="inactive"):
+            fx["spare"] = {"position": (1, 2, 3), "color": (0, 0, 0)}
+        with pytest.raises(gk.UniformError, match="no uniform 'spare.colour'"):
+            fx["spare.colour"] = (1, 0, 0)
+        with pytest.raises(gk.UniformError, match=r"no uniform 'lights\[3\].position'"):
+            fx["lights[3].position"] = (1, 0, 0)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import re
 import shlex
+import shutil
 from pathlib import Path
 
 import pytest
@@ -25,6 +26,9 @@ def test_the_table_names_every_verb():
 
 def _bounded(verb: str, argv: list[str]) -> list[str]:
     """A command as written, on the repository's examples, with the two long ones bounded."""
+    if "--spirv" in argv and shutil.which("glslangValidator") is None:
+        pytest.skip("glslangValidator is not installed (apt-get install glslang-tools; "
+                    "make test installs it as root)")  # fmt: skip
     argv = [str(ROOT / a) if a.startswith("examples/") else a for a in argv]
     if verb == "bench":
         argv[argv.index("--size") + 1] = "64"
@@ -66,6 +70,15 @@ def test_the_readme_debug_output_is_what_debug_prints(gpu, capsys, monkeypatch):
     monkeypatch.chdir(ROOT)
     assert main(shlex.split(block.group(1))[1:]) == 0
     printed = capsys.readouterr().out.splitlines()
+    if not gpu.caps.is_software:  # GL leaves vertex (post-transform cache) and fragment (helper
+        # invocations, early depth) counts to the driver; the README shows llvmpipe's
+        printed = [_driver_free(line) for line in printed]
     for line in block.group(2).splitlines():
         if line.strip() and line.strip() != "...":
-            assert line in printed, f"README shows {line!r}; debug prints:\n" + "\n".join(printed)
+            want = line if gpu.caps.is_software else _driver_free(line)
+            assert want in printed, f"README shows {line!r}; debug prints:\n" + "\n".join(printed)
+
+
+def _driver_free(line: str) -> str:
+    """An invocations line without the two counts GL lets each driver choose."""
+    return re.sub(r"(vertex|fragment) shader [\d,]+(, )?", "", line).rstrip(", ")

@@ -242,6 +242,8 @@ def test_nvidia_log_maps_the_same_way(tmp_path):
         diags[0].path.endswith("inc.glsl") and diags[0].line == 7 and diags[0].severity == "error"
     )
     assert "C1008" in diags[0].message
+    # NVIDIA gives no column; the name it quotes stands once in the line, so that is the column
+    assert diags[0].column == diags[0].source_line.index("undefined_thing") + 1 == 25
     assert (
         diags[1].path.endswith("main.glsl")
         and diags[1].line == 4
@@ -256,6 +258,7 @@ def test_amd_intel_log_format(tmp_path):
         vs,
     )
     assert diags[0].path.endswith("inc.glsl") and diags[0].line == 7
+    assert diags[0].column == 25  # the quoted name, found once in the line
     assert len(diags) == 1  # the summary line is not an error of its own
 
 

@@ -25,6 +25,7 @@ GL_TYPE, GL_ARRAY_SIZE, GL_OFFSET, GL_BLOCK_INDEX = 0x92FA, 0x92FB, 0x92FC, 0x92
 GL_ARRAY_STRIDE, GL_MATRIX_STRIDE, GL_IS_ROW_MAJOR = 0x92FE, 0x92FF, 0x9300
 GL_TOP_LEVEL_ARRAY_SIZE, GL_TOP_LEVEL_ARRAY_STRIDE = 0x930C, 0x930D
 GL_BUFFER_BINDING, GL_BUFFER_DATA_SIZE = 0x9302, 0x9303
+GL_UNSIGNED_INT_ATOMIC_COUNTER = 0x92DB
 
 
 @dataclass(frozen=True)
@@ -113,8 +114,9 @@ def driver_blocks(gl: GL, prog: int) -> dict[str, DriverBlock]:
             props.append(GL_TOP_LEVEL_ARRAY_STRIDE)
         for i in range(_count(gl, prog, var_iface)):
             v = _props(gl, prog, var_iface, i, props)
-            if v[3] < 0:
-                continue  # a default-block uniform
+            if v[3] < 0 or v[3] >= len(names) or v[0] == GL_UNSIGNED_INT_ATOMIC_COUNTER:
+                continue  # a default-block uniform; an atomic counter (NVIDIA gives those its
+                # atomic-counter buffer's index as their block)
             name = _name(gl, prog, var_iface, i)
             block = out[names[v[3]]]
             block.members[name] = DriverMember(

@@ -18,7 +18,7 @@ from ..errors import Diagnostic, GlslkitWarning, InputError, ShaderError, Unifor
 from ..glsltypes import GlslType, glsl_type
 from ..source import STAGE_TITLES, Declarations, EffectSource, Stage, parse_log
 from ..source._decls import EffectDeclarations
-from ..source._lint import endless_loops
+from ..source._lint import endless_loops, interface_mismatches
 from ..source._log import parse_link_log
 from ._blocks import BlockBinding
 from ._counters import Counters
@@ -281,12 +281,17 @@ class Effect(BlockBinding, Resource):
         return ShaderError(f"{linked}: linking failed", found)
 
     def _lint(self) -> None:
-        """What the driver accepts but cannot run: an endless loop (see source._lint)."""
+        """What a driver accepts but cannot run: an endless loop, stages whose interfaces
+        disagree (see source._lint)."""
 
         found = [d for st in self.source.stages.values() for d in endless_loops(st)]
         if found:
             where = ", ".join(dict.fromkeys(d.path for d in found if d.path)) or self.source.name
             raise ShaderError(f"{where}: {len(found)} endless loop{'s' * (len(found) > 1)}", found)
+        found = interface_mismatches(self.source, self.declarations)
+        if found:
+            where = ", ".join(dict.fromkeys(d.path for d in found if d.path)) or self.source.name
+            raise ShaderError(f"{where}: linking failed: the stages' interfaces do not match", found)
 
     def _introspect(self) -> None:
 
@@ -467,7 +472,7 @@ class Effect(BlockBinding, Resource):
                     f"{self.source.name}: uniform '{name}' is a struct; set its members: "
                     + ", ".join(f"{m}=..." for m in struct)
                 )
-            if name in self.declarations.declared_uniforms():
+            if self.declarations.declares_path(name):  # declared, and the driver dropped it
                 self._warn_inactive(name)
                 return None
             raise UniformError(self._unknown(name))

@@ -654,6 +654,35 @@ class EffectDeclarations(dict[Stage, Declarations]):
                 return b.path, b.line or None
         return None, None
 
+    def declares_path(self, name: str) -> bool:
+        """Whether `name` is a uniform or a path into a struct uniform the source declares
+        ('lights[2].position', 'mat.layers[1].tint'), each index inside its array: a name the
+        driver may have optimised out, not a misspelling."""
+        parts = re.findall(r"(\w+)((?:\[\d+\])*)(?:\.|$)", name)
+        if not parts or ".".join(n + i for n, i in parts) != name:
+            return False
+
+        def inside(index: str, dims: tuple[Dim, ...]) -> bool:
+            at = [int(i) for i in re.findall(r"\d+", index)]
+            return len(at) <= len(dims) and all(
+                not isinstance(n, int) or i < n for i, n in zip(at, dims)
+            )
+
+        for d in self.values():
+            u = d.uniforms.get(parts[0][0])
+            if u is None or not inside(parts[0][1], u.dims):
+                continue
+            type_name = u.glsl_type
+            for member, index in parts[1:]:
+                struct = d.structs.get(type_name)
+                m = next((m for m in struct.members if m.name == member), None) if struct else None
+                if m is None or not inside(index, m.dims):
+                    break
+                type_name = m.type_name
+            else:
+                return True
+        return False
+
     def has_initializer(self, name: str) -> bool:
         """Whether a stage gives uniform `name` an initializer (uniform float r = 1.0;)."""
         return any(name in d.uniforms and d.uniforms[name].has_initializer for d in self.values())

@@ -1144,7 +1144,9 @@ def _check_stage_version(stage: Stage, st: StageSource) -> None:
                       f"core or later (or enable {extension})", path=path, line=line)  # fmt: skip
 
 
-WIRE_COLOUR = (1.0, 0.75, 0.1, 1.0)  # the overlay's lines: amber, RGBA 0..1
+# the overlay's lines: amber (255, 191, 26) as RGBA 0..1, each an exact 8-bit value (no .5 to
+# round either way: GL lets a driver pick either neighbour)
+WIRE_COLOUR = (1.0, 191 / 255, 26 / 255, 1.0)
 
 
 def wire_source(source: EffectSource) -> EffectSource:

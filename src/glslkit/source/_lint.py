@@ -1,4 +1,5 @@
-"""Mistakes the driver accepts but runs badly: a loop that can never end. No GL.
+"""Mistakes a driver accepts but runs badly: a loop that can never end, a stage interface
+whose two sides disagree. No GL.
 
 llvmpipe stops any loop after 65,535 iterations without a word, so an endless loop renders
 something and exits 0; NVIDIA runs it until the GPU watchdog or glslkit's timeout. A loop
@@ -9,9 +10,11 @@ whatever the inputs: glslkit refuses it at compile time, with its line.
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
 
 from ..errors import Diagnostic
-from ._stage import STAGE_TITLES, StageSource
+from ._decls import Declarations, Dim, VarDecl
+from ._stage import STAGE_TITLES, STAGES, EffectSource, Stage, StageSource
 from ._text import code_lines, split_lines
 
 _TOKEN = re.compile(r"[A-Za-z_]\w*|\d+\w*|\S")
@@ -98,3 +101,67 @@ def endless_loops(stage: StageSource) -> list[Diagnostic]:
                 out.append(Diagnostic("error", "endless loop: do ... while (true) has no break, return or "
                                       "discard, so it cannot end", path, n, None, STAGE_TITLES[stage.stage], text))  # fmt: skip
     return out
+
+
+_ARRAYED_IN = ("tess_control", "tess_eval", "geometry")  # one element a vertex of the patch/primitive
+
+
+def interface_mismatches(source: EffectSource, declared: Mapping[Stage, Declarations]) -> list[Diagnostic]:
+    """Outputs and the next stage's inputs of one name whose types differ (`out vec3 vColor;`
+    then `in vec4 vColor;`). GL makes that a link error and Mesa refuses it; NVIDIA links it and
+    reads what it will, so a shader that runs on one desktop fails on the next. Matched by name
+    only where neither side has a location; the per-vertex arrays of tessellation and geometry
+    inputs (and tessellation-control outputs) are the element type. Stages glslkit supplied are
+    not checked."""
+    order = [s for s in STAGES if s in source.stages and s != "compute"]
+    out: list[Diagnostic] = []
+    for producer, consumer in zip(order, order[1:]):
+        if producer in source.supplied or consumer in source.supplied:
+            continue
+        if producer not in declared or consumer not in declared:
+            continue
+        outputs = declared[producer].outputs
+        for name, wanted in declared[consumer].inputs.items():
+            given = outputs.get(name)
+            if given is None or name.startswith("gl_") or given.location is not None \
+                    or wanted.location is not None:  # fmt: skip
+                continue
+            theirs = _element(given, producer == "tess_control")
+            ours = _element(wanted, consumer in _ARRAYED_IN)
+            if theirs is None or ours is None or theirs == ours:
+                continue
+            text = _line_text(source.stages[consumer], wanted.path, wanted.line)
+            out.append(Diagnostic(
+                "error",
+                f"the {STAGE_TITLES[consumer]}'s input {name} is {_spelled(ours)}, the "
+                f"{STAGE_TITLES[producer]}'s output is {_spelled(theirs)} "
+                f"({given.path or source.name}:{given.line}): GL requires one type, so Mesa "
+                "refuses to link this and NVIDIA reads undefined values; declare both alike",
+                wanted.path, wanted.line, None, STAGE_TITLES[consumer], text,
+            ))  # fmt: skip
+    return out
+
+
+def _element(var: VarDecl, arrayed: bool) -> tuple[str, tuple[Dim, ...]] | None:
+    """(type, array sizes) a variable matches by; None where a size is not known."""
+    dims = var.dims
+    if arrayed and "patch" not in var.qualifiers:
+        if not dims:
+            return None  # not arrayed where it must be: the driver's own error says so
+        dims = dims[1:]
+    if any(not isinstance(d, int) for d in dims):
+        return None
+    return var.glsl_type, dims
+
+
+def _spelled(element: tuple[str, tuple[Dim, ...]]) -> str:
+    glsl_type, dims = element
+    return glsl_type + "".join(f"[{d}]" for d in dims)
+
+
+def _line_text(stage: StageSource, path: str | None, line: int) -> str | None:
+    for f, n in stage.line_map:
+        if stage.files[f] == path and n == line:
+            lines = stage.file_lines[f]
+            return lines[n - 1] if 1 <= n <= len(lines) else None
+    return None

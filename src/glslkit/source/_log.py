@@ -63,6 +63,8 @@ def parse_log(log: str, stage: StageSource | None) -> list[Diagnostic]:
             path, fline, text = stage.locate(line)
             if mesa and column is not None and text is not None:
                 column = _user_column(text, column, stage.in_comment_at(line))
+            elif column is None and text is not None:
+                column = _named_column(message, text)
         out.append(Diagnostic(severity, message, path, fline if path else line, column, title, text,
                               raw_line=line))  # fmt: skip
     return out
@@ -83,6 +85,17 @@ def _user_column(text: str, column: int, in_comment: bool) -> int | None:
     cols = collapsed_columns(text, in_comment)
     if 1 <= column <= len(cols):
         return cols[column - 1] + 1
+    return None
+
+
+def _named_column(message: str, text: str) -> int | None:
+    """The 1-based column of the one name a message quotes, where the line has it once: NVIDIA
+    and AMD/Intel logs give a line but no column (`undefined variable "intensity"`)."""
+    for m in _NAMES.finditer(message):
+        name = next(g for g in m.groups() if g)
+        hits = [h.start() for h in re.finditer(rf"\b{re.escape(name)}\b", text)]
+        if len(hits) == 1:
+            return hits[0] + 1
     return None
 
 
