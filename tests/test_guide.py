@@ -75,7 +75,9 @@ def test_console_paths_are_rewritten():
 def test_guide_example_runs(gpu, page, kind, code, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     if kind == "python":
-        if "glslkit.notebook" in code:  # an extra (pip install 'glslkit[notebook]'; make test has it)
+        if (
+            "glslkit.notebook" in code
+        ):  # an extra (pip install 'glslkit[notebook]'; make test has it)
             pytest.importorskip("ipywidgets")
         exec(
             compile(code, f"docs/guide/{page}", "exec"),

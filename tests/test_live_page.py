@@ -89,7 +89,9 @@ class Watch:
     """A `glslkit watch --serve` process and its URL."""
 
     def __init__(self, args: list[str], cwd: Path):
-        env = dict(os.environ, PYTHONUNBUFFERED="1")  # the device the suite runs on (GLSLKIT_DEVICE)
+        env = dict(
+            os.environ, PYTHONUNBUFFERED="1"
+        )  # the device the suite runs on (GLSLKIT_DEVICE)
         self.proc = subprocess.Popen([sys.executable, "-m", "glslkit", "watch", *args, "--duration", "300"],
                                      cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)  # fmt: skip
         self.lines: list[str] = []

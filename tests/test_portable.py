@@ -194,7 +194,9 @@ void main() { c = vec4(lights[0].color, 1.0); }
 """
     with gpu.effect(source=src) as fx:
         assert not any(n.startswith("spare") for n in fx.uniforms)  # unused: every driver drops it
-        with pytest.warns(gk.GlslkitWarning, match="spare.position' is declared in source but inactive"):
+        with pytest.warns(
+            gk.GlslkitWarning, match="spare.position' is declared in source but inactive"
+        ):
             fx["spare.position"] = (1, 2, 3)
         with pytest.warns(gk.GlslkitWarning, match="inactive"):
             fx["spare"] = {"position": (1, 2, 3), "color": (0, 0, 0)}

@@ -291,7 +291,9 @@ class Effect(BlockBinding, Resource):
         found = interface_mismatches(self.source, self.declarations)
         if found:
             where = ", ".join(dict.fromkeys(d.path for d in found if d.path)) or self.source.name
-            raise ShaderError(f"{where}: linking failed: the stages' interfaces do not match", found)
+            raise ShaderError(
+                f"{where}: linking failed: the stages' interfaces do not match", found
+            )
 
     def _introspect(self) -> None:
 

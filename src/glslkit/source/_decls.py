@@ -665,7 +665,7 @@ class EffectDeclarations(dict[Stage, Declarations]):
         def inside(index: str, dims: tuple[Dim, ...]) -> bool:
             at = [int(i) for i in re.findall(r"\d+", index)]
             return len(at) <= len(dims) and all(
-                not isinstance(n, int) or i < n for i, n in zip(at, dims)
+                not isinstance(n, int) or i < n for i, n in zip(at, dims, strict=False)
             )
 
         for d in self.values():

@@ -103,10 +103,16 @@ def endless_loops(stage: StageSource) -> list[Diagnostic]:
     return out
 
 
-_ARRAYED_IN = ("tess_control", "tess_eval", "geometry")  # one element a vertex of the patch/primitive
+_ARRAYED_IN = (
+    "tess_control",
+    "tess_eval",
+    "geometry",
+)  # one element a vertex of the patch/primitive
 
 
-def interface_mismatches(source: EffectSource, declared: Mapping[Stage, Declarations]) -> list[Diagnostic]:
+def interface_mismatches(
+    source: EffectSource, declared: Mapping[Stage, Declarations]
+) -> list[Diagnostic]:
     """Outputs and the next stage's inputs of one name whose types differ (`out vec3 vColor;`
     then `in vec4 vColor;`). GL makes that a link error and Mesa refuses it; NVIDIA links it and
     reads what it will, so a shader that runs on one desktop fails on the next. Matched by name
@@ -115,7 +121,7 @@ def interface_mismatches(source: EffectSource, declared: Mapping[Stage, Declarat
     not checked."""
     order = [s for s in STAGES if s in source.stages and s != "compute"]
     out: list[Diagnostic] = []
-    for producer, consumer in zip(order, order[1:]):
+    for producer, consumer in zip(order, order[1:], strict=False):
         if producer in source.supplied or consumer in source.supplied:
             continue
         if producer not in declared or consumer not in declared:
