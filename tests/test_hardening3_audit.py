@@ -433,9 +433,9 @@ def test_block_members_are_checked_when_set_and_named_when_wrong(gpu, tmp_path, 
                         ("Scene.tint=1,0,0", "blk.frag: block 'Scene': 'tint' is vec4")):  # fmt: skip
         code, err = _run(capsys, "render", str(fx), "--set", given, "--set", "gain=1", "-o", out)
         assert code == 1 and want in err, err
-    assert _run(capsys, "render", str(fx), "--set", "Scene.tint=1,0,0,1", "--set", "gain=0.5",
+    assert _run(capsys, "render", str(fx), "--set", "Scene.tint=1,0,0,1", "--set", "gain=0.6",
                 "-o", out)[0] == 0  # fmt: skip
-    assert np.asarray(Image.open(out))[0, 0, 0] == 128
+    assert np.asarray(Image.open(out))[0, 0, 0] == 153
 
 
 def test_a_pipeline_depth_shown_is_the_picture_render_writes(gpu, tmp_path, capsys):

@@ -7,6 +7,7 @@ from __future__ import annotations
 import functools
 import glob
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -18,14 +19,19 @@ from glslkit.cli import main
 VS = "#version 330 core\nlayout(location = 0) in vec3 p;\nvoid main() { gl_Position = vec4(p, 1.0); }\n"
 
 
-def test_link_errors_point_at_a_call_or_name_the_files(tmp_path, capsys):
+def test_link_errors_point_at_a_call_or_name_the_files(gpu, tmp_path, capsys):
+    """The words are the driver's (Mesa: unresolved reference to function `shade'; NVIDIA:
+    call to undefined function "vec4 shade();"); the place is glslkit's, on every driver."""
+    mesa = "Mesa" in gpu.caps.version_string
     (tmp_path / "a.vert").write_text(VS)
     (tmp_path / "calls.frag").write_text(
         "#version 330 core\nvec4 shade();\nout vec4 c;\nvoid main() {\n    c = shade();\n}\n"
     )
     assert main(["check", str(tmp_path / "a.vert"), str(tmp_path / "calls.frag")]) == 1
     err = capsys.readouterr().err
-    assert f"{tmp_path / 'calls.frag'}:5: error: unresolved reference to function `shade'" in err
+    assert re.search(rf"{re.escape(str(tmp_path / 'calls.frag'))}:5: error: .*\bshade\b", err), err
+    if mesa:
+        assert "calls.frag:5: error: unresolved reference to function `shade'" in err
     assert "    5 |     c = shade();" in err
     assert f"{tmp_path / 'a.vert'} + {tmp_path / 'calls.frag'}: linking failed" in err
     assert "<glslkit>" not in err
@@ -34,7 +40,9 @@ def test_link_errors_point_at_a_call_or_name_the_files(tmp_path, capsys):
     )
     assert main(["check", str(tmp_path / "a.vert"), str(tmp_path / "nomain.frag")]) == 1
     err = capsys.readouterr().err
-    assert f"{tmp_path / 'nomain.frag'}: error: fragment shader lacks `main'" in err
+    assert f"{tmp_path / 'nomain.frag'}: error: " in err, err
+    if mesa:
+        assert f"{tmp_path / 'nomain.frag'}: error: fragment shader lacks `main'" in err
 
 
 def test_a_storage_block_without_data_asks_for_buffer(tmp_path, capsys):

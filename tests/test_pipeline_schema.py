@@ -56,9 +56,9 @@ def test_render_keys_a_pass_takes_are_applied(gpu, tmp_path, capsys):
 
 
 def test_set_overrides_the_file_and_a_uniform_nobody_has_is_refused(gpu, tmp_path, capsys):
-    toml = _write(tmp_path, PASS + "uniforms = { gain = 0.5 }\n")
+    toml = _write(tmp_path, PASS + "uniforms = { gain = 0.6 }\n")
     code, err, out = _render(capsys, toml)
-    assert code == 0 and _pixel(out)[0] == 128
+    assert code == 0 and _pixel(out)[0] == 153
     code, err, out = _render(capsys, toml, "--set", "gain=1.0")
     assert code == 0 and _pixel(out)[0] == 255  # the command line wins over the file
     code, err, _ = _render(capsys, toml, "--set", "gian=1.0")

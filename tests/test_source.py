@@ -267,3 +267,31 @@ def test_injected_lines_are_named_as_glslkits(tmp_path):
     diags = parse_log("0:2(1): error: syntax error", fx.stages["vertex"])
     assert diags[0].path == "<glslkit>"
     assert diags[0].source_line == "#define BAD 1 +"
+
+
+def test_nvidia_link_logs_are_placed_by_their_stage_part():
+    """NVIDIA's link log heads each stage's messages ("Fragment info") and numbers lines in
+    that stage's text; an undefined function is its whole prototype, a stage without main()
+    is "no program defined". (Log lines as NVIDIA's driver writes them.)"""
+    from glslkit.source._decls import EffectDeclarations
+    from glslkit.source._log import parse_link_log
+
+    fx = parse_effect(
+        "#version 330 core\n-- Vertex\nin vec3 p;\nvoid main() { gl_Position = vec4(p, 1.0); }\n"
+        "-- Fragment\nvec4 shade(float k);\nout vec4 c;\nvoid main() {\n    c = shade(0.5);\n}\n",
+        "calls.glsl",
+    )
+    fs = fx.stages["fragment"]
+    n = next(i for i in range(1, 60) if fs.locate(i)[1] == 9)  # the call, in the compiled text
+    log = (f'Fragment info\n-------------\n0({n}) : error C3002: call to undefined function '
+           f'"vec4 shade(float);"\n')  # fmt: skip
+    d = parse_link_log(log, fx.stages, EffectDeclarations.of(fx))[0]
+    assert (d.path, d.line, d.stage) == ("calls.glsl", 9, "fragment shader")
+    assert d.source_line.strip() == "c = shade(0.5);" and "C3002" in d.message
+    # the same message with no line (an older driver): placed at the call by the name
+    d = parse_link_log('error: call to undefined function "vec4 shade(float);"', fx.stages,
+                       EffectDeclarations.of(fx))[0]  # fmt: skip
+    assert (d.path, d.line) == ("calls.glsl", 9)
+    d = parse_link_log("Fragment info\n-------------\n(0) : error C3001: no program defined\n",
+                       fx.stages, EffectDeclarations.of(fx))[0]  # fmt: skip
+    assert (d.path, d.stage, d.message) == ("calls.glsl", "fragment shader", "no program defined (C3001)")

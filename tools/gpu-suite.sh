@@ -40,11 +40,16 @@ nvidia-smi -L 2>/dev/null | tee "$OUT/gpu.txt"
 python3 -m glslkit info | tee -a "$OUT/gpu.txt" | head -8
 start=$(date +%s)
 par=""; python3 -c "import xdist" 2>/dev/null && par="-n ${JOBS:-8}"
-# TESTS picks files (default: all); SUITE_TIMEOUT (s) stops the suite early so $OUT still comes back.
-timeout "${SUITE_TIMEOUT:-540}" python3 -m pytest -v -p no:cacheprovider --durations=30 -rfE $par ${TESTS:-tests examples/tests} \
-  > "$OUT/suite.log" 2>&1
-grep -E "FAILED|ERROR|passed|failed" "$OUT/suite.log" | tail -60
-echo "suite: $(( $(date +%s) - start )) s" | tee -a "$OUT/suite.log"
+each=""; python3 -c "import pytest_timeout" 2>/dev/null && each="--timeout=${TEST_TIMEOUT:-120}"
+# TESTS picks files (default: all). SUITE_TIMEOUT (s) interrupts the suite (SIGINT: pytest still
+# prints its failures and summary) so $OUT comes back; the log is gzipped (a -v log of the whole
+# suite is over what comes back), failures.txt is the short list.
+timeout -s INT -k 30 "${SUITE_TIMEOUT:-540}" python3 -m pytest -v -p no:cacheprovider --durations=60 -rfE \
+  --tb=short $each $par ${TESTS:-tests examples/tests} > "$OUT/suite.log" 2>&1
+echo "suite: $(( $(date +%s) - start )) s" >> "$OUT/suite.log"
+grep -E "^(FAILED|ERROR) |^=+ .*(passed|failed).* =+$|^suite: " "$OUT/suite.log" > "$OUT/failures.txt"
+tail -60 "$OUT/failures.txt"
+gzip -9f "$OUT/suite.log"
 if [ "${BENCH:-0}" = "1" ]; then
   python3 -m glslkit bench life --size "${LIFE_SIZE:-16384}" ${LIFE_ARGS:-} --timeout 0 --json > "$OUT/life.json" \
     && python3 -c "import json,sys; from glslkit.benchmarks import life; print('\n'.join(life.table(json.load(open(sys.argv[1])))))" "$OUT/life.json" | tee "$OUT/life.txt"

@@ -23,6 +23,7 @@ _MESA = re.compile(
     re.I,
 )
 _NVIDIA = re.compile(r"^\s*(\d+)\((\d+)\)\s*:\s*(error|warning|note)\s*(\w*)\s*:\s*(.*)$", re.I)
+_NVIDIA_NO_LINE = re.compile(r"^\s*\((\d+)\)\s*:\s*(error|warning|note)\s*(\w*)\s*:\s*(.*)$", re.I)
 _KHRONOS = re.compile(r"^\s*(ERROR|WARNING|NOTE):\s*(\d+):(\d+):\s*(.*)$", re.I)
 _PLAIN = re.compile(r"^\s*(error|warning)\s*:\s*(.*)$", re.I)
 _BANNER = re.compile(
@@ -30,6 +31,13 @@ _BANNER = re.compile(
     r"(Vertex|Fragment|Geometry|Tessellation \w+|Compute) info|ERROR: \d+ compilation errors?\..*)\s*$",
     re.I,
 )
+_INFO = re.compile(
+    r"^\s*(Vertex|Tessellation control|Tessellation evaluation|Geometry|Fragment|Compute) info\s*$",
+    re.I,
+)
+_INFO_STAGES: dict[str, Stage] = {"vertex": "vertex", "tessellation control": "tess_control",
+                                  "tessellation evaluation": "tess_eval", "geometry": "geometry",
+                                  "fragment": "fragment", "compute": "compute"}  # fmt: skip
 _NAMES = re.compile(r"`([A-Za-z_]\w*)'|\"([A-Za-z_]\w*)\"|'([A-Za-z_]\w*)'")
 
 
@@ -107,6 +115,9 @@ def _parse_line(raw: str) -> tuple[str, int | None, int | None, str, bool] | Non
     if m := _NVIDIA.match(raw):
         code = f" ({m.group(4)})" if m.group(4) else ""
         return m.group(3).lower(), int(m.group(2)), None, m.group(5).strip() + code, False
+    if m := _NVIDIA_NO_LINE.match(raw):  # "(0) : error C3001: no program defined"
+        code = f" ({m.group(3)})" if m.group(3) else ""
+        return m.group(2).lower(), None, None, m.group(4).strip() + code, False
     if m := _KHRONOS.match(raw):
         return m.group(1).lower(), int(m.group(3)), None, m.group(4).strip(), False
     if m := _PLAIN.match(raw):
@@ -116,26 +127,62 @@ def _parse_line(raw: str) -> tuple[str, int | None, int | None, str, bool] | Non
 
 def parse_link_log(log: str, stages: Mapping[Stage, StageSource],
                    declared: Mapping[Stage, object]) -> list[Diagnostic]:  # fmt: skip
-    """A link log; each message that names a variable points at its declaration.
+    """A link log; each message that names a variable points at its declaration, one that
+    names an undefined function at its call; NVIDIA's, which heads each stage's part ("Fragment
+    info") and numbers its lines, through that stage's line map.
 
     `declared` maps stages to source.Declarations (inputs, outputs, uniforms, blocks).
     """
     out = []
-    for d in parse_log(log, None):
-        names = [next(g for g in m.groups() if g) for m in _NAMES.finditer(d.message)]
-        where = _declaration(d.message, names, stages, declared) or _use_site(d.message, stages)
-        if where is None:  # no place to point at: say which stages were linked, from which files
-            files = list(
-                dict.fromkeys(f for st in stages.values() for f in st.files[1:2] if f != INJECTED)
-            )
-            linked = ", ".join(STAGE_TITLES[s].removesuffix(" shader") for s in stages)
-            out.append(Diagnostic(d.severity, d.message, " + ".join(files) or None, None, None,
-                                  f"linking the {linked} shaders", None, d.detail))  # fmt: skip
-            continue
-        path, line, text, stage = where
-        out.append(Diagnostic(d.severity, d.message, path, line, None, STAGE_TITLES[stage], text,
-                              d.detail))  # fmt: skip
+    for section, text in _sections(log):
+        st = stages.get(section) if section else None
+        for d in parse_log(text, st):
+            if st is not None and d.line is not None and d.path not in (None, INJECTED):
+                out.append(d)  # NVIDIA's "Fragment info" part gives that stage's line: mapped
+                continue
+            out.append(_placed(d, section, stages, declared))
     return out
+
+
+def _sections(log: str) -> list[tuple[Stage | None, str]]:
+    """A link log cut where NVIDIA heads each stage's messages ("Fragment info"): (stage or
+    None, text)."""
+    out: list[tuple[Stage | None, str]] = []
+    stage: Stage | None = None
+    lines: list[str] = []
+    for raw in log.splitlines():
+        m = _INFO.match(raw)
+        if m is None:
+            lines.append(raw)
+            continue
+        if lines:
+            out.append((stage, "\n".join(lines)))
+        stage, lines = _INFO_STAGES[m.group(1).lower()], []
+    if lines or not out:
+        out.append((stage, "\n".join(lines)))
+    return out
+
+
+def _placed(d: Diagnostic, section: Stage | None, stages: Mapping[Stage, StageSource],
+            declared: Mapping[Stage, object]) -> Diagnostic:  # fmt: skip
+    """A link message with no line of its own, placed at the declaration or call it names,
+    else on the files linked."""
+    names = [next(g for g in m.groups() if g) for m in _NAMES.finditer(d.message)]
+    where = _declaration(d.message, names, stages, declared) or _use_site(d.message, stages)
+    if where is None and section in stages and "no program defined" in d.message:
+        st = stages[section]  # NVIDIA's words for a stage without main()
+        if len(st.files) > 1 and st.files[1] != INJECTED:
+            where = (st.files[1], None, None, section)
+    if where is None:  # no place to point at: say which stages were linked, from which files
+        files = list(
+            dict.fromkeys(f for st in stages.values() for f in st.files[1:2] if f != INJECTED)
+        )
+        linked = ", ".join(STAGE_TITLES[s].removesuffix(" shader") for s in stages)
+        return Diagnostic(d.severity, d.message, " + ".join(files) or None, None, None,
+                          f"linking the {linked} shaders", None, d.detail)  # fmt: skip
+    path, line, text, stage = where
+    return Diagnostic(d.severity, d.message, path, line, None, STAGE_TITLES[stage], text,
+                      d.detail)  # fmt: skip
 
 
 def _declaration(message: str, names: list[str], stages: Mapping[Stage, StageSource],
@@ -175,7 +222,10 @@ def _use_site(
 ) -> tuple[str, int | None, str | None, Stage] | None:
     """Where a link message with no variable points: the first call of an unresolved
     function, or the stage file that lacks main()."""
-    m = re.search(r"unresolved reference to function [`'\"]?(\w+)", message)
+    # Mesa: unresolved reference to function `shade'; NVIDIA: call to undefined function
+    # "vec4 shade();" (its whole prototype)
+    m = re.search(r"(?:unresolved reference to|call to undefined) function\s*[`'\"]?(?:[\w\[\]]+\s+)?(\w+)",
+                  message)  # fmt: skip
     if m:
         call = re.compile(rf"\b{re.escape(m.group(1))}\s*\(")
         for stage, st in stages.items():
