@@ -21,7 +21,7 @@ if [ "${1:-}" = "--fetch" ]; then
   (cd .gl && apt-get $o download libvulkan1 libegl1 libglvnd0 libopengl0 libgl1 libglx0 libgles2)
   python3 -m pip download --no-deps --only-binary=:all: --python-version 3.12 --implementation cp \
     --platform manylinux_2_28_x86_64 --platform manylinux_2_17_x86_64 --platform manylinux2014_x86_64 \
-    -d .whl moderngl glcontext trimesh pytest-xdist execnet pytest-timeout
+    -d .whl moderngl glcontext trimesh pytest-xdist execnet
   exit 0
 fi
 OUT="${OUT:-gpu-out}"
@@ -40,6 +40,7 @@ nvidia-smi -L 2>/dev/null | tee "$OUT/gpu.txt"
 python3 -m glslkit info | tee -a "$OUT/gpu.txt" | head -8
 start=$(date +%s)
 par=""; python3 -c "import xdist" 2>/dev/null && par="-n ${JOBS:-8}"  # a hung test (TEST_TIMEOUT s) dumps its stacks and its worker restarts
+# pytest-timeout: the device image has it (not fetched: a second copy would register twice)
 each=""; python3 -c "import pytest_timeout" 2>/dev/null && each="--timeout=${TEST_TIMEOUT:-120} --timeout-method=thread"
 # TESTS picks files (default: all). SUITE_TIMEOUT (s) interrupts the suite (SIGINT: pytest still
 # prints its failures and summary) so $OUT comes back; the log is gzipped (a -v log of the whole
