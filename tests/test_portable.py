@@ -189,8 +189,9 @@ void main() { gl_Position = vec4(in_Position, 1.0); }
 struct Light { vec3 position; vec3 color; };
 uniform Light lights[3];
 uniform Light spare;
+uniform float weights[4];
 out vec4 c;
-void main() { c = vec4(lights[0].color, 1.0); }
+void main() { c = vec4(lights[0].color * (weights[0] + weights[3]), 1.0); }
 """
     with gpu.effect(source=src) as fx:
         assert not any(n.startswith("spare") for n in fx.uniforms)  # unused: every driver drops it
@@ -204,3 +205,9 @@ void main() { c = vec4(lights[0].color, 1.0); }
             fx["spare.colour"] = (1, 0, 0)
         with pytest.raises(gk.UniformError, match=r"no uniform 'lights\[3\].position'"):
             fx["lights[3].position"] = (1, 0, 0)
+        # one element of an array the driver keeps is not "dropped": the array is set whole
+        with pytest.raises(gk.UniformError, match=r"uniform 'weights' is an array \(float\[4\]\); "
+                           r"set it whole \(weights=\.\.\.\), not 'weights\[2\]'"):  # fmt: skip
+            fx["weights[2]"] = 1.0
+        with pytest.raises(gk.UniformError, match=r"no uniform 'lights\[0\].color\[1\]'"):
+            fx["lights[0].color[1]"] = 1.0

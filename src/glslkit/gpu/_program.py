@@ -474,6 +474,13 @@ class Effect(BlockBinding, Resource):
                     f"{self.source.name}: uniform '{name}' is a struct; set its members: "
                     + ", ".join(f"{m}=..." for m in struct)
                 )
+            whole = re.sub(r"(\[\d+\])+$", "", name)
+            info = self.uniforms.get(whole)
+            length = (self._declared_length(whole) or info.array_length) if info else 1
+            if whole != name and info is not None and length > 1:  # one element of an active array
+                raise UniformError(f"{self.source.name}: uniform '{whole}' is an array "
+                                   f"({info.type.name}[{length}]); set it whole ({whole}=...), "
+                                   f"not '{name}'")  # fmt: skip
             if self.declarations.declares_path(name):  # declared, and the driver dropped it
                 self._warn_inactive(name)
                 return None
