@@ -294,4 +294,8 @@ def test_nvidia_link_logs_are_placed_by_their_stage_part():
     assert (d.path, d.line) == ("calls.glsl", 9)
     d = parse_link_log("Fragment info\n-------------\n(0) : error C3001: no program defined\n",
                        fx.stages, EffectDeclarations.of(fx))[0]  # fmt: skip
-    assert (d.path, d.stage, d.message) == ("calls.glsl", "fragment shader", "no program defined (C3001)")
+    assert (d.path, d.stage, d.message) == (
+        "calls.glsl",
+        "fragment shader",
+        "no program defined (C3001)",
+    )
