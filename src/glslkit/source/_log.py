@@ -169,7 +169,8 @@ def _placed(d: Diagnostic, section: Stage | None, stages: Mapping[Stage, StageSo
     else on the files linked."""
     names = [next(g for g in m.groups() if g) for m in _NAMES.finditer(d.message)]
     where = _declaration(d.message, names, stages, declared) or _use_site(d.message, stages)
-    if where is None and section in stages and "no program defined" in d.message:
+    if where is None and section is not None and section in stages and (
+            "no program defined" in d.message):  # fmt: skip
         st = stages[section]  # NVIDIA's words for a stage without main()
         if len(st.files) > 1 and st.files[1] != INJECTED:
             where = (st.files[1], None, None, section)
