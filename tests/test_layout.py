@@ -202,3 +202,21 @@ def test_std430_buffer_blocks_match_the_driver_on_500_blocks(gpu):
     counts = {"std430": 0}
     _std430_buffer_blocks_match(gpu, counts)
     assert counts["std430"] >= 500, counts
+
+
+def test_sizes_on_the_type_and_the_name_nest_as_glsl_says(gpu, tmp_path, capsys):
+    """`float[2] m[3]` is m[3][2] (the name's sizes outermost), as a member and as a stage
+    variable; the driver agrees (--verify)."""
+    from glslkit.cli import main
+    from glslkit.source import parse_effect
+    from glslkit.source._decls import EffectDeclarations
+
+    f = tmp_path / "nest.frag"
+    f.write_text("#version 430\nlayout(std140) uniform U { float[2] m[3]; vec4[2] a[3]; };\n"
+                 "uniform vec3[4] samples[2];\nout vec4 c;\n"
+                 "void main() { c = vec4(m[2][1] + a[2][1].x + samples[1][3].x); }\n")  # fmt: skip
+    assert main(["layout", str(f), "--verify"]) == 0
+    out = capsys.readouterr().out
+    assert "float m[2][0]" in out and "vec4 a[2][0]" in out and "no differences" in out
+    decls = EffectDeclarations.of(parse_effect(f.read_text(), str(f)))["fragment"]
+    assert decls.uniforms["samples"].dims == (2, 4)

@@ -171,6 +171,18 @@ layout(location = 0) in vec4 uv2;
 out vec4 c;
 void main() { c = uv2; }
 """)
+    # one type written two ways, sizes on the type and the name, and declarations under
+    # #if branches only the driver can decide: none of them is a mismatch
+    assert not found("-- Vertex\nout mat4 m; out mat3x3 n; out float[2] w[3];\n"
+                     "void main() { gl_Position = vec4(0); }\n-- Fragment\n"
+                     "in mat4x4 m; in mat3 n; in float w[3][2];\nout vec4 c;\nvoid main() { c = m[0]; }\n")  # fmt: skip
+    assert not found("-- Vertex\nout float w[2];\nvoid main() { gl_Position = vec4(0); }\n"
+                     "-- Geometry\nlayout(points) in; layout(points, max_vertices = 1) out;\n"
+                     "in float[2] w[1];\nvoid main() { EmitVertex(); }\n"
+                     "-- Fragment\nout vec4 c;\nvoid main() { c = vec4(1); }\n")  # fmt: skip
+    assert not found("-- Vertex\n#ifdef GL_ARB_gpu_shader5\nout vec4 v;\n#else\nout vec3 v;\n#endif\n"
+                     "void main() { gl_Position = vec4(0); }\n-- Fragment\nin vec4 v;\nout vec4 c;\n"
+                     "void main() { c = vec4(v.x); }\n")  # fmt: skip
     bad = found("-- Vertex\nout vec3 p;\nvoid main() { p = vec3(0); gl_Position = vec4(0); }\n"
                 "-- Geometry\nlayout(points) in; layout(points, max_vertices = 1) out;\n"
                 "in vec2 p[];\nvoid main() { EmitVertex(); }\n-- Fragment\nout vec4 c;\nvoid main() { c = vec4(1); }\n")  # fmt: skip

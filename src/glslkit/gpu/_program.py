@@ -474,13 +474,13 @@ class Effect(BlockBinding, Resource):
                     f"{self.source.name}: uniform '{name}' is a struct; set its members: "
                     + ", ".join(f"{m}=..." for m in struct)
                 )
-            whole = re.sub(r"(\[\d+\])+$", "", name)
+            whole = re.sub(r"\[\d+\]$", "", name)  # aa[1][2] -> aa[1], the driver's name
             info = self.uniforms.get(whole)
-            length = (self._declared_length(whole) or info.array_length) if info else 1
-            if whole != name and info is not None and length > 1:  # one element of an active array
+            declared = self._declared_length(whole)
+            if whole != name and info is not None and (declared or info.array_length > 1):
                 raise UniformError(f"{self.source.name}: uniform '{whole}' is an array "
-                                   f"({info.type.name}[{length}]); set it whole ({whole}=...), "
-                                   f"not '{name}'")  # fmt: skip
+                                   f"({info.type.name}[{declared or info.array_length}]); set it "
+                                   f"whole ({whole}=...), not '{name}'")  # fmt: skip
             if self.declarations.declares_path(name):  # declared, and the driver dropped it
                 self._warn_inactive(name)
                 return None

@@ -341,7 +341,9 @@ class _Reader:
             type_dims = self.dims()
             while True:
                 name = self.take()
-                dims = type_dims + self.dims()
+                dims = (
+                    self.dims() + type_dims
+                )  # vec4[2] a[3] is a[3][2]: the name's sizes outermost
                 path, n = self.where(line)
                 members.append(
                     MemberDecl(
@@ -501,10 +503,11 @@ class _Reader:
             if not re.fullmatch(r"[A-Za-z_]\w*", name):
                 raise _Skip
             start = self.i
-            dims = type_dims + self.dims()
-            array = "".join(t for t, _ in self.toks[start : self.i]) or None
-            if not array and type_dims:
-                array = "[" + "][".join(str(d) for d in type_dims) + "]"
+            dims = self.dims() + type_dims  # vec4[2] a[3] is a[3][2]: the name's sizes outermost
+            written = "".join(t for t, _ in self.toks[start : self.i])
+            if type_dims:
+                written += "[" + "][".join(str(d) for d in type_dims) + "]"
+            array = written or None
             init = False
             if self.peek() == "=":
                 self.take()

@@ -136,6 +136,9 @@ def interface_mismatches(
             ours = _element(wanted, consumer in _ARRAYED_IN)
             if theirs is None or ours is None or theirs == ours:
                 continue
+            if _declarations(source.stages[producer], name, _OUT) != 1 or _declarations(
+                    source.stages[consumer], name, _IN) != 1:  # fmt: skip
+                continue  # declared under #if branches the driver decides: not ours to judge
             text = _line_text(source.stages[consumer], wanted.path, wanted.line)
             out.append(Diagnostic(
                 "error",
@@ -148,8 +151,25 @@ def interface_mismatches(
     return out
 
 
+_OUT, _IN = frozenset({"out", "varying"}), frozenset({"in", "varying", "attribute"})
+_LAYOUT = re.compile(r"\blayout\s*\([^)]*\)")
+
+
+def _declarations(stage: StageSource, name: str, words: frozenset[str]) -> int:
+    """How many statements of the stage's text (every #if branch) declare `name` with one of
+    `words`: 1 is a declaration the scanner read for certain."""
+    code = _LAYOUT.sub(" ", " ".join(c for c in code_lines(split_lines(stage.text))
+                                     if not c.lstrip().startswith("#")))  # fmt: skip
+    found = 0
+    for statement in re.split(r"[;{}]", code):
+        tokens = set(re.findall(r"\w+", statement))
+        found += name in tokens and bool(tokens & words) and "(" not in statement
+    return found
+
+
 def _element(var: VarDecl, arrayed: bool) -> tuple[str, tuple[Dim, ...]] | None:
-    """(type, array sizes) a variable matches by; None where a size is not known."""
+    """(type, array sizes) a variable matches by; None where a size is not known. mat3 and
+    mat3x3 are one type."""
     dims = var.dims
     if arrayed and "patch" not in var.qualifiers:
         if not dims:
@@ -157,7 +177,7 @@ def _element(var: VarDecl, arrayed: bool) -> tuple[str, tuple[Dim, ...]] | None:
         dims = dims[1:]
     if any(not isinstance(d, int) for d in dims):
         return None
-    return var.glsl_type, dims
+    return re.sub(r"^(d?mat)([234])$", r"\1\2x\2", var.glsl_type), dims
 
 
 def _spelled(element: tuple[str, tuple[Dim, ...]]) -> str:
