@@ -240,3 +240,38 @@ def test_pipeline_passes_take_the_same_draw_state(tmp_path):
         '[[pass]]\nname = "paint"\neffect = "flat.glsl"\ndepth_test = "sometimes"\n'
     )
     assert main(["render", str(tmp_path / "p.toml"), "-o", str(out)]) == 1
+
+
+def test_an_interrupt_inside_a_state_change_leaves_the_shadow_unsure(gpu):
+    """Ctrl-C (or a test's timeout) can land between GL binding a framebuffer and the shadow
+    recording it; the next draw must still go to its own target, not to the one GL has bound."""
+    src = ("#version 330 core\n-- Vertex\nin vec3 in_Position;\n"
+           "void main() { gl_Position = vec4(in_Position, 1.0); }\n"
+           "-- Fragment\nuniform vec4 colour;\nout vec4 c;\nvoid main() { c = colour; }\n")  # fmt: skip
+    with gpu.effect(source=src) as fx, gpu.target((4, 4)) as a, gpu.target((4, 4)) as b:
+        fx["colour"] = (0.0, 1.0, 0.0, 1.0)
+        b.fullscreen(fx)  # the shadow: b is bound
+        real = a.fbo
+
+        class Interrupted:
+            """a's framebuffer: GL binds it, then the interrupt comes."""
+
+            def use(self) -> None:
+                real.use()
+                raise KeyboardInterrupt
+
+            def __getattr__(self, name: str):
+                return getattr(real, name)
+
+        a.fbo = Interrupted()
+        try:
+            with pytest.raises(KeyboardInterrupt):
+                a.fullscreen(fx)
+        finally:
+            a.fbo = real
+        a.clear((0.0, 0.0, 0.0, 1.0))
+        b.clear((0.0, 0.0, 0.0, 1.0))
+        fx["colour"] = (1.0, 0.0, 0.0, 1.0)
+        b.fullscreen(fx)
+        assert tuple(b.read()[0, 0]) == (255, 0, 0, 255)
+        assert tuple(a.read()[0, 0]) == (0, 0, 0, 255)

@@ -592,11 +592,13 @@ def test_ctrl_c_ends_watch_to_a_file_during_a_long_frame(tmp_path):
     import sys
     import time
 
+    from ._devices import slow_frames
+
     ico = (Path(__file__).parent.parent / "examples" / "icosphere.glsl").read_text()
     fx = tmp_path / "slow.glsl"
     fx.write_text(ico.replace("= innerTess;", "= 64.0;").replace("= outerTess;", "= 64.0;"))
     out = tmp_path / "live.png"
-    env = dict(os.environ, PYTHONUNBUFFERED="1")  # the device the suite runs on (GLSLKIT_DEVICE)
+    env = dict(os.environ, PYTHONUNBUFFERED="1", GLSLKIT_DEVICE=slow_frames())  # a long frame
     p = subprocess.Popen([sys.executable, "-m", "glslkit", "watch", str(fx), "--size", "32",
                           "--instances", "400000", "--set", "innerTess=1", "--set", "outerTess=1",
                           "-o", str(out)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,

@@ -250,9 +250,10 @@ class Context:
                 from ._resource import ReleasedError
 
                 raise ReleasedError("this Context was released")
+            Context._current = None  # unknown while the switch runs (an interrupt there)
             self.mgl.__enter__()
-            Context._current = self
             self.state.forget()
+            Context._current = self
 
     # -- capabilities -------------------------------------------------------
     @property

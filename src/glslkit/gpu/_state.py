@@ -5,6 +5,9 @@ driver call. A plan's draw asks for its framebuffer, capabilities, patch size, p
 blend function and texture units; `GLState` compares with what it set last and calls the
 driver only for the differences. Anything that changes GL state behind it (moderngl's own
 transform(), a raw GL call) says so with `forget()` (or `unknown(...)` for one part).
+
+Each part is marked unknown before its driver call and recorded after it, so an interrupt
+between the two (Ctrl-C, a test's timeout) leaves the shadow unsure, never wrong.
 """
 
 from __future__ import annotations
@@ -56,6 +59,7 @@ class GLState:
         mgl = self.mgl
         self.token = token
         if self.fbo is not fbo:
+            self.fbo = None  # unknown while the call runs: an interrupt there leaves no lie
             fbo.use()
             self.fbo = fbo
         want = raster or DEFAULT_RASTER
@@ -64,20 +68,25 @@ class GLState:
         elif not want[1]:
             self.gl.glDepthMask(0)  # moderngl's fbo.use() and clear() turn depth writes back on
         if self.flags != flags:
+            self.flags = None
             mgl.enable_only(flags)
             self.flags = flags
         if patch is not None and self.patch != patch:
+            self.patch = None
             mgl.patch_vertices = patch
             self.patch = patch
         if self.wire is not wireframe:
+            self.wire = None
             mgl.wireframe = wireframe
             self.wire = wireframe
         if blend is not None and self.blend != blend:
+            self.blend = None
             mgl.blend_func = blend
             self.blend = blend
 
     def _raster(self, raster: tuple[str, bool, float]) -> None:
         old = self.raster
+        self.raster = None
         if old is None or old[0] != raster[0]:
             self.mgl.depth_func = raster[0]
         if old is None or old[1] != raster[1] or not raster[1]:
@@ -90,6 +99,7 @@ class GLState:
         """Bind a glslkit Texture to `unit` unless it is bound there already."""
         tex = texture.tex
         if self.units.get(unit) is not tex:
+            self.units.pop(unit, None)
             tex.use(unit)
             self.units[unit] = tex
 
