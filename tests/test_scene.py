@@ -342,8 +342,12 @@ def test_an_output_that_is_an_input_or_another_output_is_refused(gpu, tmp_path, 
 
 def test_a_sweep_of_a_name_nobody_declares_is_refused_before_any_work(gpu, tmp_path, capsys):
     out = tmp_path / "s.png"
+    # a bad uniform is exit 1 (the CLI contract), named by --sweep as by --set
     assert main(["render", ICO, "--size", "8", "--sweep", "innerTes=1..3", "--set", "outerTess=2",
-                 "-o", str(out)]) == 2  # fmt: skip
+                 "-o", str(out)]) == 1  # fmt: skip
+    assert "declares no uniform 'innerTes'; did you mean 'innerTess'?" in capsys.readouterr().err
+    assert main(["render", ICO, "--size", "8", "--set", "innerTes=2", "--set", "outerTess=2",
+                 "-o", str(out)]) == 1  # fmt: skip
     assert "did you mean 'innerTess'" in capsys.readouterr().err
     assert main(["render", ICO, "--size", "8", "--sweep", "innerTess=1..3", "--set", "innerTess=2",
                  "-o", str(out)]) == 2  # fmt: skip

@@ -15,7 +15,7 @@ import numpy as np
 
 from .. import batch
 from .._words import plural
-from ..errors import GlslkitError, UsageError
+from ..errors import GlslkitError, UniformError, UsageError
 from ..images import Animation, Outputs, contact_sheet
 from ..scene import Job
 from ._build import QUIET, note
@@ -94,8 +94,9 @@ def declared_or_refuse(job: Job, names: list[str]) -> None:
         if base not in known:
             close = difflib.get_close_matches(base, sorted(known), n=1)
             hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise UsageError(f"--sweep {name}: {job.effect.name} declares no uniform {base!r}{hint} "
-                             f"(uniforms: {', '.join(sorted(known)) or 'none'})")  # fmt: skip
+            # a bad uniform, as for --set: exit 1 (the CLI contract), not a usage error
+            raise UniformError(f"--sweep {name}: {job.effect.name} declares no uniform {base!r}{hint} "
+                               f"(uniforms: {', '.join(sorted(known)) or 'none'})")  # fmt: skip
 
 
 def _notes(results: list) -> None:
