@@ -9,7 +9,7 @@
 #
 # Then on the device (the run tool), carry [".gl", ".whl"] and run:
 #
-#   bash tools/gpu-suite.sh             # the suite (JOBS=8 workers; 2026-12-24 it did not finish in 9 min)
+#   bash tools/gpu-suite.sh             # the suite (JOBS=4 workers; 2026-12-24 it did not finish in 9 min)
 #   BENCH=1 bash tools/gpu-suite.sh     # plus bench life at 16384^2, ssao, draw, tess, cold
 #
 # Logs and JSON go to $OUT (or ./gpu-out). Compare figures only within one call.
@@ -39,8 +39,13 @@ export PYTHONUNBUFFERED=1
 nvidia-smi -L 2>/dev/null | tee "$OUT/gpu.txt"
 python3 -m glslkit info | tee -a "$OUT/gpu.txt" | head -8
 start=$(date +%s)
-par=""; python3 -c "import xdist" 2>/dev/null && par="-n ${JOBS:-8}"  # a hung test (TEST_TIMEOUT s) dumps its stacks and its worker restarts
+# Workers: 4 by default. On 2026-12-24 (H100, H200) one process ran 29 tests in 1.7 s, but 14-15
+# workers over the whole suite averaged ~10 s a test and reached ~80 % in 9 min: many processes
+# on one GPU go slow (the cause is not known yet). JOBS=0 runs in this process alone.
+par=""; [ "${JOBS:-4}" != "0" ] && python3 -c "import xdist" 2>/dev/null && par="-n ${JOBS:-4}"
 # pytest-timeout: the device image has it (not fetched: a second copy would register twice)
+# A hung test (TEST_TIMEOUT s) dumps every thread's stack and its worker restarts (thread
+# method: no interrupt left inside a GL call to poison the tests after it).
 each=""; python3 -c "import pytest_timeout" 2>/dev/null && each="--timeout=${TEST_TIMEOUT:-120} --timeout-method=thread"
 # TESTS picks files (default: all). SUITE_TIMEOUT (s) interrupts the suite (SIGINT: pytest still
 # prints its failures and summary) so $OUT comes back; the log is gzipped (a -v log of the whole
