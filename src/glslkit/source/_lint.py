@@ -103,11 +103,8 @@ def endless_loops(stage: StageSource) -> list[Diagnostic]:
     return out
 
 
-_ARRAYED_IN = (
-    "tess_control",
-    "tess_eval",
-    "geometry",
-)  # one element a vertex of the patch/primitive
+# stages whose inputs are arrays of one element a vertex of the patch or primitive
+_ARRAYED_IN = ("tess_control", "tess_eval", "geometry")
 
 
 def interface_mismatches(
@@ -142,8 +139,8 @@ def interface_mismatches(
             text = _line_text(source.stages[consumer], wanted.path, wanted.line)
             out.append(Diagnostic(
                 "error",
-                f"the {STAGE_TITLES[consumer]}'s input {name} is {_spelled(ours)}, the "
-                f"{STAGE_TITLES[producer]}'s output is {_spelled(theirs)} "
+                f"the {STAGE_TITLES[consumer]}'s input {name} is {_spelled(wanted, ours)}, the "
+                f"{STAGE_TITLES[producer]}'s output is {_spelled(given, theirs)} "
                 f"({given.path or source.name}:{given.line}): GL requires one type, so Mesa "
                 "refuses to link this and NVIDIA reads undefined values; declare both alike",
                 wanted.path, wanted.line, None, STAGE_TITLES[consumer], text,
@@ -180,9 +177,9 @@ def _element(var: VarDecl, arrayed: bool) -> tuple[str, tuple[Dim, ...]] | None:
     return re.sub(r"^(d?mat)([234])$", r"\1\2x\2", var.glsl_type), dims
 
 
-def _spelled(element: tuple[str, tuple[Dim, ...]]) -> str:
-    glsl_type, dims = element
-    return glsl_type + "".join(f"[{d}]" for d in dims)
+def _spelled(var: VarDecl, element: tuple[str, tuple[Dim, ...]]) -> str:
+    """The type as the file writes it, with the sizes that were compared."""
+    return var.glsl_type + "".join(f"[{d}]" for d in element[1])
 
 
 def _line_text(stage: StageSource, path: str | None, line: int) -> str | None:
