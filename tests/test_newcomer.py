@@ -868,3 +868,24 @@ def test_layout_of_a_programs_stages_says_where_one_block_is_laid_out_two_ways(t
                   "out vec4 o;\nvoid main() { o = vec4(eye * t, 1.0) * view; }\n")  # fmt: skip
     assert main(["layout", vert, same]) == 0
     assert "MISMATCH" not in capsys.readouterr().out
+
+
+def test_a_fragment_files_colour_and_normal_inputs_get_glslviewers_billboard_values(gpu):
+    """glslViewer feeds a lone fragment shader's v_color white and v_normal (0, 0, 1); the
+    supplied vertex stage had fed them the clip-space position (blue 0, a tilted normal)."""
+    src = """#ifdef GL_ES
+precision mediump float;
+#endif
+varying vec4 v_color;
+varying vec3 v_normal;
+varying vec2 v_texcoord;
+void main() { gl_FragColor = v_color * vec4(v_normal.z, v_texcoord, 1.0); }
+"""
+    with gpu.effect(source=src) as fx, gpu.target((4, 4), color=["rgba32f"]) as t:
+        assert fx.source.supplied == {"vertex"}
+        t.fullscreen(fx)
+        got = t.read()
+    x = (np.arange(4) + 0.5) / 4
+    np.testing.assert_allclose(got[..., 0], 1.0, atol=1e-6)  # white * normal.z = 1
+    np.testing.assert_allclose(got[..., 1], np.broadcast_to(x[None, :], (4, 4)), atol=1e-6)
+    np.testing.assert_allclose(got[..., 2], np.broadcast_to(x[:, None], (4, 4)), atol=1e-6)

@@ -375,3 +375,29 @@ def test_a_draw_error_goes_with_the_next_good_frame(gpu):
         assert session.error is None and frame.id == 2  # the page shows no stale error
     finally:
         session.close()
+
+
+def test_a_sweep_of_a_member_or_element_is_checked_before_any_work(gpu, tmp_path, capsys):
+    """A misspelt struct member, an index past the array, or one element of a plain array
+    rendered every point as a failure and wrote a sheet of FAILED tiles over the earlier
+    picture; now each is refused first, and a sweep whose every point fails writes nothing."""
+    fx = tmp_path / "lights.frag"
+    fx.write_text("#version 330 core\nstruct Light { vec3 color; float intensity; };\n"
+                  "uniform Light lights[2];\nuniform float weights[3];\nuniform sampler2D tex;\n"
+                  "out vec4 c;\nvoid main() { c = vec4(lights[1].color * lights[0].intensity"
+                  " * weights[2], 1.0) + texture(tex, vec2(0.5)); }\n")  # fmt: skip
+    out = tmp_path / "keep.png"
+    out.write_bytes(b"earlier")
+    base = ["render", str(fx), "--size", "8", "-o", str(out), "--set", "weights=1,2,3"]
+    for sweep, said in (("lights[1].intensty=0,1", "(lights is Light[2]: color, intensity)"),
+                        ("lights[2].intensity=0,1", "declares no uniform 'lights[2].intensity'"),
+                        ("weights[1]=0,1", "a sweep sets it whole (weights=...)")):  # fmt: skip
+        assert main([*base, "--sweep", sweep]) == 1, sweep
+        assert said in capsys.readouterr().err, sweep
+        assert out.read_bytes() == b"earlier" and not (tmp_path / "keep.json").exists()
+    # every point fails at its draw (nothing is bound to the sampler): the earlier file stays
+    assert main([*base, "--set", "lights[1].color=1,0,0", "--set", "lights[0].intensity=1",
+                 "--sweep", "lights[1].intensity=0,1"]) == 1  # fmt: skip
+    err = capsys.readouterr().err
+    assert "every one of the 2 points failed" in err and "keep.png is unchanged" in err, err
+    assert out.read_bytes() == b"earlier"

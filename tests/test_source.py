@@ -299,3 +299,24 @@ def test_nvidia_link_logs_are_placed_by_their_stage_part():
         "fragment shader",
         "no program defined (C3001)",
     )
+
+
+def test_a_tessellation_link_message_points_at_the_stage_it_names_last():
+    """Both tessellation titles begin "tessellation": the stage named last ("... but
+    tessellation evaluation shader input ...") is the one the message is about."""
+    from glslkit.source._decls import EffectDeclarations
+    from glslkit.source._log import parse_link_log
+
+    fx = parse_effect(
+        "#version 410 core\n-- Vertex\nvoid main() { gl_Position = vec4(0); }\n"
+        "-- TessControl\nlayout(vertices = 3) out;\npatch out vec3 centre;\n"
+        "void main() { centre = vec3(0); gl_TessLevelOuter[0] = 1.0; }\n"
+        "-- TessEval\nlayout(triangles) in;\npatch in vec4 centre;\n"
+        "void main() { gl_Position = centre; }\n"
+        "-- Fragment\nout vec4 c;\nvoid main() { c = vec4(1); }\n",
+        "t.glsl",
+    )
+    log = ("error: tessellation control shader output `centre' declared as type `vec3', but "
+           "tessellation evaluation shader input declared as type `vec4'")  # fmt: skip
+    d = parse_link_log(log, fx.stages, EffectDeclarations.of(fx))[0]
+    assert (d.line, d.stage) == (10, "tessellation evaluation shader"), d

@@ -89,6 +89,7 @@ def declared_or_refuse(job: Job, names: list[str]) -> None:
             known |= {b.name, *([b.instance] if b.instance else [])}
             if not b.instance:
                 known |= {m.name for m in b.members}
+    uniforms = decls.declared_uniforms()
     for name in names:
         base = re.split(r"[.\[]", name, maxsplit=1)[0]
         if base not in known:
@@ -97,6 +98,19 @@ def declared_or_refuse(job: Job, names: list[str]) -> None:
             # a bad uniform, as for --set: exit 1 (the CLI contract), not a usage error
             raise UniformError(f"--sweep {name}: {job.effect.name} declares no uniform {base!r}{hint} "
                                f"(uniforms: {', '.join(sorted(known)) or 'none'})")  # fmt: skip
+        if name == base or base not in uniforms:
+            continue  # a whole uniform, or a block's member (Block.member): the draw checks it
+        struct = any(uniforms[base] in d.structs for d in decls.values())
+        if re.fullmatch(r"\w+(\[\d+\])+", name) and not struct:
+            raise UniformError(f"--sweep {name}: uniform '{base}' is an array; a sweep sets "
+                               f"it whole ({base}=...), not one element")  # fmt: skip
+        if not decls.declares_path(name):  # a struct member misspelt, an index past the end
+            decl = next(d.uniforms[base] for d in decls.values() if base in d.uniforms)
+            members = next((d.structs[decl.glsl_type].members for d in decls.values()
+                            if decl.glsl_type in d.structs), ())  # fmt: skip
+            listed = f": {', '.join(m.name for m in members)}" if members else ""
+            raise UniformError(f"--sweep {name}: {job.effect.name} declares no uniform {name!r} "
+                               f"({base} is {decl.glsl_type}{decl.array or ''}{listed})")  # fmt: skip
 
 
 def _notes(results: list) -> None:
@@ -180,6 +194,10 @@ def _sweep(args: argparse.Namespace, job: Job, units: list) -> int:
                                          progress=advance, on_result=written)  # fmt: skip
         _notes(results)
         _lost(summary)
+        if summary.failed == len(units):  # nothing to show: an earlier sheet stays as it was
+            print(f"every one of the {len(units)} points failed (their errors are above); "
+                  f"{out} is unchanged", file=sys.stderr)  # fmt: skip
+            return 1
         code = _sheet(args, job, results, summary, files, out, index_path, outputs)
     _report(summary, "points", args)
     print(

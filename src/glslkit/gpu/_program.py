@@ -416,7 +416,7 @@ class Effect(BlockBinding, Resource):
         if name in self.declarations.declared_uniforms():
             raise UniformError(f"{self.source.name}: uniform '{name}' is declared but the driver "
                                "optimised it out (no stage reads it): it has no value to read")  # fmt: skip
-        raise UniformError(self._unknown(name))
+        raise self._unknown_error(name)
 
     def __setitem__(self, name: str, value: Any) -> None:
         """fx[name] = value: a uniform (a number, sequence or array of its type; a matrix as
@@ -478,13 +478,15 @@ class Effect(BlockBinding, Resource):
             info = self.uniforms.get(whole)
             declared = self._declared_length(whole)
             if whole != name and info is not None and (declared or info.array_length > 1):
-                raise UniformError(f"{self.source.name}: uniform '{whole}' is an array "
+                path, line = self.declarations.declared_at(whole)
+                raise UniformError(f"uniform '{whole}' is an array "
                                    f"({info.type.name}[{declared or info.array_length}]); set it "
-                                   f"whole ({whole}=...), not '{name}'")  # fmt: skip
+                                   f"whole ({whole}=...), not '{name}'",
+                                   path=path or self.source.name, line=line)  # fmt: skip
             if self.declarations.declares_path(name):  # declared, and the driver dropped it
                 self._warn_inactive(name)
                 return None
-            raise UniformError(self._unknown(name))
+            raise self._unknown_error(name)
         if info.type.base in ("sampler", "image"):
             setter = self._texture_setter(info)
         else:
@@ -562,13 +564,22 @@ class Effect(BlockBinding, Resource):
             )
 
     def _unknown(self, name: str) -> str:
+        return str(self._unknown_error(name))
+
+    def _unknown_error(self, name: str) -> UniformError:
+        """ "no uniform NAME; did you mean ...?", at the file and line declaring the name it
+        suggests (the effect's first file is not always the one: lights.vs + lights.fs)."""
         bare = {m.name for d in self.declarations.values() for b in d.blocks
                 if b.kind in ("uniform", "buffer") and not b.instance for m in b.members}  # fmt: skip
         names = sorted(set(self.uniforms) | set(self.declarations.declared_uniforms()) | bare)
         close = difflib.get_close_matches(name, names, n=1)
         hint = f"; did you mean '{close[0]}'?" if close else ""
         known = ", ".join(names) or "none"
-        return f"{self.source.name}: no uniform '{name}'{hint} (uniforms: {known})"
+        message = f"no uniform '{name}'{hint} (uniforms: {known})"
+        path, line = self.declarations.declared_at(close[0]) if close else (None, None)
+        if path:
+            return UniformError(message, path=path, line=line)
+        return UniformError(f"{self.source.name}: {message}")
 
     def _declared_length(self, name: str) -> int | None:
         for d in self.declarations.values():

@@ -1181,10 +1181,25 @@ def _sandbox_surface(
     )
 
 
+def _named_feed(name: str, glsl: str) -> str | None:
+    """What a vec3/vec4 input's name asks of the supplied vertex stage: white for a colour
+    (v_color, vColour, fragColor as an input), (0, 0, 1) for a normal; None otherwise."""
+    if glsl not in ("vec3", "vec4"):
+        return None
+    word = name.lower()
+    if re.search(r"colou?r", word):
+        return f"{glsl}(1.0)"
+    if "normal" in word:
+        return "vec3(0.0, 0.0, 1.0)" if glsl == "vec3" else "vec4(0.0, 0.0, 1.0, 0.0)"
+    return None
+
+
 def _fullscreen_vertex(fragment: StageSource) -> StageSource:
     """A vertex stage covering the target, feeding each fragment input something sensible:
     an output of the input's name, type, array size and location (`layout(location = N)`
-    where the input has one); vec2 inputs run 0..1 across the target."""
+    where the input has one); vec2 inputs run 0..1 across the target, a vec3/vec4 named for a
+    colour is white and one named for a normal faces the viewer (glslViewer's billboard), any
+    other vec3/vec4 is the clip-space position."""
 
     version = fragment.text.split("\n", 1)[0].removeprefix("#version ")
     es1 = version == "100"  # no gl_VertexID, no integer ops: positions from the mesh
@@ -1198,7 +1213,7 @@ def _fullscreen_vertex(fragment: StageSource) -> StageSource:
         name, glsl = var.name, var.glsl_type
         if name.startswith("gl_"):  # a redeclared built-in (in vec4 gl_FragCoord): not fed
             continue
-        value = feed.get(glsl) or f"{glsl}(0)"
+        value = _named_feed(name, glsl) or feed.get(glsl) or f"{glsl}(0)"
         if name == "surfacePosition" and glsl == "vec2" and not var.dims:
             value, extra = _sandbox_surface(fragment, decls, es1)  # GLSL Sandbox's surface
             outs += extra

@@ -191,12 +191,13 @@ def _declaration(message: str, names: list[str], stages: Mapping[Stage, StageSou
     """(path, line, text, stage) of the first named declaration, preferring the stage the
     message names last ("... but fragment shader input ...")."""
     lowered = message.lower()
-    order = sorted(
-        stages,
-        key=lambda s: (
-            -max(lowered.rfind(STAGE_TITLES[s].split()[0]), lowered.rfind(s.replace("_", " ")))
-        ),
-    )
+
+    def named_at(s: Stage) -> int:  # where the message last names stage s (-1: nowhere)
+        title = STAGE_TITLES[s].removesuffix(" shader")  # "tessellation evaluation", "vertex"
+        words = {title, s.replace("_", " "), title.replace("tessellation", "tess")}
+        return max(lowered.rfind(w) for w in words)
+
+    order = sorted(stages, key=lambda s: -named_at(s))
     for name in names:
         for stage in order:
             decls = declared.get(stage)
