@@ -19,6 +19,8 @@ from glslkit.cli import main
 from glslkit.errors import EffectError, GlslkitError, InputError
 from glslkit.source import load_effect, parse_effect, parse_log
 
+from ._devices import slow_frames
+
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 ICO = str(EXAMPLES / "icosphere.glsl")
 ICO_ARGS = ["--set", "innerTess=2", "--set", "outerTess=2", "--size", "24x24"]
@@ -200,7 +202,9 @@ def test_demo_life_ends_on_the_last_generation(gpu, tmp_path):
 
 # -- 7: timeouts and Ctrl-C -------------------------------------------------------------------------
 
-# a hundred million full-screen triangles: minutes of llvmpipe, seconds of a big GPU's time
+# a hundred million full-screen triangles: minutes of llvmpipe, and on a GPU minutes too, of
+# one draw that the stopped process cannot take back: it starves every other process of the
+# card (the 2026-12-24 NVIDIA run crawled). These stops are timed on llvmpipe, or skipped.
 SLOW = ["--mesh", "fullscreen", "--instances", "100000000", "--size", "256x256"]
 
 
@@ -209,7 +213,8 @@ def test_a_long_render_times_out_and_leaves_the_output_alone(gpu, tmp_path):
     out = tmp_path / "slow.png"
     out.write_bytes(b"earlier")
     t0 = time.monotonic()
-    r = _cli("render", str(EXAMPLES / "plasma.glsl"), *SLOW, "-o", str(out), "--timeout", "2")
+    r = _cli("render", str(EXAMPLES / "plasma.glsl"), *SLOW, "-o", str(out), "--timeout", "2",
+             GLSLKIT_DEVICE=slow_frames())  # fmt: skip
     assert r.returncode == 1, r.stderr
     assert time.monotonic() - t0 < 20
     assert "did not finish in 2 s" in r.stderr and "drawing frame 1 of 1" in r.stderr
@@ -220,7 +225,7 @@ def test_a_long_render_times_out_and_leaves_the_output_alone(gpu, tmp_path):
 @pytest.mark.slow
 def test_ctrl_c_stops_a_long_render(gpu, tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "glslkit", "render", str(EXAMPLES / "plasma.glsl"), *SLOW,
-                             "-o", str(tmp_path / "s.png")],
+                             "-o", str(tmp_path / "s.png")], env={**os.environ, "GLSLKIT_DEVICE": slow_frames()},
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
     time.sleep(2.5)
     proc.send_signal(signal.SIGINT)

@@ -172,8 +172,10 @@ def test_no_process_outlives_a_stopped_batch(gpu, tmp_path, how, stop):
 
     if how == "cluster":
         pytest.importorskip("ray", reason="ray is not installed")
+    from ._devices import slow_frames
+
     tag = f"GLSLKIT_TREE_{uuid.uuid4().hex}"
-    env = dict(os.environ, **{tag: "1"})
+    env = dict(os.environ, **{tag: "1"}, GLSLKIT_DEVICE=slow_frames())  # frames of seconds
     extra = ["--workers", "2"] if how == "workers" else ["--cluster", "local"]
     timeout = stop if stop.isdigit() else "600"  # the default: the run is isolated
     p = subprocess.Popen([sys.executable, "-m", "glslkit", "render", ICO, "--size", "16", "--instances", "20000",
