@@ -187,8 +187,10 @@ def test_an_oversized_source_is_refused(tmp_path, monkeypatch):
 def test_boards_and_targets_that_cannot_fit_are_refused_before_allocation(gpu, capsys):
     assert main(["demo", "life", "--size", "100000"]) == 1
     assert "at most 8192 pixels" in capsys.readouterr().err
-    assert main(["bench", "life", "--size", "100000", "--variant", "packed"]) == 1
-    assert "needs about" in capsys.readouterr().err  # 10^10 cells: the board alone is 10 GB
+    # 10^12 cells, terabytes: past any host (10^10, 37 GiB, fit the GPU machine's 128 GiB, and
+    # the run then benchmarked that board for minutes, starving the rest of the suite of the GPU)
+    assert main(["bench", "life", "--size", "1000000", "--variant", "packed"]) == 1
+    assert "needs about" in capsys.readouterr().err
     with pytest.raises(InputError, match="GL_MAX_TEXTURE_SIZE"):
         gpu.target((100000, 100000))
 

@@ -143,6 +143,8 @@ def test_running_out_of_memory_is_a_one_line_error(tmp_path):
     run = subprocess.run([sys.executable, "-m", "glslkit", "render", book, "--size", "16384",
                           "-o", str(tmp_path / "w.png")], capture_output=True, text=True,
                          preexec_fn=limit, env=env, timeout=600)  # fmt: skip
+    if run.returncode == 3:  # NVIDIA's driver maps more than 4 GiB of address space to start
+        pytest.skip(f"the GL driver does not start in 4 GiB of address space: {run.stderr[:200]}")
     assert run.returncode == 1, run.stderr
     assert "Traceback" not in run.stderr
     assert "out of memory" in run.stderr or "GiB is free on" in run.stderr, run.stderr
