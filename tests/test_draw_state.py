@@ -275,3 +275,37 @@ def test_an_interrupt_inside_a_state_change_leaves_the_shadow_unsure(gpu):
         b.fullscreen(fx)
         assert tuple(b.read()[0, 0]) == (255, 0, 0, 255)
         assert tuple(a.read()[0, 0]) == (0, 0, 0, 255)
+
+
+def test_an_interrupt_before_the_bind_keeps_a_plan_off_its_fast_path(gpu):
+    """The plan that last set the state redraws without a state check (its fast path); an
+    interrupt inside its state change must take that away, or its next draw lands in the
+    target GL still has bound."""
+    src = ("#version 330 core\n-- Vertex\nin vec3 in_Position;\n"
+           "void main() { gl_Position = vec4(in_Position, 1.0); }\n"
+           "-- Fragment\nuniform vec4 colour;\nout vec4 c;\nvoid main() { c = colour; }\n")  # fmt: skip
+    with gpu.effect(source=src) as fx, gpu.target((4, 4)) as a, gpu.target((4, 4)) as b:
+        fx["colour"] = (0.0, 1.0, 0.0, 1.0)
+        a.fullscreen(fx)
+        a.fullscreen(fx)
+        b.fullscreen(fx)  # GL has b bound now
+        plan = next(p for p in gpu._plans.values() if p.target is a)
+        real = plan._fbo
+
+        class Interrupted:
+            def use(self) -> None:
+                raise KeyboardInterrupt  # before GL binds anything
+
+            def __getattr__(self, name: str):
+                return getattr(real, name)
+
+        plan._fbo = Interrupted()
+        try:
+            with pytest.raises(KeyboardInterrupt):
+                a.fullscreen(fx)
+        finally:
+            plan._fbo = real
+        fx["colour"] = (1.0, 0.0, 0.0, 1.0)
+        a.fullscreen(fx)
+        assert tuple(a.read()[0, 0]) == (255, 0, 0, 255)
+        assert tuple(b.read()[0, 0]) == (0, 255, 0, 255)

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from glslkit.cli import main
+from glslkit.errors import UniformError
 
 LEARN_VS = """#version 330 core
 layout (location = 0) in vec3 aPos;
@@ -889,5 +890,50 @@ void main() { gl_FragColor = v_color * vec4(v_normal.z, v_texcoord, 1.0); }
         got = t.read()
     x = (np.arange(4) + 0.5) / 4
     np.testing.assert_allclose(got[..., 0], 1.0, atol=1e-6)  # white * normal.z = 1
+    # in a block too; a name that only begins like one (v_normalizedPos) keeps the position;
+    # a flat input gets a flat output (the link needs both alike)
+    blocky = """#version 330 core
+in VData { vec4 color; vec3 normal; } v;
+in vec3 v_normalizedPos;
+flat in vec4 vColour;
+out vec4 c;
+void main() { c = vec4(v.color.r * v.normal.z, v_normalizedPos.x, vColour.b, 1.0); }
+"""
+    with gpu.effect(source=blocky) as fx, gpu.target((4, 4), color=["rgba32f"]) as t:
+        t.fullscreen(fx)
+        fed = t.read()
+    np.testing.assert_allclose(fed[..., 0], 1.0, atol=1e-6)
+    np.testing.assert_allclose(fed[..., 1], np.broadcast_to(x[None, :] * 2 - 1, (4, 4)), atol=1e-6)
+    np.testing.assert_allclose(fed[..., 2], 1.0, atol=1e-6)
     np.testing.assert_allclose(got[..., 1], np.broadcast_to(x[None, :], (4, 4)), atol=1e-6)
     np.testing.assert_allclose(got[..., 2], np.broadcast_to(x[:, None], (4, 4)), atol=1e-6)
+
+
+def test_a_misspelt_uniform_points_at_the_users_file_that_declares_the_name_it_suggests(
+    gpu, tmp_path, capsys
+):
+    """ "did you mean" points at the file declaring the suggestion (the fragment file of a
+    .vs/.fs pair, not the first file given), never at glslkit's own Shadertoy prelude."""
+    vs = _write(tmp_path / "lit.vs", "#version 330 core\nin vec3 aPos;\n"
+                "void main() { gl_Position = vec4(aPos, 1.0); }\n")  # fmt: skip
+    fs = _write(tmp_path / "lit.fs", "#version 330 core\nout vec4 FragColor;\n"
+                "uniform float weights[3];\nvoid main() { FragColor = vec4(weights[2]); }\n")  # fmt: skip
+    out = str(tmp_path / "o.png")
+    assert main(["render", vs, fs, "--set", "weigths=1,2,3", "-o", out]) == 1
+    assert (
+        f"{fs}:3: error: no uniform 'weigths'; did you mean 'weights'?" in capsys.readouterr().err
+    )
+    assert main(["render", vs, fs, "--set", "weights[1]=2", "-o", out]) == 1
+    assert f"{fs}:3: error: uniform 'weights' is an array (float[3]); set it whole" in (
+        capsys.readouterr().err
+    )
+    toy = _write(tmp_path / "toy.glsl", "void mainImage(out vec4 fragColor, in vec2 fragCoord) {\n"
+                 "    fragColor = vec4(fract(iTime));\n}\n")  # fmt: skip
+    assert main(["render", toy, "--set", "iTme=1", "-o", out]) == 1
+    err = capsys.readouterr().err
+    assert (
+        f"{toy}: error: no uniform 'iTme'; did you mean 'iTime'?" in err and "<glslkit" not in err
+    )
+    with gpu.effect(toy) as fx, pytest.raises(UniformError) as info:
+        fx.bindings["iTme"] = "time"
+    assert str(info.value).startswith(f"{toy}: bindings['iTme'] = 'time': no uniform 'iTme'")

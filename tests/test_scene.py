@@ -400,4 +400,5 @@ def test_a_sweep_of_a_member_or_element_is_checked_before_any_work(gpu, tmp_path
                  "--sweep", "lights[1].intensity=0,1"]) == 1  # fmt: skip
     err = capsys.readouterr().err
     assert "every one of the 2 points failed" in err and "keep.png is unchanged" in err, err
+    assert "point lights[1].intensity=0: " in err and "sampler2D tex has nothing bound" in err, err
     assert out.read_bytes() == b"earlier"

@@ -195,6 +195,8 @@ def _sweep(args: argparse.Namespace, job: Job, units: list) -> int:
         _notes(results)
         _lost(summary)
         if summary.failed == len(units):  # nothing to show: an earlier sheet stays as it was
+            for r in results:
+                _say_failed(r)
             print(f"every one of the {len(units)} points failed (their errors are above); "
                   f"{out} is unchanged", file=sys.stderr)  # fmt: skip
             return 1
@@ -252,9 +254,7 @@ def _sheet(args: argparse.Namespace, job: Job, results: list, summary: Any, file
             grey = np.full(shape, 60, np.uint8)
             grey[..., 3] = 255
             panels.append((grey, f"{label}: FAILED: {_reason(r.error)}"))
-            shown = label if len(label) <= 120 else label[:117] + "..."
-            error = str(r.error) if len(str(r.error)) <= 2000 else str(r.error)[:1997] + "..."
-            print(f"point {shown}: {error}", file=sys.stderr)
+            _say_failed(r)
         index.append(entry)
     columns = max(1, min(len(panels), int(np.ceil(np.sqrt(len(panels))))))
     sheet = contact_sheet(panels, columns, title=f"{' '.join(args.effect)}: {len(results)} points")
@@ -262,6 +262,16 @@ def _sheet(args: argparse.Namespace, job: Job, results: list, summary: Any, file
     data = json.dumps({"effect": args.effect, "points": index}, indent=2, default=str)
     outputs.write(index_path, functools.partial(Path.write_text, data=data))
     return 1 if summary.failed else 0
+
+
+def _say_failed(r: Any) -> None:
+    """A failed point's values and error, on stderr (both cut to a readable length)."""
+    from .. import batch
+
+    label = batch.point_name(r.values).replace(",", ", ")
+    shown = label if len(label) <= 120 else label[:117] + "..."
+    error = str(r.error) if len(str(r.error)) <= 2000 else str(r.error)[:1997] + "..."
+    print(f"point {shown}: {error}", file=sys.stderr)
 
 
 def _thumbnail(image: np.ndarray) -> np.ndarray:

@@ -130,7 +130,9 @@ class Bindings(dict[str, str]):
                  or fx._anonymous_member(name) is not None
                  or name in fx.declarations.declared_uniforms())  # fmt: skip
         if not known:  # a typo would leave the uniform unfilled, silently
-            raise UniformError(f"bindings[{name!r}] = {role!r}: {fx._unknown(name)}")
+            error = fx._unknown_error(name)
+            raise UniformError(f"bindings[{name!r}] = {role!r}: {error.message}",
+                               path=error.path, line=error.line)  # fmt: skip
         super().__setitem__(name, role)
         self._changed()
 
@@ -478,7 +480,7 @@ class Effect(BlockBinding, Resource):
             info = self.uniforms.get(whole)
             declared = self._declared_length(whole)
             if whole != name and info is not None and (declared or info.array_length > 1):
-                path, line = self.declarations.declared_at(whole)
+                path, line = self._declared_in_users_file(whole)
                 raise UniformError(f"uniform '{whole}' is an array "
                                    f"({info.type.name}[{declared or info.array_length}]); set it "
                                    f"whole ({whole}=...), not '{name}'",
@@ -563,8 +565,13 @@ class Effect(BlockBinding, Resource):
                 stacklevel=4,
             )
 
-    def _unknown(self, name: str) -> str:
-        return str(self._unknown_error(name))
+    def _declared_in_users_file(self, name: str) -> tuple[str | None, int | None]:
+        """(file, line) declaring `name` when that is one of the user's files (not glslkit's
+        own text: the Shadertoy prelude, a supplied stage); (None, None) otherwise."""
+        path, line = self.declarations.declared_at(name)
+        if path is None or path.startswith("<glslkit"):
+            return None, None
+        return path, line
 
     def _unknown_error(self, name: str) -> UniformError:
         """ "no uniform NAME; did you mean ...?", at the file and line declaring the name it
@@ -576,10 +583,8 @@ class Effect(BlockBinding, Resource):
         hint = f"; did you mean '{close[0]}'?" if close else ""
         known = ", ".join(names) or "none"
         message = f"no uniform '{name}'{hint} (uniforms: {known})"
-        path, line = self.declarations.declared_at(close[0]) if close else (None, None)
-        if path:
-            return UniformError(message, path=path, line=line)
-        return UniformError(f"{self.source.name}: {message}")
+        path, line = self._declared_in_users_file(close[0]) if close else (None, None)
+        return UniformError(message, path=path or self.source.name, line=line)
 
     def _declared_length(self, name: str) -> int | None:
         for d in self.declarations.values():

@@ -57,7 +57,7 @@ class GLState:
         """Bind and enable what a draw needs; `token` marks the state as that plan's; `raster`
         is (depth function, depth writes, point size), None for GL's defaults."""
         mgl = self.mgl
-        self.token = token
+        self.token = None  # no plan's state until every part below is set (an interrupt)
         if self.fbo is not fbo:
             self.fbo = None  # unknown while the call runs: an interrupt there leaves no lie
             fbo.use()
@@ -83,6 +83,7 @@ class GLState:
             self.blend = None
             mgl.blend_func = blend
             self.blend = blend
+        self.token = token
 
     def _raster(self, raster: tuple[str, bool, float]) -> None:
         old = self.raster

@@ -1186,10 +1186,10 @@ def _named_feed(name: str, glsl: str) -> str | None:
     (v_color, vColour, fragColor as an input), (0, 0, 1) for a normal; None otherwise."""
     if glsl not in ("vec3", "vec4"):
         return None
-    word = name.lower()
-    if re.search(r"colou?r", word):
+    words = {w.lower() for w in re.findall(r"[A-Z]?[a-z]+|[A-Z]+(?![a-z])", name)}
+    if words & {"color", "colour", "colors", "colours"}:
         return f"{glsl}(1.0)"
-    if "normal" in word:
+    if words & {"normal", "normals"}:  # v_normal, vNormal, worldNormal; not v_normalizedPos
         return "vec3(0.0, 0.0, 1.0)" if glsl == "vec3" else "vec4(0.0, 0.0, 1.0, 0.0)"
     return None
 
@@ -1222,7 +1222,7 @@ def _fullscreen_vertex(fragment: StageSource) -> StageSource:
         if es1:
             outs.append(f"varying {glsl} {name}{suffix};")
         else:
-            qual = "" if glsl in feed else "flat "
+            qual = "flat " if glsl not in feed or "flat" in var.qualifiers else ""
             where = f"layout(location = {var.location}) " if var.location is not None else ""
             outs.append(f"{where}{qual}out {glsl} {name}{suffix};")
         if dims:
@@ -1235,7 +1235,8 @@ def _fullscreen_vertex(fragment: StageSource) -> StageSource:
         outs.append(f"out {block.name} {{ {members} }}{inst};")
         prefix = f"{block.instance}." if block.instance else ""
         for m in block.members:
-            assigns.append(f"{prefix}{m.name} = {feed.get(m.type_name) or m.type_name + '(0)'};")
+            fed = _named_feed(m.name, m.type_name) or feed.get(m.type_name) or f"{m.type_name}(0)"
+            assigns.append(f"{prefix}{m.name} = {fed};")
     file = "fullscreen_es1.vert" if es1 else "fullscreen.vert"
     lib = _Unit(None, f"<glslkit {file}>", read_shader(f"source/{file}"))
     b = _Builder(_Options({}, (), version, {}), (), [], version, {})
