@@ -53,7 +53,7 @@ each=""; python3 -c "import pytest_timeout" 2>/dev/null && each="--timeout=${TES
 timeout -s INT -k 30 "${SUITE_TIMEOUT:-540}" python3 -m pytest -v -p no:cacheprovider --durations=60 -rfE \
   --tb=short $each $par ${TESTS:-tests examples/tests} > "$OUT/suite.log" 2>&1
 echo "suite: $(( $(date +%s) - start )) s" >> "$OUT/suite.log"
-grep -E "^(FAILED|ERROR) |^=+ .*(passed|failed).* =+$|^suite: " "$OUT/suite.log" > "$OUT/failures.txt"
+grep -E "^(FAILED|ERROR) |^=+ .*(passed|failed).* =+$|^suite: |KeyboardInterrupt !|Timeout \+" "$OUT/suite.log" > "$OUT/failures.txt"
 tail -60 "$OUT/failures.txt"
 gzip -9f "$OUT/suite.log"
 if [ "${BENCH:-0}" = "1" ]; then
