@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import warnings
 from pathlib import Path
 
@@ -242,33 +243,47 @@ def test_pipeline_passes_take_the_same_draw_state(tmp_path):
     assert main(["render", str(tmp_path / "p.toml"), "-o", str(out)]) == 1
 
 
+COLOUR = ("#version 330 core\n-- Vertex\nin vec3 in_Position;\n"
+          "void main() { gl_Position = vec4(in_Position, 1.0); }\n"
+          "-- Fragment\nuniform vec4 colour;\nout vec4 c;\nvoid main() { c = colour; }\n")  # fmt: skip
+
+
+class _Interrupted:
+    """A real framebuffer whose use() is interrupted (Ctrl-C, a test's timeout), after GL has
+    bound it or before."""
+
+    def __init__(self, real, *, bound: bool):
+        self.real, self.bound = real, bound
+
+    def use(self) -> None:
+        if self.bound:
+            self.real.use()
+        raise KeyboardInterrupt
+
+    def __getattr__(self, name: str):
+        return getattr(self.real, name)
+
+
+@contextlib.contextmanager
+def _interrupted(owner, attr: str, *, bound: bool):
+    """owner.attr (a framebuffer) interrupted inside the block's draw, then put back."""
+    real = getattr(owner, attr)
+    setattr(owner, attr, _Interrupted(real, bound=bound))
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            yield
+    finally:
+        setattr(owner, attr, real)
+
+
 def test_an_interrupt_inside_a_state_change_leaves_the_shadow_unsure(gpu):
     """Ctrl-C (or a test's timeout) can land between GL binding a framebuffer and the shadow
     recording it; the next draw must still go to its own target, not to the one GL has bound."""
-    src = ("#version 330 core\n-- Vertex\nin vec3 in_Position;\n"
-           "void main() { gl_Position = vec4(in_Position, 1.0); }\n"
-           "-- Fragment\nuniform vec4 colour;\nout vec4 c;\nvoid main() { c = colour; }\n")  # fmt: skip
-    with gpu.effect(source=src) as fx, gpu.target((4, 4)) as a, gpu.target((4, 4)) as b:
+    with gpu.effect(source=COLOUR) as fx, gpu.target((4, 4)) as a, gpu.target((4, 4)) as b:
         fx["colour"] = (0.0, 1.0, 0.0, 1.0)
         b.fullscreen(fx)  # the shadow: b is bound
-        real = a.fbo
-
-        class Interrupted:
-            """a's framebuffer: GL binds it, then the interrupt comes."""
-
-            def use(self) -> None:
-                real.use()
-                raise KeyboardInterrupt
-
-            def __getattr__(self, name: str):
-                return getattr(real, name)
-
-        a.fbo = Interrupted()
-        try:
-            with pytest.raises(KeyboardInterrupt):
-                a.fullscreen(fx)
-        finally:
-            a.fbo = real
+        with _interrupted(a, "fbo", bound=True):
+            a.fullscreen(fx)
         a.clear((0.0, 0.0, 0.0, 1.0))
         b.clear((0.0, 0.0, 0.0, 1.0))
         fx["colour"] = (1.0, 0.0, 0.0, 1.0)
@@ -281,30 +296,14 @@ def test_an_interrupt_before_the_bind_keeps_a_plan_off_its_fast_path(gpu):
     """The plan that last set the state redraws without a state check (its fast path); an
     interrupt inside its state change must take that away, or its next draw lands in the
     target GL still has bound."""
-    src = ("#version 330 core\n-- Vertex\nin vec3 in_Position;\n"
-           "void main() { gl_Position = vec4(in_Position, 1.0); }\n"
-           "-- Fragment\nuniform vec4 colour;\nout vec4 c;\nvoid main() { c = colour; }\n")  # fmt: skip
-    with gpu.effect(source=src) as fx, gpu.target((4, 4)) as a, gpu.target((4, 4)) as b:
+    with gpu.effect(source=COLOUR) as fx, gpu.target((4, 4)) as a, gpu.target((4, 4)) as b:
         fx["colour"] = (0.0, 1.0, 0.0, 1.0)
         a.fullscreen(fx)
         a.fullscreen(fx)
         b.fullscreen(fx)  # GL has b bound now
         plan = next(p for p in gpu._plans.values() if p.target is a)
-        real = plan._fbo
-
-        class Interrupted:
-            def use(self) -> None:
-                raise KeyboardInterrupt  # before GL binds anything
-
-            def __getattr__(self, name: str):
-                return getattr(real, name)
-
-        plan._fbo = Interrupted()
-        try:
-            with pytest.raises(KeyboardInterrupt):
-                a.fullscreen(fx)
-        finally:
-            plan._fbo = real
+        with _interrupted(plan, "_fbo", bound=False):
+            a.fullscreen(fx)
         fx["colour"] = (1.0, 0.0, 0.0, 1.0)
         a.fullscreen(fx)
         assert tuple(a.read()[0, 0]) == (255, 0, 0, 255)
