@@ -100,15 +100,14 @@ def declared_or_refuse(job: Job, names: list[str]) -> None:
                                f"(uniforms: {', '.join(sorted(known)) or 'none'})")  # fmt: skip
         if name == base or base not in uniforms:
             continue  # a whole uniform, or a block's member (Block.member): the draw checks it
-        struct = any(uniforms[base] in d.structs for d in decls.values())
-        if re.fullmatch(r"\w+(\[\d+\])+", name) and not struct:
+        decl = next(d.uniforms[base] for d in decls.values() if base in d.uniforms)
+        struct = next((d.structs[decl.glsl_type] for d in decls.values()
+                       if decl.glsl_type in d.structs), None)  # fmt: skip
+        if re.fullmatch(r"\w+(\[\d+\])+", name) and struct is None:
             raise UniformError(f"--sweep {name}: uniform '{base}' is an array; a sweep sets "
                                f"it whole ({base}=...), not one element")  # fmt: skip
         if not decls.declares_path(name):  # a struct member misspelt, an index past the end
-            decl = next(d.uniforms[base] for d in decls.values() if base in d.uniforms)
-            members = next((d.structs[decl.glsl_type].members for d in decls.values()
-                            if decl.glsl_type in d.structs), ())  # fmt: skip
-            listed = f": {', '.join(m.name for m in members)}" if members else ""
+            listed = f": {', '.join(m.name for m in struct.members)}" if struct else ""
             raise UniformError(f"--sweep {name}: {job.effect.name} declares no uniform {name!r} "
                                f"({base} is {decl.glsl_type}{decl.array or ''}{listed})")  # fmt: skip
 

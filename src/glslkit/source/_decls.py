@@ -341,9 +341,8 @@ class _Reader:
             type_dims = self.dims()
             while True:
                 name = self.take()
-                dims = (
-                    self.dims() + type_dims
-                )  # vec4[2] a[3] is a[3][2]: the name's sizes outermost
+                # vec4[2] a[3] is a[3][2]: the name's sizes outermost
+                dims = self.dims() + type_dims
                 path, n = self.where(line)
                 members.append(
                     MemberDecl(

@@ -136,7 +136,7 @@ def interface_mismatches(
             if _declarations(source.stages[producer], name, _OUT) != 1 or _declarations(
                     source.stages[consumer], name, _IN) != 1:  # fmt: skip
                 continue  # declared under #if branches the driver decides: not ours to judge
-            text = _line_text(source.stages[consumer], wanted.path, wanted.line)
+            text = source.stages[consumer].text_at(wanted.path, wanted.line)
             out.append(Diagnostic(
                 "error",
                 f"the {STAGE_TITLES[consumer]}'s input {name} is {_spelled(wanted, ours)}, the "
@@ -180,11 +180,3 @@ def _element(var: VarDecl, arrayed: bool) -> tuple[str, tuple[Dim, ...]] | None:
 def _spelled(var: VarDecl, element: tuple[str, tuple[Dim, ...]]) -> str:
     """The type as the file writes it, with the sizes that were compared."""
     return var.glsl_type + "".join(f"[{d}]" for d in element[1])
-
-
-def _line_text(stage: StageSource, path: str | None, line: int) -> str | None:
-    for f, n in stage.line_map:
-        if stage.files[f] == path and n == line:
-            lines = stage.file_lines[f]
-            return lines[n - 1] if 1 <= n <= len(lines) else None
-    return None

@@ -206,14 +206,14 @@ def _declaration(message: str, names: list[str], stages: Mapping[Stage, StageSou
             for table in ("inputs", "outputs", "uniforms"):
                 var = getattr(decls, table, {}).get(name)
                 if var is not None and getattr(var, "path", None):
-                    return var.path, var.line, _text_at(stages[stage], var.path, var.line), stage
+                    return var.path, var.line, stages[stage].text_at(var.path, var.line), stage
             for block in [*getattr(decls, "blocks", []), *getattr(decls, "in_blocks", []),
                           *getattr(decls, "out_blocks", [])]:  # fmt: skip
                 if name in (block.name, block.instance) and block.path:
                     return (
                         block.path,
                         block.line,
-                        _text_at(stages[stage], block.path, block.line),
+                        stages[stage].text_at(block.path, block.line),
                         stage,
                     )
     return None
@@ -244,11 +244,3 @@ def _use_site(
             if STAGE_TITLES[stage].startswith(m.group(1).lower()) and len(st.files) > 1:
                 return st.files[1], None, None, stage
     return None
-
-
-def _text_at(stage: StageSource, path: str, line: int) -> str | None:
-    try:
-        lines = stage.file_lines[stage.files.index(path)]
-    except ValueError:
-        return None
-    return lines[line - 1] if 1 <= line <= len(lines) else None

@@ -63,6 +63,15 @@ class StageSource:
             return self.files[f], n, text
         return INJECTED, None, None
 
+    def text_at(self, path: str | None, line: int) -> str | None:
+        """The text of line `line` of file `path` as this stage read it; None for a file or line
+        it did not read."""
+        try:
+            lines = self.file_lines[self.files.index(path)] if path is not None else ()
+        except ValueError:
+            return None
+        return lines[line - 1] if 1 <= line <= len(lines) else None
+
     def in_comment_at(self, line: int) -> bool:
         if not self.comment_starts or not 1 <= line <= len(self.line_map):
             return False
