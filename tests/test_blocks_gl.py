@@ -115,6 +115,34 @@ def test_shared_and_packed_blocks_pack_at_the_drivers_offsets(gpu, qualifier):
     np.testing.assert_allclose(got, [2.5, 2, values["m"][1, 2], 5, 13, 10])
 
 
+def test_a_packed_member_kept_in_one_element_and_dropped_in_another_packs_where_kept():
+    """NVIDIA (H200, 580.178.04) reported `lights[1].pos` and `lights[0].r` but no
+    `lights[0].pos` where only those were read: element starts come from the leaves each
+    element kept, children from any element that has them (here the driver's offsets are
+    std140's, as NVIDIA's are, less the one it dropped)."""
+    from dataclasses import replace
+    from types import SimpleNamespace
+
+    from glslkit.layout import driver_layout, layout_block, parse_declarations
+
+    decls = parse_declarations("struct L { vec3 pos; float r; };\n"
+                               "layout(packed) uniform Params { float f; L lights[3]; };\n")  # fmt: skip
+    block = decls.blocks[0]
+    structure = replace(layout_block(decls, replace(block, layout="std140"), "std140"), decl=block)
+    ours = {leaf.name: leaf for leaf in structure.leaves()}
+    assert ours["lights[1].pos"].offset == 32 and ours["lights[0].r"].offset == 28
+    members = {name: SimpleNamespace(offset=leaf.offset, array_stride=0, matrix_stride=0, row_major=False)
+               for name, leaf in ours.items() if name not in ("lights[0].pos", "lights[2].pos")}  # fmt: skip
+    layout = driver_layout(structure, members, 64)
+    values = {"f": 1, "lights": [{"pos": (2, 3, 4), "r": 5}, {"pos": (6, 7, 8), "r": 9},
+                                 {"pos": (0, 0, 0), "r": 10}]}  # fmt: skip
+    words = np.frombuffer(layout.pack(values), np.float32)
+    assert words[0] == 1 and list(words[8:12]) == [6, 7, 8, 9] and words[7] == 5 and words[15] == 10
+    # every element dropped: the member is dropped as a whole
+    members = {k: v for k, v in members.items() if not k.startswith("lights")}
+    assert driver_layout(structure, members, 16).dropped == frozenset({"lights"})
+
+
 def test_packed_block_members_the_driver_dropped_are_skipped(gpu):
     src = (
         "#version 430 core\nlayout(packed) uniform P { float used; vec4 unused; };\n-- Vertex\n"

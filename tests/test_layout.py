@@ -108,20 +108,22 @@ def test_shared_layout_needs_the_driver():
 # (dmat3[1], dmat2x3[2], dmat4x3[1], dvec3[1][1]) the next member is placed too early, on
 # top of the last element's z (dmat3[1] at 32, then a float at 112 instead of 128); the
 # spec, Mesa and NVIDIA's own std430 put it after the array. tools/probe_blocks.py shows
-# it. Blocks with such arrays are not compared on NVIDIA; every other block is.
-def _has_dmat3_array(fields, in_array: bool = False) -> bool:
+# it. 580.178.04 (H200) does the same after 4-component ones (dmat4[1] at 32, then a float
+# at 144 instead of 160): the last column is counted as 16 bytes. Blocks with such arrays
+# are not compared on NVIDIA; every other block is.
+def _has_wide_double_array(fields, in_array: bool = False) -> bool:
     for f in fields:
         arrayed = in_array or bool(f.dims)
-        if f.type is not None and f.type.base == "double" and f.type.rows == 3 and arrayed:
+        if f.type is not None and f.type.base == "double" and f.type.rows >= 3 and arrayed:
             return True
-        if f.children and _has_dmat3_array(f.children, arrayed):
+        if f.children and _has_wide_double_array(f.children, arrayed):
             return True
     return False
 
 
 def _known_deviation(gpu, block) -> bool:
     nvidia = "nvidia" in gpu.caps.vendor.lower()
-    return nvidia and block.std == "std140" and _has_dmat3_array(block.fields)
+    return nvidia and block.std == "std140" and _has_wide_double_array(block.fields)
 
 
 def _check_against_driver(gpu, blocks: list[tuple[str, str]]) -> int:
@@ -137,7 +139,7 @@ def _check_against_driver(gpu, blocks: list[tuple[str, str]]) -> int:
     for name, db in driver.items():
         ob = ours[name]
         if _known_deviation(gpu, ob):
-            SKIPPED["nvidia dmat3 arrays"] += 1
+            SKIPPED["nvidia wide double arrays"] += 1
             continue
         if gpu.caps.is_software:  # Mesa: the end of the data rounded up to 16, exactly
             assert db.size == ob.size, f"{name}: size driver {db.size} vs {ob.size}\n{src}"
@@ -173,7 +175,7 @@ def _check_against_driver(gpu, blocks: list[tuple[str, str]]) -> int:
     return len(blocks)
 
 
-SKIPPED = {"nvidia dmat3 arrays": 0}
+SKIPPED = {"nvidia wide double arrays": 0}
 
 
 @settings(max_examples=100, deadline=None, derandomize=True, database=None,

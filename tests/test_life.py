@@ -140,7 +140,7 @@ def test_unknown_variant_and_bad_board(gpu):
 def test_packed_multi_generation_kernels_on_any_renderer(gpu, gens):
     for shape in ((61, 97), (64, 128), (37, 32)):
         board = life.soup(shape, seed=5)
-        with life.PackedLife(gpu, board, gens=gens, band=16) as sim:
+        with life.PackedLife(gpu, board, gens=gens, band=16, kernel="multi") as sim:
             assert sim.gens == gens
             sim.step(2 * gens + 1)
             np.testing.assert_array_equal(sim.state, _reference(board, 2 * gens + 1, True))

@@ -657,11 +657,13 @@ def test_a_save_that_draws_too_long_is_stopped_and_the_next_save_loads(tmp_path)
     assert err.count("longer than 3 s") == 1, err  # stopped once, not in a loop
 
 
-def test_a_default_of_infinity_or_nan_still_gets_a_slider(tmp_path):
+def test_a_default_of_infinity_or_nan_still_gets_a_slider(gpu, tmp_path):
     """Found beside item 7: `uniform float big = 1.0e38 * 1.0e38;` never loaded in watch (an
     OverflowError drawing its slider's range) though render draws it."""
     fx = tmp_path / "inf.frag"
-    fx.write_text("#version 330\nuniform float big = 1.0e38 * 1.0e38;\nuniform float nn = 0.0 / 0.0;\n"
+    # NVIDIA refuses a NaN initializer ("non constant expression", C1059); Mesa takes it
+    nan = "0.0 / 0.0" if "nvidia" not in gpu.caps.vendor.lower() else "0.0"
+    fx.write_text(f"#version 330\nuniform float big = 1.0e38 * 1.0e38;\nuniform float nn = {nan};\n"
                   "out vec4 c;\nvoid main() { c = vec4(min(big, 1.0), nn * 0.0, 0.0, 1.0); }\n")  # fmt: skip
     w = Watch([str(fx), "--size", "8", "--serve", "0"], tmp_path)
     try:

@@ -125,5 +125,7 @@ def test_one_text_in_two_stages_keeps_its_errors_with_mesa_shader_cache(tmp_path
         [sys.executable, "-m", "glslkit", "check", "x.vert", "x.txt", "--stage", "x.txt=frag"]
     )
     assert second.returncode == 1
-    assert "x.txt:2:15: error: `gl_Position' undeclared [fragment shader]" in second.stderr
+    # Mesa: "x.txt:2:15: error: `gl_Position' undeclared"; NVIDIA: "x.txt:2: error: gl_Position
+    # is not accessible in this profile (C5052)"
+    assert re.search(r"x\.txt:2:(\d+:)? error: .*gl_Position.* \[fragment shader\]", second.stderr)
     assert "lacks" not in second.stderr

@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 import re
 import resource
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -140,7 +141,8 @@ def test_running_out_of_memory_is_a_one_line_error(tmp_path):
     ):  # 4 GiB of address space: the GL driver starts, a 1 GiB read-back does not fit
         resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
 
-    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
+    src = str(Path(__file__).parents[1] / "src")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([src, os.environ.get("PYTHONPATH", "")])}
     run = subprocess.run([sys.executable, "-m", "glslkit", "render", book, "--size", "16384",
                           "-o", str(tmp_path / "w.png")], capture_output=True, text=True,
                          preexec_fn=limit, env=env, timeout=600)  # fmt: skip
@@ -225,6 +227,21 @@ def test_a_structured_npy_fills_an_array_of_structs_and_comes_back_as_records(
     s = np.load(stats)
     assert s.shape == (1,) and s["count"][0] == n and s["totalMass"][0] == 0.0
     assert "Traceback" not in capsys.readouterr().err
+
+
+def test_fixed_members_read_back_from_the_bytes_of_their_data_alone(gpu):
+    """NVIDIA sizes `uint count; float totalMass;` at 8 bytes, Mesa at 16 (rounded up): the
+    8 bytes are one record all the same (seen on an H200 as raw bytes)."""
+    from glslkit.scene._buffers import block_records
+
+    with gpu.effect(source=PARTICLES) as fx:
+        layout = fx.block_layout("Stats")
+    raw = np.array([45], np.uint32).tobytes() + np.array([2.5], np.float32).tobytes()
+    for data in (raw, raw + bytes(8)):
+        rec = block_records(layout, data)
+        assert rec is not None and rec.shape == (1,)
+        assert (rec["count"][0], rec["totalMass"][0]) == (45, 2.5)
+    assert block_records(layout, raw[:7]) is None  # short of the data: no record
 
 
 def test_a_structured_npy_of_other_fields_names_the_members_it_needs(gpu, tmp_path, capsys):
@@ -459,14 +476,17 @@ def test_a_buffer_of_few_elements_comes_back_as_given_and_too_many_groups_are_na
     )
     np.testing.assert_array_equal(np.load(out), [4.0])  # one in, one out: not the padding
     assert "1 group of 1, an invocation an element of Data.v (1 element)" in capsys.readouterr().err
-    np.save(tmp_path / "many.npy", np.zeros(70000, np.float32))
+    most = gpu.mgl.info["GL_MAX_COMPUTE_WORK_GROUP_COUNT"][0]  # 65535 on Mesa; NVIDIA: 2^31 - 1
+    if most > 1 << 20:
+        return  # a buffer of more elements than groups would be gigabytes
+    np.save(tmp_path / "many.npy", np.zeros(most + 1, np.float32))
     assert (
         main(
             ["dispatch", comp, "--buffer", f"Data={tmp_path / 'many.npy'}", "--out", f"Data={out}"]
         )
         == 1
     )
-    assert "70000 work groups along x: this driver runs at most" in capsys.readouterr().err
+    assert f"{most + 1} work groups along x: this driver runs at most" in capsys.readouterr().err
 
 
 def test_structured_input_takes_nested_records_and_one_field_records(gpu, tmp_path, capsys):
@@ -510,9 +530,10 @@ def test_shadertoy_in_es_1_and_preprocessed_declarations(gpu, tmp_path):
     for fx in (es1, dead):
         out = tmp_path / "o.npy"
         assert main(["render", fx, "--size", "4", "-o", str(out)]) == 0
-    assert (
-        main(["compile", dead, "--spirv", str(tmp_path / "spv")]) == 0
-    )  # its uniforms auto-mapped
+    if shutil.which("glslangValidator"):
+        assert (
+            main(["compile", dead, "--spirv", str(tmp_path / "spv")]) == 0
+        )  # its uniforms auto-mapped
 
 
 def test_check_pairs_a_shared_vertex_shader_only_with_its_own_language(tmp_path, capsys):
@@ -813,9 +834,10 @@ def test_second_review_mends(gpu, tmp_path, capsys):
     assert main(["dispatch", comp, "--groups", "1,1", "--texture", f"src={tmp_path / 'in.png'}",
                  "--image", "dst=4x4:rgba32f", "--out", f"dst={out}"]) == 0  # fmt: skip
     np.testing.assert_allclose(np.load(out)[..., :3], 2 * 128 / 255, rtol=1e-6)
-    assert main(["dispatch", comp, "--groups", "70000,1", "--texture", f"src={tmp_path / 'in.png'}",
+    many = gpu.mgl.info["GL_MAX_COMPUTE_WORK_GROUP_COUNT"][0] + 1
+    assert main(["dispatch", comp, "--groups", f"{many},1", "--texture", f"src={tmp_path / 'in.png'}",
                  "--image", "dst=4x4:rgba32f", "--out", f"dst={out}"]) == 2  # fmt: skip
-    assert "--groups 70000,1,1: 70000 work groups along x" in capsys.readouterr().err
+    assert f"--groups {many},1,1: {many} work groups along x" in capsys.readouterr().err
     # a 640x480 pipeline takes --pixel 600,400 (not a 512x512 default)
     examples = Path(__file__).resolve().parents[1] / "examples"
     assert main(["debug", str(examples / "ssao.toml"), "--pixel", "600,400", "-q"]) == 0

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import shutil
 
 import pytest
@@ -55,7 +56,8 @@ def test_both_reject_with_mapped_lines(gpu, tmp_path, capsys):
     )
     assert main(["check", "--reference", str(f)]) == 1
     err = capsys.readouterr().err
-    assert "both reject it" in err and "lib.glsl:2:25: error: `undefinedName' undeclared" in err
+    # Mesa: "`undefinedName' undeclared"; NVIDIA: "undefined variable \"undefinedName\" (C1503)"
+    assert "both reject it" in err and re.search(r"lib\.glsl:2:25: error: .*undefinedName", err), err
 
 
 def test_spirv_per_stage(gpu, tmp_path, capsys):

@@ -9,6 +9,7 @@ import argparse
 import json
 import os
 import pickle
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -210,7 +211,7 @@ def _samples(tmp: Path) -> dict[str, list[str]]:
 
 def _bases(tmp: Path) -> dict[str, list[list[str]]]:
     ico = [ICO, "--set", "outerTess=2", "--set", "innerTess=2"]
-    return {
+    bases = {
         "check": [[ICO]], "layout": [[str(EXAMPLES / "blocks.glsl")]],
         "compile": [[str(EXAMPLES / "mandelbrot.comp"), "--spirv", str(tmp / "spv")]],
         "render": [[*ico, "--size", "8", "-o", str(tmp / "r.png")],
@@ -221,6 +222,9 @@ def _bases(tmp: Path) -> dict[str, list[list[str]]]:
         "debug": [[*ico, "--size", "8"]],
         "watch": [[RINGS, "--size", "8", "-o", str(tmp / "w.png"), "--duration", "0.3"]],
     }  # fmt: skip
+    if shutil.which("glslangValidator") is None:  # compile stops at exit 3 before its flags
+        del bases["compile"]
+    return bases
 
 
 class _Reads(argparse.Namespace):

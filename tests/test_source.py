@@ -262,6 +262,19 @@ def test_amd_intel_log_format(tmp_path):
     assert len(diags) == 1  # the summary line is not an error of its own
 
 
+@pytest.mark.parametrize("where", ["0(0) :", "0(999) :", "(0) :"])
+def test_an_nvidia_error_at_the_end_of_the_file_is_on_the_users_last_line(where):
+    """NVIDIA put `unexpected $end ... at token "<EOF>"` on no line of the text (seen on an
+    H200, 580.178.04): the end of the file is the user's last line, not glslkit's."""
+    fx = parse_effect("#version 330 core\nout vec4 o;\nvoid main() { o = vec4(1)", "nl.frag")
+    vs = fx.stages["fragment"]
+    log = f'{where} error C0000: syntax error, unexpected $end, expecting "," or ";" at token "<EOF>"'
+    d = parse_log(log, vs)[0]
+    assert (d.path, d.line, d.source_line) == ("nl.frag", 3, "void main() { o = vec4(1)")
+    other = parse_log(f"{where} error C1008: undefined variable \"x\"", vs)[0]
+    assert other.path != "nl.frag"  # only the end of the file moves
+
+
 def test_injected_lines_are_named_as_glslkits(tmp_path):
     fx = parse_effect("-- Vertex\nvoid main(){}\n", defines={"BAD": "1 +"})
     diags = parse_log("0:2(1): error: syntax error", fx.stages["vertex"])

@@ -156,7 +156,7 @@ uniform mat4 mvp;
 void main() { gl_Position = mvp * vec4(position, 1.0); }
 -- Fragment
 out vec4 colour;
-void main() { colour = vec4(0.2, 0.4, 0.9, 1.0); }
+void main() { colour = vec4(0.2, 0.4, 0.8, 1.0); }  // no .5 ties: 51, 102, 204
 """
 
 
@@ -177,10 +177,10 @@ def test_the_wireframe_is_an_overlay_in_one_colour_over_the_shaded_picture(gpu, 
     lines = (wired[..., :3] == amber).all(-1)
     assert lines.sum() > 50  # the cube's edges are drawn
     np.testing.assert_array_equal(wired[~lines], plain[~lines])  # the rest is the shaded picture
-    blue = (plain[..., :3] == (51, 102, 230)).all(-1)
+    blue = (plain[..., :3] == (51, 102, 204)).all(-1)
     assert (lines & blue).any()  # lines over the faces, not only beside them
     # the effect's own fragments on the edges alone: blue lines on the background
-    own_lines = (own[..., :3] == (51, 102, 230)).all(-1)
+    own_lines = (own[..., :3] == (51, 102, 204)).all(-1)
     assert own_lines.any() and own_lines.sum() < blue.sum() / 2
 
 

@@ -93,6 +93,12 @@ def _start_clean(context: Context, tex: Any, fmt: str) -> None:
         tex.write(bytes(w * h * comps * BYTES[mdtype]))
 
 
+# Buffers up to this size (bytes) start as an upload of zeros, bigger ones as a GPU clear. On
+# NVIDIA 580.178.04 (H200) a debug buffer's first write, right after its glClearBufferData,
+# was lost now and then (the record-counter test read zeros where it had written).
+_UPLOAD_ZEROS = 16 << 20
+
+
 def _zero_buffer(context: Context, buf: Any) -> None:
     """Zero a buffer made without data (GL leaves its contents undefined)."""
     if context.caps.version >= (4, 3):
@@ -504,8 +510,12 @@ class Buffer(Resource):
             if size is None or isinstance(size, bool) or int(size) < 1:
                 raise InputError(f"buffer size {size!r}: give a number of bytes, at least 1")
             context.check_memory(int(size), f"a buffer of {int(size)} bytes")
-            self.buf = context.mgl.buffer(reserve=int(size))
-            _zero_buffer(context, self.buf)
+            if int(size) <= _UPLOAD_ZEROS:  # one upload, ordered like any write after it
+                self.buf = context.mgl.buffer(bytes(int(size)))
+            else:
+                self.buf = context.mgl.buffer(reserve=int(size))
+                _zero_buffer(context, self.buf)
+                context.mgl.finish()  # the clear done before anything writes it
         self._own(context, f"{self.buf.size} bytes")
 
     @property

@@ -525,20 +525,15 @@ def driver_layout(structure: BlockLayout, members: Mapping[str, Any], size: int)
 
 
 def _first_leaf(f: Field, name: str, members: Mapping[str, Any], index: str | None = None) -> Any:
-    """The driver's entry for the first basic element inside element `index` of `f` (default the
-    first element), named `name`; None if the driver dropped it."""
-    element = name + (index if index is not None else "[0]" * len(f.dims))
-    if f.type is not None:
-        return members.get(element)
-    for c in f.children:
-        hit = _first_leaf(c, f"{element}.{c.name}", members)
-        if hit is not None:
-            return hit
-    return None
+    """The driver's entry for element `index` (default the first) of the basic-typed `f`,
+    named `name`; None if the driver dropped it."""
+    return members.get(name + (index if index is not None else "[0]" * len(f.dims)))
 
 
 def _relayout(f: Field, prefix: str, members: Mapping[str, Any], base: int) -> Field | None:
     name = prefix + f.name
+    if f.type is None:
+        return _restruct(f, name, members, base)
     first = _first_leaf(f, name, members)
     if first is None:
         return None  # optimised out (packed layout)
@@ -549,21 +544,50 @@ def _relayout(f: Field, prefix: str, members: Mapping[str, Any], base: int) -> F
             continue
         idx = ["[0]"] * len(f.dims)
         idx[d] = "[1]"
-        if f.type is not None and d == len(f.dims) - 1:
+        if d == len(f.dims) - 1:
             strides[d] = first.array_stride
             continue
         second = _first_leaf(f, name, members, "".join(idx))
         if second is not None:
             strides[d] = second.offset - first.offset
-    if f.type is not None:
-        return Field(f.name, f.type, None, f.dims, offset, f.align, f.size, tuple(strides), f.element_size,
-                     first.matrix_stride, bool(first.row_major), (), f.content)  # fmt: skip
-    element = name + "[0]" * len(f.dims)
-    children = tuple(
-        c
-        for c in (_relayout(c, f"{element}.", members, first.offset) for c in f.children)
-        if c is not None
-    )
-    # children are relative to the element's first leaf, which stands for the element's start
-    return Field(f.name, None, f.struct, f.dims, offset, f.align, f.size, tuple(strides), f.element_size, 0, False,
-                 children, f.content)  # fmt: skip
+    return Field(f.name, f.type, None, f.dims, offset, f.align, f.size, tuple(strides), f.element_size,
+                 first.matrix_stride, bool(first.row_major), (), f.content)  # fmt: skip
+
+
+def _restruct(f: Field, name: str, members: Mapping[str, Any], base: int) -> Field | None:
+    """A struct member (or array of structs) at the driver's offsets. A packed layout may keep
+    a member in one element and drop it in another (NVIDIA keeps `lights[1].pos` and drops
+    `lights[0].pos` where only the first is read), so each element's start comes from
+    whichever of its leaves the driver kept, and each child from the first element that has
+    it; None where the driver dropped every element."""
+    inner: list[Leaf] = []
+    for c in f.children:
+        _leaves(c, "", 0, inner, top_level_buffer=False)
+    ranges = [range(d or 1) for d in f.dims]  # a runtime-sized array: its first element
+    starts: dict[tuple[int, ...], int] = {}
+    for idx in itertools.product(*ranges):
+        element = name + "".join(f"[{i}]" for i in idx)
+        kept = [members[f"{element}.{leaf.name}"].offset - leaf.offset
+                for leaf in inner if f"{element}.{leaf.name}" in members]  # fmt: skip
+        if kept:
+            starts[idx] = min(kept)
+    if not starts:
+        return None  # optimised out (packed layout)
+    strides = list(f.strides)
+    zero = (0,) * len(f.dims)
+    for d in range(len(f.dims)):
+        one = tuple(1 if k == d else 0 for k in range(len(f.dims)))
+        if zero in starts and one in starts:
+            strides[d] = starts[one] - starts[zero]
+    first, start = next(iter(starts.items()))
+    offset = start - sum(i * s for i, s in zip(first, strides, strict=True))  # element 0's start
+    children = []
+    for c in f.children:
+        for idx, at in starts.items():
+            child = _relayout(c, name + "".join(f"[{i}]" for i in idx) + ".", members, at)
+            if child is not None:
+                children.append(child)
+                break
+    # children are relative to the element's start
+    return Field(f.name, None, f.struct, f.dims, offset - base, f.align, f.size, tuple(strides), f.element_size, 0, False,
+                 tuple(children), f.content)  # fmt: skip

@@ -52,7 +52,33 @@ uint load(int y, int xs, bool inside) {
 #endif
 }
 
-#pragma optionNV(unroll all)
+#if GENS > 31
+#error GENS is at most 31
+#endif
+#if WRAP
+#define CLIP(v, ry) (v)
+#else
+#define CLIP(v, ry) ((inside && (ry) >= 0 && (ry) < ROWS) ? (v) & mask : 0u)  // off the board: dead
+#endif
+
+// The generations are written out, not looped, so that every index into the per-generation
+// arrays is a constant and they stay in registers; `g < GENS` is decided at compile time. (A
+// whole-shader `#pragma optionNV(unroll all)` did the same by unrolling the row loop too: at 31
+// generations NVIDIA's compiler took over a minute and then ran out of instructions.)
+#define ZERO(g) if (g < GENS) { h0p[g] = 0u; h1p[g] = 0u; h0c[g] = 0u; h1c[g] = 0u; cc[g] = 0u; }
+#define GEN(g)                                                                                \
+    if (g < GENS) {                                                                           \
+        uint l, r;                                                                            \
+        EXCHANGE(cur, l, r);                                                                  \
+        uint w = (cur << 1u) | (l >> 31u); /* bit b: cell x - 1 */                            \
+        uint e = (cur >> 1u) | (r << 31u); /* bit b: cell x + 1 */                            \
+        uint s0 = w ^ cur ^ e;                                                                \
+        uint s1 = (w & cur) | (e & (w | cur));                                                \
+        uint next = lifeSum(h0p[g], h1p[g], h0c[g], h1c[g], s0, s1, cc[g]);                   \
+        h0p[g] = h0c[g]; h1p[g] = h1c[g]; h0c[g] = s0; h1c[g] = s1; cc[g] = cur;              \
+        cur = CLIP(next, y - 1 - g); /* generation g + 1 of row y - 1 - g */                  \
+    }
+
 void main() {
     int lane = int(gl_LocalInvocationID.x);
     int x = int(gl_WorkGroupID.x) * OUT_W - 1 + lane;
@@ -65,28 +91,16 @@ void main() {
     uint mask = (x == WORDS - 1) ? TAILMASK : 0xFFFFFFFFu;
 #endif
     bool writes = lane >= 1 && lane <= OUT_W && x < WORDS;
-    uint h0p[GENS], h1p[GENS], h0c[GENS], h1c[GENS], cc[GENS];
-    for (int g = 0; g < GENS; ++g) {
-        h0p[g] = 0u; h1p[g] = 0u; h0c[g] = 0u; h1c[g] = 0u; cc[g] = 0u;
-    }
+    uint h0p[31], h1p[31], h0c[31], h1c[31], cc[31];
+    ZERO(0) ZERO(1) ZERO(2) ZERO(3) ZERO(4) ZERO(5) ZERO(6) ZERO(7) ZERO(8) ZERO(9) ZERO(10)
+    ZERO(11) ZERO(12) ZERO(13) ZERO(14) ZERO(15) ZERO(16) ZERO(17) ZERO(18) ZERO(19) ZERO(20)
+    ZERO(21) ZERO(22) ZERO(23) ZERO(24) ZERO(25) ZERO(26) ZERO(27) ZERO(28) ZERO(29) ZERO(30)
     for (int i = 0; i < BAND + 2 * GENS; ++i) {
         int y = y0 - GENS + i;
         uint cur = load(y, xs, inside);
-        for (int g = 0; g < GENS; ++g) {
-            uint l, r;
-            EXCHANGE(cur, l, r);
-            uint w = (cur << 1u) | (l >> 31u);  // bit b: cell x - 1
-            uint e = (cur >> 1u) | (r << 31u);  // bit b: cell x + 1
-            uint s0 = w ^ cur ^ e;
-            uint s1 = (w & cur) | (e & (w | cur));
-            uint next = lifeSum(h0p[g], h1p[g], h0c[g], h1c[g], s0, s1, cc[g]);
-            h0p[g] = h0c[g]; h1p[g] = h1c[g]; h0c[g] = s0; h1c[g] = s1; cc[g] = cur;
-#if !WRAP
-            int ry = y - 1 - g;  // `next` is generation g + 1 of row ry
-            next = (inside && ry >= 0 && ry < ROWS) ? next & mask : 0u;
-#endif
-            cur = next;
-        }
+        GEN(0) GEN(1) GEN(2) GEN(3) GEN(4) GEN(5) GEN(6) GEN(7) GEN(8) GEN(9) GEN(10)
+        GEN(11) GEN(12) GEN(13) GEN(14) GEN(15) GEN(16) GEN(17) GEN(18) GEN(19) GEN(20)
+        GEN(21) GEN(22) GEN(23) GEN(24) GEN(25) GEN(26) GEN(27) GEN(28) GEN(29) GEN(30)
         int oy = y - GENS;
         if (writes && oy >= y0 && oy < y0 + BAND && oy < ROWS) dst[oy * WORDS + x] = cur;
     }

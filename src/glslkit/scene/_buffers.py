@@ -250,7 +250,9 @@ def block_records(layout: BlockLayout, raw: bytes) -> np.ndarray | None:
         n = one.dims[0] if one.dims[0] is not None else (len(raw) - one.offset) // one.strides[0]
         n = max(0, min(int(n), (len(raw) - one.offset) // one.strides[0]))
         return np.frombuffer(raw, rec, count=n, offset=one.offset).copy()
-    rec = records_dtype(fields, layout.size)
-    if rec is None or len(raw) < layout.size:
+    # the data's end, not the size rounded up to 16: NVIDIA sizes `uint count; float total;` 8
+    size = layout.size if len(raw) >= layout.size else (layout.min_size or layout.size)
+    rec = records_dtype(fields, size)
+    if rec is None or len(raw) < size:
         return None
     return np.frombuffer(raw, rec, count=1).copy()

@@ -38,6 +38,7 @@ _INFO = re.compile(
 _INFO_STAGES: dict[str, Stage] = {"vertex": "vertex", "tessellation control": "tess_control",
                                   "tessellation evaluation": "tess_eval", "geometry": "geometry",
                                   "fragment": "fragment", "compute": "compute"}  # fmt: skip
+_AT_END = re.compile(r'"<EOF>"|unexpected \$end|unexpected end of file', re.I)
 _NAMES = re.compile(r"`([A-Za-z_]\w*)'|\"([A-Za-z_]\w*)\"|'([A-Za-z_]\w*)'")
 
 
@@ -73,6 +74,9 @@ def parse_log(log: str, stage: StageSource | None) -> list[Diagnostic]:
                 column = _user_column(text, column, stage.in_comment_at(line))
             elif column is None and text is not None:
                 column = _named_column(message, text)
+        if stage is not None and stage.line_map and path in (None, INJECTED) and _AT_END.search(message):
+            # NVIDIA puts the end of the file on no line of the text: it is the user's last line
+            path, fline, text = stage.locate(len(stage.line_map))
         out.append(Diagnostic(severity, message, path, fline if path else line, column, title, text,
                               raw_line=line))  # fmt: skip
     return out
