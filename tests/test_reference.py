@@ -57,7 +57,8 @@ def test_both_reject_with_mapped_lines(gpu, tmp_path, capsys):
     assert main(["check", "--reference", str(f)]) == 1
     err = capsys.readouterr().err
     # Mesa: "`undefinedName' undeclared"; NVIDIA: "undefined variable \"undefinedName\" (C1503)"
-    assert "both reject it" in err and re.search(r"lib\.glsl:2:25: error: .*undefinedName", err), err
+    assert "both reject it" in err, err
+    assert re.search(r"lib\.glsl:2:25: error: .*undefinedName", err), err
 
 
 def test_spirv_per_stage(gpu, tmp_path, capsys):

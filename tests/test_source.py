@@ -268,10 +268,10 @@ def test_an_nvidia_error_at_the_end_of_the_file_is_on_the_users_last_line(where)
     H200, 580.178.04): the end of the file is the user's last line, not glslkit's."""
     fx = parse_effect("#version 330 core\nout vec4 o;\nvoid main() { o = vec4(1)", "nl.frag")
     vs = fx.stages["fragment"]
-    log = f'{where} error C0000: syntax error, unexpected $end, expecting "," or ";" at token "<EOF>"'
+    log = f'{where} error C0000: syntax error, unexpected $end, expecting ";" at token "<EOF>"'
     d = parse_log(log, vs)[0]
     assert (d.path, d.line, d.source_line) == ("nl.frag", 3, "void main() { o = vec4(1)")
-    other = parse_log(f"{where} error C1008: undefined variable \"x\"", vs)[0]
+    other = parse_log(f'{where} error C1008: undefined variable "x"', vs)[0]
     assert other.path != "nl.frag"  # only the end of the file moves
 
 

@@ -42,8 +42,9 @@ def test_legacy_glsl_renders_with_a_note(tmp_path, capsys):
         "#version 120\nuniform vec3 tint;\nvoid main() { gl_FragColor = vec4(tint, 1.0); }\n"
     )
     out = tmp_path / "o.npy"
-    assert main(["render", str(fx), "--size", "4", "--set", "tint=0.25,0.75,1", "-o", str(out)]) == 0
-    want = np.round(np.array([0.25, 0.75, 1.0]) * 255)  # no .5 ties  # gl_FragColor into the rgba8 target
+    tint = "tint=0.25,0.75,1"  # no .5 ties: drivers round those either way
+    assert main(["render", str(fx), "--size", "4", "--set", tint, "-o", str(out)]) == 0
+    want = np.round(np.array([0.25, 0.75, 1.0]) * 255)  # gl_FragColor into the rgba8 target
     np.testing.assert_array_equal(np.load(out)[..., :3], np.broadcast_to(want, (4, 4, 3)))
     assert "#version 120 is GLSL from before core profiles" in capsys.readouterr().err
 

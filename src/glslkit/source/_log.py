@@ -74,7 +74,8 @@ def parse_log(log: str, stage: StageSource | None) -> list[Diagnostic]:
                 column = _user_column(text, column, stage.in_comment_at(line))
             elif column is None and text is not None:
                 column = _named_column(message, text)
-        if stage is not None and stage.line_map and path in (None, INJECTED) and _AT_END.search(message):
+        at_end = path in (None, INJECTED) and _AT_END.search(message)
+        if stage is not None and stage.line_map and at_end:
             # NVIDIA puts the end of the file on no line of the text: it is the user's last line
             path, fline, text = stage.locate(len(stage.line_map))
         out.append(Diagnostic(severity, message, path, fline if path else line, column, title, text,
