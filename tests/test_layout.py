@@ -109,13 +109,17 @@ def test_shared_layout_needs_the_driver():
 # top of the last element's z (dmat3[1] at 32, then a float at 112 instead of 128); the
 # spec, Mesa and NVIDIA's own std430 put it after the array. tools/probe_blocks.py shows
 # it. 580.178.04 (H200) does the same after 4-component ones (dmat4[1] at 32, then a float
-# at 144 instead of 160): the last column is counted as 16 bytes. Blocks with such arrays
-# are not compared on NVIDIA; every other block is.
+# at 144 instead of 160), and after row-major ones (dmat3x2[1]: its last row of three): the
+# last stored vector is counted as 16 bytes. Blocks with such arrays are not compared on
+# NVIDIA; every other block is.
 def _has_wide_double_array(fields, in_array: bool = False) -> bool:
     for f in fields:
         arrayed = in_array or bool(f.dims)
-        if f.type is not None and f.type.base == "double" and f.type.rows >= 3 and arrayed:
-            return True
+        t = f.type
+        if t is not None and t.base == "double" and arrayed:
+            stored = t.columns if t.is_matrix and f.row_major else t.rows  # doubles a vector
+            if stored >= 3:
+                return True
         if f.children and _has_wide_double_array(f.children, arrayed):
             return True
     return False
