@@ -143,6 +143,55 @@ def test_a_packed_member_kept_in_one_element_and_dropped_in_another_packs_where_
     assert driver_layout(structure, members, 16).dropped == frozenset({"lights"})
 
 
+def test_a_member_after_an_array_of_double_matrices_reads_what_was_set_on_any_driver(gpu):
+    """NVIDIA 580.178.04 (H200) puts `b` 16 bytes early in std140 after `dmat4 m[1]` (at 144,
+    the rules say 160): glslkit packs at the driver's offsets where they differ from the
+    rules, and warns; where the driver follows the rules (Mesa) nothing changes."""
+    import warnings
+
+    from glslkit.gpu import member_differences
+    from glslkit.layout import layout_block, parse_declarations
+
+    decl = "layout(std140) uniform B { float a; dmat4 m[1]; float b; vec4 c; };\n"
+    src = (f"#version 400 core\n{decl}-- Vertex\nvoid main() {{ gl_Position = vec4(0, 0, 0, 1); }}\n"
+           "-- Fragment\nout vec4 o;\nvoid main() { o = vec4(a + float(m[0][3][3]), b, c.x, c.w); }\n")  # fmt: skip
+    mesh = gk.meshes.make_mesh("pt", np.zeros((1, 3)), primitive="points")
+    values = {"a": 0.25, "m": [np.eye(4) * 0.5], "b": 7.0, "c": (3, 4, 5, 6)}
+    with gpu.effect(source=src) as fx:
+        decls = parse_declarations(decl)
+        rules = layout_block(decls, decls.blocks[0])
+        differs = bool(member_differences(rules, fx.driver_blocks()["B"]))
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            layout = fx.block_layout("B")
+        warned = [w for w in caught if issubclass(w.category, gk.GlslkitWarning)]
+        assert bool(warned) == differs, [str(w.message) for w in warned]
+        if warned:
+            assert "packs the block at the driver's offsets" in str(warned[0].message)
+        with gpu.block_buffer(layout, values) as buf, gpu.target((1, 1), color=["rgba32f"]) as t:
+            fx.bind_block("B", buf)
+            t.draw(fx, mesh)
+            np.testing.assert_allclose(t.read()[0, 0], [0.75, 7.0, 3.0, 6.0])
+
+
+def test_a_std140_block_the_driver_places_otherwise_packs_at_the_drivers_offsets():
+    """The relayout the test above takes on NVIDIA, from the offsets NVIDIA reported."""
+    from types import SimpleNamespace
+
+    from glslkit.layout import driver_layout, layout_block, parse_declarations
+
+    decls = parse_declarations("layout(std140) uniform B { float a; dmat4 m[1]; float b; };\n")
+    rules = layout_block(decls, decls.blocks[0])
+    leaves = {leaf.name: leaf for leaf in rules.leaves()}
+    assert leaves["b"].offset == 160
+    members = {n: SimpleNamespace(offset=144 if n == "b" else lf.offset, array_stride=lf.array_stride,
+                                  matrix_stride=lf.matrix_stride, row_major=lf.row_major)
+               for n, lf in leaves.items()}  # fmt: skip
+    placed = driver_layout(rules, members, 160)
+    data = placed.pack({"a": 1, "m": [np.zeros((4, 4))], "b": 9})
+    assert np.frombuffer(data, np.float32)[144 // 4] == 9 and len(data) >= 148
+
+
 def test_packed_block_members_the_driver_dropped_are_skipped(gpu):
     src = (
         "#version 430 core\nlayout(packed) uniform P { float used; vec4 unused; };\n-- Vertex\n"

@@ -15,13 +15,14 @@ from ._texture import Buffer, Texture, TextureStack
 if TYPE_CHECKING:
     from ._buffer import BlockBuffer
     from ._capture import Capture
-    from ._introspect import compare_layout, verify_layouts
+    from ._introspect import compare_layout, member_differences, verify_layouts
     from ._transform import Transform
 
 _LAZY = {  # imported on first use: they pull in the layout engine
     "BlockBuffer": "._buffer",
     "Capture": "._capture",
     "compare_layout": "._introspect",
+    "member_differences": "._introspect",
     "verify_layouts": "._introspect",
     "Transform": "._transform",
 }
@@ -60,6 +61,7 @@ __all__ = [
     "Transform",
     "UniformInfo",
     "compare_layout",
+    "member_differences",
     "describe_probe",
     "verify_layouts",
 ]

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import difflib
 import re
+import warnings
 from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
@@ -13,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 import moderngl
 import numpy as np
 
-from ..errors import InputError, UniformError
+from ..errors import GlslkitWarning, InputError, UniformError
 
 if TYPE_CHECKING:
     from ..layout import BlockLayout
@@ -84,7 +85,12 @@ class BlockBinding:
 
     def block_layout(self, name: str) -> BlockLayout:
         """The layout of block `name`: glslkit's own for std140/std430, the driver's offsets for
-        shared and packed blocks (on the same member tree, so pack/unpack work the same)."""
+        shared and packed blocks (on the same member tree, so pack/unpack work the same).
+
+        A std140/std430 block the driver places otherwise than the rules (NVIDIA 580 puts the
+        member after an array of dmat3 or dmat4 16 bytes early in std140) takes the driver's
+        offsets, with a GlslkitWarning naming the first member moved: the shader reads what
+        is set here, and other drivers place it by the rules."""
 
         key = self.block_name(name)
         if key in self._layouts:
@@ -98,13 +104,36 @@ class BlockBinding:
         from ..layout import driver_layout, layout_block  # 3.4 ms: only effects with blocks
 
         if decl.layout in ("std140", "std430"):
-            layout = layout_block(decls, decl)
+            layout = self._as_the_driver_places(layout_block(decls, decl))
         else:
             structure = layout_block(decls, replace(decl, layout="std140"), "std140")
             info = self.driver_blocks()[key]
             layout = driver_layout(replace(structure, decl=decl), info.members, info.size)
         self._layouts[key] = layout
         return layout
+
+    def _as_the_driver_places(self, layout: BlockLayout) -> BlockLayout:
+        """`layout` (by the rules), or the driver's offsets on its member tree where the driver
+        puts a member elsewhere; warns once then."""
+        from ..layout import driver_layout
+        from ._introspect import member_differences
+
+        info = self.driver_blocks().get(layout.name)
+        placed = ("offset", "array stride", "matrix stride", "row_major")
+        moved = [d for d in member_differences(layout, info) if d[1] in placed] if info else []
+        if not moved or info is None:
+            return layout
+        member, what, ours, theirs = moved[0]
+        more = f" (and {len(moved) - 1} more)" if len(moved) > 1 else ""
+        warnings.warn(
+            f"{self.source.name}: block '{layout.name}': this driver ({self.context.caps.renderer}) "
+            f"puts {member} at {what} {theirs}, where {layout.std} puts it at {ours}{more}. "
+            "glslkit packs the block at the driver's offsets, so the shader reads what is set; "
+            "other drivers follow the rules (`glslkit layout --verify FILE` lists every difference)",
+            GlslkitWarning,
+            stacklevel=4,
+        )
+        return driver_layout(layout, info.members, max(info.size, layout.size))
 
     def bind_block(self, name: str, buffer: Any) -> None:
         """Attach a BlockBuffer (or a raw Buffer) to the block `name` at its binding point;

@@ -149,17 +149,28 @@ def compare_layout(ours: Any, driver: DriverBlock, *, exact_size: bool) -> list[
     if driver.kind == "uniform" and ours.std == "std140":
         for missing in sorted(set(leaves) - set(driver.members)):
             out.append(f"{missing}: listed by glslkit, not reported by the driver")
+    for mname in driver.members:
+        if mname not in leaves:
+            out.append(f"{mname}: reported by the driver, not by glslkit")
+    out += [f"{m}: {what} {a}, driver {b}" for m, what, a, b in member_differences(ours, driver)]
+    return out
+
+
+def member_differences(ours: Any, driver: DriverBlock) -> list[tuple[str, str, Any, Any]]:
+    """(member, what, glslkit's, the driver's) for each member both name whose offset, array
+    or matrix stride, majorness, array size or type differ; in the driver's order."""
+    leaves = {leaf.name: leaf for leaf in ours.leaves(every_element=driver.kind == "buffer")}
+    out = []
     for mname, dm in driver.members.items():
         lf = leaves.get(mname)
         if lf is None:
-            out.append(f"{mname}: reported by the driver, not by glslkit")
             continue
         for what, a, b in (("offset", lf.offset, dm.offset), ("array stride", lf.array_stride, dm.array_stride),
                            ("matrix stride", lf.matrix_stride, dm.matrix_stride),
                            ("row_major", lf.row_major, dm.row_major), ("array size", lf.array_size, dm.array_size),
                            ("type", lf.type, dm.type)):  # fmt: skip
             if a != b:
-                out.append(f"{mname}: {what} {a}, driver {b}")
+                out.append((mname, what, a, b))
     return out
 
 
