@@ -159,7 +159,9 @@ def compare_layout(ours: Any, driver: DriverBlock, *, exact_size: bool) -> list[
 def member_differences(ours: Any, driver: DriverBlock) -> list[tuple[str, str, Any, Any]]:
     """(member, what, glslkit's, the driver's) for each member both name whose offset, array
     or matrix stride, majorness, array size or type differ; in the driver's order."""
-    leaves = {leaf.name: leaf for leaf in ours.leaves(every_element=driver.kind == "buffer")}
+    leaves = {leaf.name: leaf for leaf in ours.leaves()}  # a buffer block: first elements
+    if not set(driver.members) <= set(leaves):  # Mesa 22 lists arrays of arrays whole
+        leaves = {leaf.name: leaf for leaf in ours.leaves(every_element=driver.kind == "buffer")}
     out = []
     for mname, dm in driver.members.items():
         lf = leaves.get(mname)
