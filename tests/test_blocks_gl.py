@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -208,3 +210,20 @@ def test_packed_block_members_the_driver_dropped_are_skipped(gpu):
             fx.bind_block("P", buf)
             t.draw(fx, mesh)
             assert t.read()[0, 0, 0] == np.float32(0.75)
+
+
+def test_layout_lists_every_member_of_a_packed_block(gpu, tmp_path, capsys):
+    """`glslkit layout` read a packed block from a probe that used its first member only, so
+    the driver dropped the rest and the table showed one member (found by a newcomer pass)."""
+    from glslkit.cli import main
+
+    f = tmp_path / "packed.frag"
+    f.write_text("#version 430 core\nlayout(packed) uniform PackedBlock { vec3 p_a; float p_b; vec4 p_c; };\n"
+                 "out vec4 FragColor;\nvoid main() { FragColor = vec4(p_a * p_b, 1.0) + p_c; }\n")  # fmt: skip
+    assert main(["layout", str(f), "--verify"]) == 0
+    out = capsys.readouterr().out
+    with gpu.effect(source=f.read_text().replace("\n", "\n-- Fragment\n", 1)) as fx:
+        driver = fx.driver_blocks()["PackedBlock"].members  # the program that reads all three
+    for name, kind in (("p_a", "vec3"), ("p_b", "float"), ("p_c", "vec4")):
+        assert re.search(rf"^\s+{driver[name].offset}\s+\d+.*\b{kind} {name}$", out, re.M), out
+    assert "with every member in use" in out

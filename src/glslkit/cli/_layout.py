@@ -192,9 +192,10 @@ def _report(args: argparse.Namespace, path: str, blocks: list, sink: list | None
             print("\n".join(table(b)))
         for b in drivers:
             print("\n".join(table(b)))
-            print(
-                f"  (layout {b.decl.layout}: the offsets {renderer} chose; nothing to compare them with)"
-            )
+            every = (" with every member in use (a program that reads fewer may drop the rest)"
+                     if b.decl.layout == "packed" else "")  # fmt: skip
+            print(f"  (layout {b.decl.layout}: the offsets {renderer} chose{every}; "
+                  "nothing to compare them with)")  # fmt: skip
         if mismatches is not None:
             for line in mismatches:
                 print(f"MISMATCH {line}")

@@ -177,18 +177,26 @@ def member_differences(ours: Any, driver: DriverBlock) -> list[tuple[str, str, A
 
 
 def _probe_use(layout: Any) -> str:
-    """A statement that makes the block active: read (or, for writeonly, write) its first member."""
+    """Statements that make the block active: read (or, for writeonly, write) its first member;
+    for a packed block every element of every member, so the driver drops none of them (what
+    it lays out then is the block with every member in use)."""
     decl = layout.decl
-    leaf = layout.leaves()[0]
-    path = leaf.name
-    if decl.instance:
-        inst = decl.instance + "[0]" * len(decl.instance_dims)
-        path = inst + path[len(decl.name) :]
-    if leaf.array_size == 0:  # a runtime-sized array: name[0] is already in the leaf name
-        pass
-    if "writeonly" in decl.memory:
-        return f"{path} = {leaf.type}(0);"
-    return f"if ({path} != {leaf.type}(0)) k += 1.0;"
+    leaves = layout.leaves() if decl.layout == "packed" else layout.leaves()[:1]
+    out = []
+    for leaf in leaves:
+        path = leaf.name
+        if decl.instance:
+            inst = decl.instance + "[0]" * len(decl.instance_dims)
+            path = inst + path[len(decl.name) :]
+        paths = [path]
+        if leaf.array_size > 1 and path.endswith("[0]"):  # an array: each element
+            paths = [f"{path[:-3]}[{i}]" for i in range(leaf.array_size)]
+        for p in paths:
+            if "writeonly" in decl.memory:
+                out.append(f"{p} = {leaf.type}(0);")
+            else:
+                out.append(f"if ({p} != {leaf.type}(0)) k += 1.0;")
+    return " ".join(out)
 
 
 def _declare(decls: Any, layout: Any, std: str) -> str:
