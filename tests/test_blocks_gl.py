@@ -227,3 +227,27 @@ def test_layout_lists_every_member_of_a_packed_block(gpu, tmp_path, capsys):
     for name, kind in (("p_a", "vec3"), ("p_b", "float"), ("p_c", "vec4")):
         assert re.search(rf"^\s+{driver[name].offset}\s+\d+.*\b{kind} {name}$", out, re.M), out
     assert "with every member in use" in out
+
+
+@pytest.mark.parametrize("qualifier", ["shared", "packed", "std140"])
+def test_every_element_of_an_instance_array_takes_its_values(gpu, qualifier):
+    """Found by a hostile-input pass: the driver lists a shared/packed instance array's
+    members once, under one element, so `B[1]` had no members and its values were dropped."""
+    src = (f"#version 430 core\nlayout({qualifier}) uniform B {{ float u; vec4 v[2]; }} bb[2];\n"
+           "-- Vertex\nvoid main() { gl_Position = vec4(0, 0, 0, 1); }\n-- Fragment\nout vec4 c;\n"
+           "void main() { c = vec4(bb[0].v[1].y, bb[1].v[0].x, bb[1].u, bb[0].u); }\n")  # fmt: skip
+    values = [
+        {"u": 1, "v": [(0, 0, 0, 0), (0, 6, 0, 0)]},
+        {"u": 9, "v": [(11, 0, 0, 0), (0, 0, 0, 0)]},
+    ]
+    mesh = gk.meshes.make_mesh("pt", np.zeros((1, 3)), primitive="points")
+    with gpu.effect(source=src) as fx, gpu.target((1, 1), color=["rgba32f"]) as t:
+        bufs = [gpu.block_buffer(fx.block_layout(f"B[{i}]"), values[i]) for i in range(2)]
+        try:
+            for i, buf in enumerate(bufs):
+                fx.bind_block(f"B[{i}]", buf)
+            t.draw(fx, mesh)
+            np.testing.assert_allclose(t.read()[0, 0], [6, 11, 9, 1])
+        finally:
+            for buf in bufs:
+                buf.release()

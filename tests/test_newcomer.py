@@ -489,6 +489,73 @@ def test_a_buffer_of_few_elements_comes_back_as_given_and_too_many_groups_are_na
     assert f"{most + 1} work groups along x: this driver runs at most" in capsys.readouterr().err
 
 
+MEAN = """#version 430
+layout(local_size_x = 1) in;
+layout(std430, binding = 0) buffer Data { float values[]; };
+layout(std430, binding = 1) buffer Result { float mean; uint count; };
+void main() {
+    float s = 0.0;
+    for (int i = 0; i < values.length(); i++) s += values[i];
+    mean = s / float(values.length());
+    count = uint(values.length());
+}
+"""
+
+
+@pytest.mark.parametrize("n", [1, 3, 5])
+def test_a_runtime_array_given_fewer_bytes_than_the_blocks_minimum_has_their_length(
+    gpu, tmp_path, n
+):
+    """Found by a hostile-input pass: the buffer was padded to the driver's block size and
+    bound whole, so `values.length()` was 4 for 1-3 floats (Mesa: 16 bytes) and the mean was
+    off. The bound range is now the bytes given."""
+    comp = _write(tmp_path / "mean.comp", MEAN)
+    values = np.arange(1, n + 1, dtype=np.float32) * 1.5
+    np.save(tmp_path / "v.npy", values)
+    out = tmp_path / "r.npy"
+    assert main(["dispatch", comp, "--groups", "1", "--buffer", f"Data={tmp_path / 'v.npy'}",
+                 "--buffer", "Result=8", "--out", f"Result={out}"]) == 0  # fmt: skip
+    got = np.load(out)
+    assert got["count"][0] == n
+    np.testing.assert_allclose(got["mean"][0], values.mean(), rtol=1e-6)
+    # BYTES of zeros: the length counts the bytes asked for, after the fixed member
+    fixed = _write(tmp_path / "l.comp", "#version 430\nlayout(local_size_x = 1) in;\n"
+                   "layout(std430) buffer L { uint n; float vals[]; };\nvoid main() { n = uint(vals.length()); }\n")  # fmt: skip
+    assert main(["dispatch", fixed, "--groups", "1", "--buffer", f"L={4 + 4 * (n - 1)}",
+                 "--out", f"L={tmp_path / 'l.npy'}"]) == 0  # fmt: skip
+    assert np.load(tmp_path / "l.npy").view(np.uint32)[0] == n - 1
+
+
+def test_rows_of_another_width_are_refused_not_re_cut(gpu, tmp_path, capsys):
+    """Found by a hostile-input pass: a (4, 3) array for `vec4 colours[]` became 3 vec4s of
+    mixed-up components, silently. An (N, 4) array and a flat multiple of 4 still go in."""
+    comp = _write(tmp_path / "v4.comp", "#version 430\nlayout(local_size_x = 1) in;\n"
+                  "layout(std430) buffer Cols { vec4 colours[]; };\nvoid main() { colours[0].x += 1.0; }\n")  # fmt: skip
+    rgb = np.arange(12, dtype=np.float32)
+    for name, arr in (("rgb.npy", rgb.reshape(4, 3)), ("six.npy", np.zeros((2, 6), np.float32))):
+        np.save(tmp_path / name, arr)
+        argv = [
+            "dispatch",
+            comp,
+            "--groups",
+            "1",
+            "--buffer",
+            f"Cols={tmp_path / name}",
+            "--out",
+            f"Cols={tmp_path / 'o.npy'}",
+        ]
+        assert main(argv) == 1
+        assert "are not re-cut into rows of 4" in capsys.readouterr().err
+    for arr in (rgb.reshape(3, 4), rgb):
+        np.save(tmp_path / "ok.npy", arr)
+        out = tmp_path / "o.npy"
+        assert main(["dispatch", comp, "--groups", "1", "--buffer", f"Cols={tmp_path / 'ok.npy'}",
+                     "--out", f"Cols={out}"]) == 0  # fmt: skip
+        np.testing.assert_array_equal(
+            np.load(out), rgb.reshape(3, 4) + [[1, 0, 0, 0], [0] * 4, [0] * 4]
+        )
+
+
 def test_structured_input_takes_nested_records_and_one_field_records(gpu, tmp_path, capsys):
     comp = _write(tmp_path / "n.comp", """#version 430
 layout(local_size_x = 1) in;

@@ -107,8 +107,14 @@ class BlockBinding:
             layout = self._as_the_driver_places(layout_block(decls, decl))
         else:
             structure = layout_block(decls, replace(decl, layout="std140"), "std140")
-            info = self.driver_blocks()[key]
-            layout = driver_layout(replace(structure, decl=decl), info.members, info.size)
+            blocks = self.driver_blocks()
+            info = blocks[key]
+            members = info.members
+            if not members and "[" in key:  # an instance array: the driver lists the members
+                base = key.split("[")[0]  # ("B.u") once, under one element; all share them
+                members = next((b.members for n, b in blocks.items()
+                                if n.split("[")[0] == base and b.members), members)  # fmt: skip
+            layout = driver_layout(replace(structure, decl=decl), members, info.size)
         self._layouts[key] = layout
         return layout
 

@@ -488,6 +488,9 @@ class Buffer(Resource):
     filled: int | None = None
     """Bytes of it that are the caller's data where the rest is padding (a runtime-sized
     array given fewer bytes than the block's minimum); None: all of it."""
+    bound_size: int | None = None
+    """Bytes bound as a storage block (glBindBufferRange from 0), so that a runtime-sized
+    array's length() counts the elements given, not the padding; None: the whole buffer."""
 
     def __init__(
         self, context: Context, data: bytes | np.ndarray | None = None, *, size: int | None = None
@@ -547,6 +550,8 @@ class Buffer(Resource):
         self._alive()
         if kind == "uniform":
             self.buf.bind_to_uniform_block(binding)
+        elif self.bound_size is not None:
+            self.buf.bind_to_storage_buffer(binding, size=self.bound_size)
         else:
             self.buf.bind_to_storage_buffer(binding)
 

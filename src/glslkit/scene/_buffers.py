@@ -114,7 +114,13 @@ def to_bytes(arr: np.ndarray, fmt: ArrayFormat | None, what: str, path: str | No
         return np.ascontiguousarray(arr).tobytes()
     comps = fmt.components
     flat = arr.reshape(-1)
-    if comps > 1 and not (arr.ndim >= 2 and arr.shape[-1] == comps) and flat.size % comps:
+    if comps > 1 and arr.ndim >= 2 and arr.shape[-1] != comps:  # not re-cut into other rows
+        k = arr.shape[-1]
+        fix = (f"; pad each row, e.g. np.pad(a, ((0, 0), (0, {comps - k})), constant_values=1.0)"
+               if k < comps else f"; keep {comps} columns, e.g. a[:, :{comps}]")  # fmt: skip
+        raise InputError(f"{what}: {arr.shape} values for {fmt.describe()}: give (N, {comps}), "
+                         f"rows of {k} are not re-cut into rows of {comps}{fix}", path=path)  # fmt: skip
+    if comps > 1 and flat.size % comps:
         raise InputError(f"{what}: {arr.shape} values for {fmt.describe()}: give (N, {comps}) "
                          f"or a multiple of {comps}", path=path)  # fmt: skip
     rows = _converted(flat, fmt.dtype, what, path).reshape(-1, comps)

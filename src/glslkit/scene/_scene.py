@@ -436,6 +436,7 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
                              f"{fmt.describe()} elements ({fmt.stride} bytes each"
                              f"{f' after {fmt.offset}' if fmt.offset else ''}); give a multiple")  # fmt: skip
         buf = gpu.buffer(size=max(size, need, 4))
+        given = size
     else:
         from ..images import load_array
 
@@ -459,8 +460,11 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
         if len(data) < need:
             data += bytes(need - len(data))
         buf = gpu.buffer(data or bytes(4))
-        if given < buf.size:
-            buf.filled = given  # what was given; the rest pads to the block's minimum
+    runtime = _runtime_array(fx, key)
+    if given < buf.size and (runtime is not None or not re.fullmatch(r"\s*\d+\s*", spec)):
+        buf.filled = given  # what was given; the rest pads to the block's minimum
+        if runtime is not None:  # length() counts the elements given (a range of at least 1 byte)
+            buf.bound_size = max(given, runtime.offset, 1)
     try:
         fx.bind_block(key, buf)
     except BaseException:
