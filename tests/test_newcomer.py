@@ -556,6 +556,37 @@ def test_rows_of_another_width_are_refused_not_re_cut(gpu, tmp_path, capsys):
         )
 
 
+def test_an_element_of_a_storage_block_array_is_named_like_in_python(gpu, tmp_path, capsys):
+    """Found by a hostile-input pass: `--buffer B[0]=...` was refused as a malformed NAME
+    (and the message's example named --texture), though fx.bind_block("B[0]", ...) works."""
+    comp = _write(tmp_path / "ba.comp", "#version 430\nlayout(local_size_x = 4) in;\n"
+                  "layout(std430) buffer B { float v[4]; } bs[2];\n"
+                  "void main() { uint i = gl_GlobalInvocationID.x; bs[0].v[i] += 1.0; bs[1].v[i] *= 2.0; }\n")  # fmt: skip
+    np.save(tmp_path / "b.npy", np.arange(4, dtype=np.float32))
+    b = str(tmp_path / "b.npy")
+    o0, o1 = tmp_path / "o0.npy", tmp_path / "o1.npy"
+    assert main(["dispatch", comp, "--groups", "1", "--buffer", f"B[0]={b}", "--buffer", f"B[1]={b}",
+                 "--out", f"B[0]={o0}", "--out", f"B[1]={o1}"]) == 0  # fmt: skip
+    np.testing.assert_array_equal(np.load(o0), np.arange(4) + 1)
+    np.testing.assert_array_equal(np.load(o1), np.arange(4) * 2)
+    capsys.readouterr()
+    assert main(["dispatch", comp, "--buffer", f"B 0={b}", "--out", f"B[0]={o0}"]) == 2
+    assert "e.g. --buffer Data=values.npy" in capsys.readouterr().err
+
+
+def test_a_storage_block_set_by_member_comes_back_with_out(gpu, tmp_path):
+    """Found by a hostile-input pass: `--set Fixed.a=... --out Fixed=...` was refused ("has
+    no buffer") though glslkit makes and binds a buffer for members set by name."""
+    comp = _write(tmp_path / "fixed.comp", "#version 430\nlayout(local_size_x = 1) in;\n"
+                  "layout(std430) buffer Fixed { float a; vec3 v; };\n"
+                  "void main() { a = a * 2.0; v = v + vec3(1.0); }\n")  # fmt: skip
+    out = tmp_path / "f.npy"
+    assert main(["dispatch", comp, "--groups", "1", "--set", "Fixed.a=1.5", "--set", "Fixed.v=1,2,3",
+                 "--out", f"Fixed={out}"]) == 0  # fmt: skip
+    got = np.load(out)
+    assert got["a"][0] == 3.0 and list(got["v"][0]) == [2, 3, 4]
+
+
 def test_structured_input_takes_nested_records_and_one_field_records(gpu, tmp_path, capsys):
     comp = _write(tmp_path / "n.comp", """#version 430
 layout(local_size_x = 1) in;
@@ -1026,3 +1057,25 @@ def test_a_misspelt_uniform_points_at_the_users_file_that_declares_the_name_it_s
     with gpu.effect(toy) as fx, pytest.raises(UniformError) as info:
         fx.bindings["iTme"] = "time"
     assert str(info.value).startswith(f"{toy}: bindings['iTme'] = 'time': no uniform 'iTme'")
+
+
+def test_bytes_that_end_inside_an_element_are_refused(gpu, tmp_path, capsys):
+    """Found by a newcomer pass: 280 bytes for 32-byte Particle elements went in as 8 of them,
+    the rest dropped without a word; 13 bytes dispatched 0 groups and said it succeeded."""
+    comp = _write(tmp_path / "p.comp", PARTICLES)
+    out = f"Particles={tmp_path / 'o.npy'}"
+    for arr in (np.zeros((10, 7), np.float32), np.zeros(13, np.uint8)):
+        np.save(tmp_path / "p.npy", arr)
+        assert main(["dispatch", comp, "--buffer", f"Particles={tmp_path / 'p.npy'}",
+                     "--buffer", "Stats=8", "--out", out]) == 1  # fmt: skip
+        assert (
+            f"{arr.nbytes} bytes are not a whole number of 32-byte elements"
+            in capsys.readouterr().err
+        )
+    assert (
+        main(["dispatch", comp, "--buffer", "Particles=100", "--buffer", "Stats=8", "--out", out])
+        == 2
+    )
+    np.save(tmp_path / "p.npy", np.zeros((10, 8), np.float32))  # whole elements: raw bytes go in
+    assert main(["dispatch", comp, "--buffer", f"Particles={tmp_path / 'p.npy'}",
+                 "--buffer", "Stats=8", "--out", out]) == 0  # fmt: skip

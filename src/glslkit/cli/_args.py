@@ -169,12 +169,15 @@ def color(text: str) -> tuple[float, float, float, float]:
     return (*parts, 1.0)[:4] if len(parts) == 3 else tuple(parts)  # type: ignore[return-value]
 
 
-def named_path(text: str) -> tuple[str, str]:
+def named_path(text: str, example: str = "--texture tex=checker.png") -> tuple[str, str]:
+    """NAME=PATH; NAME may index an array (`B[1]`, an element of a block instance array)."""
     name, sep, path = text.partition("=")
-    if not sep or not re.fullmatch(r"[A-Za-z_][\w.]*", name.strip()) or not path.strip():
-        raise argparse.ArgumentTypeError(
-            f"{text!r}: write NAME=PATH, e.g. --texture tex=checker.png"
-        )
+    if (
+        not sep
+        or not re.fullmatch(r"[A-Za-z_]\w*(?:\[\d+\]|\.\w+)*", name.strip())
+        or not path.strip()
+    ):
+        raise argparse.ArgumentTypeError(f"{text!r}: write NAME=PATH, e.g. {example}")
     return name.strip(), path.strip()
 
 
@@ -235,9 +238,14 @@ def attribute(text: str) -> tuple[str, str, int]:
     return name.strip(), path.strip(), int(div)
 
 
+def output_spec(text: str) -> tuple[str, str]:
+    """NAME=PATH for --out (a fragment output, a storage block, an image)."""
+    return named_path(text, "--out fragColor=colour.npy or --out Data=result.npy")
+
+
 def buffer_spec(text: str) -> tuple[str, str]:
     """NAME=FILE.npy or NAME=BYTES (an SSBO's initial contents or size)."""
-    return named_path(text)
+    return named_path(text, "--buffer Data=values.npy or --buffer Data=1024")
 
 
 def image_spec(text: str) -> tuple[str, tuple[int, ...], str]:

@@ -136,7 +136,7 @@ def output(p: argparse.ArgumentParser, *, required: bool = True,
 
 def named_outputs(p: argparse.ArgumentParser, help: str | None = None) -> None:
     """--out NAME=PATH: the named outputs beside -o (attachments, images, buffers)."""
-    p.add_argument("--out", dest="outputs", type=_args.named_path, action="append", default=[],
+    p.add_argument("--out", dest="outputs", type=_args.output_spec, action="append", default=[],
                    metavar="NAME=PATH",
                    help=help or "also save the attachment of fragment output NAME (MRT, .png/.npy), "
                                 "or 'depth' as a 16-bit PNG")  # fmt: skip

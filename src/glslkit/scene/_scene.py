@@ -461,6 +461,19 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
             data += bytes(need - len(data))
         buf = gpu.buffer(data or bytes(4))
     runtime = _runtime_array(fx, key)
+    if (
+        runtime is not None
+        and given > runtime.offset
+        and (given - runtime.offset) % runtime.strides[0]
+    ):
+        buf.release()  # bytes that end inside an element: a file of another layout
+        after = f" after the {runtime.offset} bytes before it" if runtime.offset else ""
+        what = (f"--buffer {name}: {given} bytes are not a whole number of {runtime.strides[0]}-byte "
+                f"elements of {key}.{runtime.name}{after}")  # fmt: skip
+        if re.fullmatch(r"\s*\d+\s*", spec):  # BYTES, as the check above for basic types
+            raise UsageError(f"{what}; give a multiple")
+        raise InputError(f"{what}; give a structured array of its members (or as many bytes as "
+                         "whole elements)", path=spec)  # fmt: skip
     if given < buf.size and (runtime is not None or not re.fullmatch(r"\s*\d+\s*", spec)):
         buf.filled = given  # what was given; the rest pads to the block's minimum
         if runtime is not None:  # length() counts the elements given (a range of at least 1 byte)
@@ -716,12 +729,17 @@ class Scene:
         """A storage block's contents now: in its element type, one row per element, where it
         is one array of a basic type; records (a structured array at GL's offsets), one an
         element of its one array of structs or one for a block of fixed members; else (or with
-        `dtype`) the raw bytes viewed as `dtype` (default uint8). UsageError where the block has
-        no buffer."""
+        `dtype`) the raw bytes viewed as `dtype` (default uint8). A block whose members were set
+        by name reads glslkit's buffer for it; UsageError where the block has no buffer."""
 
         fx = self.effect
         key = fx.block_name(name)
         bound = fx.bound_blocks.get(key)
+        if bound is None and fx.block_values.get(key):  # members set by name: glslkit's buffer
+            from ..gpu._plan import auto_blocks
+
+            auto_blocks(fx)
+            bound = fx.bound_blocks.get(key)
         if bound is None:
             raise UsageError(f"--out {name}=...: block '{key}' has no buffer; give it one with "
                              f"--buffer {name}=FILE.npy|BYTES")  # fmt: skip
