@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import glslkit as gk
 from glslkit.cli import main
 from glslkit.errors import UniformError
 
@@ -1079,3 +1080,17 @@ def test_bytes_that_end_inside_an_element_are_refused(gpu, tmp_path, capsys):
     np.save(tmp_path / "p.npy", np.zeros((10, 8), np.float32))  # whole elements: raw bytes go in
     assert main(["dispatch", comp, "--buffer", f"Particles={tmp_path / 'p.npy'}",
                  "--buffer", "Stats=8", "--out", out]) == 0  # fmt: skip
+
+
+def test_capture_of_a_fragment_shader_says_what_capture_needs(gpu, tmp_path, capsys):
+    """Found by a newcomer pass: `capture bos.frag` compiled the fragment shader as a vertex
+    shader and printed five errors about gl_FragCoord in a [vertex shader]."""
+    text = ("#ifdef GL_ES\nprecision mediump float;\n#endif\nuniform vec2 u_resolution;\n"
+            "void main() { gl_FragColor = vec4(gl_FragCoord.xy / u_resolution, 0.0, 1.0); }\n")  # fmt: skip
+    for name in ("bos.frag", "bos.glsl"):  # told by its name; told by its code
+        f = _write(tmp_path / name, text)
+        assert main(["capture", f, "-o", str(tmp_path / "o.ply")]) == 2
+        err = capsys.readouterr().err
+        assert f"{name} is a fragment shader" in err and "[vertex shader]" not in err, err
+    with pytest.raises(gk.UsageError, match="is a fragment shader"):
+        gpu.effect(source=text, varyings=["x"])

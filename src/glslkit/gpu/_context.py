@@ -180,6 +180,25 @@ def _driver_error(
     return DriverError("\n".join(lines))
 
 
+
+_FRAGMENT_ONLY = re.compile(r"\b(gl_FragColor|gl_FragData|gl_FragCoord|gl_FragDepth|discard|"
+                            r"mainImage|dFdx|dFdy|fwidth)\b")  # fmt: skip
+
+
+def _capturable(src: Any, path: Any) -> None:
+    """A lone fragment file asked for captured outputs is read as a vertex shader (a stage-less
+    transform-feedback generator) unless its name or its code says fragment: UsageError."""
+    from ..source import stage_of_file
+
+    said = stage_of_file(path) == "fragment" if path is not None else False
+    code = "\n".join(st.text for name, st in src.stages.items() if name == "fragment")
+    if said or _FRAGMENT_ONLY.search(code):
+        raise UsageError(
+            f"{src.name} is a fragment shader ({'its name' if said else 'its code'} says so): "
+            "capture records what a vertex, tessellation evaluation or geometry stage outputs; "
+            "give that shader too (glslkit capture shader.vert shader.frag), or render this one"
+        )
+
 class Context:
     """A headless core-profile GL 4 context on one EGL device.
 
@@ -467,6 +486,7 @@ class Context:
             if varyings and src.style == "single" and "fragment" in src.stages and (
                     "vertex" in src.supplied):  # fmt: skip
                 # captured outputs come from a vertex-processing stage: read it as one
+                _capturable(src, None)
                 src = parse_effect(source, defines=defines, include_path=include_path,
                                    sections=sections, stage="vertex")  # fmt: skip
         elif path is not None:
@@ -480,6 +500,7 @@ class Context:
             if varyings and one is not None and not stages and src.style == "single" and (
                     "vertex" in src.supplied):  # fmt: skip
                 # a stage-less file read as a fragment shader: captured outputs say vertex
+                _capturable(src, one)
                 src = load_effect(one, defines=defines, include_path=include_path,
                                   stages={os.fspath(one): "vertex"}, sections=sections)  # fmt: skip
         else:
