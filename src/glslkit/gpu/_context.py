@@ -180,7 +180,6 @@ def _driver_error(
     return DriverError("\n".join(lines))
 
 
-
 _FRAGMENT_ONLY = re.compile(r"\b(gl_FragColor|gl_FragData|gl_FragCoord|gl_FragDepth|discard|"
                             r"mainImage|dFdx|dFdy|fwidth)\b")  # fmt: skip
 
@@ -198,6 +197,7 @@ def _capturable(src: Any, path: Any) -> None:
             "capture records what a vertex, tessellation evaluation or geometry stage outputs; "
             "give that shader too (glslkit capture shader.vert shader.frag), or render this one"
         )
+
 
 class Context:
     """A headless core-profile GL 4 context on one EGL device.
