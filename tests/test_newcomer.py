@@ -1094,3 +1094,31 @@ def test_capture_of_a_fragment_shader_says_what_capture_needs(gpu, tmp_path, cap
         assert f"{name} is a fragment shader" in err and "[vertex shader]" not in err, err
     with pytest.raises(gk.UsageError, match="is a fragment shader"):
         gpu.effect(source=text, varyings=["x"])
+
+
+def test_a_misspelt_texture_option_is_named_not_read_as_a_file(gpu, tmp_path, capsys):
+    """Found by a newcomer pass: `--texture t=checker.png:wrap=sideways` said "no such file:
+    checker.png:wrap=sideways"."""
+    from PIL import Image
+
+    Image.fromarray(np.zeros((4, 4, 3), np.uint8)).save(tmp_path / "checker.png")
+    frag = _write(tmp_path / "t.frag", "#version 330 core\nuniform sampler2D texture1;\nout vec4 c;\n"
+                  "void main() { c = texture(texture1, vec2(0.5)); }\n")  # fmt: skip
+    png = tmp_path / "checker.png"
+    for option in ("wrap=sideways", "filtr=nearest", "bogus"):
+        argv = [
+            "render",
+            frag,
+            "--texture",
+            f"texture1={png}:{option}",
+            "-o",
+            str(tmp_path / "o.png"),
+        ]
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert (
+            f"option '{option}': write filter=nearest|linear" in err and "no such file" not in err
+        )
+    assert main(["render", frag, "--texture", f"texture1={tmp_path / 'gone.png'}:wrap=clamp",
+                 "-o", str(tmp_path / "o.png")]) == 2  # fmt: skip
+    assert "no such file" in capsys.readouterr().err

@@ -140,8 +140,8 @@ class Inputs:
         for name, spec in self.textures:
             try:
                 out += list(TextureSpec.parse(spec, f"--texture {name}").files)
-            except UsageError:
-                out.append(spec)  # reported where the texture is made
+            except UsageError:  # reported where the texture is made; its files checked here
+                out += [f.strip() for f in spec.rpartition(":")[0].split(",") if f.strip()] or [spec]
         out += [p for _, p, _ in self.attributes]
         out += [v for _, v in self.values if isinstance(v, str)]  # --set NAME=FILE
         out += [s for _, s in self.buffers if not s.strip().isdigit()]

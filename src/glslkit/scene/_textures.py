@@ -61,11 +61,11 @@ class TextureSpec:
         """'a.png', 'a.png,b.png', 'cube.npy:filter=linear,mipmap' (UsageError when bad)."""
         files_part, options = text, ""
         head, sep, tail = text.rpartition(":")
-        if (
-            sep
-            and tail
-            and all(w.split("=", 1)[0].strip() in OPTION_WORDS for w in tail.split(","))
-        ):
+        words = all(w.split("=", 1)[0].strip() in OPTION_WORDS for w in tail.split(","))
+        last = head.split(",")[-1].strip()
+        # options after the last ':'; or what follows a file that exists, where the whole does
+        # not (`a.png:filtr=nearest` is a misspelt option, not a file of that name)
+        if sep and tail and (words or (last and Path(last).is_file() and not Path(text).exists())):
             files_part, options = head, tail
         files = tuple(f.strip() for f in files_part.split(",") if f.strip())
         if not files:
