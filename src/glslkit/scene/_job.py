@@ -141,7 +141,8 @@ class Inputs:
             try:
                 out += list(TextureSpec.parse(spec, f"--texture {name}").files)
             except UsageError:  # reported where the texture is made; its files checked here
-                out += [f.strip() for f in spec.rpartition(":")[0].split(",") if f.strip()] or [spec]
+                head = [f.strip() for f in spec.rpartition(":")[0].split(",") if f.strip()]
+                out += head or [spec]
         out += [p for _, p, _ in self.attributes]
         out += [v for _, v in self.values if isinstance(v, str)]  # --set NAME=FILE
         out += [s for _, s in self.buffers if not s.strip().isdigit()]
