@@ -1122,3 +1122,24 @@ def test_a_misspelt_texture_option_is_named_not_read_as_a_file(gpu, tmp_path, ca
     assert main(["render", frag, "--texture", f"texture1={tmp_path / 'gone.png'}:wrap=clamp",
                  "-o", str(tmp_path / "o.png")]) == 2  # fmt: skip
     assert "no such file" in capsys.readouterr().err
+
+
+def test_an_element_of_a_block_array_left_unset_is_named_not_zero(gpu, tmp_path, capsys):
+    """Found by a newcomer pass: with `waves[0].*` set and `waves[1]` not, the block drew with
+    waves[1] zero, silently (the README: an unset uniform is never silently zero)."""
+    frag = _write(tmp_path / "waves.frag", "#version 330 core\nstruct Wave { vec2 dir; float freq; float amp; };\n"
+                  "layout(std140) uniform Waves { Wave waves[2]; float roll; };\nout vec4 c;\n"
+                  "void main() { c = vec4(waves[0].amp + waves[1].amp + roll, 0.0, 0.0, 1.0); }\n")  # fmt: skip
+    first = ["--set", "waves[0].dir=1,0", "--set", "waves[0].freq=10", "--set", "waves[0].amp=0.5"]
+    out = tmp_path / "w.npy"
+    assert main(["render", frag, "--size", "2", *first, "--set", "roll=0", "-o", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "block 'Waves' has no value for waves[1].dir (and 2 more)" in err and not out.exists()
+    second = ["--set", "waves[1].dir=0,1", "--set", "waves[1].freq=1", "--set", "waves[1].amp=0.25"]
+    assert (
+        main(
+            ["render", frag, "--size", "2", *first, *second, "--set", "roll=0.125", "-o", str(out)]
+        )
+        == 0
+    )
+    np.testing.assert_allclose(np.load(out)[0, 0, 0], round((0.5 + 0.25 + 0.125) * 255))

@@ -587,6 +587,21 @@ class _AutoBuffer:
         self.buffer.release()
 
 
+def _unset_elements(layout: Any, given: Mapping[str, Any]) -> list[str]:
+    """The block's basic members (by path, a basic array as a whole) that no given path sets:
+    neither the member itself nor a struct or array element that holds it."""
+    prefix = f"{layout.decl.name}." if layout.decl.instance else ""
+    out = []
+    for leaf in layout.leaves():
+        path = leaf.name[len(prefix) :] if leaf.name.startswith(prefix) else leaf.name
+        if leaf.array_size != 1 and path.endswith("[0]"):
+            path = path[:-3]  # a basic array: set whole or element by element
+        if not any(k == path or path.startswith((k + ".", k + "[")) or k.startswith(path + "[")
+                   for k in given):  # fmt: skip
+            out.append(path)
+    return out
+
+
 def auto_blocks(effect: Effect, inputs: FrameInputs | None = None) -> None:
     """Make, fill and bind a buffer for every active block the user did not bind but whose
     members were set by name (`--set Block.member=...`) or have a camera/time role."""
@@ -616,6 +631,14 @@ def auto_blocks(effect: Effect, inputs: FrameInputs | None = None) -> None:
                 f"{effect.source.name}: block '{name}' has no value for "
                 f"{', '.join(missing)}; set {'them' if len(missing) > 1 else 'it'} with "
                 f"--set {name}.{missing[0]}=VALUE (or fx['{name}.{missing[0]}'] = ...)"
+            )
+        unset = _unset_elements(layout, given)
+        if unset:  # `waves[0].dir` set, `waves[1]` not: it would be zeros, silently
+            more = f" (and {len(unset) - 1} more)" if len(unset) > 1 else ""
+            raise UniformError(
+                f"{effect.source.name}: block '{name}' has no value for {unset[0]}{more}; set "
+                f"it with --set {name}.{unset[0]}=VALUE, or the whole array at once "
+                f"(--set {name}.{unset[0].split('[')[0]}=FILE.json)"
             )
         try:
             data = layout.pack_paths(given)
