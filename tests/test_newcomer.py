@@ -1143,3 +1143,45 @@ def test_an_element_of_a_block_array_left_unset_is_named_not_zero(gpu, tmp_path,
         == 0
     )
     np.testing.assert_allclose(np.load(out)[0, 0, 0], round((0.5 + 0.25 + 0.125) * 255))
+
+
+def test_check_puts_each_compute_shader_in_a_program_of_its_own(gpu, tmp_path, capsys):
+    """Found by a newcomer pass: `check lo.vs lo.fs particles.comp` linked the compute shader
+    with the vertex and fragment shaders and blamed lo.vs."""
+    vs = _write(tmp_path / "lo.vs", "#version 330 core\nlayout (location = 0) in vec3 aPos;\n"
+                "void main() { gl_Position = vec4(aPos, 1.0); }\n")  # fmt: skip
+    fs = _write(
+        tmp_path / "lo.fs",
+        "#version 330 core\nout vec4 FragColor;\nvoid main() { FragColor = vec4(1.0); }\n",
+    )
+    cs = _write(tmp_path / "particles.comp", "#version 430\nlayout(local_size_x = 1) in;\n"
+                "layout(std430) buffer D { float v[]; };\nvoid main() { v[0] = 1.0; }\n")  # fmt: skip
+    assert main(["check", cs, vs, fs]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert [line.split("  ")[1] for line in out] == [cs, f"{vs} + {fs}"]
+
+
+def test_ogldev_tessellation_names_are_read_by_their_code(gpu, tmp_path, capsys):
+    """ogldev names the tessellation stages tess.cs (control) and tess.es (evaluation); .cs is
+    compute elsewhere, so the code decides (found by a newcomer pass: contradictory errors)."""
+    files = {
+        "t.vs": "#version 410 core\nlayout (location = 0) in vec3 Position_VS_in;\nout vec3 WorldPos_CS_in;\n"
+                "void main() { WorldPos_CS_in = Position_VS_in; }\n",
+        "t.cs": "#version 410 core\nlayout (vertices = 3) out;\nin vec3 WorldPos_CS_in[];\nout vec3 WorldPos_ES_in[];\n"
+                "void main() { WorldPos_ES_in[gl_InvocationID] = WorldPos_CS_in[gl_InvocationID];\n"
+                "  gl_TessLevelOuter[0] = 2.0; gl_TessLevelOuter[1] = 2.0; gl_TessLevelOuter[2] = 2.0;\n"
+                "  gl_TessLevelInner[0] = 2.0; }\n",
+        "t.es": "#version 410 core\nlayout(triangles, equal_spacing, ccw) in;\nin vec3 WorldPos_ES_in[];\n"
+                "void main() { gl_Position = vec4(gl_TessCoord.x * WorldPos_ES_in[0], 1.0); }\n",
+        "t.fs": "#version 410 core\nout vec4 FragColor;\nvoid main() { FragColor = vec4(1.0); }\n",
+    }  # fmt: skip
+    paths = [_write(tmp_path / n, t) for n, t in files.items()]
+    assert main(["check", *paths]) == 0
+    assert (
+        "(vertex, tessellation control, tessellation evaluation, fragment;"
+        in capsys.readouterr().out
+    )
+    from glslkit.source import stage_of_file
+
+    comp = _write(tmp_path / "k.cs", "#version 430\nlayout(local_size_x = 8) in;\nvoid main() {}\n")
+    assert stage_of_file(comp) == "compute" and stage_of_file(tmp_path / "absent.cs") == "compute"

@@ -902,10 +902,34 @@ def _roots(paths: Sequence[Path], options: _Options) -> tuple[Path, ...]:
     return tuple(dict.fromkeys(roots))
 
 
+# Suffixes two conventions read two ways: ogldev's tessellation .cs (control shader) and .es
+# (evaluation shader) beside the compute .cs of others; the file's code decides
+_AMBIGUOUS: dict[str, tuple[Stage, ...]] = {
+    ".cs": ("compute", "tess_control"),
+    ".es": ("tess_eval",),
+}
+
+
+def _told_by_code(path: Path, stages: tuple[Stage, ...]) -> Stage | None:
+    """Which of `stages` an existing file's code is (guess_stage), else None."""
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return None
+    guess = guess_stage(text)
+    return guess if guess in stages else None
+
+
 def stage_of_file(path: str | os.PathLike[str]) -> Stage | None:
-    """The stage a file's name says: .vert/.frag/..., .cont/.eval, name_vs.glsl, vertex.glsl."""
+    """The stage a file's name says: .vert/.frag/..., .cont/.eval, name_vs.glsl, vertex.glsl.
+    An ogldev .cs with `layout(vertices = N) out` is tessellation control, a .es with
+    gl_TessCoord tessellation evaluation (their code decides; a .cs is compute otherwise)."""
     p = Path(path)
     for suffix in reversed(p.suffixes):
+        if suffix.lower() in _AMBIGUOUS and p.is_file():
+            told = _told_by_code(p, _AMBIGUOUS[suffix.lower()])
+            if told is not None:
+                return told
         if suffix.lower() in EXTENSIONS:
             return EXTENSIONS[suffix.lower()]
     stem = p.name[: -len(p.suffix)] if p.suffix else p.name

@@ -32,6 +32,7 @@ def programs(
     fragment shader elsewhere gets glslkit's full-screen vertex stage), or every program where
     its folder has none, and only programs of its language (GLSL ES and desktop GLSL never
     link); libraries join every program.
+    A compute shader with main() is a program of its own, wherever it stands.
     A file that cannot be read counts as a main (its error comes when it is loaded).
     """
     forced = {os.fspath(k): v for k, v in (stages or {}).items()}
@@ -40,8 +41,8 @@ def programs(
     for i, p in enumerate(os.fspath(x) for x in paths):
         word = forced.get(p)
         stage = STAGE_WORDS.get(word.lower()) if word else stage_of_file(p)
-        if stage is None:
-            alone.append((i, [p]))
+        if stage is None or (stage == "compute" and _has_main(p)):
+            alone.append((i, [p]))  # a compute shader never shares a program with other stages
         else:
             staged.append((i, p, stage, _has_main(p)))
     mains: dict[Stage, list[tuple[int, str]]] = {}
@@ -50,7 +51,7 @@ def programs(
             mains.setdefault(stage, []).append((i, p))
     varying = [s for s in STAGES if len(mains.get(s, [])) > 1]
     if not varying:
-        together = [(i, [p for _, p, _, _ in staged])] if staged else []
+        together = [(staged[0][0], [p for _, p, _, _ in staged])] if staged else []
         return [group for _, group in sorted(alone + together)]
     shared = [(i, p) for i, p, s, main in staged if not main or s not in varying]
     libraries = {p for _, p, _, main in staged if not main}
