@@ -174,7 +174,7 @@ def test_render_mrt_outputs_and_depth(gpu, tmp_path, capsys):
     assert depth.dtype in (np.uint16, np.int32) and depth.max() > 255  # 16 bits, not 8
     assert depth[0, 0] == 65535  # the cleared far plane
     assert 0 < depth[20, 24] < 65535  # the sphere, nearer
-    assert main([*args[:-4], "--out", f"nosuch={tmp_path / 'x.png'}"]) == 2
+    assert main([*args[:-4], "--out", f"nosuch={tmp_path / 'x.png'}"]) == 1  # a name it lacks
 
 
 def test_render_texture_and_animation(gpu, tmp_path, capsys):
@@ -197,7 +197,7 @@ def test_render_texture_and_animation(gpu, tmp_path, capsys):
                 str(tmp_path / "u.png"),
             ]
         )
-        == 2
+        == 1  # a sampler the shader lacks, as --set of a uniform it lacks
     )
     plasma = str(EXAMPLES / "plasma.glsl")
     assert (

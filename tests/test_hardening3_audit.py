@@ -105,7 +105,7 @@ def test_pipeline_uniform_values_are_checked_at_their_line(gpu, tmp_path, capsys
     single = tmp_path / "one.frag"
     single.write_text(TYPED)
     code, err = _run(capsys, "render", str(single), "--set", "src=3", "-o", out)
-    assert code == 2 and "'src' is a sampler2D; give it a texture (--texture src=FILE)" in err
+    assert code == 1 and "'src' is a sampler2D; give it a texture (--texture src=FILE)" in err
 
 
 def test_pipeline_output_names_are_checked_at_their_line(gpu, tmp_path, capsys):

@@ -907,7 +907,7 @@ def test_sampling_the_texture_a_draw_writes_is_refused(gpu):
 def test_second_review_mends(gpu, tmp_path, capsys):
     """A stage-less generator stays a vertex shader for capture; an image's format is read from
     live code only; a picture fills a layout(rgba32f) image; a pipeline's --pixel is checked
-    against the pipeline's size; --groups past the limit is a usage error; GIF 40 fps is 30 ms."""
+    against the pipeline's size; --groups past the driver's limit is exit 1; GIF 40 fps is 30 ms."""
     from PIL import Image
 
     gen = _write(
@@ -935,7 +935,7 @@ def test_second_review_mends(gpu, tmp_path, capsys):
     np.testing.assert_allclose(np.load(out)[..., :3], 2 * 128 / 255, rtol=1e-6)
     many = gpu.mgl.info["GL_MAX_COMPUTE_WORK_GROUP_COUNT"][0] + 1
     assert main(["dispatch", comp, "--groups", f"{many},1", "--texture", f"src={tmp_path / 'in.png'}",
-                 "--image", "dst=4x4:rgba32f", "--out", f"dst={out}"]) == 2  # fmt: skip
+                 "--image", "dst=4x4:rgba32f", "--out", f"dst={out}"]) == 1  # fmt: skip
     assert f"--groups {many},1,1: {many} work groups along x" in capsys.readouterr().err
     # a 640x480 pipeline takes --pixel 600,400 (not a 512x512 default)
     examples = Path(__file__).resolve().parents[1] / "examples"

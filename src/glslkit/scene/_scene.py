@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .. import geometry
-from ..errors import GlslkitError, InputError, LayoutError, UsageError
+from ..errors import GlslkitError, InputError, LayoutError, UniformError, UsageError
 from ..geometry._conventions import role_of
 from ..images import flip_rows
 from ..source import WIRE_COLOUR
@@ -277,7 +277,7 @@ def apply_inputs(
         info = fx.uniforms.get(name)
         if info is None or info.type.base not in ("sampler", "image"):
             samplers = [n for n, u in fx.uniforms.items() if u.type.base == "sampler"]
-            raise UsageError(
+            raise UniformError(  # a name the shader lacks, as --set's: exit 1
                 f"{_flag('textures', name)}=...: the effect has no active sampler '{name}' "
                 f"(samplers: {', '.join(samplers) or 'none'})"
             )
@@ -309,13 +309,13 @@ def apply_inputs(
 
 
 def set_value(fx: Effect, name: str, value: Any) -> None:
-    """fx[name] = value for a --set (or a sweep's, a page's value): UsageError for a sampler or
+    """fx[name] = value for a --set (or a sweep's, a page's value): UniformError for a sampler or
     image uniform, whose number is the texture unit glslkit binds (give it a texture instead),
     and the effect's UniformError for a wrong value."""
     info = fx.uniforms.get(name)
     if info is not None and info.type.base in ("sampler", "image"):
         flag = "--image" if info.type.base == "image" else _flag("textures", name)
-        raise UsageError(f"--set {name}=...: {name!r} is a {info.type.name}; give it a texture "
+        raise UniformError(f"--set {name}=...: {name!r} is a {info.type.name}; give it a texture "
                          f"({flag}=FILE), not a number")  # fmt: skip
     fx[name] = value
 
@@ -512,7 +512,7 @@ def attachments_for(effect: Effect) -> list[tuple[str, str]]:
 
 def attachments(fx: Effect, wanted: set[str], notes: list[str]) -> list[Any]:
     """rgba8 for one output (what a screen shows); every declared output by name for MRT.
-    `wanted`: the fragment outputs asked for by name (UsageError for one not declared)."""
+    `wanted`: the fragment outputs asked for by name (InputError for one not declared)."""
 
     declared = fx.declarations.get("fragment")
     outs = declared.outputs if declared else {}
@@ -521,7 +521,7 @@ def attachments(fx: Effect, wanted: set[str], notes: list[str]) -> list[Any]:
     color = attachments_for(fx)
     names = {n for n, _ in color}
     if wanted - names:
-        raise UsageError(
+        raise InputError(  # a name the shader lacks: exit 1, as dispatch's --out
             f"--out {sorted(wanted - names)[0]}=...: no fragment output of that name "
             f"(outputs: {', '.join(sorted(names))})"
         )
@@ -716,7 +716,7 @@ class Scene:
             try:
                 check_groups(self.gpu, groups)
             except InputError as exc:
-                raise UsageError(f"--groups {','.join(map(str, groups))}: {exc.message}") from None
+                raise InputError(f"--groups {','.join(map(str, groups))}: {exc.message}") from None
         groups = groups or self._cover()
         fx.reset_counters()
         for _ in range(repeat):
