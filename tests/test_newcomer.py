@@ -1185,3 +1185,60 @@ def test_ogldev_tessellation_names_are_read_by_their_code(gpu, tmp_path, capsys)
 
     comp = _write(tmp_path / "k.cs", "#version 430\nlayout(local_size_x = 8) in;\nvoid main() {}\n")
     assert stage_of_file(comp) == "compute" and stage_of_file(tmp_path / "absent.cs") == "compute"
+
+
+def test_buffer_files_that_are_not_the_blocks_data_are_named(gpu, tmp_path, capsys):
+    """From a hostile-input pass: records of one field named otherwise than the block's array
+    went in; 400 bytes into a 16-byte block of fixed members went in; and a float64 array for
+    an array of structs was said to be for a block that "is not one array"."""
+    vals = _write(tmp_path / "v.comp", "#version 430\nlayout(local_size_x = 1) in;\n"
+                  "layout(std430) buffer Vals { float values[]; };\nvoid main() { values[0] += 1.0; }\n")  # fmt: skip
+    out = f"Vals={tmp_path / 'o.npy'}"
+    np.save(tmp_path / "r.npy", np.array([(1.0,), (2.0,)], dtype=[("nope", "f4")]))
+    assert (
+        main(
+            [
+                "dispatch",
+                vals,
+                "--groups",
+                "1",
+                "--buffer",
+                f"Vals={tmp_path / 'r.npy'}",
+                "--out",
+                out,
+            ]
+        )
+        == 1
+    )
+    assert (
+        "records of one field 'nope', but block 'Vals' is the one array 'values'"
+        in capsys.readouterr().err
+    )
+    np.save(tmp_path / "r.npy", np.array([(1.0,), (2.0,)], dtype=[("values", "f4")]))
+    assert (
+        main(
+            [
+                "dispatch",
+                vals,
+                "--groups",
+                "1",
+                "--buffer",
+                f"Vals={tmp_path / 'r.npy'}",
+                "--out",
+                out,
+            ]
+        )
+        == 0
+    )
+    np.testing.assert_array_equal(np.load(tmp_path / "o.npy"), [2.0, 2.0])
+    fixed = _write(tmp_path / "f.comp", "#version 430\nlayout(local_size_x = 1) in;\n"
+                   "layout(std430) buffer Fixed { vec4 a; };\nvoid main() { a += vec4(1.0); }\n")  # fmt: skip
+    np.save(tmp_path / "big.npy", np.zeros(100, np.float32))
+    assert main(["dispatch", fixed, "--groups", "1", "--buffer", f"Fixed={tmp_path / 'big.npy'}",
+                 "--out", f"Fixed={tmp_path / 'f.npy'}"]) == 1  # fmt: skip
+    assert "400 bytes for block 'Fixed', which holds 16" in capsys.readouterr().err
+    np.save(tmp_path / "p64.npy", np.zeros((4, 8), np.float64))
+    assert main(["dispatch", _write(tmp_path / "p.comp", PARTICLES), "--buffer",
+                 f"Particles={tmp_path / 'p64.npy'}", "--buffer", "Stats=8",
+                 "--out", f"Particles={tmp_path / 'o.npy'}"]) == 1  # fmt: skip
+    assert "the block is not one array of numbers (it holds structs" in capsys.readouterr().err

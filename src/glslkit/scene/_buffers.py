@@ -106,10 +106,11 @@ def to_bytes(arr: np.ndarray, fmt: ArrayFormat | None, what: str, path: str | No
     not fit (the message names the element type and the array length)."""
     arr = np.asarray(arr)
     if fmt is None and not arr.dtype.names and arr.dtype.itemsize not in (1, 4):
-        raise InputError(f"{what}: the block is not one array, so it takes the file's bytes as "
-                         f"they are, and a {arr.dtype} array's bytes are not GLSL's: save it as "
-                         "float32, int32 or uint32 (the 4-byte scalars), as a structured array "
-                         "of the block's members, or as raw bytes (uint8)", path=path)  # fmt: skip
+        raise InputError(f"{what}: the block is not one array of numbers (it holds structs, or "
+                         "several members), so it takes the file's bytes as they are, and a "
+                         f"{arr.dtype} array's bytes are not GLSL's: save a structured array of "
+                         "the block's members (each field converted to its member's type), "
+                         "float32, int32 or uint32 values, or raw bytes (uint8)", path=path)  # fmt: skip
     if fmt is None or arr.dtype.names:
         return np.ascontiguousarray(arr).tobytes()
     comps = fmt.components

@@ -444,9 +444,12 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
         arr = load_array(spec, structured=True)
         fmt = array_format(fx, key)
         if arr.dtype.names and fmt is not None and len(arr.dtype.names) == 1:
-            arr = arr[
-                arr.dtype.names[0]
-            ]  # records of one field for a block of one array: its values
+            member = fx.block_layout(key).fields[-1].name  # records of one field: its values
+            if arr.dtype.names[0] != member:
+                raise InputError(f"--buffer {name}: records of one field '{arr.dtype.names[0]}', "
+                                 f"but block '{key}' is the one array '{member}': name the field "
+                                 f"{member}, or save the plain array", path=spec)  # fmt: skip
+            arr = arr[member]
         if arr.dtype.names:  # records: packed member by member at the block's own offsets
             layout = fx.block_layout(key)
             values = struct_values(arr, layout, f"--buffer {name}", spec)
@@ -456,6 +459,10 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
                 raise InputError(f"--buffer {name}: {exc.message}", path=spec) from None
         else:
             data = to_bytes(arr, fmt, f"--buffer {name}", spec)
+        most = max(need, fx.block_layout(key).size)
+        if fmt is None and _runtime_array(fx, key) is None and len(data) > most:
+            raise InputError(f"--buffer {name}: {len(data)} bytes for block '{key}', which holds "
+                             f"{most}: the file is not this block's data", path=spec)  # fmt: skip
         given = len(data)
         if len(data) < need:
             data += bytes(need - len(data))
