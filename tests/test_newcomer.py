@@ -1242,3 +1242,12 @@ def test_buffer_files_that_are_not_the_blocks_data_are_named(gpu, tmp_path, caps
                  f"Particles={tmp_path / 'p64.npy'}", "--buffer", "Stats=8",
                  "--out", f"Particles={tmp_path / 'o.npy'}"]) == 1  # fmt: skip
     assert "the block is not one array of numbers (it holds structs" in capsys.readouterr().err
+
+
+def test_an_unterminated_comment_is_shown_where_it_opens(gpu, tmp_path, capsys):
+    """Found by a newcomer pass: Mesa names the end of the file; the fix is at the `/*`."""
+    f = _write(tmp_path / "u.frag", "#version 430 core\nout vec4 FragColor; /* closed */\n"
+               "float k = 1.0; /* a comment that never ends\nvoid main() { FragColor = vec4(k); }\n")  # fmt: skip
+    assert main(["check", f]) == 1
+    err = capsys.readouterr().err
+    assert f"{f}:3:16: error:" in err and "opens here and is never closed" in err, err

@@ -38,6 +38,7 @@ _INFO = re.compile(
 _INFO_STAGES: dict[str, Stage] = {"vertex": "vertex", "tessellation control": "tess_control",
                                   "tessellation evaluation": "tess_eval", "geometry": "geometry",
                                   "fragment": "fragment", "compute": "compute"}  # fmt: skip
+_UNTERMINATED = re.compile(r"unterminated comment|end of file in comment", re.I)
 _AT_END = re.compile(r'"<EOF>"|unexpected \$end|unexpected end of file', re.I)
 _NAMES = re.compile(r"`([A-Za-z_]\w*)'|\"([A-Za-z_]\w*)\"|'([A-Za-z_]\w*)'")
 
@@ -74,6 +75,12 @@ def parse_log(log: str, stage: StageSource | None) -> list[Diagnostic]:
                 column = _user_column(text, column, stage.in_comment_at(line))
             elif column is None and text is not None:
                 column = _named_column(message, text)
+        if stage is not None and _UNTERMINATED.search(message) and path not in (None, INJECTED):
+            opens = stage.open_comment(path)  # the driver names the end; the fix is at the start
+            if opens is not None:
+                fline, column = opens
+                text = stage.text_at(path, fline)
+                message = f"{message} (the comment opens here and is never closed with */)"
         at_end = path in (None, INJECTED) and _AT_END.search(message)
         if stage is not None and stage.line_map and at_end:
             # NVIDIA puts the end of the file on no line of the text: it is the user's last line
