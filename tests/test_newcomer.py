@@ -1251,3 +1251,14 @@ def test_an_unterminated_comment_is_shown_where_it_opens(gpu, tmp_path, capsys):
     assert main(["check", f]) == 1
     err = capsys.readouterr().err
     assert f"{f}:3:16: error:" in err and "opens here and is never closed" in err, err
+
+
+def test_an_unbound_shadertoy_channel_is_named_where_the_shader_uses_it(gpu, tmp_path, capsys):
+    """Found by a newcomer pass: the error pointed at glslkit's Shadertoy prelude (line 13)."""
+    toy = _write(tmp_path / "toy.glsl", "void mainImage(out vec4 fragColor, in vec2 fragCoord) {\n"
+                 "    vec2 uv = fragCoord / iResolution.xy;\n    fragColor = texture(iChannel0, uv);\n}\n")  # fmt: skip
+    assert main(["render", toy, "--size", "4", "-o", str(tmp_path / "t.png")]) == 1
+    err = capsys.readouterr().err
+    assert (
+        f"{toy}:3: error: sampler2D iChannel0 has nothing bound; give --channel 0=IMAGE" in err
+    ), err
