@@ -1262,3 +1262,16 @@ def test_an_unbound_shadertoy_channel_is_named_where_the_shader_uses_it(gpu, tmp
     assert (
         f"{toy}:3: error: sampler2D iChannel0 has nothing bound; give --channel 0=IMAGE" in err
     ), err
+
+
+def test_an_include_of_a_folder_says_it_is_a_folder(gpu, tmp_path, capsys):
+    (tmp_path / "common").mkdir()
+    f = _write(
+        tmp_path / "b.frag",
+        '#version 330 core\n#include "common"\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n',
+    )
+    assert main(["check", f]) == 1
+    assert (
+        f'{f}:2: error: #include "common": ' in (err := capsys.readouterr().err)
+        and "is a folder" in err
+    )

@@ -346,6 +346,11 @@ class _Builder:
                     break
             except OSError:  # a name the filesystem cannot hold
                 continue
+        folder = next((c for c in candidates if _is_dir(c)), None) if found is None else None
+        if folder is not None:
+            raise EffectError(f'#include "{name}": {display_path(folder)} is a folder; include a '
+                              f'file in it (#include "{name}/FILE.glsl")', path=unit.display,
+                              line=lineno)  # fmt: skip
         if found is None:
             looked = ", ".join(dict.fromkeys(display_path(c.parent) for c in candidates))
             raise EffectError(
@@ -415,6 +420,13 @@ class _Builder:
             defines=frozenset(defines),
             comment_starts=tuple(self.comments),
         )
+
+
+def _is_dir(path: Path) -> bool:
+    try:
+        return path.is_dir()
+    except OSError:  # a name the filesystem cannot hold
+        return False
 
 
 def _find_version(unit: _Unit, start: int, end: int) -> tuple[str, int] | None:
