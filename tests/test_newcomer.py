@@ -1275,3 +1275,23 @@ def test_an_include_of_a_folder_says_it_is_a_folder(gpu, tmp_path, capsys):
         f'{f}:2: error: #include "common": ' in (err := capsys.readouterr().err)
         and "is a folder" in err
     )
+
+
+def test_out_of_a_name_on_a_gl_fragcolor_shader_says_it_has_no_named_output(gpu, tmp_path, capsys):
+    f = _write(tmp_path / "old.frag", "#version 120\nvoid main() { gl_FragColor = vec4(1.0); }\n")
+    assert (
+        main(
+            [
+                "render",
+                f,
+                "--size",
+                "4",
+                "--out",
+                f"nosuch={tmp_path / 'x.png'}",
+                "-o",
+                str(tmp_path / "o.png"),
+            ]
+        )
+        == 1
+    )
+    assert "the shader writes gl_FragColor, no named output" in capsys.readouterr().err

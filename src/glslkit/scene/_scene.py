@@ -545,8 +545,9 @@ def attachments(fx: Effect, wanted: set[str], notes: list[str]) -> list[Any]:
     if wanted - names:
         raise InputError(  # a name the shader lacks: exit 1, as dispatch's --out
             f"--out {sorted(wanted - names)[0]}=...: no fragment output of that name "
-            f"(outputs: {', '.join(sorted(names))})"
-        )
+            + (f"(outputs: {', '.join(sorted(names))})" if names - {""} else
+               "(the shader writes gl_FragColor, no named output: -o saves it, or --out depth)")
+        )  # fmt: skip
     unsaved = sorted(names - wanted - {color[0][0]})
     if unsaved:
         notes.append(f"-o saves output '{color[0][0]}'; {', '.join(unsaved)} not saved "
