@@ -1295,3 +1295,12 @@ def test_out_of_a_name_on_a_gl_fragcolor_shader_says_it_has_no_named_output(gpu,
         == 1
     )
     assert "the shader writes gl_FragColor, no named output" in capsys.readouterr().err
+
+
+def test_a_probe_past_the_files_end_says_how_long_the_file_is(gpu, tmp_path, capsys):
+    f = _write(
+        tmp_path / "d.frag",
+        "#version 330 core\nout vec4 c;\nvoid main() {\n    float d = 0.5;\n    c = vec4(d);\n}\n",
+    )
+    assert main(["debug", f, "--probe", f"{f}:99:d", "--size", "4"]) == 2
+    assert f"{f} has 6 lines; give a line of it" in capsys.readouterr().err

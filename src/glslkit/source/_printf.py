@@ -591,6 +591,11 @@ def instrument(
         if not any(names_file(f, probe.path) for f in files):
             raise UsageError(f"--probe {probe.path}:{probe.line}: {probe.path} is not a file of "
                              f"{source.name} (its files: {', '.join(sorted(files))})")  # fmt: skip
+        counts = [len(ls) for st in source.stages.values()
+                  for f, ls in zip(st.files, st.file_lines, strict=False) if names_file(f, probe.path)]  # fmt: skip
+        if counts and probe.line > max(counts):
+            raise UsageError(f"--probe {probe.path}:{probe.line}: {probe.path} has "
+                             f"{max(counts)} lines; give a line of it")  # fmt: skip
         if not stages_placed:
             raise EffectError(
                 f"--probe {probe.path}:{probe.line}: no stage runs that line inside a function "
