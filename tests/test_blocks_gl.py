@@ -251,3 +251,19 @@ def test_every_element_of_an_instance_array_takes_its_values(gpu, qualifier):
         finally:
             for buf in bufs:
                 buf.release()
+
+
+def test_layout_json_names_a_packed_block_without_verify_and_gives_instance_sizes(tmp_path, capsys):
+    """From a hostile-input pass: `layout --json` printed [] for a file of one packed block
+    (the text form names it), and an instance array's size was missing."""
+    import json
+
+    from glslkit.cli import main
+
+    f = tmp_path / "b.frag"
+    f.write_text("#version 430 core\nlayout(packed) uniform P { float a; };\n"
+                 "layout(std140) uniform Inst { vec4 v; } inst[2];\nout vec4 c;\nvoid main() { c = inst[1].v * a; }\n")  # fmt: skip
+    assert main(["layout", str(f), "--json"]) == 0
+    doc = {b["block"]: b for b in json.loads(capsys.readouterr().out)}
+    assert doc["P"]["offsets"] == "driver (run with --verify)" and doc["P"]["line"] == 2
+    assert doc["Inst"]["instance"] == "inst" and doc["Inst"]["instance_dims"] == [2]

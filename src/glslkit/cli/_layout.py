@@ -178,9 +178,16 @@ def _report(args: argparse.Namespace, path: str, blocks: list, sink: list | None
         out = [
             {"block": b.name, "kind": b.decl.kind, "layout": b.decl.layout if b in drivers else b.std,
              "size": b.size, "memory": sorted(b.decl.memory), "instance": b.decl.instance,
+             "instance_dims": list(b.decl.instance_dims),
              "members": [vars(leaf) for leaf in b.leaves(every_element=True)], "offsets": "driver" if b in drivers else "glslkit"}
             for b in [*blocks, *drivers]
         ]  # fmt: skip
+        if not args.verify:  # the driver's choice: named, with what gives its offsets
+            out += [{"block": b.name, "kind": b.kind, "layout": b.layout, "size": None,
+                     "memory": sorted(b.memory), "instance": b.instance,
+                     "instance_dims": list(b.instance_dims), "members": None,
+                     "offsets": "driver (run with --verify)", "line": b.line}
+                    for b in shared]  # fmt: skip
         doc: Any = out if mismatches is None else {"blocks": out, "mismatches": mismatches,
                                                    "renderer": renderer}  # fmt: skip
         if sink is None:
