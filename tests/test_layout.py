@@ -226,3 +226,14 @@ def test_sizes_on_the_type_and_the_name_nest_as_glsl_says(gpu, tmp_path, capsys)
     assert "float m[2][0]" in out and "vec4 a[2][0]" in out and "no differences" in out
     decls = EffectDeclarations.of(parse_effect(f.read_text(), str(f)))["fragment"]
     assert decls.uniforms["samples"].dims == (2, 4)
+
+
+def test_an_empty_runtime_array_unpacks_in_its_element_type_and_shape():
+    """From a hostile-input pass: `p: []` came back float64 of shape (0,)."""
+    layout = block_layouts("layout(std430) buffer R { float s; vec2 p[]; };")[0]
+    for n in (0, 2):
+        got = layout.unpack(layout.pack({"s": 1, "p": np.ones((n, 2))}))["p"]
+        assert got.dtype == np.float32 and got.shape == (n, 2)
+    mats = block_layouts("layout(std430) buffer M { float s; mat2x3 m[]; };")[0]
+    one = mats.unpack(mats.pack({"s": 1, "m": [np.zeros((3, 2))]}))["m"]
+    assert mats.unpack(mats.pack({"s": 1, "m": []}))["m"].shape == (0, *one.shape[1:])

@@ -487,7 +487,13 @@ def _unpack_field(f: Field, data: bytes, base: int) -> Any:
         return [rec(dim + 1, at + i * f.strides[dim]) for i in range(shape[dim])]
 
     out = rec(0, offset)
-    return np.array(out) if f.type is not None else out
+    if f.type is None:
+        return out
+    if 0 in shape:  # an empty runtime array: still its element's type and shape
+        t = f.type
+        inner = (t.rows, t.columns) if t.is_matrix else ((t.rows,) if t.rows > 1 else ())
+        return np.zeros((*shape, *inner), bool if t.base == "bool" else _NP[t.base])
+    return np.array(out)
 
 
 def _unpack_element(f: Field, data: bytes, offset: int) -> Any:
