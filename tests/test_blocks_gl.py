@@ -267,3 +267,23 @@ def test_layout_json_names_a_packed_block_without_verify_and_gives_instance_size
     doc = {b["block"]: b for b in json.loads(capsys.readouterr().out)}
     assert doc["P"]["offsets"] == "driver (run with --verify)" and doc["P"]["line"] == 2
     assert doc["Inst"]["instance"] == "inst" and doc["Inst"]["instance_dims"] == [2]
+
+
+def test_a_block_buffers_runtime_array_has_the_length_it_was_given(gpu):
+    """From a hostile-input pass: `block_buffer(layout, {"values": []})` read length() 4 on
+    Mesa (its 16-byte minimum), and after update() with fewer elements the old length."""
+    src = ("#version 430\nlayout(local_size_x = 1) in;\nlayout(std430, binding = 0) buffer Data { float values[]; };\n"
+           "layout(std430, binding = 1) buffer Result { uint count; };\nvoid main() { count = uint(values.length()); }\n")  # fmt: skip
+    with (
+        gpu.effect(source=src) as fx,
+        gpu.block_buffer(fx.block_layout("Result"), {"count": 99}) as r,
+    ):
+        fx.bind_block("Result", r)
+        for n in (0, 1, 3, 10):
+            with gpu.block_buffer(fx.block_layout("Data"), {"values": [1.0] * n}) as d:
+                fx.bind_block("Data", d)
+                fx.dispatch(1)
+                assert r.read()["count"] == n
+                d.update({"values": [2.0] * 2})
+                fx.dispatch(1)
+                assert r.read()["count"] == 2

@@ -31,9 +31,18 @@ class BlockBuffer(Resource):
         data = layout.pack(values) if values is not None else None  # bad values fail before GL
         # a runtime-sized array packs as many elements as it was given: room for all of them
         self.buffer = context.mgl.buffer(reserve=len(data) if data else max(layout.size, 16))
+        self.bound_size: int | None = None  # bytes bound (see _given), None: all of it
         if data is not None:
             self.buffer.write(data)
+            self._given(data)
         self._own(context, layout.name)
+
+    def _given(self, data: bytes) -> None:
+        """A runtime-sized array given no elements still needs a buffer of some bytes: bind
+        only the fixed part (at least 1 byte), so that length() is 0, not the padding's."""
+        last = self.layout.fields[-1] if self.layout.fields else None
+        runtime = last is not None and bool(last.dims) and last.dims[0] is None
+        self.bound_size = max(len(data), 1) if runtime and len(data) < self.buffer.size else None
 
     @property
     def size(self) -> int:
@@ -50,6 +59,7 @@ class BlockBuffer(Resource):
         if len(data) > self.buffer.size:
             self.buffer.orphan(len(data))
         self.buffer.write(data)
+        self._given(data)
 
     def read(self) -> dict[str, Any]:
         """Every member by name, as the GPU holds it now (shader writes made visible first):
@@ -62,7 +72,9 @@ class BlockBuffer(Resource):
     def bind(self, binding: int, kind: str | None = None) -> None:
         """Bind at uniform-block or storage-block binding point `binding` (by the block's kind;
         `kind` is the block's as the effect sees it, the same)."""
-        if self.kind_of_block == "buffer":
+        if self.kind_of_block == "buffer" and self.bound_size is not None:
+            self.buffer.bind_to_storage_buffer(binding, size=self.bound_size)
+        elif self.kind_of_block == "buffer":
             self.buffer.bind_to_storage_buffer(binding)
         else:
             self.buffer.bind_to_uniform_block(binding)
