@@ -1159,6 +1159,16 @@ def test_check_puts_each_compute_shader_in_a_program_of_its_own(gpu, tmp_path, c
     assert main(["check", cs, vs, fs]) == 0
     out = capsys.readouterr().out.splitlines()
     assert [line.split("  ")[1] for line in out] == [cs, f"{vs} + {fs}"]
+    # a compute file without main() (shared functions) still links with the compute main
+    main_c = _write(tmp_path / "main.comp", "#version 430\nlayout(local_size_x = 1) in;\n"
+                    "layout(std430) buffer D { float v[]; };\nfloat helper(float x);\n"
+                    "void main() { v[0] = helper(1.0); }\n")  # fmt: skip
+    lib = _write(
+        tmp_path / "common.comp", "#version 430\nfloat helper(float x) { return 2.0 * x; }\n"
+    )
+    assert main(["check", vs, main_c, fs, lib]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert [line.split("  ")[1] for line in out] == [f"{vs} + {fs}", f"{main_c} + {lib}"]
 
 
 def test_ogldev_tessellation_names_are_read_by_their_code(gpu, tmp_path, capsys):
@@ -1302,5 +1312,33 @@ def test_a_probe_past_the_files_end_says_how_long_the_file_is(gpu, tmp_path, cap
         tmp_path / "d.frag",
         "#version 330 core\nout vec4 c;\nvoid main() {\n    float d = 0.5;\n    c = vec4(d);\n}\n",
     )
-    assert main(["debug", f, "--probe", f"{f}:99:d", "--size", "4"]) == 2
-    assert f"{f} has 6 lines; give a line of it" in capsys.readouterr().err
+    assert main(["debug", f, "--probe", f"{f}:99:d", "--size", "4"]) == 1  # a line the file lacks
+    assert (
+        f"{f}: error: --probe {f}:99: the file has 6 lines; give a line of it"
+        in capsys.readouterr().err
+    )
+
+
+def test_unset_elements_of_storage_blocks_and_plain_arrays_are_named_too(gpu, tmp_path, capsys):
+    """From a review: a storage block listed only waves[0] (so waves[1] went unchecked), and
+    setting k[3] of `float k[4]` counted as setting all of k."""
+    comp = _write(tmp_path / "w.comp", "#version 430\nlayout(local_size_x = 1) in;\n"
+                  "struct Wave { vec2 dir; float amp; };\nlayout(std430) buffer W { Wave waves[3]; };\n"
+                  "layout(std430) buffer O { float o[]; };\nvoid main() { o[0] = waves[1].amp; }\n")  # fmt: skip
+    args = ["dispatch", comp, "--groups", "1", "--buffer", "O=4", "--out", f"O={tmp_path / 'o.npy'}",
+            "--set", "W.waves[0].dir=1,2", "--set", "W.waves[0].amp=5"]  # fmt: skip
+    assert main(args) == 1
+    assert "block 'W' has no value for waves[1].dir (and 3 more)" in capsys.readouterr().err
+    frag = _write(tmp_path / "k.frag", "#version 330 core\nlayout(std140) uniform A { float k[4]; };\n"
+                  "out vec4 c;\nvoid main() { c = vec4(k[3]); }\n")  # fmt: skip
+    assert (
+        main(["render", frag, "--size", "2", "--set", "A.k[3]=7", "-o", str(tmp_path / "k.png")])
+        == 1
+    )
+    assert "block 'A' has no value for k[0] (and 2 more)" in capsys.readouterr().err
+    assert (
+        main(
+            ["render", frag, "--size", "2", "--set", "A.k=1,2,3,0.5", "-o", str(tmp_path / "k.png")]
+        )
+        == 0
+    )

@@ -169,14 +169,13 @@ def color(text: str) -> tuple[float, float, float, float]:
     return (*parts, 1.0)[:4] if len(parts) == 3 else tuple(parts)  # type: ignore[return-value]
 
 
-def named_path(text: str, example: str = "--texture tex=checker.png") -> tuple[str, str]:
-    """NAME=PATH; NAME may index an array (`B[1]`, an element of a block instance array)."""
+def named_path(
+    text: str, example: str = "--texture tex=checker.png", indexed: bool = False
+) -> tuple[str, str]:
+    """NAME=PATH; with `indexed`, NAME may name an element of a block instance array (`B[1]`)."""
     name, sep, path = text.partition("=")
-    if (
-        not sep
-        or not re.fullmatch(r"[A-Za-z_]\w*(?:\[\d+\]|\.\w+)*", name.strip())
-        or not path.strip()
-    ):
+    form = r"[A-Za-z_]\w*(?:\[\d+\]|\.\w+)*" if indexed else r"[A-Za-z_][\w.]*"
+    if not sep or not re.fullmatch(form, name.strip()) or not path.strip():
         raise argparse.ArgumentTypeError(f"{text!r}: write NAME=PATH, e.g. {example}")
     return name.strip(), path.strip()
 
@@ -240,12 +239,12 @@ def attribute(text: str) -> tuple[str, str, int]:
 
 def output_spec(text: str) -> tuple[str, str]:
     """NAME=PATH for --out (a fragment output, a storage block, an image)."""
-    return named_path(text, "--out fragColor=colour.npy or --out Data=result.npy")
+    return named_path(text, "--out fragColor=colour.npy or --out Data=result.npy", indexed=True)
 
 
 def buffer_spec(text: str) -> tuple[str, str]:
     """NAME=FILE.npy or NAME=BYTES (an SSBO's initial contents or size)."""
-    return named_path(text, "--buffer Data=values.npy or --buffer Data=1024")
+    return named_path(text, "--buffer Data=values.npy or --buffer Data=1024", indexed=True)
 
 
 def image_spec(text: str) -> tuple[str, tuple[int, ...], str]:

@@ -139,7 +139,10 @@ class BlockBinding:
             GlslkitWarning,
             stacklevel=4,
         )
-        return driver_layout(layout, info.members, max(info.size, layout.size))
+        # members the driver does not list (unused ones) stay where the rules put them
+        placed_at: dict[str, Any] = {leaf.name: leaf for leaf in layout.leaves(every_element=True)}
+        placed_at.update(info.members)
+        return driver_layout(layout, placed_at, max(info.size, layout.size))
 
     def bind_block(self, name: str, buffer: Any) -> None:
         """Attach a BlockBuffer (or a raw Buffer) to the block `name` at its binding point;

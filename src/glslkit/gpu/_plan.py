@@ -588,18 +588,28 @@ class _AutoBuffer:
 
 
 def _unset_elements(layout: Any, given: Mapping[str, Any]) -> list[str]:
-    """The block's basic members (by path, a basic array as a whole) that no given path sets:
-    neither the member itself nor a struct or array element that holds it."""
+    """The block's basic members (by path; a basic array's elements) that no given path sets:
+    neither the member itself nor a struct or array element that holds it. Linear in the
+    members and the paths given (a block of 1000 structs set element by element: ~ms)."""
     prefix = f"{layout.decl.name}." if layout.decl.instance else ""
+    set_at = set(given)
     out = []
-    for leaf in layout.leaves():
+    for leaf in layout.leaves(every_element=True):
         path = leaf.name[len(prefix) :] if leaf.name.startswith(prefix) else leaf.name
-        if leaf.array_size != 1 and path.endswith("[0]"):
-            path = path[:-3]  # a basic array: set whole or element by element
-        if not any(k == path or path.startswith((k + ".", k + "[")) or k.startswith(path + "[")
-                   for k in given):  # fmt: skip
-            out.append(path)
+        paths = [path]
+        if leaf.array_size > 1 and path.endswith("[0]"):  # a basic array: each element
+            paths = [f"{path[:-3]}[{i}]" for i in range(leaf.array_size)]
+        for p in paths:
+            if not _covered(p, set_at):
+                out.append(p)
     return out
+
+
+def _covered(path: str, set_at: set[str]) -> bool:
+    """Whether `path` ('a[1].b[2]') or a struct or array holding it ('a[1]', 'a') was set."""
+    return path in set_at or any(
+        path[i] in ".[" and path[:i] in set_at for i in range(len(path) - 1, 0, -1)
+    )
 
 
 def auto_blocks(effect: Effect, inputs: FrameInputs | None = None) -> None:

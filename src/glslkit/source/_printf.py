@@ -594,8 +594,8 @@ def instrument(
         counts = [len(ls) for st in source.stages.values()
                   for f, ls in zip(st.files, st.file_lines, strict=False) if names_file(f, probe.path)]  # fmt: skip
         if counts and probe.line > max(counts):
-            raise UsageError(f"--probe {probe.path}:{probe.line}: {probe.path} has "
-                             f"{max(counts)} lines; give a line of it")  # fmt: skip
+            raise EffectError(f"--probe {probe.path}:{probe.line}: the file has {max(counts)} "
+                              "lines; give a line of it", path=probe.path)  # fmt: skip
         if not stages_placed:
             raise EffectError(
                 f"--probe {probe.path}:{probe.line}: no stage runs that line inside a function "

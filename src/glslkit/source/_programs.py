@@ -32,7 +32,8 @@ def programs(
     fragment shader elsewhere gets glslkit's full-screen vertex stage), or every program where
     its folder has none, and only programs of its language (GLSL ES and desktop GLSL never
     link); libraries join every program.
-    A compute shader with main() is a program of its own, wherever it stands.
+    Compute files never share a program with other stages: each compute main is a program
+    with the compute files that have no main(), wherever they stand.
     A file that cannot be read counts as a main (its error comes when it is loaded).
     """
     forced = {os.fspath(k): v for k, v in (stages or {}).items()}
@@ -41,10 +42,18 @@ def programs(
     for i, p in enumerate(os.fspath(x) for x in paths):
         word = forced.get(p)
         stage = STAGE_WORDS.get(word.lower()) if word else stage_of_file(p)
-        if stage is None or (stage == "compute" and _has_main(p)):
-            alone.append((i, [p]))  # a compute shader never shares a program with other stages
+        if stage is None:
+            alone.append((i, [p]))
         else:
             staged.append((i, p, stage, _has_main(p)))
+    compute = [(i, p, main) for i, p, s, main in staged if s == "compute"]
+    if compute and len(compute) < len(staged):  # never in one program with other stages
+        staged = [x for x in staged if x[2] != "compute"]
+        helpers = [(i, p) for i, p, main in compute if not main]  # function libraries
+        compute_mains = [(i, p) for i, p, main in compute if main]
+        for i, p in compute_mains or [(i, p) for i, p, _ in compute]:
+            group = sorted([(i, p), *(helpers if compute_mains else [])])
+            alone.append((i, [q for _, q in group]))
     mains: dict[Stage, list[tuple[int, str]]] = {}
     for i, p, stage, main in staged:
         if main:
