@@ -188,14 +188,12 @@ def _probe_use(layout: Any) -> str:
         if decl.instance:
             inst = decl.instance + "[0]" * len(decl.instance_dims)
             path = inst + path[len(decl.name) :]
-        paths = [path]
-        if leaf.array_size > 1 and path.endswith("[0]"):  # an array: each element
-            paths = [f"{path[:-3]}[{i}]" for i in range(leaf.array_size)]
-        for p in paths:
-            if "writeonly" in decl.memory:
-                out.append(f"{p} = {leaf.type}(0);")
-            else:
-                out.append(f"if ({p} != {leaf.type}(0)) k += 1.0;")
+        use = (f"{path} = {leaf.type}(0);" if "writeonly" in decl.memory
+               else f"if ({path} != {leaf.type}(0)) k += 1.0;")  # fmt: skip
+        if leaf.array_size > 1 and path.endswith("[0]"):  # an array: every element, by a loop
+            each = use.replace(path, f"{path[:-3]}[_gk_i]")
+            use = f"for (int _gk_i = 0; _gk_i < {leaf.array_size}; ++_gk_i) {{ {each} }}"
+        out.append(use)
     return " ".join(out)
 
 
