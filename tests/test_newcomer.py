@@ -1261,6 +1261,11 @@ def test_an_unterminated_comment_is_shown_where_it_opens(gpu, tmp_path, capsys):
     assert main(["check", f]) == 1
     err = capsys.readouterr().err
     assert f"{f}:3:16: error:" in err and "opens here and is never closed" in err, err
+    # one comment closes on a line where another opens (from a review)
+    g = _write(tmp_path / "g.frag", "#version 430 core\nout vec4 FragColor;\n/* first\n"
+               "*/ float k = 1.0; /* second, never closed\nvoid main() { FragColor = vec4(k); }\n")  # fmt: skip
+    assert main(["check", g]) == 1
+    assert f"{g}:4:19: error:" in capsys.readouterr().err
 
 
 def test_an_unbound_shadertoy_channel_is_named_where_the_shader_uses_it(gpu, tmp_path, capsys):

@@ -80,22 +80,28 @@ class StageSource:
         return 1 <= n <= len(starts) and starts[n - 1]
 
     def open_comment(self, path: str | None) -> tuple[int, int | None] | None:
-        """(line, column) where the comment that runs to the end of file `path` opens: the
-        last line that does not begin inside a comment, its last `/*`; None when the file
-        does not end inside one (or was not read)."""
+        """(line, column) of the `/*` whose comment runs to the end of file `path`; None when
+        the file does not end inside one (or was not read)."""
         try:
-            f = self.files.index(path) if path is not None else -1
+            lines = self.file_lines[self.files.index(path)] if path is not None else None
         except ValueError:
             return None
-        if not 0 <= f < len(self.comment_starts):
+        if lines is None:
             return None
-        starts, lines = self.comment_starts[f], self.file_lines[f]
-        n = len(starts)
-        while n >= 1 and starts[n - 1]:
-            n -= 1
-        if n < 1 or n > len(lines) or "/*" not in lines[n - 1]:
-            return None
-        return n, lines[n - 1].rindex("/*") + 1
+        inside, opened = False, None
+        for n, text in enumerate(lines, start=1):
+            i = 0
+            while i < len(text):
+                two = text[i : i + 2]
+                if inside and two == "*/":
+                    inside, i = False, i + 2
+                elif not inside and two == "/*":
+                    inside, opened, i = True, (n, i + 1), i + 2
+                elif not inside and two == "//":
+                    break  # the rest of the line is a line comment
+                else:
+                    i += 1
+        return opened if inside else None
 
     def origin(self, source: int, line: int) -> tuple[str, str | None]:
         """(display path, text) for a driver's (source string, line); the source is always 0."""
