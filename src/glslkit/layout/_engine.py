@@ -11,7 +11,7 @@ from __future__ import annotations
 import difflib
 import itertools
 import re
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -570,26 +570,36 @@ def _restruct(f: Field, name: str, members: Mapping[str, Any], base: int) -> Fie
     for c in f.children:
         _leaves(c, "", 0, inner, top_level_buffer=False)
     ranges = [range(d or 1) for d in f.dims]  # a runtime-sized array: its first element
-    starts: dict[tuple[int, ...], int] = {}
-    for idx in itertools.product(*ranges):
-        element = name + "".join(f"[{i}]" for i in idx)
-        kept = [members[f"{element}.{leaf.name}"].offset - leaf.offset
-                for leaf in inner if f"{element}.{leaf.name}" in members]  # fmt: skip
-        if kept:
-            starts[idx] = min(kept)
-    if not starts:
+    known: dict[tuple[int, ...], int | None] = {}
+
+    def start(idx: tuple[int, ...]) -> int | None:  # element idx's start, from what it kept
+        if idx not in known:
+            element = name + "".join(f"[{i}]" for i in idx)
+            kept = [members[f"{element}.{leaf.name}"].offset - leaf.offset
+                    for leaf in inner if f"{element}.{leaf.name}" in members]  # fmt: skip
+            known[idx] = min(kept) if kept else None
+        return known[idx]
+
+    def present() -> Iterator[tuple[tuple[int, ...], int]]:  # elements in order, while asked
+        for idx in itertools.product(*ranges):
+            at = start(idx)
+            if at is not None:
+                yield idx, at
+
+    first = next(present(), None)
+    if first is None:
         return None  # optimised out (packed layout)
     strides = list(f.strides)
     zero = (0,) * len(f.dims)
     for d in range(len(f.dims)):
         one = tuple(1 if k == d else 0 for k in range(len(f.dims)))
-        if zero in starts and one in starts:
-            strides[d] = starts[one] - starts[zero]
-    first, start = next(iter(starts.items()))
-    offset = start - sum(i * s for i, s in zip(first, strides, strict=True))  # element 0's start
+        a, b = (start(zero), start(one)) if (f.dims[d] or 1) > 1 else (None, None)
+        if a is not None and b is not None:
+            strides[d] = b - a
+    offset = first[1] - sum(i * s for i, s in zip(first[0], strides, strict=True))  # element 0
     children = []
-    for c in f.children:
-        for idx, at in starts.items():
+    for c in f.children:  # each from the first element that kept it (element 0, mostly)
+        for idx, at in present():
             child = _relayout(c, name + "".join(f"[{i}]" for i in idx) + ".", members, at)
             if child is not None:
                 children.append(child)
