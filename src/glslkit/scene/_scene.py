@@ -437,66 +437,50 @@ def _example(type_name: str) -> str:
     }.get(shape, "IMAGE")
 
 
+def is_byte_count(spec: str) -> bool:
+    """Whether a --buffer value is BYTES (a number), not a file."""
+    return re.fullmatch(r"\s*\d+\s*", spec) is not None
+
+
 def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
-    """A storage buffer for block `name`: a .npy file's values (converted to the block's
-    element type where it is one array: see scene/_buffers.py; zero-padded to the block's
-    size), or `spec` bytes of zeros; bound, and returned (the caller owns it)."""
+    """A storage buffer for block `name`, bound and returned (the caller owns it): `spec`
+    bytes of zeros, or a .npy file's values (converted to the block's element type where it
+    is one array: see scene/_buffers.py; records at the block's offsets). Padded to the
+    driver's block size; a runtime-sized array is bound as the bytes given, so its length()
+    counts them. UsageError for BYTES, InputError for a file, whose bytes end inside an
+    element of the runtime array, or (a file) are more than a block of fixed members holds."""
 
     key = fx.block_name(name)
     need = fx.driver_blocks()[key].size
-    if re.fullmatch(r"\s*\d+\s*", spec):
-        size, fmt = int(spec), array_format(fx, key)
-        if fmt is not None and size > need and (size - fmt.offset) % fmt.stride:
-            raise UsageError(f"--buffer {name}={size}: {size} bytes is not a whole number of "
+    runtime = _runtime_array(fx, key)
+    counted = is_byte_count(spec)
+    if counted:
+        given, fmt = int(spec), array_format(fx, key)
+        if fmt is not None and given > need and (given - fmt.offset) % fmt.stride:
+            raise UsageError(f"--buffer {name}={given}: {given} bytes is not a whole number of "
                              f"{fmt.describe()} elements ({fmt.stride} bytes each"
                              f"{f' after {fmt.offset}' if fmt.offset else ''}); give a multiple")  # fmt: skip
-        buf = gpu.buffer(size=max(size, need, 4))
-        given = size
+        data = None
     else:
-        from ..images import load_array
-
-        require_files([spec])
-        arr = load_array(spec, structured=True)
-        fmt = array_format(fx, key)
-        if arr.dtype.names and fmt is not None and len(arr.dtype.names) == 1:
-            member = fx.block_layout(key).fields[-1].name  # records of one field: its values
-            if arr.dtype.names[0] != member:
-                raise InputError(f"--buffer {name}: records of one field '{arr.dtype.names[0]}', "
-                                 f"but block '{key}' is the one array '{member}': name the field "
-                                 f"{member}, or save the plain array", path=spec)  # fmt: skip
-            arr = arr[member]
-        if arr.dtype.names:  # records: packed member by member at the block's own offsets
-            layout = fx.block_layout(key)
-            values = struct_values(arr, layout, f"--buffer {name}", spec)
-            try:
-                data = layout.pack(values)
-            except LayoutError as exc:
-                raise InputError(f"--buffer {name}: {exc.message}", path=spec) from None
-        else:
-            data = to_bytes(arr, fmt, f"--buffer {name}", spec)
-        most = max(need, fx.block_layout(key).size)
-        if fmt is None and _runtime_array(fx, key) is None and len(data) > most:
-            raise InputError(f"--buffer {name}: {len(data)} bytes for block '{key}', which holds "
-                             f"{most}: the file is not this block's data", path=spec)  # fmt: skip
+        data = _buffer_file(fx, key, name, spec, need, runtime)
         given = len(data)
-        if len(data) < need:
-            data += bytes(need - len(data))
-        buf = gpu.buffer(data or bytes(4))
-    runtime = _runtime_array(fx, key)
     if (
         runtime is not None
         and given > runtime.offset
         and (given - runtime.offset) % runtime.strides[0]
     ):
-        buf.release()  # bytes that end inside an element: a file of another layout
         after = f" after the {runtime.offset} bytes before it" if runtime.offset else ""
         what = (f"--buffer {name}: {given} bytes are not a whole number of {runtime.strides[0]}-byte "
                 f"elements of {key}.{runtime.name}{after}")  # fmt: skip
-        if re.fullmatch(r"\s*\d+\s*", spec):  # BYTES, as the check above for basic types
+        if counted:
             raise UsageError(f"{what}; give a multiple")
         raise InputError(f"{what}; give a structured array of its members (or as many bytes as "
                          "whole elements)", path=spec)  # fmt: skip
-    if given < buf.size and (runtime is not None or not re.fullmatch(r"\s*\d+\s*", spec)):
+    if data is None:
+        buf = gpu.buffer(size=max(given, need, 4))
+    else:
+        buf = gpu.buffer((data + bytes(max(need - len(data), 0))) or bytes(4))
+    if given < buf.size and (runtime is not None or not counted):
         buf.filled = given  # what was given; the rest pads to the block's minimum
         if runtime is not None:  # length() counts the elements given (a range of at least 1 byte)
             buf.bound_size = max(given, runtime.offset, 1)
@@ -506,6 +490,39 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
         buf.release()
         raise
     return buf
+
+
+def _buffer_file(fx: Effect, key: str, name: str, spec: str, need: int, runtime: Any) -> bytes:
+    """A --buffer file's bytes for block `key` (see bind_buffer), not yet padded."""
+    from ..images import load_array
+
+    require_files([spec])
+    arr = load_array(spec, structured=True)
+    fmt = array_format(fx, key)
+    if arr.dtype.names and fmt is not None and len(arr.dtype.names) == 1:
+        member = fx.block_layout(key).fields[-1].name  # records of one field: its values
+        if arr.dtype.names[0] != member:
+            raise InputError(f"--buffer {name}: records of one field '{arr.dtype.names[0]}', "
+                             f"but block '{key}' is the one array '{member}': name the field "
+                             f"{member}, or save the plain array", path=spec)  # fmt: skip
+        arr = arr[member]
+    if arr.dtype.names:  # records: packed member by member at the block's own offsets
+        layout = fx.block_layout(key)
+        values = struct_values(arr, layout, f"--buffer {name}", spec)
+        try:
+            return layout.pack(values)
+        except LayoutError as exc:
+            raise InputError(f"--buffer {name}: {exc.message}", path=spec) from None
+    data = to_bytes(arr, fmt, f"--buffer {name}", spec)
+    if fmt is None and runtime is None:
+        try:
+            most = max(need, fx.block_layout(key).size)
+        except GlslkitError:
+            most = need
+        if len(data) > most:
+            raise InputError(f"--buffer {name}: {len(data)} bytes for block '{key}', which holds "
+                             f"{most}: the file is not this block's data", path=spec)  # fmt: skip
+    return data
 
 
 def _runtime_array(fx: Effect, key: str) -> Any:
