@@ -145,7 +145,7 @@ def compare_layout(ours: Any, driver: DriverBlock, *, exact_size: bool) -> list[
             out.append(f"{name}: size {ours.size}, driver {driver.size}")
     elif not ours.min_size <= driver.size <= ours.size:
         out.append(f"{name}: size {ours.min_size}..{ours.size}, driver {driver.size}")
-    leaves = {leaf.name: leaf for leaf in ours.leaves(every_element=driver.kind == "buffer")}
+    leaves = _leaves_named(ours, driver, every=True)
     if driver.kind == "uniform" and ours.std == "std140":
         for missing in sorted(set(leaves) - set(driver.members)):
             out.append(f"{missing}: listed by glslkit, not reported by the driver")
@@ -156,12 +156,20 @@ def compare_layout(ours: Any, driver: DriverBlock, *, exact_size: bool) -> list[
     return out
 
 
+def _leaves_named(ours: Any, driver: DriverBlock, every: bool = False) -> dict[str, Any]:
+    """glslkit's leaves of a block by name: a buffer block's first elements of its top-level
+    arrays, as the spec has drivers list them; every element where `every`, or where the
+    driver names more (Mesa 22 lists arrays of arrays whole)."""
+    leaves = {} if every else {leaf.name: leaf for leaf in ours.leaves()}
+    if every or not set(driver.members) <= set(leaves):
+        leaves = {leaf.name: leaf for leaf in ours.leaves(every_element=driver.kind == "buffer")}
+    return leaves
+
+
 def member_differences(ours: Any, driver: DriverBlock) -> list[tuple[str, str, Any, Any]]:
     """(member, what, glslkit's, the driver's) for each member both name whose offset, array
     or matrix stride, majorness, array size or type differ; in the driver's order."""
-    leaves = {leaf.name: leaf for leaf in ours.leaves()}  # a buffer block: first elements
-    if not set(driver.members) <= set(leaves):  # Mesa 22 lists arrays of arrays whole
-        leaves = {leaf.name: leaf for leaf in ours.leaves(every_element=driver.kind == "buffer")}
+    leaves = _leaves_named(ours, driver)
     out = []
     for mname, dm in driver.members.items():
         lf = leaves.get(mname)

@@ -647,8 +647,8 @@ def auto_blocks(effect: Effect, inputs: FrameInputs | None = None) -> None:
             more = f" (and {len(unset) - 1} more)" if len(unset) > 1 else ""
             raise UniformError(
                 f"{effect.source.name}: block '{name}' has no value for {unset[0]}{more}; set "
-                f"it with --set {name}.{unset[0]}=VALUE, or the whole array at once "
-                f"(--set {name}.{unset[0].split('[')[0]}=FILE.json)"
+                f"it with --set {name}.{unset[0]}=VALUE (or fx['{name}.{unset[0]}'] = ...), or "
+                f"the whole array at once (--set {name}.{unset[0].split('[')[0]}=FILE.json)"
             )
         try:
             data = layout.pack_paths(given)

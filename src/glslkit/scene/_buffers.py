@@ -117,8 +117,9 @@ def to_bytes(arr: np.ndarray, fmt: ArrayFormat | None, what: str, path: str | No
     flat = arr.reshape(-1)
     if comps > 1 and arr.ndim >= 2 and arr.shape[-1] != comps:  # not re-cut into other rows
         k = arr.shape[-1]
-        fix = (f"; pad each row, e.g. np.pad(a, ((0, 0), (0, {comps - k})), constant_values=1.0)"
-               if k < comps else f"; keep {comps} columns, e.g. a[:, :{comps}]")  # fmt: skip
+        lead = "(0, 0), " * (arr.ndim - 1)
+        fix = (f"; pad each row, e.g. np.pad(a, ({lead}(0, {comps - k})), constant_values=1.0)"
+               if k < comps else f"; keep {comps} columns, e.g. a[..., :{comps}]")  # fmt: skip
         raise InputError(f"{what}: {arr.shape} values for {fmt.describe()}: give (N, {comps}), "
                          f"rows of {k} are not re-cut into rows of {comps}{fix}", path=path)  # fmt: skip
     if comps > 1 and flat.size % comps:

@@ -934,8 +934,9 @@ def _told_by_code(path: Path, stages: tuple[Stage, ...]) -> Stage | None:
 
 def stage_of_file(path: str | os.PathLike[str]) -> Stage | None:
     """The stage a file's name says: .vert/.frag/..., .cont/.eval, name_vs.glsl, vertex.glsl.
-    An ogldev .cs with `layout(vertices = N) out` is tessellation control, a .es with
-    gl_TessCoord tessellation evaluation (their code decides; a .cs is compute otherwise)."""
+    An ogldev .cs that sets gl_TessLevel* under `layout(vertices = N) out` is tessellation
+    control, a .es that reads gl_TessCoord tessellation evaluation (guess_stage decides; a .cs
+    is compute otherwise)."""
     p = Path(path)
     for suffix in reversed(p.suffixes):
         if suffix.lower() in _AMBIGUOUS and p.is_file():
