@@ -655,6 +655,11 @@ def test_what_the_last_verification_pass_found_in_lists_counts_and_empty_files(
     for sweep, want in (("a=1,,2", "write NAME=A..B"), ("a=1,1,1.1", "1 is given twice")):
         code, err = _run(capsys, "render", str(frag), "--sweep", sweep, "-o", out)
         assert code == 2 and want in err  # were 2 points, and 3 whose names mixed 1 and 1.1 up
+    code, err = _run(capsys, "render", str(frag), "--sweep", "a=1,0,0", "-o", out)
+    assert (
+        code == 2
+        and 'to sweep a vector, list its points in --sweep-list FILE.json: [{"a": [1, 0, 0]}' in err
+    )
     single = tmp_path / "single.toml"
     single.write_text('size = [4, 4]\n[pass]\nname = "a"\neffect = "u.frag"\n')
     code, err = _run(capsys, "render", str(single), "-o", out)  # was "no passes"

@@ -367,7 +367,8 @@ def sweep(text: str) -> tuple[str, list[float]]:
             if twice is not None:  # two points of one name: a file of each, told apart how?
                 raise argparse.ArgumentTypeError(
                     f"{text!r}: {int(twice) if twice.is_integer() else twice} is given twice; "
-                    "give each value once"
+                    "give each value once (these are points of a scalar; to sweep a vector, "
+                    f'list its points in --sweep-list FILE.json: [{{"{name.strip()}": [1, 0, 0]}}, ...])'
                 )
     except ValueError:
         raise argparse.ArgumentTypeError(
