@@ -1204,42 +1204,22 @@ def test_buffer_files_that_are_not_the_blocks_data_are_named(gpu, tmp_path, caps
     vals = _write(tmp_path / "v.comp", "#version 430\nlayout(local_size_x = 1) in;\n"
                   "layout(std430) buffer Vals { float values[]; };\nvoid main() { values[0] += 1.0; }\n")  # fmt: skip
     out = f"Vals={tmp_path / 'o.npy'}"
+    argv = [
+        "dispatch",
+        vals,
+        "--groups",
+        "1",
+        "--buffer",
+        f"Vals={tmp_path / 'r.npy'}",
+        "--out",
+        out,
+    ]
     np.save(tmp_path / "r.npy", np.array([(1.0,), (2.0,)], dtype=[("nope", "f4")]))
-    assert (
-        main(
-            [
-                "dispatch",
-                vals,
-                "--groups",
-                "1",
-                "--buffer",
-                f"Vals={tmp_path / 'r.npy'}",
-                "--out",
-                out,
-            ]
-        )
-        == 1
-    )
-    assert (
-        "records of one field 'nope', but block 'Vals' is the one array 'values'"
-        in capsys.readouterr().err
-    )
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert "records of one field 'nope', but block 'Vals' is the one array 'values'" in err
     np.save(tmp_path / "r.npy", np.array([(1.0,), (2.0,)], dtype=[("values", "f4")]))
-    assert (
-        main(
-            [
-                "dispatch",
-                vals,
-                "--groups",
-                "1",
-                "--buffer",
-                f"Vals={tmp_path / 'r.npy'}",
-                "--out",
-                out,
-            ]
-        )
-        == 0
-    )
+    assert main(argv) == 0
     np.testing.assert_array_equal(np.load(tmp_path / "o.npy"), [2.0, 2.0])
     fixed = _write(tmp_path / "f.comp", "#version 430\nlayout(local_size_x = 1) in;\n"
                    "layout(std430) buffer Fixed { vec4 a; };\nvoid main() { a += vec4(1.0); }\n")  # fmt: skip
