@@ -257,3 +257,24 @@ def test_feedback_across_passes_compute_and_integer_outputs(gpu, tmp_path, capsy
     )
     y, x = np.mgrid[0:8, 0:8]
     np.testing.assert_array_equal(np.load(c)[..., 0], x * 1000 + y)  # .npy in GL order: [y, x]
+
+
+def test_a_pipeline_size_of_a_pass_word_is_refused_and_wxh_is_read(gpu, tmp_path, capsys):
+    """From a newcomer pass: top-level `size = "full"` raised a ValueError traceback (exit 70),
+    and "WxH", which the README lists, was refused."""
+    from glslkit.cli import main
+
+    (tmp_path / "a.frag").write_text(
+        "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
+    )
+    bad = tmp_path / "full.toml"
+    bad.write_text('size = "full"\n[[pass]]\nname = "a"\neffect = "a.frag"\n')
+    assert main(["render", str(bad), "-o", str(tmp_path / "o.png")]) == 1
+    err = capsys.readouterr().err
+    assert f"{bad}:1: error:" in err and "full, half and quarter are sizes of a pass" in err
+    assert "Traceback" not in err
+    good = tmp_path / "wxh.toml"
+    good.write_text('size = "64x32"\n[[pass]]\nname = "a"\neffect = "a.frag"\nsize = "16x8"\n')
+    out = tmp_path / "o.npy"
+    assert main(["render", str(good), "-o", str(out)]) == 0
+    assert np.load(out).shape[:2] == (8, 16)

@@ -242,16 +242,35 @@ def _define(v: Any) -> str | None:
     raise _Bad('a value ("16", 16) or true for a bare #define')
 
 
-def _size(v: Any) -> Any:
-    if v in ("full", "half", "quarter"):
-        return v
+def _wxh(v: Any) -> tuple[int, int] | None:
+    """[W, H] or "WxH" with whole numbers >= 1; None for anything else."""
+    if isinstance(v, str) and (m := re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", v)):
+        v = [int(m.group(1)), int(m.group(2))]
     if (
         isinstance(v, list)
         and len(v) == 2
         and all(isinstance(x, int) and not isinstance(x, bool) and x >= 1 for x in v)
     ):
         return (v[0], v[1])
-    raise _Bad('"full", "half", "quarter", or [WIDTH, HEIGHT] with whole numbers >= 1')
+    return None
+
+
+def _size(v: Any) -> Any:
+    """A pass's size: full, half, quarter (of the pipeline's), [W, H] or "WxH"."""
+    if v in ("full", "half", "quarter"):
+        return v
+    if (wh := _wxh(v)) is not None:
+        return wh
+    raise _Bad('"full", "half", "quarter", [WIDTH, HEIGHT] or "WxH", with whole numbers >= 1')
+
+
+def _pipeline_size(v: Any) -> tuple[int, int]:
+    """The pipeline's own size: [W, H] or "WxH" (full, half and quarter are a pass's)."""
+    if (wh := _wxh(v)) is not None:
+        return wh
+    hint = " (full, half and quarter are sizes of a pass, relative to this one)" if v in (
+        "full", "half", "quarter") else ""  # fmt: skip
+    raise _Bad(f'[WIDTH, HEIGHT] or "WxH", with whole numbers >= 1{hint}')
 
 
 def _clear(v: Any) -> tuple[float, float, float, float] | None:
@@ -366,7 +385,7 @@ CAMERA: dict[str, Callable[[Any], Any]] = {
     "fov": _between(0, 180, "a vertical field of view in degrees, more than 0 and less than 180"),
 }  # fmt: skip
 TOP: dict[str, Callable[[Any], Any]] = {
-    "size": _size, "output": _str, "camera": _table(lambda v: v), "pass": lambda v: v,
+    "size": _pipeline_size, "output": _str, "camera": _table(lambda v: v), "pass": lambda v: v,
     "uniforms": _table(_uniform_value), "include_path": _strings,
 }  # fmt: skip
 PASS: dict[str, Callable[[Any], Any]] = {
