@@ -551,3 +551,27 @@ def test_a_bad_device_name_is_a_usage_error_everywhere(capsys):
 def test_glslkit_errors_never_escape_as_other_exceptions():
     with pytest.raises(GlslkitError):
         gk.meshes.make_mesh("bad", np.zeros((3, 3)), indices=np.array([0, 1, 7]))
+
+
+@pytest.mark.slow
+def test_sigint_to_the_process_alone_stops_between_frames_and_keeps_the_output(gpu, tmp_path):
+    """From a newcomer pass: `kill -INT PID` (not the terminal's whole group) reached only the
+    supervising process; the worker drew on, wrote the GIF over the earlier one, and the run
+    said "interrupted". The SIGINT is now passed on where the worker did not get it."""
+    frag = tmp_path / "orb.frag"
+    frag.write_text("#version 330 core\nuniform vec2 resolution;\nuniform float time;\nout vec4 colour;\n"
+                    "void main() { colour = vec4(gl_FragCoord.xy / resolution, 0.5 + 0.5 * sin(time), 1.0); }\n")  # fmt: skip
+    out = tmp_path / "o.gif"
+    out.write_bytes(b"earlier")
+    proc = subprocess.Popen([sys.executable, "-m", "glslkit", "render", str(frag), "--size", "64", "--frames",
+                             "5000", "-q", "-o", str(out)], env={**os.environ, "GLSLKIT_DEVICE": slow_frames()},
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)  # to the one process, as `kill -INT` does
+    try:
+        stdout, err = proc.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        pytest.fail("the render was still running 30 s after SIGINT")
+    assert proc.returncode == 130 and "interrupted" in err and "Traceback" not in err, err
+    assert "wrote" not in stdout and out.read_bytes() == b"earlier"

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -196,3 +199,44 @@ def test_no_process_outlives_a_stopped_batch(gpu, tmp_path, how, stop):
         time.sleep(0.25)
     assert tagged(tag) == [], "processes left behind"
     assert not (tmp_path / "r.gif").exists()
+
+
+_SRC = os.pathsep.join(
+    [str(Path(__file__).resolve().parents[1] / "src"), os.environ.get("PYTHONPATH", "")]
+)
+_COMMIT_RACE = """
+import sys, time
+from pathlib import Path
+from glslkit import worker
+from glslkit.images import Outputs
+
+out, after = sys.argv[1], sys.argv[2]
+
+def work():
+    with Outputs() as outputs:
+        outputs.write(out, lambda tmp: Path(tmp).write_text("new"))
+    if after == "more":
+        worker.status("rendering the next point")
+    time.sleep(1.5)  # past the deadline, after the outputs were put in place
+    return 0
+
+sys.exit(worker.isolate(work, timeout=0.3, outputs=[out], label="glslkit"))
+"""
+
+
+@pytest.mark.parametrize("after", ["done", "more"])
+def test_a_deadline_after_the_outputs_are_in_place_never_says_nothing_changed(tmp_path, after):
+    """From a newcomer pass: with --timeout 0.001, 2 runs in 8 wrote the output and then said
+    "it was stopped and no output was changed". A deadline that falls once the outputs are in
+    place waits for the work to end; one that falls later (more work) says they were kept."""
+    out = tmp_path / "o.txt"
+    out.write_text("old")
+    run = subprocess.run([sys.executable, "-c", _COMMIT_RACE, str(out), after], capture_output=True,
+                         text=True, timeout=60, env={**os.environ, "PYTHONPATH": _SRC})  # fmt: skip
+    assert out.read_text() == "new"
+    if after == "done":
+        assert run.returncode == 0 and "they are written" in run.stderr, run.stderr
+    else:
+        assert run.returncode == 1, run.stderr
+        assert "outputs it had put in place before are kept" in run.stderr
+        assert "no output was changed" not in run.stderr

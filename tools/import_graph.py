@@ -32,7 +32,17 @@ LAYERS: list[tuple[str, ...]] = [
     ("layout",),
     ("source",),
     ("geometry",),
-    ("images", "_files", "_memory", "_resources", "_version", "_words", "glsltypes", "errors"),
+    (
+        "images",
+        "_files",
+        "_memory",
+        "_resources",
+        "_status",
+        "_version",
+        "_words",
+        "glsltypes",
+        "errors",
+    ),
 ]
 __doc__ = (__doc__ or "") + "\n".join("    " + ", ".join(layer) for layer in LAYERS)
 

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from ._files import read_bytes
+from ._status import COMMITTED, COMMITTING, status
 from .errors import GlslkitWarning, InputError, MissingDependency, UsageError
 
 TEMP_TAG = ".glslkit-"
@@ -214,9 +215,13 @@ class Outputs:
         """Rename every file written over its path, in order; the paths as given. InputError when
         a rename fails (that temporary file is removed)."""
         done = []
+        if self.pending:  # a supervising parent (worker.isolate) waits for renames it sees begin
+            status(COMMITTING)
         for tmp, final, shown in self.pending:
             _commit(tmp, final)
             done.append(shown)
+        if self.pending:
+            status(COMMITTED)
         self.pending.clear()
         return done
 

@@ -27,20 +27,16 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from ._status import COMMITTED, COMMITTING, INTERRUPTED, STATUS_FD, status
 from .errors import GlslkitError, GpuTimeout
 from .images import remove_orphans
 
-_STATUS_FD: list[int | None] = [None]
 _PR_SET_PDEATHSIG = 1
 
 
-def status(text: str) -> None:
-    """Tell a supervising parent what the worker is doing (shown if it times out)."""
-    fd = _STATUS_FD[0]
-    if fd is None:
-        return
-    with contextlib.suppress(OSError):
-        os.write(fd, (text.replace("\n", " ")[:200] + "\n").encode())
+def _interrupted(signum: int, frame: object) -> None:
+    status(INTERRUPTED)
+    raise KeyboardInterrupt
 
 
 def _die_with_parent() -> None:
@@ -107,7 +103,7 @@ def _wait(pid: int, timeout: float | None) -> int | None:
 
 def isolated() -> bool:
     """Whether this process is the child isolate() forked: its parent says how it ended."""
-    return _STATUS_FD[0] is not None
+    return STATUS_FD[0] is not None
 
 
 GRACE = 3.0  # seconds a stopped worker has to run its `finally`s before SIGKILL
@@ -178,7 +174,8 @@ def _has(pid: int, mark: bytes) -> bool:
         return False
 
 
-def _last_status(fd: int) -> str:
+def _statuses(fd: int) -> list[str]:
+    """Every status line the worker has sent since the last read."""
     text = b""
     with contextlib.suppress(OSError):
         while True:
@@ -186,8 +183,7 @@ def _last_status(fd: int) -> str:
             if not chunk:
                 break
             text += chunk
-    lines = [ln for ln in text.decode(errors="replace").splitlines() if ln.strip()]
-    return lines[-1] if lines else ""
+    return [ln for ln in text.decode(errors="replace").splitlines() if ln.strip()]
 
 
 def isolate(work: Callable[[], int], *, timeout: float | None, outputs: Sequence[str] = (),
@@ -208,7 +204,8 @@ def isolate(work: Callable[[], int], *, timeout: float | None, outputs: Sequence
         os.environ[RUN_TAG] = tag  # inherited by all it starts: found and ended after the run
         _die_with_parent()
         signal.signal(signal.SIGTERM, _terminated)  # a stop runs the `finally`s (Ray's shutdown)
-        _STATUS_FD[0] = write_fd
+        signal.signal(signal.SIGINT, _interrupted)
+        STATUS_FD[0] = write_fd
         status_code = 1
         try:
             status_code = int(work() or 0)
@@ -244,25 +241,42 @@ def _supervise(pid: int, read_fd: int, *, timeout: float | None, outputs: Sequen
     except (KeyboardInterrupt, SystemExit) as exc:
         # The worker got the same SIGINT (or is told now); a long draw cannot see it, so it
         # is given a moment to clean up (a local Ray cluster's shutdown) before it is killed
-        if isinstance(exc, SystemExit):
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(pid, signal.SIGINT)
-        _stop(pid, grace=GRACE)
+        ended = None if isinstance(exc, SystemExit) else _wait(pid, 0.1)
+        said = [] if isinstance(exc, SystemExit) else _statuses(read_fd)
+        if ended is None:
+            if isinstance(exc, SystemExit) or INTERRUPTED not in said:
+                with contextlib.suppress(ProcessLookupError):  # a SIGINT to this process alone
+                    os.kill(pid, signal.SIGINT)  # (`kill -INT PID`), not the terminal's group
+            _stop(pid, grace=GRACE)
         remove_orphans(list(outputs), pid)
-        print(f"{label}: {'interrupted' if isinstance(exc, KeyboardInterrupt) else 'stopped'}",
+        said += _statuses(read_fd)
+        after = (" after its outputs were put in place" if COMMITTED in said
+                 else " while its outputs were put in place" if COMMITTING in said else "")  # fmt: skip
+        print(f"{label}: {'interrupted' if isinstance(exc, KeyboardInterrupt) else 'stopped'}{after}",
               file=sys.stderr)  # fmt: skip
         return 130 if isinstance(exc, KeyboardInterrupt) else 143
     finally:
         signal.signal(signal.SIGTERM, previous)
     if code is None:
-        doing = _last_status(read_fd)
+        said = _statuses(read_fd)
+        if said and said[-1] in (COMMITTING, COMMITTED):  # the work is done: let it finish
+            code = _wait(pid, GRACE + 10.0)
+            if code is not None:
+                os.close(read_fd)
+                print(f"{label}: note: the work ended past the {timeout:g} s deadline, while its "
+                      "outputs were being put in place; they are written", file=sys.stderr)  # fmt: skip
+                return code
+            said += _statuses(read_fd)
+        doing = next((s for s in reversed(said) if s not in (COMMITTING, COMMITTED)), "")
         _stop(pid, grace=GRACE, term=True)
         remove_orphans(list(outputs), pid)
         os.close(read_fd)
         what = f" (it was {doing})" if doing else ""
+        kept = ("outputs it had put in place before are kept, the rest were not written"
+                if COMMITTED in said or COMMITTING in said else "no output was changed")  # fmt: skip
         print(
             f"{label}: error: GPU work did not finish in {timeout:g} s{what}; it was stopped and "
-            "no output was changed. Raise the limit with --timeout SECONDS (0: none)",
+            f"{kept}. Raise the limit with --timeout SECONDS (0: none)",
             file=sys.stderr,
         )
         return 1
