@@ -206,3 +206,27 @@ def test_layout_of_vulkan_glsl_follows_vulkans_rules_as_glslang_does(tmp_path, c
     capsys.readouterr()
     assert main(["layout", f, "--verify"]) == 2
     assert "Vulkan GLSL; --verify compares with the GL driver" in capsys.readouterr().err
+
+
+def test_an_unset_vulkan_block_or_sampler_is_named_in_the_users_file(gpu, tmp_path, capsys):
+    """From a newcomer pass: the errors pointed at `<SPIRV-Cross of tri.vert>:12`, a text the
+    user never sees; the push-constant block is declared at tri.vert:3."""
+    vert = tmp_path / "tri.vert"
+    vert.write_text("#version 450\nlayout(location = 0) out vec3 colour;\n"
+                    "layout(push_constant) uniform Push { vec4 tint; float scale; } pc;\n"
+                    "void main() {\n    vec2 p = vec2(gl_VertexIndex & 1, gl_VertexIndex >> 1);\n"
+                    "    colour = pc.tint.rgb;\n    gl_Position = vec4(p * pc.scale, 0.0, 1.0);\n}\n")  # fmt: skip
+    frag = tmp_path / "tri.frag"
+    frag.write_text("#version 450\nlayout(set = 1, binding = 2) uniform sampler2D albedoMap;\n"
+                    "layout(location = 0) in vec3 colour;\nlayout(location = 0) out vec4 outColor;\n"
+                    "void main() { outColor = vec4(colour, 1.0) * texture(albedoMap, vec2(0.5)); }\n")  # fmt: skip
+    out = str(tmp_path / "t.png")
+    assert main(["render", str(vert), str(frag), "--size", "8", "-o", out]) == 1
+    err = capsys.readouterr().err
+    assert f"{frag}:2: error: sampler2D albedoMap has nothing bound" in err, err
+    np.save(tmp_path / "white.npy", np.ones((2, 2, 4), np.float32))
+    assert main(["render", str(vert), str(frag), "--size", "8", "--texture",
+                 f"albedoMap={tmp_path / 'white.npy'}", "-o", out]) == 1  # fmt: skip
+    err = capsys.readouterr().err
+    assert f"{vert}:3: error:" in err and "Push has no buffer bound" in err, err
+    assert "SPIRV-Cross of" not in err

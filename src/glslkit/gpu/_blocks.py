@@ -284,6 +284,8 @@ class BlockBinding:
                    f"fx['{first}.member'] = ...) or bind one with fx.bind_block('{first}', buffer)")  # fmt: skip
             kind = "storage block" if storage else "uniform block"
             path, line = self.declarations.declared_at(first)
+            if path is None or path.startswith("<"):  # SPIRV-Cross's text of a Vulkan shader
+                path, line = self.source.first_use(first) or (path, line)
             raise UniformError(
                 f"{kind}{'s' * (len(missing) > 1)} {', '.join(missing)} "
                 f"ha{'ve' if len(missing) > 1 else 's'} no buffer bound; {how}",

@@ -367,23 +367,10 @@ def unbound_or_refuse(fx: Effect, rasterized: bool = True) -> None:
             flags.append(f"--texture {name}={_example(type_name)}")
     listed = ", ".join(f"{t} {n}" for n, t in missing)
     path, line = fx.declarations.declared_at(missing[0][0])
-    if path is None or path.startswith("<glslkit"):  # glslkit's prelude (iChannel0): the use
-        path, line = _first_use(fx, missing[0][0]) or (path, line)
+    if path is None or path.startswith("<"):  # glslkit's prelude (iChannel0), SPIRV-Cross's text
+        path, line = fx.source.first_use(missing[0][0]) or (path, line)
     raise InputError(f"{listed} ha{'ve' if len(missing) > 1 else 's'} nothing bound; "
                      f"give {' and '.join(flags)}", path=path or fx.source.name, line=line)  # fmt: skip
-
-
-def _first_use(fx: Effect, name: str) -> tuple[str, int] | None:
-    """(file, line) of the first line of the user's own files that names `name`."""
-    word = re.compile(rf"\b{re.escape(name)}\b")
-    for st in fx.source.stages.values():
-        for path, lines in zip(st.files, st.file_lines, strict=False):
-            if path.startswith("<glslkit"):
-                continue
-            for n, text in enumerate(lines, start=1):
-                if word.search(text.split("//")[0]):
-                    return path, n
-    return None
 
 
 def _as_image_format(gpu: Context, fx: Effect, name: str, tex: Any, flag: str) -> Any:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -125,3 +126,17 @@ class EffectSource:
     @property
     def is_compute(self) -> bool:
         return "compute" in self.stages
+
+    def first_use(self, name: str) -> tuple[str, int] | None:
+        """(file, line) of the first line of the user's own files that names `name` (outside
+        a // comment): where to point a message about a name glslkit's own text declares (a
+        Shadertoy iChannel0) or a translation wrote (SPIRV-Cross's text of a Vulkan shader)."""
+        word = re.compile(rf"\b{re.escape(name)}\b")
+        for st in self.stages.values():
+            for path, lines in zip(st.files, st.file_lines, strict=False):
+                if path.startswith("<"):
+                    continue
+                for n, text in enumerate(lines, start=1):
+                    if word.search(text.split("//")[0]):
+                        return path, n
+        return None

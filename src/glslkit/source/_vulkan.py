@@ -176,8 +176,10 @@ def from_vulkan(source: EffectSource) -> EffectSource:
             origin, _, _ = st.locate(1)
             name = f"<SPIRV-Cross of {origin}>"
             lines = tuple(text.split("\n"))
+            # the user's own files ride along (no line maps into them): where a message about a
+            # name should point (EffectSource.first_use), and what a live view watches
             stages[stage] = StageSource(stage=stage, text=text + f"// glslkit: {stage} stage\n",
-                                        files=(name,), file_lines=(lines,),
+                                        files=(name, *st.files[1:]), file_lines=(lines, *st.file_lines[1:]),
                                         line_map=tuple((0, i + 1) for i in range(len(lines) + 1)),
                                         defines=st.defines)  # fmt: skip
     note = (f"{source.name}: Vulkan GLSL: each stage compiled by glslang to SPIR-V and back to GL "
