@@ -2,7 +2,15 @@
 
 from __future__ import annotations
 
+import signal
+
 import pytest
+
+# The Ctrl-C tests send SIGINT to the processes they start. A suite started as a background job
+# of a shell without job control (`(make test &)`) inherits SIGINT ignored, as POSIX says, and
+# so would those processes: they would never see the Ctrl-C the tests send
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture
