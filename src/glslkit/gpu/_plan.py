@@ -642,7 +642,8 @@ def auto_blocks(effect: Effect, inputs: FrameInputs | None = None) -> None:
                 f"{', '.join(missing)}; set {'them' if len(missing) > 1 else 'it'} with "
                 f"--set {name}.{missing[0]}=VALUE (or fx['{name}.{missing[0]}'] = ...)"
             )
-        unset = _unset_elements(layout, given)
+        names = frozenset(given)  # the check reads the paths alone: once, not every frame
+        unset = [] if effect._auto_names.get(name) == names else _unset_elements(layout, given)
         if unset:  # `waves[0].dir` set, `waves[1]` not: it would be zeros, silently
             more = f" (and {len(unset) - 1} more)" if len(unset) > 1 else ""
             raise UniformError(
@@ -663,3 +664,4 @@ def auto_blocks(effect: Effect, inputs: FrameInputs | None = None) -> None:
         auto.buffer.write(data)
         effect.bind_block(name, auto)
         effect._auto_key[name] = key
+        effect._auto_names[name] = names

@@ -187,6 +187,7 @@ class Effect(BlockBinding, Resource):
         self._overlay: dict[str, object] = {}  # uniform -> the overlay bytes it holds now
         self._auto: dict[str, Any] = {}  # block -> the buffer glslkit made for it
         self._auto_key: dict[str, object] = {}
+        self._auto_names: dict[str, frozenset[str]] = {}  # the paths auto_blocks last checked
         self.version = 0  # bumped on every user write: relinked twins copy values when it moves
         self.keys_version = 0  # bumped when a uniform gets its first value: draw plans re-check
         self._epoch = 0  # bumped on anything a draw plan's fast path depends on

@@ -145,7 +145,7 @@ class Inputs:
                 out += head or [spec]
         out += [p for _, p, _ in self.attributes]
         out += [v for _, v in self.values if isinstance(v, str)]  # --set NAME=FILE
-        out += [s for _, s in self.buffers if not s.strip().isdigit()]
+        out += [s for _, s in self.buffers if not is_byte_count(s)]
         return out
 
 
@@ -334,6 +334,11 @@ _OPTION: dict[str, tuple[str, str]] = {
     "device": ("job", "device"),
 }  # fmt: skip
 _PAIRED = {"define", "stage", "section", "set", "bind", "buffer", "attr", "image", "outputs"}
+
+
+def is_byte_count(spec: str) -> bool:
+    """Whether a --buffer value is BYTES (a number), not a file."""
+    return spec.strip().isdigit()
 
 
 def require_files(paths: Sequence[str]) -> None:

@@ -28,7 +28,7 @@ from ..geometry._conventions import role_of
 from ..images import flip_rows
 from ..source import WIRE_COLOUR
 from ._buffers import array_format, block_records, from_bytes, struct_values, to_bytes
-from ._job import CameraSpec, Inputs, Job, require_files
+from ._job import CameraSpec, Inputs, Job, is_byte_count, require_files
 from ._textures import IMAGE_SHAPES, TextureSpec, image_shape, make_image, make_texture, supplied
 
 if TYPE_CHECKING:
@@ -422,11 +422,6 @@ def _example(type_name: str) -> str:
         "2DShadow": "DEPTHS.npy (H,W in 0..1)",
         "CubeShadow": "DEPTHS.npy (6,S,S in 0..1)",
     }.get(shape, "IMAGE")
-
-
-def is_byte_count(spec: str) -> bool:
-    """Whether a --buffer value is BYTES (a number), not a file."""
-    return re.fullmatch(r"\s*\d+\s*", spec) is not None
 
 
 def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
