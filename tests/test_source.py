@@ -275,6 +275,19 @@ def test_an_nvidia_error_at_the_end_of_the_file_is_on_the_users_last_line(where)
     assert other.path != "nl.frag"  # only the end of the file moves
 
 
+def test_an_nvidia_eof_inside_comment_is_shown_where_the_comment_opens():
+    """NVIDIA says `EOF inside comment (C0151)` on the line of the `/*` without a column (seen on
+    an H200, 580.178.04); Mesa says `unterminated comment` at the end. Both point at the `/*`."""
+    src = "#version 430 core\nout vec4 o;\nfloat k = 1.0; /* never closed\nvoid main() { o = vec4(k); }\n"
+    vs = parse_effect(src, "u.frag").stages["fragment"]
+    last = len(vs.line_map)
+    for log in (f"0({last}) : error C0151: EOF inside comment",
+                f"0:{last}(1): error: unterminated comment"):  # fmt: skip
+        d = parse_log(log, vs)[0]
+        assert (d.path, d.line, d.column) == ("u.frag", 3, 16), (log, d)
+        assert "never closed with */" in d.message
+
+
 def test_injected_lines_are_named_as_glslkits(tmp_path):
     fx = parse_effect("-- Vertex\nvoid main(){}\n", defines={"BAD": "1 +"})
     diags = parse_log("0:2(1): error: syntax error", fx.stages["vertex"])

@@ -38,7 +38,7 @@ _INFO = re.compile(
 _INFO_STAGES: dict[str, Stage] = {"vertex": "vertex", "tessellation control": "tess_control",
                                   "tessellation evaluation": "tess_eval", "geometry": "geometry",
                                   "fragment": "fragment", "compute": "compute"}  # fmt: skip
-_UNTERMINATED = re.compile(r"unterminated comment|end of file in comment", re.I)
+_UNTERMINATED = re.compile(r"unterminated comment|end of file in comment|EOF inside comment", re.I)
 _AT_END = re.compile(r'"<EOF>"|unexpected \$end|unexpected end of file', re.I)
 _NAMES = re.compile(r"`([A-Za-z_]\w*)'|\"([A-Za-z_]\w*)\"|'([A-Za-z_]\w*)'")
 
