@@ -122,6 +122,7 @@ def run(gpu: Context, size: int = 1024, steps: int = 64, variants: tuple[str, ..
     lecture = {"bytes_per_cell": 72, "fps": 30, "gb_per_s": size * size * 72 * 30 / 1e9}
     return {"benchmark": "life", "renderer": gpu.caps.renderer, "size": size, "steps": steps, "rows": rows,
             "bandwidth": bw["bytes_per_s"], "bandwidth_method": bw["method"], "bandwidth_bytes": bw["bytes"],
+            "bandwidth_by": bw["by"], "bandwidth_ways": bw["ways"],
             "datasheet_bandwidth": bw["datasheet"], "datasheet_source": bw["datasheet_source"],
             "lecture_arithmetic": lecture, "checked_against_numpy": check}  # fmt: skip
 
@@ -151,8 +152,14 @@ def table(result: dict[str, Any]) -> list[str]:
     bw = result["bandwidth"]
     sheet = (f"; datasheet {result['datasheet_bandwidth'] / 1e9:.0f} GB/s ({result['datasheet_source']})"
              if result.get("datasheet_bandwidth") else "")  # fmt: skip
-    lines.append(f"measured bandwidth: {bw / 1e9:.1f} GB/s (a {result['bandwidth_bytes'] >> 20} MiB buffer "
-                 f"copy in a compute shader, read + write, {result['bandwidth_method']}){sheet}")  # fmt: skip
+    ways = result.get("bandwidth_ways") or {"compute-shader copy": bw}
+    other = ", ".join(f"{k} {v / 1e9:.1f}" for k, v in ways.items() if v != bw)
+    lines.append(f"measured bandwidth: {bw / 1e9:.1f} GB/s (a {result['bandwidth_bytes'] >> 20} MiB buffer copied by "
+                 f"{result.get('bandwidth_by', 'compute-shader copy')}, read + write, {result['bandwidth_method']}"
+                 f"{'; ' + other if other else ''}){sheet}")  # fmt: skip
+    if any((r["bandwidth_fraction"] or 0) > 1 for r in result["rows"]):
+        lines.append("above 100 %: that variant moved more bytes a second than the copies did; the measured "
+                     "figure is a floor of this card's bandwidth, not its peak")  # fmt: skip
     lines.append("DRAM B/cell: device-memory traffic per cell per generation (board read and written once "
                  "a dispatch, over the generations it advances); on-chip: cache, texture, shared or lane loads")  # fmt: skip
     lec = result["lecture_arithmetic"]
