@@ -230,3 +230,148 @@ def test_an_unset_vulkan_block_or_sampler_is_named_in_the_users_file(gpu, tmp_pa
     err = capsys.readouterr().err
     assert f"{vert}:3: error:" in err and "Push has no buffer bound" in err, err
     assert "SPIRV-Cross of" not in err
+
+
+# -- Vulkan's raster rules: rows top first, depth 0..1, Vulkan's front faces -----------------
+
+TRIANGLE = """#version 450
+layout(location = 0) out vec3 vColour;
+// as the triangle of a first Vulkan tutorial: y = -0.5 is the top of the window in Vulkan
+const vec2 corners[3] = vec2[](vec2(0.0, -0.5), vec2(0.5, 0.5), vec2(-0.5, 0.5));
+const vec3 tints[3] = vec3[](vec3(1, 0, 0), vec3(0, 1, 0), vec3(0, 0, 1));
+layout(push_constant) uniform Push { float z; float order; } pc;
+void main() {
+    int i = pc.order > 0.5 ? (3 - gl_VertexIndex) % 3 : gl_VertexIndex;  // 0, 2, 1: the other way round
+    gl_Position = vec4(corners[i], pc.z, 1.0);
+    vColour = tints[i];
+}
+"""
+SHADE = """#version 450
+layout(location = 0) in vec3 vColour;
+layout(location = 0) out vec4 outColour;
+layout(location = 1) out vec4 outFacing;
+void main() {
+    outColour = vec4(vColour, 1.0);
+    outFacing = vec4(gl_FrontFacing ? 1.0 : 0.0, gl_FragCoord.y / 64.0, 0.0, 1.0);
+}
+"""
+
+
+def _vulkan_coverage(n: int, order: tuple[int, int, int] = (0, 1, 2)) -> tuple[np.ndarray, float]:
+    """Which pixel centres of an n x n picture (row 0 the top) the triangle covers, by Vulkan's
+    rule (framebuffer y = (y_ndc + 1) / 2 * n counts rows from the top), and the polygon's area
+    by the Vulkan spec's formula (a = -1/2 sum x_i y_i+1 - x_i+1 y_i, framebuffer coordinates),
+    whose sign says front (> 0) or back under VK_FRONT_FACE_COUNTER_CLOCKWISE."""
+    ndc = np.array([(0.0, -0.5), (0.5, 0.5), (-0.5, 0.5)])[list(order)]
+    fb = (ndc + 1.0) / 2.0 * n
+    area = -0.5 * sum(
+        fb[i, 0] * fb[(i + 1) % 3, 1] - fb[(i + 1) % 3, 0] * fb[i, 1] for i in range(3)
+    )
+    ys, xs = np.mgrid[0:n, 0:n] + 0.5
+    inside = np.ones((n, n), bool)
+    for i in range(3):
+        (x0, y0), (x1, y1) = fb[i], fb[(i + 1) % 3]
+        edge = (x1 - x0) * (ys - y0) - (y1 - y0) * (xs - x0)
+        inside &= edge * np.sign(-area) >= 0
+    return inside, area
+
+
+def _picture(path: Path) -> np.ndarray:
+    from PIL import Image
+
+    return np.asarray(Image.open(path).convert("RGBA"))
+
+
+def test_a_vulkan_triangle_is_drawn_as_vulkan_draws_it(gpu, tmp_path, capsys):
+    """The tutorial triangle's apex (y = -0.5) is at the top of the picture, as on a Vulkan
+    window: clip-space y down, gl_FragCoord.y counting rows from the top; checked against the
+    coverage of Vulkan's own rasterization rule, computed in numpy."""
+    vert, frag = _write(tmp_path, "tri.vert", TRIANGLE), _write(tmp_path, "tri.frag", SHADE)
+    png, facing = tmp_path / "tri.png", tmp_path / "facing.png"
+    assert main(["render", vert, frag, "--size", "64", "--set", "Push.z=0.25", "--set", "Push.order=0",
+                 "-o", str(png), "--out", f"outFacing={facing}"]) == 0  # fmt: skip
+    assert "drawn as Vulkan draws" in capsys.readouterr().err
+    pic, want = _picture(png), _vulkan_coverage(64)[0]
+    drawn = pic[..., :3].max(axis=-1) > 0
+    assert np.mean(drawn != want) < 0.01, np.argwhere(drawn != want)[:5]  # edge pixels at most
+    assert drawn[20].any() and not drawn[60].any()  # apex up: rows near the top are covered
+    assert (
+        pic[18, 32, 0] > 200 and pic[46, 19, 2] > 200 and pic[46, 45, 1] > 200
+    )  # red apex, blue left
+    rows = _picture(facing)[..., 1].astype(np.float64)
+    r = np.arange(64)[:, None] + 0.5
+    np.testing.assert_allclose(
+        rows[drawn], np.broadcast_to(r / 64 * 255, (64, 64))[drawn], atol=1.0
+    )
+
+
+def test_vulkans_front_faces_and_depth_range(gpu, tmp_path, capsys):
+    """Vulkan's front faces are counter-clockwise by its area formula (the tutorial triangle
+    is a back face, and --cull removes it; the same corners in the other order are a front
+    face and stay), and its depth range is z 0..1: z = 0.25 is depth 0.25 (GL's rule would
+    give 0.625)."""
+    vert, frag = _write(tmp_path, "tri.vert", TRIANGLE), _write(tmp_path, "tri.frag", SHADE)
+    for order, corners in ((0, (0, 1, 2)), (1, (0, 2, 1))):
+        inside, area = _vulkan_coverage(64, corners)
+        facing, depth = tmp_path / f"f{order}.png", tmp_path / f"d{order}.npy"
+        assert main(["render", vert, frag, "--size", "64", "--set", "Push.z=0.25", "--set",
+                     f"Push.order={order}", "-o", str(tmp_path / "c.png"), "--out",
+                     f"outFacing={facing}", "--out", f"depth={depth}"]) == 0  # fmt: skip
+        front = _picture(facing)[..., 0][inside]
+        assert (front > 127).all() == (area > 0) and (front < 127).all() == (area < 0), (
+            order,
+            area,
+        )
+        z = np.load(depth)
+        np.testing.assert_allclose(z[np.flipud(inside)], 0.25, atol=1e-6)  # .npy: bottom row first
+        assert main(["render", vert, frag, "--size", "64", "--set", "Push.z=0.25", "--set",
+                     f"Push.order={order}", "--cull",
+                     "-o", str(tmp_path / "cull.png")]) == 0  # fmt: skip
+        kept = _picture(tmp_path / "cull.png")[..., :3].max(axis=-1)[inside] > 0
+        assert kept.all() == (area > 0) and (~kept).all() == (area < 0)
+    capsys.readouterr()
+
+
+FULLSCREEN_SAMPLE = """-- Vertex
+#version 450
+layout(location = 0) out vec2 uv;
+void main() {
+    uv = vec2((gl_VertexIndex << 1) & 2, gl_VertexIndex & 2);  // (0, 0) at the top left
+    gl_Position = vec4(uv * 2.0 - 1.0, 0.0, 1.0);
+}
+-- Fragment
+#version 450
+layout(location = 0) in vec2 uv;
+layout(set = 0, binding = 0) uniform sampler2D image;
+layout(location = 0) out vec4 colour;
+void main() { colour = texture(image, uv); }
+"""
+
+
+def test_a_vulkan_shader_samples_a_picture_and_an_earlier_pass_upright(gpu, tmp_path, capsys):
+    """Vulkan's texture (0, 0) is the first row a loader uploads, a picture's top: a full-screen
+    pass that samples a picture file by its uv shows the picture as it is, and so does a second
+    Vulkan pass that samples the first pass's output (rows stay top first between passes)."""
+    from PIL import Image
+
+    rng = np.random.default_rng(7)
+    art = rng.integers(0, 256, (16, 16, 4), dtype=np.uint8)
+    art[..., 3] = 255
+    art[:4] = (255, 0, 0, 255)  # a red band along the top
+    Image.fromarray(art).save(tmp_path / "art.png")
+    fx = _write(tmp_path, "show.glsl", FULLSCREEN_SAMPLE)
+    out = tmp_path / "shown.png"
+    assert main(["render", fx, "--size", "16", "--texture", f"image={tmp_path / 'art.png'}:filter=nearest",
+                 "-o", str(out)]) == 0  # fmt: skip
+    np.testing.assert_array_equal(_picture(out), art)
+    (tmp_path / "chain.toml").write_text(
+        'size = [16, 16]\noutput = "second.colour"\n'
+        '[[pass]]\nname = "first"\neffect = "show.glsl"\n'
+        'inputs = { image = "art.png" }\noutputs = { colour = "rgba8" }\n'
+        '[[pass]]\nname = "second"\neffect = "show.glsl"\n'
+        'inputs = { image = "first.colour" }\noutputs = { colour = "rgba8" }\n'
+    )
+    chained = tmp_path / "chained.png"
+    assert main(["render", str(tmp_path / "chain.toml"), "-o", str(chained)]) == 0
+    np.testing.assert_array_equal(_picture(chained), art)
+    capsys.readouterr()

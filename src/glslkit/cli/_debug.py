@@ -121,7 +121,9 @@ def _overdraw(gpu: Context, job: Job, path: str, outputs: Outputs, lines: list[s
         counts, _ = scene.target.overdraw(scene.effect, scene.mesh, mode=d.mode,
                                           patch_vertices=d.patch_vertices, cull=d.cull,
                                           camera=scene.camera, instances=d.instances)  # fmt: skip
-    counts = flip_rows(counts)
+    counts = (
+        counts if scene.target.top_first else flip_rows(counts)
+    )  # a Vulkan draw's rows: top first
     picture = heatmap(counts)
     outputs.save(path, picture)
     covered = counts[counts > 0]

@@ -60,6 +60,8 @@ _SIGNATURES: dict[str, tuple[object, list[object]]] = {
     "glGetQueryObjectui64v": (None, [_u, _u, ctypes.POINTER(ctypes.c_uint64)]),
     "glEnable": (None, [_u]),
     "glDepthMask": (None, [ctypes.c_ubyte]),
+    "glFrontFace": (None, [_u]),
+    "glClipControl": (None, [_u, _u]),
     "glTexParameteri": (None, [_u, _u, _i]),
     "glTexParameterfv": (None, [_u, _u, _p]),
     "glMemoryBarrier": (None, [_u]),

@@ -473,6 +473,7 @@ class DrawPlan:
                                      "second texture and swap them (ping-pong)")  # fmt: skip
         if program.blocks or program.textures or program.counters:
             program._use_blocks()
+        vulkan = fx.source.vulkan_raster
         ctx.state.apply(
             self._fbo,
             self.flags,
@@ -481,7 +482,10 @@ class DrawPlan:
             self.blend,
             self,
             self.raster,
+            vulkan,
         )
+        if self.target.top_first is not vulkan:  # where the rows it draws begin: see Target.picture
+            self.target.rows_from(vulkan)
         self._fast = self._simple and not program.textures
         self._epoch = fx._epoch
         # moderngl's own object, past its Python wrapper; -1 instances: a plain (not instanced)

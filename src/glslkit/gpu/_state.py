@@ -32,6 +32,7 @@ class GLState:
         self.patch: int | None = None
         self.wire: bool | None = None
         self.blend: tuple[int, ...] | None = None
+        self.vulkan: bool | None = False  # Vulkan's front faces and depth 0..1 (GL's defaults: no)
         # texture unit -> the texture object bound there, compared by identity: GL names are
         # reused once freed (NVIDIA hands out the lowest free one), so a name could match a
         # texture deleted behind the shadow; the object cannot
@@ -42,6 +43,7 @@ class GLState:
         self.fbo = self.flags = self.patch = self.wire = self.blend = self.token = self.raster = (
             None
         )
+        self.vulkan = None
         self.units.clear()
 
     def unknown(self, *, fbo: bool = False, flags: bool = False) -> None:
@@ -53,9 +55,11 @@ class GLState:
         self.token = None
 
     def apply(self, fbo: Any, flags: int, patch: int | None, wireframe: bool, blend: tuple[int, ...] | None,
-              token: object = None, raster: tuple[str, bool, float] | None = None) -> None:  # fmt: skip
+              token: object = None, raster: tuple[str, bool, float] | None = None,
+              vulkan: bool = False) -> None:  # fmt: skip
         """Bind and enable what a draw needs; `token` marks the state as that plan's; `raster`
-        is (depth function, depth writes, point size), None for GL's defaults."""
+        is (depth function, depth writes, point size), None for GL's defaults; `vulkan`: a
+        Vulkan shader's raster rules (see `vulkan_raster`)."""
         mgl = self.mgl
         self.token = None  # no plan's state until every part below is set (an interrupt)
         if self.fbo is not fbo:
@@ -83,6 +87,10 @@ class GLState:
             self.blend = None
             mgl.blend_func = blend
             self.blend = blend
+        if self.vulkan is not vulkan:
+            self.vulkan = None
+            vulkan_raster(self.gl, vulkan)
+            self.vulkan = vulkan
         self.token = token
 
     def _raster(self, raster: tuple[str, bool, float]) -> None:
@@ -107,3 +115,18 @@ class GLState:
     def touched_unit(self, unit: int = 0) -> None:
         """Something bound a texture to `unit` behind the shadow (parameter changes)."""
         self.units.pop(unit, None)
+
+
+def vulkan_raster(gl: Any, on: bool) -> None:
+    """Vulkan's raster rules on a GL context (`on`), or GL's own back. glslkit keeps a Vulkan
+    draw's rows in memory as Vulkan does, top row first (clip-space y = -1 at row 0, so
+    gl_FragCoord.y and texture t count from the top), and turns its pictures upright by not
+    flipping them. Two rules differ from GL's for the same clip coordinates: Vulkan reckons a
+    polygon's area with the opposite sign (its framebuffer y points down), so its
+    counter-clockwise front faces are GL's clockwise ones (glFrontFace); and its depth range is
+    z 0..w, not -w..w (glClipControl, GL 4.5 / ARB_clip_control, which every driver glslkit
+    runs on has)."""
+    gl.glFrontFace(0x0900 if on else 0x0901)  # GL_CW / GL_CCW
+    gl.glClipControl(
+        0x8CA1, 0x935F if on else 0x935E
+    )  # GL_LOWER_LEFT; ZERO_TO_ONE / NEGATIVE_ONE_TO_ONE

@@ -84,6 +84,10 @@ class Target(Resource):
         self.context = context
         self.spec = spec
         mgl = context.mgl
+        self.top_first = False
+        """Whether row 0 is the top of the picture: the last draw was a Vulkan shader's (see
+        gpu._state.vulkan_raster); GL's row 0 is the bottom. picture() honours it."""
+        self._depth_texture: Texture | None = None
         self._resolved: list[tuple[Any, Any]] = []
         made: list[Any] = []
         try:
@@ -100,6 +104,7 @@ class Target(Resource):
                     self._owns_depth = True
                 elif depth:
                     self.depth = depth.tex
+                    self._depth_texture = depth
                     self._owns_depth = False
                 else:
                     self._owns_depth = False
@@ -366,8 +371,22 @@ class Target(Resource):
         return np.frombuffer(data, dtype=ndtype).reshape(h, w, comps).copy()
 
     def picture(self, attachment: int | str = 0) -> np.ndarray:
-        """read(attachment) top row first, as image files and screens hold pictures."""
-        return flip_rows(self.read(attachment))
+        """read(attachment) top row first, as image files and screens hold pictures (rows a
+        Vulkan shader drew are top first already: see `top_first`)."""
+        data = self.read(attachment)
+        return data if self.top_first else flip_rows(data)
+
+    def depth_picture(self) -> np.ndarray:
+        """read_depth() top row first, as picture() turns the colour."""
+        z = self.read_depth()
+        return z if self.top_first else flip_rows(z)
+
+    def rows_from(self, top: bool) -> None:
+        """Say where the rows of what is drawn next begin (True: the top, as a Vulkan shader
+        draws), for this target and the textures it draws into."""
+        self.top_first = top
+        for t in [*self.attachments, *([self._depth_texture] if self._depth_texture else [])]:
+            t.top_first = top
 
     def _repr_png_(self) -> bytes:
         """A notebook shows the first attachment as a picture (floats stretched, images.display)."""

@@ -239,10 +239,14 @@ class Texture(Resource):
         data = np.frombuffer(self.tex.read(alignment=1), dtype=ndtype).reshape(h, w, comps)
         return data.copy()
 
+    top_first = False
+    """Whether row 0 is the top of the picture: a Vulkan shader drew it, or it was made for
+    one (a Vulkan image's row 0 is its top, as its files hold it); GL's row 0 is the bottom."""
+
     def picture(self) -> np.ndarray:
         """read() turned upright (row 0 is the top), for saving or showing."""
         data = self.read()
-        return flip_rows(data, axis=1 if data.ndim == 4 else 0)
+        return data if self.top_first else flip_rows(data, axis=1 if data.ndim == 4 else 0)
 
     def _repr_png_(self) -> bytes:
         """A notebook shows the texture as a picture (layers side by side, at most 8; floats

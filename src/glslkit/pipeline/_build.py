@@ -204,11 +204,14 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                     filt, wrap, flip = p.sampling.get(sampler, (None, None, False))
                     tex = gpu.texture_file(ref, filter=filt or "nearest", wrap=wrap or "repeat")
                     made.append(tex)
-                    if flip:  # the picture's top row at y = 0 (Shadertoy's vflip = false)
+                    # the picture's top row at y = 0: Shadertoy's vflip = false, or a Vulkan
+                    # shader's rows (whose t = 0 is the top, as Vulkan loaders upload files)
+                    if flip != fx.source.vulkan_raster:
                         data = tex.read()
                         tex.write(
                             flip_rows(data)[..., 0] if data.shape[-1] == 1 else flip_rows(data)
                         )
+                        tex.top_first = True  # its picture() is upright unflipped
                     inputs[sampler] = tex
                 else:
                     inputs[sampler] = ref

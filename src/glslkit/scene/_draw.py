@@ -11,7 +11,6 @@ import numpy as np
 
 from ..geometry import Mesh, OrbitCamera
 from ..gpu import Context, DrawStats, Effect, Target
-from ..images import flip_rows
 
 
 @dataclass(frozen=True)
@@ -67,5 +66,5 @@ def render_all(
     """Like render(), keeping every attachment and (unless multisampled or not asked) the depth."""
     with gpu.target(spec.size, color=spec.color, depth=True, samples=spec.samples) as target:
         stats = _draw(target, effect, mesh, spec)
-        z = flip_rows(target.read_depth()) if depth and not spec.samples else None
+        z = target.depth_picture() if depth and not spec.samples else None
         return RenderResult([target.picture(i) for i in range(len(spec.color))], z, stats)

@@ -25,7 +25,6 @@ import numpy as np
 from .. import geometry
 from ..errors import GlslkitError, InputError, LayoutError, UniformError, UsageError
 from ..geometry._conventions import role_of
-from ..images import flip_rows
 from ..source import WIRE_COLOUR
 from ._buffers import array_format, block_records, from_bytes, struct_values, to_bytes
 from ._job import CameraSpec, Inputs, Job, is_byte_count, require_files
@@ -282,12 +281,14 @@ def apply_inputs(
                 f"(samplers: {', '.join(samplers) or 'none'})"
             )
         flag = _flag("textures", name)
+        top = fx.source.vulkan_raster  # a Vulkan shader's t = 0 is a picture's top row
         if info.type.base == "sampler":
-            tex = make_texture(gpu, name, info.type.name, TextureSpec.parse(path, flag), flag)
+            tex = make_texture(gpu, name, info.type.name, TextureSpec.parse(path, flag), flag, top)
         else:  # an image uniform from a file (compute shaders read and write it): as its sampler
             as_sampler = info.type.name.replace("image", "sampler")
-            tex = make_texture(gpu, name, as_sampler, TextureSpec.parse(path, flag), flag)
+            tex = make_texture(gpu, name, as_sampler, TextureSpec.parse(path, flag), flag, top)
             tex = _as_image_format(gpu, fx, name, tex, flag)
+            _rows_from_top(tex, top, as_sampler)
         own.callback(tex.release)
         fx[name] = tex
         images[name] = tex
@@ -300,12 +301,20 @@ def apply_inputs(
             raise UsageError(f"--image {name}=...: the shader has no active image uniform '{name}' "
                              f"(images: {', '.join(images_declared) or 'none'})")  # fmt: skip
         tex = make_image(gpu, name, fx.uniforms[name].type.name, size, fmt)
+        _rows_from_top(tex, fx.source.vulkan_raster, fx.uniforms[name].type.name)
         own.callback(tex.release)
         fx[name] = tex
         images[name] = tex
     for name, value in inputs.values:
         set_value(fx, name, value_from_file(value, name) if isinstance(value, str) else value)
     return images
+
+
+def _rows_from_top(tex: Any, top: bool, type_name: str) -> None:
+    """A Vulkan shader's image keeps its rows top first (imageStore at y = 0 writes the top
+    row): its picture() is then upright unflipped. Cube faces and buffers have no such rows."""
+    if top and not type_name.endswith(("Cube", "CubeShadow", "Buffer")):
+        tex.top_first = True
 
 
 def set_value(fx: Effect, name: str, value: Any) -> None:
@@ -667,7 +676,7 @@ class Scene:
             stats = plan.draw(camera=camera or self.camera, instances=d.instances, time=time,
                               frame=frame, fps=d.fps, mouse=mouse, stats=True)  # fmt: skip
             images = {n: self.target.picture(i) for i, n in enumerate(self.names)} if read else {}
-            z = flip_rows(self.target.read_depth()) if depth else None
+            z = self.target.depth_picture() if depth else None
             if overlay and read:
                 lines = self._wire(camera=camera or self.camera, instances=d.instances, time=time,
                                    frame=frame, fps=d.fps, mouse=mouse)  # fmt: skip

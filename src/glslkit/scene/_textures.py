@@ -19,7 +19,9 @@ OPTIONS, after the last ':': filter=nearest|linear, wrap=repeat|clamp|mirror|bor
 Images are 8-bit (16-bit PNGs kept as floats 0..1); .npy arrays keep their values: floats for
 float samplers, integers (uint8/16/32, int8/16/32) for isampler/usampler. Arrays are in GL
 order (row 0 is y = 0, the bottom, as texelFetch counts); image files are pictures (top row
-first) and are turned to GL order on load.
+first) and are turned to GL order on load. A Vulkan shader keeps rows top first (its t = 0 and
+texelFetch y = 0 are the picture's top): pictures load as they are, and .npy arrays, still
+bottom row first, are flipped (cube faces and buffers are the same for both).
 
 A sampler given something of the wrong kind (a 2D image for a samplerCube that is not a cross
 or a strip, floats for an isampler) is an InputError naming both.
@@ -100,8 +102,19 @@ def supplied(type_name: str) -> bool:
     return sampler_shape(type_name)[1] in _SHAPES
 
 
-def _arrays(spec: TextureSpec, what: str) -> list[np.ndarray]:
-    """Each file as an array in GL order: .npy files as they are, pictures flipped."""
+def _arrays(spec: TextureSpec, what: str, top_first: bool = False) -> list[np.ndarray]:
+    """Each file as texels in memory order for sampler type `what`: GL's (row 0 is the bottom
+    of the picture: .npy arrays as they are, picture files flipped) or, with `top_first`, a
+    Vulkan shader's (row 0 is the top: picture files as they are, .npy arrays, which hold
+    pictures bottom row first for either API, flipped; cube faces and buffers have no such
+    rows and are left to the caller)."""
+    shape = sampler_shape(what)[1]
+    layered = shape in ("2DArray", "3D") and len(spec.files) == 1  # one (L, H, W[, C]) array
+    rows = (
+        (1 if layered else 0)
+        if top_first and shape in ("2D", "2DShadow", "2DArray", "3D")
+        else None
+    )
     out = []
     for f in spec.files:
         if not Path(f).exists():
@@ -114,6 +127,8 @@ def _arrays(spec: TextureSpec, what: str) -> list[np.ndarray]:
             if arr.ndim == 0 or arr.size == 0:
                 raise InputError(f"a texture array has texels; this one is {arr.shape} (np.save an "
                                  "(H, W[, C]) array)", path=f)  # fmt: skip
+            if rows is not None and arr.ndim > rows + 1:
+                arr = flip_rows(arr, axis=rows)
             out.append(arr)
         else:
             img = np.asarray(load_image(f))
@@ -124,8 +139,7 @@ def _arrays(spec: TextureSpec, what: str) -> list[np.ndarray]:
             ):  # a grey picture samples as grey (r = g = b), as an image viewer shows it
                 one = np.ones_like(img) if img.dtype.kind == "f" else np.full_like(img, 255)
                 img = np.stack([img, img, img, one], axis=-1)
-            out.append(flip_rows(img))  # a picture, top row first -> GL order
-    del what
+            out.append(img if top_first else flip_rows(img))  # a picture, top row first -> GL order
     return out
 
 
@@ -172,12 +186,12 @@ def _format(
     return {1: "r32i", 4: "rgba32i"}[comps], arr.astype(np.int32)
 
 
-def _cube_faces(img: np.ndarray, where: str, name: str) -> np.ndarray:
+def _cube_faces(img: np.ndarray, where: str, name: str, top_first: bool = False) -> np.ndarray:
     """Six faces (+X, -X, +Y, -Y, +Z, -Z) from a horizontal cross (4:3) or a strip (6:1, 1:6);
     the layout is read on the picture (top row first, as `img` is given in GL order, flipped
     back), and each face comes out as the picture shows it: its top row is t = 0, as the GL
     cube-map tables put it (the convention skybox images are drawn in)."""
-    return _cut_faces(flip_rows(img), where, name)
+    return _cut_faces(img if top_first else flip_rows(img), where, name)
 
 
 def _cut_faces(img: np.ndarray, where: str, name: str) -> np.ndarray:
@@ -196,16 +210,28 @@ def _cut_faces(img: np.ndarray, where: str, name: str) -> np.ndarray:
                      ".npy", path=where)  # fmt: skip
 
 
-def make_texture(gpu: Context, name: str, type_name: str, spec: TextureSpec, flag: str) -> Any:
-    """The texture sampler `name` of `type_name` reads, from `spec`. InputError (naming the
+def make_texture(gpu: Context, name: str, type_name: str, spec: TextureSpec, flag: str,
+                 top_first: bool = False) -> Any:  # fmt: skip
+    """The texture sampler `name` of `type_name` reads, from `spec`. A picture file's top row
+    is t = 1, as GL shaders expect, or t = 0 with `top_first` (a Vulkan shader's, as Vulkan
+    samples what its loaders upload); .npy arrays are texels in memory order either way, and a
+    cube face's top row is t = 0 in both (the cube-map tables). InputError (naming the
     sampler, its type and the file) where what was given does not fit the type."""
+    tex = _make_texture(gpu, name, type_name, spec, flag, top_first)
+    if top_first and sampler_shape(type_name)[1] not in ("Cube", "CubeShadow", "Buffer"):
+        tex.top_first = True  # its picture() is upright without a flip
+    return tex
+
+
+def _make_texture(gpu: Context, name: str, type_name: str, spec: TextureSpec, flag: str,
+                  top_first: bool) -> Any:  # fmt: skip
     kind, shape = sampler_shape(type_name)
     where = spec.files[0]
     if shape not in _SHAPES:
         raise UsageError(f"{flag}=...: glslkit does not make textures for a {type_name} from files "
                          f"(supplied: sampler2D, 2DArray, 3D, Cube, Buffer, 2DShadow and CubeShadow, each "
                          "with i/u integer forms where GLSL has them)")  # fmt: skip
-    arrays = _arrays(spec, type_name)
+    arrays = _arrays(spec, type_name, top_first)
     sampling: dict[str, Any] = {}
     if spec.filter:
         sampling["filter"] = spec.filter
@@ -255,13 +281,13 @@ def make_texture(gpu: Context, name: str, type_name: str, spec: TextureSpec, fla
     if shape in ("Cube", "CubeShadow"):
         pictures = [not str(f).lower().endswith(".npy") for f in spec.files]
         if len(arrays) == 6:  # a face picture's top row is t = 0 (GL's cube-map tables)
-            faces = np.stack([_channels(flip_rows(a) if pic else a)
+            faces = np.stack([_channels(flip_rows(a) if pic and not top_first else a)
                               for a, pic in zip(arrays, pictures, strict=True)])  # fmt: skip
         elif len(arrays) == 1 and (arrays[0].ndim == 4 or (shape == "CubeShadow" and arrays[0].ndim == 3
                                                               and arrays[0].shape[0] == 6)):  # fmt: skip
             faces = arrays[0]
         elif len(arrays) == 1:
-            faces = _cube_faces(_channels(arrays[0]), where, name)
+            faces = _cube_faces(_channels(arrays[0]), where, name, top_first)
         else:
             raise InputError(f"{type_name} {name}: six images (+X,-X,+Y,-Y,+Z,-Z), one (6, H, W, C) .npy, "
                              f"or a cross; got {len(arrays)} files", path=where)  # fmt: skip

@@ -122,6 +122,9 @@ class EffectSource:
     supplied: frozenset[Stage] = frozenset()  # stages glslkit wrote (fragment-only effects)
     shadertoy: bool = False  # mainImage(out vec4, in vec2) wrapped with Shadertoy's uniforms
     paths: tuple[str, ...] = ()  # every file read: the effect's own, then includes
+    # Vulkan GLSL drawn as Vulkan draws it: rows top first (clip-space y = -1, gl_FragCoord.y
+    # = 0.5 and texture t = 0 are the picture's top row), depth 0..1, Vulkan's front faces
+    vulkan_raster: bool = False
 
     @property
     def is_compute(self) -> bool:

@@ -7,6 +7,10 @@ One mapping, documented: descriptor set S, binding B becomes GL binding 16 * S +
 a push-constant block becomes a std140 uniform block of the same name (set its members with
 --set Block.member like any block); gl_VertexIndex and gl_InstanceIndex become gl_VertexID
 and gl_InstanceID. glslang's errors are mapped to the user's file and line. No GL here.
+
+The translated effect is marked `vulkan_raster`: glslkit then draws it as Vulkan does (rows
+top first, depth 0..1, Vulkan's front faces: gpu._state.vulkan_raster) and loads its picture
+files top row first, so its pictures come out as on a Vulkan window.
 """
 
 from __future__ import annotations
@@ -184,7 +188,8 @@ def from_vulkan(source: EffectSource) -> EffectSource:
                                         defines=st.defines)  # fmt: skip
     note = (f"{source.name}: Vulkan GLSL: each stage compiled by glslang to SPIR-V and back to GL "
             f"GLSL 4.50 by SPIRV-Cross; set S, binding B is GL binding {SET_STRIDE} S + B, push "
-            "constants a uniform block of their name; drawn with GL's conventions (clip-space y "
-            "up, z -1..1, gl_FragCoord from the bottom left), so Vulkan's y-down clip space comes "
-            "out upside down")  # fmt: skip
-    return replace(source, stages=stages, version="450 core", notes=(*source.notes, note))
+            "constants a uniform block of their name; drawn as Vulkan draws (clip-space y down, "
+            "gl_FragCoord and texture (0, 0) at the top left, depth 0..1, counter-clockwise front "
+            "faces)")  # fmt: skip
+    return replace(source, stages=stages, version="450 core", notes=(*source.notes, note),
+                   vulkan_raster=True)  # fmt: skip
