@@ -375,3 +375,15 @@ def test_a_vulkan_shader_samples_a_picture_and_an_earlier_pass_upright(gpu, tmp_
     assert main(["render", str(tmp_path / "chain.toml"), "-o", str(chained)]) == 0
     np.testing.assert_array_equal(_picture(chained), art)
     capsys.readouterr()
+
+
+def test_check_counts_blocks_as_well_as_uniforms(gpu, tmp_path, capsys):
+    """From the last round's notes: check said '0 uniforms' of a Vulkan shader whose every
+    input is a push constant or a set-bound block; blocks are counted now (GL's too)."""
+    vert, frag = _write(tmp_path, "tri.vert", TRIANGLE), _write(tmp_path, "tri.frag", SHADE)
+    assert main(["check", vert, frag]) == 0
+    assert "0 uniforms, 1 block, 0 inputs" in capsys.readouterr().out
+    gl = _write(tmp_path, "m.frag", "#version 330 core\nlayout(std140) uniform A { vec4 a; };\n"
+                "layout(std140) uniform B { vec4 b; };\nout vec4 o;\nvoid main() { o = a + b; }\n")  # fmt: skip
+    assert main(["check", gl]) == 0
+    assert "0 uniforms, 2 blocks, 0 inputs" in capsys.readouterr().out

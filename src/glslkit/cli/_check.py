@@ -83,7 +83,8 @@ def _check(gpu: Context, ref: EffectRef, label: str, prefix: str = "",
         STAGE_TITLES[s].removesuffix(" shader") + (" (supplied)" if s in fx.source.supplied else "")
         for s in fx.stages
     )
-    print(f"ok  {prefix}{label}  ({stages}; {plural(len(fx.uniforms), 'uniform')}, "
+    blocks = f"{plural(len(fx.blocks), 'block')}, " if fx.blocks else ""  # push constants too
+    print(f"ok  {prefix}{label}  ({stages}; {plural(len(fx.uniforms), 'uniform')}, {blocks}"
           f"{plural(len(fx.attributes), 'input')})")  # fmt: skip
     fx.release()
     return 0
