@@ -173,3 +173,79 @@ def test_array_3d_and_cube_textures_sample_their_layers(gpu):
     np.testing.assert_allclose(got[8:, 0] * 255, [20, 40, 60, 80, 100, 120], atol=0.01)
     with pytest.raises(gk.InputError, match="6 square faces"):
         gpu.texture_stack("cube", faces[:5])
+
+
+ARRAY_OF_SAMPLERS = """#version 400 core
+uniform sampler2D cascades[3];
+uniform int pick;
+in vec2 uv;
+out vec4 colour;
+void main() {
+    // a dynamically uniform index (GLSL 4.00 on), as shadow cascades pick theirs
+    colour = texelFetch(cascades[pick], ivec2(gl_FragCoord.xy), 0);
+}
+"""
+
+
+def test_each_element_of_a_sampler_array_binds_from_a_flag_and_from_python(gpu, tmp_path, capsys):
+    """An array of samplers (shadow cascades, material layers) had no way in from flags:
+    `--texture cascades[1]=FILE` binds one element, to the array's unit + 1; a partly bound
+    array names the elements left, and an element past the end names the array's length."""
+    from glslkit.cli import main
+
+    rng = np.random.default_rng(3)
+    layers = [rng.random((4, 8, 4)).astype(np.float32) for _ in range(3)]
+    files = []
+    for i, a in enumerate(layers):
+        np.save(tmp_path / f"c{i}.npy", a)
+        files += ["--texture", f"cascades[{i}]={tmp_path / f'c{i}.npy'}"]
+    fx = tmp_path / "cascades.frag"
+    fx.write_text(ARRAY_OF_SAMPLERS)
+    for pick in range(3):
+        out = tmp_path / f"o{pick}.npy"
+        assert main(["render", str(fx), *files, "--set", f"pick={pick}", "--size", "8x4",
+                     "--out", f"colour={out}", "-o", str(tmp_path / "o.png")]) == 0  # fmt: skip
+        got = np.load(out)
+        got = got.astype(np.float64) / 255 if got.dtype == np.uint8 else got
+        np.testing.assert_allclose(got, layers[pick], atol=0.6 / 255)
+    capsys.readouterr()
+    assert (
+        main(
+            [
+                "render",
+                str(fx),
+                *files[:2],
+                "--set",
+                "pick=0",
+                "--size",
+                "8x4",
+                "-o",
+                str(tmp_path / "o.png"),
+            ]
+        )
+        == 1
+    )
+    err = capsys.readouterr().err
+    assert (
+        f"{fx}:2: error: sampler2D cascades[1], sampler2D cascades[2] have nothing bound" in err
+    ), err
+    assert main(["render", str(fx), "--texture", f"cascades[3]={tmp_path / 'c0.npy'}", "--set", "pick=0",
+                 "-o", str(tmp_path / "o.png")]) == 1  # fmt: skip
+    assert "sampler2D cascades holds 3 (elements 0..2)" in capsys.readouterr().err
+    with gpu.effect(fx) as e, gpu.target((8, 4), color=["rgba32f"]) as t:
+        texs = [gpu.texture((8, 4), "rgba32f", a) for a in layers]
+        e["cascades"] = texs  # a list binds them all, in order
+        e["pick"] = 2
+        t.draw(e, gk.meshes.fullscreen())
+        np.testing.assert_allclose(t.read(0), layers[2], atol=1e-6)
+        for x in texs:
+            x.release()
+
+
+def test_an_effects_text_given_where_its_path_goes_is_read_as_source(gpu):
+    """gpu.effect(text) said '.: is a folder, not a file' (the text's directory part): a
+    string with a line break is no path, so it is taken as the effect's source."""
+    text = "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(0.25, 0.5, 0.75, 1.0); }\n"
+    with gpu.effect(text) as fx, gpu.target((2, 2), color=["rgba32f"]) as t:
+        t.draw(fx, gk.meshes.fullscreen())
+        np.testing.assert_allclose(t.read(0), np.broadcast_to([0.25, 0.5, 0.75, 1.0], (2, 2, 4)))

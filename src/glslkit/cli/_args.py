@@ -172,9 +172,10 @@ def color(text: str) -> tuple[float, float, float, float]:
 def named_path(
     text: str, example: str = "--texture tex=checker.png", indexed: bool = False
 ) -> tuple[str, str]:
-    """NAME=PATH; with `indexed`, NAME may name an element of a block instance array (`B[1]`)."""
+    """NAME=PATH (NAME[i]: an element of a sampler array); with `indexed`, NAME may name an
+    element of a block instance array (`B[1]`) and a member path."""
     name, sep, path = text.partition("=")
-    form = r"[A-Za-z_]\w*(?:\[\d+\]|\.\w+)*" if indexed else r"[A-Za-z_][\w.]*"
+    form = r"[A-Za-z_]\w*(?:\[\d+\]|\.\w+)*" if indexed else r"[A-Za-z_][\w.]*(?:\[\d+\])?"
     if not sep or not re.fullmatch(form, name.strip()) or not path.strip():
         raise argparse.ArgumentTypeError(f"{text!r}: write NAME=PATH, e.g. {example}")
     return name.strip(), path.strip()

@@ -471,7 +471,8 @@ class Context:
         debug_cap: int = 1000,
         overdraw: bool = False,
     ) -> Effect:
-        """Compile and link an effect file (or `source` text); mapped errors on failure.
+        """Compile and link an effect file (or `source` text; a str with a line break in place
+        of `path` is read as source too); mapped errors on failure.
 
         With `debug`, printf calls in any stage write records (`fx.debug_select(...)`, then
         `fx.debug_records()` after a draw or dispatch); `probes` ("FILE:LINE:EXPR") add one
@@ -479,6 +480,8 @@ class Context:
         from ._program import Effect
 
         self._activate()
+        if source is None and isinstance(path, str) and "\n" in path:
+            source, path = path, None  # GLSL text given where a path goes: no file has a line break
         if source is not None:
             src = parse_effect(
                 source, defines=defines, include_path=include_path, sections=sections

@@ -306,8 +306,8 @@ class DrawPlan:
         return conventions, tuple(required)
 
     def _warn_unset_samplers(self, fx: Effect) -> None:
-        unset = [n for n, u in fx.uniforms.items() if u.type.base == "sampler" and n not in self.user.textures
-                 and n not in self.user.values]  # fmt: skip
+        samplers = [n for n, u in fx.uniforms.items() if u.type.base == "sampler"]
+        unset = [n for n in self.user.unbound_samplers(samplers) if n.split("[")[0] in fx.uniforms]
         if unset:
             warnings.warn(
                 f"{fx.source.name}: sampler{'s' * (len(unset) > 1)} {', '.join(unset)} "

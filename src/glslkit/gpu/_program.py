@@ -7,7 +7,7 @@ import ctypes
 import difflib
 import re
 import warnings
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -480,6 +480,14 @@ class Effect(BlockBinding, Resource):
             whole = re.sub(r"\[\d+\]$", "", name)  # aa[1][2] -> aa[1], the driver's name
             info = self.uniforms.get(whole)
             declared = self._declared_length(whole)
+            if whole != name and info is not None and info.type.base in ("sampler", "image"):
+                index = int(name[len(whole) + 1 : -1])
+                if not 0 <= index < info.array_length:
+                    path, line = self._declared_in_users_file(whole)
+                    raise UniformError(f"'{name}': {info.type.name} {whole} holds {info.array_length} "
+                                       f"(elements 0..{info.array_length - 1})",
+                                       path=path or self.source.name, line=line)  # fmt: skip
+                return self._texture_setter(info, index)
             if whole != name and info is not None and (declared or info.array_length > 1):
                 path, line = self._declared_in_users_file(whole)
                 raise UniformError(f"uniform '{whole}' is an array "
@@ -497,17 +505,35 @@ class Effect(BlockBinding, Resource):
         self._setters[name] = setter
         return setter
 
-    def _texture_setter(self, info: UniformInfo) -> Callable[[Any], None]:
+    def _texture_setter(self, info: UniformInfo, index: int | None = None) -> Callable[[Any], None]:
+        """Binds a Texture (or, for a whole sampler, a texture unit) to sampler `info`, or to
+        its element `index` of an array of samplers (each element has its own unit: the
+        array's first unit + index). A whole array also takes a list of Textures, one each."""
+        # an array's elements are bound by their own names ('shadows[1]'); a Texture given to
+        # the array's name goes to its element 0
+        key = info.name if info.array_length == 1 else f"{info.name}[{index or 0}]"
+
         def set_texture(value: Any) -> None:
-            unit = self.units[info.name]
+            unit = self.units[info.name] + (index or 0)
+            if (index is None and info.array_length > 1 and isinstance(value, list | tuple)
+                    and all(hasattr(v, "tex") for v in value)):  # fmt: skip
+                if len(value) > info.array_length:
+                    raise UniformError(f"uniform '{info.name}' holds {info.array_length} "
+                                       f"{info.type.name}s; {len(value)} textures were given")  # fmt: skip
+                for i, v in enumerate(value):
+                    self[f"{info.name}[{i}]"] = v
+                return
             if hasattr(value, "tex"):  # a Texture: it goes to this sampler's own unit
                 value._alive()
-                _same_context(self, value, f"uniform '{info.name}'")
+                _same_context(self, value, f"uniform '{key}'")
                 _check_kind(info, value)
                 _check_shape_and_format(info, value, self.declarations)
-                self.textures[info.name] = (value, unit, info.type.base)
+                self.textures[key] = (value, unit, info.type.base)
                 self._epoch += 1
                 return
+            if index is not None:
+                raise UniformError(f"uniform '{key}': set an element of a sampler array to a Texture, "
+                                   f"not {_short(value)}")  # fmt: skip
             if not isinstance(value, int | np.integer) or isinstance(value, bool):
                 raise UniformError(
                     f"uniform '{info.name}' is {info.type.name}; set it to a Texture or a texture "
@@ -525,6 +551,23 @@ class Effect(BlockBinding, Resource):
             self.program[info.name].value = int(value)
 
         return set_texture
+
+    def unbound_samplers(self, names: Iterable[str] | None = None) -> list[str]:
+        """The active sampler and image uniforms (of `names`, default all) with nothing bound:
+        no Texture and no unit given; an array of them by each element not bound ('maps[1]'),
+        or by its name where no element is."""
+        out: list[str] = []
+        for n in self.uniforms if names is None else names:
+            u = self.uniforms[n]
+            given = self.values.get(n)
+            if u.type.base not in ("sampler", "image") or isinstance(given, int | np.integer):
+                continue  # a texture unit given: what is bound there is the caller's
+            if u.array_length == 1:
+                out += [] if n in self.textures else [n]
+                continue
+            free = [f"{n}[{i}]" for i in range(u.array_length) if f"{n}[{i}]" not in self.textures]
+            out += [n] if len(free) == u.array_length else free
+        return out
 
     def _set_struct(self, name: str, value: Any) -> None:
         """A struct (or an array of structs) from a dict, a list of dicts, or a structured
@@ -646,7 +689,7 @@ class Effect(BlockBinding, Resource):
                 except UniformError:
                     continue
         for name, (texture, _unit, _kind) in self.textures.items():
-            if name in twin.uniforms:
+            if name.split("[")[0] in twin.uniforms:  # an element of a sampler array too
                 twin[name] = texture
         for name, (buffer, _binding) in self.bound_blocks.items():
             if name in twin.blocks:

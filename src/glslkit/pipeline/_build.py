@@ -191,9 +191,9 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                                      line=line_of(spec, p.name, "patch_order")) from None  # fmt: skip
             inputs: dict[str, Any] = {}
             for sampler, ref in p.inputs.items():
-                if sampler not in fx.uniforms and p.optional_inputs:
+                if sampler.split("[")[0] not in fx.uniforms and p.optional_inputs:
                     continue  # a glslViewer pass that does not sample this buffer
-                if sampler not in fx.uniforms:
+                if sampler.split("[")[0] not in fx.uniforms:
                     raise InputError(f"pass {p.name!r}: input {sampler!r} is not an active sampler of "
                                      f"{fx.source.name}", path=str(spec.path), line=line_of(spec, p.name, "inputs"))  # fmt: skip
                 if ref.startswith(("noise:", "zeros:")):
@@ -216,8 +216,10 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                 else:
                     inputs[sampler] = ref
             if p.require_samplers:
-                unbound = [n for n, u in fx.uniforms.items()
-                           if u.type.base == "sampler" and n not in inputs]  # fmt: skip
+                given = {k.split("[")[0] for k in inputs}  # an element of a sampler array too
+                unbound = [
+                    n for n, u in fx.uniforms.items() if u.type.base == "sampler" and n not in given
+                ]
                 if unbound:
                     raise InputError(f"pass {p.name!r}: {fx.uniforms[unbound[0]].type.name} "
                                      f"{unbound[0]} has nothing bound; give --texture "

@@ -273,7 +273,7 @@ def apply_inputs(
     `own`; the textures and images bound, by uniform name."""
     images: dict[str, Any] = {}
     for name, path in inputs.textures:
-        info = fx.uniforms.get(name)
+        info = fx.uniforms.get(name.split("[")[0])  # 'maps[1]': an element of a sampler array
         if info is None or info.type.base not in ("sampler", "image"):
             samplers = [n for n, u in fx.uniforms.items() if u.type.base == "sampler"]
             raise UniformError(  # a name the shader lacks, as --set's: exit 1
@@ -351,9 +351,10 @@ def unbound_or_refuse(fx: Effect, rasterized: bool = True) -> None:
     never reads zeros from a texture nobody bound (a black or grey picture with exit 0). Not
     `rasterized` (a capture): only those the vertex-processing stages read."""
     skip = frozenset() if rasterized else fx.fragment_only
-    missing = [(n, u.type.name) for n, u in fx.uniforms.items()
-               if u.type.base in ("sampler", "image") and n not in fx.textures and n not in fx.values
-               and not n.startswith("_gk_") and n not in skip]  # glslkit's own (overdraw counts) are bound at the draw  # fmt: skip
+    names = [
+        n for n in fx.uniforms if not n.startswith("_gk_") and n not in skip
+    ]  # glslkit's own (overdraw counts) are bound at the draw
+    missing = [(n, fx.uniforms[n.split("[")[0]].type.name) for n in fx.unbound_samplers(names)]
     if not missing:
         return
     flags = []
@@ -372,10 +373,18 @@ def unbound_or_refuse(fx: Effect, rasterized: bool = True) -> None:
             flags.append(
                 f"--image {name}={_image_example(type_name)}:FORMAT (or --texture {name}=FILE)"
             )
+        elif (
+            name in fx.uniforms and fx.uniforms[name].array_length > 1
+        ):  # a whole array of samplers
+            last = fx.uniforms[name].array_length - 1
+            flags.append(
+                f"--texture {name}[0]={_example(type_name)} ... --texture {name}[{last}]=..."
+            )
         else:
             flags.append(f"--texture {name}={_example(type_name)}")
-    listed = ", ".join(f"{t} {n}" for n, t in missing)
-    path, line = fx.declarations.declared_at(missing[0][0])
+    listed = ", ".join(f"{t} {n}" + (f"[{fx.uniforms[n].array_length}]" if n in fx.uniforms
+                                     and fx.uniforms[n].array_length > 1 else "") for n, t in missing)  # fmt: skip
+    path, line = fx.declarations.declared_at(missing[0][0].split("[")[0])
     if path is None or path.startswith("<"):  # glslkit's prelude (iChannel0), SPIRV-Cross's text
         path, line = fx.source.first_use(missing[0][0]) or (path, line)
     raise InputError(f"{listed} ha{'ve' if len(missing) > 1 else 's'} nothing bound; "
