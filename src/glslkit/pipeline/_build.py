@@ -216,9 +216,9 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                 else:
                     inputs[sampler] = ref
             if p.require_samplers:
-                given = {k.split("[")[0] for k in inputs}  # an element of a sampler array too
+                named = {k.split("[")[0] for k in inputs}  # an element of a sampler array too
                 unbound = [
-                    n for n, u in fx.uniforms.items() if u.type.base == "sampler" and n not in given
+                    n for n, u in fx.uniforms.items() if u.type.base == "sampler" and n not in named
                 ]
                 if unbound:
                     raise InputError(f"pass {p.name!r}: {fx.uniforms[unbound[0]].type.name} "
