@@ -144,3 +144,44 @@ def test_multisampling_resolves_on_read(gpu):
     assert (
         images[4][1][..., 1].max() == 255 and images[4][1][..., 0].max() == 0
     )  # the second attachment resolves too
+
+
+def test_integer_fragment_outputs_are_rendered_and_saved_as_integers(gpu, tmp_path, capsys):
+    """From a newcomer pass: `out int cell` went into an rgba8 target (zeros) and an `out ivec2`
+    into rgba32f (the integers' bits read as floats, 1.4e-43): integer outputs now get integer
+    attachments of their width, and an attachment of the wrong kind is refused by name."""
+    from PIL import Image
+
+    from glslkit.cli import main
+
+    one = tmp_path / "cell.frag"
+    one.write_text("#version 330 core\nout int cell;\n"
+                   "void main() { cell = int(gl_FragCoord.x) * 100 - 150 + int(gl_FragCoord.y); }\n")  # fmt: skip
+    y, x = np.mgrid[0:4, 0:6]
+    want = x * 100 - 150 + y  # gl_FragCoord (x + 0.5, y + 0.5), truncated; .npy row 0 is y = 0
+    assert main(["render", str(one), "--size", "6x4", "-o", str(tmp_path / "cell.npy")]) == 0
+    got = np.load(tmp_path / "cell.npy")
+    assert got.dtype == np.int32 and got.shape == (4, 6, 1)
+    np.testing.assert_array_equal(got[..., 0], want)
+    assert main(["render", str(one), "--size", "6x4", "-o", str(tmp_path / "cell.png")]) == 0
+    grey = np.asarray(Image.open(tmp_path / "cell.png").convert("L"))
+    np.testing.assert_array_equal(grey, np.flipud(np.clip(want, 0, 255)))  # 0..255 as they are
+    mrt = tmp_path / "ids.frag"
+    mrt.write_text("#version 330 core\nout vec4 colour;\nlayout(location = 1) out ivec2 id;\n"
+                   "layout(location = 2) out uvec3 bits;\nvoid main() { colour = vec4(1.0);\n"
+                   "  id = ivec2(gl_FragCoord.xy) - 3;\n  bits = uvec3(gl_FragCoord.xyx) * 7u; }\n")  # fmt: skip
+    assert main(["render", str(mrt), "--size", "6x4", "-o", str(tmp_path / "c.png"), "--out",
+                 f"id={tmp_path / 'id.npy'}", "--out", f"bits={tmp_path / 'bits.npy'}"]) == 0  # fmt: skip
+    ids, bits = np.load(tmp_path / "id.npy"), np.load(tmp_path / "bits.npy")
+    assert ids.dtype == np.int32 and ids.shape == (4, 6, 2) and bits.dtype == np.uint32
+    np.testing.assert_array_equal(ids, np.stack([x - 3, y - 3], axis=-1))
+    np.testing.assert_array_equal(bits[..., :3], np.stack([x * 7, y * 7, x * 7], axis=-1))
+    capsys.readouterr()
+    fx = gpu.effect(mrt)
+    with gpu.target(
+        (6, 4), color=[("colour", "rgba8"), ("id", "rgba32f"), ("bits", "rgba32ui")]
+    ) as t:
+        with pytest.raises(gk.InputError, match="output 'id' is ivec2, but its attachment is rgba32f; "
+                           "give it a signed integer format"):  # fmt: skip
+            t.draw(fx, gk.meshes.fullscreen())
+    fx.release()

@@ -111,10 +111,12 @@ def run(args: argparse.Namespace) -> int:
 
 
 def png_ready(image: np.ndarray, path: str, alpha: str) -> np.ndarray:
-    """What a .png of `image` holds: floats as they are (clamped on write), alpha full unless
-    the job keeps it; a .npy keeps the raw values."""
+    """What a .png of `image` holds: floats as they are (clamped on write), integers 0..255 as
+    they are (clamped), alpha full unless the job keeps it; a .npy keeps the raw values."""
     if Path(path).suffix.lower() == ".png":
-        if image.dtype != "uint8":
+        if image.dtype.kind in "iu" and image.dtype != "uint8":
+            image = image.clip(0, 255).astype("uint8")
+        elif image.dtype != "uint8":
             image = image.astype("float32")
         if alpha == "opaque":
             image = opaque(image)

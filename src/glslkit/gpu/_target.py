@@ -28,7 +28,7 @@ FORMATS: dict[str, tuple[int, str, str]] = {
     "r16f": (1, "f2", "f2"), "rg16f": (2, "f2", "f2"), "rgb16f": (3, "f2", "f2"), "rgba16f": (4, "f2", "f2"),
     "r32f": (1, "f4", "f4"), "rg32f": (2, "f4", "f4"), "rgb32f": (3, "f4", "f4"), "rgba32f": (4, "f4", "f4"),
     "r8ui": (1, "u1", "u1"), "rgba8ui": (4, "u1", "u1"), "r32ui": (1, "u4", "u4"), "rg32ui": (2, "u4", "u4"),
-    "rgba32ui": (4, "u4", "u4"), "r32i": (1, "i4", "i4"), "rgba32i": (4, "i4", "i4"),
+    "rgba32ui": (4, "u4", "u4"), "r32i": (1, "i4", "i4"), "rg32i": (2, "i4", "i4"), "rgba32i": (4, "i4", "i4"),
     "r16ui": (1, "u2", "u2"), "rgba16ui": (4, "u2", "u2"),
 }  # fmt: skip
 BYTES = {"u1": 1, "f1": 1, "f2": 2, "u2": 2, "f4": 4, "u4": 4, "i4": 4}
@@ -327,6 +327,26 @@ class Target(Resource):
                 raise InputError(
                     f"{effect.source.name}: attachment {label} ({fmt}) receives no fragment output"
                 )
+        declared = (
+            effect.declarations["fragment"].outputs if "fragment" in effect.declarations else {}
+        )
+        for n, loc in active.items():
+            glsl = declared[n].glsl_type if n in declared else "vec4"
+            fmt = self.spec.color[loc][1]
+            wants = (
+                "u"
+                if glsl.startswith(("uint", "uvec"))
+                else "i"
+                if glsl.startswith(("int", "ivec"))
+                else "f"
+            )
+            has = "u" if fmt.endswith("ui") else "i" if fmt.endswith("i") else "f"
+            if wants != has:  # GL leaves the values undefined: zeros or another type's bits
+                fit = {"f": "a float or normalized format (rgba8, rgba16f, rgba32f)", "i": "a signed "
+                       "integer format (r32i, rg32i, rgba32i)", "u": "an unsigned integer format (r32ui, "
+                       "rg32ui, rgba32ui, rgba8ui)"}[wants]  # fmt: skip
+                raise InputError(f"{effect.source.name}: fragment output '{n}' is {glsl}, but its "
+                                 f"attachment is {fmt}; give it {fit}")  # fmt: skip
         return effect
 
     def capture(self, effect: Effect, mesh: Mesh, **kwargs: Any) -> Capture:

@@ -385,7 +385,7 @@ GL_INTERNAL_FORMATS = {
     "r8": 0x8229, "rg8": 0x822B, "rgb8": 0x8051, "rgba8": 0x8058, "r16f": 0x822D, "rg16f": 0x822F,
     "rgb16f": 0x881B, "rgba16f": 0x881A, "r32f": 0x822E, "rg32f": 0x8230, "rgb32f": 0x8815,
     "rgba32f": 0x8814, "r8ui": 0x8232, "rgba8ui": 0x8D7C, "r32ui": 0x8236, "rg32ui": 0x823C,
-    "rgba32ui": 0x8D70, "r32i": 0x8235, "rgba32i": 0x8D82, "r16ui": 0x8234, "rgba16ui": 0x8D76,
+    "rgba32ui": 0x8D70, "r32i": 0x8235, "rg32i": 0x823B, "rgba32i": 0x8D82, "r16ui": 0x8234, "rgba16ui": 0x8D76,
 }  # fmt: skip
 
 

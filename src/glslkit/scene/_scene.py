@@ -540,13 +540,22 @@ def attachments_for(effect: Effect) -> list[tuple[str, str]]:
     outputs = effect.declarations.get("fragment")
     if outputs is None:
         return [("", "rgba8")]
-    by_type = {"float": "r32f", "vec2": "rg32f", "vec3": "rgba32f", "vec4": "rgba32f", "int": "r32i",
-               "uint": "r32ui", "ivec4": "rgba32i", "uvec4": "rgba32ui"}  # fmt: skip
     items = list(outputs.outputs.items())
-    items.sort(
-        key=lambda kv: (kv[1].location is None, kv[1].location if kv[1].location is not None else 0)
-    )
-    return [(name, by_type.get(v.glsl_type, "rgba32f")) for name, v in items]
+    placed = {v.location: (n, v) for n, v in items if v.location is not None}
+    free = [(n, v) for n, v in items if v.location is None]  # the linker's: the locations left
+    if len(placed) + len(free) == len(items) and all(loc < len(items) for loc in placed):
+        items = [placed[i] if i in placed else free.pop(0) for i in range(len(items))]
+    else:  # locations past the outputs' count, or two at one: in order, for bind_outputs to name
+        items.sort(key=lambda kv: (kv[1].location is None, kv[1].location or 0))
+    return [(name, OUTPUT_FORMATS.get(v.glsl_type, "rgba32f")) for name, v in items]
+
+
+# a fragment output's attachment by its type: floats as 32-bit floats, integers as integers
+# (an integer output into a normalized or float attachment is undefined: zeros or bit noise);
+# three components take four (no GL driver must render to an RGB integer format)
+OUTPUT_FORMATS = {"float": "r32f", "vec2": "rg32f", "vec3": "rgba32f", "vec4": "rgba32f",
+                  "int": "r32i", "ivec2": "rg32i", "ivec3": "rgba32i", "ivec4": "rgba32i",
+                  "uint": "r32ui", "uvec2": "rg32ui", "uvec3": "rgba32ui", "uvec4": "rgba32ui"}  # fmt: skip
 
 
 def attachments(fx: Effect, wanted: set[str], notes: list[str]) -> list[Any]:
@@ -556,6 +565,9 @@ def attachments(fx: Effect, wanted: set[str], notes: list[str]) -> list[Any]:
     declared = fx.declarations.get("fragment")
     outs = declared.outputs if declared else {}
     if not wanted and len(outs) <= 1:
+        kind = next(iter(outs.values())).glsl_type if outs else "vec4"
+        if kind.startswith(("int", "uint", "ivec", "uvec")):  # an integer output needs integers
+            return [OUTPUT_FORMATS[kind]]
         return ["rgba8"]
     color = attachments_for(fx)
     names = {n for n, _ in color}
