@@ -254,13 +254,22 @@ def test_watch_rerenders_on_save_and_keeps_the_last_good_image(gpu, tmp_path):
             time.sleep(0.05)
         return False
 
+    import threading
+
+    said: list[str] = []  # stderr as it comes: the broken save is seen before the good one is made
+    reader = threading.Thread(
+        target=lambda: said.extend(iter(proc.stderr.readline, "")), daemon=True
+    )
+    reader.start()
     try:
         assert wait_for(lambda: out.exists())
         assert tuple(np.asarray(Image.open(out))[0, 0][:3]) == (255, 0, 0)
         first = out.stat().st_mtime_ns
         time.sleep(0.05)
         fx.write_text(good.replace("c = vec4(1, 0, 0, 1)", "c = vec4(undefined_thing)"))
-        time.sleep(0.6)
+        assert wait_for(
+            lambda: "kept the last good program" in "".join(said)
+        )  # a loaded box polls late
         assert out.stat().st_mtime_ns == first  # the broken save leaves the image alone
         fx.write_text(good.replace("vec4(1, 0, 0, 1)", "vec4(0, 1, 0, 1)"))
         assert wait_for(
@@ -271,7 +280,10 @@ def test_watch_rerenders_on_save_and_keeps_the_last_good_image(gpu, tmp_path):
         )
     finally:
         proc.terminate()
-        stdout, stderr = proc.communicate(timeout=10)
+        proc.wait(timeout=10)
+        reader.join(timeout=10)  # stderr is the reader's alone
+        stdout = proc.stdout.read()
+    stderr = "".join(said)
     assert "undefined_thing" in stderr and "kept the last good program" in stderr
     assert stdout.count("rendered") >= 2
 

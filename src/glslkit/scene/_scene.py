@@ -770,6 +770,16 @@ class Scene:
             except InputError as exc:
                 raise InputError(f"--groups {','.join(map(str, groups))}: {exc.message}") from None
         groups = groups or self._cover()
+        unset = [u for u in fx.unset_uniforms()
+                 if u.type.base not in ("sampler", "image") and not u.name.startswith("_gk_")]  # fmt: skip
+        if unset:  # a compute shader fills no uniform by convention: every one needs a value
+            first = unset[0].name
+            path, line = fx.declarations.declared_at(first)
+            raise UniformError(f"uniform{'s' * (len(unset) > 1)} not set: "
+                               f"{', '.join(f'{u.type.name} {u.name}' for u in unset)}. Set "
+                               f"{'them' if len(unset) > 1 else 'it'} (--set {first}=VALUE, or "
+                               f"fx['{first}'] = ...) or give a default in the shader "
+                               "(uniform float x = 1.0;)", path=path or fx.source.name, line=line)  # fmt: skip
         fx.reset_counters()
         for _ in range(repeat):
             fx.dispatch(*groups)
