@@ -44,3 +44,44 @@ def test_dispatch_refuses_a_plain_uniform_left_unset(gpu, tmp_path, capsys):
     want[:12] += 2 * x[:12]
     np.testing.assert_allclose(np.load(tmp_path / "o.npy"), want)
     capsys.readouterr()
+
+
+COUNT = """#version 430
+layout(local_size_x = 32) in;
+layout(std430, binding = 0) buffer Data { float v[]; };
+layout(binding = 0) uniform atomic_uint total;
+void main() {
+    if (gl_GlobalInvocationID.x == 0u) printf("first of %u\\n", uint(v.length()));
+    atomicCounterIncrement(total);
+}
+"""
+
+
+def test_debug_runs_as_many_groups_as_a_plain_dispatch(gpu, tmp_path, capsys):
+    """Without --groups, one invocation an element of the user's runtime array: --debug had
+    sized the grid by glslkit's own printf buffer (63 groups, total 2016 instead of 128). And
+    without --debug the printf under an `if` with no braces took its `;` along when it was
+    removed, so the next statement became the if's body (total 1)."""
+    comp = _write(tmp_path / "count.comp", COUNT)
+    for extra in ([], ["--debug", "--invocation", "0,0,0"]):
+        out = tmp_path / "t.npy"
+        assert (
+            main(["dispatch", comp, "--buffer", "Data=512", "--out", f"total={out}", *extra]) == 0
+        )
+        assert int(np.load(out).ravel()[0]) == 512 // 4  # one an element: 4 groups of 32
+        assert "4 groups of 32, an invocation an element of Data.v" in capsys.readouterr().err
+
+
+def test_removing_a_printf_keeps_an_unbraced_if_around_nothing(gpu, tmp_path):
+    """The render side of the same removal: the colour after `if (...) printf(...);` is set
+    for every pixel, not only where the if held."""
+    frag = _write(tmp_path / "p.frag", "#version 430\nout vec4 colour;\nvoid main() {\n"
+                  "    colour = vec4(0.0, 1.0, 0.0, 1.0);\n"
+                  "    if (gl_FragCoord.x < 2.0) printf(\"left %f\\n\", gl_FragCoord.y);\n"
+                  "    colour.r = gl_FragCoord.x / 8.0;\n}\n")  # fmt: skip
+    out = tmp_path / "p.npy"
+    assert main(["render", frag, "--size", "8x2", "-o", str(out)]) == 0
+    red = np.load(out)[..., 0].astype(np.float64)
+    np.testing.assert_allclose(
+        red, np.broadcast_to((np.arange(8) + 0.5) / 8 * 255, (2, 8)), atol=0.6
+    )

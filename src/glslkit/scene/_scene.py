@@ -843,6 +843,8 @@ class Scene:
                               f"texel of {name} ({w}x{h})")  # fmt: skip
             return groups
         for name, (buffer, _) in fx.bound_blocks.items():
+            if name.startswith("_glslkit_"):  # glslkit's own (printf's records): not the user's data
+                continue
             last = _runtime_array(fx, name)
             if last is None:
                 continue

@@ -694,7 +694,9 @@ def strip(source: EffectSource) -> EffectSource:
             continue
         pieces, pos = [], 0
         for start, end, _fmt, _args in found:
-            pieces += [st.text[pos:start], _keep_lines(st.text[start:end], "")]
+            # the `;` stays: `if (c) printf(...);` keeps an empty body, not the next statement
+            keep = ";" if st.text[start:end].endswith(";") else ""
+            pieces += [st.text[pos:start], _keep_lines(st.text[start:end], keep)]
             pos = end
         pieces.append(st.text[pos:])
         stages[name] = dataclasses.replace(st, text="".join(pieces))
