@@ -843,7 +843,7 @@ class Scene:
                               f"texel of {name} ({w}x{h})")  # fmt: skip
             return groups
         for name, (buffer, _) in fx.bound_blocks.items():
-            if name.startswith("_glslkit_"):  # glslkit's own (printf's records): not the user's data
+            if name.startswith("_glslkit_"):  # printf's records: not the user's data
                 continue
             last = _runtime_array(fx, name)
             if last is None:
