@@ -85,3 +85,33 @@ def test_removing_a_printf_keeps_an_unbraced_if_around_nothing(gpu, tmp_path):
     np.testing.assert_allclose(
         red, np.broadcast_to((np.arange(8) + 0.5) / 8 * 255, (2, 8)), atol=0.6
     )
+
+
+QUAD_FROM_IDS = """#version 330 core
+// two triangles from gl_VertexID alone, as attribute-less tutorials draw a quad
+const vec2 corner[6] = vec2[](vec2(-1, -1), vec2(1, -1), vec2(1, 1), vec2(-1, -1), vec2(1, 1), vec2(-1, 1));
+void main() { gl_Position = vec4(corner[gl_VertexID] * 0.5, 0.0, 1.0); }
+"""
+
+
+def test_a_vertex_shader_with_no_inputs_draws_as_many_vertices_as_asked(gpu, tmp_path, capsys):
+    """It drew the full-screen triangle's 3 vertices, half a quad, exit 0, with no way to ask
+    for more: --mesh vertices:N (a pipeline pass's mesh too), and the note says so."""
+    vert = _write(tmp_path / "q.vert", QUAD_FROM_IDS)
+    frag = _write(
+        tmp_path / "q.frag", "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
+    )
+    want = np.zeros((8, 8), bool)
+    want[2:6, 2:6] = True  # clip -0.5..0.5 covers pixel centres 2.5..5.5
+    out = tmp_path / "q.npy"
+    assert main(["render", vert, frag, "--size", "8", "-o", str(out)]) == 0
+    assert "draws N vertices with --mesh vertices:N" in capsys.readouterr().err
+    assert main(["render", vert, frag, "--size", "8", "--mesh", "vertices:6", "-o", str(out)]) == 0
+    np.testing.assert_array_equal(np.load(out)[..., 0] > 0, want)
+    (tmp_path / "q.toml").write_text('size = [8, 8]\n[[pass]]\nname = "quad"\neffect = ["q.vert", "q.frag"]\n'
+                                     'mesh = "vertices:6"\noutputs = { c = "rgba8" }\n')  # fmt: skip
+    assert main(["render", str(tmp_path / "q.toml"), "-o", str(out)]) == 0
+    np.testing.assert_array_equal(np.load(out)[..., 0] > 0, want)
+    capsys.readouterr()
+    assert main(["render", vert, frag, "--mesh", "vertices:0", "-o", str(out)]) == 1
+    assert "vertices:0: give a count of 1 to 16777216" in capsys.readouterr().err

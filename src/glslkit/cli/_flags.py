@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..geometry import BUILTIN, FILE_SUFFIXES
+from ..geometry import BUILTIN_NAMES, FILE_SUFFIXES
 from ..geometry._conventions import ROLES
 from ..gpu import MODES
 from . import _args
@@ -46,7 +46,7 @@ def include_path(p: argparse.ArgumentParser) -> None:
 
 def mesh(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mesh", default=None, metavar="NAME|PATH",
-                   help=f"{', '.join(BUILTIN)}, or a {'/'.join(s.lstrip('.') for s in FILE_SUFFIXES)} file "
+                   help=f"{BUILTIN_NAMES}, or a {'/'.join(s.lstrip('.') for s in FILE_SUFFIXES)} file "
                         "(default: one that suits the effect; a full-screen triangle for fragment-only effects). "
                         "Patches: quad (XY), quad-grid (XZ), bezier-patch, teapot; plane lies in XZ")  # fmt: skip
     p.add_argument("--mode", default=None, choices=MODES, metavar="MODE",

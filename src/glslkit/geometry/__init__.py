@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -29,6 +30,7 @@ from ._shapes import (
     quad_patch,
     teapot,
     uv_sphere,
+    vertices,
 )
 from ._write import MESH_SUFFIXES, write_mesh
 
@@ -61,14 +63,32 @@ BUILTIN: dict[str, Callable[[], Mesh]] = {
 }
 
 
+def builtin(name: str) -> Mesh | None:
+    """The built-in mesh `name` (one of BUILTIN, or `vertices:N`: N attribute-less vertices for a
+    shader that builds its geometry from gl_VertexID), or None for any other name."""
+    if name in BUILTIN:
+        return BUILTIN[name]()
+    m = re.fullmatch(r"vertices:(\d+)", name)
+    return vertices(int(m.group(1))) if m else None
+
+
+def is_builtin(name: str) -> bool:
+    """Whether `name` names a built-in mesh (see builtin), without making it."""
+    return name in BUILTIN or re.fullmatch(r"vertices:\d+", name) is not None
+
+
+BUILTIN_NAMES = ", ".join([*BUILTIN, "vertices:N"])  # for help and messages
+
+
 def mesh(name_or_path: str | Path) -> Mesh:
-    """A built-in mesh by name, or a mesh file by path."""
+    """A built-in mesh by name (see builtin), or a mesh file by path."""
     key = str(name_or_path)
-    if key in BUILTIN:
-        return BUILTIN[key]()
+    made = builtin(key)
+    if made is not None:
+        return made
     if Path(key).suffix.lower() in FILE_SUFFIXES:
         return load_mesh_file(key)
-    names = ", ".join(BUILTIN)
+    names = BUILTIN_NAMES
     raise InputError(
         f"unknown mesh {key!r}: use one of {names}, or a path to {'/'.join(FILE_SUFFIXES)}"
     )
@@ -77,6 +97,7 @@ def mesh(name_or_path: str | Path) -> Mesh:
 __all__ = [
     "ATTRIBUTES",
     "BUILTIN",
+    "BUILTIN_NAMES",
     "FILE_SUFFIXES",
     "MESH_SUFFIXES",
     "Mesh",
@@ -85,9 +106,11 @@ __all__ = [
     "Primitive",
     "Scene",
     "bezier_patch",
+    "builtin",
     "cube",
     "fullscreen",
     "icosahedron",
+    "is_builtin",
     "load_mesh_file",
     "look_at",
     "make_mesh",
@@ -104,5 +127,6 @@ __all__ = [
     "ssao_scene",
     "teapot",
     "uv_sphere",
+    "vertices",
     "write_mesh",
 ]

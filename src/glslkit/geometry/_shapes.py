@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ._mesh import Mesh, make_mesh
 
 
@@ -113,6 +114,17 @@ def plane(size: float = 2.0, divisions: int = 1) -> Mesh:
         colors="auto",
         indices=_grid_indices(divisions, divisions),
     )
+
+
+def vertices(count: int) -> Mesh:
+    """`count` vertices with no attribute a shader reads (positions all zero): for a vertex
+    shader that makes its geometry from gl_VertexID (gl_VertexIndex), drawn as triangles unless
+    a mode says otherwise. InputError for a count below 1 or past 2^24 (16,777,216: their
+    zeros are a buffer of 12 bytes each; instance a draw for more)."""
+    if not 1 <= count <= 1 << 24:
+        raise InputError(f"vertices:{count}: give a count of 1 to 16777216 vertices (--instances "
+                         "draws them again)")  # fmt: skip
+    return make_mesh(f"vertices:{count}", np.zeros((count, 3), np.float32))
 
 
 def fullscreen() -> Mesh:

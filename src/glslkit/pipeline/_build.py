@@ -394,14 +394,14 @@ def noise(gpu: Context, ref: str) -> Any:
 
 def _mesh(spec: PipelineSpec, pass_name: str, name: str) -> Any:
 
-    if name in geometry.BUILTIN or name in SCENES:
-        return SCENES[name]() if name in SCENES else geometry.BUILTIN[name]()
+    if geometry.is_builtin(name) or name in SCENES:
+        return SCENES[name]() if name in SCENES else geometry.builtin(name)
     path = Path(name)  # as the file's checks found it: next to the file or in include_path
     if not path.is_file():
         close = difflib.get_close_matches(path.name, [*geometry.BUILTIN, *SCENES], n=1)
         hint = f"did you mean {close[0]!r}? " if close else ""
         raise InputError(f"pass {pass_name!r}: mesh {path.name!r}: not a built-in mesh nor a file next to "
-                         f"the pipeline; {hint}(built-in: {', '.join([*geometry.BUILTIN, *SCENES])})", path=str(spec.path), line=line_of(spec, pass_name, "mesh"))  # fmt: skip
+                         f"the pipeline; {hint}(built-in: {geometry.BUILTIN_NAMES}, {', '.join(SCENES)})", path=str(spec.path), line=line_of(spec, pass_name, "mesh"))  # fmt: skip
     return geometry.mesh(path)
 
 

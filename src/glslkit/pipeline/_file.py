@@ -53,7 +53,7 @@ from typing import Any
 
 from .._files import read_bytes
 from ..errors import InputError
-from ..geometry import BUILTIN, PATCH_ORDERS
+from ..geometry import PATCH_ORDERS, is_builtin
 from ..geometry._conventions import ROLES
 from ..gpu import BLENDS, DEPTH_FUNCTIONS, GL_INT_MAX, MODES
 
@@ -594,7 +594,7 @@ def _pass(r: _Reader, raw: dict[str, Any], i: int, roots: list[Path], names: set
             else str(r.inside(spec, roots, "buffers", i, f"{label}: buffer {block}"))
         )
     mesh = v.get("mesh")
-    if mesh is not None and mesh not in BUILTIN and mesh != "ssao-scene":
+    if mesh is not None and not is_builtin(mesh) and mesh != "ssao-scene":
         mesh = str(r.inside(mesh, roots, "mesh", i, f"{label}: mesh"))
     stages = {}
     for f, word in v.get("stage", {}).items():

@@ -119,12 +119,13 @@ def mesh_for(job: Job, fx: Effect, notes: list[str]) -> geometry.Mesh:
     effect; --attr arrays join it."""
     name = job.mesh
     if name:
-        if name not in geometry.BUILTIN and Path(name).suffix.lower() not in geometry.FILE_SUFFIXES:
+        builtin = geometry.is_builtin(name)
+        if not builtin and Path(name).suffix.lower() not in geometry.FILE_SUFFIXES:
             raise UsageError(
-                f"unknown mesh {name!r}: use one of {', '.join(geometry.BUILTIN)}, or a path to a "
+                f"unknown mesh {name!r}: use one of {geometry.BUILTIN_NAMES}, or a path to a "
                 f"{'/'.join(geometry.FILE_SUFFIXES)} file"
             )
-        if name not in geometry.BUILTIN and not Path(name).exists():
+        if not builtin and not Path(name).exists():
             raise UsageError(f"no such file: {name}")
         mesh = geometry.mesh(name)
     elif any(not divisor for _, _, divisor in job.inputs.attributes):
@@ -134,7 +135,9 @@ def mesh_for(job: Job, fx: Effect, notes: list[str]) -> geometry.Mesh:
     else:
         mesh = default_mesh(fx)
         if mesh.name != "fullscreen" or "vertex" not in fx.source.supplied:
-            notes.append(f"drawing the '{mesh.name}' mesh (choose another with --mesh)")
+            more = ("; a vertex shader with no inputs draws N vertices with --mesh vertices:N"
+                    if mesh.name == "fullscreen" and not fx.attributes else "")  # fmt: skip
+            notes.append(f"drawing the '{mesh.name}' mesh (choose another with --mesh){more}")
     if job.inputs.attributes and mesh.name != "attributes":
         mesh = with_attributes(mesh, job.inputs.attributes)
     return drawable_mesh(mesh, fx, job.draw.mode, job.draw.patch_order, notes)
