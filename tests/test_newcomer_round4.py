@@ -115,3 +115,13 @@ def test_a_vertex_shader_with_no_inputs_draws_as_many_vertices_as_asked(gpu, tmp
     capsys.readouterr()
     assert main(["render", vert, frag, "--mesh", "vertices:0", "-o", str(out)]) == 1
     assert "vertices:0: give a count of 1 to 16777216" in capsys.readouterr().err
+
+
+def test_render_of_a_compute_shader_says_dispatch_first(gpu, tmp_path, capsys):
+    """It asked for --image first, and said 'dispatch it' only once that was given."""
+    comp = _write(tmp_path / "img.comp", "#version 430\nlayout(local_size_x = 8, local_size_y = 8) in;\n"
+                  "layout(rgba8, binding = 0) uniform writeonly image2D outImg;\n"
+                  "void main() { imageStore(outImg, ivec2(gl_GlobalInvocationID.xy), vec4(1.0)); }\n")  # fmt: skip
+    assert main(["render", comp, "-o", str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err
+    assert "img.comp is a compute shader; dispatch it" in err and "--image" not in err

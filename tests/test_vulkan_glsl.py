@@ -387,3 +387,23 @@ def test_check_counts_blocks_as_well_as_uniforms(gpu, tmp_path, capsys):
                 "layout(std140) uniform B { vec4 b; };\nout vec4 o;\nvoid main() { o = a + b; }\n")  # fmt: skip
     assert main(["check", gl]) == 0
     assert "0 uniforms, 2 blocks, 0 inputs" in capsys.readouterr().out
+
+
+def test_a_vulkan_compute_shaders_image_keeps_vulkans_rows(gpu, tmp_path, capsys):
+    """imageStore at y = 0 writes a Vulkan image's first row, the top of its picture (a GL
+    shader's y = 0 is the bottom); the .npy stays bottom row first, as every .npy glslkit writes."""
+    from PIL import Image
+
+    src = ("#version 450\nlayout(local_size_x = 8, local_size_y = 8) in;\n"
+           "layout(set = 0, binding = 0, rgba8) uniform writeonly image2D target;\n"
+           "void main() { ivec2 p = ivec2(gl_GlobalInvocationID.xy);\n"
+           "  imageStore(target, p, vec4(p.y < 2 ? 1.0 : 0.0, 0.0, 0.0, 1.0)); }\n")  # fmt: skip
+    comp = _write(tmp_path, "rows.comp", src)
+    png, npy = tmp_path / "rows.png", tmp_path / "rows.npy"
+    assert main(["dispatch", comp, "--image", "target=8x8:rgba8", "--out", f"target={png}"]) == 0
+    assert main(["dispatch", comp, "--image", "target=8x8:rgba8", "--out", f"target={npy}"]) == 0
+    assert "images keep Vulkan's rows" in capsys.readouterr().err
+    want = np.zeros(8, np.uint8)
+    want[:2] = 255  # rows y = 0, 1: the top two
+    np.testing.assert_array_equal(np.asarray(Image.open(png))[:, 0, 0], want)
+    np.testing.assert_array_equal(np.load(npy)[:, 0, 0], want[::-1])

@@ -87,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
         check_outputs(job, outputs)
         with context(args) as gpu:
             worker.status("compiling")
-            with Scene(gpu, job) as scene:
+            with Scene(gpu, job, draws=True) as scene:
                 stats, printed = draw_all(scene, outputs)
             renderer = gpu.caps.renderer
             trusted = gpu.caps.timer_trustworthy

@@ -590,12 +590,12 @@ def attachments(fx: Effect, wanted: set[str], notes: list[str]) -> list[Any]:
 class Scene:
     """A Job made on one context: its effect, mesh, inputs and target, owned together (one
     ExitStack) and released by `release()` or `with`. A compute job has no mesh or target:
-    `dispatch()` runs it (`compute=True`: a job that must be one). Errors: UsageError for a wrong invocation (a missing file, a flag
+    `dispatch()` runs it (`compute=True`: a job that must be one; `draws=True`: one that must draw). Errors: UsageError for a wrong invocation (a missing file, a flag
     the effect cannot take), ShaderError / InputError / UniformError for the effect and its
     inputs; nothing is left allocated when the constructor raises."""
 
     def __init__(self, gpu: Context, job: Job, *, overdraw: bool = False,
-                 varyings: Sequence[str] = (), compute: bool = False):  # fmt: skip
+                 varyings: Sequence[str] = (), compute: bool = False, draws: bool = False):  # fmt: skip
         self.gpu, self.job = gpu, job
         self.notes: list[str] = []
         self._own = contextlib.ExitStack()
@@ -615,6 +615,9 @@ class Scene:
                 raise UsageError(
                     f"{fx.source.name} has no compute shader; render it with glslkit render"
                 )
+            if (draws or overdraw or varyings) and fx.is_compute:  # before its inputs are asked for
+                raise UsageError(f"{job.effect.name} is a compute shader; dispatch it (glslkit "
+                                 "dispatch, with --out for what it writes)")  # fmt: skip
             if not fx.is_compute:
                 self.mesh = mesh_for(job, fx, self.notes)
                 if job.draw.wireframe and self.mesh.name == "fullscreen":

@@ -188,8 +188,11 @@ def from_vulkan(source: EffectSource) -> EffectSource:
                                         defines=st.defines)  # fmt: skip
     note = (f"{source.name}: Vulkan GLSL: each stage compiled by glslang to SPIR-V and back to GL "
             f"GLSL 4.50 by SPIRV-Cross; set S, binding B is GL binding {SET_STRIDE} S + B, push "
-            "constants a uniform block of their name; drawn as Vulkan draws (clip-space y down, "
-            "gl_FragCoord and texture (0, 0) at the top left, depth 0..1, counter-clockwise front "
-            "faces)")  # fmt: skip
+            "constants a uniform block of their name")  # fmt: skip
+    if "compute" in stages:  # an image's rows: top first, as a Vulkan image's
+        note += "; images keep Vulkan's rows (y = 0 is the top of the picture)"
+    else:
+        note += ("; drawn as Vulkan draws (clip-space y down, gl_FragCoord and texture (0, 0) at "
+                 "the top left, depth 0..1, counter-clockwise front faces)")  # fmt: skip
     return replace(source, stages=stages, version="450 core", notes=(*source.notes, note),
                    vulkan_raster=True)  # fmt: skip
