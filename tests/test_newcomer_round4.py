@@ -125,3 +125,36 @@ def test_render_of_a_compute_shader_says_dispatch_first(gpu, tmp_path, capsys):
     assert main(["render", comp, "-o", str(tmp_path / "x.png")]) == 2
     err = capsys.readouterr().err
     assert "img.comp is a compute shader; dispatch it" in err and "--image" not in err
+
+
+GLSLVIEWER = """#ifdef GL_ES
+precision mediump float;
+#endif
+uniform sampler2D u_buffer0;
+uniform sampler2D u_tex0;
+uniform vec2 u_tex0Resolution;
+uniform vec2 u_resolution;
+#ifdef BUFFER_0
+void main() { gl_FragColor = vec4(u_tex0Resolution / 100.0, 0.0, 1.0); }  // the size, no sampling
+#else
+void main() {
+    vec2 st = gl_FragCoord.xy / u_resolution;
+    gl_FragColor = texture2D(u_buffer0, st) + 0.0 * texture2D(u_tex0, st);
+}
+#endif
+"""
+
+
+def test_a_glslviewer_pass_gets_a_textures_size_without_sampling_it(gpu, tmp_path, capsys):
+    """glslViewer gives u_tex0Resolution to every pass; glslkit filled it only where the pass
+    sampled u_tex0 ('uniform not set: vec2 u_tex0Resolution', exit 1)."""
+    from PIL import Image
+
+    Image.new("RGB", (40, 20), (9, 9, 9)).save(tmp_path / "marker.png")
+    frag = _write(tmp_path / "gv.frag", GLSLVIEWER)
+    out = tmp_path / "gv.npy"
+    assert main(["render", frag, "--texture", f"u_tex0={tmp_path / 'marker.png'}", "--size", "4",
+                 "-o", str(out)]) == 0  # fmt: skip
+    got = np.load(out)[0, 0, :2].astype(np.float64)
+    np.testing.assert_allclose(got, np.array([40, 20]) / 100 * 255, atol=0.6)
+    capsys.readouterr()

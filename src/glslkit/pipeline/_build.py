@@ -190,8 +190,15 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                     raise InputError(f"pass {p.name!r}: {exc.message}", path=str(spec.path),
                                      line=line_of(spec, p.name, "patch_order")) from None  # fmt: skip
             inputs: dict[str, Any] = {}
+            sizes: dict[
+                str, tuple[int, int]
+            ] = {}  # NAMEResolution of a file this pass does not sample
             for sampler, ref in p.inputs.items():
                 if sampler.split("[")[0] not in fx.uniforms and p.optional_inputs:
+                    if f"{sampler}Resolution" in fx.uniforms and Path(ref).is_file():
+                        sizes[f"{sampler}Resolution"] = _image_size(
+                            ref
+                        )  # glslViewer gives it every pass
                     continue  # a glslViewer pass that does not sample this buffer
                 if sampler.split("[")[0] not in fx.uniforms:
                     raise InputError(f"pass {p.name!r}: input {sampler!r} is not an active sampler of "
@@ -227,7 +234,7 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
             buffer_sampling = {s: (f, w) for s, (f, w, _flip) in p.sampling.items()
                                if isinstance(inputs.get(s), str)}  # fmt: skip
             pipe.add(Pass(p.name, fx, mesh, p.outputs, inputs, tuple(p.size) if isinstance(p.size, list) else p.size,
-                          {**spec.uniforms, **p.uniforms}, p.clear, p.depth_test, p.cull, p.instances, p.blend,
+                          {**sizes, **spec.uniforms, **p.uniforms}, p.clear, p.depth_test, p.cull, p.instances, p.blend,
                           mode=p.mode, patch_vertices=p.patch_vertices, wireframe=p.wireframe,
                           depth_write=p.depth_write, point_size=p.point_size,
                           sampling=buffer_sampling))  # fmt: skip
@@ -390,6 +397,17 @@ def noise(gpu: Context, ref: str) -> Any:
         np.float32
     )
     return gpu.texture((w, h), "rgba32f", data, filter="nearest", wrap="repeat")
+
+
+def _image_size(path: str) -> tuple[int, int]:
+    """(width, height) of an image file or an (H, W[, C]) .npy, read from its header."""
+    if path.lower().endswith(".npy"):
+        shape = np.load(path, mmap_mode="r").shape
+        return int(shape[1]), int(shape[0])
+    from PIL import Image
+
+    with Image.open(path) as img:
+        return img.size
 
 
 def _mesh(spec: PipelineSpec, pass_name: str, name: str) -> Any:
