@@ -158,3 +158,22 @@ def test_a_glslviewer_pass_gets_a_textures_size_without_sampling_it(gpu, tmp_pat
     got = np.load(out)[0, 0, :2].astype(np.float64)
     np.testing.assert_allclose(got, np.array([40, 20]) / 100 * 255, atol=0.6)
     capsys.readouterr()
+
+
+def test_compile_spirv_of_old_glsl_es_names_the_users_version_line(tmp_path, capsys):
+    """`compile --spirv` of GLSL ES 3.00 printed `<glslkit>: error: ... require version 310`
+    once a stage; it names the user's #version line now, and says what compiles."""
+    import shutil
+
+    import pytest
+
+    if not shutil.which("glslangValidator"):
+        pytest.skip("needs glslang-tools (make test installs them as root)")
+    frag = _write(tmp_path / "es.frag", "#version 300 es\nprecision mediump float;\nout vec4 c;\n"
+                  "void main() { c = vec4(1.0); }\n")  # fmt: skip
+    assert main(["compile", frag, "--spirv", str(tmp_path / "spv")]) == 1
+    err = capsys.readouterr().err
+    assert (
+        f"{frag}:1: error: GLSL ES 3.00: glslang makes SPIR-V of GLSL ES 3.10 and later" in err
+    ), err
+    assert "<glslkit>" not in err and not (tmp_path / "spv").exists()

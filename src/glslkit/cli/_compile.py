@@ -10,7 +10,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ..errors import UsageError
+from ..errors import EffectError, UsageError
 from ..images import Outputs
 from ..scene import EffectRef
 from ..source import EffectSource, Stage, stage_stem
@@ -49,6 +49,7 @@ def run(args: argparse.Namespace) -> int:
     with tempfile.TemporaryDirectory(prefix="glslkit-spirv-") as tmp:
         for stem, each in _effects(ref, args):
             source = each.source(vulkan=True)  # Vulkan GLSL to glslang as written
+            _spirv_version(source)
             vulkan = args.vulkan or is_vulkan(source)
             if vulkan and not args.vulkan:
                 note(f"{source.name}: Vulkan GLSL (sets, push constants or gl_VertexIndex): "
@@ -86,6 +87,18 @@ def run(args: argparse.Namespace) -> int:
     for f in written:
         print(f"wrote {f} ({f.stat().st_size} bytes)")
     return 0
+
+
+def _spirv_version(source: EffectSource) -> None:
+    """EffectError at the user's #version for GLSL ES below 3.10, which glslang does not turn
+    into SPIR-V (it said so of <glslkit>, once a stage)."""
+    number, _, profile = source.version.partition(" ")
+    if not (profile == "es" or number == "100") or int(number) >= 310:
+        return
+    path, line = source.first_use("version") or (source.name, None)
+    raise EffectError(f"GLSL ES {'1.00' if number == '100' else number[0] + '.' + number[1:]}: glslang "
+                      "makes SPIR-V of GLSL ES 3.10 and later or of desktop GLSL only; write #version "
+                      "310 es (or a desktop version, 330 core) to compile it to SPIR-V", path=path, line=line)  # fmt: skip
 
 
 def _effects(ref: EffectRef, args: argparse.Namespace) -> list[tuple[str, EffectRef]]:
