@@ -177,3 +177,24 @@ def test_compile_spirv_of_old_glsl_es_names_the_users_version_line(tmp_path, cap
         f"{frag}:1: error: GLSL ES 3.00: glslang makes SPIR-V of GLSL ES 3.10 and later" in err
     ), err
     assert "<glslkit>" not in err and not (tmp_path / "spv").exists()
+
+
+def test_too_many_bytes_for_a_block_of_fixed_members_say_its_size(gpu, tmp_path, capsys):
+    """`--buffer Hist=33` for `uint bins[8]` said '33 bytes is not a whole number of uint[8]
+    elements', of a block that has no elements to count; it says the block's size now."""
+    comp = _write(tmp_path / "hist.comp", "#version 430\nlayout(local_size_x = 16) in;\n"
+                  "layout(std430, binding = 0) buffer Hist { uint bins[8]; };\n"
+                  "void main() { atomicAdd(bins[gl_LocalInvocationID.x % 8u], 1u); }\n")  # fmt: skip
+    out = tmp_path / "h.npy"
+    assert (
+        main(["dispatch", comp, "--groups", "1", "--buffer", "Hist=33", "--out", f"Hist={out}"])
+        == 2
+    )
+    assert "block 'Hist' has no runtime-sized array and holds 32 bytes; give --buffer Hist=32" in (
+        capsys.readouterr().err)  # fmt: skip
+    assert (
+        main(["dispatch", comp, "--groups", "1", "--buffer", "Hist=16", "--out", f"Hist={out}"])
+        == 0
+    )
+    np.testing.assert_array_equal(np.load(out), np.full(8, 2))  # 16 invocations over 8 bins
+    capsys.readouterr()

@@ -459,6 +459,10 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
     counted = is_byte_count(spec)
     if counted:
         given, fmt = int(spec), array_format(fx, key)
+        if runtime is None and given > need:  # fixed members: zeros up to the driver's size
+            raise UsageError(f"--buffer {name}={given}: block '{key}' has no runtime-sized array and "
+                             f"holds {need} bytes; give --buffer {name}={need} (fewer are padded "
+                             "with zeros to its size)")  # fmt: skip
         if fmt is not None and given > need and (given - fmt.offset) % fmt.stride:
             raise UsageError(f"--buffer {name}={given}: {given} bytes is not a whole number of "
                              f"{fmt.describe()} elements ({fmt.stride} bytes each"
