@@ -198,3 +198,27 @@ def test_too_many_bytes_for_a_block_of_fixed_members_say_its_size(gpu, tmp_path,
     )
     np.testing.assert_array_equal(np.load(out), np.full(8, 2))  # 16 invocations over 8 bins
     capsys.readouterr()
+
+
+def test_flag_messages_speak_of_flags(gpu, tmp_path, capsys):
+    """A --bind typo was told in Python's words (bindings['gWVPx'] = 'mvp'); --time inf was
+    'the clock starts at 0 seconds or later'; one number for a vec3 said 'value(s)'."""
+    vs = _write(tmp_path / "shader.vs", "#version 330 core\nin vec3 Position;\nuniform mat4 gWVP;\n"
+                "void main() { gl_Position = gWVP * vec4(Position, 1.0); }\n")  # fmt: skip
+    fs = _write(tmp_path / "shader.fs", "#version 330 core\nuniform vec3 lightPos;\nout vec4 c;\n"
+                "void main() { c = vec4(lightPos, 1.0); }\n")  # fmt: skip
+    out = str(tmp_path / "o.png")
+    assert main(["render", vs, fs, "--bind", "gWVPx=mvp", "-o", out]) == 1
+    assert (
+        f"{vs}:3: error: --bind gWVPx=mvp: no uniform 'gWVPx'; did you mean 'gWVP'?"
+        in capsys.readouterr().err
+    )
+    assert main(["render", vs, fs, "--bind", "gWVP=mvp", "--set", "lightPos=true", "-o", out]) == 1
+    err = capsys.readouterr().err
+    assert "uniform 'lightPos' is vec3 (3 components); got 1 value (1), expected 3" in err, err
+    assert "comma-separated" in err and "(s)" not in err
+    try:
+        main(["render", vs, fs, "--time", "inf", "-o", out])
+    except SystemExit as exc:
+        assert exc.code == 2
+    assert "'inf': give a finite number of seconds" in capsys.readouterr().err

@@ -135,7 +135,9 @@ def _seconds(text: str, why: str) -> float:
         v = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
-    if not math.isfinite(v) or v < 0:
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"{text!r}: give a finite number of seconds")
+    if v < 0:
         raise argparse.ArgumentTypeError(f"{text!r}: {why}")
     return v
 

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._words import plural
 from ..errors import UniformError
 
 if TYPE_CHECKING:
@@ -109,10 +110,10 @@ def coerce(info: UniformInfo, value: Any, declared_length: int | None = None) ->
         lengths.add(per * declared_length)
     if flat.size not in lengths:
         want = " or ".join(str(n) for n in sorted(lengths))
-        shape = f"{t.rows}x{t.columns} matrix" if t.is_matrix else f"{per} component(s)"
-        raise UniformError(
-            f"{label} ({shape}); got {flat.size} value(s) {_short(value)}, expected {want}"
-        )
+        shape = f"a {t.rows}x{t.columns} matrix" if t.is_matrix else plural(per, "component")
+        got = plural(flat.size, "value")
+        hint = "; write them comma-separated (1,0,0)" if flat.size == 1 and per > 1 else ""
+        raise UniformError(f"{label} ({shape}); got {got} ({_short(value)}), expected {want}{hint}")
     flat = flat[: per * count]
     lo, hi = _LIMITS.get(t.base, (None, None))
     if t.base in ("int", "uint", "bool"):

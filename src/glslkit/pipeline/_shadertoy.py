@@ -207,7 +207,7 @@ def load_shadertoy(path: str | Path) -> PipelineSpec:
                                      path=str(path))  # fmt: skip
                 file = path.parent / Path(str(src)).name
                 if not file.is_file():
-                    raise InputError(f"{where} is the site's texture {inp.get('src')!r}: save it "
+                    raise InputError(f"{where} is the site's texture {str(src)!r}: save it "
                                      f"beside the JSON as {file.name}", path=str(path))  # fmt: skip
                 inputs[sampler] = str(file)
             else:

@@ -107,7 +107,13 @@ def load_effect(gpu: Context, job: Job, notes: list[str], *, size: tuple[int, in
                 notes.append(f"{fx.source.name}: --debug, but no stage calls printf() (add one, "
                              "or use --probe FILE:LINE:EXPR)")  # fmt: skip
         for name, role in job.inputs.bind:
-            fx.bindings[name] = role
+            try:
+                fx.bindings[name] = role
+            except UniformError as exc:  # the library's words are Python's: say the flag's
+                said = exc.message.split(": ", 1)[-1]
+                raise UniformError(
+                    f"--bind {name}={role}: {said}", path=exc.path, line=exc.line
+                ) from None
     except BaseException:
         fx.release()
         raise
