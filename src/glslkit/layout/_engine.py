@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from .._words import plural
 from ..errors import LayoutError
 from ..glsltypes import GLSL_TYPES, GlslType
 from ._parse import BlockDecl, Declarations, MemberDecl
@@ -468,7 +469,9 @@ def _pack_element(
             buf[offset + i * f.matrix_stride : offset + i * f.matrix_stride + len(data)] = data
         return
     if arr.size != t.rows:
-        raise LayoutError(f"'{path}' is {t.name} ({t.rows} component(s)); got {arr.size} value(s)")
+        raise LayoutError(
+            f"'{path}' is {t.name} ({plural(t.rows, 'component')}); got {plural(arr.size, 'value')}"
+        )
     if t.base == "bool":
         arr = (arr != 0).astype(np.int64)
     data = arr.reshape(-1).astype(dtype).tobytes()
