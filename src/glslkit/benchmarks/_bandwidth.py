@@ -3,6 +3,7 @@ compute shader and by the driver), with the vendor's datasheet figure beside it 
 
 from __future__ import annotations
 
+import functools
 import re
 import time
 from collections.abc import Callable
@@ -37,15 +38,19 @@ def datasheet(renderer: str) -> tuple[float, str] | None:
 
 def measure(gpu: Context, nbytes: int | None = None, repeats: int = 5) -> dict[str, Any]:
     """Device-memory bandwidth in bytes/s (bytes read + bytes written, over seconds): a buffer
-    of `nbytes` (1 GiB on a GPU, 128 MiB on llvmpipe) copied `repeats` times by a compute
-    shader and `repeats` times by the driver (glCopyBufferSubData); the best copy of each, by
-    GPU timer where it is trustworthy, else wall clock after finish(). `bytes_per_s` is the
-    faster way (named in `by`; both in `ways`): neither reaches every card's peak, so it is a
-    floor of what the card can move. Each copy is checked (a MiB at the start, middle and end):
-    GlslkitError if one is unlike the source; GL errors of a buffer the device cannot hold."""
+    of `nbytes` (256 MiB on a GPU, the footprint of bench life's 16384^2 board and its copy;
+    128 MiB on llvmpipe) copied `repeats` times by a compute shader (on two grids, 8192 and
+    65536 groups of 256) and `repeats` times by the driver (glCopyBufferSubData); the best copy
+    of each way, by GPU timer where it is trustworthy, else wall clock after finish().
+    `bytes_per_s` is the faster way (named in `by`; both in `ways`): neither reaches every
+    card's peak, so it is a floor of what the card can move. The source is filled and every
+    buffer made on the GPU, none mapped before the timing (a mapped buffer may move to host
+    memory: an H200 copied one at 0.1 TB/s). Each copy is checked after it is timed (a MiB at
+    the start, middle and end): GlslkitError if one is unlike the source; GL errors of a
+    buffer the device cannot hold."""
 
     software = gpu.caps.is_software
-    nbytes = nbytes or ((128 if software else 1024) << 20)
+    nbytes = nbytes or (128 << 20 if software else 256 << 20)
     nbytes -= nbytes % 16
     count = nbytes // 16
     method = "gpu timer" if gpu.caps.timer_trustworthy else "wall clock"
@@ -60,38 +65,39 @@ def measure(gpu: Context, nbytes: int | None = None, repeats: int = 5) -> dict[s
                 run()
             gpu.finish()
             wall = time.perf_counter() - t0
-            fastest = min(
-                fastest, q.elapsed_ns / 1e9 if gpu.caps.timer_trustworthy and q.elapsed_ns else wall
-            )
+            timed = q.elapsed_ns / 1e9 if gpu.caps.timer_trustworthy and q.elapsed_ns else wall
+            fastest = min(fastest, timed)
         return 2 * nbytes / fastest
 
-    words = np.arange(nbytes // 4, dtype=np.uint32) * np.uint32(2654435761)  # no two windows alike
-    with gpu.buffer(words) as src, gpu.buffer(size=nbytes) as dst, \
-            gpu.effect(load_shader("benchmarks/copy.glsl")) as fx:  # fmt: skip
-        groups = max(1, min(8192, -(-count // 256)))  # enough invocations to fill any GPU
-        fx.set({"count": count, "stride": groups * 256})
-        fx.bind_block("Src", src)
-        fx.bind_block("Dst", dst)
+    def check(way: str, dst: Any) -> None:
+        gpu.mgl.memory_barrier()  # the shader's writes, seen by the reads below
+        for at in sorted({0, nbytes // 2 - (nbytes // 2) % 16, max(0, nbytes - (1 << 20))}):
+            n = min(1 << 20, nbytes - at)  # a MiB at the start, middle and end
+            words = np.arange(at // 4, (at + n) // 4, dtype=np.uint32) * np.uint32(2654435761)
+            if dst.buf.read(n, offset=at) != words.tobytes():
+                raise GlslkitError(f"bench: the {way} of the bandwidth measurement left bytes "
+                                   f"{at}..{at + n} of the copy unlike the source; no figure is given")  # fmt: skip
 
-        def copied(way: str, run: Callable[[], None]) -> float:
-            dst.buf.clear()
-            rate = best(run)
-            gpu.mgl.memory_barrier()  # the shader's writes, seen by the reads below
-            for at in sorted({0, nbytes // 2 - (nbytes // 2) % 16, max(0, nbytes - (1 << 20))}):
-                n = min(1 << 20, nbytes - at)  # a MiB at the start, middle and end
-                if dst.buf.read(n, offset=at) != words.data.cast("B")[at : at + n]:
-                    raise GlslkitError(f"bench: the {way} of the bandwidth measurement left bytes "
-                                       f"{at}..{at + n} of the copy unlike the source; no figure is given")  # fmt: skip
-            return rate
-
-        ways = {
-            "compute-shader copy": copied(
-                "compute-shader copy", lambda: fx.dispatch(groups, barrier=False)
-            ),
-            "glCopyBufferSubData": copied(
-                "glCopyBufferSubData", lambda: gpu.mgl.copy_buffer(dst.buf, src.buf)
-            ),
-        }
+    path = load_shader("benchmarks/copy.glsl")
+    ways: dict[str, float] = {}
+    with gpu.buffer(size=nbytes) as src, gpu.buffer(size=nbytes) as dst, \
+            gpu.buffer(size=nbytes) as dst2, gpu.effect(path) as copy, \
+            gpu.effect(path, defines={"FILL": None}) as fill:  # fmt: skip
+        grids = sorted({max(1, min(g, -(-count // 256))) for g in (8192, 65536)})
+        fill.set({"count": count, "stride": grids[-1] * 256})
+        fill.bind_block("Src", dst)  # unread; a block must be bound
+        fill.bind_block("Dst", src)
+        fill.dispatch(grids[-1])
+        copy.bind_block("Src", src)
+        copy.bind_block("Dst", dst)
+        rates = []
+        for groups in grids:  # which grid suits a card is the card's: the faster one counts
+            copy.set({"count": count, "stride": groups * 256})
+            rates.append(best(functools.partial(copy.dispatch, groups, barrier=False)))
+        ways["compute-shader copy"] = max(rates)
+        check("compute-shader copy", dst)
+        ways["glCopyBufferSubData"] = best(lambda: gpu.mgl.copy_buffer(dst2.buf, src.buf))
+        check("glCopyBufferSubData", dst2)
     by = max(ways, key=ways.__getitem__)
     sheet = datasheet(gpu.caps.renderer)
     return {"bytes_per_s": ways[by], "by": by, "ways": ways, "bytes": nbytes, "method": method,
