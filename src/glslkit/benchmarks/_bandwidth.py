@@ -44,8 +44,8 @@ def measure(gpu: Context, nbytes: int | None = None, repeats: int = 5) -> dict[s
     of each way, by GPU timer where it is trustworthy, else wall clock after finish().
     `bytes_per_s` is the faster way (named in `by`; both in `ways`): neither reaches every
     card's peak, so it is a floor of what the card can move. The source is filled and every
-    buffer made on the GPU, none mapped before the timing (a mapped buffer may move to host
-    memory: an H200 copied one at 0.1 TB/s). Each copy is checked after it is timed (a MiB at
+    buffer made on the GPU, none written or cleared from the host before the timing (with a
+    host-filled source and a cleared destination an H200 copied at 0.1 TB/s, 20x slower). Each copy is checked after it is timed (a MiB at
     the start, middle and end): GlslkitError if one is unlike the source; GL errors of a
     buffer the device cannot hold."""
 
