@@ -185,7 +185,7 @@ def _samples(tmp: Path) -> dict[str, list[str]]:
         "set": ["--set", "innerTess=2"], "bind": ["--bind", "foo=time"],
         "texture": ["--texture", f"tex={png}"], "buffer": ["--buffer", "Data=64"],
         "image": ["--image", "img=4x4:rgba8"], "channel": ["--channel", f"0={png}"],
-        "size": ["--size", "16"], "wireframe": ["--wireframe"], "cull": ["--cull"],
+        "size": ["--size", "16"], "wireframe": ["--wireframe"], "cull": ["--cull"], "front_face": ["--front-face", "cw"],
         "wireframe_own": ["--wireframe-own"], "quiet": ["-q"],
         "depth_test": ["--depth-test", "lequal"], "depth_write": ["--depth-write", "off"],
         "blend": ["--blend", "add"], "point_size": ["--point-size", "3"],

@@ -407,3 +407,49 @@ def test_a_vulkan_compute_shaders_image_keeps_vulkans_rows(gpu, tmp_path, capsys
     want[:2] = 255  # rows y = 0, 1: the top two
     np.testing.assert_array_equal(np.asarray(Image.open(png))[:, 0, 0], want)
     np.testing.assert_array_equal(np.load(npy)[:, 0, 0], want[::-1])
+
+
+def test_front_face_cw_flips_which_winding_faces_the_viewer_in_both_apis(gpu, tmp_path, capsys):
+    """--front-face cw (glFrontFace(GL_CW), VK_FRONT_FACE_CLOCKWISE): the tutorial triangle,
+    a back face by Vulkan's default, faces the viewer and survives --cull; a GL triangle the
+    other way round by GL's rule likewise; and a pipeline pass takes front_face = "cw"."""
+    vert, frag = _write(tmp_path, "tri.vert", TRIANGLE), _write(tmp_path, "tri.frag", SHADE)
+    inside, area = _vulkan_coverage(64)
+    assert area < 0  # clockwise on a Vulkan window: the tutorial sets VK_FRONT_FACE_CLOCKWISE
+    for face, front in (("ccw", False), ("cw", True)):
+        out = tmp_path / f"{face}.png"
+        assert main(["render", vert, frag, "--size", "64", "--set", "Push.z=0.25", "--set", "Push.order=0",
+                     "--front-face", face, "--cull", "-o", str(out)]) == 0  # fmt: skip
+        kept = _picture(out)[..., :3].max(axis=-1)[inside] > 0
+        assert kept.all() == front and (~kept).all() == (not front), face
+    gl = _write(tmp_path, "cw.glsl", "-- Vertex\n#version 330 core\n"
+                "const vec2 p[3] = vec2[](vec2(-0.5, -0.5), vec2(0.0, 0.5), vec2(0.5, -0.5));\n"
+                "void main() { gl_Position = vec4(p[gl_VertexID], 0.0, 1.0); }\n"
+                "-- Fragment\n#version 330 core\nout vec4 c;\n"
+                "void main() { c = vec4(gl_FrontFacing ? 1.0 : 0.25, 0.0, 0.0, 1.0); }\n")  # fmt: skip
+    for face, red in (("ccw", 64), ("cw", 255)):  # clockwise on GL's y-up screen
+        out = tmp_path / f"gl_{face}.npy"
+        assert (
+            main(
+                [
+                    "render",
+                    gl,
+                    "--mesh",
+                    "vertices:3",
+                    "--size",
+                    "8",
+                    "--front-face",
+                    face,
+                    "-o",
+                    str(out),
+                ]
+            )
+            == 0
+        )
+        assert np.load(out)[3, 4, 0] == red, face
+    (tmp_path / "p.toml").write_text('size = [8, 8]\n[[pass]]\nname = "p"\neffect = "cw.glsl"\n'
+                                     'mesh = "vertices:3"\nfront_face = "cw"\noutputs = { c = "rgba8" }\n')  # fmt: skip
+    out = tmp_path / "pipe.npy"
+    assert main(["render", str(tmp_path / "p.toml"), "-o", str(out)]) == 0
+    assert np.load(out)[3, 4, 0] == 255
+    capsys.readouterr()

@@ -119,7 +119,7 @@ def _overdraw(gpu: Context, job: Job, path: str, outputs: Outputs, lines: list[s
         d = job.draw
         scene.target.clear(d.background)
         counts, _ = scene.target.overdraw(scene.effect, scene.mesh, mode=d.mode,
-                                          patch_vertices=d.patch_vertices, cull=d.cull,
+                                          patch_vertices=d.patch_vertices, cull=d.cull, front_face=d.front_face,
                                           camera=scene.camera, instances=d.instances)  # fmt: skip
     counts = (
         counts if scene.target.top_first else flip_rows(counts)

@@ -109,6 +109,9 @@ def draw(p: argparse.ArgumentParser) -> None:
     p.add_argument("--wireframe-own", action="store_true",
                    help="the polygon edges alone, coloured by the effect's own fragment shader")  # fmt: skip
     p.add_argument("--cull", action="store_true", help="cull back faces")
+    p.add_argument("--front-face", choices=("ccw", "cw"), default="ccw",
+                   help="which winding faces the viewer: ccw (default, GL's and Vulkan's), or cw "
+                        "(as glFrontFace(GL_CW) or VK_FRONT_FACE_CLOCKWISE)")  # fmt: skip
     p.add_argument("--depth-test", type=_args.depth_test, default="less", metavar="FUNC",
                    help="off, or the depth comparison: less (default), lequal, equal, gequal, "
                         "greater, notequal, always, never")  # fmt: skip

@@ -82,11 +82,15 @@ class DrawPlan:
     """A validated draw of one effect and mesh into one target; `draw()` submits it."""
 
     def __init__(self, target: Target, effect: Effect, mesh: Mesh, *, mode: str | None = None,
-                 patch_vertices: int | None = None, cull: bool = False, depth_test: bool | str = True,
-                 wireframe: bool | str = False, varyings: Sequence[str] | None = None,
-                 blend: str | None = None, depth_write: bool = True,
-                 point_size: float | None = None):  # fmt: skip
+                 patch_vertices: int | None = None, cull: bool = False, front_face: str = "ccw",
+                 depth_test: bool | str = True, wireframe: bool | str = False,
+                 varyings: Sequence[str] | None = None, blend: str | None = None,
+                 depth_write: bool = True, point_size: float | None = None):  # fmt: skip
         effect._alive()
+        if front_face not in ("ccw", "cw"):
+            raise InputError(f"front_face {front_face!r}: 'ccw' or 'cw'")
+        self.clockwise = front_face == "cw"
+        """@private internal"""
         if wireframe not in (False, True, "overlay"):
             raise InputError(f"wireframe {wireframe!r}: True, False or 'overlay'")
         target._alive()
@@ -483,6 +487,7 @@ class DrawPlan:
             self,
             self.raster,
             vulkan,
+            self.clockwise,
         )
         if self.target.top_first is not vulkan:  # where the rows it draws begin: see Target.picture
             self.target.rows_from(vulkan)

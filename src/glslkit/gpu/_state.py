@@ -32,7 +32,8 @@ class GLState:
         self.patch: int | None = None
         self.wire: bool | None = None
         self.blend: tuple[int, ...] | None = None
-        self.vulkan: bool | None = False  # Vulkan's front faces and depth 0..1 (GL's defaults: no)
+        self.vulkan: bool | None = False  # Vulkan's depth 0..1 (GL's default: no)
+        self.gl_cw: bool | None = False  # glFrontFace(GL_CW) (GL's default: GL_CCW)
         # texture unit -> the texture object bound there, compared by identity: GL names are
         # reused once freed (NVIDIA hands out the lowest free one), so a name could match a
         # texture deleted behind the shadow; the object cannot
@@ -43,7 +44,7 @@ class GLState:
         self.fbo = self.flags = self.patch = self.wire = self.blend = self.token = self.raster = (
             None
         )
-        self.vulkan = None
+        self.vulkan = self.gl_cw = None
         self.units.clear()
 
     def unknown(self, *, fbo: bool = False, flags: bool = False) -> None:
@@ -56,10 +57,11 @@ class GLState:
 
     def apply(self, fbo: Any, flags: int, patch: int | None, wireframe: bool, blend: tuple[int, ...] | None,
               token: object = None, raster: tuple[str, bool, float] | None = None,
-              vulkan: bool = False) -> None:  # fmt: skip
+              vulkan: bool = False, clockwise: bool = False) -> None:  # fmt: skip
         """Bind and enable what a draw needs; `token` marks the state as that plan's; `raster`
         is (depth function, depth writes, point size), None for GL's defaults; `vulkan`: a
-        Vulkan shader's raster rules (see `vulkan_raster`)."""
+        Vulkan shader's raster rules (see `vulkan_raster`); `clockwise`: its front faces wind
+        clockwise by the rule of the shader's API."""
         mgl = self.mgl
         self.token = None  # no plan's state until every part below is set (an interrupt)
         if self.fbo is not fbo:
@@ -89,8 +91,15 @@ class GLState:
             self.blend = blend
         if self.vulkan is not vulkan:
             self.vulkan = None
-            vulkan_raster(self.gl, vulkan)
+            self.gl.glClipControl(0x8CA1, 0x935F if vulkan else 0x935E)  # see vulkan_raster
             self.vulkan = vulkan
+        gl_cw = (
+            vulkan != clockwise
+        )  # Vulkan's counter-clockwise is GL's clockwise: see vulkan_raster
+        if self.gl_cw is not gl_cw:
+            self.gl_cw = None
+            self.gl.glFrontFace(0x0900 if gl_cw else 0x0901)  # GL_CW / GL_CCW
+            self.gl_cw = gl_cw
         self.token = token
 
     def _raster(self, raster: tuple[str, bool, float]) -> None:
@@ -125,7 +134,7 @@ def vulkan_raster(gl: Any, on: bool) -> None:
     polygon's area with the opposite sign (its framebuffer y points down), so its
     counter-clockwise front faces are GL's clockwise ones (glFrontFace); and its depth range is
     z 0..w, not -w..w (glClipControl, GL 4.5 / ARB_clip_control, which every driver glslkit
-    runs on has)."""
+    runs on has). GLState.apply sets both, the winding with the draw's own front_face."""
     gl.glFrontFace(0x0900 if on else 0x0901)  # GL_CW / GL_CCW
     gl.glClipControl(
         0x8CA1, 0x935F if on else 0x935E

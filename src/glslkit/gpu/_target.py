@@ -180,12 +180,15 @@ class Target(Resource):
 
     # -- drawing ----------------------------------------------------------------
     def plan(self, effect: Effect, mesh: Mesh, *, mode: str | None = None,
-             patch_vertices: int | None = None, cull: bool = False, depth_test: bool | str = True,
+             patch_vertices: int | None = None, cull: bool = False, front_face: str = "ccw", depth_test: bool | str = True,
              wireframe: bool | str = False, varyings: Sequence[str] | None = None,
              blend: str | None = None, depth_write: bool = True,
              point_size: float | None = None) -> DrawPlan:  # fmt: skip
         """The checked, GPU-resident draw of `effect` and `mesh` here; cached, call `.draw()`.
 
+        front_face: 'ccw' (default) or 'cw', the winding of front faces (what cull removes
+        the others of, what gl_FrontFacing says) by the rule of the shader's API (a Vulkan
+        shader's by Vulkan's);
         depth_test: True ('less'), False/'off', or 'lequal', 'always', ... (DEPTH_FUNCTIONS);
         depth_write: False keeps the depth buffer as it is; point_size: pixels of a point the
         program does not size with gl_PointSize (a program that writes it gets
@@ -198,7 +201,7 @@ class Target(Resource):
         if effect.context is not self.context:
             raise InputError(f"{effect.source.name}: the effect and the target belong to different "
                              "Contexts; make both in one")  # fmt: skip
-        return self.context.plan(self, effect, mesh, mode=mode, patch_vertices=patch_vertices, cull=cull,
+        return self.context.plan(self, effect, mesh, mode=mode, patch_vertices=patch_vertices, cull=cull, front_face=front_face,
                                  depth_test=depth_test, wireframe=wireframe, varyings=varyings,
                                  blend=blend, depth_write=depth_write,
                                  point_size=point_size)  # fmt: skip
@@ -206,7 +209,7 @@ class Target(Resource):
     @overload
     def draw(self, effect: Effect, mesh: Mesh, *, mode: str | None = ..., instances: int = ...,
              patch_vertices: int | None = ..., camera: OrbitCamera | None = ...,
-             uniforms: Mapping[str, Any] | None = ..., cull: bool = ..., depth_test: bool | str = ...,
+             uniforms: Mapping[str, Any] | None = ..., cull: bool = ..., front_face: str = ..., depth_test: bool | str = ...,
              wireframe: bool | str = ..., blend: str | None = ..., depth_write: bool = ...,
              point_size: float | None = ..., time: float = ..., frame: int = ...,
              fps: float = ..., mouse: Sequence[float] = ..., model: np.ndarray | None = ...,
@@ -215,7 +218,7 @@ class Target(Resource):
     @overload
     def draw(self, effect: Effect, mesh: Mesh, *, mode: str | None = ..., instances: int = ...,
              patch_vertices: int | None = ..., camera: OrbitCamera | None = ...,
-             uniforms: Mapping[str, Any] | None = ..., cull: bool = ..., depth_test: bool | str = ...,
+             uniforms: Mapping[str, Any] | None = ..., cull: bool = ..., front_face: str = ..., depth_test: bool | str = ...,
              wireframe: bool | str = ..., blend: str | None = ..., depth_write: bool = ...,
              point_size: float | None = ..., time: float = ..., frame: int = ...,
              fps: float = ..., mouse: Sequence[float] = ..., model: np.ndarray | None = ...,
@@ -223,7 +226,7 @@ class Target(Resource):
 
     def draw(self, effect: Effect, mesh: Mesh, *, mode: str | None = None, instances: int = 1,
              patch_vertices: int | None = None, camera: OrbitCamera | None = None,
-             uniforms: Mapping[str, Any] | None = None, cull: bool = False, depth_test: bool | str = True,
+             uniforms: Mapping[str, Any] | None = None, cull: bool = False, front_face: str = "ccw", depth_test: bool | str = True,
              wireframe: bool | str = False, blend: str | None = None, depth_write: bool = True,
              point_size: float | None = None, time: float = 0.0,
              frame: int = 0, fps: float = 30.0, mouse: Sequence[float] = (0, 0, 0, 0),
@@ -236,6 +239,7 @@ class Target(Resource):
             mode,
             patch_vertices,
             cull,
+            front_face,
             depth_test,
             wireframe,
             blend,
@@ -247,7 +251,7 @@ class Target(Resource):
                 and last[4] == ctx._plans_epoch):  # fmt: skip
             plan: DrawPlan = last[3]  # the same draw as last time, no plan dropped since: no lookup
         else:
-            plan = self.plan(effect, mesh, mode=mode, patch_vertices=patch_vertices, cull=cull,
+            plan = self.plan(effect, mesh, mode=mode, patch_vertices=patch_vertices, cull=cull, front_face=front_face,
                              depth_test=depth_test, wireframe=wireframe, blend=blend,
                              depth_write=depth_write, point_size=point_size)  # fmt: skip
             self._last = (effect, mesh, options, plan, ctx._plans_epoch)

@@ -236,7 +236,7 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
             pipe.add(Pass(p.name, fx, mesh, p.outputs, inputs, tuple(p.size) if isinstance(p.size, list) else p.size,
                           {**sizes, **spec.uniforms, **p.uniforms}, p.clear, p.depth_test, p.cull, p.instances, p.blend,
                           mode=p.mode, patch_vertices=p.patch_vertices, wireframe=p.wireframe,
-                          depth_write=p.depth_write, point_size=p.point_size,
+                          depth_write=p.depth_write, point_size=p.point_size, front_face=p.front_face,
                           sampling=buffer_sampling))  # fmt: skip
         if debug is not None and debug.invocation is not None and not any(
                 q.effect.is_compute for q in pipe.passes):  # fmt: skip

@@ -27,7 +27,8 @@
 
 A pass also takes the keys a render does, with the same meaning as the flags: `defines`,
 `section` ({ TessEval = "Flat" }), `stage` ({ "a.txt" = "frag" }), `mode`, `patch_vertices`,
-`instances`, `wireframe`, `cull`, `depth_test` (true, false or "lequal", "always" ...),
+`instances`, `wireframe`, `cull`, `front_face` ("ccw" or "cw"), `depth_test` (true, false or
+"lequal", "always" ...),
 `depth_write`, `blend`, `point_size`, `patch_order`, `clear` ([R, G, B, A] or false),
 `bind` ({ u_world = "model" }) and `buffers` ({ Block = "data.npy" or a byte count }).
 
@@ -86,6 +87,7 @@ class PassSpec:
     depth_write: bool = True
     point_size: float | None = None
     patch_order: str | None = None
+    front_face: str = "ccw"
     optional_inputs: bool = False  # inputs the pass's effect does not sample are skipped
     sampling: dict[str, tuple[str | None, str | None, bool]] = field(default_factory=dict)
     # sampler -> (filter, wrap, flip a file's rows: Shadertoy's vflip false)
@@ -392,7 +394,8 @@ PASS: dict[str, Callable[[Any], Any]] = {
     "name": _str, "effect": _effect, "mesh": _str, "outputs": _table(_str), "inputs": _table(_str),
     "size": _size, "uniforms": _table(_uniform_value), "defines": _table(_define), "clear": _clear,
     "depth_test": _depth_test, "depth_write": _bool, "point_size": _point_size,
-    "patch_order": _patch_order, "cull": _bool, "instances": _whole(1), "blend": _blend,
+    "patch_order": _patch_order, "cull": _bool, "front_face": _choice(("ccw", "cw")),
+    "instances": _whole(1), "blend": _blend,
     "section": _table(_str), "stage": _table(_str), "mode": _mode, "patch_vertices": _whole(1),
     "wireframe": _bool, "bind": _table(_role), "buffers": _table(_buffer),
 }  # fmt: skip
@@ -607,7 +610,7 @@ def _pass(r: _Reader, raw: dict[str, Any], i: int, roots: list[Path], names: set
         stages=stages, mode=v.get("mode"), patch_vertices=v.get("patch_vertices"),
         wireframe=v.get("wireframe", False), bind=dict(v.get("bind", {})), buffers=buffers,
         depth_write=v.get("depth_write", True), point_size=v.get("point_size"),
-        patch_order=v.get("patch_order"),
+        patch_order=v.get("patch_order"), front_face=v.get("front_face", "ccw"),
     )  # fmt: skip
 
 

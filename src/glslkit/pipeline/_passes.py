@@ -66,6 +66,7 @@ class Pass:
     wireframe: bool = False
     depth_write: bool = True
     point_size: float | None = None  # pixels, for points the program does not size
+    front_face: str = "ccw"  # 'ccw' or 'cw': the winding of front faces (Target.plan)
     sampling: Mapping[str, tuple[str | None, str | None]] = field(default_factory=dict)
     # sampler -> (filter 'nearest'|'linear', wrap 'repeat'|'clamp'|...), set on the texture it
     # reads before this pass draws (a pass output is sampled linear, clamped, otherwise)
@@ -317,7 +318,7 @@ class Pipeline:
         plan = target.plan(fx, mesh, depth_test=p.depth_test if p.mesh is not None else False,
                            cull=p.cull, blend=p.blend, mode=p.mode, patch_vertices=p.patch_vertices,
                            wireframe=p.wireframe, depth_write=p.depth_write,
-                           point_size=p.point_size)  # fmt: skip
+                           point_size=p.point_size, front_face=p.front_face)  # fmt: skip
         plan.draw(camera=camera, time=time, frame=frame, fps=fps, instances=p.instances)
 
     def _dispatch(

@@ -184,6 +184,9 @@ class DrawSpec:
     wireframe: bool = False
     wireframe_own: bool = False
     cull: bool = False
+    front_face: Literal["ccw", "cw"] = (
+        "ccw"  # the winding of front faces, by the shader's API's rule
+    )
     depth_test: str = "less"
     depth_write: bool = True
     blend: str | None = None
@@ -322,6 +325,7 @@ _OPTION: dict[str, tuple[str, str]] = {
     "orbit": ("camera", "orbit"), "radius": ("camera", "radius"), "up": ("camera", "up"),
     "size": ("draw", "size"), "mode": ("draw", "mode"), "patch_vertices": ("draw", "patch_vertices"),
     "instances": ("draw", "instances"), "wireframe": ("draw", "wireframe"), "cull": ("draw", "cull"),
+    "front_face": ("draw", "front_face"),
     "wireframe_own": ("draw", "wireframe_own"),
     "background": ("draw", "background"), "samples": ("draw", "samples"), "alpha": ("draw", "alpha"),
     "frames": ("draw", "frames"), "fps": ("draw", "fps"), "time": ("draw", "time"), "depth_test": ("draw", "depth_test"),

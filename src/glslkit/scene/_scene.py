@@ -660,7 +660,7 @@ class Scene:
         if wire not in self._plans:
             d = self.job.draw
             plan = self.target.plan(self.effect, self.mesh, mode=d.mode, patch_vertices=d.patch_vertices,
-                                    wireframe=wire, cull=d.cull, depth_test=d.depth_test,
+                                    wireframe=wire, cull=d.cull, front_face=d.front_face, depth_test=d.depth_test,
                                     depth_write=d.depth_write, blend=d.blend,
                                     point_size=d.point_size)  # fmt: skip
             self._plans[wire] = plan
@@ -733,7 +733,7 @@ class Scene:
             )
             self._wire_plan = target.plan(self.effect, self.mesh, mode=d.mode,
                                           patch_vertices=d.patch_vertices, wireframe="overlay",
-                                          cull=d.cull, depth_test=False)  # fmt: skip
+                                          cull=d.cull, front_face=d.front_face, depth_test=False)  # fmt: skip
         plan = self._wire_plan
         plan.target.clear((0.0, 0.0, 0.0, 0.0))
         plan.draw(**draw)
