@@ -453,3 +453,57 @@ def test_front_face_cw_flips_which_winding_faces_the_viewer_in_both_apis(gpu, tm
     assert main(["render", str(tmp_path / "p.toml"), "-o", str(out)]) == 0
     assert np.load(out)[3, 4, 0] == 255
     capsys.readouterr()
+
+
+TESS = {
+    "t.vert": "#version 450\nlayout(location = 0) in vec3 in_Position;\n"
+    "void main() { gl_Position = vec4(in_Position, 1.0) + 0.0 * float(gl_VertexIndex); }\n",
+    "t.tesc": "#version 450\nlayout(vertices = 4) out;\nvoid main() {\n"
+    "    gl_out[gl_InvocationID].gl_Position = gl_in[gl_InvocationID].gl_Position;\n"
+    "    for (int i = 0; i < 4; ++i) gl_TessLevelOuter[i] = 2.0;\n"
+    "    gl_TessLevelInner[0] = 2.0; gl_TessLevelInner[1] = 2.0;\n}\n",
+    "t.tese": "#version 450\nlayout(quads, equal_spacing, ccw) in;\n"
+    "void main() { gl_Position = vec4(gl_TessCoord.xy * 1.6 - 0.8, 0.0, 1.0); }\n",
+    "t.frag": "#version 450\nlayout(location = 0) out vec4 o;\n"
+    "void main() { o = vec4(gl_FrontFacing ? 1.0 : 0.25, 0.0, 0.0, 1.0); }\n",
+}
+
+
+def test_vulkans_tessellation_domain_winds_as_vulkan_says(gpu, tmp_path, capsys):
+    """Vulkan's tessellation domain has its origin at the upper left: `ccw` output there with
+    positions from gl_TessCoord is counter-clockwise on a Vulkan window, a front face; GL's
+    domain (lower left) with the same text is front-facing too. Without turning the winding
+    over, the Vulkan shader's triangles were all back faces (and --cull drew nothing)."""
+    for gl in (False, True):
+        files = []
+        for name, text in TESS.items():
+            if gl:  # the same stages as GL GLSL
+                text = text.replace("#version 450", "#version 410 core").replace(
+                    " + 0.0 * float(gl_VertexIndex)", "").replace("layout(location = 0) in", "in")  # fmt: skip
+            files.append(_write(tmp_path, ("gl_" if gl else "") + name, text))
+        out = tmp_path / f"t{gl}.npy"
+        assert main(["render", *files, "--mesh", "quad", "--size", "16", "-o", str(out)]) == 0
+        red = np.load(out)[..., 0]
+        assert set(np.unique(red)) == {0, 255}, (gl, np.unique(red))  # background and front faces
+    capsys.readouterr()
+
+
+def test_an_array_of_samplers_that_would_overlap_another_gl_binding_is_refused(
+    gpu, tmp_path, capsys
+):
+    """Vulkan gives `texs[4]` at binding 14 one binding; GL gives its elements units 14..17, and
+    set 1 binding 0 is GL 16: element 2 sampled the other texture, exit 0."""
+    frag = _write(tmp_path, "a.frag", "#version 450\nlayout(set = 0, binding = 14) uniform sampler2D texs[4];\n"
+                  "layout(set = 1, binding = 0) uniform sampler2D other;\nlayout(location = 0) out vec4 o;\n"
+                  "void main() { o = texture(texs[2], vec2(0.5)) + texture(other, vec2(0.5)); }\n")  # fmt: skip
+    assert main(["check", frag]) == 1
+    err = capsys.readouterr().err
+    assert (
+        f"{frag}:2: error: set = 0, binding = 14: an array of 4 takes GL bindings 14..17" in err
+    ), err
+    assert "set = 1, binding = 0 is GL binding 16, inside it" in err
+    one = _write(tmp_path, "b.frag", "#version 450\nlayout(set = 0, binding = 0) uniform sampler2D texs[2];\n"
+                 "layout(set = 0, binding = 1) uniform sampler2D other;\nlayout(location = 0) out vec4 o;\n"
+                 "void main() { o = texture(texs[1], vec2(0.5)) + texture(other, vec2(0.5)); }\n")  # fmt: skip
+    assert main(["check", one]) == 1  # one set, still an overlap: binding 1 is texs[1]'s unit
+    assert "an array of 2 takes GL bindings 0..1" in capsys.readouterr().err

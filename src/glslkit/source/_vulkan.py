@@ -111,6 +111,65 @@ def _check_sets(source: EffectSource) -> None:
                               line=fline)  # fmt: skip
 
 
+def _check_arrays(source: EffectSource) -> None:
+    """EffectError where an array of samplers, images or blocks would overlap another binding
+    in GL: Vulkan gives an array one binding (a descriptor count), GL one unit an element, so
+    set S, binding B of N elements takes GL units 16 S + B .. 16 S + B + N - 1."""
+    taken: dict[str, list[tuple[int, int, int, int, int, StageSource]]] = {}
+    for st in source.stages.values():
+        code = _code(st.text)
+        for m in _LAYOUT.finditer(code):
+            keys = {i.split("=")[0].strip(): i.split("=", 1)[1].strip()
+                    for i in m.group(1).split(",") if "=" in i}  # fmt: skip
+            if "binding" not in keys:
+                continue
+            after = re.match(r"\s*(?:\w+\s+)*?(uniform|buffer)\s+(\w+)\s*(\{[^}]*\}\s*\w+|\w+)?\s*"
+                             r"(?:\[\s*(\d+)\s*\])?", code[m.end():])  # fmt: skip
+            if after is None:
+                continue
+            try:
+                s, b = int(keys.get("set", "0"), 0), int(keys["binding"], 0)
+            except ValueError:
+                continue  # _sets says so
+            kind = after.group(2)
+            cls = ("buffer" if after.group(1) == "buffer" else "texture" if "sampler" in kind
+                   else "image" if "image" in kind else "block")  # fmt: skip
+            n = int(after.group(4)) if after.group(4) else 1
+            line = code.count("\n", 0, m.start()) + 1
+            taken.setdefault(cls, []).append((s, b, SET_STRIDE * s + b, n, line, st))
+    for items in taken.values():
+        sets = any(s > 0 for s, *_ in items)
+        for s, b, g, n, line, st in items:
+            clash = [o for o in items if o[2] != g and g <= o[2] < g + n]
+            if n > 1 and (clash or (sets and b + n > SET_STRIDE)):
+                path, fline, _ = st.locate(line)
+                hit = (f"set = {clash[0][0]}, binding = {clash[0][1]} is GL binding {clash[0][2]}, "
+                       "inside it" if clash else f"it runs past set {s}'s {SET_STRIDE} GL bindings")  # fmt: skip
+                raise EffectError(f"set = {s}, binding = {b}: an array of {n} takes GL bindings {g}.."
+                                  f"{g + n - 1} (GL gives each element its own; Vulkan one binding "
+                                  f"for all); {hit}: move one of them", path=path, line=fline)  # fmt: skip
+
+
+def _domain_winding(text: str) -> str:
+    """A tessellation evaluation stage's winding (cw, ccw) turned over: Vulkan's tessellation
+    domain has its origin at the upper left, GL's at the lower left, so the same order of
+    output vertices winds the other way in GL (what VK_KHR_maintenance2's domain origin
+    setting undoes for GL's ports to Vulkan)."""
+
+    def one(m: re.Match[str]) -> str:
+        items = [i.strip() for i in m.group(1).split(",")]
+        if "isolines" in items:
+            return m.group(0)
+        turned = ["ccw" if i == "cw" else "cw" if i == "ccw" else i for i in items]
+        if "cw" not in items and "ccw" not in items:
+            turned.append("cw")  # GL's default is ccw
+        return f"layout({', '.join(turned)}) in;"
+
+    return re.sub(
+        r"\blayout\s*\(([^)]*\b(?:triangles|quads|isolines)\b[^)]*)\)\s*in\s*;", one, text
+    )
+
+
 def _flatten_sets(st: StageSource) -> str:
     """The stage's text with every layout(set = S, binding = B) written as layout(binding =
     16 S + B), line for line (checked first by _check_sets)."""
@@ -169,6 +228,7 @@ def from_vulkan(source: EffectSource) -> EffectSource:
                               "attachment; OpenGL has none (read the previous pass's output as a "
                               "sampler2D in a pipeline)", path=path, line=fline)  # fmt: skip
     _check_sets(source)
+    _check_arrays(source)
     exe, cross = glslang(), spirv_cross()
     stages = {}
     with tempfile.TemporaryDirectory(prefix="glslkit-vk-") as tmp:
@@ -177,6 +237,8 @@ def from_vulkan(source: EffectSource) -> EffectSource:
                 stages[stage] = st
                 continue
             text = _cross(st, exe, cross, Path(tmp))
+            if stage == "tess_eval":
+                text = _domain_winding(text)
             origin, _, _ = st.locate(1)
             name = f"<SPIRV-Cross of {origin}>"
             lines = tuple(text.split("\n"))
