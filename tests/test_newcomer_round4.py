@@ -222,3 +222,46 @@ def test_flag_messages_speak_of_flags(gpu, tmp_path, capsys):
     except SystemExit as exc:
         assert exc.code == 2
     assert "'inf': give a finite number of seconds" in capsys.readouterr().err
+
+
+def test_hostile_pass_edges_of_this_round(gpu, tmp_path, capsys):
+    """From a hostile pass over this round's features, each as it broke: BYTES that look like
+    numbers (-4, 1e3, 0x10) said 'no such file'; 0 bytes for a runtime array ran nothing, exit
+    0; an element the driver dropped from a sampler array was 'past the end' of a shorter
+    array; a flat depth's PNG was all black; a pipeline's mesh = "vertices:0" had no line."""
+    from PIL import Image
+
+    comp = _write(tmp_path / "s.comp", SAXPY)
+    for bad in ("-4", "1e3", "0x10"):
+        try:
+            main(["dispatch", comp, "--buffer", f"InX={bad}", "--out", f"InX={tmp_path / 'o.npy'}"])
+        except SystemExit as exc:
+            assert exc.code == 2
+        assert "BYTES is a whole number of bytes" in capsys.readouterr().err
+    assert main(["dispatch", comp, "--buffer", "InX=0", "--buffer", "InOutY=64", "--set", "a=1",
+                 "--set", "n=4", "--out", f"InOutY={tmp_path / 'o.npy'}"]) == 2  # fmt: skip
+    assert "0 bytes hold none of its elements (4 bytes each)" in capsys.readouterr().err
+    trimmed = _write(tmp_path / "t.frag", "#version 330 core\nuniform sampler2D texs[4];\nout vec4 c;\n"
+                     "void main() { c = texture(texs[0], vec2(0.5)) + texture(texs[1], vec2(0.5)); }\n")  # fmt: skip
+    np.save(tmp_path / "w.npy", np.ones((2, 2, 4), np.float32))
+    w = tmp_path / "w.npy"
+    assert main(["render", trimmed, "--texture", f"texs[0]={w}", "--texture", f"texs[1]={w}", "--texture",
+                 f"texs[3]={w}", "--size", "4", "-o", str(tmp_path / "t.png")]) == 0  # fmt: skip
+    assert "'texs[3]' is declared in source but inactive" in capsys.readouterr().err
+    flat = _write(tmp_path / "flat.vert", "#version 330 core\nconst vec2 p[3] = vec2[](vec2(-1, -1), "
+                  "vec2(3, -1), vec2(-1, 3));\nvoid main() { gl_Position = vec4(p[gl_VertexID], -0.5, 1.0); }\n")  # fmt: skip
+    frag = _write(
+        tmp_path / "flat.frag", "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
+    )
+    depth = tmp_path / "d.png"
+    assert main(["render", flat, frag, "--mesh", "vertices:3", "--size", "4", "-o", str(tmp_path / "c.png"),
+                 "--out", f"depth={depth}"]) == 0  # fmt: skip
+    assert "depth as 16-bit grey" in capsys.readouterr().err
+    grey = np.asarray(Image.open(depth)).astype(np.float64) / 65535
+    np.testing.assert_allclose(grey, 0.25, atol=1e-3)  # z -0.5 is depth 0.25 (GL's -1..1 -> 0..1)
+    (tmp_path / "v0.toml").write_text('size = [4, 4]\n[[pass]]\nname = "p"\neffect = ["flat.vert", "flat.frag"]\n'
+                                      'mesh = "vertices:0"\noutputs = { c = "rgba8" }\n')  # fmt: skip
+    assert main(["render", str(tmp_path / "v0.toml"), "-o", str(tmp_path / "v.png")]) == 1
+    assert (
+        f"{tmp_path / 'v0.toml'}:5: error: pass 'p': mesh = 'vertices:0'" in capsys.readouterr().err
+    )

@@ -507,3 +507,40 @@ def test_an_array_of_samplers_that_would_overlap_another_gl_binding_is_refused(
                  "void main() { o = texture(texs[1], vec2(0.5)) + texture(other, vec2(0.5)); }\n")  # fmt: skip
     assert main(["check", one]) == 1  # one set, still an overlap: binding 1 is texs[1]'s unit
     assert "an array of 2 takes GL bindings 0..1" in capsys.readouterr().err
+
+
+def test_a_pipeline_that_mixes_vulkan_and_gl_passes_keeps_the_picture_upright(
+    gpu, tmp_path, capsys
+):
+    """A Vulkan pass keeps its rows top first, a GL pass bottom first: a GL pass that sampled a
+    Vulkan pass's output by gl_FragCoord showed it upside down (and the reverse); the rows are
+    turned over between them now, so every pass's picture is the same way up."""
+    from PIL import Image
+
+    (tmp_path / "vk.frag").write_text(
+        "#version 450\nlayout(location = 0) out vec4 colour;\n"
+        "layout(push_constant) uniform P { float edge; } pc;\n"
+        "void main() { colour = gl_FragCoord.y < pc.edge ? vec4(1, 0, 0, 1) : vec4(0, 0, 1, 1); }\n")  # fmt: skip
+    (tmp_path / "gl.frag").write_text(
+        "#version 330 core\nuniform sampler2D source;\nuniform vec2 size;\nout vec4 colour;\n"
+        "void main() { colour = texture(source, gl_FragCoord.xy / size); }\n")  # fmt: skip
+    (tmp_path / "vkshow.frag").write_text(
+        "#version 450\nlayout(set = 0, binding = 0) uniform sampler2D source;\n"
+        "layout(location = 0) out vec4 colour;\n"
+        "void main() { colour = texelFetch(source, ivec2(gl_FragCoord.xy), 0); }\n")  # fmt: skip
+    head = 'size = [16, 16]\nuniforms = { "P.edge" = 4.0, size = [16.0, 16.0] }\n'
+    vk_gl = (head + 'output = "show.colour"\n[[pass]]\nname = "gen"\neffect = "vk.frag"\n'
+             'outputs = { colour = "rgba8" }\n[[pass]]\nname = "show"\neffect = "gl.frag"\n'
+             'inputs = { source = "gen.colour" }\noutputs = { colour = "rgba8" }\n')  # fmt: skip
+    (tmp_path / "vk_gl.toml").write_text(vk_gl)
+    (tmp_path / "vk_gl_vk.toml").write_text(
+        vk_gl.replace('output = "show.colour"', 'output = "again.colour"')
+        + '[[pass]]\nname = "again"\neffect = "vkshow.frag"\ninputs = { source = "show.colour" }\n'
+        'outputs = { colour = "rgba8" }\n')  # fmt: skip
+    want = np.zeros((16, 16), bool)
+    want[:4] = True  # gl_FragCoord.y < 4 in Vulkan: the top four rows
+    for name in ("vk_gl", "vk_gl_vk"):
+        out = tmp_path / f"{name}.png"
+        assert main(["render", str(tmp_path / f"{name}.toml"), "-o", str(out)]) == 0, name
+        np.testing.assert_array_equal(np.asarray(Image.open(out))[..., 0] > 127, want, err_msg=name)
+    capsys.readouterr()

@@ -724,11 +724,12 @@ def save_animation(frames, path: str | os.PathLike, fps: float = 30.0) -> Path:
 def write_depth_png(depth: np.ndarray, tmp: Path) -> None:
     """A depth buffer (H, W[, 1]) in 0..1 as a 16-bit grey PNG into the already chosen file
     `tmp`: the depths drawn (< 1.0) stretched from black (nearest) to white, the cleared
-    background (1.0) white. Rows as given: pass a picture, top row first."""
+    background (1.0) white; drawn depths all one value are shown as that value (a flat
+    surface is not black). Rows as given: pass a picture, top row first."""
     d = np.asarray(depth, dtype=np.float64)
     near = d[d < 1.0]
     lo, hi = (near.min(), near.max()) if near.size else (0.0, 1.0)
-    norm = np.where(d < 1.0, (d - lo) / max(hi - lo, 1e-12), 1.0)
+    norm = np.where(d < 1.0, (d - lo) / (hi - lo) if hi > lo else d, 1.0)
     write_png(norm.astype(np.float32), tmp, bits=16)
 
 

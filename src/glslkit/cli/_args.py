@@ -247,7 +247,13 @@ def output_spec(text: str) -> tuple[str, str]:
 
 def buffer_spec(text: str) -> tuple[str, str]:
     """NAME=FILE.npy or NAME=BYTES (an SSBO's initial contents or size)."""
-    return named_path(text, "--buffer Data=values.npy or --buffer Data=1024", indexed=True)
+    from ..scene._job import bad_byte_count
+
+    name, spec = named_path(text, "--buffer Data=values.npy or --buffer Data=1024", indexed=True)
+    if bad_byte_count(spec):
+        raise argparse.ArgumentTypeError(f"{text!r}: BYTES is a whole number of bytes (--buffer "
+                                         f"{name}=1024), or give a .npy file")  # fmt: skip
+    return name, spec
 
 
 def image_spec(text: str) -> tuple[str, tuple[int, ...], str]:

@@ -125,6 +125,11 @@ def _write_shows(pipe, shows: list[str], out: Path, outputs: Outputs) -> list[st
             lines.append(f"wrote {path} ({key}: 16-bit grey, the depths drawn stretched near black "
                          "to far white, the background white; the raw values: --show "
                          f"{key}=FILE.npy)")  # fmt: skip
+        elif data.dtype.kind in "iu" and data.dtype != np.uint8:  # as render -o writes integers
+            pic = opaque(picture(data.clip(0, 255).astype(np.uint8)))
+            outputs.save(path, pic)
+            lines.append(f"wrote {path} ({key}: integers, 0..255 as they are, clamped; the values: "
+                         f"--show {key}=FILE.npy)")  # fmt: skip
         elif data.dtype != np.uint8 and data.shape[-1] == 1:
             v = np.clip(np.nan_to_num(data[..., 0].astype(np.float64)), 0, 1)
             outputs.save(path, v, bits=16)

@@ -166,6 +166,8 @@ def draw_all(scene: Scene, outputs: Outputs) -> tuple[DrawStats, Any]:
                 outputs.save(path, frame.depth)
             else:
                 outputs.write(path, functools.partial(write_depth_png, frame.depth))
+                note(f"{path}: depth as 16-bit grey, the drawn depths stretched from near (black) "
+                     "to far (white), the background white; the values: --out depth=FILE.npy")  # fmt: skip
         elif name in frame.images:
             img = png_ready(frame.images[name], path, d.alpha)
             outputs.save(path, img)

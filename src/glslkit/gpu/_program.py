@@ -482,11 +482,15 @@ class Effect(BlockBinding, Resource):
             declared = self._declared_length(whole)
             if whole != name and info is not None and info.type.base in ("sampler", "image"):
                 index = int(name[len(whole) + 1 : -1])
-                if not 0 <= index < info.array_length:
+                length = declared or info.array_length  # the driver drops the unused tail
+                if not 0 <= index < length:
                     path, line = self._declared_in_users_file(whole)
-                    raise UniformError(f"'{name}': {info.type.name} {whole} holds {info.array_length} "
-                                       f"(elements 0..{info.array_length - 1})",
+                    raise UniformError(f"'{name}': {info.type.name} {whole} holds {length} "
+                                       f"(elements 0..{length - 1})",
                                        path=path or self.source.name, line=line)  # fmt: skip
+                if index >= info.array_length:  # declared, never read: the driver dropped it
+                    self._warn_inactive(name)
+                    return None
                 return self._texture_setter(info, index)
             if whole != name and info is not None and (declared or info.array_length > 1):
                 path, line = self._declared_in_users_file(whole)

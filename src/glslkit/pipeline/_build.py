@@ -413,7 +413,11 @@ def _image_size(path: str) -> tuple[int, int]:
 def _mesh(spec: PipelineSpec, pass_name: str, name: str) -> Any:
 
     if geometry.is_builtin(name) or name in SCENES:
-        return SCENES[name]() if name in SCENES else geometry.builtin(name)
+        try:
+            return SCENES[name]() if name in SCENES else geometry.builtin(name)
+        except InputError as exc:  # vertices:0: at the pass's line
+            raise InputError(f"pass {pass_name!r}: mesh = {name!r}: {exc.message.split(': ', 1)[-1]}",
+                             path=str(spec.path), line=line_of(spec, pass_name, "mesh")) from None  # fmt: skip
     path = Path(name)  # as the file's checks found it: next to the file or in include_path
     if not path.is_file():
         close = difflib.get_close_matches(path.name, [*geometry.BUILTIN, *SCENES], n=1)

@@ -97,6 +97,7 @@ class Pipeline:
         ] = {}  # pass -> [(textures, depth, target)], 2 for feedback
         self._made = False
         self.frame = 0
+        self._turned: dict[int, Any] = {}  # id(texture) -> its rows the other way (see _rows_for)
 
     # -- describing ---------------------------------------------------------
     def add(self, p: Pass) -> Pass:
@@ -291,7 +292,7 @@ class Pipeline:
         texs, _depth, target = sets[frame % len(sets)] if len(sets) > 1 else sets[0]
         fx = p.effect
         for sampler, ref in p.inputs.items():
-            tex = self._input(ref)
+            tex = self._rows_for(self._input(ref), fx)
             filt, wrap = p.sampling.get(sampler, (None, None))
             if (
                 filt
@@ -399,9 +400,35 @@ class Pipeline:
                    next(iter(self.textures)))  # fmt: skip
         return notebook_png(self.read(key), key)
 
+    def _rows_for(self, tex: Any, fx: Effect) -> Any:
+        """`tex` as `fx` samples it: a 2D texture whose rows run the other way from the pass's
+        API (a Vulkan pass's output, top row first, read by a GL pass, or the reverse) is copied
+        with its rows turned over, so the picture stays upright from pass to pass (a copy
+        through the CPU each run: pipelines that mix the two APIs are rare)."""
+        from ..gpu._texture import Texture
+        from ..images import flip_rows
+
+        if type(tex) is not Texture or bool(tex.top_first) == fx.source.vulkan_raster:
+            return tex
+        turned = self._turned.get(id(tex))
+        if (
+            turned is None
+            or turned.released
+            or turned.size != tex.size
+            or turned.format != tex.format
+        ):
+            turned = self._turned[id(tex)] = self.gpu.texture(tex.size, tex.format)
+        data = flip_rows(tex.read())
+        turned.write(data[..., 0] if data.shape[-1] == 1 else data)
+        turned.top_first = not tex.top_first
+        return turned
+
     def release(self) -> None:
         """Release the textures and targets the runs made (the passes' effects and meshes are the
         caller's); the next run() makes them again."""
+        for t in self._turned.values():
+            t.release()
+        self._turned.clear()
         for sets in self._targets.values():
             for texs, depth, target in sets:
                 if target is not None:

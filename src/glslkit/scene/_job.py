@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -343,6 +344,15 @@ _PAIRED = {"define", "stage", "section", "set", "bind", "buffer", "attr", "image
 def is_byte_count(spec: str) -> bool:
     """Whether a --buffer value is BYTES (a number), not a file."""
     return spec.strip().isdigit()
+
+
+def bad_byte_count(spec: str) -> bool:
+    """Whether a --buffer value looks like a number but is no count of bytes (-4, 1e3, 0x10,
+    2.5) and names no file: a mistake to name as such, not a file that is missing."""
+    numeric = re.fullmatch(
+        r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?|[-+]?0[xX][0-9a-fA-F]+", spec.strip()
+    )
+    return numeric is not None and not is_byte_count(spec) and not Path(spec).exists()
 
 
 def require_files(paths: Sequence[str]) -> None:

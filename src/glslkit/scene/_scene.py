@@ -27,7 +27,7 @@ from ..errors import GlslkitError, InputError, LayoutError, UniformError, UsageE
 from ..geometry._conventions import role_of
 from ..source import WIRE_COLOUR
 from ._buffers import array_format, block_records, from_bytes, struct_values, to_bytes
-from ._job import CameraSpec, Inputs, Job, is_byte_count, require_files
+from ._job import CameraSpec, Inputs, Job, bad_byte_count, is_byte_count, require_files
 from ._textures import IMAGE_SHAPES, TextureSpec, image_shape, make_image, make_texture, supplied
 
 if TYPE_CHECKING:
@@ -463,6 +463,13 @@ def bind_buffer(gpu: Context, fx: Effect, name: str, spec: str) -> Any:
     need = fx.driver_blocks()[key].size
     runtime = _runtime_array(fx, key)
     counted = is_byte_count(spec)
+    if bad_byte_count(spec):
+        raise UsageError(f"--buffer {name}={spec}: BYTES is a whole number of bytes, 0 or more "
+                         "(--buffer Data=1024), or give a .npy file")  # fmt: skip
+    if counted and int(spec) == 0 and runtime is not None and runtime.offset == 0:
+        raise UsageError(f"--buffer {name}=0: block '{key}' is one runtime-sized array, and 0 bytes "
+                         f"hold none of its elements ({runtime.strides[0]} bytes each): give at "
+                         "least one")  # fmt: skip
     if counted:
         given, fmt = int(spec), array_format(fx, key)
         if runtime is None and given > need:  # fixed members: zeros up to the driver's size
