@@ -265,3 +265,20 @@ def test_hostile_pass_edges_of_this_round(gpu, tmp_path, capsys):
     assert (
         f"{tmp_path / 'v0.toml'}:5: error: pass 'p': mesh = 'vertices:0'" in capsys.readouterr().err
     )
+
+
+def test_show_of_an_integer_pipeline_output_keeps_its_values(gpu, tmp_path, capsys):
+    """--show gen.iv of an rg32i output said 'floats clamped to 0..1': 1, 2, 3 came out 255."""
+    from PIL import Image
+
+    (tmp_path / "ints.frag").write_text("#version 330 core\nout ivec2 iv;\n"
+                                        "void main() { iv = ivec2(int(gl_FragCoord.x) * 50, 300); }\n")  # fmt: skip
+    (tmp_path / "p.toml").write_text('size = [4, 4]\noutput = "gen.iv"\n[[pass]]\nname = "gen"\n'
+                                     'effect = "ints.frag"\noutputs = { iv = "rg32i" }\n')  # fmt: skip
+    shown = tmp_path / "iv.png"
+    assert main(["render", str(tmp_path / "p.toml"), "-o", str(tmp_path / "o.npy"), "--show",
+                 f"gen.iv={shown}"]) == 0  # fmt: skip
+    assert "integers, 0..255 as they are" in capsys.readouterr().out
+    rgb = np.asarray(Image.open(shown).convert("RGB"))
+    np.testing.assert_array_equal(rgb[0, :, 0], [0, 50, 100, 150])
+    np.testing.assert_array_equal(rgb[0, :, 1], [255] * 4)  # 300, clamped
