@@ -282,3 +282,22 @@ def test_show_of_an_integer_pipeline_output_keeps_its_values(gpu, tmp_path, caps
     rgb = np.asarray(Image.open(shown).convert("RGB"))
     np.testing.assert_array_equal(rgb[0, :, 0], [0, 50, 100, 150])
     np.testing.assert_array_equal(rgb[0, :, 1], [255] * 4)  # 300, clamped
+
+
+def test_each_image_of_an_array_of_images_is_given_and_saved_by_its_element(gpu, tmp_path, capsys):
+    """The unbound message said `--image imgs[1]=WxH:FORMAT`, which the flag refused; and
+    `--out imgs[1]=` was 'no fragment output of that name'."""
+    comp = _write(tmp_path / "imgs.comp", "#version 430\nlayout(local_size_x = 4, local_size_y = 4) in;\n"
+                  "layout(rgba8, binding = 0) uniform writeonly image2D imgs[2];\n"
+                  "void main() { ivec2 p = ivec2(gl_GlobalInvocationID.xy);\n"
+                  "  imageStore(imgs[0], p, vec4(1, 0, 0, 1)); imageStore(imgs[1], p, vec4(0, 0, 1, 1)); }\n")  # fmt: skip
+    a, b = tmp_path / "a.npy", tmp_path / "b.npy"
+    assert main(["dispatch", comp, "--image", "imgs[0]=4x4:rgba8", "--image", "imgs[1]=4x4:rgba8",
+                 "--out", f"imgs[0]={a}", "--out", f"imgs[1]={b}"]) == 0  # fmt: skip
+    np.testing.assert_array_equal(np.load(a), np.broadcast_to([255, 0, 0, 255], (4, 4, 4)))
+    np.testing.assert_array_equal(np.load(b), np.broadcast_to([0, 0, 255, 255], (4, 4, 4)))
+    assert main(["dispatch", comp, "--image", "imgs[0]=4x4:rgba8", "--out", f"imgs[1]={b}"]) == 1
+    assert (
+        "image2D imgs[1] has nothing bound; give --image imgs[1]=WxH:FORMAT"
+        in capsys.readouterr().err
+    )

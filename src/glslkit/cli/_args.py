@@ -258,13 +258,13 @@ def buffer_spec(text: str) -> tuple[str, str]:
 
 def image_spec(text: str) -> tuple[str, tuple[int, ...], str]:
     """NAME=SIZE:FORMAT (--image dst=512x512:rgba32f; WxHxD for image3D/image2DArray, N for an
-    imageBuffer or a square image2D)."""
+    imageBuffer or a square image2D; NAME[i] for an element of an array of images)."""
 
     name, sep, rest = text.partition("=")
     dims, colon, fmt = rest.partition(":")
     fmt = fmt.strip() or "rgba32f"
     parts = dims.strip().lower().split("x")
-    if (not sep or not re.fullmatch(r"[A-Za-z_]\w*", name.strip()) or fmt not in FORMATS
+    if (not sep or not re.fullmatch(r"[A-Za-z_]\w*(\[\d+\])?", name.strip()) or fmt not in FORMATS
             or not 1 <= len(parts) <= 3 or not all(p.isdigit() and int(p) > 0 for p in parts)):  # fmt: skip
         raise argparse.ArgumentTypeError(
             f"{text!r}: write NAME=WxH:FORMAT (WxHxD for image3D and image2DArray, N for an "

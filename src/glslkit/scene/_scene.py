@@ -305,12 +305,13 @@ def apply_inputs(
         buf = bind_buffer(gpu, fx, name, spec)
         own.callback(buf.release)
     for name, size, fmt in inputs.images:
-        if name not in fx.uniforms or fx.uniforms[name].type.base != "image":
+        whole = name.split("[")[0]  # 'maps[1]': an element of an array of images
+        if whole not in fx.uniforms or fx.uniforms[whole].type.base != "image":
             images_declared = [n for n, u in fx.uniforms.items() if u.type.base == "image"]
-            raise UsageError(f"--image {name}=...: the shader has no active image uniform '{name}' "
+            raise UsageError(f"--image {name}=...: the shader has no active image uniform '{whole}' "
                              f"(images: {', '.join(images_declared) or 'none'})")  # fmt: skip
-        tex = make_image(gpu, name, fx.uniforms[name].type.name, size, fmt)
-        _rows_from_top(tex, fx.source.vulkan_raster, fx.uniforms[name].type.name)
+        tex = make_image(gpu, name, fx.uniforms[whole].type.name, size, fmt)
+        _rows_from_top(tex, fx.source.vulkan_raster, fx.uniforms[whole].type.name)
         own.callback(tex.release)
         fx[name] = tex
         images[name] = tex
@@ -754,6 +755,9 @@ class Scene:
         fx = self.effect
         out = {n: "image buffer" if u.type.name.endswith("Buffer") else "image"
                for n, u in fx.uniforms.items() if u.type.base == "image"}  # fmt: skip
+        for n, u in fx.uniforms.items():  # each element of an array of images by its own name
+            if u.type.base == "image" and u.array_length > 1:
+                out |= dict.fromkeys((f"{n}[{i}]" for i in range(u.array_length)), out[n])
         out |= (
             {n: "storage block" for n, b in fx.driver_blocks().items() if b.kind == "buffer"}
             if fx.blocks
@@ -767,10 +771,12 @@ class Scene:
         (layers, H, W, C) each top row first), a storage block (see
         read_block) or an atomic counter (uint32) after the last draw or dispatch."""
         kind = self.extras().get(name)
-        if kind == "image":
-            return np.asarray(self.images[name].picture())
-        if kind == "image buffer":
-            return np.asarray(self.images[name].read())
+        if kind in ("image", "image buffer"):
+            tex = self.images.get(name) or self.images.get(f"{name}[0]")  # an array: element 0
+            if tex is None:
+                raise UsageError(f"--out {name}=...: nothing was given for image {name}; give it "
+                                 f"with --image {name}=WxH:FORMAT (or --texture {name}=FILE)")  # fmt: skip
+            return np.asarray(tex.picture() if kind == "image" else tex.read())
         if kind == "storage block":
             return self.read_block(name)
         if kind == "atomic counter":
