@@ -544,3 +544,19 @@ def test_a_pipeline_that_mixes_vulkan_and_gl_passes_keeps_the_picture_upright(
         assert main(["render", str(tmp_path / f"{name}.toml"), "-o", str(out)]) == 0, name
         np.testing.assert_array_equal(np.asarray(Image.open(out))[..., 0] > 127, want, err_msg=name)
     capsys.readouterr()
+
+
+def test_a_vulkan_link_error_points_at_the_users_line(gpu, tmp_path, capsys):
+    """A type mismatch between stages was placed at `<SPIRV-Cross of lk.frag>:4`, a text the
+    user never sees; it names the user's declaration now (lk.frag:2)."""
+    vert = _write(tmp_path, "lk.vert", "#version 450\nlayout(location = 0) out vec3 vColour;\n"
+                  "void main() { vColour = vec3(1.0);\n"
+                  "  gl_Position = vec4(0.0, 0.0, 0.0, 1.0) + 0.0 * float(gl_VertexIndex); }\n")  # fmt: skip
+    frag = _write(tmp_path, "lk.frag", "#version 450\nlayout(location = 0) in vec4 vColour;\n"
+                  "layout(location = 0) out vec4 o;\nvoid main() { o = vColour; }\n")  # fmt: skip
+    assert main(["check", vert, frag]) == 1
+    err = capsys.readouterr().err
+    assert "SPIRV-Cross of" not in err, err
+    assert f"{frag}:2: error:" in err or f"{vert}:2: error:" in err, (
+        err
+    )  # the driver picks the stage

@@ -81,6 +81,11 @@ def parse_log(log: str, stage: StageSource | None) -> list[Diagnostic]:
                 fline, column = opens
                 text = stage.text_at(path, fline)
                 message = f"{message} (the comment opens here and is never closed with */)"
+        if stage is not None and path is not None and path.startswith("<SPIRV-Cross of"):
+            found = _users_line(stage, message)  # a Vulkan stage: the line of the user's own file
+            if found is not None:
+                path, fline, text = found
+                column = _named_column(message, text)
         at_end = path in (None, INJECTED) and _AT_END.search(message)
         if stage is not None and stage.line_map and at_end:
             # NVIDIA puts the end of the file on no line of the text: it is the user's last line
@@ -88,6 +93,21 @@ def parse_log(log: str, stage: StageSource | None) -> list[Diagnostic]:
         out.append(Diagnostic(severity, message, path, fline if path else line, column, title, text,
                               raw_line=line))  # fmt: skip
     return out
+
+
+def _users_line(stage: StageSource, message: str) -> tuple[str, int, str] | None:
+    """(file, line, text) of the first line of the stage's own files (not glslkit's, not a
+    translation's) that names the first name `message` quotes; None without one."""
+    names = [next(g for g in m if g) for m in _NAMES.findall(message)]
+    for name in names[:1]:
+        word = re.compile(rf"\b{re.escape(name)}\b")
+        for path, lines in zip(stage.files, stage.file_lines, strict=False):
+            if path.startswith("<"):
+                continue
+            for n, text in enumerate(lines, start=1):
+                if word.search(text.split("//")[0]):
+                    return path, n, text
+    return None
 
 
 def _extend(d: Diagnostic, more: str) -> Diagnostic:
@@ -194,6 +214,8 @@ def _placed(d: Diagnostic, section: Stage | None, stages: Mapping[Stage, StageSo
         return Diagnostic(d.severity, d.message, " + ".join(files) or None, None, None,
                           f"linking the {linked} shaders", None, d.detail)  # fmt: skip
     path, line, text, stage = where
+    if path.startswith("<SPIRV-Cross of") and stage in stages:  # a Vulkan stage: the user's line
+        path, line, text = _users_line(stages[stage], d.message) or (path, line, text)
     return Diagnostic(d.severity, d.message, path, line, None, STAGE_TITLES[stage], text,
                       d.detail)  # fmt: skip
 
