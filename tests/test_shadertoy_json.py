@@ -217,3 +217,14 @@ def test_check_and_notes_name_the_exports_passes_not_glslkits_files(gpu, tmp_pat
     assert main(["render", str(path), "--size", "8", "-o", str(tmp_path / "i.png")]) == 0
     err = capsys.readouterr().err
     assert "note: toy.json [Image]:" in err and "glslkit-shadertoy" not in err
+
+
+def test_check_prints_an_error_of_the_common_tab_once(gpu, tmp_path, capsys):
+    """An error in Common was printed once a pass (three times for three passes)."""
+    bad = {"name": "Common", "type": "common", "code": "float offset() { return undefined_thing; }",
+           "inputs": [], "outputs": []}  # fmt: skip
+    toy = _export(tmp_path, passes={0: bad})
+    assert main(["check", str(toy)]) == 1
+    err = capsys.readouterr().err
+    assert err.count("`undefined_thing' undeclared") == 1, err
+    assert f"{toy.name} [Image]: the same errors as above" in err

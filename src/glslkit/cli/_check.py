@@ -59,9 +59,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _check(gpu: Context, ref: EffectRef, label: str, prefix: str = "",
-           remap: Any = None) -> int:  # fmt: skip
+           remap: Any = None, seen: set[str] | None = None) -> int:  # fmt: skip
     """Compile and link one effect; 1 when it fails (printed). `remap` turns an error's places
-    into the user's (a generated pass of a Shadertoy export)."""
+    into the user's (a generated pass of a Shadertoy export); errors already in `seen` (those
+    of a file every pass shares: a Common tab, an include) are not printed again."""
     notes: list[str] = []
     try:
         try:
@@ -69,13 +70,19 @@ def _check(gpu: Context, ref: EffectRef, label: str, prefix: str = "",
             fx = load_effect(gpu, Job(ref), notes)
         except GlslkitError as exc:
             raise (remap(exc) if remap else exc) from None
-    except ShaderError as exc:
-        print(str(exc), file=sys.stderr)
-        return 1
     except GlslkitError as exc:
-        if exc.exit_code == 2:
+        if exc.exit_code == 2 and not isinstance(exc, ShaderError):
             raise
-        print(exc.format(), file=sys.stderr)
+        text = str(exc) if isinstance(exc, ShaderError) else exc.format()
+        if seen is not None and text in seen:
+            print(
+                f"{prefix}{label}: the same errors as above (a file the passes share)",
+                file=sys.stderr,
+            )
+            return 1
+        if seen is not None:
+            seen.add(text)
+        print(text, file=sys.stderr)
         return 1
     for text in notes:
         note(text.replace(ref.paths[0], label) if remap else text)  # a generated file: its pass
@@ -119,7 +126,7 @@ def _pipeline(gpu: Context, args: argparse.Namespace, path: str) -> int:
             raise
         print(exc.format(), file=sys.stderr)
         return 1
-    failed = 0
+    failed, seen = 0, set[str]()
     for p in spec.passes:
         ref = EffectRef(tuple(str(f) for f in p.effect),
                         defines=tuple({**p.defines, **dict(args.define)}.items()),
@@ -129,7 +136,7 @@ def _pipeline(gpu: Context, args: argparse.Namespace, path: str) -> int:
         remap = functools.partial(from_origin, p=p) if p.origin else None
         prefix = "" if p.origin else f"{path} pass {p.name}: "  # 'toy.json [Buffer A]' says both
         failed += (_reference(gpu, ref, label) if args.reference
-                   else _check(gpu, ref, label, prefix=prefix, remap=remap))  # fmt: skip
+                   else _check(gpu, ref, label, prefix=prefix, remap=remap, seen=seen))  # fmt: skip
     return min(failed, 1)
 
 
