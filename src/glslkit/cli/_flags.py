@@ -88,11 +88,11 @@ def inputs(p: argparse.ArgumentParser) -> None:
     p.add_argument("--bind", type=_args.binding, action="append", default=[], metavar="NAME=ROLE",
                    help=f"fill uniform NAME by convention: {', '.join(ROLES)}")  # fmt: skip
     p.add_argument("--texture", type=_args.named_path, action="append", default=[], metavar="NAME=PATH",
-                   help="bind an image file (or a .npy array in GL order, row 0 the bottom; floats kept) to sampler NAME")  # fmt: skip
+                   help="bind an image file (or a .npy array in GL order, row 0 the bottom; floats kept) to sampler NAME (NAME[i]: an element of an array of samplers)")  # fmt: skip
     p.add_argument("--buffer", type=_args.buffer_spec, action="append", default=[], metavar="NAME=FILE.npy|BYTES",
                    help="a storage buffer for block NAME: its contents from a .npy file, or a size in bytes")  # fmt: skip
     p.add_argument("--image", type=_args.image_spec, action="append", default=[], metavar="NAME=WxH:FORMAT",
-                   help="an image uniform NAME (image2D ...) backed by a new texture of zeros")  # fmt: skip
+                   help="an image uniform NAME (image2D ...; NAME[i] for an element of an array) backed by a new texture of zeros")  # fmt: skip
     p.add_argument("--channel", type=_args.channel, action="append", default=[], metavar="N=IMAGE",
                    help="Shadertoy: bind an image (or .npy) to iChannelN")  # fmt: skip
 
