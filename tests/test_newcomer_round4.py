@@ -301,3 +301,46 @@ def test_each_image_of_an_array_of_images_is_given_and_saved_by_its_element(gpu,
         "image2D imgs[1] has nothing bound; give --image imgs[1]=WxH:FORMAT"
         in capsys.readouterr().err
     )
+
+
+def test_review_of_this_round(gpu, tmp_path, capsys):
+    """From a review of the round: an integer attachment was cleared with a float's bits
+    (1065353216 where nothing was drawn); a Vulkan compute pass in a pipeline wrote its image
+    upside down; --mesh vertices:N framed a point, so a shader that uses mvp drew nothing."""
+    frag = _write(tmp_path / "d.frag", "#version 330 core\nout uvec4 v;\n"
+                  "void main() { if (gl_FragCoord.x < 2.0) discard; v = uvec4(7u); }\n")  # fmt: skip
+    out = tmp_path / "d.npy"
+    assert main(["render", frag, "--size", "4", "-o", str(out)]) == 0
+    got = np.load(out)
+    np.testing.assert_array_equal(
+        got[:, :2], np.broadcast_to([0, 0, 0, 1], (4, 2, 4))
+    )  # the background
+    np.testing.assert_array_equal(got[:, 2:], 7)
+    import shutil
+
+    if shutil.which("glslangValidator") and shutil.which("spirv-cross"):
+        (tmp_path / "rows.comp").write_text(
+            "#version 450\nlayout(local_size_x = 8, local_size_y = 8) in;\n"
+            "layout(set = 0, binding = 0, rgba8) uniform writeonly image2D target;\n"
+            "void main() { ivec2 p = ivec2(gl_GlobalInvocationID.xy);\n"
+            "  imageStore(target, p, vec4(p.y < 2 ? 1.0 : 0.0, 0.0, 0.0, 1.0)); }\n")  # fmt: skip
+        (tmp_path / "rows.toml").write_text('size = [8, 8]\noutput = "rows.target"\n[[pass]]\nname = "rows"\n'
+                                            'effect = "rows.comp"\noutputs = { target = "rgba8" }\n')  # fmt: skip
+        from PIL import Image
+
+        png = tmp_path / "rows.png"
+        assert main(["render", str(tmp_path / "rows.toml"), "-o", str(png)]) == 0
+        np.testing.assert_array_equal(
+            np.asarray(Image.open(png))[:, 0, 0] > 127, [True] * 2 + [False] * 6
+        )
+    vert = _write(tmp_path / "mvp.vert", "#version 330 core\nuniform mat4 mvp;\n"
+                  "const vec2 p[3] = vec2[](vec2(-0.5, -0.5), vec2(0.5, -0.5), vec2(0.0, 0.5));\n"
+                  "void main() { gl_Position = mvp * vec4(p[gl_VertexID], 0.0, 1.0); }\n")  # fmt: skip
+    white = _write(
+        tmp_path / "w.frag", "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
+    )
+    assert (
+        main(["render", vert, white, "--mesh", "vertices:3", "--size", "32", "-o", str(out)]) == 0
+    )
+    assert (np.load(out)[..., 0] > 0).mean() > 0.02  # the camera frames a unit sphere, not a point
+    capsys.readouterr()

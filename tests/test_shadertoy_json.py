@@ -228,3 +228,39 @@ def test_check_prints_an_error_of_the_common_tab_once(gpu, tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("`undefined_thing' undeclared") == 1, err
     assert f"{toy.name} [Image]: the same errors as above" in err
+
+
+def test_vflip_false_keeps_the_pictures_top_row_at_y_0(gpu, tmp_path):
+    """vflip (Shadertoy's default, true) puts a picture's top row at the top of uv; false keeps
+    its top row at y = 0. A review found false doing nothing after the Vulkan row work: the
+    pipeline turned the file back over between passes."""
+    from PIL import Image
+
+    Image.fromarray(np.array([[[255, 255, 255]], [[0, 0, 0]]], np.uint8)).save(tmp_path / "tb.png")
+    code = (
+        "void mainImage(out vec4 o, in vec2 f) { o = vec4(texture(iChannel0, vec2(0.5, 0.25)).r); }"
+    )
+
+    def low_quarter(vflip: str) -> int:
+        image = {"name": "Image", "type": "image", "code": code, "outputs": [],
+                 "inputs": [{"ctype": "texture", "id": "t", "channel": 0, "src": "/media/a/tb.png",
+                             "sampler": {"filter": "nearest", "wrap": "clamp", "vflip": vflip}}]}  # fmt: skip
+        out = tmp_path / "o.npy"
+        assert (
+            main(
+                [
+                    "render",
+                    str(_export(tmp_path, passes={3: image})),
+                    "--size",
+                    "1",
+                    "-q",
+                    "-o",
+                    str(out),
+                ]
+            )
+            == 0
+        )
+        return int(np.load(out)[0, 0, 0])
+
+    assert low_quarter("true") == 0  # y = 0.25 is the lower half: the picture's black bottom row
+    assert low_quarter("false") == 255  # y = 0 is the picture's top row: white

@@ -153,10 +153,10 @@ def table(result: dict[str, Any]) -> list[str]:
     sheet = (f"; datasheet {result['datasheet_bandwidth'] / 1e9:.0f} GB/s ({result['datasheet_source']})"
              if result.get("datasheet_bandwidth") else "")  # fmt: skip
     ways = result.get("bandwidth_ways") or {"compute-shader copy": bw}
-    other = ", ".join(f"{k} {v / 1e9:.1f}" for k, v in ways.items() if v != bw)
-    lines.append(f"measured bandwidth: {bw / 1e9:.1f} GB/s (a {result['bandwidth_bytes'] >> 20} MiB buffer copied by "
-                 f"{result.get('bandwidth_by', 'compute-shader copy')}, read + write, {result['bandwidth_method']}"
-                 f"{'; ' + other if other else ''}){sheet}")  # fmt: skip
+    other = ", ".join(f"{k} {v / 1e9:.1f} GB/s" for k, v in ways.items() if v != bw)
+    by = result.get("bandwidth_by", "compute-shader copy")
+    lines.append(f"measured bandwidth: {bw / 1e9:.1f} GB/s ({by} of a {result['bandwidth_bytes'] >> 20} MiB buffer, "
+                 f"read + write, {result['bandwidth_method']}{'; ' + other if other else ''}){sheet}")  # fmt: skip
     if any((r["bandwidth_fraction"] or 0) > 1 for r in result["rows"]):
         lines.append("above 100 %: that variant moved more bytes a second than the copies did; the measured "
                      "figure is a floor of this card's bandwidth, not its peak")  # fmt: skip

@@ -30,6 +30,7 @@ class Mesh:
     primitive: Primitive = "triangles"
     patch_size: int = 3  # vertices per primitive when drawn as patches
     divisors: dict[str, int] = field(default_factory=dict)
+    radius: float | None = None  # what the camera frames, where the positions do not tell
 
     def __post_init__(self) -> None:
         if "position" not in self.attributes:
@@ -76,9 +77,11 @@ class Mesh:
 
     def bounding_sphere(self) -> tuple[np.ndarray, float]:
         """(centre, radius): the centre of bounds() and the largest distance from it to a vertex
-        (at least 1e-6): what the default camera frames."""
+        (at least 1e-6; `radius` where the mesh gives one): what the default camera frames."""
         lo, hi = self.bounds()
         center = (lo + hi) / 2
+        if self.radius is not None:
+            return center, self.radius
         radius = float(np.linalg.norm(self.positions[:, :3] - center, axis=1).max())
         return center, max(radius, 1e-6)
 

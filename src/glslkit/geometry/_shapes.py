@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from ..errors import InputError
@@ -124,7 +126,9 @@ def vertices(count: int) -> Mesh:
     if not 1 <= count <= 1 << 24:
         raise InputError(f"vertices:{count}: give a count of 1 to 16777216 vertices (--instances "
                          "draws them again)")  # fmt: skip
-    return make_mesh(f"vertices:{count}", np.zeros((count, 3), np.float32))
+    mesh = make_mesh(f"vertices:{count}", np.zeros((count, 3), np.float32))
+    # the shader's own geometry: the camera frames a unit sphere (as a cube's), not a point
+    return dataclasses.replace(mesh, radius=1.0)
 
 
 def fullscreen() -> Mesh:

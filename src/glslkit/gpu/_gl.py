@@ -61,6 +61,8 @@ _SIGNATURES: dict[str, tuple[object, list[object]]] = {
     "glEnable": (None, [_u]),
     "glDepthMask": (None, [ctypes.c_ubyte]),
     "glFrontFace": (None, [_u]),
+    "glClearBufferiv": (None, [_u, _i, _ip]),
+    "glClearBufferuiv": (None, [_u, _i, _up]),
     "glClipControl": (None, [_u, _u]),
     "glTexParameteri": (None, [_u, _u, _i]),
     "glTexParameterfv": (None, [_u, _u, _p]),

@@ -315,7 +315,7 @@ class DrawPlan:
         if unset:
             warnings.warn(
                 f"{fx.source.name}: sampler{'s' * (len(unset) > 1)} {', '.join(unset)} "
-                f"ha{'ve' if len(unset) > 1 else 's'} no texture: {'they read' if len(unset) > 1 else 'it reads'} "
+                f"ha{'ve' if len(unset) > 1 else 's'} no texture: {'each reads' if len(unset) > 1 else 'it reads'} "
                 f"whatever its texture unit holds from earlier draws (zeros if nothing); bind one with "
                 f"--texture {unset[0]}=IMAGE (or fx['{unset[0]}'] = texture)",
                 _SamplerWarning,

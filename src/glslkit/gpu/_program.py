@@ -550,6 +550,8 @@ class Effect(BlockBinding, Resource):
                     "(GL_MAX_COMBINED_TEXTURE_IMAGE_UNITS)"
                 )
             self.textures.pop(info.name, None)
+            for k in [k for k in self.textures if k.startswith(f"{info.name}[")]:
+                del self.textures[k]  # an array's elements: the unit given is the caller's now
             self._epoch += 1
             self.units[info.name] = int(value)
             self.program[info.name].value = int(value)

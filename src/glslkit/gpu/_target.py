@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ctypes
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal, overload
@@ -177,6 +178,21 @@ class Target(Resource):
         self.context._activate()
         r, g, b, a = (tuple(color) + (1.0,))[:4] if len(color) == 3 else tuple(color)
         self.fbo.clear(r, g, b, a, depth=depth)
+        integer = [
+            (i, fmt) for i, (_, fmt) in enumerate(self.spec.color) if fmt.endswith(("i", "ui"))
+        ]
+        if integer:  # glClear leaves an integer attachment undefined (a float's bits): as integers
+            gl = self.context.gl
+            gl.glBindFramebuffer(0x8CA9, self.fbo.glo)  # GL_DRAW_FRAMEBUFFER
+            values = [int(round(v)) for v in (r, g, b, a)]  # the colour's 0 and 1 as 0 and 1
+            for i, fmt in integer:
+                if fmt.endswith("ui"):
+                    gl.glClearBufferuiv(
+                        0x1800, i, (ctypes.c_uint * 4)(*(max(v, 0) for v in values))
+                    )
+                else:
+                    gl.glClearBufferiv(0x1800, i, (ctypes.c_int * 4)(*values))  # GL_COLOR
+            self.context.state.unknown(fbo=True)
 
     # -- drawing ----------------------------------------------------------------
     def plan(self, effect: Effect, mesh: Mesh, *, mode: str | None = None,

@@ -218,7 +218,9 @@ def build(gpu: Context, spec: PipelineSpec, *, size: tuple[int, int] | None = No
                         tex.write(
                             flip_rows(data)[..., 0] if data.shape[-1] == 1 else flip_rows(data)
                         )
-                        tex.top_first = True  # its picture() is upright unflipped
+                    # in the rows of the pass that reads it (a vflip = false file is that GL
+                    # pass's own choice): the pipeline turns none of it over (Pipeline._rows_for)
+                    tex.top_first = fx.source.vulkan_raster
                     inputs[sampler] = tex
                 else:
                     inputs[sampler] = ref

@@ -233,6 +233,8 @@ class Pipeline:
                     texs = [gpu.texture((w, h), f, filter="nearest" if _integer(f) else "linear",
                                         wrap="clamp") for _, f in color]  # fmt: skip
                     if p.effect.is_compute:  # images the compute shader writes, no framebuffer
+                        for t in texs:  # a Vulkan shader's image: its row 0 is the top
+                            t.top_first = p.effect.source.vulkan_raster
                         sets.append((texs, None, None))
                         continue
                     depth = gpu.depth_texture((w, h)) if wants_depth else None
@@ -418,6 +420,8 @@ class Pipeline:
             or turned.format != tex.format
         ):
             turned = self._turned[id(tex)] = self.gpu.texture(tex.size, tex.format)
+            turned.tex.filter = tex.tex.filter  # sampled as the texture it stands for
+            turned.tex.repeat_x, turned.tex.repeat_y = tex.tex.repeat_x, tex.tex.repeat_y
         data = flip_rows(tex.read())
         turned.write(data[..., 0] if data.shape[-1] == 1 else data)
         turned.top_first = not tex.top_first
