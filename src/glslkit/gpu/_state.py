@@ -60,7 +60,7 @@ class GLState:
               vulkan: bool = False, clockwise: bool = False) -> None:  # fmt: skip
         """Bind and enable what a draw needs; `token` marks the state as that plan's; `raster`
         is (depth function, depth writes, point size), None for GL's defaults; `vulkan`: a
-        Vulkan shader's raster rules (see `vulkan_raster`); `clockwise`: its front faces wind
+        Vulkan shader's raster rules (see VULKAN_RASTER); `clockwise`: its front faces wind
         clockwise by the rule of the shader's API."""
         mgl = self.mgl
         self.token = None  # no plan's state until every part below is set (an interrupt)
@@ -91,11 +91,11 @@ class GLState:
             self.blend = blend
         if self.vulkan is not vulkan:
             self.vulkan = None
-            self.gl.glClipControl(0x8CA1, 0x935F if vulkan else 0x935E)  # see vulkan_raster
+            self.gl.glClipControl(0x8CA1, 0x935F if vulkan else 0x935E)  # see VULKAN_RASTER
             self.vulkan = vulkan
         gl_cw = (
             vulkan != clockwise
-        )  # Vulkan's counter-clockwise is GL's clockwise: see vulkan_raster
+        )  # Vulkan's counter-clockwise is GL's clockwise: see VULKAN_RASTER
         if self.gl_cw is not gl_cw:
             self.gl_cw = None
             self.gl.glFrontFace(0x0900 if gl_cw else 0x0901)  # GL_CW / GL_CCW
@@ -126,16 +126,11 @@ class GLState:
         self.units.pop(unit, None)
 
 
-def vulkan_raster(gl: Any, on: bool) -> None:
-    """Vulkan's raster rules on a GL context (`on`), or GL's own back. glslkit keeps a Vulkan
-    draw's rows in memory as Vulkan does, top row first (clip-space y = -1 at row 0, so
-    gl_FragCoord.y and texture t count from the top), and turns its pictures upright by not
-    flipping them. Two rules differ from GL's for the same clip coordinates: Vulkan reckons a
-    polygon's area with the opposite sign (its framebuffer y points down), so its
-    counter-clockwise front faces are GL's clockwise ones (glFrontFace); and its depth range is
-    z 0..w, not -w..w (glClipControl, GL 4.5 / ARB_clip_control, which every driver glslkit
-    runs on has). GLState.apply sets both, the winding with the draw's own front_face."""
-    gl.glFrontFace(0x0900 if on else 0x0901)  # GL_CW / GL_CCW
-    gl.glClipControl(
-        0x8CA1, 0x935F if on else 0x935E
-    )  # GL_LOWER_LEFT; ZERO_TO_ONE / NEGATIVE_ONE_TO_ONE
+VULKAN_RASTER = """Vulkan's raster rules on a GL context. glslkit keeps a Vulkan draw's rows in
+memory as Vulkan does, top row first (clip-space y = -1 at row 0, so gl_FragCoord.y and
+texture t count from the top), and turns its pictures upright by not flipping them. Two rules
+differ from GL's for the same clip coordinates: Vulkan reckons a polygon's area with the
+opposite sign (its framebuffer y points down), so its counter-clockwise front faces are GL's
+clockwise ones (glFrontFace, which GLState.apply sets with the draw's own front_face); and its
+depth range is z 0..w, not -w..w (glClipControl, GL 4.5 / ARB_clip_control, which every driver
+glslkit runs on has)."""

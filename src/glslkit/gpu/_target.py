@@ -87,7 +87,7 @@ class Target(Resource):
         mgl = context.mgl
         self.top_first = False
         """Whether row 0 is the top of the picture: the last draw was a Vulkan shader's (see
-        gpu._state.vulkan_raster); GL's row 0 is the bottom. picture() honours it."""
+        gpu._state.VULKAN_RASTER); GL's row 0 is the bottom. picture() honours it."""
         self._depth_texture: Texture | None = None
         self._resolved: list[tuple[Any, Any]] = []
         made: list[Any] = []

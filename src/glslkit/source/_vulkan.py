@@ -9,7 +9,7 @@ a push-constant block becomes a std140 uniform block of the same name (set its m
 and gl_InstanceID. glslang's errors are mapped to the user's file and line. No GL here.
 
 The translated effect is marked `vulkan_raster`: glslkit then draws it as Vulkan does (rows
-top first, depth 0..1, Vulkan's front faces: gpu._state.vulkan_raster) and loads its picture
+top first, depth 0..1, Vulkan's front faces: gpu._state.VULKAN_RASTER) and loads its picture
 files top row first, so its pictures come out as on a Vulkan window.
 """
 
