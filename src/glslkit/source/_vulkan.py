@@ -75,14 +75,19 @@ def spirv_cross() -> str:
     return path
 
 
+def _layouts(code: str) -> list[tuple[re.Match[str], dict[str, str]]]:
+    """Every layout(...) of `code` with its KEY = VALUE items (bare words like std140 left out)."""
+    return [(m, {i.split("=")[0].strip(): i.split("=", 1)[1].strip()
+                 for i in m.group(1).split(",") if "=" in i})
+            for m in _LAYOUT.finditer(code)]  # fmt: skip
+
+
 def _sets(st: StageSource) -> list[tuple[int, int, int]]:
     """(set, binding, line) of every layout(set = ..., binding = ...) of the stage's code.
     EffectError for a set or binding that is not a number (a macro: the mapping needs it)."""
     out = []
     code = _code(st.text)
-    for m in _LAYOUT.finditer(code):
-        keys = {i.split("=")[0].strip(): i.split("=", 1)[1].strip()
-                for i in m.group(1).split(",") if "=" in i}  # fmt: skip
+    for m, keys in _layouts(code):
         if "set" not in keys:
             continue
         line = code.count("\n", 0, m.start()) + 1
@@ -118,9 +123,7 @@ def _check_arrays(source: EffectSource) -> None:
     taken: dict[str, list[tuple[int, int, int, int, int, StageSource]]] = {}
     for st in source.stages.values():
         code = _code(st.text)
-        for m in _LAYOUT.finditer(code):
-            keys = {i.split("=")[0].strip(): i.split("=", 1)[1].strip()
-                    for i in m.group(1).split(",") if "=" in i}  # fmt: skip
+        for m, keys in _layouts(code):
             if "binding" not in keys:
                 continue
             after = re.match(r"\s*(?:\w+\s+)*?(uniform|buffer)\s+(\w+)\s*(\{[^}]*\}\s*\w+|\w+)?\s*"
