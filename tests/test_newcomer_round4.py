@@ -344,3 +344,11 @@ def test_review_of_this_round(gpu, tmp_path, capsys):
     )
     assert (np.load(out)[..., 0] > 0).mean() > 0.02  # the camera frames a unit sphere, not a point
     capsys.readouterr()
+
+
+def test_layout_of_an_empty_file_says_so_as_check_does(tmp_path, capsys):
+    """layout exited 0 ('no uniform or buffer blocks') where check and render say exit 1."""
+    empty = _write(tmp_path / "empty.frag", "\n  \n")
+    assert main(["layout", empty]) == 1
+    assert f"{empty}: error: empty, no shader code" in capsys.readouterr().err
+    assert main(["check", empty]) == 1

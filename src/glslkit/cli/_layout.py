@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ..errors import UsageError
+from ..errors import InputError, UsageError
 from ..gpu import verify_layouts
 from ..gpu._introspect import shared_layouts
 from ..layout import BlockDecl, block_layouts
@@ -85,6 +85,9 @@ def run(args: argparse.Namespace) -> int:
         )
         raise UsageError(f"no block {args.block!r} in {given} (blocks: {names})")
     if not any(found.values()):
+        empty = [f for f in files if not read_text(Path(f), f).strip()]
+        if empty:  # as check and render say of it: not a shader at all
+            raise InputError("empty, no shader code (only whitespace or comments)", path=empty[0])
         print(f"{given}: no uniform or buffer blocks")
         return 0
     code = 0
