@@ -352,3 +352,16 @@ def test_layout_of_an_empty_file_says_so_as_check_does(tmp_path, capsys):
     assert main(["layout", empty]) == 1
     assert f"{empty}: error: empty, no shader code" in capsys.readouterr().err
     assert main(["check", empty]) == 1
+
+
+def test_a_flag_value_that_starts_with_a_dash_is_read_as_its_value(gpu, tmp_path, capsys):
+    """`--orbit -30,20` said 'expected one argument' (argparse took -30,20 for a flag), and so
+    did `--size -5x10` instead of saying what a size is."""
+    fx = _write(
+        tmp_path / "t.frag", "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
+    )
+    assert (
+        main(["render", fx, "--orbit", "-30,20", "--size", "4", "-o", str(tmp_path / "o.png")]) == 0
+    )
+    assert main(["render", fx, "--size", "-5x10", "-o", str(tmp_path / "o.png")]) == 2
+    assert "'-5x10' is not a size" in capsys.readouterr().err

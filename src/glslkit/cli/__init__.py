@@ -7,6 +7,7 @@ import contextlib
 import difflib
 import importlib
 import os
+import re
 import sys
 import warnings
 from collections.abc import Sequence
@@ -75,6 +76,22 @@ def verb_parser(parser: argparse.ArgumentParser, verb: str) -> argparse.Argument
         if isinstance(action, argparse._SubParsersAction):
             return action.choices[verb]
     raise KeyError(verb)
+
+
+def _dashed_values(sub: argparse.ArgumentParser, argv: list[str]) -> list[str]:
+    """`--orbit -30,20` as `--orbit=-30,20`: argparse takes a value that starts with a dash
+    and is no plain number for a flag of its own ('expected one argument')."""
+    takes = {o for a in sub._actions if a.option_strings and a.nargs != 0 for o in a.option_strings}
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        if argv[i] in takes and i + 1 < len(argv) and re.match(r"-[\d.]", argv[i + 1]):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(argv[i])
+        i += 1
+    return out
 
 
 def given_flags(sub: argparse.ArgumentParser, args: argparse.Namespace) -> frozenset[str]:
@@ -199,6 +216,8 @@ def main(argv: Sequence[str] | None = None, *, isolate: bool = False) -> int:
             print(wrong, file=sys.stderr)
             return EXIT_USAGE
     parser = create_parser(verb)
+    if verb is not None:
+        argv = _dashed_values(verb_parser(parser, verb), argv)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse: --help is 0, bad usage is 2
