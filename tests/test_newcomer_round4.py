@@ -365,3 +365,44 @@ def test_a_flag_value_that_starts_with_a_dash_is_read_as_its_value(gpu, tmp_path
     )
     assert main(["render", fx, "--size", "-5x10", "-o", str(tmp_path / "o.png")]) == 2
     assert "'-5x10' is not a size" in capsys.readouterr().err
+
+
+def test_web_shaders_held_to_webgls_rules(gpu, tmp_path, capsys):
+    """From a newcomer pass over web shaders: texture2D in #version 300 es and two outputs with
+    no locations rendered, exit 0 (the desktop driver takes them; WebGL 2 does not); a WebGL 1
+    gl_FragData[1] was dropped without a word, and --out spoke of gl_FragColor."""
+    t2d = _write(tmp_path / "t2d.frag", "#version 300 es\nprecision mediump float;\nuniform sampler2D u_tex0;\n"
+                 "out vec4 o;\nvoid main() { o = texture2D(u_tex0, vec2(0.5)); }\n")  # fmt: skip
+    assert main(["check", t2d]) == 1
+    assert (
+        f"{t2d}:5: error: texture2D is GLSL ES 1.00's; #version 300 es has texture()"
+        in capsys.readouterr().err
+    )
+    aliased = _write(tmp_path / "a.frag", "#version 300 es\n#define texture2D texture\nprecision mediump float;\n"
+                     "uniform sampler2D u_tex0;\nout vec4 o;\nvoid main() { o = texture2D(u_tex0, vec2(0.5)); }\n")  # fmt: skip
+    assert main(["check", aliased]) == 0  # as three.js defines it for WebGL 2
+    two = _write(tmp_path / "two.frag", "#version 300 es\nprecision mediump float;\nout vec4 albedo;\n"
+                 "out vec4 normal;\nvoid main() { albedo = vec4(1.0); normal = vec4(0.0); }\n")  # fmt: skip
+    assert main(["check", two]) == 1
+    assert f"{two}:3: error: GLSL ES 3.00: a fragment shader of 2 outputs gives each a layout(location" in (
+        capsys.readouterr().err)  # fmt: skip
+    fd = _write(tmp_path / "fd.frag", "#extension GL_EXT_draw_buffers : require\nprecision mediump float;\n"
+                "void main() { gl_FragData[0] = vec4(1.0); gl_FragData[1] = vec4(0.0, 0.0, 1.0, 1.0); }\n")  # fmt: skip
+    assert main(["render", fd, "--size", "4", "-o", str(tmp_path / "fd.png")]) == 0
+    assert "-o saves gl_FragData[0]; gl_FragData[1] not saved" in capsys.readouterr().err
+    assert (
+        main(
+            [
+                "render",
+                fd,
+                "--size",
+                "4",
+                "-o",
+                str(tmp_path / "fd.png"),
+                "--out",
+                f"x={tmp_path / 'x.png'}",
+            ]
+        )
+        == 1
+    )
+    assert "the shader writes gl_FragData[], no named output" in capsys.readouterr().err

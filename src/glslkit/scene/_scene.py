@@ -585,6 +585,16 @@ def attachments(fx: Effect, wanted: set[str], notes: list[str]) -> list[Any]:
 
     declared = fx.declarations.get("fragment")
     outs = declared.outputs if declared else {}
+    frag = fx.source.stages.get("fragment")
+    data = sorted(
+        {int(i) for i in re.findall(r"\bgl_FragData\s*\[\s*(\d+)\s*\]", frag.text)}
+        if frag
+        else set()
+    )
+    if not outs and any(data):  # GLSL 1.x's MRT: glslkit saves draw buffer 0
+        notes.append(f"-o saves gl_FragData[0]; {', '.join(f'gl_FragData[{i}]' for i in data if i)} not "
+                     "saved (--out names outputs: write layout(location = N) out variables, #version 300 es or "
+                     "330 core, to save each)")  # fmt: skip
     if not wanted and len(outs) <= 1:
         kind = next(iter(outs.values())).glsl_type if outs else "vec4"
         if kind.startswith(("int", "uint", "ivec", "uvec")):  # an integer output needs integers
@@ -596,7 +606,8 @@ def attachments(fx: Effect, wanted: set[str], notes: list[str]) -> list[Any]:
         raise InputError(  # a name the shader lacks: exit 1, as dispatch's --out
             f"--out {sorted(wanted - names)[0]}=...: no fragment output of that name "
             + (f"(outputs: {', '.join(sorted(names))})" if names - {""} else
-               "(the shader writes gl_FragColor, no named output: -o saves it, or --out depth)")
+               f"(the shader writes {'gl_FragData[]' if data else 'gl_FragColor'}, no named output: -o "
+               f"saves {'gl_FragData[0]' if data else 'it'}, or --out depth)")
         )  # fmt: skip
     unsaved = sorted(names - wanted - {color[0][0]})
     if unsaved:

@@ -1132,6 +1132,7 @@ def _finish(name: str, style: str, found: dict[Stage, StageSource], loader: _Loa
     _validate(found, name)
     for stage, st in found.items():
         _check_stage_version(stage, st)
+        _check_es3(stage, st)
     versions = {
         s: st.text.split("\n", 1)[0].removeprefix("#version ").strip() for s, st in found.items()
     }
@@ -1154,6 +1155,47 @@ def _finish(name: str, style: str, found: dict[Stage, StageSource], loader: _Loa
     from ._vulkan import from_vulkan, is_vulkan  # runs glslang and SPIRV-Cross: Vulkan GLSL only
 
     return from_vulkan(source) if is_vulkan(source) and not vulkan else source
+
+
+_ES1_ONLY = {
+    "texture2D": "texture()", "texture2DProj": "textureProj()", "texture2DLod": "textureLod()",
+    "textureCube": "texture()", "textureCubeLod": "textureLod()",
+    "gl_FragColor": "an `out vec4` of your own", "gl_FragData": "`layout(location = N) out` variables",
+    "varying": "`in` / `out`", "attribute": "`in`",
+}  # fmt: skip
+_ES1_WORDS = re.compile(rf"\b({'|'.join(_ES1_ONLY)})\b")
+
+
+def _check_es3(stage: Stage, st: StageSource) -> None:
+    """EffectError for GLSL ES 1.00's words in a GLSL ES 3.x stage (texture2D, gl_FragColor,
+    varying ...), unless the stage #defines them (as three.js does for WebGL 2), and for a
+    fragment stage of several outputs without locations: WebGL 2 refuses both, and the
+    desktop driver glslkit runs on takes them."""
+    version = st.text.split("\n", 1)[0].removeprefix("#version ").strip()
+    if not is_es(version) or version.startswith("100"):
+        return
+    codes = code_lines(split_lines(st.text))
+    defined = {m.group(1) for c in codes for m in [re.match(r"\s*#\s*define\s+(\w+)", c)] if m}
+    for n, code in enumerate(codes, start=1):
+        if code.lstrip().startswith("#"):
+            continue
+        m = _ES1_WORDS.search(code)
+        if m and m.group(1) not in defined:
+            path, line, _ = st.locate(n)
+            if path == "<glslkit>":
+                continue
+            raise EffectError(f"{m.group(1)} is GLSL ES 1.00's; #version {version} has "
+                              f"{_ES1_ONLY[m.group(1)]} (WebGL 2 refuses it, though this machine's "
+                              "driver takes it)", path=path, line=line)  # fmt: skip
+    if stage == "fragment":
+        outs = [(n, c) for n, c in enumerate(codes, start=1)
+                if re.match(r"\s*(layout\s*\([^)]*\)\s*)?(\w+\s+)*?out\s+\w+\s+\w+", c)]  # fmt: skip
+        loose = [(n, c) for n, c in outs if "location" not in c]
+        if len(outs) > 1 and loose:
+            path, line, _ = st.locate(loose[0][0])
+            es = version.split()[0]
+            raise EffectError(f"GLSL ES {es[0]}.{es[1:]}: a fragment shader of {len(outs)} outputs gives each "
+                              "a layout(location = N) (WebGL 2 refuses it otherwise)", path=path, line=line)  # fmt: skip
 
 
 def _check_stage_version(stage: Stage, st: StageSource) -> None:
