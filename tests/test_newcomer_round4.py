@@ -406,3 +406,22 @@ def test_web_shaders_held_to_webgls_rules(gpu, tmp_path, capsys):
         == 1
     )
     assert "the shader writes gl_FragData[], no named output" in capsys.readouterr().err
+
+
+def test_alpha_keep_leaves_what_nothing_drew_transparent(gpu, tmp_path, capsys):
+    """--alpha keep with a discard gave opaque black where the fragment was discarded (the
+    background's alpha 1) unless --background 0,0,0,0 was given; a WebGL canvas clears to 0."""
+    from PIL import Image
+
+    frag = _write(tmp_path / "d.frag", "#version 330 core\nout vec4 c;\n"
+                  "void main() { if (gl_FragCoord.x < 2.0) discard; c = vec4(1.0, 0.0, 0.0, 0.5); }\n")  # fmt: skip
+    out = tmp_path / "d.png"
+    for extra, alpha in (([], 0), (["--background", "0,0,0,1"], 255)):
+        assert main(["render", frag, "--size", "4", "--alpha", "keep", *extra, "-o", str(out)]) == 0
+        px = np.asarray(Image.open(out))
+        assert px[0, 0, 3] == alpha and px[0, 3, 3] == 128, (extra, px[0])
+    assert main(["render", frag, "--size", "4", "-o", str(out)]) == 0
+    assert (
+        np.asarray(Image.open(out).convert("RGBA"))[0, 0, 3] == 255
+    )  # opaque, as a screen shows it
+    capsys.readouterr()

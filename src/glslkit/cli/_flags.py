@@ -123,8 +123,8 @@ def draw(p: argparse.ArgumentParser) -> None:
     p.add_argument("--point-size", type=_args.point_size, default=None, metavar="PX",
                    help="pixels a point covers where the program does not write gl_PointSize "
                         "(a program that writes it is obeyed)")  # fmt: skip
-    p.add_argument("--background", type=_args.color, default=(0.0, 0.0, 0.0, 1.0), metavar="R,G,B[,A]",
-                   help="clear color r,g,b[,a] (default 0,0,0,1)")  # fmt: skip
+    p.add_argument("--background", type=_args.color, default=None, metavar="R,G,B[,A]",
+                   help="clear color r,g,b[,a] (default 0,0,0,1; 0,0,0,0 with --alpha keep)")  # fmt: skip
     p.add_argument("--samples", type=_args.samples, default=0, metavar="N",
                    help="multisample anti-aliasing with N samples, resolved before saving")  # fmt: skip
     p.add_argument("--shadertoy", action="store_true",
@@ -148,7 +148,8 @@ def named_outputs(p: argparse.ArgumentParser, help: str | None = None) -> None:
 def alpha(p: argparse.ArgumentParser) -> None:
     p.add_argument("--alpha", choices=("opaque", "keep"), default="opaque",
                    help="PNG alpha: opaque (default: what the screen shows; a vec3 colour or alpha 0 "
-                        "is not invisible) or keep the shader's alpha")  # fmt: skip
+                        "is not invisible) or keep the shader's alpha (the background then clears to "
+                        "alpha 0 unless --background says otherwise)")  # fmt: skip
 
 
 def outputs(p: argparse.ArgumentParser) -> None:

@@ -118,7 +118,7 @@ def job_from_args(args: argparse.Namespace, paths: list[str] | None = None, *,
                     wireframe=bool(get("wireframe", False) or get("wireframe_own", False)),
                     wireframe_own=bool(get("wireframe_own", False)), cull=bool(get("cull", False)),
                     front_face=get("front_face", "ccw"),
-                    background=tuple(get("background", (0.0, 0.0, 0.0, 1.0))),
+                    background=_background(get("background"), get("alpha")),
                     samples=get("samples", 0), alpha=get("alpha", "opaque"),
                     frames=get("frames", 1), fps=get("fps", 30.0), time=get("time", 0.0),
                     depth_test=get("depth_test", "less"), depth_write=get("depth_write", True),
@@ -131,3 +131,13 @@ def job_from_args(args: argparse.Namespace, paths: list[str] | None = None, *,
     return Job(ref, mesh=get("mesh"), inputs=inputs, camera=camera, draw=draw, debug=debug,
                output=get("output"), outputs=tuple(get("outputs", [])),
                device=get("device"))  # fmt: skip
+
+
+def _background(given: Any, alpha: str | None) -> tuple[float, float, float, float]:
+    """The clear colour: --background's; without it opaque black, or with --alpha keep
+    transparent black (what nothing drew, a discarded fragment included, is transparent, as on
+    a WebGL canvas)."""
+    if given is not None:
+        r, g, b, a = given  # _args.color gives four
+        return (float(r), float(g), float(b), float(a))
+    return (0.0, 0.0, 0.0, 0.0 if alpha == "keep" else 1.0)
