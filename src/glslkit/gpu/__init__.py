@@ -9,7 +9,7 @@ from ._plan import BLENDS, DEPTH_FUNCTIONS, GL_INT_MAX, DrawPlan
 from ._program import AttributeInfo, Effect, GlslkitWarning, UniformInfo
 from ._query import DrawStats
 from ._resource import ReleasedError
-from ._target import FORMATS, Target, TargetSpec
+from ._target import FORMATS, Target, TargetSpec, format_kind
 from ._texture import Buffer, Texture, TextureStack
 
 if TYPE_CHECKING:
@@ -41,6 +41,7 @@ __all__ = [
     "GL_INT_MAX",
     "DEPTH_FUNCTIONS",
     "FORMATS",
+    "format_kind",
     "MODES",
     "AttributeInfo",
     "BlockBuffer",

@@ -23,6 +23,7 @@ from ..source._log import parse_link_log
 from ._blocks import BlockBinding
 from ._counters import Counters
 from ._resource import Resource, release_all
+from ._target import format_kind
 from ._uniforms import _short, _value_setter
 
 if TYPE_CHECKING:
@@ -92,7 +93,7 @@ def _check_kind(info: UniformInfo, texture: Any) -> None:
     fmt = str(getattr(texture, "format", ""))
     if fmt in ("", "depth"):
         return
-    has = "u" if fmt.endswith("ui") else "i" if fmt.endswith("i") else "f"
+    has = format_kind(fmt)
     name = info.type.name
     wants = "u" if name.startswith(("usampler", "uimage")) else (
         "i" if name.startswith(("isampler", "iimage")) else "f")  # fmt: skip

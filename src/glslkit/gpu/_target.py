@@ -32,6 +32,14 @@ FORMATS: dict[str, tuple[int, str, str]] = {
     "rgba32ui": (4, "u4", "u4"), "r32i": (1, "i4", "i4"), "rg32i": (2, "i4", "i4"), "rgba32i": (4, "i4", "i4"),
     "r16ui": (1, "u2", "u2"), "rgba16ui": (4, "u2", "u2"),
 }  # fmt: skip
+
+
+def format_kind(fmt: str) -> str:
+    """'u' for an unsigned integer format (r32ui, rgba8ui), 'i' for a signed one (r32i), 'f'
+    for a float or normalized one (and for a name not in FORMATS)."""
+    return "u" if fmt.endswith("ui") else "i" if fmt.endswith("i") else "f"
+
+
 BYTES = {"u1": 1, "f1": 1, "f2": 2, "u2": 2, "f4": 4, "u4": 4, "i4": 4}
 
 
@@ -179,14 +187,14 @@ class Target(Resource):
         r, g, b, a = (tuple(color) + (1.0,))[:4] if len(color) == 3 else tuple(color)
         self.fbo.clear(r, g, b, a, depth=depth)
         integer = [
-            (i, fmt) for i, (_, fmt) in enumerate(self.spec.color) if fmt.endswith(("i", "ui"))
+            (i, fmt) for i, (_, fmt) in enumerate(self.spec.color) if format_kind(fmt) != "f"
         ]
         if integer:  # glClear leaves an integer attachment undefined (a float's bits): as integers
             gl = self.context.gl
             gl.glBindFramebuffer(0x8CA9, self.fbo.glo)  # GL_DRAW_FRAMEBUFFER
             values = [int(round(v)) for v in (r, g, b, a)]  # the colour's 0 and 1 as 0 and 1
             for i, fmt in integer:
-                if fmt.endswith("ui"):
+                if format_kind(fmt) == "u":
                     gl.glClearBufferuiv(
                         0x1800, i, (ctypes.c_uint * 4)(*(max(v, 0) for v in values))
                     )
@@ -360,7 +368,7 @@ class Target(Resource):
                 if glsl.startswith(("int", "ivec"))
                 else "f"
             )
-            has = "u" if fmt.endswith("ui") else "i" if fmt.endswith("i") else "f"
+            has = format_kind(fmt)
             if wants != has:  # GL leaves the values undefined: zeros or another type's bits
                 fit = {"f": "a float or normalized format (rgba8, rgba16f, rgba32f)", "i": "a signed "
                        "integer format (r32i, rg32i, rgba32i)", "u": "an unsigned integer format (r32ui, "

@@ -26,7 +26,7 @@ import numpy as np
 from ..errors import InputError
 from ..geometry import Mesh, OrbitCamera
 from ..geometry._conventions import FrameInputs, fit, role_of, role_value
-from ..gpu import FORMATS
+from ..gpu import FORMATS, format_kind
 from ..gpu._plan import FULLSCREEN
 from ..gpu._query import Queries
 from ..scene._scene import attachments_for
@@ -455,4 +455,4 @@ class Pipeline:
 
 def _integer(fmt: str) -> bool:
     """Whether `fmt` holds integers (r32ui, rgba8ui, r32i ...): sampled unfiltered only."""
-    return fmt in FORMATS and FORMATS[fmt][1][0] in "iu"
+    return fmt in FORMATS and format_kind(fmt) != "f"

@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import InputError, UsageError
-from ..gpu import FORMATS, Texture, TextureStack
+from ..gpu import FORMATS, Texture, TextureStack, format_kind
 from ..gpu._texture import DepthCube, DepthTexture
 from ..images import flip_rows, load_array, load_image
 
@@ -335,7 +335,7 @@ def make_image(gpu: Context, name: str, type_name: str, size: tuple[int, ...], f
     if shape not in IMAGE_SHAPES:
         raise UsageError(f"{flag}=...: glslkit does not make a {type_name} (supplied: image2D, image3D, "
                          "image2DArray, imageCube, imageBuffer and their i/u forms)")  # fmt: skip
-    fmt_kind = "u" if fmt.endswith("ui") else "i" if fmt.endswith("i") else "f"
+    fmt_kind = format_kind(fmt)
     if fmt_kind != kind:
         want = {"f": "a float or normalized format (rgba32f, r32f, rgba8)", "i": "an integer format (r32i, rgba32i)",
                 "u": "an unsigned format (r32ui, rgba32ui, rgba8ui)"}[kind]  # fmt: skip

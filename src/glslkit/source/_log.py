@@ -99,15 +99,7 @@ def _users_line(stage: StageSource, message: str) -> tuple[str, int, str] | None
     """(file, line, text) of the first line of the stage's own files (not glslkit's, not a
     translation's) that names the first name `message` quotes; None without one."""
     names = [next(g for g in m if g) for m in _NAMES.findall(message)]
-    for name in names[:1]:
-        word = re.compile(rf"\b{re.escape(name)}\b")
-        for path, lines in zip(stage.files, stage.file_lines, strict=False):
-            if path.startswith("<"):
-                continue
-            for n, text in enumerate(lines, start=1):
-                if word.search(text.split("//")[0]):
-                    return path, n, text
-    return None
+    return stage.first_use(names[0]) if names else None
 
 
 def _extend(d: Diagnostic, more: str) -> Diagnostic:

@@ -64,6 +64,18 @@ class StageSource:
             return self.files[f], n, text
         return INJECTED, None, None
 
+    def first_use(self, name: str) -> tuple[str, int, str] | None:
+        """(file, line, text) of the first line of this stage's own files (not glslkit's, not a
+        translation's: no '<...>' file) that names `name` outside a // comment."""
+        word = re.compile(rf"\b{re.escape(name)}\b")
+        for path, lines in zip(self.files, self.file_lines, strict=False):
+            if path.startswith("<"):
+                continue
+            for n, text in enumerate(lines, start=1):
+                if word.search(text.split("//")[0]):
+                    return path, n, text
+        return None
+
     def text_at(self, path: str | None, line: int) -> str | None:
         """The text of line `line` of file `path` as this stage read it; None for a file or line
         it did not read."""
@@ -134,12 +146,8 @@ class EffectSource:
         """(file, line) of the first line of the user's own files that names `name` (outside
         a // comment): where to point a message about a name glslkit's own text declares (a
         Shadertoy iChannel0) or a translation wrote (SPIRV-Cross's text of a Vulkan shader)."""
-        word = re.compile(rf"\b{re.escape(name)}\b")
         for st in self.stages.values():
-            for path, lines in zip(st.files, st.file_lines, strict=False):
-                if path.startswith("<"):
-                    continue
-                for n, text in enumerate(lines, start=1):
-                    if word.search(text.split("//")[0]):
-                        return path, n
+            found = st.first_use(name)
+            if found is not None:
+                return found[0], found[1]
         return None
